@@ -1,0 +1,213 @@
+#include "clamp/cpp/bridge/graph.h"
+#include "clamp/src/solver/gtsam.rs.h"
+
+#include <clamp/gp/GaussianProcessPriorLinear.h>
+
+#include <gtsam/inference/Symbol.h>
+#include <gtsam/nonlinear/DoglegOptimizer.h>
+#include <gtsam/nonlinear/GaussNewtonOptimizer.h>
+#include <gtsam/nonlinear/LevenbergMarquardtOptimizer.h>
+#include <gtsam/nonlinear/PriorFactor.h>
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace clamp {
+namespace bridge {
+
+using gtsam::Matrix;
+using gtsam::Symbol;
+using gtsam::Vector;
+
+namespace {
+gtsam::Key poseKey(size_t i) { return Symbol('x', i); }
+gtsam::Key velKey(size_t i) { return Symbol('v', i); }
+
+Vector sliceToVector(rust::Slice<const double> values) {
+  Vector v(static_cast<Eigen::Index>(values.size()));
+  for (size_t i = 0; i < values.size(); ++i) v(static_cast<Eigen::Index>(i)) = values[i];
+  return v;
+}
+
+Matrix columnMajorSquare(rust::Slice<const double> values, const char* what) {
+  const auto n = static_cast<size_t>(std::llround(std::sqrt(static_cast<double>(values.size()))));
+  if (n == 0 || n * n != values.size()) {
+    std::ostringstream msg;
+    msg << what << ": expected a square matrix, got " << values.size() << " entries";
+    throw std::invalid_argument(msg.str());
+  }
+  return Eigen::Map<const Matrix>(values.data(), static_cast<Eigen::Index>(n),
+                                  static_cast<Eigen::Index>(n));
+}
+
+void appendColumnMajor(const Matrix& m, rust::Vec<double>& out) {
+  for (Eigen::Index c = 0; c < m.cols(); ++c)
+    for (Eigen::Index r = 0; r < m.rows(); ++r) out.push_back(m(r, c));
+}
+
+void append(const Vector& v, rust::Vec<double>& out) {
+  for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v(i));
+}
+
+gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam::Values& initial,
+                           const SolveSettings& s, size_t& iterations) {
+  auto common = [&](gtsam::NonlinearOptimizerParams& p) {
+    p.setMaxIterations(s.max_iterations);
+    p.setRelativeErrorTol(s.relative_error_tol);
+    p.setAbsoluteErrorTol(s.absolute_error_tol);
+    p.setVerbosity("SILENT");
+  };
+  switch (s.optimizer) {
+    case Optimizer::LevenbergMarquardt: {
+      gtsam::LevenbergMarquardtParams p;
+      common(p);
+      p.setlambdaInitial(s.lambda_initial);
+      p.setlambdaFactor(s.lambda_factor);
+      p.setlambdaUpperBound(s.lambda_upper_bound);
+      p.setlambdaLowerBound(s.lambda_lower_bound);
+      gtsam::LevenbergMarquardtOptimizer opt(graph, initial, p);
+      gtsam::Values result = opt.optimize();
+      iterations = opt.iterations();
+      return result;
+    }
+    case Optimizer::GaussNewton: {
+      gtsam::GaussNewtonParams p;
+      common(p);
+      gtsam::GaussNewtonOptimizer opt(graph, initial, p);
+      gtsam::Values result = opt.optimize();
+      iterations = opt.iterations();
+      return result;
+    }
+    case Optimizer::Dogleg: {
+      gtsam::DoglegParams p;
+      common(p);
+      gtsam::DoglegOptimizer opt(graph, initial, p);
+      gtsam::Values result = opt.optimize();
+      iterations = opt.iterations();
+      return result;
+    }
+  }
+  throw std::invalid_argument("unknown optimizer");
+}
+}  // namespace
+
+GraphBuilder::GraphBuilder(size_t dof, size_t num_states)
+    : dof_(dof), num_states_(num_states), initialised_(num_states, false) {
+  if (dof == 0) throw std::invalid_argument("GraphBuilder: dof must be at least 1");
+  if (num_states < 2) throw std::invalid_argument("GraphBuilder: at least 2 support states needed");
+}
+
+Vector GraphBuilder::toVector(rust::Slice<const double> values, const char* what) const {
+  if (values.size() != dof_) {
+    std::ostringstream msg;
+    msg << what << ": expected " << dof_ << " values, got " << values.size();
+    throw std::invalid_argument(msg.str());
+  }
+  Vector v = sliceToVector(values);
+  if (!v.allFinite()) {
+    std::ostringstream msg;
+    msg << what << ": non-finite value";
+    throw std::invalid_argument(msg.str());
+  }
+  return v;
+}
+
+void GraphBuilder::checkState(size_t state, const char* what) const {
+  if (state >= num_states_) {
+    std::ostringstream msg;
+    msg << what << ": state " << state << " out of range (the graph has " << num_states_
+        << " support states)";
+    throw std::out_of_range(msg.str());
+  }
+}
+
+void GraphBuilder::add_joint_prior(bool velocity, size_t state, rust::Slice<const double> mean,
+                                   double sigma) {
+  const char* what = velocity ? "velocity prior" : "position prior";
+  checkState(state, what);
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+    std::ostringstream msg;
+    msg << what << ": sigma must be finite and > 0, got " << sigma;
+    throw std::invalid_argument(msg.str());
+  }
+  const Vector mu = toVector(mean, what);
+  const gtsam::Key key = velocity ? velKey(state) : poseKey(state);
+  graph_.emplace_shared<gtsam::PriorFactor<Vector>>(
+      key, mu, gtsam::noiseModel::Isotropic::Sigma(static_cast<size_t>(mu.size()), sigma));
+}
+
+void GraphBuilder::add_gp_prior_linear(size_t from_state, double delta_t,
+                                       rust::Slice<const double> qc) {
+  checkState(from_state + 1, "GaussianProcessPriorLinear");
+  const Matrix Qc = columnMajorSquare(qc, "GaussianProcessPriorLinear Qc");
+  checkQc(Qc, dof_, "GaussianProcessPriorLinear");
+  graph_.emplace_shared<GaussianProcessPriorLinear>(poseKey(from_state), velKey(from_state),
+                                                    poseKey(from_state + 1),
+                                                    velKey(from_state + 1), delta_t, Qc);
+}
+
+void GraphBuilder::set_initial(size_t state, rust::Slice<const double> q,
+                               rust::Slice<const double> qd) {
+  checkState(state, "initial values");
+  const Vector qv = toVector(q, "initial q");
+  const Vector qdv = toVector(qd, "initial qd");
+  initial_.insert_or_assign(poseKey(state), qv);
+  initial_.insert_or_assign(velKey(state), qdv);
+  initialised_[state] = true;
+}
+
+SolveOutput GraphBuilder::optimize(const SolveSettings& settings) const {
+  for (size_t i = 0; i < num_states_; ++i) {
+    if (!initialised_[i]) {
+      std::ostringstream msg;
+      msg << "initial values: state " << i << " was not set";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+  SolveOutput out;
+  out.initial_error = graph_.error(initial_);
+  size_t iterations = 0;
+  const gtsam::Values result = runOptimizer(graph_, initial_, settings, iterations);
+  out.iterations = iterations;
+  out.final_error = graph_.error(result);
+  for (size_t i = 0; i < num_states_; ++i) {
+    append(result.at<Vector>(poseKey(i)), out.positions);
+    append(result.at<Vector>(velKey(i)), out.velocities);
+  }
+  for (const auto& factor : graph_) out.factor_errors.push_back(factor->error(result));
+  return out;
+}
+
+std::unique_ptr<GraphBuilder> new_graph_builder(size_t dof, size_t num_states) {
+  return std::make_unique<GraphBuilder>(dof, num_states);
+}
+
+FactorEvaluation evaluate_gp_prior_linear(double delta_t, rust::Slice<const double> qc,
+                                          rust::Slice<const double> x1,
+                                          rust::Slice<const double> v1,
+                                          rust::Slice<const double> x2,
+                                          rust::Slice<const double> v2) {
+  const Matrix Qc = columnMajorSquare(qc, "GaussianProcessPriorLinear Qc");
+  const GaussianProcessPriorLinear factor(poseKey(0), velKey(0), poseKey(1), velKey(1), delta_t,
+                                          Qc);
+  Matrix H1, H2, H3, H4;
+  const Vector e = factor.evaluateError(sliceToVector(x1), sliceToVector(v1), sliceToVector(x2),
+                                        sliceToVector(v2), H1, H2, H3, H4);
+  FactorEvaluation out;
+  append(e, out.error);
+  const Vector w = factor.noiseModel()->whiten(e);
+  append(w, out.whitened_error);
+  for (const Matrix* H : {&H1, &H2, &H3, &H4}) appendColumnMajor(*H, out.jacobians);
+  gtsam::Values values;
+  values.insert(poseKey(0), sliceToVector(x1));
+  values.insert(velKey(0), sliceToVector(v1));
+  values.insert(poseKey(1), sliceToVector(x2));
+  values.insert(velKey(1), sliceToVector(v2));
+  out.cost = factor.error(values);
+  return out;
+}
+
+}  // namespace bridge
+}  // namespace clamp

@@ -1,0 +1,69 @@
+// The cxx bridge's C++ half: Rust describes a factor graph through GraphBuilder, GTSAM optimises
+// it, and the result is copied back. Every input is copied on the way in, so nothing here refers
+// to Rust memory after a call returns. Not a public header: C++ users use include/clamp/ directly.
+#pragma once
+
+#include "rust/cxx.h"
+
+#include <gtsam/nonlinear/NonlinearFactorGraph.h>
+#include <gtsam/nonlinear/Values.h>
+
+#include <exception>
+#include <memory>
+#include <vector>
+
+// Every exception, not only std::exception, becomes a Rust Err instead of terminating the process.
+namespace rust {
+namespace behavior {
+template <typename Try, typename Fail>
+static void trycatch(Try&& func, Fail&& fail) noexcept try {
+  func();
+} catch (const std::exception& e) {
+  fail(e.what());
+} catch (...) {
+  fail("unknown C++ exception (not derived from std::exception)");
+}
+}  // namespace behavior
+}  // namespace rust
+
+namespace clamp {
+namespace bridge {
+
+struct SolveSettings;
+struct SolveOutput;
+struct FactorEvaluation;
+
+class GraphBuilder {
+ public:
+  GraphBuilder(size_t dof, size_t num_states);
+
+  /// Isotropic Gaussian prior on q_state (velocity = false) or q̇_state (velocity = true).
+  void add_joint_prior(bool velocity, size_t state, rust::Slice<const double> mean, double sigma);
+  /// GaussianProcessPriorLinear between states from_state and from_state + 1; qc column-major.
+  void add_gp_prior_linear(size_t from_state, double delta_t, rust::Slice<const double> qc);
+  void set_initial(size_t state, rust::Slice<const double> q, rust::Slice<const double> qd);
+  SolveOutput optimize(const SolveSettings& settings) const;
+
+ private:
+  gtsam::Vector toVector(rust::Slice<const double> values, const char* what) const;
+  void checkState(size_t state, const char* what) const;
+
+  size_t dof_;
+  size_t num_states_;
+  gtsam::NonlinearFactorGraph graph_;
+  gtsam::Values initial_;
+  std::vector<bool> initialised_;
+};
+
+std::unique_ptr<GraphBuilder> new_graph_builder(size_t dof, size_t num_states);
+
+/// One GaussianProcessPriorLinear evaluated at (x1, v1, x2, v2): raw and whitened error, its
+/// four Jacobians (column-major, concatenated) and GTSAM's cost 0.5‖whitened‖².
+FactorEvaluation evaluate_gp_prior_linear(double delta_t, rust::Slice<const double> qc,
+                                          rust::Slice<const double> x1,
+                                          rust::Slice<const double> v1,
+                                          rust::Slice<const double> x2,
+                                          rust::Slice<const double> v2);
+
+}  // namespace bridge
+}  // namespace clamp

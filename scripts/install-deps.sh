@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# Installs the system packages clamp builds against (SPEC §8): cmake, pkg-config, a C++ compiler,
+# Eigen 3.4, FCL 0.7, GTSAM 4.2 and the Boost/TBB headers GTSAM's headers include.
+#
+# - Debian 13 (trixie) and newer, Ubuntu 24.04 and newer: everything from the distribution's archive.
+# - Debian 12 (bookworm): GTSAM is not in bookworm, so Debian 13's archive is added at pin priority
+#   100 (never chosen unless asked for) and GTSAM with its Boost/TBB is taken from it with `-t trixie`.
+#
+# Idempotent: when every package is already installed it only checks and exits, without touching apt.
+# Works as root or through sudo. Set CLAMP_DEPS_DRY_RUN=1 to print what would be installed.
+set -euo pipefail
+
+say() { printf 'install-deps: %s\n' "$*"; }
+die() { printf 'install-deps: error: %s\n' "$*" >&2; exit 1; }
+
+if [ "$(id -u)" -eq 0 ]; then
+  SUDO=()
+elif command -v sudo >/dev/null 2>&1; then
+  SUDO=(sudo)
+else
+  die "run as root or install sudo: apt-get needs root to install packages"
+fi
+
+[ -r /etc/os-release ] || die "/etc/os-release is missing; cannot tell which distribution this is"
+# shellcheck disable=SC1091
+. /etc/os-release
+OS_ID=${ID:-unknown}
+OS_VERSION=${VERSION_ID:-unknown}
+OS_CODENAME=${VERSION_CODENAME:-}
+
+# Packages common to every supported system.
+BASE_PKGS=(cmake pkg-config g++ make libeigen3-dev libfcl-dev)
+# GTSAM and the headers its own headers pull in.
+GTSAM_PKGS=(libgtsam-dev libboost-dev libtbb-dev)
+BACKPORT_SUITE=""
+
+case "$OS_ID:$OS_VERSION" in
+  debian:12)
+    BACKPORT_SUITE=trixie ;;
+  debian:13|debian:14|debian:unknown)
+    # testing/sid report no VERSION_ID; their archive carries libgtsam-dev.
+    ;;
+  ubuntu:24.04|ubuntu:24.10|ubuntu:25.04|ubuntu:25.10|ubuntu:26.04)
+    ;;
+  *)
+    die "unsupported system '$OS_ID $OS_VERSION' (${PRETTY_NAME:-?}). Supported: Debian 12 (GTSAM from Debian 13 pinned at priority 100), Debian 13+, Ubuntu 24.04+. Elsewhere install cmake, pkg-config, Eigen 3.4, FCL 0.7 and GTSAM 4.2 by hand." ;;
+esac
+
+missing=()
+for p in "${BASE_PKGS[@]}" "${GTSAM_PKGS[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  say "all system dependencies are present ($OS_ID $OS_VERSION): ${BASE_PKGS[*]} ${GTSAM_PKGS[*]}"
+  exit 0
+fi
+
+say "missing on $OS_ID $OS_VERSION: ${missing[*]}"
+if [ "${CLAMP_DEPS_DRY_RUN:-0}" = 1 ]; then
+  say "dry run: nothing installed"
+  exit 0
+fi
+
+export DEBIAN_FRONTEND=noninteractive
+
+if [ -n "$BACKPORT_SUITE" ]; then
+  list=/etc/apt/sources.list.d/clamp-$BACKPORT_SUITE.sources
+  pin=/etc/apt/preferences.d/clamp-$BACKPORT_SUITE
+  if [ ! -f "$list" ]; then
+    say "adding Debian $BACKPORT_SUITE's archive at $list (pinned at priority 100 in $pin)"
+    printf 'Types: deb\nURIs: http://deb.debian.org/debian\nSuites: %s\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' \
+      "$BACKPORT_SUITE" | "${SUDO[@]}" tee "$list" >/dev/null
+  fi
+  if [ ! -f "$pin" ]; then
+    printf 'Package: *\nPin: release n=%s\nPin-Priority: 100\n' "$BACKPORT_SUITE" | "${SUDO[@]}" tee "$pin" >/dev/null
+  fi
+fi
+
+say "apt-get update"
+"${SUDO[@]}" apt-get update -qq || die "apt-get update failed; check the network and /etc/apt/sources.list.d"
+
+base_missing=()
+gtsam_missing=()
+for p in "${missing[@]}"; do
+  case " ${GTSAM_PKGS[*]} " in
+    *" $p "*) gtsam_missing+=("$p") ;;
+    *) base_missing+=("$p") ;;
+  esac
+done
+
+if [ ${#base_missing[@]} -gt 0 ]; then
+  say "installing ${base_missing[*]}"
+  "${SUDO[@]}" apt-get install -y -q --no-install-recommends "${base_missing[@]}" \
+    || die "apt-get install ${base_missing[*]} failed"
+fi
+if [ ${#gtsam_missing[@]} -gt 0 ]; then
+  if [ -n "$BACKPORT_SUITE" ]; then
+    # GTSAM, Boost and TBB must come from one release so their ABIs match; all three from trixie.
+    say "installing from $BACKPORT_SUITE: ${GTSAM_PKGS[*]}"
+    "${SUDO[@]}" apt-get install -y -q --no-install-recommends -t "$BACKPORT_SUITE" "${GTSAM_PKGS[@]}" \
+      || die "apt-get install -t $BACKPORT_SUITE ${GTSAM_PKGS[*]} failed"
+  else
+    say "installing ${gtsam_missing[*]}"
+    "${SUDO[@]}" apt-get install -y -q --no-install-recommends "${gtsam_missing[@]}" \
+      || die "apt-get install ${gtsam_missing[*]} failed"
+  fi
+fi
+
+say "done: $(dpkg-query -W -f='${Package} ${Version}\n' libgtsam-dev libeigen3-dev libfcl-dev 2>/dev/null | tr '\n' ';')"

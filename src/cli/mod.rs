@@ -1,0 +1,43 @@
+//! The `clamp` command line: one file per subcommand, each mapping its flags one to one onto the
+//! library's settings structs.
+
+mod args;
+mod plan;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "clamp",
+    version,
+    about = "Learn robot skills from demonstrations and plan trajectories by MAP inference on factor graphs",
+    long_about = "clamp turns trajectory generation into MAP inference on a factor graph: Gaussian-process \
+                  priors over joint-space trajectories plus likelihood factors, optimised by GTSAM's \
+                  Levenberg-Marquardt (CLAMP, CoRL 2017; GPMP2)."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    Plan(plan::PlanArgs),
+}
+
+/// Runs the command line; errors are printed with their causes and give exit code 1 (clap's own
+/// usage errors give 2).
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Plan(args) => plan::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("clamp: error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,135 @@
+//! The constant-velocity (white-noise-on-acceleration) Gaussian-process motion model, the Rust
+//! twin of `include/clamp/gp/GPutils.h`.
+//!
+//! State θ = [q; q̇], q ∈ Rⁿ. Over an interval τ: θ(t + τ) = Φ(τ) θ(t) + w, w ~ N(0, Q(τ)), with
+//! Φ(τ) = [[I, τI], [0, I]] and Q(τ) = [[τ³/3 Qc, τ²/2 Qc], [τ²/2 Qc, τ Qc]].
+
+use nalgebra::{DMatrix, DVector};
+
+/// Φ(τ), 2n × 2n.
+pub fn transition(dof: usize, tau: f64) -> DMatrix<f64> {
+    let mut phi = DMatrix::identity(2 * dof, 2 * dof);
+    phi.view_mut((0, dof), (dof, dof)).fill_diagonal(tau);
+    phi
+}
+
+fn blocks(m: &DMatrix<f64>, a: f64, b: f64, c: f64) -> DMatrix<f64> {
+    let n = m.nrows();
+    let mut out = DMatrix::zeros(2 * n, 2 * n);
+    out.view_mut((0, 0), (n, n)).copy_from(&(m * a));
+    out.view_mut((0, n), (n, n)).copy_from(&(m * b));
+    out.view_mut((n, 0), (n, n)).copy_from(&(m * b));
+    out.view_mut((n, n), (n, n)).copy_from(&(m * c));
+    out
+}
+
+/// Q(τ) for the acceleration power-spectral density `qc` (n × n).
+pub fn process_covariance(qc: &DMatrix<f64>, tau: f64) -> DMatrix<f64> {
+    blocks(qc, tau.powi(3) / 3.0, tau.powi(2) / 2.0, tau)
+}
+
+/// Q(τ)⁻¹ in closed form, [[12/τ³ Qc⁻¹, −6/τ² Qc⁻¹], [−6/τ² Qc⁻¹, 4/τ Qc⁻¹]]; `None` if Qc is
+/// singular.
+pub fn process_precision(qc: &DMatrix<f64>, tau: f64) -> Option<DMatrix<f64>> {
+    let qc_inv = qc.clone().try_inverse()?;
+    Some(blocks(&qc_inv, 12.0 / tau.powi(3), -6.0 / tau.powi(2), 4.0 / tau))
+}
+
+/// The GP prior's unwhitened error between consecutive states, Φ(Δt)[q1; q̇1] − [q2; q̇2].
+pub fn prior_error(
+    delta_t: f64,
+    q1: &DVector<f64>,
+    qd1: &DVector<f64>,
+    q2: &DVector<f64>,
+    qd2: &DVector<f64>,
+) -> DVector<f64> {
+    let n = q1.len();
+    let mut e = DVector::zeros(2 * n);
+    e.rows_mut(0, n).copy_from(&(q1 + qd1 * delta_t - q2));
+    e.rows_mut(n, n).copy_from(&(qd1 - qd2));
+    e
+}
+
+/// Whether `m` is square, finite, symmetric (to 1e-12 relative) and positive definite.
+pub fn is_symmetric_positive_definite(m: &DMatrix<f64>) -> bool {
+    if m.nrows() == 0 || !m.is_square() || m.iter().any(|v| !v.is_finite()) {
+        return false;
+    }
+    let scale = m.amax().max(1.0);
+    if (m - m.transpose()).amax() > 1e-12 * scale {
+        return false;
+    }
+    m.clone().cholesky().is_some()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn random_spd(n: usize, seed: u64) -> DMatrix<f64> {
+        let mut s = seed;
+        let a = DMatrix::from_fn(n, n, |_, _| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        });
+        &a * a.transpose() + DMatrix::identity(n, n) * 0.5
+    }
+
+    #[test]
+    fn closed_form_precision_inverts_process_covariance() {
+        for (n, tau) in [(1, 0.1), (3, 0.2), (7, 1.5)] {
+            let qc = random_spd(n, n as u64);
+            let q = process_covariance(&qc, tau);
+            let q_inv = process_precision(&qc, tau).unwrap();
+            assert_relative_eq!(&q * &q_inv, DMatrix::identity(2 * n, 2 * n), epsilon = 1e-9);
+        }
+    }
+
+    #[test]
+    fn process_covariance_is_the_integral_of_the_transition_noise() {
+        // Q(τ) = ∫₀^τ Φ(s) L Qc Lᵀ Φ(s)ᵀ ds with L = [0; I]; integrate numerically (Simpson).
+        let n = 2;
+        let qc = random_spd(n, 7);
+        let tau = 0.7;
+        let steps = 200;
+        let h = tau / steps as f64;
+        let mut l = DMatrix::zeros(2 * n, n);
+        l.view_mut((n, 0), (n, n)).fill_diagonal(1.0);
+        let integrand = |s: f64| {
+            let phi = transition(n, s);
+            &phi * &l * &qc * l.transpose() * phi.transpose()
+        };
+        let mut sum = integrand(0.0) + integrand(tau);
+        for k in 1..steps {
+            let w = if k % 2 == 1 { 4.0 } else { 2.0 };
+            sum += integrand(k as f64 * h) * w;
+        }
+        let numeric = sum * (h / 3.0);
+        assert_relative_eq!(numeric, process_covariance(&qc, tau), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn transition_composes_over_intervals() {
+        let a = transition(3, 0.3);
+        let b = transition(3, 0.5);
+        assert_relative_eq!(&a * &b, transition(3, 0.8), epsilon = 1e-15);
+    }
+
+    #[test]
+    fn prior_error_is_zero_on_constant_velocity_motion() {
+        let q1 = DVector::from_vec(vec![0.1, -0.4]);
+        let qd = DVector::from_vec(vec![1.5, 2.0]);
+        let q2 = &q1 + &qd * 0.25;
+        assert_relative_eq!(prior_error(0.25, &q1, &qd, &q2, &qd).amax(), 0.0, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn spd_check_rejects_bad_matrices() {
+        assert!(is_symmetric_positive_definite(&DMatrix::identity(3, 3)));
+        assert!(!is_symmetric_positive_definite(&DMatrix::zeros(0, 0)));
+        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0])));
+        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])));
+        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(1, 1, &[f64::NAN])));
+    }
+}

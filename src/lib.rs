@@ -1,0 +1,24 @@
+//! clamp: teach a robot a skill from a few demonstrations and reproduce it in new situations, as
+//! MAP inference on a factor graph (CLAMP, Rana et al., CoRL 2017), and plan as GPMP2 does.
+//!
+//! Data flows one way through the modules:
+//! - [`gp`] holds the constant-velocity Gaussian-process motion model (Φ, Q, Q⁻¹) that the
+//!   smoothness prior and the GP interpolation are built on.
+//! - [`problem`] describes a trajectory-optimisation problem as plain data: the number of support
+//!   states, Δt, and a list of factor specifications; it also builds GPMP2-style planning problems
+//!   and initial trajectories.
+//! - [`solver`] answers a [`problem::Problem`] from an initial [`trajectory::Trajectory`]:
+//!   [`solver::gtsam`] (feature `gtsam`) hands it to the C++ factor library in `cpp/` and
+//!   `include/clamp/` and runs GTSAM's optimisers through a `cxx` bridge.
+//! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form.
+//! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
+//!
+//! Conventions (SPEC §3): support states i = 0..=N at t_i = i·Δt; state i is the pair (q_i, q̇_i),
+//! GTSAM keys `Symbol('x', i)` and `Symbol('v', i)`; SI units, radians; matrices cross the FFI
+//! column-major.
+
+pub mod cli;
+pub mod gp;
+pub mod problem;
+pub mod solver;
+pub mod trajectory;

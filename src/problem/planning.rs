@@ -1,0 +1,123 @@
+//! GPMP2-style planning problems (`BatchTrajOptimize`): joint and velocity priors at both ends and
+//! a constant-velocity GP prior on every interval. Obstacle and limit factors join this graph once
+//! robots and fields exist; without them the problem is GP interpolation between two joint states,
+//! whose answer is the minimum-acceleration (cubic) trajectory.
+
+use super::{Factor, GaussianProcessPriorLinear, JointPrior, Problem, ProblemError, StateVariable};
+use nalgebra::{DMatrix, DVector};
+
+/// GPMP2's `TrajOptimizerSetting`, field for field where the field exists here.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanningSettings {
+    /// Number of intervals N (GPMP2 `total_step`); the trajectory has N + 1 support states.
+    pub total_step: usize,
+    /// Duration of the whole trajectory, seconds (GPMP2 `total_time`); Δt = total_time / N.
+    pub total_time: f64,
+    /// Acceleration power-spectral density of the GP prior, n × n (GPMP2 `Qc_model`); `None`
+    /// means the identity, GPMP2's default.
+    pub qc: Option<DMatrix<f64>>,
+    /// σ of the start and goal configuration priors (GPMP2 `conf_prior_model`).
+    pub conf_prior_sigma: f64,
+    /// σ of the start and goal velocity priors (GPMP2 `vel_prior_model`).
+    pub vel_prior_sigma: f64,
+}
+
+impl Default for PlanningSettings {
+    fn default() -> Self {
+        Self { total_step: 10, total_time: 1.0, qc: None, conf_prior_sigma: 1e-4, vel_prior_sigma: 1e-4 }
+    }
+}
+
+impl PlanningSettings {
+    pub fn delta_t(&self) -> f64 {
+        self.total_time / self.total_step as f64
+    }
+}
+
+/// A joint state at one end of the trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Boundary {
+    pub conf: DVector<f64>,
+    pub vel: DVector<f64>,
+}
+
+impl Boundary {
+    /// At rest at `conf`.
+    pub fn at_rest(conf: DVector<f64>) -> Self {
+        let vel = DVector::zeros(conf.len());
+        Self { conf, vel }
+    }
+}
+
+/// The planning graph between `start` and `goal` without obstacles.
+pub fn planning_problem(
+    start: &Boundary,
+    goal: &Boundary,
+    settings: &PlanningSettings,
+) -> Result<Problem, ProblemError> {
+    let dof = start.conf.len();
+    for (field, v) in [
+        ("start velocity", start.vel.len()),
+        ("goal configuration", goal.conf.len()),
+        ("goal velocity", goal.vel.len()),
+    ] {
+        if v != dof {
+            return Err(ProblemError::InvalidSetting {
+                field: "boundary",
+                value: format!("{field} has {v} values"),
+                reason: format!("the start configuration has {dof}; all four must match"),
+            });
+        }
+    }
+    if !(settings.total_time > 0.0 && settings.total_time.is_finite()) {
+        return Err(ProblemError::InvalidSetting {
+            field: "total_time",
+            value: settings.total_time.to_string(),
+            reason: "must be finite and > 0".into(),
+        });
+    }
+    let mut problem = Problem::new(dof, settings.total_step, settings.delta_t())?;
+    let last = settings.total_step;
+    let qc = settings.qc.clone().unwrap_or_else(|| DMatrix::identity(dof, dof));
+    let priors = [
+        (0, StateVariable::Position, &start.conf, settings.conf_prior_sigma),
+        (0, StateVariable::Velocity, &start.vel, settings.vel_prior_sigma),
+        (last, StateVariable::Position, &goal.conf, settings.conf_prior_sigma),
+        (last, StateVariable::Velocity, &goal.vel, settings.vel_prior_sigma),
+    ];
+    for (state, variable, mean, sigma) in priors {
+        problem.add(Factor::JointPrior(JointPrior { state, variable, mean: mean.clone(), sigma }))?;
+    }
+    for from_state in 0..last {
+        problem.add(Factor::GaussianProcessPriorLinear(GaussianProcessPriorLinear {
+            from_state,
+            qc: qc.clone(),
+        }))?;
+    }
+    Ok(problem)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_planning_graph_has_four_priors_and_one_gp_prior_per_interval() {
+        let start = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.0, 0.0]));
+        let goal = Boundary::at_rest(DVector::from_vec(vec![1.0, 2.0, 3.0]));
+        let p = planning_problem(&start, &goal, &PlanningSettings::default()).unwrap();
+        assert_eq!(p.num_states(), 11);
+        assert!((p.delta_t() - 0.1).abs() < 1e-15);
+        let kinds: Vec<_> = p.factors().iter().map(|f| f.kind()).collect();
+        assert_eq!(kinds.iter().filter(|k| **k == "GaussianProcessPriorLinear").count(), 10);
+        assert_eq!(kinds.len(), 14);
+    }
+
+    #[test]
+    fn mismatched_boundaries_are_rejected() {
+        let start = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.0]));
+        let goal = Boundary::at_rest(DVector::from_vec(vec![1.0]));
+        let err = planning_problem(&start, &goal, &PlanningSettings::default()).unwrap_err();
+        assert!(err.to_string().contains("goal configuration has 1 values"), "{err}");
+    }
+}

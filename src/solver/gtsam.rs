@@ -1,0 +1,225 @@
+//! The GTSAM backend: the problem becomes a `gtsam::NonlinearFactorGraph` of the C++ factors in
+//! `include/clamp/`, built and optimised in `cpp/bridge/graph.cc`. Every value is copied into C++
+//! before the call and out of it after, so no reference into Rust memory outlives a call, and
+//! every C++ exception comes back as [`SolverError::Gtsam`] with its message.
+
+use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
+use crate::problem::{Factor, Problem, StateVariable};
+use crate::trajectory::Trajectory;
+use nalgebra::{DMatrix, DVector};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+#[cxx::bridge(namespace = "clamp::bridge")]
+mod ffi {
+    enum Optimizer {
+        LevenbergMarquardt,
+        GaussNewton,
+        Dogleg,
+    }
+
+    struct SolveSettings {
+        optimizer: Optimizer,
+        lambda_initial: f64,
+        lambda_factor: f64,
+        lambda_upper_bound: f64,
+        lambda_lower_bound: f64,
+        max_iterations: u32,
+        relative_error_tol: f64,
+        absolute_error_tol: f64,
+    }
+
+    struct SolveOutput {
+        /// q of every state, state after state.
+        positions: Vec<f64>,
+        /// q̇ of every state, state after state.
+        velocities: Vec<f64>,
+        iterations: usize,
+        initial_error: f64,
+        final_error: f64,
+        /// ½‖whitened error‖² of every factor at the solution, in the order they were added.
+        factor_errors: Vec<f64>,
+    }
+
+    struct FactorEvaluation {
+        error: Vec<f64>,
+        whitened_error: Vec<f64>,
+        /// The Jacobian blocks, one per key in the factor's key order, each column-major.
+        jacobians: Vec<f64>,
+        cost: f64,
+    }
+
+    unsafe extern "C++" {
+        include!("clamp/cpp/bridge/graph.h");
+
+        type GraphBuilder;
+
+        fn new_graph_builder(dof: usize, num_states: usize) -> Result<UniquePtr<GraphBuilder>>;
+        fn add_joint_prior(
+            self: Pin<&mut GraphBuilder>,
+            velocity: bool,
+            state: usize,
+            mean: &[f64],
+            sigma: f64,
+        ) -> Result<()>;
+        fn add_gp_prior_linear(
+            self: Pin<&mut GraphBuilder>,
+            from_state: usize,
+            delta_t: f64,
+            qc: &[f64],
+        ) -> Result<()>;
+        fn set_initial(self: Pin<&mut GraphBuilder>, state: usize, q: &[f64], qd: &[f64]) -> Result<()>;
+        fn optimize(self: &GraphBuilder, settings: &SolveSettings) -> Result<SolveOutput>;
+
+        fn evaluate_gp_prior_linear(
+            delta_t: f64,
+            qc: &[f64],
+            x1: &[f64],
+            v1: &[f64],
+            x2: &[f64],
+            v2: &[f64],
+        ) -> Result<FactorEvaluation>;
+    }
+}
+
+fn gtsam_err(e: cxx::Exception) -> SolverError {
+    SolverError::Gtsam(e.what().to_string())
+}
+
+fn ffi_settings(s: &SolverSettings) -> ffi::SolveSettings {
+    ffi::SolveSettings {
+        optimizer: match s.optimizer {
+            Optimizer::LevenbergMarquardt => ffi::Optimizer::LevenbergMarquardt,
+            Optimizer::GaussNewton => ffi::Optimizer::GaussNewton,
+            Optimizer::Dogleg => ffi::Optimizer::Dogleg,
+        },
+        lambda_initial: s.lambda_initial,
+        lambda_factor: s.lambda_factor,
+        lambda_upper_bound: s.lambda_upper_bound,
+        lambda_lower_bound: s.lambda_lower_bound,
+        max_iterations: s.max_iterations,
+        relative_error_tol: s.relative_error_tol,
+        absolute_error_tol: s.absolute_error_tol,
+    }
+}
+
+/// Optimises `problem` from `initial` with GTSAM.
+pub fn solve(
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+) -> Result<Solution, SolverError> {
+    settings.validate()?;
+    check_initial(problem, initial)?;
+    let started = Instant::now();
+    let mut graph = ffi::new_graph_builder(problem.dof(), problem.num_states()).map_err(gtsam_err)?;
+    for factor in problem.factors() {
+        match factor {
+            Factor::JointPrior(p) => graph.pin_mut().add_joint_prior(
+                p.variable == StateVariable::Velocity,
+                p.state,
+                p.mean.as_slice(),
+                p.sigma,
+            ),
+            Factor::GaussianProcessPriorLinear(g) => {
+                graph.pin_mut().add_gp_prior_linear(g.from_state, problem.delta_t(), g.qc.as_slice())
+            }
+        }
+        .map_err(gtsam_err)?;
+    }
+    for (i, (q, qd)) in initial.positions.iter().zip(&initial.velocities).enumerate() {
+        graph.pin_mut().set_initial(i, q.as_slice(), qd.as_slice()).map_err(gtsam_err)?;
+    }
+    let out = graph.optimize(&ffi_settings(settings)).map_err(gtsam_err)?;
+    let solve_ms = started.elapsed().as_secs_f64() * 1e3;
+
+    let n = problem.dof();
+    let states = |flat: &[f64]| flat.chunks(n).map(DVector::from_column_slice).collect::<Vec<_>>();
+    let trajectory =
+        Trajectory::new(problem.delta_t(), states(&out.positions), states(&out.velocities))?;
+    let mut errors = BTreeMap::new();
+    for (factor, e) in problem.factors().iter().zip(&out.factor_errors) {
+        *errors.entry(factor.kind().to_string()).or_insert(0.0) += e;
+    }
+    Ok(Solution {
+        trajectory,
+        iterations: out.iterations,
+        initial_error: out.initial_error,
+        final_error: out.final_error,
+        errors,
+        solve_ms,
+    })
+}
+
+/// One factor's value as the C++ implementation computes it.
+#[derive(Clone, Debug)]
+pub struct FactorEvaluation {
+    /// Unwhitened error.
+    pub error: DVector<f64>,
+    /// Error whitened by the factor's noise model.
+    pub whitened_error: DVector<f64>,
+    /// ∂(unwhitened error)/∂(each key), in the factor's key order.
+    pub jacobians: Vec<DMatrix<f64>>,
+    /// GTSAM's factor error ½‖whitened error‖².
+    pub cost: f64,
+}
+
+/// Evaluates the C++ `clamp::GaussianProcessPriorLinear` at (q1, q̇1, q2, q̇2).
+pub fn evaluate_gp_prior_linear(
+    delta_t: f64,
+    qc: &DMatrix<f64>,
+    q1: &DVector<f64>,
+    qd1: &DVector<f64>,
+    q2: &DVector<f64>,
+    qd2: &DVector<f64>,
+) -> Result<FactorEvaluation, SolverError> {
+    let out = ffi::evaluate_gp_prior_linear(
+        delta_t,
+        qc.as_slice(),
+        q1.as_slice(),
+        qd1.as_slice(),
+        q2.as_slice(),
+        qd2.as_slice(),
+    )
+    .map_err(gtsam_err)?;
+    let rows = out.error.len();
+    let cols = [q1.len(), qd1.len(), q2.len(), qd2.len()];
+    let mut jacobians = Vec::with_capacity(4);
+    let mut offset = 0;
+    for c in cols {
+        let block = out.jacobians.get(offset..offset + rows * c).ok_or_else(|| {
+            SolverError::Gtsam("GaussianProcessPriorLinear returned short Jacobians".into())
+        })?;
+        jacobians.push(DMatrix::from_column_slice(rows, c, block));
+        offset += rows * c;
+    }
+    Ok(FactorEvaluation {
+        error: DVector::from_vec(out.error),
+        whitened_error: DVector::from_vec(out.whitened_error),
+        jacobians,
+        cost: out.cost,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn invalid_input_reaching_cpp_comes_back_as_an_error_with_its_message() {
+        // Bypass the Rust-side checks: hand the C++ builder a state that does not exist.
+        let mut graph = ffi::new_graph_builder(2, 3).unwrap();
+        let err = graph.pin_mut().add_joint_prior(false, 7, &[0.0, 0.0], 1e-3).unwrap_err();
+        assert!(err.what().contains("state 7 out of range"), "{}", err.what());
+        let err = graph.pin_mut().add_gp_prior_linear(0, 0.1, &[1.0, 0.0, 0.0]).unwrap_err();
+        assert!(err.what().contains("expected a square matrix"), "{}", err.what());
+        let err = graph.pin_mut().add_gp_prior_linear(0, 0.1, &[1.0, 2.0, 2.0, 1.0]).unwrap_err();
+        assert!(err.what().contains("positive definite"), "{}", err.what());
+        let err = graph.pin_mut().add_gp_prior_linear(0, -0.1, &[1.0, 0.0, 0.0, 1.0]).unwrap_err();
+        assert!(err.what().contains("delta_t must be finite and > 0"), "{}", err.what());
+        let err = ffi::new_graph_builder(0, 3).unwrap_err();
+        assert!(err.what().contains("dof must be at least 1"), "{}", err.what());
+        let err = graph.optimize(&ffi_settings(&SolverSettings::default())).unwrap_err();
+        assert!(err.what().contains("state 0 was not set"), "{}", err.what());
+    }
+}

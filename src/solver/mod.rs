@@ -1,0 +1,142 @@
+//! Solvers for a [`Problem`]: settings, the solution they return, and their errors.
+//!
+//! [`gtsam`] (feature `gtsam`) builds the problem as a GTSAM factor graph of the C++ factors in
+//! `include/clamp/` and runs GTSAM's optimiser on it.
+
+#[cfg(feature = "gtsam")]
+pub mod gtsam;
+
+use crate::problem::Problem;
+use crate::trajectory::{Trajectory, TrajectoryError};
+use std::collections::BTreeMap;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Optimizer {
+    LevenbergMarquardt,
+    GaussNewton,
+    Dogleg,
+}
+
+impl Optimizer {
+    pub fn name(self) -> &'static str {
+        match self {
+            Optimizer::LevenbergMarquardt => "lm",
+            Optimizer::GaussNewton => "gn",
+            Optimizer::Dogleg => "dogleg",
+        }
+    }
+}
+
+/// Optimiser settings with GTSAM's meaning; `Default` is GTSAM's `LevenbergMarquardtParams`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SolverSettings {
+    pub optimizer: Optimizer,
+    /// LM: initial damping λ.
+    pub lambda_initial: f64,
+    /// LM: factor λ is multiplied or divided by after a rejected or accepted step.
+    pub lambda_factor: f64,
+    /// LM: λ above which the optimiser gives up.
+    pub lambda_upper_bound: f64,
+    /// LM: smallest λ.
+    pub lambda_lower_bound: f64,
+    pub max_iterations: u32,
+    /// Stop when the relative decrease of the error is below this.
+    pub relative_error_tol: f64,
+    /// Stop when the absolute decrease of the error is below this.
+    pub absolute_error_tol: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            optimizer: Optimizer::LevenbergMarquardt,
+            lambda_initial: 1e-5,
+            lambda_factor: 10.0,
+            lambda_upper_bound: 1e5,
+            lambda_lower_bound: 0.0,
+            max_iterations: 100,
+            relative_error_tol: 1e-5,
+            absolute_error_tol: 1e-5,
+        }
+    }
+}
+
+impl SolverSettings {
+    /// Checks every setting; the error names the field and its value.
+    pub fn validate(&self) -> Result<(), SolverError> {
+        let bad = |field: &'static str, value: f64, reason: &str| {
+            Err(SolverError::InvalidSetting { field, value: value.to_string(), reason: reason.into() })
+        };
+        if !(self.lambda_initial > 0.0 && self.lambda_initial.is_finite()) {
+            return bad("lambda_initial", self.lambda_initial, "must be finite and > 0");
+        }
+        if !(self.lambda_factor > 1.0 && self.lambda_factor.is_finite()) {
+            return bad("lambda_factor", self.lambda_factor, "must be finite and > 1");
+        }
+        if !(self.lambda_lower_bound >= 0.0 && self.lambda_lower_bound.is_finite()) {
+            return bad("lambda_lower_bound", self.lambda_lower_bound, "must be finite and >= 0");
+        }
+        if !(self.lambda_upper_bound > self.lambda_lower_bound) || self.lambda_upper_bound.is_nan() {
+            return bad("lambda_upper_bound", self.lambda_upper_bound, "must exceed lambda_lower_bound");
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", 0.0, "must be at least 1");
+        }
+        for (field, v) in [
+            ("relative_error_tol", self.relative_error_tol),
+            ("absolute_error_tol", self.absolute_error_tol),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return bad(field, v, "must be finite and >= 0");
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What a solver returns.
+#[derive(Clone, Debug)]
+pub struct Solution {
+    pub trajectory: Trajectory,
+    pub iterations: usize,
+    /// GTSAM's graph error, ½ Σ ‖whitened error‖², at the initial values.
+    pub initial_error: f64,
+    /// The same at the solution.
+    pub final_error: f64,
+    /// The final error split by factor kind ([`crate::problem::Factor::kind`]).
+    pub errors: BTreeMap<String, f64>,
+    /// Wall time of the solve alone (graph building included, I/O excluded), milliseconds.
+    pub solve_ms: f64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SolverError {
+    #[error("solver setting {field} = {value}: {reason}")]
+    InvalidSetting { field: &'static str, value: String, reason: String },
+    #[error("initial trajectory: {0}")]
+    InitialTrajectory(String),
+    #[error("GTSAM: {0}")]
+    Gtsam(String),
+    #[error(transparent)]
+    Trajectory(#[from] TrajectoryError),
+}
+
+/// Checks that `initial` has one state per support state of `problem`, of the right dimension.
+pub fn check_initial(problem: &Problem, initial: &Trajectory) -> Result<(), SolverError> {
+    if initial.num_states() != problem.num_states() {
+        return Err(SolverError::InitialTrajectory(format!(
+            "{} states, the problem has {}",
+            initial.num_states(),
+            problem.num_states()
+        )));
+    }
+    if initial.dof() != problem.dof() {
+        return Err(SolverError::InitialTrajectory(format!(
+            "{} dofs, the problem has {}",
+            initial.dof(),
+            problem.dof()
+        )));
+    }
+    Ok(())
+}
