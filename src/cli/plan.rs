@@ -50,16 +50,16 @@ pub struct PlanArgs {
     #[arg(long, value_name = "QD", allow_hyphen_values = true)]
     goal_vel: Option<String>,
     /// Duration of the trajectory, seconds (GPMP2 total_time)
-    #[arg(long, default_value_t = 1.0, value_name = "T")]
+    #[arg(long, default_value_t = 1.0, value_name = "T", allow_negative_numbers = true)]
     total_time: f64,
     /// Number of intervals N; the trajectory has N + 1 support states (GPMP2 total_step)
     #[arg(long, default_value_t = 10, value_name = "N")]
     steps: usize,
     /// GP acceleration PSD: one value for Qc = q·I, or one value per joint for a diagonal Qc
-    #[arg(long, default_value = "1", value_name = "Q")]
+    #[arg(long, default_value = "1", value_name = "Q", allow_hyphen_values = true)]
     qc: String,
     /// σ of the start/goal configuration and velocity priors (GPMP2 conf/vel_prior_model)
-    #[arg(long, default_value_t = 1e-4, value_name = "S")]
+    #[arg(long, default_value_t = 1e-4, value_name = "S", allow_negative_numbers = true)]
     prior_sigma: f64,
     /// Optimiser
     #[arg(long, value_enum, default_value = "dogleg")]
@@ -68,10 +68,10 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 50, value_name = "K")]
     max_iter: u32,
     /// Relative error decrease that stops the optimiser (GPMP2 rel_thresh)
-    #[arg(long, default_value_t = 1e-2, value_name = "R")]
+    #[arg(long, default_value_t = 1e-2, value_name = "R", allow_negative_numbers = true)]
     rel_thresh: f64,
     /// Initial LM damping (GTSAM lambdaInitial)
-    #[arg(long, default_value_t = 1e-5, value_name = "L")]
+    #[arg(long, default_value_t = 1e-5, value_name = "L", allow_negative_numbers = true)]
     lambda_initial: f64,
     /// Solver backend
     #[arg(long, value_enum, default_value = "gtsam")]

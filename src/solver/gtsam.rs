@@ -217,9 +217,9 @@ mod tests {
         assert!(err.what().contains("positive definite"), "{}", err.what());
         let err = graph.pin_mut().add_gp_prior_linear(0, -0.1, &[1.0, 0.0, 0.0, 1.0]).unwrap_err();
         assert!(err.what().contains("delta_t must be finite and > 0"), "{}", err.what());
-        let err = ffi::new_graph_builder(0, 3).unwrap_err();
+        let err = ffi::new_graph_builder(0, 3).err().expect("dof 0 must be rejected");
         assert!(err.what().contains("dof must be at least 1"), "{}", err.what());
-        let err = graph.optimize(&ffi_settings(&SolverSettings::default())).unwrap_err();
+        let err = graph.optimize(&ffi_settings(&SolverSettings::default())).err().expect("unset states must be rejected");
         assert!(err.what().contains("state 0 was not set"), "{}", err.what());
     }
 }

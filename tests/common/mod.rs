@@ -1,0 +1,68 @@
+//! Helpers shared by the integration tests: a small deterministic generator (tests must not
+//! depend on a seed from the environment) and random matrices.
+#![allow(dead_code)]
+
+use nalgebra::{DMatrix, DVector};
+
+pub struct Lcg(u64);
+
+impl Lcg {
+    pub fn new(seed: u64) -> Self {
+        Self(seed.wrapping_mul(0x9E3779B97F4A7C15).wrapping_add(1))
+    }
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+    pub fn vector(&mut self, n: usize, lo: f64, hi: f64) -> DVector<f64> {
+        DVector::from_fn(n, |_, _| self.uniform(lo, hi))
+    }
+    /// A random symmetric positive-definite matrix with eigenvalues bounded away from zero.
+    pub fn spd(&mut self, n: usize) -> DMatrix<f64> {
+        let a = DMatrix::from_fn(n, n, |_, _| self.uniform(-1.0, 1.0));
+        &a * a.transpose() + DMatrix::identity(n, n) * 0.3
+    }
+}
+
+/// Central-difference Jacobian of `f` at `x`.
+pub fn central_difference(
+    f: impl Fn(&DVector<f64>) -> DVector<f64>,
+    x: &DVector<f64>,
+    h: f64,
+) -> DMatrix<f64> {
+    let rows = f(x).len();
+    let mut jac = DMatrix::zeros(rows, x.len());
+    for j in 0..x.len() {
+        let mut plus = x.clone();
+        let mut minus = x.clone();
+        plus[j] += h;
+        minus[j] -= h;
+        jac.set_column(j, &((f(&plus) - f(&minus)) / (2.0 * h)));
+    }
+    jac
+}
+
+/// The cubic Hermite curve through (p0, v0) at t = 0 and (p1, v1) at t = T: the exact minimum-
+/// acceleration trajectory, which is the MAP of the constant-velocity GP prior given both ends.
+pub fn cubic_hermite(
+    p0: &DVector<f64>,
+    v0: &DVector<f64>,
+    p1: &DVector<f64>,
+    v1: &DVector<f64>,
+    total_time: f64,
+    t: f64,
+) -> (DVector<f64>, DVector<f64>) {
+    let s = t / total_time;
+    let (s2, s3) = (s * s, s * s * s);
+    let pos = p0 * (2.0 * s3 - 3.0 * s2 + 1.0)
+        + v0 * (total_time * (s3 - 2.0 * s2 + s))
+        + p1 * (-2.0 * s3 + 3.0 * s2)
+        + v1 * (total_time * (s3 - s2));
+    let vel = (p0 * (6.0 * s2 - 6.0 * s)
+        + v0 * (total_time * (3.0 * s2 - 4.0 * s + 1.0))
+        + p1 * (-6.0 * s2 + 6.0 * s)
+        + v1 * (total_time * (3.0 * s2 - 2.0 * s)))
+        / total_time;
+    (pos, vel)
+}
