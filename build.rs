@@ -2,97 +2,113 @@
 //! system's GTSAM, Eigen and Boost when the `gtsam` feature is on (the default). Without the
 //! feature nothing here runs and the crate needs no C++ at all.
 
-use std::path::{Path, PathBuf};
-
-/// The C++ sources the bridge needs; `cpp/CMakeLists.txt` builds the same list for C++ users.
-const LIBRARY_SOURCES: &[&str] = &["cpp/gp/GPutils.cpp", "cpp/gp/GaussianProcessPriorLinear.cpp"];
-const BRIDGE_SOURCES: &[&str] = &["cpp/bridge/graph.cc"];
-const BRIDGE_RUST: &str = "src/solver/gtsam.rs";
-
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-env-changed=GTSAM_INCLUDE_DIR");
     println!("cargo:rerun-if-env-changed=GTSAM_LIB_DIR");
     println!("cargo:rerun-if-env-changed=EIGEN_INCLUDE_DIR");
-    if std::env::var_os("CARGO_FEATURE_GTSAM").is_none() {
-        return;
-    }
-    build_cpp();
+    #[cfg(feature = "gtsam")]
+    cpp::build();
 }
 
-/// Stops the build with one clear message instead of a page of compiler errors.
-fn missing(what: &str, looked: &[PathBuf]) -> ! {
-    let places: Vec<String> = looked.iter().map(|p| p.display().to_string()).collect();
-    eprintln!(
-        "\nerror: clamp's `gtsam` feature needs {what}, which was not found (looked in: {}).\n\
-         Install the system dependencies with:\n\n    scripts/install-deps.sh\n\n\
-         or point GTSAM_INCLUDE_DIR / GTSAM_LIB_DIR / EIGEN_INCLUDE_DIR at an installation, or build \
-         the pure-Rust parts only with `cargo build --no-default-features`.\n",
-        places.join(", ")
-    );
-    std::process::exit(1);
-}
+#[cfg(feature = "gtsam")]
+mod cpp {
+    use std::path::{Path, PathBuf};
 
-fn find_dir(env: &str, candidates: &[&str], marker: &str, what: &str) -> PathBuf {
-    let mut looked: Vec<PathBuf> = Vec::new();
-    if let Some(dir) = std::env::var_os(env) {
-        looked.push(PathBuf::from(dir));
-    }
-    looked.extend(candidates.iter().map(PathBuf::from));
-    looked
-        .iter()
-        .find(|dir| dir.join(marker).exists())
-        .cloned()
-        .unwrap_or_else(|| missing(what, &looked))
-}
+    /// The C++ sources the bridge needs; `cpp/CMakeLists.txt` builds the same list for C++ users.
+    const LIBRARY_SOURCES: &[&str] = &[
+        "cpp/gp/GPutils.cpp",
+        "cpp/gp/GaussianProcessPriorLinear.cpp",
+    ];
+    const BRIDGE_SOURCES: &[&str] = &["cpp/bridge/graph.cc"];
+    const BRIDGE_RUST: &str = "src/solver/gtsam.rs";
 
-fn build_cpp() {
-    let gtsam_include = find_dir(
-        "GTSAM_INCLUDE_DIR",
-        &["/usr/include", "/usr/local/include"],
-        "gtsam/config.h",
-        "GTSAM 4.2's headers (gtsam/config.h)",
-    );
-    let eigen_include = find_dir(
-        "EIGEN_INCLUDE_DIR",
-        &["/usr/include/eigen3", "/usr/local/include/eigen3"],
-        "Eigen/Core",
-        "Eigen 3.4's headers (Eigen/Core)",
-    );
-    let gtsam_lib = find_dir(
-        "GTSAM_LIB_DIR",
-        &["/usr/lib/x86_64-linux-gnu", "/usr/lib/aarch64-linux-gnu", "/usr/lib", "/usr/local/lib"],
-        "libgtsam.so",
-        "the GTSAM library (libgtsam.so)",
-    );
-    let boost_marker = gtsam_include.join("boost/optional.hpp");
-    if !boost_marker.exists() && !Path::new("/usr/include/boost/optional.hpp").exists() {
-        missing("Boost's headers (boost/optional.hpp), which GTSAM's headers include", &[boost_marker]);
+    /// Stops the build with one clear message instead of a page of compiler errors.
+    fn missing(what: &str, looked: &[PathBuf]) -> ! {
+        let places: Vec<String> = looked.iter().map(|p| p.display().to_string()).collect();
+        eprintln!(
+            "\nerror: clamp's `gtsam` feature needs {what}, which was not found (looked in: {}).\n\
+             Install the system dependencies with:\n\n    scripts/install-deps.sh\n\n\
+             or point GTSAM_INCLUDE_DIR / GTSAM_LIB_DIR / EIGEN_INCLUDE_DIR at an installation, or build \
+             the pure-Rust parts only with `cargo build --no-default-features`.\n",
+            places.join(", ")
+        );
+        std::process::exit(1);
     }
 
-    let mut build = cxx_build::bridge(BRIDGE_RUST);
-    build
-        .files(LIBRARY_SOURCES)
-        .files(BRIDGE_SOURCES)
-        .include("include")
-        .include(&eigen_include)
-        .include(&gtsam_include)
-        .std("c++17")
-        .flag_if_supported("-Wno-deprecated-declarations")
-        .flag_if_supported("-Wno-unused-parameter")
-        .flag_if_supported("-Wno-maybe-uninitialized")
-        // GTSAM is built with NDEBUG; matching it keeps inline code identical on both sides.
-        .define("NDEBUG", None)
-        .opt_level(2);
-    build.compile("clamp_cpp");
-
-    println!("cargo:rustc-link-search=native={}", gtsam_lib.display());
-    // Debian's GTSAM CMake config names a libCppUnitLite.a it does not ship, so link directly.
-    println!("cargo:rustc-link-lib=dylib=gtsam");
-    println!("cargo:rustc-link-lib=dylib=tbb");
-    for path in LIBRARY_SOURCES.iter().chain(BRIDGE_SOURCES).chain(&[BRIDGE_RUST]) {
-        println!("cargo:rerun-if-changed={path}");
+    fn find_dir(env: &str, candidates: &[&str], marker: &str, what: &str) -> PathBuf {
+        let mut looked: Vec<PathBuf> = Vec::new();
+        if let Some(dir) = std::env::var_os(env) {
+            looked.push(PathBuf::from(dir));
+        }
+        looked.extend(candidates.iter().map(PathBuf::from));
+        looked
+            .iter()
+            .find(|dir| dir.join(marker).exists())
+            .cloned()
+            .unwrap_or_else(|| missing(what, &looked))
     }
-    println!("cargo:rerun-if-changed=cpp/bridge/graph.h");
-    println!("cargo:rerun-if-changed=include/clamp");
+
+    pub fn build() {
+        let gtsam_include = find_dir(
+            "GTSAM_INCLUDE_DIR",
+            &["/usr/include", "/usr/local/include"],
+            "gtsam/config.h",
+            "GTSAM 4.2's headers (gtsam/config.h)",
+        );
+        let eigen_include = find_dir(
+            "EIGEN_INCLUDE_DIR",
+            &["/usr/include/eigen3", "/usr/local/include/eigen3"],
+            "Eigen/Core",
+            "Eigen 3.4's headers (Eigen/Core)",
+        );
+        let gtsam_lib = find_dir(
+            "GTSAM_LIB_DIR",
+            &[
+                "/usr/lib/x86_64-linux-gnu",
+                "/usr/lib/aarch64-linux-gnu",
+                "/usr/lib",
+                "/usr/local/lib",
+            ],
+            "libgtsam.so",
+            "the GTSAM library (libgtsam.so)",
+        );
+        let boost_marker = gtsam_include.join("boost/optional.hpp");
+        if !boost_marker.exists() && !Path::new("/usr/include/boost/optional.hpp").exists() {
+            missing(
+                "Boost's headers (boost/optional.hpp), which GTSAM's headers include",
+                &[boost_marker],
+            );
+        }
+
+        let mut build = cxx_build::bridge(BRIDGE_RUST);
+        build
+            .files(LIBRARY_SOURCES)
+            .files(BRIDGE_SOURCES)
+            .include("include")
+            .include(&eigen_include)
+            .include(&gtsam_include)
+            .std("c++17")
+            .flag_if_supported("-Wno-deprecated-declarations")
+            .flag_if_supported("-Wno-unused-parameter")
+            .flag_if_supported("-Wno-maybe-uninitialized")
+            // GTSAM is built with NDEBUG; matching it keeps inline code identical on both sides.
+            .define("NDEBUG", None)
+            .opt_level(2);
+        build.compile("clamp_cpp");
+
+        println!("cargo:rustc-link-search=native={}", gtsam_lib.display());
+        // Debian's GTSAM CMake config names a libCppUnitLite.a it does not ship, so link directly.
+        println!("cargo:rustc-link-lib=dylib=gtsam");
+        println!("cargo:rustc-link-lib=dylib=tbb");
+        for path in LIBRARY_SOURCES
+            .iter()
+            .chain(BRIDGE_SOURCES)
+            .chain(&[BRIDGE_RUST])
+        {
+            println!("cargo:rerun-if-changed={path}");
+        }
+        println!("cargo:rerun-if-changed=cpp/bridge/graph.h");
+        println!("cargo:rerun-if-changed=include/clamp");
+    }
 }

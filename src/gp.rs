@@ -32,7 +32,12 @@ pub fn process_covariance(qc: &DMatrix<f64>, tau: f64) -> DMatrix<f64> {
 /// singular.
 pub fn process_precision(qc: &DMatrix<f64>, tau: f64) -> Option<DMatrix<f64>> {
     let qc_inv = qc.clone().try_inverse()?;
-    Some(blocks(&qc_inv, 12.0 / tau.powi(3), -6.0 / tau.powi(2), 4.0 / tau))
+    Some(blocks(
+        &qc_inv,
+        12.0 / tau.powi(3),
+        -6.0 / tau.powi(2),
+        4.0 / tau,
+    ))
 }
 
 /// The GP prior's unwhitened error between consecutive states, Φ(Δt)[q1; q̇1] − [q2; q̇2].
@@ -70,7 +75,9 @@ mod tests {
     fn random_spd(n: usize, seed: u64) -> DMatrix<f64> {
         let mut s = seed;
         let a = DMatrix::from_fn(n, n, |_, _| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         });
         &a * a.transpose() + DMatrix::identity(n, n) * 0.5
@@ -121,15 +128,31 @@ mod tests {
         let q1 = DVector::from_vec(vec![0.1, -0.4]);
         let qd = DVector::from_vec(vec![1.5, 2.0]);
         let q2 = &q1 + &qd * 0.25;
-        assert_relative_eq!(prior_error(0.25, &q1, &qd, &q2, &qd).amax(), 0.0, epsilon = 1e-15);
+        assert_relative_eq!(
+            prior_error(0.25, &q1, &qd, &q2, &qd).amax(),
+            0.0,
+            epsilon = 1e-15
+        );
     }
 
     #[test]
     fn spd_check_rejects_bad_matrices() {
         assert!(is_symmetric_positive_definite(&DMatrix::identity(3, 3)));
         assert!(!is_symmetric_positive_definite(&DMatrix::zeros(0, 0)));
-        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(2, 2, &[1.0, 0.5, 0.0, 1.0])));
-        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])));
-        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(1, 1, &[f64::NAN])));
+        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(
+            2,
+            2,
+            &[1.0, 0.5, 0.0, 1.0]
+        )));
+        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(
+            2,
+            2,
+            &[1.0, 2.0, 2.0, 1.0]
+        )));
+        assert!(!is_symmetric_positive_definite(&DMatrix::from_row_slice(
+            1,
+            1,
+            &[f64::NAN]
+        )));
     }
 }

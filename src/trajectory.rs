@@ -34,7 +34,9 @@ impl Trajectory {
         velocities: Vec<DVector<f64>>,
     ) -> Result<Self, TrajectoryError> {
         if !(delta_t > 0.0 && delta_t.is_finite()) {
-            return Err(TrajectoryError::Shape(format!("delta_t must be finite and > 0, got {delta_t}")));
+            return Err(TrajectoryError::Shape(format!(
+                "delta_t must be finite and > 0, got {delta_t}"
+            )));
         }
         if positions.is_empty() || positions.len() != velocities.len() {
             return Err(TrajectoryError::Shape(format!(
@@ -53,10 +55,16 @@ impl Trajectory {
                 )));
             }
             if q.iter().chain(qd.iter()).any(|v| !v.is_finite()) {
-                return Err(TrajectoryError::Shape(format!("state {i} has a non-finite value")));
+                return Err(TrajectoryError::Shape(format!(
+                    "state {i} has a non-finite value"
+                )));
             }
         }
-        Ok(Self { delta_t, positions, velocities })
+        Ok(Self {
+            delta_t,
+            positions,
+            velocities,
+        })
     }
 
     pub fn dof(&self) -> usize {
@@ -89,7 +97,10 @@ impl Trajectory {
     }
 
     pub fn save_csv(&self, path: &Path) -> Result<(), TrajectoryError> {
-        let wrap = |source| TrajectoryError::Write { path: path.display().to_string(), source };
+        let wrap = |source| TrajectoryError::Write {
+            path: path.display().to_string(),
+            source,
+        };
         let file = std::fs::File::create(path).map_err(wrap)?;
         let mut out = std::io::BufWriter::new(file);
         self.write_csv(&mut out).map_err(wrap)?;
@@ -105,24 +116,38 @@ mod tests {
     fn csv_has_a_header_and_one_row_per_state() {
         let traj = Trajectory::new(
             0.5,
-            vec![DVector::from_vec(vec![0.0, 1.0]), DVector::from_vec(vec![0.5, 1.25])],
-            vec![DVector::from_vec(vec![1.0, 0.5]), DVector::from_vec(vec![1.0, 0.5])],
+            vec![
+                DVector::from_vec(vec![0.0, 1.0]),
+                DVector::from_vec(vec![0.5, 1.25]),
+            ],
+            vec![
+                DVector::from_vec(vec![1.0, 0.5]),
+                DVector::from_vec(vec![1.0, 0.5]),
+            ],
         )
         .unwrap();
         let mut buf = Vec::new();
         traj.write_csv(&mut buf).unwrap();
         let text = String::from_utf8(buf).unwrap();
-        assert_eq!(text, "t,q1,q2,qd1,qd2\n0.0,0.0,1.0,1.0,0.5\n0.5,0.5,1.25,1.0,0.5\n");
+        assert_eq!(
+            text,
+            "t,q1,q2,qd1,qd2\n0.0,0.0,1.0,1.0,0.5\n0.5,0.5,1.25,1.0,0.5\n"
+        );
     }
 
     #[test]
     fn ragged_or_non_finite_states_are_rejected() {
         let one = DVector::from_vec(vec![0.0]);
         let two = DVector::from_vec(vec![0.0, 0.0]);
-        assert!(Trajectory::new(0.1, vec![one.clone(), two.clone()], vec![one.clone(), two]).is_err());
+        assert!(
+            Trajectory::new(0.1, vec![one.clone(), two.clone()], vec![one.clone(), two]).is_err()
+        );
         let nan = DVector::from_vec(vec![f64::NAN]);
         let err = Trajectory::new(0.1, vec![nan], vec![one.clone()]).unwrap_err();
-        assert!(err.to_string().contains("state 0 has a non-finite value"), "{err}");
+        assert!(
+            err.to_string().contains("state 0 has a non-finite value"),
+            "{err}"
+        );
         assert!(Trajectory::new(0.0, vec![one.clone()], vec![one]).is_err());
     }
 }

@@ -52,19 +52,36 @@ fn gp_prior_error_and_cost_match_the_rust_model() {
         let q_inv = gp::process_precision(&qc, dt).unwrap();
         let cost = 0.5 * (e.transpose() * &q_inv * &e)[(0, 0)];
         assert_relative_eq!(eval.cost, cost, max_relative = 1e-9);
-        assert_relative_eq!(0.5 * eval.whitened_error.norm_squared(), cost, max_relative = 1e-9);
+        assert_relative_eq!(
+            0.5 * eval.whitened_error.norm_squared(),
+            cost,
+            max_relative = 1e-9
+        );
     }
 }
 
 #[test]
 fn optimised_trajectory_matches_the_closed_form_cubic() {
     let mut rng = Lcg::new(3);
-    for (trial, optimizer) in
-        [Optimizer::LevenbergMarquardt, Optimizer::GaussNewton, Optimizer::Dogleg].iter().cycle().take(9).enumerate()
+    for (trial, optimizer) in [
+        Optimizer::LevenbergMarquardt,
+        Optimizer::GaussNewton,
+        Optimizer::Dogleg,
+    ]
+    .iter()
+    .cycle()
+    .take(9)
+    .enumerate()
     {
         let n = 1 + trial % 4;
-        let start = Boundary { conf: rng.vector(n, -2.0, 2.0), vel: rng.vector(n, -1.0, 1.0) };
-        let goal = Boundary { conf: rng.vector(n, -2.0, 2.0), vel: rng.vector(n, -1.0, 1.0) };
+        let start = Boundary {
+            conf: rng.vector(n, -2.0, 2.0),
+            vel: rng.vector(n, -1.0, 1.0),
+        };
+        let goal = Boundary {
+            conf: rng.vector(n, -2.0, 2.0),
+            vel: rng.vector(n, -1.0, 1.0),
+        };
         let settings = PlanningSettings {
             total_step: 5 + 3 * trial,
             total_time: rng.uniform(0.5, 3.0),
@@ -74,13 +91,29 @@ fn optimised_trajectory_matches_the_closed_form_cubic() {
             vel_prior_sigma: 1e-6,
         };
         let problem = planning_problem(&start, &goal, &settings).unwrap();
-        let initial = init::straight_line(&start.conf, &goal.conf, settings.total_step, problem.delta_t()).unwrap();
-        let solver = SolverSettings { optimizer: *optimizer, ..SolverSettings::default() };
+        let initial = init::straight_line(
+            &start.conf,
+            &goal.conf,
+            settings.total_step,
+            problem.delta_t(),
+        )
+        .unwrap();
+        let solver = SolverSettings {
+            optimizer: *optimizer,
+            ..SolverSettings::default()
+        };
         let solution = solve(&problem, &initial, &solver).unwrap();
         let traj = &solution.trajectory;
         assert_eq!(traj.num_states(), settings.total_step + 1);
         for i in 0..traj.num_states() {
-            let (p, v) = cubic_hermite(&start.conf, &start.vel, &goal.conf, &goal.vel, settings.total_time, traj.time(i));
+            let (p, v) = cubic_hermite(
+                &start.conf,
+                &start.vel,
+                &goal.conf,
+                &goal.vel,
+                settings.total_time,
+                traj.time(i),
+            );
             assert_relative_eq!(traj.positions[i], p, epsilon = 1e-6);
             assert_relative_eq!(traj.velocities[i], v, epsilon = 1e-6);
         }
@@ -97,18 +130,26 @@ fn a_gtsam_exception_surfaces_as_an_err_with_its_message() {
     let mut problem = Problem::new(2, 4, 0.1).unwrap();
     for from_state in 0..4 {
         problem
-            .add(Factor::GaussianProcessPriorLinear(GaussianProcessPriorLinear {
-                from_state,
-                qc: DMatrix::identity(2, 2),
-            }))
+            .add(Factor::GaussianProcessPriorLinear(
+                GaussianProcessPriorLinear {
+                    from_state,
+                    qc: DMatrix::identity(2, 2),
+                },
+            ))
             .unwrap();
     }
     let zero = DVector::zeros(2);
     let initial = init::straight_line(&zero, &DVector::from_vec(vec![1.0, 1.0]), 4, 0.1).unwrap();
-    let settings = SolverSettings { optimizer: Optimizer::GaussNewton, ..SolverSettings::default() };
+    let settings = SolverSettings {
+        optimizer: Optimizer::GaussNewton,
+        ..SolverSettings::default()
+    };
     match solve(&problem, &initial, &settings) {
         Err(SolverError::Gtsam(message)) => {
-            assert!(message.contains("Indeterminant"), "unexpected message: {message}")
+            assert!(
+                message.contains("Indeterminant"),
+                "unexpected message: {message}"
+            )
         }
         other => panic!("expected a GTSAM error, got {other:?}"),
     }
@@ -123,7 +164,10 @@ fn mismatched_initial_values_and_bad_settings_are_rejected_before_gtsam() {
     let err = solve(&problem, &short, &SolverSettings::default()).unwrap_err();
     assert!(matches!(err, SolverError::InitialTrajectory(_)), "{err}");
     let initial = init::straight_line(&start.conf, &goal.conf, 10, 0.1).unwrap();
-    let bad = SolverSettings { lambda_factor: 0.5, ..SolverSettings::default() };
+    let bad = SolverSettings {
+        lambda_factor: 0.5,
+        ..SolverSettings::default()
+    };
     let err = solve(&problem, &initial, &bad).unwrap_err();
     assert!(err.to_string().contains("lambda_factor = 0.5"), "{err}");
 }

@@ -50,16 +50,31 @@ pub struct PlanArgs {
     #[arg(long, value_name = "QD", allow_hyphen_values = true)]
     goal_vel: Option<String>,
     /// Duration of the trajectory, seconds (GPMP2 total_time)
-    #[arg(long, default_value_t = 1.0, value_name = "T", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "T",
+        allow_negative_numbers = true
+    )]
     total_time: f64,
     /// Number of intervals N; the trajectory has N + 1 support states (GPMP2 total_step)
     #[arg(long, default_value_t = 10, value_name = "N")]
     steps: usize,
     /// GP acceleration PSD: one value for Qc = q·I, or one value per joint for a diagonal Qc
-    #[arg(long, default_value = "1", value_name = "Q", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value = "1",
+        value_name = "Q",
+        allow_hyphen_values = true
+    )]
     qc: String,
     /// σ of the start/goal configuration and velocity priors (GPMP2 conf/vel_prior_model)
-    #[arg(long, default_value_t = 1e-4, value_name = "S", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 1e-4,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
     prior_sigma: f64,
     /// Optimiser
     #[arg(long, value_enum, default_value = "dogleg")]
@@ -68,10 +83,20 @@ pub struct PlanArgs {
     #[arg(long, default_value_t = 50, value_name = "K")]
     max_iter: u32,
     /// Relative error decrease that stops the optimiser (GPMP2 rel_thresh)
-    #[arg(long, default_value_t = 1e-2, value_name = "R", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 1e-2,
+        value_name = "R",
+        allow_negative_numbers = true
+    )]
     rel_thresh: f64,
     /// Initial LM damping (GTSAM lambdaInitial)
-    #[arg(long, default_value_t = 1e-5, value_name = "L", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 1e-5,
+        value_name = "L",
+        allow_negative_numbers = true
+    )]
     lambda_initial: f64,
     /// Solver backend
     #[arg(long, value_enum, default_value = "gtsam")]
@@ -133,7 +158,10 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     let goal_conf = args::vector("--goal-conf", &a.goal_conf)?;
     let dof = start_conf.len();
     if goal_conf.len() != dof {
-        anyhow::bail!("--goal-conf has {} values, --start-conf has {dof}", goal_conf.len());
+        anyhow::bail!(
+            "--goal-conf has {} values, --start-conf has {dof}",
+            goal_conf.len()
+        );
     }
     let velocity = |flag: &str, text: &Option<String>| -> anyhow::Result<DVector<f64>> {
         match text {
@@ -147,13 +175,22 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
             }
         }
     };
-    let start = planning::Boundary { conf: start_conf, vel: velocity("--start-vel", &a.start_vel)? };
-    let goal = planning::Boundary { conf: goal_conf, vel: velocity("--goal-vel", &a.goal_vel)? };
+    let start = planning::Boundary {
+        conf: start_conf,
+        vel: velocity("--start-vel", &a.start_vel)?,
+    };
+    let goal = planning::Boundary {
+        conf: goal_conf,
+        vel: velocity("--goal-vel", &a.goal_vel)?,
+    };
     if a.steps == 0 {
         anyhow::bail!("--steps must be at least 1");
     }
     if !(a.prior_sigma > 0.0 && a.prior_sigma.is_finite()) {
-        anyhow::bail!("--prior-sigma must be finite and > 0, got {}", a.prior_sigma);
+        anyhow::bail!(
+            "--prior-sigma must be finite and > 0, got {}",
+            a.prior_sigma
+        );
     }
     let settings = planning::PlanningSettings {
         total_step: a.steps,

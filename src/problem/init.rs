@@ -20,7 +20,9 @@ pub fn straight_line(
         )));
     }
     if num_intervals == 0 {
-        return Err(TrajectoryError::Shape("straight line over 0 intervals".into()));
+        return Err(TrajectoryError::Shape(
+            "straight line over 0 intervals".into(),
+        ));
     }
     let n = num_intervals as f64;
     let positions = (0..=num_intervals)

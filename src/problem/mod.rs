@@ -12,9 +12,17 @@ use nalgebra::{DMatrix, DVector};
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ProblemError {
     #[error("problem: {field} = {value}: {reason}")]
-    InvalidSetting { field: &'static str, value: String, reason: String },
+    InvalidSetting {
+        field: &'static str,
+        value: String,
+        reason: String,
+    },
     #[error("problem: factor {index} ({kind}): {reason}")]
-    InvalidFactor { index: usize, kind: &'static str, reason: String },
+    InvalidFactor {
+        index: usize,
+        kind: &'static str,
+        reason: String,
+    },
 }
 
 /// Which half of a support state a factor touches: q (GTSAM key 'x') or q̇ (key 'v').
@@ -75,12 +83,21 @@ impl Problem {
             return Err(invalid("dof", dof, "must be at least 1"));
         }
         if num_intervals == 0 {
-            return Err(invalid("num_intervals", num_intervals, "must be at least 1"));
+            return Err(invalid(
+                "num_intervals",
+                num_intervals,
+                "must be at least 1",
+            ));
         }
         if !(delta_t > 0.0 && delta_t.is_finite()) {
             return Err(invalid("delta_t", delta_t, "must be finite and > 0"));
         }
-        Ok(Self { dof, num_intervals, delta_t, factors: Vec::new() })
+        Ok(Self {
+            dof,
+            num_intervals,
+            delta_t,
+            factors: Vec::new(),
+        })
     }
 
     pub fn dof(&self) -> usize {
@@ -104,20 +121,34 @@ impl Problem {
     pub fn add(&mut self, factor: Factor) -> Result<(), ProblemError> {
         let index = self.factors.len();
         let kind = factor.kind();
-        let bad = |reason: String| ProblemError::InvalidFactor { index, kind, reason };
+        let bad = |reason: String| ProblemError::InvalidFactor {
+            index,
+            kind,
+            reason,
+        };
         match &factor {
             Factor::JointPrior(p) => {
                 if p.state >= self.num_states() {
-                    return Err(bad(format!("state {} out of range 0..={}", p.state, self.num_intervals)));
+                    return Err(bad(format!(
+                        "state {} out of range 0..={}",
+                        p.state, self.num_intervals
+                    )));
                 }
                 if p.mean.len() != self.dof {
-                    return Err(bad(format!("mean has {} values, the robot has {} dofs", p.mean.len(), self.dof)));
+                    return Err(bad(format!(
+                        "mean has {} values, the robot has {} dofs",
+                        p.mean.len(),
+                        self.dof
+                    )));
                 }
                 if p.mean.iter().any(|v| !v.is_finite()) {
                     return Err(bad("mean has a non-finite value".into()));
                 }
                 if !(p.sigma > 0.0 && p.sigma.is_finite()) {
-                    return Err(bad(format!("sigma must be finite and > 0, got {}", p.sigma)));
+                    return Err(bad(format!(
+                        "sigma must be finite and > 0, got {}",
+                        p.sigma
+                    )));
                 }
             }
             Factor::GaussianProcessPriorLinear(g) => {
@@ -137,7 +168,9 @@ impl Problem {
                     )));
                 }
                 if !crate::gp::is_symmetric_positive_definite(&g.qc) {
-                    return Err(bad("Qc must be finite, symmetric and positive definite".into()));
+                    return Err(bad(
+                        "Qc must be finite, symmetric and positive definite".into()
+                    ));
                 }
             }
         }
@@ -147,7 +180,11 @@ impl Problem {
 }
 
 fn invalid(field: &'static str, value: impl std::fmt::Display, reason: &str) -> ProblemError {
-    ProblemError::InvalidSetting { field, value: value.to_string(), reason: reason.to_string() }
+    ProblemError::InvalidSetting {
+        field,
+        value: value.to_string(),
+        reason: reason.to_string(),
+    }
 }
 
 #[cfg(test)]
@@ -167,7 +204,11 @@ mod tests {
         };
         p.add(prior(0, vec![0.0, 0.0], 1e-4)).unwrap();
         let err = p.add(prior(4, vec![0.0, 0.0], 1e-4)).unwrap_err();
-        assert!(err.to_string().contains("factor 1 (PriorFactorConf): state 4 out of range"), "{err}");
+        assert!(
+            err.to_string()
+                .contains("factor 1 (PriorFactorConf): state 4 out of range"),
+            "{err}"
+        );
         assert!(p.add(prior(1, vec![0.0], 1e-4)).is_err());
         assert!(p.add(prior(1, vec![0.0, f64::INFINITY], 1e-4)).is_err());
         assert!(p.add(prior(1, vec![0.0, 0.0], 0.0)).is_err());

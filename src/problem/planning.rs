@@ -24,7 +24,13 @@ pub struct PlanningSettings {
 
 impl Default for PlanningSettings {
     fn default() -> Self {
-        Self { total_step: 10, total_time: 1.0, qc: None, conf_prior_sigma: 1e-4, vel_prior_sigma: 1e-4 }
+        Self {
+            total_step: 10,
+            total_time: 1.0,
+            qc: None,
+            conf_prior_sigma: 1e-4,
+            vel_prior_sigma: 1e-4,
+        }
     }
 }
 
@@ -78,21 +84,51 @@ pub fn planning_problem(
     }
     let mut problem = Problem::new(dof, settings.total_step, settings.delta_t())?;
     let last = settings.total_step;
-    let qc = settings.qc.clone().unwrap_or_else(|| DMatrix::identity(dof, dof));
+    let qc = settings
+        .qc
+        .clone()
+        .unwrap_or_else(|| DMatrix::identity(dof, dof));
     let priors = [
-        (0, StateVariable::Position, &start.conf, settings.conf_prior_sigma),
-        (0, StateVariable::Velocity, &start.vel, settings.vel_prior_sigma),
-        (last, StateVariable::Position, &goal.conf, settings.conf_prior_sigma),
-        (last, StateVariable::Velocity, &goal.vel, settings.vel_prior_sigma),
+        (
+            0,
+            StateVariable::Position,
+            &start.conf,
+            settings.conf_prior_sigma,
+        ),
+        (
+            0,
+            StateVariable::Velocity,
+            &start.vel,
+            settings.vel_prior_sigma,
+        ),
+        (
+            last,
+            StateVariable::Position,
+            &goal.conf,
+            settings.conf_prior_sigma,
+        ),
+        (
+            last,
+            StateVariable::Velocity,
+            &goal.vel,
+            settings.vel_prior_sigma,
+        ),
     ];
     for (state, variable, mean, sigma) in priors {
-        problem.add(Factor::JointPrior(JointPrior { state, variable, mean: mean.clone(), sigma }))?;
+        problem.add(Factor::JointPrior(JointPrior {
+            state,
+            variable,
+            mean: mean.clone(),
+            sigma,
+        }))?;
     }
     for from_state in 0..last {
-        problem.add(Factor::GaussianProcessPriorLinear(GaussianProcessPriorLinear {
-            from_state,
-            qc: qc.clone(),
-        }))?;
+        problem.add(Factor::GaussianProcessPriorLinear(
+            GaussianProcessPriorLinear {
+                from_state,
+                qc: qc.clone(),
+            },
+        ))?;
     }
     Ok(problem)
 }
@@ -109,7 +145,13 @@ mod tests {
         assert_eq!(p.num_states(), 11);
         assert!((p.delta_t() - 0.1).abs() < 1e-15);
         let kinds: Vec<_> = p.factors().iter().map(|f| f.kind()).collect();
-        assert_eq!(kinds.iter().filter(|k| **k == "GaussianProcessPriorLinear").count(), 10);
+        assert_eq!(
+            kinds
+                .iter()
+                .filter(|k| **k == "GaussianProcessPriorLinear")
+                .count(),
+            10
+        );
         assert_eq!(kinds.len(), 14);
     }
 
@@ -118,6 +160,9 @@ mod tests {
         let start = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.0]));
         let goal = Boundary::at_rest(DVector::from_vec(vec![1.0]));
         let err = planning_problem(&start, &goal, &PlanningSettings::default()).unwrap_err();
-        assert!(err.to_string().contains("goal configuration has 1 values"), "{err}");
+        assert!(
+            err.to_string().contains("goal configuration has 1 values"),
+            "{err}"
+        );
     }
 }

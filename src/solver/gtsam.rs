@@ -68,7 +68,12 @@ mod ffi {
             delta_t: f64,
             qc: &[f64],
         ) -> Result<()>;
-        fn set_initial(self: Pin<&mut GraphBuilder>, state: usize, q: &[f64], qd: &[f64]) -> Result<()>;
+        fn set_initial(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            q: &[f64],
+            qd: &[f64],
+        ) -> Result<()>;
         fn optimize(self: &GraphBuilder, settings: &SolveSettings) -> Result<SolveOutput>;
 
         fn evaluate_gp_prior_linear(
@@ -112,7 +117,8 @@ pub fn solve(
     settings.validate()?;
     check_initial(problem, initial)?;
     let started = Instant::now();
-    let mut graph = ffi::new_graph_builder(problem.dof(), problem.num_states()).map_err(gtsam_err)?;
+    let mut graph =
+        ffi::new_graph_builder(problem.dof(), problem.num_states()).map_err(gtsam_err)?;
     for factor in problem.factors() {
         match factor {
             Factor::JointPrior(p) => graph.pin_mut().add_joint_prior(
@@ -121,22 +127,39 @@ pub fn solve(
                 p.mean.as_slice(),
                 p.sigma,
             ),
-            Factor::GaussianProcessPriorLinear(g) => {
-                graph.pin_mut().add_gp_prior_linear(g.from_state, problem.delta_t(), g.qc.as_slice())
-            }
+            Factor::GaussianProcessPriorLinear(g) => graph.pin_mut().add_gp_prior_linear(
+                g.from_state,
+                problem.delta_t(),
+                g.qc.as_slice(),
+            ),
         }
         .map_err(gtsam_err)?;
     }
-    for (i, (q, qd)) in initial.positions.iter().zip(&initial.velocities).enumerate() {
-        graph.pin_mut().set_initial(i, q.as_slice(), qd.as_slice()).map_err(gtsam_err)?;
+    for (i, (q, qd)) in initial
+        .positions
+        .iter()
+        .zip(&initial.velocities)
+        .enumerate()
+    {
+        graph
+            .pin_mut()
+            .set_initial(i, q.as_slice(), qd.as_slice())
+            .map_err(gtsam_err)?;
     }
     let out = graph.optimize(&ffi_settings(settings)).map_err(gtsam_err)?;
     let solve_ms = started.elapsed().as_secs_f64() * 1e3;
 
     let n = problem.dof();
-    let states = |flat: &[f64]| flat.chunks(n).map(DVector::from_column_slice).collect::<Vec<_>>();
-    let trajectory =
-        Trajectory::new(problem.delta_t(), states(&out.positions), states(&out.velocities))?;
+    let states = |flat: &[f64]| {
+        flat.chunks(n)
+            .map(DVector::from_column_slice)
+            .collect::<Vec<_>>()
+    };
+    let trajectory = Trajectory::new(
+        problem.delta_t(),
+        states(&out.positions),
+        states(&out.velocities),
+    )?;
     let mut errors = BTreeMap::new();
     for (factor, e) in problem.factors().iter().zip(&out.factor_errors) {
         *errors.entry(factor.kind().to_string()).or_insert(0.0) += e;
@@ -187,9 +210,12 @@ pub fn evaluate_gp_prior_linear(
     let mut jacobians = Vec::with_capacity(4);
     let mut offset = 0;
     for c in cols {
-        let block = out.jacobians.get(offset..offset + rows * c).ok_or_else(|| {
-            SolverError::Gtsam("GaussianProcessPriorLinear returned short Jacobians".into())
-        })?;
+        let block = out
+            .jacobians
+            .get(offset..offset + rows * c)
+            .ok_or_else(|| {
+                SolverError::Gtsam("GaussianProcessPriorLinear returned short Jacobians".into())
+            })?;
         jacobians.push(DMatrix::from_column_slice(rows, c, block));
         offset += rows * c;
     }
@@ -209,17 +235,50 @@ mod tests {
     fn invalid_input_reaching_cpp_comes_back_as_an_error_with_its_message() {
         // Bypass the Rust-side checks: hand the C++ builder a state that does not exist.
         let mut graph = ffi::new_graph_builder(2, 3).unwrap();
-        let err = graph.pin_mut().add_joint_prior(false, 7, &[0.0, 0.0], 1e-3).unwrap_err();
-        assert!(err.what().contains("state 7 out of range"), "{}", err.what());
-        let err = graph.pin_mut().add_gp_prior_linear(0, 0.1, &[1.0, 0.0, 0.0]).unwrap_err();
-        assert!(err.what().contains("expected a square matrix"), "{}", err.what());
-        let err = graph.pin_mut().add_gp_prior_linear(0, 0.1, &[1.0, 2.0, 2.0, 1.0]).unwrap_err();
+        let err = graph
+            .pin_mut()
+            .add_joint_prior(false, 7, &[0.0, 0.0], 1e-3)
+            .unwrap_err();
+        assert!(
+            err.what().contains("state 7 out of range"),
+            "{}",
+            err.what()
+        );
+        let err = graph
+            .pin_mut()
+            .add_gp_prior_linear(0, 0.1, &[1.0, 0.0, 0.0])
+            .unwrap_err();
+        assert!(
+            err.what().contains("expected a square matrix"),
+            "{}",
+            err.what()
+        );
+        let err = graph
+            .pin_mut()
+            .add_gp_prior_linear(0, 0.1, &[1.0, 2.0, 2.0, 1.0])
+            .unwrap_err();
         assert!(err.what().contains("positive definite"), "{}", err.what());
-        let err = graph.pin_mut().add_gp_prior_linear(0, -0.1, &[1.0, 0.0, 0.0, 1.0]).unwrap_err();
-        assert!(err.what().contains("delta_t must be finite and > 0"), "{}", err.what());
-        let err = ffi::new_graph_builder(0, 3).err().expect("dof 0 must be rejected");
-        assert!(err.what().contains("dof must be at least 1"), "{}", err.what());
-        let err = graph.optimize(&ffi_settings(&SolverSettings::default())).err().expect("unset states must be rejected");
+        let err = graph
+            .pin_mut()
+            .add_gp_prior_linear(0, -0.1, &[1.0, 0.0, 0.0, 1.0])
+            .unwrap_err();
+        assert!(
+            err.what().contains("delta_t must be finite and > 0"),
+            "{}",
+            err.what()
+        );
+        let err = ffi::new_graph_builder(0, 3)
+            .err()
+            .expect("dof 0 must be rejected");
+        assert!(
+            err.what().contains("dof must be at least 1"),
+            "{}",
+            err.what()
+        );
+        let err = graph
+            .optimize(&ffi_settings(&SolverSettings::default()))
+            .err()
+            .expect("unset states must be rejected");
         assert!(err.what().contains("state 0 was not set"), "{}", err.what());
     }
 }

@@ -66,19 +66,40 @@ impl SolverSettings {
     /// Checks every setting; the error names the field and its value.
     pub fn validate(&self) -> Result<(), SolverError> {
         let bad = |field: &'static str, value: f64, reason: &str| {
-            Err(SolverError::InvalidSetting { field, value: value.to_string(), reason: reason.into() })
+            Err(SolverError::InvalidSetting {
+                field,
+                value: value.to_string(),
+                reason: reason.into(),
+            })
         };
         if !(self.lambda_initial > 0.0 && self.lambda_initial.is_finite()) {
-            return bad("lambda_initial", self.lambda_initial, "must be finite and > 0");
+            return bad(
+                "lambda_initial",
+                self.lambda_initial,
+                "must be finite and > 0",
+            );
         }
         if !(self.lambda_factor > 1.0 && self.lambda_factor.is_finite()) {
-            return bad("lambda_factor", self.lambda_factor, "must be finite and > 1");
+            return bad(
+                "lambda_factor",
+                self.lambda_factor,
+                "must be finite and > 1",
+            );
         }
         if !(self.lambda_lower_bound >= 0.0 && self.lambda_lower_bound.is_finite()) {
-            return bad("lambda_lower_bound", self.lambda_lower_bound, "must be finite and >= 0");
+            return bad(
+                "lambda_lower_bound",
+                self.lambda_lower_bound,
+                "must be finite and >= 0",
+            );
         }
-        if !(self.lambda_upper_bound > self.lambda_lower_bound) || self.lambda_upper_bound.is_nan() {
-            return bad("lambda_upper_bound", self.lambda_upper_bound, "must exceed lambda_lower_bound");
+        if !(self.lambda_upper_bound > self.lambda_lower_bound) || self.lambda_upper_bound.is_nan()
+        {
+            return bad(
+                "lambda_upper_bound",
+                self.lambda_upper_bound,
+                "must exceed lambda_lower_bound",
+            );
         }
         if self.max_iterations == 0 {
             return bad("max_iterations", 0.0, "must be at least 1");
@@ -113,7 +134,11 @@ pub struct Solution {
 #[derive(Debug, thiserror::Error)]
 pub enum SolverError {
     #[error("solver setting {field} = {value}: {reason}")]
-    InvalidSetting { field: &'static str, value: String, reason: String },
+    InvalidSetting {
+        field: &'static str,
+        value: String,
+        reason: String,
+    },
     #[error("initial trajectory: {0}")]
     InitialTrajectory(String),
     #[error("GTSAM: {0}")]
