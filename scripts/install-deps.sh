@@ -21,9 +21,10 @@ else
   die "run as root or install sudo: apt-get needs root to install packages"
 fi
 
-[ -r /etc/os-release ] || die "/etc/os-release is missing; cannot tell which distribution this is"
+OS_RELEASE=${CLAMP_OS_RELEASE:-/etc/os-release}  # overridable to test the detection
+[ -r "$OS_RELEASE" ] || die "$OS_RELEASE is missing; cannot tell which distribution this is"
 # shellcheck disable=SC1091
-. /etc/os-release
+. "$OS_RELEASE"
 OS_ID=${ID:-unknown}
 OS_VERSION=${VERSION_ID:-unknown}
 OS_CODENAME=${VERSION_CODENAME:-}
@@ -34,17 +35,27 @@ BASE_PKGS=(cmake pkg-config g++ make libeigen3-dev libfcl-dev)
 GTSAM_PKGS=(libgtsam-dev libboost-dev libtbb-dev)
 BACKPORT_SUITE=""
 
-case "$OS_ID:$OS_VERSION" in
-  debian:12)
-    BACKPORT_SUITE=trixie ;;
-  debian:13|debian:14|debian:unknown)
-    # testing/sid report no VERSION_ID; their archive carries libgtsam-dev.
-    ;;
-  ubuntu:24.04|ubuntu:24.10|ubuntu:25.04|ubuntu:25.10|ubuntu:26.04)
-    ;;
-  *)
-    die "unsupported system '$OS_ID $OS_VERSION' (${PRETTY_NAME:-?}). Supported: Debian 12 (GTSAM from Debian 13 pinned at priority 100), Debian 13+, Ubuntu 24.04+. Elsewhere install cmake, pkg-config, Eigen 3.4, FCL 0.7 and GTSAM 4.2 by hand." ;;
+# Installing GTSAM from trixie on Debian 12 also installs trixie's base-files, after which
+# /etc/os-release reads 13; the archive entry this script added tells such a machine apart.
+if [ "$OS_ID:$OS_VERSION" = debian:13 ] && [ -f /etc/apt/sources.list.d/clamp-trixie.sources ]; then
+  OS_VERSION=12
+fi
+
+version_at_least() { dpkg --compare-versions "$1" ge "$2" 2>/dev/null; }
+supported=no
+case "$OS_ID" in
+  debian)
+    if [ "$OS_VERSION" = 12 ]; then
+      supported=yes; BACKPORT_SUITE=trixie
+    elif [ "$OS_VERSION" = unknown ] || version_at_least "$OS_VERSION" 13; then
+      supported=yes  # testing/sid report no VERSION_ID; their archive carries libgtsam-dev
+    fi ;;
+  ubuntu)
+    if version_at_least "$OS_VERSION" 24.04; then supported=yes; fi ;;
 esac
+if [ "$supported" != yes ]; then
+  die "unsupported system '$OS_ID $OS_VERSION' (${PRETTY_NAME:-?}). Supported: Debian 12 (GTSAM from Debian 13 pinned at priority 100), Debian 13+, Ubuntu 24.04+. Elsewhere install cmake, pkg-config, Eigen 3.4, FCL 0.7 and GTSAM 4.2 by hand."
+fi
 
 missing=()
 for p in "${BASE_PKGS[@]}" "${GTSAM_PKGS[@]}"; do
@@ -65,6 +76,7 @@ if [ "${CLAMP_DEPS_DRY_RUN:-0}" = 1 ]; then
 fi
 
 export DEBIAN_FRONTEND=noninteractive
+APT_QUIET=(-q -o Dpkg::Use-Pty=0)
 
 if [ -n "$BACKPORT_SUITE" ]; then
   list=/etc/apt/sources.list.d/clamp-$BACKPORT_SUITE.sources
@@ -93,18 +105,18 @@ done
 
 if [ ${#base_missing[@]} -gt 0 ]; then
   say "installing ${base_missing[*]}"
-  "${SUDO[@]}" apt-get install -y -q --no-install-recommends "${base_missing[@]}" \
+  "${SUDO[@]}" apt-get install -y "${APT_QUIET[@]}" --no-install-recommends "${base_missing[@]}" \
     || die "apt-get install ${base_missing[*]} failed"
 fi
 if [ ${#gtsam_missing[@]} -gt 0 ]; then
   if [ -n "$BACKPORT_SUITE" ]; then
     # GTSAM, Boost and TBB must come from one release so their ABIs match; all three from trixie.
     say "installing from $BACKPORT_SUITE: ${GTSAM_PKGS[*]}"
-    "${SUDO[@]}" apt-get install -y -q --no-install-recommends -t "$BACKPORT_SUITE" "${GTSAM_PKGS[@]}" \
+    "${SUDO[@]}" apt-get install -y "${APT_QUIET[@]}" --no-install-recommends -t "$BACKPORT_SUITE" "${GTSAM_PKGS[@]}" \
       || die "apt-get install -t $BACKPORT_SUITE ${GTSAM_PKGS[*]} failed"
   else
     say "installing ${gtsam_missing[*]}"
-    "${SUDO[@]}" apt-get install -y -q --no-install-recommends "${gtsam_missing[@]}" \
+    "${SUDO[@]}" apt-get install -y "${APT_QUIET[@]}" --no-install-recommends "${gtsam_missing[@]}" \
       || die "apt-get install ${gtsam_missing[*]} failed"
   fi
 fi
