@@ -15,13 +15,26 @@ fn main() {
 mod cpp {
     use std::path::{Path, PathBuf};
 
-    /// The C++ sources the bridge needs; `cpp/CMakeLists.txt` builds the same list for C++ users.
-    const LIBRARY_SOURCES: &[&str] = &[
-        "cpp/gp/GPutils.cpp",
-        "cpp/gp/GaussianProcessPriorLinear.cpp",
-    ];
-    const BRIDGE_SOURCES: &[&str] = &["cpp/bridge/graph.cc"];
-    const BRIDGE_RUST: &str = "src/solver/gtsam.rs";
+    /// The `#[cxx::bridge]` modules, one per concept whose C++ twin Rust calls.
+    const BRIDGE_RUST: &[&str] = &["src/solver/gtsam.rs"];
+
+    /// Every `.cpp` under `dir`, recursively, sorted, skipping the folders in `skip`.
+    /// `cpp/CMakeLists.txt` globs the same library sources for C++ users.
+    fn sources(dir: &Path, ext: &str, skip: &[&str], out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else { return };
+        let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
+        paths.sort();
+        for path in paths {
+            let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            if path.is_dir() {
+                if !skip.contains(&name) {
+                    sources(&path, ext, skip, out);
+                }
+            } else if path.extension().and_then(|e| e.to_str()) == Some(ext) {
+                out.push(path);
+            }
+        }
+    }
 
     /// Stops the build with one clear message instead of a page of compiler errors.
     fn missing(what: &str, looked: &[PathBuf]) -> ! {
@@ -81,10 +94,16 @@ mod cpp {
             );
         }
 
-        let mut build = cxx_build::bridge(BRIDGE_RUST);
+        // The factor library (cpp/<concept>/*.cpp) and the bridge's C++ half (cpp/bridge/*.cc).
+        let mut library = Vec::new();
+        sources(Path::new("cpp"), "cpp", &["tests", "bridge", "cmake"], &mut library);
+        let mut bridge = Vec::new();
+        sources(Path::new("cpp/bridge"), "cc", &[], &mut bridge);
+
+        let mut build = cxx_build::bridges(BRIDGE_RUST);
         build
-            .files(LIBRARY_SOURCES)
-            .files(BRIDGE_SOURCES)
+            .files(&library)
+            .files(&bridge)
             .include("include")
             .include(&eigen_include)
             .include(&gtsam_include)
@@ -101,14 +120,10 @@ mod cpp {
         // Debian's GTSAM CMake config names a libCppUnitLite.a it does not ship, so link directly.
         println!("cargo:rustc-link-lib=dylib=gtsam");
         println!("cargo:rustc-link-lib=dylib=tbb");
-        for path in LIBRARY_SOURCES
-            .iter()
-            .chain(BRIDGE_SOURCES)
-            .chain(&[BRIDGE_RUST])
-        {
+        for path in BRIDGE_RUST {
             println!("cargo:rerun-if-changed={path}");
         }
-        println!("cargo:rerun-if-changed=cpp/bridge/graph.h");
+        println!("cargo:rerun-if-changed=cpp");
         println!("cargo:rerun-if-changed=include/clamp");
     }
 }

@@ -20,11 +20,11 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ClampFindGTSAM)
 
 set(CLAMP_INCLUDE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../include")
-# Keep this list in step with LIBRARY_SOURCES in build.rs.
-add_library(clamp_factors
-  gp/GPutils.cpp
-  gp/GaussianProcessPriorLinear.cpp
-)
+# Every cpp/<concept>/*.cpp is part of the library (build.rs compiles the same set for Rust);
+# cpp/bridge/ is the Rust bridge and cpp/tests/ the tests.
+file(GLOB CLAMP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
+list(FILTER CLAMP_SOURCES EXCLUDE REGEX "/(tests|bridge)/")
+add_library(clamp_factors ${CLAMP_SOURCES})
 add_library(clamp::factors ALIAS clamp_factors)
 set_target_properties(clamp_factors PROPERTIES
   EXPORT_NAME factors
