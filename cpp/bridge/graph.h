@@ -3,28 +3,15 @@
 // to Rust memory after a call returns. Not a public header: C++ users use include/clamp/ directly.
 #pragma once
 
+#include "clamp/cpp/bridge/exceptions.h"
 #include "rust/cxx.h"
 
 #include <gtsam/nonlinear/NonlinearFactorGraph.h>
 #include <gtsam/nonlinear/Values.h>
 
-#include <exception>
 #include <memory>
 #include <vector>
 
-// Every exception, not only std::exception, becomes a Rust Err instead of terminating the process.
-namespace rust {
-namespace behavior {
-template <typename Try, typename Fail>
-static void trycatch(Try&& func, Fail&& fail) noexcept try {
-  func();
-} catch (const std::exception& e) {
-  fail(e.what());
-} catch (...) {
-  fail("unknown C++ exception (not derived from std::exception)");
-}
-}  // namespace behavior
-}  // namespace rust
 
 namespace clamp {
 namespace bridge {
