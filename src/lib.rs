@@ -10,6 +10,8 @@
 //! - [`solver`] answers a [`problem::Problem`] from an initial [`trajectory::Trajectory`]:
 //!   [`solver::gtsam`] (feature `gtsam`) hands it to the C++ factor library in `cpp/` and
 //!   `include/clamp/` and runs GTSAM's optimisers through a `cxx` bridge.
+//! - [`robot`] holds robot models (built-in DH arms, point robots, robot files, URDF chains) and
+//!   their kinematics with analytic Jacobians; `robot::cpp` reaches the C++ twin for cross-checks.
 //! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form.
 //! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
 //!
@@ -20,5 +22,6 @@
 pub mod cli;
 pub mod gp;
 pub mod problem;
+pub mod robot;
 pub mod solver;
 pub mod trajectory;

@@ -1,0 +1,233 @@
+//! Robot files (JSON) and the `--robot` argument: a built-in name, a robot file or a URDF.
+//!
+//! A robot file describes the chain either by GPMP2 DH rows or by URDF-like joints:
+//! ```json
+//! {"name": "my-arm",
+//!  "base": {"xyz": [0, 0, 0], "rpy": [0, 0, 0]},
+//!  "dh": {"a": [0.5, 0.5], "alpha": [0, 0], "d": [0, 0], "theta_offset": [0, 0]},
+//!  "joints": [{"name": "j1", "type": "revolute", "xyz": [0, 0, 0.1], "rpy": [0, 0, 0],
+//!              "axis": [0, 0, 1], "offset": 0}],
+//!  "spheres": [{"link": 0, "center": [-0.25, 0, 0], "radius": 0.05}],
+//!  "end_effector": {"link": 1, "point": [0, 0, 0]},
+//!  "limits": {"lower": [-3, -3], "upper": [3, 3], "velocity": [2, 2]},
+//!  "workspace_dim": 3}
+//! ```
+//! Exactly one of `dh` and `joints`. A sphere's (and the end effector's) `link` is a 0-based
+//! index or a joint name. Or a URDF by reference: `{"urdf": "arm.urdf", "base_link": "base",
+//! "tip_link": "tool0", "spheres": [...]}` (paths relative to the robot file); `spheres` then
+//! replaces the spheres generated from the URDF's collision geometry.
+
+use super::urdf::{self, UrdfChainOptions};
+use super::{builtin, dh_joints, pose_xyz_rpy, BodySphere, EndEffector, Joint, JointKind, JointLimits, RobotError, RobotModel};
+use nalgebra::{Isometry3, Vector3};
+use serde::Deserialize;
+use std::path::Path;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotFile {
+    name: Option<String>,
+    base: Option<PoseEntry>,
+    dh: Option<DhEntry>,
+    joints: Option<Vec<JointEntry>>,
+    urdf: Option<String>,
+    base_link: Option<String>,
+    tip_link: Option<String>,
+    spheres: Option<Vec<SphereEntry>>,
+    end_effector: Option<EndEffectorEntry>,
+    limits: Option<LimitsEntry>,
+    workspace_dim: Option<usize>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct PoseEntry {
+    #[serde(default)]
+    xyz: [f64; 3],
+    #[serde(default)]
+    rpy: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DhEntry {
+    a: Vec<f64>,
+    alpha: Vec<f64>,
+    d: Vec<f64>,
+    theta_offset: Option<Vec<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JointEntry {
+    name: Option<String>,
+    #[serde(rename = "type")]
+    kind: JointKind,
+    #[serde(default)]
+    xyz: [f64; 3],
+    #[serde(default)]
+    rpy: [f64; 3],
+    axis: Option<[f64; 3]>,
+    #[serde(default)]
+    offset: f64,
+}
+
+#[derive(Deserialize, Clone)]
+#[serde(untagged)]
+enum LinkRef {
+    Index(usize),
+    Name(String),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereEntry {
+    link: LinkRef,
+    center: [f64; 3],
+    radius: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EndEffectorEntry {
+    link: LinkRef,
+    #[serde(default)]
+    point: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LimitsEntry {
+    lower: Option<Vec<f64>>,
+    upper: Option<Vec<f64>>,
+    velocity: Option<Vec<f64>>,
+}
+
+fn file_err(path: &Path, reason: impl Into<String>) -> RobotError {
+    RobotError::File { path: path.display().to_string(), reason: reason.into() }
+}
+
+/// Resolves `--robot`: a built-in name, a `.json` robot file or a `.urdf` (chain from
+/// `urdf_options`; for robot files the file's own fields).
+pub fn load_robot(spec: &str, urdf_options: &UrdfChainOptions) -> Result<RobotModel, RobotError> {
+    let path = Path::new(spec);
+    let lower = spec.to_ascii_lowercase();
+    if lower.ends_with(".urdf") || lower.ends_with(".xml") {
+        return urdf::load_urdf(path, urdf_options);
+    }
+    if lower.ends_with(".json") || path.exists() {
+        return load_robot_file(path);
+    }
+    builtin::builtin(spec)
+}
+
+/// Reads a robot file.
+pub fn load_robot_file(path: &Path) -> Result<RobotModel, RobotError> {
+    let text = std::fs::read_to_string(path).map_err(|e| file_err(path, format!("cannot read: {e}")))?;
+    let file: RobotFile = serde_json::from_str(&text)
+        .map_err(|e| file_err(path, format!("line {}, column {}: {e}", e.line(), e.column())))?;
+    robot_from_file(path, file)
+}
+
+fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> {
+    let name = f.name.clone().unwrap_or_else(|| {
+        path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "robot".into())
+    });
+    if let Some(urdf_path) = &f.urdf {
+        if f.dh.is_some() || f.joints.is_some() {
+            return Err(file_err(path, "give one of \"urdf\", \"dh\" and \"joints\", not several"));
+        }
+        let full = path.parent().unwrap_or(Path::new(".")).join(urdf_path);
+        let options = UrdfChainOptions { base_link: f.base_link.clone(), tip_link: f.tip_link.clone() };
+        let mut robot = urdf::load_urdf(&full, &options)?;
+        if let Some(base) = &f.base {
+            let placed = pose_xyz_rpy(base.xyz, base.rpy) * robot.base();
+            robot = robot.with_base(placed);
+        }
+        if let Some(spheres) = &f.spheres {
+            let names: Vec<String> = robot.joints().iter().map(|j| j.name.clone()).collect();
+            let links = robot.link_names();
+            let spheres = convert_spheres(path, spheres, &names, Some(&links))?;
+            robot = robot.with_spheres(spheres)?;
+        }
+        return Ok(robot);
+    }
+    let joints: Vec<Joint> = match (&f.dh, &f.joints) {
+        (Some(dh), None) => {
+            let n = dh.a.len();
+            let theta = dh.theta_offset.clone().unwrap_or_else(|| vec![0.0; n]);
+            for (field, len) in [("dh.alpha", dh.alpha.len()), ("dh.d", dh.d.len()), ("dh.theta_offset", theta.len())] {
+                if len != n {
+                    return Err(file_err(path, format!("{field} has {len} values, dh.a has {n}")));
+                }
+            }
+            dh_joints(&dh.a, &dh.alpha, &dh.d, &theta)
+        }
+        (None, Some(joints)) => joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| Joint {
+                name: j.name.clone().unwrap_or_else(|| format!("joint{}", i + 1)),
+                link_name: format!("link{}", i + 1),
+                kind: j.kind,
+                origin: pose_xyz_rpy(j.xyz, j.rpy),
+                axis: Vector3::from(j.axis.unwrap_or([0.0, 0.0, 1.0])),
+                offset: j.offset,
+                post: Isometry3::identity(),
+            })
+            .collect(),
+        _ => return Err(file_err(path, "give exactly one of \"dh\", \"joints\" and \"urdf\"")),
+    };
+    if f.base_link.is_some() || f.tip_link.is_some() {
+        return Err(file_err(path, "\"base_link\"/\"tip_link\" only apply with \"urdf\""));
+    }
+    let n = joints.len();
+    let names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
+    let spheres = convert_spheres(path, f.spheres.as_deref().unwrap_or(&[]), &names, None)?;
+    let end_effector = match &f.end_effector {
+        Some(e) => EndEffector { link: resolve_link(path, &e.link, &names, None)?, point: Vector3::from(e.point) },
+        None => EndEffector { link: n.saturating_sub(1), point: Vector3::zeros() },
+    };
+    let limits = f.limits.as_ref().map(|l| JointLimits {
+        lower: l.lower.clone().unwrap_or_else(|| vec![f64::NEG_INFINITY; n]),
+        upper: l.upper.clone().unwrap_or_else(|| vec![f64::INFINITY; n]),
+        velocity: l.velocity.clone().unwrap_or_else(|| vec![f64::INFINITY; n]),
+    });
+    let base = f.base.as_ref().map_or(Isometry3::identity(), |b| pose_xyz_rpy(b.xyz, b.rpy));
+    RobotModel::new(name, base, joints, spheres, end_effector, limits, f.workspace_dim.unwrap_or(3))
+        .map_err(|e| file_err(path, e.to_string()))
+}
+
+fn resolve_link(
+    path: &Path,
+    link: &LinkRef,
+    joint_names: &[String],
+    link_names: Option<&[String]>,
+) -> Result<usize, RobotError> {
+    match link {
+        LinkRef::Index(i) => Ok(*i),
+        LinkRef::Name(name) => joint_names
+            .iter()
+            .position(|n| n == name)
+            .or_else(|| link_names.and_then(|l| l.iter().position(|n| n == name)))
+            .ok_or_else(|| file_err(path, format!("link {name:?} is not a link of this robot (links: {})", link_names.unwrap_or(joint_names).join(", ")))),
+    }
+}
+
+fn convert_spheres(
+    path: &Path,
+    spheres: &[SphereEntry],
+    joint_names: &[String],
+    link_names: Option<&[String]>,
+) -> Result<Vec<BodySphere>, RobotError> {
+    spheres
+        .iter()
+        .map(|s| {
+            Ok(BodySphere {
+                link: resolve_link(path, &s.link, joint_names, link_names)?,
+                center: Vector3::from(s.center),
+                radius: s.radius,
+            })
+        })
+        .collect()
+}

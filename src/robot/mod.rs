@@ -1,0 +1,271 @@
+//! Robots: serial chains of revolute and prismatic joints with body spheres for collision
+//! checking and one end-effector point whose workspace state the learned prior scores.
+//!
+//! One representation serves every source: a DH arm in GPMP2's convention, a URDF chain and a
+//! point robot (a chain of prismatic joints along x, y (, z)) all become a [`RobotModel`], so the
+//! kinematics in [`kinematics`] (and their C++ twin in `include/clamp/kinematics/RobotModel.h`)
+//! are written once.
+//!
+//! Joint i moves link frame i:
+//! `T_i = T_{i-1} · origin_i · Motion_i(q_i + offset_i) · post_i`, with `T_{-1}` the base pose and
+//! Motion a rotation about (revolute) or translation along (prismatic) the unit `axis_i`, given
+//! in the frame `T_{-1}·origin_i`. A GPMP2 DH row (a, α, d, θ) is `origin = I`, `axis = z`,
+//! `offset = θ`, `post = Tz(d)·Tx(a)·Rx(α)`; a URDF joint is `origin = <origin xyz rpy>`, its
+//! axis, `post = I`.
+
+pub mod builtin;
+#[cfg(feature = "gtsam")]
+pub mod cpp;
+pub mod file;
+pub mod kinematics;
+pub mod spheres;
+pub mod urdf;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum RobotError {
+    #[error("unknown robot {name:?}; built-in robots are: {known}")]
+    UnknownRobot { name: String, known: String },
+    #[error("robot {robot}: {field}: {reason}")]
+    Invalid { robot: String, field: String, reason: String },
+    #[error("{path}: {reason}")]
+    File { path: String, reason: String },
+    #[error("C++ kinematics: {0}")]
+    Cpp(String),
+    #[error("robot {robot}: {what} has {got} values, the robot has {expected} joints")]
+    Dimension { robot: String, what: &'static str, got: usize, expected: usize },
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointKind {
+    Revolute,
+    Prismatic,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    pub name: String,
+    /// Name of the link frame this joint moves (URDF child link; `link<i>` for DH arms).
+    pub link_name: String,
+    pub kind: JointKind,
+    /// Fixed transform from the previous link frame to the joint frame.
+    pub origin: Isometry3<f64>,
+    /// Unit motion axis in the joint frame.
+    pub axis: Vector3<f64>,
+    /// Added to q before the motion (DH θ offset).
+    pub offset: f64,
+    /// Fixed transform after the motion, into this joint's link frame.
+    pub post: Isometry3<f64>,
+}
+
+/// A collision sphere rigidly attached to link frame `link`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodySphere {
+    pub link: usize,
+    pub center: Vector3<f64>,
+    pub radius: f64,
+}
+
+/// The robot point whose workspace state [p; ṗ] the skill describes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EndEffector {
+    pub link: usize,
+    pub point: Vector3<f64>,
+}
+
+/// Per-joint position and velocity limits; ±∞ where a joint has none.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointLimits {
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+    pub velocity: Vec<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotModel {
+    name: String,
+    base: Isometry3<f64>,
+    joints: Vec<Joint>,
+    spheres: Vec<BodySphere>,
+    end_effector: EndEffector,
+    limits: JointLimits,
+    workspace_dim: usize,
+}
+
+impl RobotModel {
+    /// Checks and assembles a model. `limits` of `None` means unlimited joints;
+    /// `workspace_dim` is 2 for planar robots (the end effector's x, y) or 3.
+    pub fn new(
+        name: impl Into<String>,
+        base: Isometry3<f64>,
+        joints: Vec<Joint>,
+        spheres: Vec<BodySphere>,
+        end_effector: EndEffector,
+        limits: Option<JointLimits>,
+        workspace_dim: usize,
+    ) -> Result<Self, RobotError> {
+        let name = name.into();
+        let bad = |field: String, reason: String| RobotError::Invalid { robot: name.clone(), field, reason };
+        let n = joints.len();
+        if n == 0 {
+            return Err(bad("joints".into(), "a robot needs at least one joint".into()));
+        }
+        if !(workspace_dim == 2 || workspace_dim == 3) {
+            return Err(bad("workspace_dim".into(), format!("must be 2 or 3, got {workspace_dim}")));
+        }
+        if !isometry_is_finite(&base) {
+            return Err(bad("base".into(), "non-finite pose".into()));
+        }
+        let mut joints = joints;
+        for (i, j) in joints.iter_mut().enumerate() {
+            let field = format!("joint {i} ({})", j.name);
+            if !isometry_is_finite(&j.origin) || !isometry_is_finite(&j.post) || !j.offset.is_finite() {
+                return Err(bad(field, "non-finite origin, offset or post transform".into()));
+            }
+            let norm = j.axis.norm();
+            if !(norm.is_finite() && norm > 1e-12) {
+                return Err(bad(field, format!("axis {:?} has no direction", j.axis.as_slice())));
+            }
+            j.axis /= norm;
+        }
+        for (s, sphere) in spheres.iter().enumerate() {
+            let field = format!("sphere {s}");
+            if sphere.link >= n {
+                return Err(bad(field, format!("link {} out of range 0..{n}", sphere.link)));
+            }
+            if !(sphere.radius >= 0.0 && sphere.radius.is_finite()) {
+                return Err(bad(field, format!("radius must be finite and >= 0, got {}", sphere.radius)));
+            }
+            if sphere.center.iter().any(|v| !v.is_finite()) {
+                return Err(bad(field, "non-finite centre".into()));
+            }
+        }
+        if end_effector.link >= n {
+            return Err(bad("end_effector".into(), format!("link {} out of range 0..{n}", end_effector.link)));
+        }
+        if end_effector.point.iter().any(|v| !v.is_finite()) {
+            return Err(bad("end_effector".into(), "non-finite point".into()));
+        }
+        let limits = limits.unwrap_or_else(|| JointLimits {
+            lower: vec![f64::NEG_INFINITY; n],
+            upper: vec![f64::INFINITY; n],
+            velocity: vec![f64::INFINITY; n],
+        });
+        for (what, v) in [("lower", &limits.lower), ("upper", &limits.upper), ("velocity", &limits.velocity)] {
+            if v.len() != n {
+                return Err(bad(format!("limits.{what}"), format!("{} values for {n} joints", v.len())));
+            }
+            if v.iter().any(|x| x.is_nan()) {
+                return Err(bad(format!("limits.{what}"), "NaN".into()));
+            }
+        }
+        for i in 0..n {
+            if limits.lower[i] > limits.upper[i] {
+                return Err(bad(
+                    format!("limits of joint {i}"),
+                    format!("lower {} > upper {}", limits.lower[i], limits.upper[i]),
+                ));
+            }
+            if limits.velocity[i] <= 0.0 {
+                return Err(bad(format!("limits.velocity of joint {i}"), "must be > 0".into()));
+            }
+        }
+        Ok(Self { name, base, joints, spheres, end_effector, limits, workspace_dim })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+    pub fn base(&self) -> &Isometry3<f64> {
+        &self.base
+    }
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+    pub fn spheres(&self) -> &[BodySphere] {
+        &self.spheres
+    }
+    pub fn end_effector(&self) -> &EndEffector {
+        &self.end_effector
+    }
+    pub fn limits(&self) -> &JointLimits {
+        &self.limits
+    }
+    /// The name of every link frame, in joint order.
+    pub fn link_names(&self) -> Vec<String> {
+        self.joints.iter().map(|j| j.link_name.clone()).collect()
+    }
+
+    /// k: 2 for planar robots, 3 otherwise.
+    pub fn workspace_dim(&self) -> usize {
+        self.workspace_dim
+    }
+
+    /// The same robot with another base pose.
+    pub fn with_base(mut self, base: Isometry3<f64>) -> Self {
+        self.base = base;
+        self
+    }
+
+    /// The same robot with other body spheres (e.g. a hand-made collision model).
+    pub fn with_spheres(self, spheres: Vec<BodySphere>) -> Result<Self, RobotError> {
+        let limits = Some(self.limits.clone());
+        Self::new(self.name, self.base, self.joints, spheres, self.end_effector, limits, self.workspace_dim)
+    }
+
+    /// Fails unless `values` has one entry per joint.
+    pub fn check_dof(&self, what: &'static str, values: &[f64]) -> Result<(), RobotError> {
+        if values.len() != self.dof() {
+            return Err(RobotError::Dimension {
+                robot: self.name.clone(),
+                what,
+                got: values.len(),
+                expected: self.dof(),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn isometry_is_finite(t: &Isometry3<f64>) -> bool {
+    t.translation.vector.iter().chain(t.rotation.coords.iter()).all(|v| v.is_finite())
+}
+
+/// A pose from a translation and URDF roll-pitch-yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)).
+pub fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(xyz[0], xyz[1], xyz[2]),
+        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    )
+}
+
+/// GPMP2's DH link transform after the joint rotation: Tz(d)·Tx(a)·Rx(α).
+pub fn dh_post(a: f64, alpha: f64, d: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(0.0, 0.0, d),
+        UnitQuaternion::identity(),
+    ) * Isometry3::from_parts(
+        Translation3::new(a, 0.0, 0.0),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha),
+    )
+}
+
+/// Revolute joints from one row of DH parameters each (GPMP2's `Arm`).
+pub fn dh_joints(a: &[f64], alpha: &[f64], d: &[f64], theta_offset: &[f64]) -> Vec<Joint> {
+    (0..a.len())
+        .map(|i| Joint {
+            name: format!("joint{}", i + 1),
+            link_name: format!("link{}", i + 1),
+            kind: JointKind::Revolute,
+            origin: Isometry3::identity(),
+            axis: Vector3::z(),
+            offset: theta_offset[i],
+            post: dh_post(a[i], alpha[i], d[i]),
+        })
+        .collect()
+}
