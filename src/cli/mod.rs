@@ -2,6 +2,7 @@
 //! library's settings structs.
 
 mod args;
+mod fk;
 mod plan;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +25,7 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     Plan(plan::PlanArgs),
+    Fk(fk::FkArgs),
 }
 
 /// Runs the command line; errors are printed with their causes and give exit code 1 (clap's own
@@ -32,6 +34,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Plan(args) => plan::run(args),
+        Command::Fk(args) => fk::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
