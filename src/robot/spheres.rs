@@ -3,8 +3,9 @@
 //!
 //! - sphere: itself.
 //! - cylinder (radius r, length L along its z) and capsule (radius r, segment length L): centres
-//!   on the axis from −L/2 to L/2 at most s = r apart, radius √(r² + (s/2)²) for the cylinder
-//!   (its rims) and r for the capsule (its caps are spheres already).
+//!   on the axis from −L/2 to L/2 at most s = r apart, radius √(r² + (s/2)²): a point at distance
+//!   r from the axis halfway between two centres is just covered, and the end spheres (radius ≥ r)
+//!   cover the capsule's caps.
 //! - box: centres on a grid in the plane of its two longest sides, at most s apart with
 //!   s = max(t, longest/12) for thickness t, radius √((t/2)² + 2(s/2)²).
 //! - mesh: its axis-aligned bounding box, as a box.
@@ -39,9 +40,9 @@ pub fn cover_cylinder(pose: &Isometry3<f64>, radius: f64, length: f64) -> Vec<Sp
     points.into_iter().map(|z| placed(pose, Vector3::new(0.0, 0.0, z), r)).collect()
 }
 
+/// A capsule needs no more than its cylinder's cover (see the module notes).
 pub fn cover_capsule(pose: &Isometry3<f64>, radius: f64, length: f64) -> Vec<Sphere> {
-    let spacing = radius.max(1e-6);
-    axis_points(length, spacing).into_iter().map(|z| placed(pose, Vector3::new(0.0, 0.0, z), radius)).collect()
+    cover_cylinder(pose, radius, length)
 }
 
 pub fn cover_box(pose: &Isometry3<f64>, size: [f64; 3]) -> Vec<Sphere> {
@@ -115,6 +116,10 @@ mod tests {
             let p = pose * Point3::new(x, y, c * l);
             assert!(covered(&cyl, p.coords), "cylinder misses {p}");
             assert!(covered(&cap, p.coords), "capsule misses {p}");
+            // The capsule's caps: the same disc pushed out along the axis, inside the cap ball.
+            let cap_z = l / 2.0 + (r * r - x * x - y * y).sqrt() * (c + 0.5);
+            let q = pose * Point3::new(x, y, cap_z);
+            assert!(covered(&cap, q.coords), "capsule cap misses {q}");
         }
     }
 }
