@@ -50,11 +50,12 @@ mod cpp {
     }
 
     fn find_dir(env: &str, candidates: &[&str], marker: &str, what: &str) -> PathBuf {
-        let mut looked: Vec<PathBuf> = Vec::new();
-        if let Some(dir) = std::env::var_os(env) {
-            looked.push(PathBuf::from(dir));
-        }
-        looked.extend(candidates.iter().map(PathBuf::from));
+        // A directory named in the environment is the only place looked at: pointing the build
+        // somewhere explicitly and silently getting the system copy would hide the mistake.
+        let looked: Vec<PathBuf> = match std::env::var_os(env) {
+            Some(dir) => vec![PathBuf::from(dir)],
+            None => candidates.iter().map(PathBuf::from).collect(),
+        };
         looked
             .iter()
             .find(|dir| dir.join(marker).exists())
