@@ -12,11 +12,17 @@ use nalgebra::{DVector, Vector3};
 use std::path::Path;
 
 fn all_robots() -> Vec<RobotModel> {
-    BUILTIN_ROBOTS.iter().map(|(name, _, _)| builtin(name).unwrap()).collect()
+    BUILTIN_ROBOTS
+        .iter()
+        .map(|(name, _, _)| builtin(name).unwrap())
+        .collect()
 }
 
 fn random_state(rng: &mut Lcg, robot: &RobotModel) -> (DVector<f64>, DVector<f64>) {
-    (rng.vector(robot.dof(), -3.0, 3.0), rng.vector(robot.dof(), -2.0, 2.0))
+    (
+        rng.vector(robot.dof(), -3.0, 3.0),
+        rng.vector(robot.dof(), -2.0, 2.0),
+    )
 }
 
 #[test]
@@ -26,7 +32,12 @@ fn workspace_state_jacobians_match_central_differences() {
         for _ in 0..5 {
             let (q, qd) = random_state(&mut rng, &robot);
             let ws = robot.workspace_state(q.as_slice(), qd.as_slice()).unwrap();
-            let c = |q: &DVector<f64>, qd: &DVector<f64>| robot.workspace_state(q.as_slice(), qd.as_slice()).unwrap().state;
+            let c = |q: &DVector<f64>, qd: &DVector<f64>| {
+                robot
+                    .workspace_state(q.as_slice(), qd.as_slice())
+                    .unwrap()
+                    .state
+            };
             let num_q = central_difference(|x| c(x, &qd), &q, 1e-6);
             let num_qd = central_difference(|x| c(&q, x), &qd, 1e-6);
             assert_relative_eq!(ws.d_q, num_q, epsilon = 1e-7);
@@ -43,14 +54,22 @@ fn sphere_and_end_effector_jacobians_match_central_differences() {
         let (_, jacobians) = robot.sphere_centers_with_jacobians(q.as_slice()).unwrap();
         for (s, jac) in jacobians.iter().enumerate() {
             let numeric = central_difference(
-                |x| DVector::from_column_slice(robot.sphere_centers(x.as_slice()).unwrap()[s].as_slice()),
+                |x| {
+                    DVector::from_column_slice(
+                        robot.sphere_centers(x.as_slice()).unwrap()[s].as_slice(),
+                    )
+                },
                 &q,
                 1e-6,
             );
             assert_relative_eq!(*jac, numeric, epsilon = 1e-7);
         }
         let (_, jp) = robot.end_effector_position(q.as_slice()).unwrap();
-        let numeric = central_difference(|x| robot.end_effector_position(x.as_slice()).unwrap().0, &q, 1e-6);
+        let numeric = central_difference(
+            |x| robot.end_effector_position(x.as_slice()).unwrap().0,
+            &q,
+            1e-6,
+        );
         assert_relative_eq!(jp, numeric, epsilon = 1e-7);
     }
 }
@@ -64,7 +83,12 @@ fn workspace_velocity_is_the_time_derivative_of_the_position() {
         let k = robot.workspace_dim();
         let ws = robot.workspace_state(q.as_slice(), qd.as_slice()).unwrap();
         let h = 1e-6;
-        let p = |t: f64| robot.end_effector_position((&q + &qd * t).as_slice()).unwrap().0;
+        let p = |t: f64| {
+            robot
+                .end_effector_position((&q + &qd * t).as_slice())
+                .unwrap()
+                .0
+        };
         let numeric = (p(h) - p(-h)) / (2.0 * h);
         assert_relative_eq!(ws.state.rows(k, k).into_owned(), numeric, epsilon = 1e-7);
     }
@@ -75,11 +99,19 @@ fn known_poses_of_the_planar_and_point_robots() {
     let arm = builtin("planar-2link").unwrap();
     let (p, _) = arm.end_effector_position(&[0.0, 0.0]).unwrap();
     assert_relative_eq!(p, DVector::from_vec(vec![1.0, 0.0]), epsilon = 1e-15);
-    let (p, _) = arm.end_effector_position(&[std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2]).unwrap();
+    let (p, _) = arm
+        .end_effector_position(&[std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2])
+        .unwrap();
     assert_relative_eq!(p, DVector::from_vec(vec![0.5, 0.5]), epsilon = 1e-15);
     let point = builtin("point3d").unwrap();
-    let ws = point.workspace_state(&[0.1, 0.2, 0.3], &[1.0, 2.0, 3.0]).unwrap();
-    assert_relative_eq!(ws.state, DVector::from_vec(vec![0.1, 0.2, 0.3, 1.0, 2.0, 3.0]), epsilon = 1e-15);
+    let ws = point
+        .workspace_state(&[0.1, 0.2, 0.3], &[1.0, 2.0, 3.0])
+        .unwrap();
+    assert_relative_eq!(
+        ws.state,
+        DVector::from_vec(vec![0.1, 0.2, 0.3, 1.0, 2.0, 3.0]),
+        epsilon = 1e-15
+    );
     // WAM at zero: the DH chain stacks the 0.55 m and 0.3 m links and the 0.06 m flange on z.
     let wam = builtin("wam").unwrap();
     let (p, _) = wam.end_effector_position(&[0.0; 7]).unwrap();
@@ -89,10 +121,19 @@ fn known_poses_of_the_planar_and_point_robots() {
 #[test]
 fn unknown_robots_and_wrong_dimensions_are_errors() {
     let err = builtin("wam8").unwrap_err().to_string();
-    assert!(err.contains("unknown robot \"wam8\"") && err.contains("jaco2"), "{err}");
+    assert!(
+        err.contains("unknown robot \"wam8\"") && err.contains("jaco2"),
+        "{err}"
+    );
     let wam = builtin("wam").unwrap();
-    let err = wam.workspace_state(&[0.0; 6], &[0.0; 7]).unwrap_err().to_string();
-    assert!(err.contains("configuration has 6 values, the robot has 7 joints"), "{err}");
+    let err = wam
+        .workspace_state(&[0.0; 6], &[0.0; 7])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("configuration has 6 values, the robot has 7 joints"),
+        "{err}"
+    );
 }
 
 /// A URDF that describes the same chain as GPMP2's DH rows: joint i's origin is the previous
@@ -106,9 +147,16 @@ fn urdf_of_dh(a: &[f64], alpha: &[f64], d: &[f64], theta: &[f64]) -> String {
         let (xyz, rpy) = if i == 0 {
             ("0 0 0".to_string(), "0 0 0".to_string())
         } else {
-            (format!("{} 0 {}", a[i - 1], d[i - 1]), format!("{} 0 0", alpha[i - 1]))
+            (
+                format!("{} 0 {}", a[i - 1], d[i - 1]),
+                format!("{} 0 0", alpha[i - 1]),
+            )
         };
-        let parent = if i == 0 { "base".to_string() } else { format!("r{}", i - 1) };
+        let parent = if i == 0 {
+            "base".to_string()
+        } else {
+            format!("r{}", i - 1)
+        };
         joints += &format!(
             "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"l{i}\"/>\
              <origin xyz=\"{xyz}\" rpy=\"{rpy}\"/><axis xyz=\"0 0 1\"/>\
@@ -137,18 +185,40 @@ fn urdf_of_dh(a: &[f64], alpha: &[f64], d: &[f64], theta: &[f64]) -> String {
 #[test]
 fn a_urdf_chain_built_from_dh_gives_the_dh_poses() {
     let a = [0.0, 0.41, 0.0, 0.0, 0.0, 0.0];
-    let alpha = [1.5707963267948966, 3.141592653589793, 1.5707963267948966, 1.0472, 1.0472, 3.141592653589793];
+    let alpha = [
+        1.5707963267948966,
+        3.141592653589793,
+        1.5707963267948966,
+        1.0472,
+        1.0472,
+        3.141592653589793,
+    ];
     let d = [0.2755, 0.0, -0.0098, -0.2501, -0.0856, -0.2228];
-    let theta = [0.0, -1.5707963267948966, 1.5707963267948966, 0.0, -3.141592653589793, 1.5707963267948966];
+    let theta = [
+        0.0,
+        -1.5707963267948966,
+        1.5707963267948966,
+        0.0,
+        -3.141592653589793,
+        1.5707963267948966,
+    ];
     let urdf = urdf_of_dh(&a, &alpha, &d, &theta);
-    let from_urdf = urdf_from_str(&urdf, "test.urdf", Path::new("."), &UrdfChainOptions::default()).unwrap();
+    let from_urdf = urdf_from_str(
+        &urdf,
+        "test.urdf",
+        Path::new("."),
+        &UrdfChainOptions::default(),
+    )
+    .unwrap();
     let jaco = builtin("jaco2").unwrap();
     assert_eq!(from_urdf.dof(), 6);
     let mut rng = Lcg::new(14);
     for _ in 0..10 {
         let (q, qd) = random_state(&mut rng, &jaco);
         let dh = jaco.workspace_state(q.as_slice(), qd.as_slice()).unwrap();
-        let ur = from_urdf.workspace_state(q.as_slice(), qd.as_slice()).unwrap();
+        let ur = from_urdf
+            .workspace_state(q.as_slice(), qd.as_slice())
+            .unwrap();
         assert_relative_eq!(dh.state, ur.state, epsilon = 1e-12);
         assert_relative_eq!(dh.d_q, ur.d_q, epsilon = 1e-12);
         // The URDF's link frames sit before the θ offset; compare each link's origin.
@@ -177,7 +247,13 @@ fn urdf_spheres_cover_collision_shapes_and_follow_their_links() {
         <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1.5"/></joint>
       <joint name="wrist" type="fixed"><parent link="fore"/><child link="hand"/><origin xyz="0.4 0 0"/></joint>
     </robot>"#;
-    let robot = urdf_from_str(urdf, "arm.urdf", Path::new("."), &UrdfChainOptions::default()).unwrap();
+    let robot = urdf_from_str(
+        urdf,
+        "arm.urdf",
+        Path::new("."),
+        &UrdfChainOptions::default(),
+    )
+    .unwrap();
     assert_eq!(robot.dof(), 2);
     assert!(robot.limits().lower[0].is_infinite() && robot.limits().upper[1] == 2.0);
     let centers = robot.sphere_centers(&[0.0, 0.0]).unwrap();
@@ -185,11 +261,16 @@ fn urdf_spheres_cover_collision_shapes_and_follow_their_links() {
     // does every sphere centre.
     assert!(centers.len() >= 3);
     for c in &centers {
-        assert!(c.y.abs() <= 0.04 && c.z.abs() <= 0.04 && c.x > -1e-9 && c.x < 0.93, "{c}");
+        assert!(
+            c.y.abs() <= 0.04 && c.z.abs() <= 0.04 && c.x > -1e-9 && c.x < 0.93,
+            "{c}"
+        );
     }
     let (p, _) = robot.end_effector_position(&[0.0, 0.0]).unwrap();
     assert_relative_eq!(p, DVector::from_vec(vec![0.9, 0.0, 0.0]), epsilon = 1e-12);
-    let (p, _) = robot.end_effector_position(&[std::f64::consts::FRAC_PI_2, 0.0]).unwrap();
+    let (p, _) = robot
+        .end_effector_position(&[std::f64::consts::FRAC_PI_2, 0.0])
+        .unwrap();
     assert_relative_eq!(p, DVector::from_vec(vec![0.0, 0.9, 0.0]), epsilon = 1e-12);
     let hand = robot.spheres().last().unwrap();
     assert_eq!(hand.link, 1);
@@ -199,7 +280,8 @@ fn urdf_spheres_cover_collision_shapes_and_follow_their_links() {
 #[test]
 fn malformed_urdfs_are_clear_errors() {
     let opts = UrdfChainOptions::default();
-    let two_links = |joint: &str| format!(r#"<robot name="r"><link name="a"/><link name="b"/>{joint}</robot>"#);
+    let two_links =
+        |joint: &str| format!(r#"<robot name="r"><link name="a"/><link name="b"/>{joint}</robot>"#);
     let cases = [
         (two_links(""), "no movable joint".to_string(), UrdfChainOptions { base_link: Some("a".into()), tip_link: Some("a".into()) }),
         (two_links(r#"<joint name="j" type="revolute"><parent link="a"/><child link="c"/><axis xyz="0 0 1"/></joint>"#), "names link \"c\"".into(), opts.clone()),
@@ -211,13 +293,23 @@ fn malformed_urdfs_are_clear_errors() {
         ("not xml".into(), "not a valid URDF".into(), opts.clone()),
     ];
     for (text, expected, options) in cases {
-        let err = urdf_from_str(&text, "bad.urdf", Path::new("."), &options).unwrap_err().to_string();
-        assert!(err.starts_with("bad.urdf: ") && err.contains(&expected), "expected {expected:?}, got {err}");
+        let err = urdf_from_str(&text, "bad.urdf", Path::new("."), &options)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("bad.urdf: ") && err.contains(&expected),
+            "expected {expected:?}, got {err}"
+        );
     }
     let box_link = r#"<robot name="r"><link name="a"/><link name="b"><collision><geometry><box size="0 1 1"/></geometry></collision></link>
         <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"#;
-    let err = urdf_from_str(box_link, "bad.urdf", Path::new("."), &opts).unwrap_err().to_string();
-    assert!(err.contains("box size must be finite and > 0, got 0"), "{err}");
+    let err = urdf_from_str(box_link, "bad.urdf", Path::new("."), &opts)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("box size must be finite and > 0, got 0"),
+        "{err}"
+    );
 }
 
 #[cfg(feature = "gtsam")]
@@ -261,7 +353,14 @@ mod cpp_twin {
     fn cpp_rejects_bad_input_with_a_message() {
         let robot = builtin("wam").unwrap();
         let cpp = CppRobot::new(&robot).unwrap();
-        let err = cpp.workspace_state(&[0.0; 3], &[0.0; 7]).err().unwrap().to_string();
-        assert!(err.contains("configuration has 3 values, the robot has 7 joints"), "{err}");
+        let err = cpp
+            .workspace_state(&[0.0; 3], &[0.0; 7])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("configuration has 3 values, the robot has 7 joints"),
+            "{err}"
+        );
     }
 }

@@ -45,7 +45,9 @@ fn a_joints_robot_file_with_a_base_pose_moves_the_robot() {
     let text = r#"{"base": {"xyz": [1, 2, 3]}, "joints": [{"type": "revolute", "axis": [0, 0, 1]},
         {"type": "prismatic", "xyz": [0.5, 0, 0], "axis": [1, 0, 0]}], "end_effector": {"link": 1, "point": [0.1, 0, 0]}}"#;
     let robot = load_robot_file(&write(&dir, "rp.json", text)).unwrap();
-    let (p, _) = robot.end_effector_position(&[std::f64::consts::FRAC_PI_2, 0.2]).unwrap();
+    let (p, _) = robot
+        .end_effector_position(&[std::f64::consts::FRAC_PI_2, 0.2])
+        .unwrap();
     assert_relative_eq!(p.as_slice(), &[1.0, 2.8, 3.0][..], epsilon = 1e-12);
 }
 
@@ -53,34 +55,82 @@ fn a_joints_robot_file_with_a_base_pose_moves_the_robot() {
 fn malformed_robot_files_name_the_file_and_the_problem() {
     let dir = scratch("bad");
     let cases = [
-        (r#"{"dh": {"a": [1], "alpha": [0, 0], "d": [0]}}"#, "dh.alpha has 2 values"),
-        (r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "joints": []}"#, "exactly one of"),
-        (r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "colour": 1}"#, "unknown field `colour`"),
-        (r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "spheres": [{"link": 0, "center": [0,0,0], "radius": -1}]}"#, "radius must be finite and >= 0"),
-        (r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "spheres": [{"link": 3, "center": [0,0,0], "radius": 1}]}"#, "link 3 out of range"),
-        (r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "spheres": [{"link": "wrist", "center": [0,0,0], "radius": 1}]}"#, "link \"wrist\" is not a link"),
-        (r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "limits": {"lower": [1], "upper": [0]}}"#, "lower 1 > upper 0"),
-        (r#"{"joints": [{"type": "revolute", "axis": [0, 0, 0]}]}"#, "has no direction"),
-        (r#"{"joints": [{"type": "ball"}]}"#, "unknown variant `ball`"),
+        (
+            r#"{"dh": {"a": [1], "alpha": [0, 0], "d": [0]}}"#,
+            "dh.alpha has 2 values",
+        ),
+        (
+            r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "joints": []}"#,
+            "exactly one of",
+        ),
+        (
+            r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "colour": 1}"#,
+            "unknown field `colour`",
+        ),
+        (
+            r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "spheres": [{"link": 0, "center": [0,0,0], "radius": -1}]}"#,
+            "radius must be finite and >= 0",
+        ),
+        (
+            r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "spheres": [{"link": 3, "center": [0,0,0], "radius": 1}]}"#,
+            "link 3 out of range",
+        ),
+        (
+            r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "spheres": [{"link": "wrist", "center": [0,0,0], "radius": 1}]}"#,
+            "link \"wrist\" is not a link",
+        ),
+        (
+            r#"{"dh": {"a": [1], "alpha": [0], "d": [0]}, "limits": {"lower": [1], "upper": [0]}}"#,
+            "lower 1 > upper 0",
+        ),
+        (
+            r#"{"joints": [{"type": "revolute", "axis": [0, 0, 0]}]}"#,
+            "has no direction",
+        ),
+        (
+            r#"{"joints": [{"type": "ball"}]}"#,
+            "unknown variant `ball`",
+        ),
         (r#"{"dh": {"a": [NaN], "alpha": [0], "d": [0]}}"#, "line 1"),
-        (r#"{"dh": {"a": [], "alpha": [], "d": []}}"#, "at least one joint"),
+        (
+            r#"{"dh": {"a": [], "alpha": [], "d": []}}"#,
+            "at least one joint",
+        ),
     ];
     for (i, (text, expected)) in cases.iter().enumerate() {
         let path = write(&dir, &format!("bad{i}.json"), text);
         let err = load_robot_file(&path).unwrap_err().to_string();
-        assert!(err.contains(&format!("bad{i}.json")) && err.contains(expected), "case {i}: expected {expected:?} in {err}");
+        assert!(
+            err.contains(&format!("bad{i}.json")) && err.contains(expected),
+            "case {i}: expected {expected:?} in {err}"
+        );
     }
-    let err = load_robot_file(&dir.join("missing.json")).unwrap_err().to_string();
+    let err = load_robot_file(&dir.join("missing.json"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("missing.json: cannot read"), "{err}");
 }
 
 #[test]
 fn fk_prints_json_that_matches_the_library() {
     let out = Command::new(env!("CARGO_BIN_EXE_clamp"))
-        .args(["fk", "--robot", "planar-2link", "--conf", "1.5707963267948966,-1.5707963267948966", "--vel", "1,0", "--json"])
+        .args([
+            "fk",
+            "--robot",
+            "planar-2link",
+            "--conf",
+            "1.5707963267948966,-1.5707963267948966",
+            "--vel",
+            "1,0",
+            "--json",
+        ])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let p: Vec<f64> = serde_json::from_value(json["end_effector_position"].clone()).unwrap();
     assert_relative_eq!(p.as_slice(), &[0.5, 0.5][..], epsilon = 1e-12);
@@ -92,18 +142,66 @@ fn fk_prints_json_that_matches_the_library() {
 #[test]
 fn fk_rejects_bad_robots_and_configurations() {
     let dir = scratch("fkbad");
-    let urdf = write(&dir, "broken.urdf", "<robot name=\"x\"><link name=\"a\"/></robot>");
+    let urdf = write(
+        &dir,
+        "broken.urdf",
+        "<robot name=\"x\"><link name=\"a\"/></robot>",
+    );
     let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec!["--robot".into(), "r2d2".into(), "--conf".into(), "0".into()], "unknown robot \"r2d2\""),
-        (vec!["--robot".into(), "wam".into(), "--conf".into(), "0,0".into()], "--conf has 2 values, the robot has 7 joints"),
-        (vec!["--robot".into(), "point2d".into(), "--conf".into(), "0,nan".into()], "--conf: value 2 is NaN"),
-        (vec!["--robot".into(), urdf.display().to_string(), "--conf".into(), "0".into()], "broken.urdf"),
-        (vec!["--robot".into(), "point2d".into(), "--conf".into(), "0,0".into(), "--vel".into(), "1".into()], "--vel has 1 values"),
+        (
+            vec!["--robot".into(), "r2d2".into(), "--conf".into(), "0".into()],
+            "unknown robot \"r2d2\"",
+        ),
+        (
+            vec![
+                "--robot".into(),
+                "wam".into(),
+                "--conf".into(),
+                "0,0".into(),
+            ],
+            "--conf has 2 values, the robot has 7 joints",
+        ),
+        (
+            vec![
+                "--robot".into(),
+                "point2d".into(),
+                "--conf".into(),
+                "0,nan".into(),
+            ],
+            "--conf: value 2 is NaN",
+        ),
+        (
+            vec![
+                "--robot".into(),
+                urdf.display().to_string(),
+                "--conf".into(),
+                "0".into(),
+            ],
+            "broken.urdf",
+        ),
+        (
+            vec![
+                "--robot".into(),
+                "point2d".into(),
+                "--conf".into(),
+                "0,0".into(),
+                "--vel".into(),
+                "1".into(),
+            ],
+            "--vel has 1 values",
+        ),
     ];
     for (args, expected) in cases {
-        let out = Command::new(env!("CARGO_BIN_EXE_clamp")).arg("fk").args(&args).output().unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_clamp"))
+            .arg("fk")
+            .args(&args)
+            .output()
+            .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
-        assert!(stderr.contains(expected) && !stderr.contains("panicked"), "{args:?}: expected {expected:?} in {stderr}");
+        assert!(
+            stderr.contains(expected) && !stderr.contains("panicked"),
+            "{args:?}: expected {expected:?} in {stderr}"
+        );
     }
 }

@@ -2,6 +2,11 @@
 #include "clamp/src/solver/gtsam.rs.h"
 
 #include <clamp/gp/GaussianProcessPriorLinear.h>
+#include <clamp/gp/LearnedWorkspacePrior.h>
+#include <clamp/gp/WorkspaceStatePrior.h>
+#include <clamp/kinematics/GaussianPriorWorkspacePosition.h>
+#include <clamp/kinematics/JointLimitFactorVector.h>
+#include <clamp/kinematics/VelocityLimitFactorVector.h>
 
 #include <gtsam/inference/Symbol.h>
 #include <gtsam/nonlinear/DoglegOptimizer.h>
@@ -146,6 +151,68 @@ void GraphBuilder::add_gp_prior_linear(size_t from_state, double delta_t,
   graph_.emplace_shared<GaussianProcessPriorLinear>(poseKey(from_state), velKey(from_state),
                                                     poseKey(from_state + 1),
                                                     velKey(from_state + 1), delta_t, Qc);
+}
+
+const std::shared_ptr<const RobotModel>& GraphBuilder::robot(const char* what) const {
+  if (!robot_) {
+    std::ostringstream msg;
+    msg << what << ": the graph has no robot (set_robot first)";
+    throw std::invalid_argument(msg.str());
+  }
+  return robot_;
+}
+
+void GraphBuilder::set_robot(const RobotHandle& robot) {
+  if (robot.model()->dof() != dof_) {
+    std::ostringstream msg;
+    msg << "set_robot: the robot has " << robot.model()->dof() << " joints, the graph " << dof_;
+    throw std::invalid_argument(msg.str());
+  }
+  robot_ = robot.model();
+}
+
+void GraphBuilder::add_learned_workspace_prior(size_t from_state, rust::Slice<const double> phi,
+                                               rust::Slice<const double> u,
+                                               rust::Slice<const double> q) {
+  checkState(from_state + 1, "LearnedWorkspacePrior");
+  graph_.emplace_shared<LearnedWorkspacePrior>(
+      poseKey(from_state), velKey(from_state), poseKey(from_state + 1), velKey(from_state + 1),
+      robot("LearnedWorkspacePrior"), columnMajorSquare(phi, "LearnedWorkspacePrior Phi"),
+      sliceToVector(u), columnMajorSquare(q, "LearnedWorkspacePrior Q"));
+}
+
+void GraphBuilder::add_workspace_state_prior(size_t state, rust::Slice<const double> mean,
+                                             rust::Slice<const double> covariance) {
+  checkState(state, "WorkspaceStatePrior");
+  graph_.emplace_shared<WorkspaceStatePrior>(
+      poseKey(state), velKey(state), robot("WorkspaceStatePrior"), sliceToVector(mean),
+      columnMajorSquare(covariance, "WorkspaceStatePrior covariance"));
+}
+
+void GraphBuilder::add_workspace_position_prior(size_t state, rust::Slice<const double> target,
+                                                double sigma) {
+  checkState(state, "GaussianPriorWorkspacePosition");
+  const auto& r = robot("GaussianPriorWorkspacePosition");
+  graph_.emplace_shared<GaussianPriorWorkspacePosition>(
+      poseKey(state), r, sliceToVector(target),
+      gtsam::noiseModel::Isotropic::Sigma(r->workspaceDim(), sigma));
+}
+
+void GraphBuilder::add_joint_limit(size_t state, rust::Slice<const double> lower,
+                                   rust::Slice<const double> upper,
+                                   rust::Slice<const double> threshold, double sigma) {
+  checkState(state, "JointLimitFactorVector");
+  graph_.emplace_shared<JointLimitFactorVector>(
+      poseKey(state), gtsam::noiseModel::Isotropic::Sigma(dof_, sigma), sliceToVector(lower),
+      sliceToVector(upper), sliceToVector(threshold));
+}
+
+void GraphBuilder::add_velocity_limit(size_t state, rust::Slice<const double> limit,
+                                      rust::Slice<const double> threshold, double sigma) {
+  checkState(state, "VelocityLimitFactorVector");
+  graph_.emplace_shared<VelocityLimitFactorVector>(
+      velKey(state), gtsam::noiseModel::Isotropic::Sigma(dof_, sigma), sliceToVector(limit),
+      sliceToVector(threshold));
 }
 
 void GraphBuilder::set_initial(size_t state, rust::Slice<const double> q,

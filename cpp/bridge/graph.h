@@ -6,6 +6,8 @@
 #include "clamp/cpp/bridge/exceptions.h"
 #include "rust/cxx.h"
 
+#include "clamp/cpp/bridge/kinematics.h"
+
 #include <gtsam/nonlinear/NonlinearFactorGraph.h>
 #include <gtsam/nonlinear/Values.h>
 
@@ -28,17 +30,36 @@ class GraphBuilder {
   void add_joint_prior(bool velocity, size_t state, rust::Slice<const double> mean, double sigma);
   /// GaussianProcessPriorLinear between states from_state and from_state + 1; qc column-major.
   void add_gp_prior_linear(size_t from_state, double delta_t, rust::Slice<const double> qc);
+  /// The robot the workspace factors use (shared with them, so it outlives this builder).
+  void set_robot(const RobotHandle& robot);
+  /// CLAMP's LearnedWorkspacePrior between from_state and from_state + 1 (Φ, Q column-major).
+  void add_learned_workspace_prior(size_t from_state, rust::Slice<const double> phi,
+                                   rust::Slice<const double> u, rust::Slice<const double> q);
+  /// CLAMP's WorkspaceStatePrior on state (covariance column-major).
+  void add_workspace_state_prior(size_t state, rust::Slice<const double> mean,
+                                 rust::Slice<const double> covariance);
+  /// GPMP2's GaussianPriorWorkspacePosition on the end effector of state.
+  void add_workspace_position_prior(size_t state, rust::Slice<const double> target, double sigma);
+  /// GPMP2's JointLimitFactorVector on q_state.
+  void add_joint_limit(size_t state, rust::Slice<const double> lower,
+                       rust::Slice<const double> upper, rust::Slice<const double> threshold,
+                       double sigma);
+  /// GPMP2's VelocityLimitFactorVector on q̇_state.
+  void add_velocity_limit(size_t state, rust::Slice<const double> limit,
+                          rust::Slice<const double> threshold, double sigma);
   void set_initial(size_t state, rust::Slice<const double> q, rust::Slice<const double> qd);
   SolveOutput optimize(const SolveSettings& settings) const;
 
  private:
   gtsam::Vector toVector(rust::Slice<const double> values, const char* what) const;
   void checkState(size_t state, const char* what) const;
+  const std::shared_ptr<const RobotModel>& robot(const char* what) const;
 
   size_t dof_;
   size_t num_states_;
   gtsam::NonlinearFactorGraph graph_;
   gtsam::Values initial_;
+  std::shared_ptr<const RobotModel> robot_;
   std::vector<bool> initialised_;
 };
 

@@ -42,8 +42,15 @@ pub fn robot_help() -> String {
 }
 
 /// Loads `--robot` with the URDF chain options.
-pub fn robot_from_args(robot: &str, base_link: &Option<String>, tip_link: &Option<String>) -> anyhow::Result<RobotModel> {
-    let options = UrdfChainOptions { base_link: base_link.clone(), tip_link: tip_link.clone() };
+pub fn robot_from_args(
+    robot: &str,
+    base_link: &Option<String>,
+    tip_link: &Option<String>,
+) -> anyhow::Result<RobotModel> {
+    let options = UrdfChainOptions {
+        base_link: base_link.clone(),
+        tip_link: tip_link.clone(),
+    };
     Ok(load_robot(robot, &options)?)
 }
 
@@ -82,7 +89,15 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
     let (p, _) = robot.end_effector_position(q.as_slice())?;
     let k = robot.workspace_dim();
     let velocity = match &qd {
-        Some(v) => Some(robot.workspace_state(q.as_slice(), v.as_slice())?.state.rows(k, k).iter().copied().collect()),
+        Some(v) => Some(
+            robot
+                .workspace_state(q.as_slice(), v.as_slice())?
+                .state
+                .rows(k, k)
+                .iter()
+                .copied()
+                .collect(),
+        ),
         None => None,
     };
     let out = FkOut {
@@ -93,7 +108,11 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
             .spheres()
             .iter()
             .zip(&centers)
-            .map(|(s, c)| SphereOut { link: s.link, center: (*c).into(), radius: s.radius })
+            .map(|(s, c)| SphereOut {
+                link: s.link,
+                center: (*c).into(),
+                radius: s.radius,
+            })
             .collect(),
         end_effector_position: p.iter().copied().collect(),
         end_effector_velocity: velocity,
@@ -110,10 +129,23 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
     }
     println!("body spheres (m): link, centre, radius");
     for (i, s) in out.spheres.iter().enumerate() {
-        println!("  {i:<4} {:<3} {}  r {:.4}", s.link, v3(&s.center), s.radius);
+        println!(
+            "  {i:<4} {:<3} {}  r {:.4}",
+            s.link,
+            v3(&s.center),
+            s.radius
+        );
     }
-    let row = |v: &[f64]| v.iter().map(|x| format!("{x:>10.6}")).collect::<Vec<_>>().join(" ");
-    println!("end effector position (m):     {}", row(&out.end_effector_position));
+    let row = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:>10.6}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    println!(
+        "end effector position (m):     {}",
+        row(&out.end_effector_position)
+    );
     if let Some(v) = &out.end_effector_velocity {
         println!("end effector velocity (m/s):   {}", row(v));
     }

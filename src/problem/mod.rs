@@ -7,7 +7,9 @@
 pub mod init;
 pub mod planning;
 
+use crate::robot::RobotModel;
 use nalgebra::{DMatrix, DVector};
+use std::sync::Arc;
 
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ProblemError {
@@ -49,10 +51,63 @@ pub struct GaussianProcessPriorLinear {
     pub qc: DMatrix<f64>,
 }
 
+/// CLAMP's learned skill prior on interval `from_state` → `from_state + 1` (paper eq. 16):
+/// error = Φ C(θ1) + u − C(θ2), covariance Q, with C(θ) = [p(q); J_p(q) q̇] the robot's
+/// end-effector workspace state (2k values).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LearnedWorkspacePrior {
+    pub from_state: usize,
+    pub phi: DMatrix<f64>,
+    pub u: DVector<f64>,
+    pub q: DMatrix<f64>,
+}
+
+/// CLAMP's prior on one state's workspace state: error = C(θ) − mean, covariance `covariance`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorkspaceStatePrior {
+    pub state: usize,
+    pub mean: DVector<f64>,
+    pub covariance: DMatrix<f64>,
+}
+
+/// GPMP2's GaussianPriorWorkspacePosition on the end effector: error = p(q) − target (k values),
+/// isotropic σ.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorkspacePositionPrior {
+    pub state: usize,
+    pub target: DVector<f64>,
+    pub sigma: f64,
+}
+
+/// GPMP2's JointLimitFactorVector on q_state: per joint max(0, lower + threshold − q) or
+/// max(0, q − upper + threshold), isotropic σ.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointLimit {
+    pub state: usize,
+    pub lower: DVector<f64>,
+    pub upper: DVector<f64>,
+    pub threshold: DVector<f64>,
+    pub sigma: f64,
+}
+
+/// GPMP2's VelocityLimitFactorVector on q̇_state: the same hinge with limits ±limit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VelocityLimit {
+    pub state: usize,
+    pub limit: DVector<f64>,
+    pub threshold: DVector<f64>,
+    pub sigma: f64,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Factor {
     JointPrior(JointPrior),
     GaussianProcessPriorLinear(GaussianProcessPriorLinear),
+    LearnedWorkspacePrior(LearnedWorkspacePrior),
+    WorkspaceStatePrior(WorkspaceStatePrior),
+    WorkspacePositionPrior(WorkspacePositionPrior),
+    JointLimit(JointLimit),
+    VelocityLimit(VelocityLimit),
 }
 
 impl Factor {
@@ -64,12 +119,18 @@ impl Factor {
                 StateVariable::Velocity => "PriorFactorVel",
             },
             Factor::GaussianProcessPriorLinear(_) => "GaussianProcessPriorLinear",
+            Factor::LearnedWorkspacePrior(_) => "LearnedWorkspacePrior",
+            Factor::WorkspaceStatePrior(_) => "WorkspaceStatePrior",
+            Factor::WorkspacePositionPrior(_) => "GaussianPriorWorkspacePosition",
+            Factor::JointLimit(_) => "JointLimitFactorVector",
+            Factor::VelocityLimit(_) => "VelocityLimitFactorVector",
         }
     }
 }
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct Problem {
+    robot: Option<Arc<RobotModel>>,
     dof: usize,
     num_intervals: usize,
     delta_t: f64,
@@ -93,11 +154,27 @@ impl Problem {
             return Err(invalid("delta_t", delta_t, "must be finite and > 0"));
         }
         Ok(Self {
+            robot: None,
             dof,
             num_intervals,
             delta_t,
             factors: Vec::new(),
         })
+    }
+
+    /// An empty problem for `robot`, whose kinematics the workspace factors use.
+    pub fn for_robot(
+        robot: Arc<RobotModel>,
+        num_intervals: usize,
+        delta_t: f64,
+    ) -> Result<Self, ProblemError> {
+        let mut problem = Self::new(robot.dof(), num_intervals, delta_t)?;
+        problem.robot = Some(robot);
+        Ok(problem)
+    }
+
+    pub fn robot(&self) -> Option<&Arc<RobotModel>> {
+        self.robot.as_ref()
     }
 
     pub fn dof(&self) -> usize {
@@ -173,10 +250,146 @@ impl Problem {
                     ));
                 }
             }
+            Factor::LearnedWorkspacePrior(f) => {
+                let d = self.workspace_state_dim(&bad)?;
+                if f.from_state >= self.num_intervals {
+                    return Err(bad(format!(
+                        "interval {} out of range 0..{}",
+                        f.from_state, self.num_intervals
+                    )));
+                }
+                check_square("Phi", &f.phi, d, &bad)?;
+                check_vector("u", &f.u, d, &bad)?;
+                check_covariance("Q", &f.q, d, &bad)?;
+            }
+            Factor::WorkspaceStatePrior(f) => {
+                let d = self.workspace_state_dim(&bad)?;
+                self.check_state(f.state, &bad)?;
+                check_vector("mean", &f.mean, d, &bad)?;
+                check_covariance("covariance", &f.covariance, d, &bad)?;
+            }
+            Factor::WorkspacePositionPrior(f) => {
+                let k = self.workspace_state_dim(&bad)? / 2;
+                self.check_state(f.state, &bad)?;
+                check_vector("target", &f.target, k, &bad)?;
+                check_sigma(f.sigma, &bad)?;
+            }
+            Factor::JointLimit(f) => {
+                self.check_state(f.state, &bad)?;
+                for (name, v) in [
+                    ("lower", &f.lower),
+                    ("upper", &f.upper),
+                    ("threshold", &f.threshold),
+                ] {
+                    check_vector(name, v, self.dof, &bad)?;
+                }
+                if let Some(j) = (0..self.dof).find(|&j| f.lower[j] > f.upper[j]) {
+                    return Err(bad(format!(
+                        "joint {j}: lower {} > upper {}",
+                        f.lower[j], f.upper[j]
+                    )));
+                }
+                check_sigma(f.sigma, &bad)?;
+            }
+            Factor::VelocityLimit(f) => {
+                self.check_state(f.state, &bad)?;
+                check_vector("limit", &f.limit, self.dof, &bad)?;
+                check_vector("threshold", &f.threshold, self.dof, &bad)?;
+                if f.limit.iter().any(|v| *v <= 0.0) {
+                    return Err(bad("every velocity limit must be > 0".into()));
+                }
+                check_sigma(f.sigma, &bad)?;
+            }
         }
         self.factors.push(factor);
         Ok(())
     }
+}
+
+impl Problem {
+    fn check_state(
+        &self,
+        state: usize,
+        bad: &dyn Fn(String) -> ProblemError,
+    ) -> Result<(), ProblemError> {
+        if state >= self.num_states() {
+            return Err(bad(format!(
+                "state {state} out of range 0..={}",
+                self.num_intervals
+            )));
+        }
+        Ok(())
+    }
+
+    /// 2k for the problem's robot; an error when the problem has none.
+    fn workspace_state_dim(
+        &self,
+        bad: &dyn Fn(String) -> ProblemError,
+    ) -> Result<usize, ProblemError> {
+        match &self.robot {
+            Some(robot) => Ok(2 * robot.workspace_dim()),
+            None => Err(bad(
+                "a workspace factor needs a problem made with Problem::for_robot".into(),
+            )),
+        }
+    }
+}
+
+fn check_vector(
+    name: &str,
+    v: &DVector<f64>,
+    len: usize,
+    bad: &dyn Fn(String) -> ProblemError,
+) -> Result<(), ProblemError> {
+    if v.len() != len {
+        return Err(bad(format!(
+            "{name} has {} values, expected {len}",
+            v.len()
+        )));
+    }
+    if v.iter().any(|x| x.is_nan()) {
+        return Err(bad(format!("{name} has a NaN")));
+    }
+    Ok(())
+}
+
+fn check_square(
+    name: &str,
+    m: &DMatrix<f64>,
+    d: usize,
+    bad: &dyn Fn(String) -> ProblemError,
+) -> Result<(), ProblemError> {
+    if m.nrows() != d || m.ncols() != d {
+        return Err(bad(format!(
+            "{name} is {}x{}, expected {d}x{d}",
+            m.nrows(),
+            m.ncols()
+        )));
+    }
+    if m.iter().any(|x| !x.is_finite()) {
+        return Err(bad(format!("{name} has a non-finite entry")));
+    }
+    Ok(())
+}
+
+fn check_covariance(
+    name: &str,
+    m: &DMatrix<f64>,
+    d: usize,
+    bad: &dyn Fn(String) -> ProblemError,
+) -> Result<(), ProblemError> {
+    check_square(name, m, d, bad)?;
+    if !crate::gp::is_symmetric_positive_definite(m) {
+        return Err(bad(format!("{name} must be symmetric positive definite")));
+    }
+    Ok(())
+}
+
+fn check_sigma(sigma: f64, bad: &dyn Fn(String) -> ProblemError) -> Result<(), ProblemError> {
+    if !(sigma > 0.0 && sigma.is_finite()) {
+        return Err(bad(format!("sigma must be finite and > 0, got {sigma}")));
+    }
+    Ok(())
 }
 
 fn invalid(field: &'static str, value: impl std::fmt::Display, reason: &str) -> ProblemError {

@@ -16,10 +16,22 @@ pub const POINT_ROBOT_RADIUS: f64 = 0.05;
 pub const BUILTIN_ROBOTS: &[(&str, &str, &str)] = &[
     ("wam", "WAMArm", "Barrett WAM, 7 dof (GPMP2's WAMArm)"),
     ("pr2-arm", "PR2Arm", "PR2 right arm, 7 dof (GPMP2's PR2Arm)"),
-    ("jaco2", "JACO2Arm", "Kinova JACO2, 6 dof (CLAMP's JACO2Arm)"),
+    (
+        "jaco2",
+        "JACO2Arm",
+        "Kinova JACO2, 6 dof (CLAMP's JACO2Arm)",
+    ),
     ("jaco2-7", "JACO2_7", "Kinova JACO2, 7 dof"),
-    ("planar-2link", "SimpleTwoLinksArm", "planar 2-link arm, links 0.5 m (GPMP2's SimpleTwoLinksArm)"),
-    ("planar-3link", "SimpleThreeLinksArm", "planar 3-link arm, links 0.5 m (GPMP2's SimpleThreeLinksArm)"),
+    (
+        "planar-2link",
+        "SimpleTwoLinksArm",
+        "planar 2-link arm, links 0.5 m (GPMP2's SimpleTwoLinksArm)",
+    ),
+    (
+        "planar-3link",
+        "SimpleThreeLinksArm",
+        "planar 3-link arm, links 0.5 m (GPMP2's SimpleThreeLinksArm)",
+    ),
     ("point2d", "", "point robot in the plane, q = (x, y)"),
     ("point3d", "", "point robot in space, q = (x, y, z)"),
 ];
@@ -54,10 +66,17 @@ struct SphereEntry {
 
 /// The built-in robot `name` (see [`BUILTIN_ROBOTS`]), base at the origin.
 pub fn builtin(name: &str) -> Result<RobotModel, RobotError> {
-    let Some(&(cli_name, model_name, _)) = BUILTIN_ROBOTS.iter().find(|(n, m, _)| *n == name || (!m.is_empty() && *m == name)) else {
+    let Some(&(cli_name, model_name, _)) = BUILTIN_ROBOTS
+        .iter()
+        .find(|(n, m, _)| *n == name || (!m.is_empty() && *m == name))
+    else {
         return Err(RobotError::UnknownRobot {
             name: name.to_string(),
-            known: BUILTIN_ROBOTS.iter().map(|r| r.0).collect::<Vec<_>>().join(", "),
+            known: BUILTIN_ROBOTS
+                .iter()
+                .map(|r| r.0)
+                .collect::<Vec<_>>()
+                .join(", "),
         });
     };
     match cli_name {
@@ -73,22 +92,52 @@ fn arm(cli_name: &str, model_name: &str) -> Result<RobotModel, RobotError> {
         field: "builtin_models.json".into(),
         reason,
     };
-    let models: ModelsFile = serde_json::from_str(MODELS_JSON).map_err(|e| corrupt(e.to_string()))?;
-    let entry = models.arms.get(model_name).ok_or_else(|| corrupt(format!("{model_name} missing")))?;
+    let models: ModelsFile =
+        serde_json::from_str(MODELS_JSON).map_err(|e| corrupt(e.to_string()))?;
+    let entry = models
+        .arms
+        .get(model_name)
+        .ok_or_else(|| corrupt(format!("{model_name} missing")))?;
     let dh = &entry.dh;
-    if [dh.a.len(), dh.alpha.len(), dh.d.len(), dh.theta_offset.len()].iter().any(|&l| l != entry.dof) {
+    if [
+        dh.a.len(),
+        dh.alpha.len(),
+        dh.d.len(),
+        dh.theta_offset.len(),
+    ]
+    .iter()
+    .any(|&l| l != entry.dof)
+    {
         return Err(corrupt("DH rows do not match dof".into()));
     }
     let joints = dh_joints(&dh.a, &dh.alpha, &dh.d, &dh.theta_offset);
     let spheres = entry
         .spheres
         .iter()
-        .map(|s| BodySphere { link: s.link, center: Vector3::from(s.center), radius: s.radius })
+        .map(|s| BodySphere {
+            link: s.link,
+            center: Vector3::from(s.center),
+            radius: s.radius,
+        })
         .collect();
-    let ee = entry.end_effector.first().ok_or_else(|| corrupt("no end effector".into()))?;
-    let end_effector = EndEffector { link: ee.link, point: Vector3::from(ee.center) };
+    let ee = entry
+        .end_effector
+        .first()
+        .ok_or_else(|| corrupt("no end effector".into()))?;
+    let end_effector = EndEffector {
+        link: ee.link,
+        point: Vector3::from(ee.center),
+    };
     let planar = cli_name.starts_with("planar");
-    RobotModel::new(cli_name, Isometry3::identity(), joints, spheres, end_effector, None, if planar { 2 } else { 3 })
+    RobotModel::new(
+        cli_name,
+        Isometry3::identity(),
+        joints,
+        spheres,
+        end_effector,
+        None,
+        if planar { 2 } else { 3 },
+    )
 }
 
 /// A point robot of dimension `dim`: prismatic joints along x, y (, z), one sphere at the point.
@@ -108,8 +157,23 @@ pub fn point_robot(dim: usize) -> RobotModel {
         })
         .collect();
     let last = dim - 1;
-    let spheres = vec![BodySphere { link: last, center: Vector3::zeros(), radius: POINT_ROBOT_RADIUS }];
-    let ee = EndEffector { link: last, point: Vector3::zeros() };
-    RobotModel::new(format!("point{dim}d"), Isometry3::identity(), joints, spheres, ee, None, dim)
-        .expect("the point robot model is valid by construction")
+    let spheres = vec![BodySphere {
+        link: last,
+        center: Vector3::zeros(),
+        radius: POINT_ROBOT_RADIUS,
+    }];
+    let ee = EndEffector {
+        link: last,
+        point: Vector3::zeros(),
+    };
+    RobotModel::new(
+        format!("point{dim}d"),
+        Isometry3::identity(),
+        joints,
+        spheres,
+        ee,
+        None,
+        dim,
+    )
+    .expect("the point robot model is valid by construction")
 }

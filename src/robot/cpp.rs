@@ -85,14 +85,26 @@ impl CppRobot {
             spheres: robot
                 .spheres()
                 .iter()
-                .map(|s| ffi::SphereData { link: s.link, center: [s.center.x, s.center.y, s.center.z], radius: s.radius })
+                .map(|s| ffi::SphereData {
+                    link: s.link,
+                    center: [s.center.x, s.center.y, s.center.z],
+                    radius: s.radius,
+                })
                 .collect(),
             ee_link: robot.end_effector().link,
-            ee_point: [robot.end_effector().point.x, robot.end_effector().point.y, robot.end_effector().point.z],
+            ee_point: [
+                robot.end_effector().point.x,
+                robot.end_effector().point.y,
+                robot.end_effector().point.z,
+            ],
             workspace_dim: robot.workspace_dim(),
         };
         let handle = ffi::new_robot(&data).map_err(cpp_err)?;
-        Ok(Self { handle, dof: robot.dof(), workspace_dim: robot.workspace_dim() })
+        Ok(Self {
+            handle,
+            dof: robot.dof(),
+            workspace_dim: robot.workspace_dim(),
+        })
     }
 
     pub(crate) fn handle(&self) -> &ffi::RobotHandle {
@@ -105,22 +117,43 @@ impl CppRobot {
     }
 
     /// Sphere centres and ∂c_s/∂q (3 × dof each).
-    pub fn sphere_centers(&self, q: &[f64]) -> Result<(Vec<Vector3<f64>>, Vec<DMatrix<f64>>), RobotError> {
+    pub fn sphere_centers(
+        &self,
+        q: &[f64],
+    ) -> Result<(Vec<Vector3<f64>>, Vec<DMatrix<f64>>), RobotError> {
         let out = ffi::sphere_centers(self.handle(), q).map_err(cpp_err)?;
-        let centers = out.values.chunks(3).map(Vector3::from_column_slice).collect();
-        let jacobians = out.jacobian_q.chunks(3 * self.dof).map(|c| DMatrix::from_column_slice(3, self.dof, c)).collect();
+        let centers = out
+            .values
+            .chunks(3)
+            .map(Vector3::from_column_slice)
+            .collect();
+        let jacobians = out
+            .jacobian_q
+            .chunks(3 * self.dof)
+            .map(|c| DMatrix::from_column_slice(3, self.dof, c))
+            .collect();
         Ok((centers, jacobians))
     }
 
     /// p(q) and J_p.
-    pub fn end_effector_position(&self, q: &[f64]) -> Result<(DVector<f64>, DMatrix<f64>), RobotError> {
+    pub fn end_effector_position(
+        &self,
+        q: &[f64],
+    ) -> Result<(DVector<f64>, DMatrix<f64>), RobotError> {
         let out = ffi::end_effector_position(self.handle(), q).map_err(cpp_err)?;
         let k = self.workspace_dim;
-        Ok((DVector::from_vec(out.values), DMatrix::from_column_slice(k, self.dof, &out.jacobian_q)))
+        Ok((
+            DVector::from_vec(out.values),
+            DMatrix::from_column_slice(k, self.dof, &out.jacobian_q),
+        ))
     }
 
     /// C(θ), ∂C/∂q, ∂C/∂q̇.
-    pub fn workspace_state(&self, q: &[f64], qd: &[f64]) -> Result<super::kinematics::WorkspaceState, RobotError> {
+    pub fn workspace_state(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<super::kinematics::WorkspaceState, RobotError> {
         let out = ffi::workspace_state(self.handle(), q, qd).map_err(cpp_err)?;
         let rows = 2 * self.workspace_dim;
         Ok(super::kinematics::WorkspaceState {

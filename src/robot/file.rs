@@ -18,7 +18,10 @@
 //! replaces the spheres generated from the URDF's collision geometry.
 
 use super::urdf::{self, UrdfChainOptions};
-use super::{builtin, dh_joints, pose_xyz_rpy, BodySphere, EndEffector, Joint, JointKind, JointLimits, RobotError, RobotModel};
+use super::{
+    builtin, dh_joints, pose_xyz_rpy, BodySphere, EndEffector, Joint, JointKind, JointLimits,
+    RobotError, RobotModel,
+};
 use nalgebra::{Isometry3, Vector3};
 use serde::Deserialize;
 use std::path::Path;
@@ -104,7 +107,10 @@ struct LimitsEntry {
 }
 
 fn file_err(path: &Path, reason: impl Into<String>) -> RobotError {
-    RobotError::File { path: path.display().to_string(), reason: reason.into() }
+    RobotError::File {
+        path: path.display().to_string(),
+        reason: reason.into(),
+    }
 }
 
 /// Resolves `--robot`: a built-in name, a `.json` robot file or a `.urdf` (chain from
@@ -123,22 +129,35 @@ pub fn load_robot(spec: &str, urdf_options: &UrdfChainOptions) -> Result<RobotMo
 
 /// Reads a robot file.
 pub fn load_robot_file(path: &Path) -> Result<RobotModel, RobotError> {
-    let text = std::fs::read_to_string(path).map_err(|e| file_err(path, format!("cannot read: {e}")))?;
-    let file: RobotFile = serde_json::from_str(&text)
-        .map_err(|e| file_err(path, format!("line {}, column {}: {e}", e.line(), e.column())))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| file_err(path, format!("cannot read: {e}")))?;
+    let file: RobotFile = serde_json::from_str(&text).map_err(|e| {
+        file_err(
+            path,
+            format!("line {}, column {}: {e}", e.line(), e.column()),
+        )
+    })?;
     robot_from_file(path, file)
 }
 
 fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> {
     let name = f.name.clone().unwrap_or_else(|| {
-        path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "robot".into())
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "robot".into())
     });
     if let Some(urdf_path) = &f.urdf {
         if f.dh.is_some() || f.joints.is_some() {
-            return Err(file_err(path, "give one of \"urdf\", \"dh\" and \"joints\", not several"));
+            return Err(file_err(
+                path,
+                "give one of \"urdf\", \"dh\" and \"joints\", not several",
+            ));
         }
         let full = path.parent().unwrap_or(Path::new(".")).join(urdf_path);
-        let options = UrdfChainOptions { base_link: f.base_link.clone(), tip_link: f.tip_link.clone() };
+        let options = UrdfChainOptions {
+            base_link: f.base_link.clone(),
+            tip_link: f.tip_link.clone(),
+        };
         let mut robot = urdf::load_urdf(&full, &options)?;
         if let Some(base) = &f.base {
             let placed = pose_xyz_rpy(base.xyz, base.rpy) * robot.base();
@@ -156,9 +175,16 @@ fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> 
         (Some(dh), None) => {
             let n = dh.a.len();
             let theta = dh.theta_offset.clone().unwrap_or_else(|| vec![0.0; n]);
-            for (field, len) in [("dh.alpha", dh.alpha.len()), ("dh.d", dh.d.len()), ("dh.theta_offset", theta.len())] {
+            for (field, len) in [
+                ("dh.alpha", dh.alpha.len()),
+                ("dh.d", dh.d.len()),
+                ("dh.theta_offset", theta.len()),
+            ] {
                 if len != n {
-                    return Err(file_err(path, format!("{field} has {len} values, dh.a has {n}")));
+                    return Err(file_err(
+                        path,
+                        format!("{field} has {len} values, dh.a has {n}"),
+                    ));
                 }
             }
             dh_joints(&dh.a, &dh.alpha, &dh.d, &theta)
@@ -176,26 +202,54 @@ fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> 
                 post: Isometry3::identity(),
             })
             .collect(),
-        _ => return Err(file_err(path, "give exactly one of \"dh\", \"joints\" and \"urdf\"")),
+        _ => {
+            return Err(file_err(
+                path,
+                "give exactly one of \"dh\", \"joints\" and \"urdf\"",
+            ))
+        }
     };
     if f.base_link.is_some() || f.tip_link.is_some() {
-        return Err(file_err(path, "\"base_link\"/\"tip_link\" only apply with \"urdf\""));
+        return Err(file_err(
+            path,
+            "\"base_link\"/\"tip_link\" only apply with \"urdf\"",
+        ));
     }
     let n = joints.len();
     let names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
     let spheres = convert_spheres(path, f.spheres.as_deref().unwrap_or(&[]), &names, None)?;
     let end_effector = match &f.end_effector {
-        Some(e) => EndEffector { link: resolve_link(path, &e.link, &names, None)?, point: Vector3::from(e.point) },
-        None => EndEffector { link: n.saturating_sub(1), point: Vector3::zeros() },
+        Some(e) => EndEffector {
+            link: resolve_link(path, &e.link, &names, None)?,
+            point: Vector3::from(e.point),
+        },
+        None => EndEffector {
+            link: n.saturating_sub(1),
+            point: Vector3::zeros(),
+        },
     };
     let limits = f.limits.as_ref().map(|l| JointLimits {
-        lower: l.lower.clone().unwrap_or_else(|| vec![f64::NEG_INFINITY; n]),
+        lower: l
+            .lower
+            .clone()
+            .unwrap_or_else(|| vec![f64::NEG_INFINITY; n]),
         upper: l.upper.clone().unwrap_or_else(|| vec![f64::INFINITY; n]),
         velocity: l.velocity.clone().unwrap_or_else(|| vec![f64::INFINITY; n]),
     });
-    let base = f.base.as_ref().map_or(Isometry3::identity(), |b| pose_xyz_rpy(b.xyz, b.rpy));
-    RobotModel::new(name, base, joints, spheres, end_effector, limits, f.workspace_dim.unwrap_or(3))
-        .map_err(|e| file_err(path, e.to_string()))
+    let base = f
+        .base
+        .as_ref()
+        .map_or(Isometry3::identity(), |b| pose_xyz_rpy(b.xyz, b.rpy));
+    RobotModel::new(
+        name,
+        base,
+        joints,
+        spheres,
+        end_effector,
+        limits,
+        f.workspace_dim.unwrap_or(3),
+    )
+    .map_err(|e| file_err(path, e.to_string()))
 }
 
 fn resolve_link(
@@ -210,7 +264,15 @@ fn resolve_link(
             .iter()
             .position(|n| n == name)
             .or_else(|| link_names.and_then(|l| l.iter().position(|n| n == name)))
-            .ok_or_else(|| file_err(path, format!("link {name:?} is not a link of this robot (links: {})", link_names.unwrap_or(joint_names).join(", ")))),
+            .ok_or_else(|| {
+                file_err(
+                    path,
+                    format!(
+                        "link {name:?} is not a link of this robot (links: {})",
+                        link_names.unwrap_or(joint_names).join(", ")
+                    ),
+                )
+            }),
     }
 }
 

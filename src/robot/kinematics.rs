@@ -9,7 +9,7 @@
 //! `workspace_state` uses for the lower half of ∂C/∂q.
 
 use super::{JointKind, RobotError, RobotModel};
-use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Unit, Vector3};
+use nalgebra::{DMatrix, DVector, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// Every frame of the chain at one configuration.
 #[derive(Clone, Debug)]
@@ -74,7 +74,12 @@ impl RobotModel {
     /// The world centre of every body sphere.
     pub fn sphere_centers(&self, q: &[f64]) -> Result<Vec<Vector3<f64>>, RobotError> {
         let frames = self.frames(q)?;
-        Ok(self.spheres().iter().map(|s| frames.link_poses[s.link] * nalgebra::Point3::from(s.center)).map(|p| p.coords).collect())
+        Ok(self
+            .spheres()
+            .iter()
+            .map(|s| frames.link_poses[s.link] * nalgebra::Point3::from(s.center))
+            .map(|p| p.coords)
+            .collect())
     }
 
     /// Sphere centres with ∂c_s/∂q (3 × n each).
@@ -94,7 +99,12 @@ impl RobotModel {
     }
 
     /// J(x), 3 × n, of the world point `x` rigidly attached to link `link`.
-    pub fn point_jacobian(&self, frames: &ChainFrames, link: usize, x: &Vector3<f64>) -> DMatrix<f64> {
+    pub fn point_jacobian(
+        &self,
+        frames: &ChainFrames,
+        link: usize,
+        x: &Vector3<f64>,
+    ) -> DMatrix<f64> {
         let mut jac = DMatrix::zeros(3, self.dof());
         for i in 0..=link {
             let col = self.joint_column(frames, i, x);
@@ -119,11 +129,17 @@ impl RobotModel {
     }
 
     /// p(q) (k values) and J_p(q) (k × n) of the end-effector point.
-    pub fn end_effector_position(&self, q: &[f64]) -> Result<(DVector<f64>, DMatrix<f64>), RobotError> {
+    pub fn end_effector_position(
+        &self,
+        q: &[f64],
+    ) -> Result<(DVector<f64>, DMatrix<f64>), RobotError> {
         let frames = self.frames(q)?;
         let (p, jac) = self.end_effector_from_frames(&frames);
         let k = self.workspace_dim();
-        Ok((DVector::from_column_slice(&p.as_slice()[..k]), jac.rows(0, k).into_owned()))
+        Ok((
+            DVector::from_column_slice(&p.as_slice()[..k]),
+            jac.rows(0, k).into_owned(),
+        ))
     }
 
     fn end_effector_from_frames(&self, frames: &ChainFrames) -> (Vector3<f64>, DMatrix<f64>) {
@@ -144,7 +160,9 @@ impl RobotModel {
         let pd = &jac * &qd_vec;
 
         // ∂(J q̇)/∂q_i = Σ_{j ≥ i} q̇_j ω_i × J_j + Σ_{j < i} q̇_j ω_j × J_i (J_j = 0 past the link).
-        let columns: Vec<Vector3<f64>> = (0..n).map(|j| jac.fixed_view::<3, 1>(0, j).into_owned()).collect();
+        let columns: Vec<Vector3<f64>> = (0..n)
+            .map(|j| jac.fixed_view::<3, 1>(0, j).into_owned())
+            .collect();
         let omegas: Vec<Vector3<f64>> = (0..n).map(|i| self.angular_axis(&frames, i)).collect();
         let mut d_pd = DMatrix::zeros(3, n);
         for i in 0..=link {

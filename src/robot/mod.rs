@@ -28,13 +28,22 @@ pub enum RobotError {
     #[error("unknown robot {name:?}; built-in robots are: {known}")]
     UnknownRobot { name: String, known: String },
     #[error("robot {robot}: {field}: {reason}")]
-    Invalid { robot: String, field: String, reason: String },
+    Invalid {
+        robot: String,
+        field: String,
+        reason: String,
+    },
     #[error("{path}: {reason}")]
     File { path: String, reason: String },
     #[error("C++ kinematics: {0}")]
     Cpp(String),
     #[error("robot {robot}: {what} has {got} values, the robot has {expected} joints")]
-    Dimension { robot: String, what: &'static str, got: usize, expected: usize },
+    Dimension {
+        robot: String,
+        what: &'static str,
+        got: usize,
+        expected: usize,
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -107,13 +116,23 @@ impl RobotModel {
         workspace_dim: usize,
     ) -> Result<Self, RobotError> {
         let name = name.into();
-        let bad = |field: String, reason: String| RobotError::Invalid { robot: name.clone(), field, reason };
+        let bad = |field: String, reason: String| RobotError::Invalid {
+            robot: name.clone(),
+            field,
+            reason,
+        };
         let n = joints.len();
         if n == 0 {
-            return Err(bad("joints".into(), "a robot needs at least one joint".into()));
+            return Err(bad(
+                "joints".into(),
+                "a robot needs at least one joint".into(),
+            ));
         }
         if !(workspace_dim == 2 || workspace_dim == 3) {
-            return Err(bad("workspace_dim".into(), format!("must be 2 or 3, got {workspace_dim}")));
+            return Err(bad(
+                "workspace_dim".into(),
+                format!("must be 2 or 3, got {workspace_dim}"),
+            ));
         }
         if !isometry_is_finite(&base) {
             return Err(bad("base".into(), "non-finite pose".into()));
@@ -121,29 +140,47 @@ impl RobotModel {
         let mut joints = joints;
         for (i, j) in joints.iter_mut().enumerate() {
             let field = format!("joint {i} ({})", j.name);
-            if !isometry_is_finite(&j.origin) || !isometry_is_finite(&j.post) || !j.offset.is_finite() {
-                return Err(bad(field, "non-finite origin, offset or post transform".into()));
+            if !isometry_is_finite(&j.origin)
+                || !isometry_is_finite(&j.post)
+                || !j.offset.is_finite()
+            {
+                return Err(bad(
+                    field,
+                    "non-finite origin, offset or post transform".into(),
+                ));
             }
             let norm = j.axis.norm();
             if !(norm.is_finite() && norm > 1e-12) {
-                return Err(bad(field, format!("axis {:?} has no direction", j.axis.as_slice())));
+                return Err(bad(
+                    field,
+                    format!("axis {:?} has no direction", j.axis.as_slice()),
+                ));
             }
             j.axis /= norm;
         }
         for (s, sphere) in spheres.iter().enumerate() {
             let field = format!("sphere {s}");
             if sphere.link >= n {
-                return Err(bad(field, format!("link {} out of range 0..{n}", sphere.link)));
+                return Err(bad(
+                    field,
+                    format!("link {} out of range 0..{n}", sphere.link),
+                ));
             }
             if !(sphere.radius >= 0.0 && sphere.radius.is_finite()) {
-                return Err(bad(field, format!("radius must be finite and >= 0, got {}", sphere.radius)));
+                return Err(bad(
+                    field,
+                    format!("radius must be finite and >= 0, got {}", sphere.radius),
+                ));
             }
             if sphere.center.iter().any(|v| !v.is_finite()) {
                 return Err(bad(field, "non-finite centre".into()));
             }
         }
         if end_effector.link >= n {
-            return Err(bad("end_effector".into(), format!("link {} out of range 0..{n}", end_effector.link)));
+            return Err(bad(
+                "end_effector".into(),
+                format!("link {} out of range 0..{n}", end_effector.link),
+            ));
         }
         if end_effector.point.iter().any(|v| !v.is_finite()) {
             return Err(bad("end_effector".into(), "non-finite point".into()));
@@ -153,9 +190,16 @@ impl RobotModel {
             upper: vec![f64::INFINITY; n],
             velocity: vec![f64::INFINITY; n],
         });
-        for (what, v) in [("lower", &limits.lower), ("upper", &limits.upper), ("velocity", &limits.velocity)] {
+        for (what, v) in [
+            ("lower", &limits.lower),
+            ("upper", &limits.upper),
+            ("velocity", &limits.velocity),
+        ] {
             if v.len() != n {
-                return Err(bad(format!("limits.{what}"), format!("{} values for {n} joints", v.len())));
+                return Err(bad(
+                    format!("limits.{what}"),
+                    format!("{} values for {n} joints", v.len()),
+                ));
             }
             if v.iter().any(|x| x.is_nan()) {
                 return Err(bad(format!("limits.{what}"), "NaN".into()));
@@ -169,10 +213,21 @@ impl RobotModel {
                 ));
             }
             if limits.velocity[i] <= 0.0 {
-                return Err(bad(format!("limits.velocity of joint {i}"), "must be > 0".into()));
+                return Err(bad(
+                    format!("limits.velocity of joint {i}"),
+                    "must be > 0".into(),
+                ));
             }
         }
-        Ok(Self { name, base, joints, spheres, end_effector, limits, workspace_dim })
+        Ok(Self {
+            name,
+            base,
+            joints,
+            spheres,
+            end_effector,
+            limits,
+            workspace_dim,
+        })
     }
 
     pub fn name(&self) -> &str {
@@ -215,7 +270,15 @@ impl RobotModel {
     /// The same robot with other body spheres (e.g. a hand-made collision model).
     pub fn with_spheres(self, spheres: Vec<BodySphere>) -> Result<Self, RobotError> {
         let limits = Some(self.limits.clone());
-        Self::new(self.name, self.base, self.joints, spheres, self.end_effector, limits, self.workspace_dim)
+        Self::new(
+            self.name,
+            self.base,
+            self.joints,
+            spheres,
+            self.end_effector,
+            limits,
+            self.workspace_dim,
+        )
     }
 
     /// Fails unless `values` has one entry per joint.
@@ -233,7 +296,11 @@ impl RobotModel {
 }
 
 fn isometry_is_finite(t: &Isometry3<f64>) -> bool {
-    t.translation.vector.iter().chain(t.rotation.coords.iter()).all(|v| v.is_finite())
+    t.translation
+        .vector
+        .iter()
+        .chain(t.rotation.coords.iter())
+        .all(|v| v.is_finite())
 }
 
 /// A pose from a translation and URDF roll-pitch-yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)).
@@ -246,13 +313,11 @@ pub fn pose_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
 
 /// GPMP2's DH link transform after the joint rotation: Tz(d)·Tx(a)·Rx(α).
 pub fn dh_post(a: f64, alpha: f64, d: f64) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(0.0, 0.0, d),
-        UnitQuaternion::identity(),
-    ) * Isometry3::from_parts(
-        Translation3::new(a, 0.0, 0.0),
-        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha),
-    )
+    Isometry3::from_parts(Translation3::new(0.0, 0.0, d), UnitQuaternion::identity())
+        * Isometry3::from_parts(
+            Translation3::new(a, 0.0, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), alpha),
+        )
 }
 
 /// Revolute joints from one row of DH parameters each (GPMP2's `Arm`).

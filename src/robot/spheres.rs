@@ -21,11 +21,16 @@ pub struct Sphere {
 
 fn axis_points(length: f64, spacing: f64) -> Vec<f64> {
     let count = ((length / spacing).ceil() as usize).max(1);
-    (0..=count).map(|k| -length / 2.0 + length * k as f64 / count as f64).collect()
+    (0..=count)
+        .map(|k| -length / 2.0 + length * k as f64 / count as f64)
+        .collect()
 }
 
 fn placed(pose: &Isometry3<f64>, local: Vector3<f64>, radius: f64) -> Sphere {
-    Sphere { center: (pose * Point3::from(local)).coords, radius }
+    Sphere {
+        center: (pose * Point3::from(local)).coords,
+        radius,
+    }
 }
 
 pub fn cover_sphere(pose: &Isometry3<f64>, radius: f64) -> Vec<Sphere> {
@@ -35,9 +40,16 @@ pub fn cover_sphere(pose: &Isometry3<f64>, radius: f64) -> Vec<Sphere> {
 pub fn cover_cylinder(pose: &Isometry3<f64>, radius: f64, length: f64) -> Vec<Sphere> {
     let spacing = radius.max(1e-6);
     let points = axis_points(length, spacing);
-    let step = if points.len() > 1 { points[1] - points[0] } else { 0.0 };
+    let step = if points.len() > 1 {
+        points[1] - points[0]
+    } else {
+        0.0
+    };
     let r = (radius * radius + step * step / 4.0).sqrt();
-    points.into_iter().map(|z| placed(pose, Vector3::new(0.0, 0.0, z), r)).collect()
+    points
+        .into_iter()
+        .map(|z| placed(pose, Vector3::new(0.0, 0.0, z), r))
+        .collect()
 }
 
 /// A capsule needs no more than its cylinder's cover (see the module notes).
@@ -69,7 +81,11 @@ pub fn cover_box(pose: &Isometry3<f64>, size: [f64; 3]) -> Vec<Sphere> {
 }
 
 /// Bounds of a mesh's vertices, scaled.
-pub fn cover_mesh_bounds(pose: &Isometry3<f64>, min: Vector3<f64>, max: Vector3<f64>) -> Vec<Sphere> {
+pub fn cover_mesh_bounds(
+    pose: &Isometry3<f64>,
+    min: Vector3<f64>,
+    max: Vector3<f64>,
+) -> Vec<Sphere> {
     let center = (min + max) / 2.0;
     let size = max - min;
     let shifted = pose * Isometry3::translation(center.x, center.y, center.z);
@@ -81,12 +97,15 @@ mod tests {
     use super::*;
 
     fn covered(spheres: &[Sphere], p: Vector3<f64>) -> bool {
-        spheres.iter().any(|s| (s.center - p).norm() <= s.radius + 1e-12)
+        spheres
+            .iter()
+            .any(|s| (s.center - p).norm() <= s.radius + 1e-12)
     }
 
     fn grid(n: usize) -> impl Iterator<Item = (f64, f64, f64)> {
         let f = move |i: usize| i as f64 / n as f64 - 0.5;
-        (0..=n).flat_map(move |i| (0..=n).flat_map(move |j| (0..=n).map(move |k| (f(i), f(j), f(k)))))
+        (0..=n)
+            .flat_map(move |i| (0..=n).flat_map(move |j| (0..=n).map(move |k| (f(i), f(j), f(k)))))
     }
 
     #[test]

@@ -13,7 +13,9 @@
 //! - The end effector is the tip link's origin.
 
 use super::spheres::{self, Sphere};
-use super::{pose_xyz_rpy, BodySphere, EndEffector, Joint, JointKind, JointLimits, RobotError, RobotModel};
+use super::{
+    pose_xyz_rpy, BodySphere, EndEffector, Joint, JointKind, JointLimits, RobotError, RobotModel,
+};
 use nalgebra::{Isometry3, Vector3};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -28,14 +30,20 @@ pub struct UrdfChainOptions {
 }
 
 fn err(source: &str, reason: impl Into<String>) -> RobotError {
-    RobotError::File { path: source.to_string(), reason: reason.into() }
+    RobotError::File {
+        path: source.to_string(),
+        reason: reason.into(),
+    }
 }
 
 /// Reads a URDF file.
 pub fn load_urdf(path: &Path, options: &UrdfChainOptions) -> Result<RobotModel, RobotError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| err(&path.display().to_string(), format!("cannot read: {e}")))?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+    let dir = path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
     urdf_from_str(&text, &path.display().to_string(), &dir, options)
 }
 
@@ -46,7 +54,8 @@ pub fn urdf_from_str(
     mesh_dir: &Path,
     options: &UrdfChainOptions,
 ) -> Result<RobotModel, RobotError> {
-    let urdf = urdf_rs::read_from_string(text).map_err(|e| err(source, format!("not a valid URDF: {e}")))?;
+    let urdf = urdf_rs::read_from_string(text)
+        .map_err(|e| err(source, format!("not a valid URDF: {e}")))?;
     let links: BTreeSet<&str> = urdf.links.iter().map(|l| l.name.as_str()).collect();
     if links.is_empty() {
         return Err(err(source, "the URDF has no links"));
@@ -56,25 +65,54 @@ pub fn urdf_from_str(
     for joint in &urdf.joints {
         for end in [&joint.parent.link, &joint.child.link] {
             if !links.contains(end.as_str()) {
-                return Err(err(source, format!("joint {:?} names link {end:?}, which does not exist", joint.name)));
+                return Err(err(
+                    source,
+                    format!(
+                        "joint {:?} names link {end:?}, which does not exist",
+                        joint.name
+                    ),
+                ));
             }
         }
         if let Some(other) = parent_joint.insert(joint.child.link.as_str(), joint) {
             return Err(err(
                 source,
-                format!("link {:?} is the child of joints {:?} and {:?}: not a tree", joint.child.link, other.name, joint.name),
+                format!(
+                    "link {:?} is the child of joints {:?} and {:?}: not a tree",
+                    joint.child.link, other.name, joint.name
+                ),
             ));
         }
     }
-    let roots: Vec<&str> = links.iter().copied().filter(|l| !parent_joint.contains_key(l)).collect();
+    let roots: Vec<&str> = links
+        .iter()
+        .copied()
+        .filter(|l| !parent_joint.contains_key(l))
+        .collect();
     if roots.is_empty() {
-        return Err(err(source, "every link has a parent: the joints form a loop"));
+        return Err(err(
+            source,
+            "every link has a parent: the joints form a loop",
+        ));
     }
     let base = match &options.base_link {
         Some(b) if links.contains(b.as_str()) => b.as_str(),
-        Some(b) => return Err(err(source, format!("base link {b:?} does not exist (links: {})", join(&links)))),
+        Some(b) => {
+            return Err(err(
+                source,
+                format!("base link {b:?} does not exist (links: {})", join(&links)),
+            ))
+        }
         None if roots.len() == 1 => roots[0],
-        None => return Err(err(source, format!("several root links ({}); choose one with --base-link", roots.join(", ")))),
+        None => {
+            return Err(err(
+                source,
+                format!(
+                    "several root links ({}); choose one with --base-link",
+                    roots.join(", ")
+                ),
+            ))
+        }
     };
     // The path from a link up to the base, or None if the base is not above it.
     let path_to_base = |link: &str| -> Result<Option<Vec<&urdf_rs::Joint>>, RobotError> {
@@ -83,7 +121,10 @@ pub fn urdf_from_str(
         let mut seen = BTreeSet::new();
         while current != base {
             if !seen.insert(current) {
-                return Err(err(source, format!("the joints above link {link:?} form a loop")));
+                return Err(err(
+                    source,
+                    format!("the joints above link {link:?} form a loop"),
+                ));
             }
             match parent_joint.get(current) {
                 Some(j) => {
@@ -98,9 +139,15 @@ pub fn urdf_from_str(
     };
     let tip = match &options.tip_link {
         Some(t) if links.contains(t.as_str()) => t.as_str(),
-        Some(t) => return Err(err(source, format!("tip link {t:?} does not exist (links: {})", join(&links)))),
+        Some(t) => {
+            return Err(err(
+                source,
+                format!("tip link {t:?} does not exist (links: {})", join(&links)),
+            ))
+        }
         None => {
-            let parents: BTreeSet<&str> = urdf.joints.iter().map(|j| j.parent.link.as_str()).collect();
+            let parents: BTreeSet<&str> =
+                urdf.joints.iter().map(|j| j.parent.link.as_str()).collect();
             let mut leaves = Vec::new();
             for l in links.iter().copied().filter(|l| !parents.contains(l)) {
                 if path_to_base(l)?.is_some() {
@@ -109,11 +156,24 @@ pub fn urdf_from_str(
             }
             match leaves.as_slice() {
                 [one] => *one,
-                _ => return Err(err(source, format!("links {} are all leaves below {base:?}; choose one with --tip-link", leaves.join(", ")))),
+                _ => {
+                    return Err(err(
+                        source,
+                        format!(
+                            "links {} are all leaves below {base:?}; choose one with --tip-link",
+                            leaves.join(", ")
+                        ),
+                    ))
+                }
             }
         }
     };
-    let chain = path_to_base(tip)?.ok_or_else(|| err(source, format!("tip link {tip:?} is not below base link {base:?}")))?;
+    let chain = path_to_base(tip)?.ok_or_else(|| {
+        err(
+            source,
+            format!("tip link {tip:?} is not below base link {base:?}"),
+        )
+    })?;
 
     // Walk the chain: movable joints become chain joints; fixed transforms accumulate in `pending`.
     let mut joints = Vec::new();
@@ -143,10 +203,23 @@ pub fn urdf_from_str(
         if !(axis.norm() > 1e-12) {
             return Err(err(source, format!("joint {:?} has a zero axis", j.name)));
         }
-        let limited = !matches!(j.joint_type, urdf_rs::JointType::Continuous) && j.limit.lower < j.limit.upper;
-        lower.push(if limited { j.limit.lower } else { f64::NEG_INFINITY });
-        upper.push(if limited { j.limit.upper } else { f64::INFINITY });
-        velocity.push(if j.limit.velocity > 0.0 { j.limit.velocity } else { f64::INFINITY });
+        let limited = !matches!(j.joint_type, urdf_rs::JointType::Continuous)
+            && j.limit.lower < j.limit.upper;
+        lower.push(if limited {
+            j.limit.lower
+        } else {
+            f64::NEG_INFINITY
+        });
+        upper.push(if limited {
+            j.limit.upper
+        } else {
+            f64::INFINITY
+        });
+        velocity.push(if j.limit.velocity > 0.0 {
+            j.limit.velocity
+        } else {
+            f64::INFINITY
+        });
         joints.push(Joint {
             name: j.name.clone(),
             link_name: j.child.link.clone(),
@@ -157,23 +230,39 @@ pub fn urdf_from_str(
             post: Isometry3::identity(),
         });
         pending = Isometry3::identity();
-        attached.insert(j.child.link.as_str(), (Some(joints.len() - 1), Isometry3::identity()));
+        attached.insert(
+            j.child.link.as_str(),
+            (Some(joints.len() - 1), Isometry3::identity()),
+        );
     }
     if joints.is_empty() {
-        return Err(err(source, format!("no movable joint between {base:?} and {tip:?}")));
+        return Err(err(
+            source,
+            format!("no movable joint between {base:?} and {tip:?}"),
+        ));
     }
     let (ee_link, ee_frame) = match attached.get(tip) {
         Some((Some(i), t)) => (*i, *t),
-        _ => return Err(err(source, format!("tip link {tip:?} is not moved by any joint"))),
+        _ => {
+            return Err(err(
+                source,
+                format!("tip link {tip:?} is not moved by any joint"),
+            ))
+        }
     };
 
     // Links hanging off the chain through fixed joints move with it too.
     loop {
         let mut grew = false;
         for j in &urdf.joints {
-            if matches!(j.joint_type, urdf_rs::JointType::Fixed) && !attached.contains_key(j.child.link.as_str()) {
+            if matches!(j.joint_type, urdf_rs::JointType::Fixed)
+                && !attached.contains_key(j.child.link.as_str())
+            {
                 if let Some(&(frame, t)) = attached.get(j.parent.link.as_str()) {
-                    attached.insert(j.child.link.as_str(), (frame, t * pose_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0)));
+                    attached.insert(
+                        j.child.link.as_str(),
+                        (frame, t * pose_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0)),
+                    );
                     grew = true;
                 }
             }
@@ -185,17 +274,38 @@ pub fn urdf_from_str(
 
     let mut body = Vec::new();
     for link in &urdf.links {
-        let Some(&(Some(frame), to_frame)) = attached.get(link.name.as_str()) else { continue };
+        let Some(&(Some(frame), to_frame)) = attached.get(link.name.as_str()) else {
+            continue;
+        };
         for collision in &link.collision {
             let pose = to_frame * pose_xyz_rpy(collision.origin.xyz.0, collision.origin.rpy.0);
             let covered = cover_geometry(&collision.geometry, &pose, mesh_dir, source, &link.name)?;
-            body.extend(covered.into_iter().map(|s: Sphere| BodySphere { link: frame, center: s.center, radius: s.radius }));
+            body.extend(covered.into_iter().map(|s: Sphere| BodySphere {
+                link: frame,
+                center: s.center,
+                radius: s.radius,
+            }));
         }
     }
-    let end_effector = EndEffector { link: ee_link, point: ee_frame.translation.vector };
-    let limits = JointLimits { lower, upper, velocity };
-    RobotModel::new(urdf.name.clone(), Isometry3::identity(), joints, body, end_effector, Some(limits), 3)
-        .map_err(|e| err(source, e.to_string()))
+    let end_effector = EndEffector {
+        link: ee_link,
+        point: ee_frame.translation.vector,
+    };
+    let limits = JointLimits {
+        lower,
+        upper,
+        velocity,
+    };
+    RobotModel::new(
+        urdf.name.clone(),
+        Isometry3::identity(),
+        joints,
+        body,
+        end_effector,
+        Some(limits),
+        3,
+    )
+    .map_err(|e| err(source, e.to_string()))
 }
 
 fn join(links: &BTreeSet<&str>) -> String {
@@ -213,17 +323,26 @@ fn cover_geometry(
         if v > 0.0 && v.is_finite() {
             Ok(v)
         } else {
-            Err(err(source, format!("link {link:?}: collision {what} must be finite and > 0, got {v}")))
+            Err(err(
+                source,
+                format!("link {link:?}: collision {what} must be finite and > 0, got {v}"),
+            ))
         }
     };
     Ok(match geometry {
-        urdf_rs::Geometry::Sphere { radius } => spheres::cover_sphere(pose, positive("sphere radius", *radius)?),
-        urdf_rs::Geometry::Cylinder { radius, length } => {
-            spheres::cover_cylinder(pose, positive("cylinder radius", *radius)?, positive("cylinder length", *length)?)
+        urdf_rs::Geometry::Sphere { radius } => {
+            spheres::cover_sphere(pose, positive("sphere radius", *radius)?)
         }
-        urdf_rs::Geometry::Capsule { radius, length } => {
-            spheres::cover_capsule(pose, positive("capsule radius", *radius)?, positive("capsule length", *length)?)
-        }
+        urdf_rs::Geometry::Cylinder { radius, length } => spheres::cover_cylinder(
+            pose,
+            positive("cylinder radius", *radius)?,
+            positive("cylinder length", *length)?,
+        ),
+        urdf_rs::Geometry::Capsule { radius, length } => spheres::cover_capsule(
+            pose,
+            positive("capsule radius", *radius)?,
+            positive("capsule length", *length)?,
+        ),
         urdf_rs::Geometry::Box { size } => {
             for v in size.0 {
                 positive("box size", v)?;
@@ -231,9 +350,17 @@ fn cover_geometry(
             spheres::cover_box(pose, size.0)
         }
         urdf_rs::Geometry::Mesh { filename, scale } => {
-            let file = resolve_mesh(filename, mesh_dir)
-                .ok_or_else(|| err(source, format!("link {link:?}: mesh {filename:?} not found near {}", mesh_dir.display())))?;
-            let (min, max) = mesh_bounds(&file).map_err(|reason| err(&file.display().to_string(), reason))?;
+            let file = resolve_mesh(filename, mesh_dir).ok_or_else(|| {
+                err(
+                    source,
+                    format!(
+                        "link {link:?}: mesh {filename:?} not found near {}",
+                        mesh_dir.display()
+                    ),
+                )
+            })?;
+            let (min, max) =
+                mesh_bounds(&file).map_err(|reason| err(&file.display().to_string(), reason))?;
             let s = Vector3::from(scale.as_ref().map_or([1.0; 3], |s| s.0));
             let (a, b) = (min.component_mul(&s), max.component_mul(&s));
             spheres::cover_mesh_bounds(pose, a.inf(&b), a.sup(&b))
@@ -244,7 +371,11 @@ fn cover_geometry(
 fn resolve_mesh(filename: &str, dir: &Path) -> Option<PathBuf> {
     let candidates: Vec<PathBuf> = if let Some(rest) = filename.strip_prefix("package://") {
         let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
-        vec![dir.join("..").join(package).join(inner), dir.join(package).join(inner), dir.join(inner)]
+        vec![
+            dir.join("..").join(package).join(inner),
+            dir.join(package).join(inner),
+            dir.join(inner),
+        ]
     } else if let Some(p) = filename.strip_prefix("file://") {
         vec![PathBuf::from(p)]
     } else {
@@ -262,13 +393,20 @@ fn mesh_bounds(path: &Path) -> Result<(Vector3<f64>, Vector3<f64>), String> {
         min = min.inf(&v);
         max = max.sup(&v);
     };
-    let lower = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let lower = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     let text_vertices = |prefix: &str, add: &mut dyn FnMut(Vector3<f64>)| -> Result<(), String> {
         let text = std::str::from_utf8(&bytes).map_err(|_| "not UTF-8 text".to_string())?;
         for (n, line) in text.lines().enumerate() {
             let mut it = line.split_whitespace();
             if it.next() == Some(prefix) {
-                let v: Vec<f64> = it.take(3).map(|t| t.parse::<f64>()).collect::<Result<_, _>>()
+                let v: Vec<f64> = it
+                    .take(3)
+                    .map(|t| t.parse::<f64>())
+                    .collect::<Result<_, _>>()
                     .map_err(|_| format!("line {}: bad vertex {line:?}", n + 1))?;
                 if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
                     return Err(format!("line {}: bad vertex {line:?}", n + 1));
@@ -281,12 +419,21 @@ fn mesh_bounds(path: &Path) -> Result<(Vector3<f64>, Vector3<f64>), String> {
     if lower == "obj" {
         text_vertices("v", &mut add)?;
     } else if lower == "stl" {
-        let binary_len = bytes.get(80..84).map(|b| 84 + 50 * u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
+        let binary_len = bytes
+            .get(80..84)
+            .map(|b| 84 + 50 * u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
         if binary_len == Some(bytes.len()) {
             for tri in bytes[84..].chunks_exact(50) {
                 for k in 0..3 {
                     let at = 12 + 12 * k;
-                    let f = |o: usize| f32::from_le_bytes([tri[at + o], tri[at + o + 1], tri[at + o + 2], tri[at + o + 3]]) as f64;
+                    let f = |o: usize| {
+                        f32::from_le_bytes([
+                            tri[at + o],
+                            tri[at + o + 1],
+                            tri[at + o + 2],
+                            tri[at + o + 3],
+                        ]) as f64
+                    };
                     add(Vector3::new(f(0), f(4), f(8)));
                 }
             }

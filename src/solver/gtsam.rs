@@ -5,6 +5,7 @@
 
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
 use crate::problem::{Factor, Problem, StateVariable};
+use crate::robot::cpp::CppRobot;
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
@@ -53,6 +54,7 @@ mod ffi {
         include!("clamp/cpp/bridge/graph.h");
 
         type GraphBuilder;
+        type RobotHandle = crate::robot::cpp::ffi::RobotHandle;
 
         fn new_graph_builder(dof: usize, num_states: usize) -> Result<UniquePtr<GraphBuilder>>;
         fn add_joint_prior(
@@ -67,6 +69,41 @@ mod ffi {
             from_state: usize,
             delta_t: f64,
             qc: &[f64],
+        ) -> Result<()>;
+        fn set_robot(self: Pin<&mut GraphBuilder>, robot: &RobotHandle) -> Result<()>;
+        fn add_learned_workspace_prior(
+            self: Pin<&mut GraphBuilder>,
+            from_state: usize,
+            phi: &[f64],
+            u: &[f64],
+            q: &[f64],
+        ) -> Result<()>;
+        fn add_workspace_state_prior(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            mean: &[f64],
+            covariance: &[f64],
+        ) -> Result<()>;
+        fn add_workspace_position_prior(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            target: &[f64],
+            sigma: f64,
+        ) -> Result<()>;
+        fn add_joint_limit(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            lower: &[f64],
+            upper: &[f64],
+            threshold: &[f64],
+            sigma: f64,
+        ) -> Result<()>;
+        fn add_velocity_limit(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            limit: &[f64],
+            threshold: &[f64],
+            sigma: f64,
         ) -> Result<()>;
         fn set_initial(
             self: Pin<&mut GraphBuilder>,
@@ -119,6 +156,11 @@ pub fn solve(
     let started = Instant::now();
     let mut graph =
         ffi::new_graph_builder(problem.dof(), problem.num_states()).map_err(gtsam_err)?;
+    // The C++ robot is shared with the factors, which keep it alive as long as the graph.
+    if let Some(robot) = problem.robot() {
+        let cpp = CppRobot::new(robot).map_err(|e| SolverError::Gtsam(e.to_string()))?;
+        graph.pin_mut().set_robot(cpp.handle()).map_err(gtsam_err)?;
+    }
     for factor in problem.factors() {
         match factor {
             Factor::JointPrior(p) => graph.pin_mut().add_joint_prior(
@@ -131,6 +173,35 @@ pub fn solve(
                 g.from_state,
                 problem.delta_t(),
                 g.qc.as_slice(),
+            ),
+            Factor::LearnedWorkspacePrior(f) => graph.pin_mut().add_learned_workspace_prior(
+                f.from_state,
+                f.phi.as_slice(),
+                f.u.as_slice(),
+                f.q.as_slice(),
+            ),
+            Factor::WorkspaceStatePrior(f) => graph.pin_mut().add_workspace_state_prior(
+                f.state,
+                f.mean.as_slice(),
+                f.covariance.as_slice(),
+            ),
+            Factor::WorkspacePositionPrior(f) => {
+                graph
+                    .pin_mut()
+                    .add_workspace_position_prior(f.state, f.target.as_slice(), f.sigma)
+            }
+            Factor::JointLimit(f) => graph.pin_mut().add_joint_limit(
+                f.state,
+                f.lower.as_slice(),
+                f.upper.as_slice(),
+                f.threshold.as_slice(),
+                f.sigma,
+            ),
+            Factor::VelocityLimit(f) => graph.pin_mut().add_velocity_limit(
+                f.state,
+                f.limit.as_slice(),
+                f.threshold.as_slice(),
+                f.sigma,
             ),
         }
         .map_err(gtsam_err)?;
