@@ -4,6 +4,12 @@
 //! Data flows one way through the modules:
 //! - [`gp`] holds the constant-velocity Gaussian-process motion model (Φ, Q, Q⁻¹) that the
 //!   smoothness prior and the GP interpolation are built on.
+//! - [`demonstration`] loads demonstrations (CSV, directories of CSV, JSON, NPY), aligns them in
+//!   time by dynamic time warping, resamples them onto N + 1 support states and estimates
+//!   velocities by cubic splines: a [`demonstration::TrainingSet`].
+//! - [`skill`] learns the workspace trajectory prior from a training set (per-interval ridge
+//!   regression, SPEC §4) and is that prior: Φ_i, u_i, Q_i, μ₀, Q₀, mean, marginal covariances,
+//!   block-tridiagonal precision, sampling, log-likelihoods; saved as a versioned JSON skill file.
 //! - [`problem`] describes a trajectory-optimisation problem as plain data: the number of support
 //!   states, Δt, and a list of factor specifications; it also builds GPMP2-style planning problems
 //!   and initial trajectories.
@@ -20,8 +26,10 @@
 //! column-major.
 
 pub mod cli;
+pub mod demonstration;
 pub mod gp;
 pub mod problem;
 pub mod robot;
+pub mod skill;
 pub mod solver;
 pub mod trajectory;

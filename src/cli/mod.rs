@@ -3,7 +3,9 @@
 
 mod args;
 mod fk;
+mod learn;
 mod plan;
+mod prior;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -24,7 +26,9 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    Learn(learn::LearnArgs),
     Plan(plan::PlanArgs),
+    Prior(prior::PriorArgs),
     Fk(fk::FkArgs),
 }
 
@@ -33,7 +37,9 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Learn(args) => learn::run(args),
         Command::Plan(args) => plan::run(args),
+        Command::Prior(args) => prior::run(args),
         Command::Fk(args) => fk::run(args),
     };
     match result {

@@ -1,0 +1,299 @@
+//! A skill: the learned workspace trajectory prior of CLAMP (paper §4.3, SPEC §4). Learning
+//! ([`learn`]) fits a discrete linear time-varying SDE x_{i+1} = Φ_i x_i + u_i + w_i,
+//! w_i ~ N(0, Q_i), x_0 ~ N(μ₀, Q₀), to demonstrations by ridge regression per interval; the
+//! [`Skill`] is that model and the Gaussian-process prior it defines over the support states:
+//! mean, marginal covariances, the exactly block-tridiagonal precision K⁻¹ = A⁻ᵀQ⁻¹A⁻¹,
+//! sampling and log-likelihood. [`file`] stores it as versioned JSON.
+//!
+//! States are x = [p; ṗ] ∈ R²ᵏ (SPEC §3), support states i = 0..=N at t_i = i·Δt.
+
+pub mod file;
+pub mod learn;
+mod prior;
+
+pub use learn::{learn, learn_weighted, Coupling, LearnSettings};
+pub use prior::{BlockTridiagonal, StandardNormal};
+
+use crate::demonstration::{DemonstrationError, TrainingSet};
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SkillError {
+    /// A learning setting or input that cannot be used.
+    #[error("learning: {setting} = {value}: {reason}")]
+    InvalidSetting {
+        setting: &'static str,
+        value: String,
+        reason: String,
+    },
+    /// A skill (in memory or from a file) that breaks an invariant: `field` names the part, as
+    /// in the skill file (`intervals[12].q`).
+    #[error("skill: {field}: {reason}")]
+    Invalid { field: String, reason: String },
+    #[error(transparent)]
+    Demonstrations(#[from] DemonstrationError),
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: {source}", path.display())]
+    InFile {
+        path: PathBuf,
+        #[source]
+        source: Box<SkillError>,
+    },
+}
+
+fn invalid(field: impl Into<String>, reason: impl Into<String>) -> SkillError {
+    SkillError::Invalid {
+        field: field.into(),
+        reason: reason.into(),
+    }
+}
+
+/// The transition of interval i (from state i to i + 1) in the [p; ṗ] ordering: the mean moves
+/// by x_{i+1} = Φ_i x_i + u_i, the noise has covariance Q_i. This is what a learned workspace
+/// prior factor between states i and i + 1 needs (error Φ_i C(θ_i) − C(θ_{i+1}) + u_i, noise Q_i).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Interval {
+    /// Φ_i, 2k × 2k.
+    pub transition: DMatrix<f64>,
+    /// u_i, 2k.
+    pub bias: DVector<f64>,
+    /// Q_i, 2k × 2k, symmetric positive definite.
+    pub noise: DMatrix<f64>,
+}
+
+/// A demonstration's own scores under the learned prior, for the success check of a reproduced
+/// trajectory: its log-likelihood under the skill learned from all demonstrations, and under the
+/// skill learned without it (`None` when too few demonstrations remain).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DemoScore {
+    pub name: String,
+    pub log_likelihood: f64,
+    pub leave_one_out: Option<f64>,
+}
+
+/// Everything a skill is made of, as plain data; [`Skill::from_parts`] validates it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SkillParts {
+    /// k, the workspace dimension.
+    pub dims: usize,
+    pub delta_t: f64,
+    /// The ridge λ it was learned with.
+    pub lambda: f64,
+    pub coupling: Coupling,
+    pub num_demos: usize,
+    /// μ₀, 2k.
+    pub initial_mean: DVector<f64>,
+    /// Q₀, 2k × 2k.
+    pub initial_covariance: DMatrix<f64>,
+    /// N intervals.
+    pub intervals: Vec<Interval>,
+    /// One per demonstration (may be empty for a hand-made prior).
+    pub demo_scores: Vec<DemoScore>,
+    /// The aligned, resampled demonstrations it was learned from, for plots and later stages.
+    pub demonstrations: Option<TrainingSet>,
+    /// What learning had to regularise, as told to the user.
+    pub warnings: Vec<String>,
+}
+
+/// A validated learned prior. Cheap queries; the Cholesky factors of Q₀ and every Q_i are kept.
+#[derive(Clone, Debug)]
+pub struct Skill {
+    parts: SkillParts,
+    initial_chol: Cholesky<f64, Dyn>,
+    noise_chol: Vec<Cholesky<f64, Dyn>>,
+}
+
+/// Symmetric to a relative 1e-9, finite, and Cholesky-factorable.
+fn spd_cholesky(m: &DMatrix<f64>, field: &str) -> Result<Cholesky<f64, Dyn>, SkillError> {
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(invalid(field, "has a non-finite entry"));
+    }
+    let scale = m.amax().max(f64::MIN_POSITIVE);
+    for r in 0..m.nrows() {
+        for c in 0..r {
+            if (m[(r, c)] - m[(c, r)]).abs() > 1e-9 * scale {
+                return Err(invalid(
+                    field,
+                    format!(
+                        "is not symmetric: [{r}][{c}] = {} but [{c}][{r}] = {}",
+                        m[(r, c)],
+                        m[(c, r)]
+                    ),
+                ));
+            }
+        }
+    }
+    let sym = (m + m.transpose()) * 0.5;
+    Cholesky::new(sym).ok_or_else(|| invalid(field, "is not positive definite"))
+}
+
+impl Skill {
+    /// Validates shapes (2k-vectors and 2k × 2k matrices, N ≥ 1 intervals), finiteness, Δt > 0,
+    /// and that Q₀ and every Q_i are symmetric positive definite.
+    pub fn from_parts(parts: SkillParts) -> Result<Self, SkillError> {
+        let k = parts.dims;
+        if k == 0 {
+            return Err(invalid("dims", "must be at least 1"));
+        }
+        let n = 2 * k;
+        if !(parts.delta_t.is_finite() && parts.delta_t > 0.0) {
+            return Err(invalid(
+                "delta_t",
+                format!("{} must be finite and > 0", parts.delta_t),
+            ));
+        }
+        if !(parts.lambda.is_finite() && parts.lambda >= 0.0) {
+            return Err(invalid(
+                "lambda",
+                format!("{} must be finite and ≥ 0", parts.lambda),
+            ));
+        }
+        if parts.intervals.is_empty() {
+            return Err(invalid("intervals", "a skill needs at least one interval"));
+        }
+        let vector = |v: &DVector<f64>, field: &str| -> Result<(), SkillError> {
+            if v.len() != n {
+                return Err(invalid(
+                    field,
+                    format!("has {} entries, expected 2k = {n}", v.len()),
+                ));
+            }
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(invalid(field, "has a non-finite entry"));
+            }
+            Ok(())
+        };
+        let square = |m: &DMatrix<f64>, field: &str| -> Result<(), SkillError> {
+            if m.shape() != (n, n) {
+                return Err(invalid(
+                    field,
+                    format!(
+                        "is {} × {}, expected 2k × 2k = {n} × {n}",
+                        m.nrows(),
+                        m.ncols()
+                    ),
+                ));
+            }
+            if m.iter().any(|x| !x.is_finite()) {
+                return Err(invalid(field, "has a non-finite entry"));
+            }
+            Ok(())
+        };
+        vector(&parts.initial_mean, "initial_mean")?;
+        square(&parts.initial_covariance, "initial_covariance")?;
+        let initial_chol = spd_cholesky(&parts.initial_covariance, "initial_covariance")?;
+        let mut noise_chol = Vec::with_capacity(parts.intervals.len());
+        for (i, iv) in parts.intervals.iter().enumerate() {
+            square(&iv.transition, &format!("intervals[{i}].phi"))?;
+            vector(&iv.bias, &format!("intervals[{i}].u"))?;
+            square(&iv.noise, &format!("intervals[{i}].q"))?;
+            noise_chol.push(spd_cholesky(&iv.noise, &format!("intervals[{i}].q"))?);
+        }
+        for (m, s) in parts.demo_scores.iter().enumerate() {
+            if !s.log_likelihood.is_finite() || s.leave_one_out.is_some_and(|v| !v.is_finite()) {
+                return Err(invalid(
+                    format!("demo_scores[{m}]"),
+                    "scores must be finite",
+                ));
+            }
+        }
+        if let Some(d) = &parts.demonstrations {
+            if d.dims() != k || d.num_intervals() != parts.intervals.len() {
+                return Err(invalid(
+                    "demonstrations",
+                    format!(
+                        "{} dimensions over {} intervals; the skill has {k} over {}",
+                        d.dims(),
+                        d.num_intervals(),
+                        parts.intervals.len()
+                    ),
+                ));
+            }
+        }
+        Ok(Self {
+            parts,
+            initial_chol,
+            noise_chol,
+        })
+    }
+
+    pub fn parts(&self) -> &SkillParts {
+        &self.parts
+    }
+    pub fn into_parts(self) -> SkillParts {
+        self.parts
+    }
+    /// k.
+    pub fn dims(&self) -> usize {
+        self.parts.dims
+    }
+    /// 2k, the size of a workspace state [p; ṗ].
+    pub fn state_dim(&self) -> usize {
+        2 * self.parts.dims
+    }
+    pub fn delta_t(&self) -> f64 {
+        self.parts.delta_t
+    }
+    /// N.
+    pub fn num_intervals(&self) -> usize {
+        self.parts.intervals.len()
+    }
+    /// N + 1.
+    pub fn num_states(&self) -> usize {
+        self.parts.intervals.len() + 1
+    }
+    pub fn num_demos(&self) -> usize {
+        self.parts.num_demos
+    }
+    pub fn lambda(&self) -> f64 {
+        self.parts.lambda
+    }
+    pub fn coupling(&self) -> Coupling {
+        self.parts.coupling
+    }
+    /// μ₀.
+    pub fn initial_mean(&self) -> &DVector<f64> {
+        &self.parts.initial_mean
+    }
+    /// Q₀.
+    pub fn initial_covariance(&self) -> &DMatrix<f64> {
+        &self.parts.initial_covariance
+    }
+    /// Interval i, 0 ≤ i < N: Φ_i, u_i, Q_i.
+    pub fn interval(&self, i: usize) -> &Interval {
+        &self.parts.intervals[i]
+    }
+    pub fn intervals(&self) -> &[Interval] {
+        &self.parts.intervals
+    }
+    pub fn demo_scores(&self) -> &[DemoScore] {
+        &self.parts.demo_scores
+    }
+    pub fn demonstrations(&self) -> Option<&TrainingSet> {
+        self.parts.demonstrations.as_ref()
+    }
+    pub fn warnings(&self) -> &[String] {
+        &self.parts.warnings
+    }
+    /// The skill with its demonstrations' scores and learning's warnings attached; scores were
+    /// computed by learning from this very skill, so nothing needs re-validating but finiteness.
+    pub(crate) fn with_scores(mut self, scores: Vec<DemoScore>, warnings: Vec<String>) -> Self {
+        debug_assert!(scores.iter().all(|s| s.log_likelihood.is_finite()));
+        self.parts.demo_scores = scores;
+        self.parts.warnings = warnings;
+        self
+    }
+
+    /// t_i = i·Δt for i = 0..=N.
+    pub fn times(&self) -> Vec<f64> {
+        (0..self.num_states())
+            .map(|i| i as f64 * self.parts.delta_t)
+            .collect()
+    }
+}

@@ -1,0 +1,280 @@
+//! `clamp learn` and `clamp prior` through the binary: outputs, figures, exit codes and messages.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn clamp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_clamp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("clamp-cli-learn-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn learn_box_closing_writes_a_skill_and_prior_plots_it() {
+    let dir = scratch("box");
+    let skill = dir.join("skill.json");
+    let out = clamp(&[
+        "learn",
+        "data/box_closing",
+        "--out",
+        s(&skill),
+        "--align",
+        "none",
+        "--dt",
+        "0.16",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for w in [
+        "6 demonstrations",
+        "250 support states",
+        "N = 249",
+        "3 dimensions",
+        "dt 0.1600 s",
+        "learning",
+    ] {
+        assert!(stdout.contains(w), "summary lacks {w:?}: {stdout}");
+    }
+    let text = std::fs::read_to_string(&skill).unwrap();
+    assert!(text.contains("\"format\": \"clamp-skill\"") && text.contains("\"version\": 1"));
+    assert!(text.contains("\"leave_one_out\""));
+    let loaded = clamp::skill::Skill::load(&skill).unwrap();
+    assert_eq!(
+        (loaded.num_intervals(), loaded.dims(), loaded.num_demos()),
+        (249, 3, 6)
+    );
+    assert!(loaded
+        .demo_scores()
+        .iter()
+        .all(|d| d.leave_one_out.is_some()));
+
+    let png = dir.join("prior.png");
+    let svg = dir.join("prior.svg");
+    for f in [&png, &svg] {
+        let out = clamp(&["prior", s(&skill), "--plot", s(f), "--samples", "2"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(String::from_utf8_lossy(&out.stdout).contains("leave-one-out"));
+    }
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    assert!(bytes.len() > 50_000, "a real figure, not an empty canvas");
+    let svg_text = std::fs::read_to_string(&svg).unwrap();
+    for label in ["time [s]", "p_x [m]", "v_z [m/s]", "path (x, y, z)"] {
+        assert!(svg_text.contains(label), "SVG lacks the label {label:?}");
+    }
+    let out = clamp(&["prior", s(&skill), "--plot", s(&dir.join("prior.gif"))]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains(".png or .svg"));
+}
+
+#[test]
+fn learn_aligns_a_2d_json_input_by_dtw_and_plots_the_path() {
+    let dir = scratch("json");
+    let demos: Vec<String> = (0..4)
+        .map(|m| {
+            let n = 60 + 10 * m;
+            let pos: Vec<String> = (0..n)
+                .map(|j| {
+                    let u = (j as f64 / (n - 1) as f64).powf(1.0 + 0.2 * m as f64);
+                    format!("[{}, {}]", u + 0.01 * m as f64, (3.0 * u).sin())
+                })
+                .collect();
+            format!("{{\"pos\": [{}]}}", pos.join(","))
+        })
+        .collect();
+    let input = dir.join("demos.json");
+    std::fs::write(
+        &input,
+        format!("{{\"dt\": 0.05, \"demos\": [{}]}}", demos.join(",")),
+    )
+    .unwrap();
+    let skill = dir.join("s.json");
+    let out = clamp(&[
+        "learn",
+        s(&input),
+        "--out",
+        s(&skill),
+        "--states",
+        "50",
+        "--coupling",
+        "full",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("full skill from 4 demonstrations") && stdout.contains("50 support states"),
+        "{stdout}"
+    );
+    // Full coupling over 2k = 4 coordinates needs 6 demonstrations: regularised, with a warning.
+    assert!(String::from_utf8_lossy(&out.stderr).contains("clamp: warning:"));
+    let png = dir.join("p.png");
+    let out = clamp(&["prior", s(&skill), "--plot", s(&png)]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+}
+
+#[test]
+fn malformed_inputs_exit_non_zero_with_a_message_naming_the_problem() {
+    let dir = scratch("bad");
+    let write = |name: &str, text: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let good = write("good.csv", "t,px,py\n0,0,0\n1,1,1\n2,2,1\n");
+    let good2 = write("good2.csv", "t,px,py\n0,0,1\n1,1,2\n2,2,2\n");
+    let nan = write("nan.csv", "t,px,py\n0,0,0\n1,NaN,1\n2,2,1\n");
+    let ragged = write("ragged.csv", "t,px,py\n0,0,0\n1,1\n2,2,1\n");
+    let three_d = write("three.csv", "t,px,py,pz\n0,0,0,0\n1,1,1,1\n2,2,1,1\n");
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let absent = dir.join("absent.csv").to_str().unwrap().to_string();
+    let out_file = dir.join("o.json");
+    let o = out_file.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, Vec<&str>)> = vec![
+        (
+            vec![&nan, &good],
+            vec!["nan.csv", "line 3", "\"px\"", "not finite"],
+        ),
+        (
+            vec![&ragged, &good],
+            vec!["ragged.csv", "line 3", "2 fields"],
+        ),
+        (vec![&good], vec!["1 demonstration(s)", "at least 2"]),
+        (
+            vec![&good, &three_d],
+            vec!["three.csv has 3 position dimension(s)"],
+        ),
+        (vec![empty.to_str().unwrap()], vec!["empty", "no .csv"]),
+        (
+            vec![&good, &good2, "--pos-columns", "px,pw"],
+            vec!["good.csv", "no column \"pw\""],
+        ),
+        (vec![&good, &good2, "--lambda", "-1"], vec!["--lambda"]),
+        (vec![&good, &good2, "--states", "1"], vec!["--states"]),
+        (
+            vec![&good, &good2, "--reference", "7"],
+            vec!["reference = 7"],
+        ),
+        (vec![&absent, &good], vec!["absent.csv"]),
+    ];
+    for (args, wanted) in cases {
+        let mut full = vec!["learn"];
+        full.extend(args.iter().copied());
+        full.extend(["--out", o]);
+        let out = clamp(&full);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(stderr.starts_with("clamp: error:"), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        for w in wanted {
+            assert!(stderr.contains(w), "{args:?}: {stderr:?} lacks {w:?}");
+        }
+    }
+    assert!(!out_file.exists());
+}
+
+#[test]
+fn a_corrupted_skill_file_is_rejected_with_the_field_named() {
+    let dir = scratch("skillfile");
+    let skill = dir.join("s.json");
+    let out = clamp(&[
+        "learn",
+        "data/box_closing",
+        "--out",
+        s(&skill),
+        "--align",
+        "none",
+        "--dt",
+        "0.16",
+        "--no-leave-one-out",
+    ]);
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(&skill).unwrap();
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let cases: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+        (Box::new(|v| v["version"] = 2.into()), "version"),
+        (Box::new(|v| v["format"] = "other".into()), "format"),
+        (
+            Box::new(|v| v["intervals"][7]["q"][0][0] = (-1.0).into()),
+            "intervals[7].q",
+        ),
+        (
+            Box::new(|v| v["intervals"][3]["phi"][1] = serde_json::json!([1, 2])),
+            "intervals[3].phi[1]",
+        ),
+        (
+            Box::new(|v| v["initial_mean"] = serde_json::json!([0, 0])),
+            "initial_mean",
+        ),
+        (
+            Box::new(|v| v["num_intervals"] = 5.into()),
+            "num_intervals is 5",
+        ),
+        (Box::new(|v| v["delta_t"] = 0.into()), "delta_t"),
+    ];
+    for (edit, field) in cases {
+        let mut v = value.clone();
+        edit(&mut v);
+        let bad = dir.join("bad.json");
+        std::fs::write(&bad, serde_json::to_string(&v).unwrap()).unwrap();
+        let out = clamp(&["prior", s(&bad)]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{field}: {stderr}");
+        assert!(
+            stderr.contains("bad.json") && stderr.contains(field),
+            "{stderr:?} lacks {field:?}"
+        );
+    }
+    std::fs::write(dir.join("t.json"), "{ not json").unwrap();
+    let out = clamp(&["prior", s(&dir.join("t.json"))]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("line 1"));
+}
+
+#[test]
+fn help_explains_the_learn_and_prior_commands() {
+    let out = clamp(&["learn", "--help"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    for flag in [
+        "--out",
+        "--align",
+        "--states",
+        "--lambda",
+        "--coupling",
+        "--dt",
+        "--pos-columns",
+        "--vel-columns",
+    ] {
+        assert!(text.contains(flag), "learn --help lacks {flag}");
+    }
+    let out = clamp(&["prior", "--help"]);
+    assert!(String::from_utf8_lossy(&out.stdout).contains("--plot"));
+}

@@ -1,0 +1,682 @@
+//! Learning a skill and the prior it defines, checked against known systems, dense formulas and
+//! the real box_closing demonstrations.
+
+mod common;
+
+use clamp::demonstration::{self, Alignment, LoadSettings, PrepareSettings, TrainingSet};
+use clamp::skill::{self, Coupling, Interval, LearnSettings, Skill, SkillParts, StandardNormal};
+use common::Lcg;
+use nalgebra::{DMatrix, DVector};
+use std::path::Path;
+
+fn box_closing() -> TrainingSet {
+    let load = LoadSettings {
+        delta_t: Some(0.16),
+        ..LoadSettings::default()
+    };
+    let demos = demonstration::load(Path::new("data/box_closing"), &load).unwrap();
+    let prepare = PrepareSettings {
+        alignment: Alignment::None,
+        ..PrepareSettings::default()
+    };
+    demonstration::prepare(&demos, &prepare).unwrap()
+}
+
+/// Gaussian draws from the common generator (Box–Muller), so the tests need no RNG crate.
+fn normal(rng: &mut Lcg) -> f64 {
+    let u1 = rng.uniform(1e-12, 1.0);
+    let u2 = rng.uniform(0.0, 1.0);
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+fn chol_sample(q: &DMatrix<f64>, rng: &mut Lcg) -> DVector<f64> {
+    let l = q.clone().cholesky().unwrap().l();
+    let n = q.nrows();
+    l * DVector::from_fn(n, |_, _| normal(rng))
+}
+
+/// A known LTV system with 2k-dimensional states and per-axis (block) or full structure.
+fn known_system(
+    k: usize,
+    intervals: usize,
+    per_axis: bool,
+    rng: &mut Lcg,
+) -> (DVector<f64>, DMatrix<f64>, Vec<Interval>) {
+    let n = 2 * k;
+    let mask = |r: usize, c: usize| !per_axis || r % k == c % k;
+    let mu0 = rng.vector(n, -1.0, 1.0);
+    let q0 = {
+        let a = DMatrix::from_fn(n, n, |r, c| {
+            if mask(r, c) {
+                rng.uniform(-0.3, 0.3)
+            } else {
+                0.0
+            }
+        });
+        &a * a.transpose() + DMatrix::identity(n, n) * 0.05
+    };
+    let ivs = (0..intervals)
+        .map(|_| {
+            let phi = DMatrix::from_fn(n, n, |r, c| {
+                if !mask(r, c) {
+                    0.0
+                } else if r == c {
+                    rng.uniform(0.7, 1.1)
+                } else {
+                    rng.uniform(-0.3, 0.3)
+                }
+            });
+            let a = DMatrix::from_fn(n, n, |r, c| {
+                if mask(r, c) {
+                    rng.uniform(-0.2, 0.2)
+                } else {
+                    0.0
+                }
+            });
+            Interval {
+                transition: phi,
+                bias: rng.vector(n, -0.5, 0.5),
+                noise: &a * a.transpose() + DMatrix::identity(n, n) * 0.01,
+            }
+        })
+        .collect();
+    (mu0, q0, ivs)
+}
+
+fn simulate(
+    mu0: &DVector<f64>,
+    q0: &DMatrix<f64>,
+    ivs: &[Interval],
+    m: usize,
+    rng: &mut Lcg,
+) -> TrainingSet {
+    let n = mu0.len();
+    let states = (0..m)
+        .map(|_| {
+            let mut s = DMatrix::zeros(n, ivs.len() + 1);
+            s.set_column(0, &(mu0 + chol_sample(q0, rng)));
+            for (i, iv) in ivs.iter().enumerate() {
+                let next = &iv.transition * s.column(i) + &iv.bias + chol_sample(&iv.noise, rng);
+                s.set_column(i + 1, &next);
+            }
+            s
+        })
+        .collect();
+    TrainingSet::new(0.1, (0..m).map(|j| format!("sim{j}")).collect(), states).unwrap()
+}
+
+/// Checks the learned parameters against the truth within `z` standard errors of the estimators,
+/// computed from the sample itself: SE(Φ_rc)² = Q_rr (S⁻¹)_cc with S the centred Gram over the
+/// demonstrations of the coupled coordinates, SE(u_r)² = Q_rr (1/M + x̄ᵀ S⁻¹ x̄), and
+/// SE(Q_rc)² = (Q_rr Q_cc + Q_rc²)/(M − 1) (Wishart).
+fn assert_recovered(
+    set: &TrainingSet,
+    learned: &Skill,
+    truth: &[Interval],
+    per_axis: bool,
+    z: f64,
+) {
+    let m = set.num_demos() as f64;
+    let n = 2 * set.dims();
+    let k = set.dims();
+    let mut worst: f64 = 0.0;
+    for (i, (got, want)) in learned.intervals().iter().zip(truth).enumerate() {
+        for r in 0..n {
+            // Coordinates the regression of output r uses.
+            let cols: Vec<usize> = (0..n).filter(|&c| !per_axis || c % k == r % k).collect();
+            let mean = DVector::from_fn(cols.len(), |j, _| {
+                set.demos().iter().map(|d| d[(cols[j], i)]).sum::<f64>() / m
+            });
+            let mut s = DMatrix::zeros(cols.len(), cols.len());
+            for d in set.demos() {
+                let x = DVector::from_fn(cols.len(), |j, _| d[(cols[j], i)]) - &mean;
+                s += &x * x.transpose();
+            }
+            let s_inv = s.try_inverse().unwrap();
+            let qrr = want.noise[(r, r)];
+            for (j, &c) in cols.iter().enumerate() {
+                let se = (qrr * s_inv[(j, j)]).sqrt();
+                let dev = (got.transition[(r, c)] - want.transition[(r, c)]).abs() / se;
+                assert!(
+                    dev < z,
+                    "interval {i}: Φ[{r}][{c}] = {} vs {} ({dev:.1} SE)",
+                    got.transition[(r, c)],
+                    want.transition[(r, c)]
+                );
+                worst = worst.max(dev);
+            }
+            let se_u = (qrr * (1.0 / m + (mean.transpose() * &s_inv * &mean)[(0, 0)])).sqrt();
+            let dev = (got.bias[r] - want.bias[r]).abs() / se_u;
+            assert!(
+                dev < z,
+                "interval {i}: u[{r}] = {} vs {} ({dev:.1} SE)",
+                got.bias[r],
+                want.bias[r]
+            );
+            for c in cols.iter().copied() {
+                let se = ((want.noise[(r, r)] * want.noise[(c, c)] + want.noise[(r, c)].powi(2))
+                    / (m - 1.0))
+                    .sqrt();
+                let dev = (got.noise[(r, c)] - want.noise[(r, c)]).abs() / se;
+                assert!(
+                    dev < z,
+                    "interval {i}: Q[{r}][{c}] = {} vs {} ({dev:.1} SE)",
+                    got.noise[(r, c)],
+                    want.noise[(r, c)]
+                );
+            }
+            if per_axis {
+                for c in (0..n).filter(|c| !cols.contains(c)) {
+                    assert_eq!(got.transition[(r, c)], 0.0);
+                    assert_eq!(got.noise[(r, c)], 0.0);
+                }
+            }
+        }
+    }
+    assert!(worst > 0.0);
+}
+
+#[test]
+fn ltv_parameters_are_recovered_from_many_simulated_demonstrations() {
+    // 5 standard errors: with ~300 estimated numbers per case, a false alarm has probability
+    // about 300 × 6e-7; a wrong estimator (a biased Q normalisation, a regularised bias, a
+    // swapped Φ) is off by far more at M = 3000.
+    for (per_axis, coupling, seed) in [(true, Coupling::PerAxis, 11), (false, Coupling::Full, 12)] {
+        let mut rng = Lcg::new(seed);
+        let (mu0, q0, truth) = known_system(2, 6, per_axis, &mut rng);
+        let set = simulate(&mu0, &q0, &truth, 3000, &mut rng);
+        let settings = LearnSettings {
+            coupling,
+            leave_one_out: false,
+            ..LearnSettings::default()
+        };
+        let learned = skill::learn(&set, &settings).unwrap();
+        assert!(learned.warnings().is_empty(), "{:?}", learned.warnings());
+        assert_recovered(&set, &learned, &truth, per_axis, 5.0);
+        // μ₀ and Q₀ are the sample mean and covariance of the first states.
+        let m = 3000f64;
+        for r in 0..4 {
+            let se = (q0[(r, r)] / m).sqrt();
+            assert!((learned.initial_mean()[r] - mu0[r]).abs() < 5.0 * se);
+            let se = (2.0 * q0[(r, r)].powi(2) / (m - 1.0)).sqrt();
+            assert!((learned.initial_covariance()[(r, r)] - q0[(r, r)]).abs() < 5.0 * se);
+        }
+    }
+}
+
+#[test]
+fn per_axis_learning_of_a_coupled_system_is_detectably_wrong() {
+    // The recovery check can fail: fitting a fully coupled system per axis leaves out the
+    // cross terms and the check must notice.
+    let mut rng = Lcg::new(5);
+    let (mu0, q0, truth) = known_system(2, 3, false, &mut rng);
+    let set = simulate(&mu0, &q0, &truth, 3000, &mut rng);
+    let settings = LearnSettings {
+        leave_one_out: false,
+        ..LearnSettings::default()
+    };
+    let learned = skill::learn(&set, &settings).unwrap();
+    let caught = std::panic::catch_unwind(|| assert_recovered(&set, &learned, &truth, false, 5.0));
+    assert!(caught.is_err());
+}
+
+/// A random small skill (k = 2, N = 4), built from parts.
+fn small_skill(seed: u64) -> Skill {
+    let mut rng = Lcg::new(seed);
+    let (mu0, q0, ivs) = known_system(2, 4, false, &mut rng);
+    Skill::from_parts(SkillParts {
+        dims: 2,
+        delta_t: 0.2,
+        lambda: 1e-10,
+        coupling: Coupling::Full,
+        num_demos: 0,
+        initial_mean: mu0,
+        initial_covariance: q0,
+        intervals: ivs,
+        demo_scores: Vec::new(),
+        demonstrations: None,
+        warnings: Vec::new(),
+    })
+    .unwrap()
+}
+
+/// K = A Q Aᵀ with A built densely from the transitions, as the paper's eq. 8 writes it.
+fn dense_k(skill: &Skill) -> DMatrix<f64> {
+    let n = skill.state_dim();
+    let s = skill.num_states();
+    let mut a = DMatrix::zeros(n * s, n * s);
+    for j in 0..s {
+        let mut block = DMatrix::identity(n, n);
+        for i in j..s {
+            if i > j {
+                block = &skill.interval(i - 1).transition * block;
+            }
+            a.view_mut((i * n, j * n), (n, n)).copy_from(&block);
+        }
+    }
+    let mut q = DMatrix::zeros(n * s, n * s);
+    q.view_mut((0, 0), (n, n))
+        .copy_from(skill.initial_covariance());
+    for i in 0..skill.num_intervals() {
+        q.view_mut(((i + 1) * n, (i + 1) * n), (n, n))
+            .copy_from(&skill.interval(i).noise);
+    }
+    &a * q * a.transpose()
+}
+
+#[test]
+fn block_tridiagonal_precision_equals_the_dense_inverse_of_k() {
+    let skill = small_skill(3);
+    let k = dense_k(&skill);
+    let k_inv = k.clone().try_inverse().unwrap();
+    let precision = skill.precision();
+    assert_eq!(precision.diagonal.len(), skill.num_states());
+    assert_eq!(precision.lower.len(), skill.num_intervals());
+    let dense = precision.to_dense();
+    let err = (&dense - &k_inv).amax() / k_inv.amax();
+    assert!(err < 1e-10, "relative error {err:e}");
+    // Blocks beyond the first off-diagonal of K⁻¹ vanish; K itself is dense.
+    let n = skill.state_dim();
+    assert!(k_inv.view((3 * n, 0), (n, n)).amax() < 1e-9 * k_inv.amax());
+    assert!(k.view((3 * n, 0), (n, n)).amax() > 1e-3);
+    // The prior's own dense covariance and marginals agree with A Q Aᵀ.
+    assert!((skill.dense_covariance() - &k).amax() < 1e-12 * k.amax());
+    for (i, p) in skill.marginal_covariances().iter().enumerate() {
+        assert!((p - k.view((i * n, i * n), (n, n))).amax() < 1e-12 * k.amax());
+    }
+    let x = DVector::from_fn(n * skill.num_states(), |r, _| (r as f64 * 0.7).sin());
+    assert!((precision.mul_vector(&x) - &dense * &x).amax() < 1e-9 * dense.amax());
+}
+
+#[test]
+fn log_likelihood_equals_the_dense_gaussian_density() {
+    let skill = small_skill(4);
+    let k = dense_k(&skill);
+    let n = skill.state_dim();
+    let s = skill.num_states();
+    let mean = skill.mean();
+    // μ = A u: the mean recursion against the dense product.
+    let mut rng = Lcg::new(9);
+    let x = DMatrix::from_fn(n, s, |r, c| mean[(r, c)] + rng.uniform(-0.5, 0.5));
+    let d = DVector::from_iterator(n * s, (&x - &mean).iter().copied());
+    let chol = k.cholesky().unwrap();
+    let quad = (d.transpose() * chol.solve(&d))[(0, 0)];
+    let log_det = 2.0 * chol.l().diagonal().iter().map(|v| v.ln()).sum::<f64>();
+    let dense =
+        -0.5 * quad - 0.5 * log_det - 0.5 * (n * s) as f64 * (2.0 * std::f64::consts::PI).ln();
+    let ll = skill.log_likelihood(&x).unwrap();
+    assert!(
+        (ll - dense).abs() < 1e-9 * dense.abs().max(1.0),
+        "{ll} vs {dense}"
+    );
+    assert!(skill.log_likelihood(&mean).unwrap() > ll);
+    assert!(skill.log_likelihood(&DMatrix::zeros(n, s + 1)).is_err());
+}
+
+#[test]
+fn samples_have_the_prior_mean_and_marginal_covariances() {
+    let skill = small_skill(6);
+    let mut normal = StandardNormal::new(42);
+    let count = 20000;
+    let n = skill.state_dim();
+    let samples: Vec<DMatrix<f64>> = (0..count)
+        .map(|_| skill.sample(&mut || normal.draw()))
+        .collect();
+    let mean = skill.mean();
+    let cov = skill.marginal_covariances();
+    for i in 0..skill.num_states() {
+        for r in 0..n {
+            let m = samples.iter().map(|s| s[(r, i)]).sum::<f64>() / count as f64;
+            let se = (cov[i][(r, r)] / count as f64).sqrt();
+            assert!((m - mean[(r, i)]).abs() < 5.0 * se, "state {i} coord {r}");
+            let v =
+                samples.iter().map(|s| (s[(r, i)] - m).powi(2)).sum::<f64>() / (count - 1) as f64;
+            let se = (2.0 / count as f64).sqrt() * cov[i][(r, r)];
+            assert!(
+                (v - cov[i][(r, r)]).abs() < 5.0 * se,
+                "state {i} coord {r}: {v} vs {}",
+                cov[i][(r, r)]
+            );
+        }
+    }
+}
+
+/// SPEC §4 written out densely for one interval and axis: A = (Y Zᵀ)(Z Zᵀ + λ diag(0, 1, 1))⁻¹,
+/// V = (Y − A Z)(Y − A Z)ᵀ / (M − 1) + 1e-12·I.
+fn dense_per_axis(
+    set: &TrainingSet,
+    i: usize,
+    a: usize,
+    lambda: f64,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let k = set.dims();
+    let m = set.num_demos();
+    let z = DMatrix::from_fn(3, m, |r, c| match r {
+        0 => 1.0,
+        1 => set.demo(c)[(a, i)],
+        _ => set.demo(c)[(k + a, i)],
+    });
+    let y = DMatrix::from_fn(2, m, |r, c| {
+        set.demo(c)[(if r == 0 { a } else { k + a }, i + 1)]
+    });
+    let reg = DMatrix::from_diagonal(&DVector::from_vec(vec![0.0, lambda, lambda]));
+    let gram = &z * z.transpose() + reg;
+    let a_mat = (&y * z.transpose()) * gram.lu().try_inverse().unwrap();
+    let r = &y - &a_mat * &z;
+    let v = &r * r.transpose() / (m - 1) as f64 + DMatrix::identity(2, 2) * 1e-12;
+    (a_mat, v)
+}
+
+fn rel(a: f64, b: f64, scale: f64) -> f64 {
+    (a - b).abs() / scale
+}
+
+#[test]
+fn box_closing_per_axis_fit_equals_the_dense_spec_formulas() {
+    let set = box_closing();
+    assert_eq!((set.num_demos(), set.num_states(), set.dims()), (6, 250, 3));
+    assert!((set.delta_t() - 0.16).abs() < 1e-12);
+    // The training data are the recorded numbers: demo_01's second row.
+    assert_eq!(set.demo(0)[(0, 1)], 0.1117824173);
+    assert_eq!(set.demo(0)[(3, 1)], -0.000821533905);
+    let clamp_like = LearnSettings {
+        variance_floor: 0.0,
+        leave_one_out: false,
+        ..LearnSettings::default()
+    };
+    let learned = skill::learn(&set, &clamp_like).unwrap();
+    let k = 3;
+    let mut worst = [0.0f64; 3];
+    for i in 0..set.num_intervals() {
+        let iv = learned.interval(i);
+        for a in 0..k {
+            let (am, v) = dense_per_axis(&set, i, a, 1e-10);
+            let idx = [a, k + a];
+            for r in 0..2 {
+                // u_i is A's first column, Φ_i the rest; scaled by the size of the terms they
+                // multiply so that the comparison is about predictions, not raw coefficients.
+                let target_scale = set
+                    .demos()
+                    .iter()
+                    .map(|d| d[(idx[r], i + 1)].abs())
+                    .fold(1e-300, f64::max);
+                worst[0] = worst[0].max(rel(iv.bias[idx[r]], am[(r, 0)], target_scale));
+                for c in 0..2 {
+                    let x_scale = set
+                        .demos()
+                        .iter()
+                        .map(|d| d[(idx[c], i)].abs())
+                        .fold(1e-300, f64::max);
+                    worst[1] = worst[1].max(rel(
+                        iv.transition[(idx[r], idx[c])],
+                        am[(r, c + 1)],
+                        target_scale / x_scale,
+                    ));
+                    let q_scale = (v[(r, r)] * v[(c, c)]).sqrt();
+                    worst[2] = worst[2].max(rel(iv.noise[(idx[r], idx[c])], v[(r, c)], q_scale));
+                }
+            }
+            // Per axis: no coupling across axes.
+            for other in (0..2 * k).filter(|c| c % k != a) {
+                assert_eq!(iv.transition[(a, other)], 0.0);
+                assert_eq!(iv.noise[(a, other)], 0.0);
+            }
+        }
+    }
+    assert!(
+        worst[0] < 1e-6 && worst[1] < 1e-6 && worst[2] < 1e-6,
+        "relative errors u, Φ, Q: {worst:?}"
+    );
+    // μ₀ and Q₀: mean and covariance (M − 1) of the first states, plus 1e-12·I.
+    let m = set.num_demos() as f64;
+    let mu0 = set
+        .demos()
+        .iter()
+        .map(|d| d.column(0).into_owned())
+        .sum::<DVector<f64>>()
+        / m;
+    let mut q0 = DMatrix::identity(6, 6) * 1e-12;
+    for d in set.demos() {
+        let e = d.column(0) - &mu0;
+        q0 += &e * e.transpose() / (m - 1.0);
+    }
+    assert!((learned.initial_mean() - &mu0).amax() < 1e-15);
+    assert!((learned.initial_covariance() - &q0).amax() < 1e-15);
+
+    // The defaults differ only where the data cannot determine the covariance: 6 first states
+    // cannot span 6 dimensions, so Q₀ is floored (and learning says so); every Q_i is CLAMP's.
+    let default = skill::learn(
+        &set,
+        &LearnSettings {
+            leave_one_out: false,
+            ..LearnSettings::default()
+        },
+    )
+    .unwrap();
+    for (a, b) in default.intervals().iter().zip(learned.intervals()) {
+        assert_eq!(a, b);
+    }
+    assert_eq!(default.warnings().len(), 1, "{:?}", default.warnings());
+    assert!(default.warnings()[0].contains("Q₀"));
+    let eig = default
+        .initial_covariance()
+        .clone()
+        .symmetric_eigen()
+        .eigenvalues;
+    let eig_clamp = learned
+        .initial_covariance()
+        .clone()
+        .symmetric_eigen()
+        .eigenvalues;
+    assert!(eig.min() > 100.0 * eig_clamp.min());
+}
+
+#[test]
+fn demonstrations_score_higher_than_a_displaced_trajectory_and_scores_are_consistent() {
+    let set = box_closing();
+    let learned = skill::learn(&set, &LearnSettings::default()).unwrap();
+    assert_eq!(learned.demo_scores().len(), 6);
+    for (m, score) in learned.demo_scores().iter().enumerate() {
+        assert_eq!(score.name, set.names()[m]);
+        assert!((score.log_likelihood - learned.log_likelihood(set.demo(m)).unwrap()).abs() < 1e-6);
+        // Leave-one-out: the skill learned from the other five.
+        let rest = skill::learn(
+            &set.without(m).unwrap(),
+            &LearnSettings {
+                leave_one_out: false,
+                ..LearnSettings::default()
+            },
+        )
+        .unwrap();
+        let loo = rest.log_likelihood(set.demo(m)).unwrap();
+        assert!((score.leave_one_out.unwrap() - loo).abs() < 1e-6 * loo.abs());
+        assert!(score.leave_one_out.unwrap() < score.log_likelihood);
+    }
+    let mut shifted = learned.mean();
+    for i in 0..shifted.ncols() {
+        shifted[(2, i)] += 0.05;
+    }
+    let worst_demo = learned
+        .demo_scores()
+        .iter()
+        .map(|s| s.log_likelihood)
+        .fold(f64::INFINITY, f64::min);
+    assert!(learned.log_likelihood(&shifted).unwrap() < worst_demo);
+}
+
+#[test]
+fn learning_from_a_subset_uses_only_those_demonstrations() {
+    let set = box_closing();
+    let sub = set.subset(&[0, 2, 4, 5]).unwrap();
+    assert_eq!(
+        sub.names(),
+        &[
+            set.names()[0].clone(),
+            set.names()[2].clone(),
+            set.names()[4].clone(),
+            set.names()[5].clone()
+        ]
+    );
+    let learned = skill::learn(&sub, &LearnSettings::default()).unwrap();
+    assert_eq!(learned.num_demos(), 4);
+    assert!(set.subset(&[0, 9]).is_err());
+    // The mean trajectory starts at the mean of the subset's first states.
+    let mean = learned.mean_positions();
+    let p0 = (0..4).map(|m| sub.demo(m)[(0, 0)]).sum::<f64>() / 4.0;
+    assert!((mean[(0, 0)] - p0).abs() < 1e-12);
+}
+
+#[test]
+fn zero_weights_exclude_a_demonstration_and_equal_weights_change_nothing() {
+    let set = box_closing();
+    let settings = LearnSettings {
+        leave_one_out: false,
+        ..LearnSettings::default()
+    };
+    // Scaling all weights changes nothing but the relative size of λ, so compare at λ = 0.
+    let unridged = LearnSettings {
+        lambda: 0.0,
+        ..settings.clone()
+    };
+    let plain = skill::learn(&set, &unridged).unwrap();
+    let ones = DMatrix::from_element(6, set.num_intervals(), 2.5);
+    let weighted = skill::learn_weighted(&set, &unridged, &ones).unwrap();
+    assert_eq!(plain.warnings(), weighted.warnings());
+    for (a, b) in plain.intervals().iter().zip(weighted.intervals()) {
+        assert!((&a.transition - &b.transition).amax() < 1e-8 * a.transition.amax());
+        assert!((&a.noise - &b.noise).amax() < 1e-8 * a.noise.amax());
+    }
+    let mut w = DMatrix::from_element(6, set.num_intervals(), 1.0);
+    w.row_mut(3).fill(0.0);
+    let weighted = skill::learn_weighted(&set, &settings, &w).unwrap();
+    let without = skill::learn(&set.without(3).unwrap(), &settings).unwrap();
+    for (a, b) in without.intervals().iter().zip(weighted.intervals()) {
+        assert!((&a.bias - &b.bias).amax() < 1e-9);
+        assert!((&a.noise - &b.noise).amax() < 1e-9 * a.noise.amax());
+    }
+    let mut bad = w.clone();
+    bad[(0, 5)] = f64::NAN;
+    assert!(skill::learn_weighted(&set, &settings, &bad).is_err());
+    let mut bad = DMatrix::zeros(6, set.num_intervals());
+    bad[(0, 0)] = 1.0;
+    let err = skill::learn_weighted(&set, &settings, &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("interval 0"), "{err}");
+}
+
+fn assert_healthy(skill: &Skill) {
+    let check = |m: &DMatrix<f64>, what: &str| {
+        assert!(m.iter().all(|v| v.is_finite()), "{what} not finite");
+        let e = m.clone().symmetric_eigen().eigenvalues;
+        assert!(
+            e.min() > 0.0 && e.max() / e.min() < 1e9,
+            "{what}: eigenvalues {e}"
+        );
+    };
+    check(skill.initial_covariance(), "Q0");
+    for (i, iv) in skill.intervals().iter().enumerate() {
+        check(&iv.noise, &format!("Q_{i}"));
+        assert!(iv
+            .transition
+            .iter()
+            .chain(iv.bias.iter())
+            .all(|v| v.is_finite()));
+    }
+    let mean = skill.mean();
+    assert!(skill.log_likelihood(&mean).unwrap().is_finite());
+}
+
+#[test]
+fn identical_demonstrations_give_a_finite_well_conditioned_model_and_a_warning() {
+    let set = box_closing();
+    let same = TrainingSet::new(
+        0.16,
+        vec!["a".into(), "b".into(), "c".into(), "d".into()],
+        vec![set.demo(1).clone(); 4],
+    )
+    .unwrap();
+    for coupling in [Coupling::PerAxis, Coupling::Full] {
+        for lambda in [1e-10, 0.0] {
+            let learned = skill::learn(
+                &same,
+                &LearnSettings {
+                    coupling,
+                    lambda,
+                    ..LearnSettings::default()
+                },
+            )
+            .unwrap();
+            assert_healthy(&learned);
+            assert!(!learned.warnings().is_empty());
+            assert!(
+                learned.warnings().iter().any(|w| w.contains("identical")),
+                "{:?}",
+                learned.warnings()
+            );
+            // The mean is the demonstration.
+            assert!((learned.mean() - set.demo(1)).amax() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn too_few_demonstrations_are_regularised_with_a_warning() {
+    let set = box_closing();
+    let two = set.subset(&[0, 3]).unwrap();
+    let learned = skill::learn(&two, &LearnSettings::default()).unwrap();
+    assert_healthy(&learned);
+    let text = learned.warnings().join("\n");
+    assert!(
+        text.contains("not identifiable") && text.contains("Q₀"),
+        "{text}"
+    );
+    assert!(text.contains("leave-one-out"), "{text}");
+    assert!(learned
+        .demo_scores()
+        .iter()
+        .all(|s| s.leave_one_out.is_none()));
+    // Full coupling needs 2k + 2 = 8 demonstrations; with 6 it warns and stays healthy.
+    let full = skill::learn(
+        &set,
+        &LearnSettings {
+            coupling: Coupling::Full,
+            ..LearnSettings::default()
+        },
+    )
+    .unwrap();
+    assert_healthy(&full);
+    assert!(
+        full.warnings().iter().any(|w| w.contains("at least 8")),
+        "{:?}",
+        full.warnings()
+    );
+    // One demonstration cannot be learned from.
+    let err = set.subset(&[2]).unwrap_err().to_string();
+    assert!(err.contains("at least 2"), "{err}");
+}
+
+#[test]
+fn learning_settings_are_validated() {
+    let set = box_closing();
+    for s in [
+        LearnSettings {
+            lambda: -1.0,
+            ..LearnSettings::default()
+        },
+        LearnSettings {
+            lambda: f64::NAN,
+            ..LearnSettings::default()
+        },
+        LearnSettings {
+            jitter: 0.0,
+            ..LearnSettings::default()
+        },
+        LearnSettings {
+            variance_floor: -1.0,
+            ..LearnSettings::default()
+        },
+    ] {
+        assert!(skill::learn(&set, &s).is_err());
+    }
+}
