@@ -81,29 +81,54 @@ impl Trajectory {
     }
 
     /// Writes `t, q1..qn, qd1..qdn`, one row per support state, full precision.
-    pub fn write_csv<W: Write>(&self, mut out: W) -> std::io::Result<()> {
+    pub fn write_csv<W: Write>(&self, out: W) -> std::io::Result<()> {
+        self.write_csv_with(out, &[], &[])
+    }
+
+    /// The same with extra columns after the joint values (`extra[i]` is row i's values), e.g.
+    /// the end-effector position.
+    pub fn write_csv_with<W: Write>(
+        &self,
+        mut out: W,
+        names: &[String],
+        extra: &[Vec<f64>],
+    ) -> std::io::Result<()> {
         let n = self.dof();
         let mut header = vec!["t".to_string()];
         header.extend((1..=n).map(|j| format!("q{j}")));
         header.extend((1..=n).map(|j| format!("qd{j}")));
+        header.extend(names.iter().cloned());
         writeln!(out, "{}", header.join(","))?;
         for i in 0..self.num_states() {
             let mut row = vec![format!("{:?}", self.time(i))];
             row.extend(self.positions[i].iter().map(|v| format!("{v:?}")));
             row.extend(self.velocities[i].iter().map(|v| format!("{v:?}")));
+            if let Some(values) = extra.get(i) {
+                row.extend(values.iter().map(|v| format!("{v:?}")));
+            }
             writeln!(out, "{}", row.join(","))?;
         }
         Ok(())
     }
 
     pub fn save_csv(&self, path: &Path) -> Result<(), TrajectoryError> {
+        self.save_csv_with(path, &[], &[])
+    }
+
+    /// [`Trajectory::write_csv_with`] into a file.
+    pub fn save_csv_with(
+        &self,
+        path: &Path,
+        names: &[String],
+        extra: &[Vec<f64>],
+    ) -> Result<(), TrajectoryError> {
         let wrap = |source| TrajectoryError::Write {
             path: path.display().to_string(),
             source,
         };
         let file = std::fs::File::create(path).map_err(wrap)?;
         let mut out = std::io::BufWriter::new(file);
-        self.write_csv(&mut out).map_err(wrap)?;
+        self.write_csv_with(&mut out, names, extra).map_err(wrap)?;
         out.flush().map_err(wrap)
     }
 }

@@ -6,6 +6,8 @@ mod fk;
 mod learn;
 mod plan;
 mod prior;
+mod reproduce;
+mod solve;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +31,7 @@ enum Command {
     Learn(learn::LearnArgs),
     Plan(plan::PlanArgs),
     Prior(prior::PriorArgs),
+    Reproduce(reproduce::ReproduceArgs),
     Fk(fk::FkArgs),
 }
 
@@ -40,6 +43,7 @@ pub fn main() -> ExitCode {
         Command::Learn(args) => learn::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Prior(args) => prior::run(args),
+        Command::Reproduce(args) => reproduce::run(args),
         Command::Fk(args) => fk::run(args),
     };
     match result {

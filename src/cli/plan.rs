@@ -1,33 +1,12 @@
 //! `clamp plan`: a trajectory between two joint states, GPMP2's planning graph.
 
 use super::args;
+use super::solve::{solve, BackendArg, OptimizerArg, Report};
 use crate::problem::{init, planning};
-use crate::solver::{Optimizer, Solution, SolverSettings};
-use anyhow::Context;
-use clap::{Args, ValueEnum};
+use crate::solver::SolverSettings;
+use clap::Args;
 use nalgebra::{DMatrix, DVector};
-use std::collections::BTreeMap;
 use std::path::PathBuf;
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum OptimizerArg {
-    /// Levenberg-Marquardt
-    Lm,
-    /// Gauss-Newton
-    Gn,
-    /// Powell's dogleg (GPMP2's default)
-    Dogleg,
-}
-
-impl From<OptimizerArg> for Optimizer {
-    fn from(o: OptimizerArg) -> Self {
-        match o {
-            OptimizerArg::Lm => Optimizer::LevenbergMarquardt,
-            OptimizerArg::Gn => Optimizer::GaussNewton,
-            OptimizerArg::Dogleg => Optimizer::Dogleg,
-        }
-    }
-}
 
 /// Plan a joint-space trajectory from a start to a goal state as GPMP2's BatchTrajOptimize does:
 /// tight priors on the start and goal configurations and velocities, and a constant-velocity
@@ -112,30 +91,6 @@ pub struct PlanArgs {
     json: bool,
 }
 
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum BackendArg {
-    /// GTSAM's optimisers on the C++ factors (needs the `gtsam` feature)
-    Gtsam,
-}
-
-#[derive(serde::Serialize)]
-struct Report {
-    backend: &'static str,
-    optimizer: &'static str,
-    dof: usize,
-    support_states: usize,
-    delta_t: f64,
-    iterations: usize,
-    initial_error: f64,
-    final_error: f64,
-    errors: BTreeMap<String, f64>,
-    solve_ms: f64,
-    /// max |q_0 − q_start|, |q̇_0 − q̇_start|.
-    start_residual: f64,
-    /// max |q_N − q_goal|, |q̇_N − q̇_goal|.
-    goal_residual: f64,
-}
-
 fn qc_matrix(text: &str, dof: usize) -> anyhow::Result<DMatrix<f64>> {
     let values = args::vector("--qc", text)?;
     let diag = match values.len() {
@@ -213,68 +168,12 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     let traj = &solution.trajectory;
     traj.save_csv(&a.out)?;
     let last = traj.num_states() - 1;
-    let report = Report {
-        backend: "gtsam",
-        optimizer: solver.optimizer.name(),
-        dof,
-        support_states: traj.num_states(),
-        delta_t: traj.delta_t,
-        iterations: solution.iterations,
-        initial_error: solution.initial_error,
-        final_error: solution.final_error,
-        errors: solution.errors.clone(),
-        solve_ms: solution.solve_ms,
-        start_residual: residual(&traj.positions[0], &traj.velocities[0], &start),
-        goal_residual: residual(&traj.positions[last], &traj.velocities[last], &goal),
-    };
-    let json = serde_json::to_string_pretty(&report)?;
-    if let Some(path) = &a.report {
-        std::fs::write(path, format!("{json}\n"))
-            .with_context(|| format!("cannot write report to {}", path.display()))?;
-    }
-    if a.json {
-        println!("{json}");
-    } else {
-        println!(
-            "planned {dof}-dof trajectory: {} support states, dt {:.4} s, {} {} iterations, \
-             error {:.6e} -> {:.6e}, {:.2} ms",
-            report.support_states,
-            report.delta_t,
-            report.iterations,
-            report.optimizer,
-            report.initial_error,
-            report.final_error,
-            report.solve_ms
-        );
-        println!(
-            "start residual {:.3e}, goal residual {:.3e}; wrote {}",
-            report.start_residual,
-            report.goal_residual,
-            a.out.display()
-        );
-    }
-    Ok(())
-}
-
-#[cfg(feature = "gtsam")]
-fn solve(
-    _backend: BackendArg,
-    problem: &crate::problem::Problem,
-    initial: &crate::trajectory::Trajectory,
-    settings: &SolverSettings,
-) -> anyhow::Result<Solution> {
-    Ok(crate::solver::gtsam::solve(problem, initial, settings)?)
-}
-
-#[cfg(not(feature = "gtsam"))]
-fn solve(
-    _backend: BackendArg,
-    _problem: &crate::problem::Problem,
-    _initial: &crate::trajectory::Trajectory,
-    _settings: &SolverSettings,
-) -> anyhow::Result<Solution> {
-    anyhow::bail!(
-        "--backend gtsam: this clamp was built without the `gtsam` feature; rebuild with default \
-         features (after scripts/install-deps.sh) to use GTSAM"
-    )
+    let mut report = Report::new(a.backend, &solver, None, &solution);
+    report.start_residual = residual(&traj.positions[0], &traj.velocities[0], &start);
+    report.goal_residual = Some(residual(
+        &traj.positions[last],
+        &traj.velocities[last],
+        &goal,
+    ));
+    report.emit("planned trajectory", a.report.as_deref(), &a.out, a.json)
 }

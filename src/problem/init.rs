@@ -53,3 +53,77 @@ mod tests {
         assert_eq!(t.velocities[3], DVector::from_vec(vec![0.25, -0.5]));
     }
 }
+
+/// Damped least-squares IK settings for [`track_prior`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrackingSettings {
+    /// Damping λ of Δq = Jᵀ(J Jᵀ + λ²I)⁻¹ Δp.
+    pub damping: f64,
+    /// IK iterations per support state.
+    pub iterations: usize,
+}
+
+impl Default for TrackingSettings {
+    fn default() -> Self {
+        Self {
+            damping: 0.05,
+            iterations: 20,
+        }
+    }
+}
+
+/// A prior-tracking initial trajectory: from `start_conf`, follow `path` (k × (N + 1) end-effector
+/// positions, e.g. the learned mean shifted to the new start) by damped least-squares IK, each
+/// state seeded with the previous one; velocities by finite differences of the configurations.
+pub fn track_prior(
+    robot: &crate::robot::RobotModel,
+    start_conf: &DVector<f64>,
+    path: &nalgebra::DMatrix<f64>,
+    delta_t: f64,
+    settings: &TrackingSettings,
+) -> Result<Trajectory, TrajectoryError> {
+    let k = robot.workspace_dim();
+    if path.nrows() != k || path.ncols() < 2 {
+        return Err(TrajectoryError::Shape(format!(
+            "a tracked path needs {k} rows and at least 2 columns, got {}x{}",
+            path.nrows(),
+            path.ncols()
+        )));
+    }
+    if start_conf.len() != robot.dof() {
+        return Err(TrajectoryError::Shape(format!(
+            "start configuration has {} values, the robot has {} joints",
+            start_conf.len(),
+            robot.dof()
+        )));
+    }
+    let lambda2 = settings.damping * settings.damping;
+    let mut positions = Vec::with_capacity(path.ncols());
+    let mut q = start_conf.clone();
+    for i in 0..path.ncols() {
+        let target = path.column(i).into_owned();
+        for _ in 0..settings.iterations {
+            let (p, jac) = robot
+                .end_effector_position(q.as_slice())
+                .map_err(|e| TrajectoryError::Shape(e.to_string()))?;
+            let err = &target - p;
+            if err.norm() < 1e-9 {
+                break;
+            }
+            let jjt = &jac * jac.transpose() + nalgebra::DMatrix::identity(k, k) * lambda2;
+            let Some(step) = jjt.cholesky().map(|c| c.solve(&err)) else {
+                break;
+            };
+            q += jac.transpose() * step;
+        }
+        positions.push(q.clone());
+    }
+    let last = positions.len() - 1;
+    let velocities = (0..=last)
+        .map(|i| {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(last));
+            (&positions[b] - &positions[a]) / ((b - a) as f64 * delta_t)
+        })
+        .collect();
+    Trajectory::new(delta_t, positions, velocities)
+}

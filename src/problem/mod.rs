@@ -6,6 +6,7 @@
 
 pub mod init;
 pub mod planning;
+pub mod reproduction;
 
 use crate::robot::RobotModel;
 use nalgebra::{DMatrix, DVector};

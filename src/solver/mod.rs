@@ -63,6 +63,16 @@ impl Default for SolverSettings {
 }
 
 impl SolverSettings {
+    /// CLAMP's reproduction settings: LM with λ₀ = 1000, λ ≤ 1e10, at most 500 iterations.
+    pub fn clamp() -> Self {
+        Self {
+            lambda_initial: 1000.0,
+            lambda_upper_bound: 1e10,
+            max_iterations: 500,
+            ..Self::default()
+        }
+    }
+
     /// Checks every setting; the error names the field and its value.
     pub fn validate(&self) -> Result<(), SolverError> {
         let bad = |field: &'static str, value: f64, reason: &str| {

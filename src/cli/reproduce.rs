@@ -1,0 +1,274 @@
+//! `clamp reproduce`: a learned skill reproduced by a robot from a new start, CLAMP's MAP
+//! inference.
+
+use super::args;
+use super::fk::{robot_from_args, robot_help};
+use super::solve::{solve, BackendArg, OptimizerArg, Report};
+use crate::problem::init::{self, TrackingSettings};
+use crate::problem::reproduction::{
+    reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
+};
+use crate::skill::Skill;
+use crate::solver::SolverSettings;
+use clap::Args;
+use nalgebra::{DMatrix, DVector};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Reproduce a learned skill with a robot in a new situation: MAP inference on CLAMP's factor
+/// graph (the learned workspace prior on the robot's end effector, a joint-space GP smoothness
+/// prior, the skill's start prior, and tight likelihoods on the new start, the optional goal and
+/// via-points), optimised by Levenberg-Marquardt with CLAMP's settings.
+///
+/// The trajectory has the skill's support states and Δt. It starts, by default, from a
+/// prior-tracking initialisation: damped least-squares IK along the learned mean, shifted to the
+/// new start and (with a goal position) onto the goal.
+#[derive(Args, Debug)]
+#[command(verbatim_doc_comment, after_help = robot_help())]
+pub struct ReproduceArgs {
+    /// Skill file from `clamp learn`
+    #[arg(long, value_name = "FILE")]
+    skill: PathBuf,
+    /// A built-in robot name, a robot file (.json) or a URDF (.urdf)
+    #[arg(long, value_name = "R")]
+    robot: String,
+    /// URDF only: the chain's base link
+    #[arg(long, value_name = "LINK")]
+    base_link: Option<String>,
+    /// URDF only: the chain's tip link (the end effector)
+    #[arg(long, value_name = "LINK")]
+    tip_link: Option<String>,
+    /// Start configuration (comma-separated joint values)
+    #[arg(
+        long,
+        value_name = "Q",
+        allow_hyphen_values = true,
+        conflicts_with = "start_pos"
+    )]
+    start_conf: Option<String>,
+    /// Start end-effector position "x,y[,z]" (m); IK seeds from --seed-conf
+    #[arg(long, value_name = "P", allow_hyphen_values = true)]
+    start_pos: Option<String>,
+    /// IK seed with --start-pos [default: all joints 0]
+    #[arg(long, value_name = "Q", allow_hyphen_values = true)]
+    seed_conf: Option<String>,
+    /// Goal end-effector position at the last state
+    #[arg(
+        long,
+        value_name = "P",
+        allow_hyphen_values = true,
+        conflicts_with = "goal_conf"
+    )]
+    goal_pos: Option<String>,
+    /// Goal configuration at the last state
+    #[arg(long, value_name = "Q", allow_hyphen_values = true)]
+    goal_conf: Option<String>,
+    /// Via-point "t:x,y[,z]": the end effector at that position at time t (s); repeatable
+    #[arg(long, value_name = "T:P", allow_hyphen_values = true)]
+    via: Vec<String>,
+    /// Initial trajectory: "track" (prior tracking) or "straight:QA:QB" (GPMP2's straight line)
+    #[arg(
+        long,
+        value_name = "INIT",
+        default_value = "track",
+        allow_hyphen_values = true
+    )]
+    init: String,
+    /// Joint-space GP smoothness: acceleration PSD Qc = q·I
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "Q",
+        allow_negative_numbers = true
+    )]
+    qc: f64,
+    /// σ of the start, goal and via-point likelihoods (CLAMP's fix_sigma)
+    #[arg(
+        long,
+        default_value_t = 1e-6,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
+    fix_sigma: f64,
+    /// Optimiser
+    #[arg(long, value_enum, default_value = "lm")]
+    optimizer: OptimizerArg,
+    /// Maximum number of iterations
+    #[arg(long, default_value_t = 500, value_name = "K")]
+    max_iter: u32,
+    /// Initial LM damping λ₀
+    #[arg(
+        long,
+        default_value_t = 1000.0,
+        value_name = "L",
+        allow_negative_numbers = true
+    )]
+    lambda_initial: f64,
+    /// Solver backend
+    #[arg(long, value_enum, default_value = "gtsam")]
+    backend: BackendArg,
+    /// Output trajectory CSV: t, q1..qn, qd1..qdn, px, py[, pz] (end effector)
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Also write a JSON report
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+    /// Print the report as JSON on stdout instead of the summary
+    #[arg(long)]
+    json: bool,
+}
+
+fn sized(flag: &str, text: &str, len: usize, what: &str) -> anyhow::Result<DVector<f64>> {
+    let v = args::vector(flag, text)?;
+    if v.len() != len {
+        anyhow::bail!("{flag} has {} values, {what} has {len}", v.len());
+    }
+    Ok(v)
+}
+
+pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
+    let skill = Skill::load(&a.skill)?;
+    let robot = Arc::new(robot_from_args(&a.robot, &a.base_link, &a.tip_link)?);
+    let (n, k) = (robot.dof(), robot.workspace_dim());
+    let joints = format!("robot {}", robot.name());
+    let workspace = format!("the {k}-D workspace of robot {}", robot.name());
+
+    let start = match (&a.start_conf, &a.start_pos) {
+        (Some(q), None) => Start::Configuration(sized("--start-conf", q, n, &joints)?),
+        (None, Some(p)) => Start::Position(sized("--start-pos", p, k, &workspace)?),
+        _ => anyhow::bail!("give the start as --start-conf or --start-pos"),
+    };
+    let goal = match (&a.goal_conf, &a.goal_pos) {
+        (Some(q), None) => Some(Goal::Configuration(sized("--goal-conf", q, n, &joints)?)),
+        (None, Some(p)) => Some(Goal::Position(sized("--goal-pos", p, k, &workspace)?)),
+        _ => None,
+    };
+    let mut via = Vec::new();
+    for text in &a.via {
+        let (t, p) = text
+            .split_once(':')
+            .ok_or_else(|| anyhow::anyhow!("--via {text:?}: expected t:x,y[,z]"))?;
+        let time: f64 = t
+            .trim()
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--via {text:?}: time {t:?} is not a number"))?;
+        via.push(ViaPoint {
+            time,
+            position: sized("--via", p, k, &workspace)?,
+        });
+    }
+    let scenario = Scenario {
+        start: start.clone(),
+        goal: goal.clone(),
+        via,
+    };
+    let settings = ReproductionSettings {
+        qc: a.qc,
+        fix_sigma: a.fix_sigma,
+    };
+    let problem = reproduction_problem(&skill, robot.clone(), &scenario, &settings)?;
+    let dt = skill.delta_t();
+    let intervals = skill.num_intervals();
+
+    let initial = if let Some(rest) = a.init.strip_prefix("straight:") {
+        let (qa, qb) = rest
+            .split_once(':')
+            .ok_or_else(|| anyhow::anyhow!("--init straight:QA:QB needs two configurations"))?;
+        init::straight_line(
+            &sized("--init", qa, n, &joints)?,
+            &sized("--init", qb, n, &joints)?,
+            intervals,
+            dt,
+        )?
+    } else if a.init == "track" {
+        let seed = match (&start, &a.seed_conf) {
+            (Start::Configuration(q), _) => q.clone(),
+            (Start::Position(_), Some(s)) => sized("--seed-conf", s, n, &joints)?,
+            (Start::Position(_), None) => DVector::zeros(n),
+        };
+        let start_p = match &start {
+            Start::Position(p) => p.clone(),
+            Start::Configuration(q) => robot.end_effector_position(q.as_slice())?.0,
+        };
+        let path = shifted_mean(
+            &skill.mean_positions(),
+            &start_p,
+            goal.as_ref().and_then(|g| match g {
+                Goal::Position(p) => Some(p),
+                Goal::Configuration(_) => None,
+            }),
+        );
+        init::track_prior(&robot, &seed, &path, dt, &TrackingSettings::default())?
+    } else {
+        anyhow::bail!(
+            "--init {:?}: expected \"track\" or \"straight:QA:QB\"",
+            a.init
+        );
+    };
+
+    let solver = SolverSettings {
+        optimizer: a.optimizer.into(),
+        max_iterations: a.max_iter,
+        lambda_initial: a.lambda_initial,
+        ..SolverSettings::clamp()
+    };
+    let solution = solve(a.backend, &problem, &initial, &solver)?;
+    let traj = &solution.trajectory;
+    let names: Vec<String> = ["px", "py", "pz"][..k]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let mut ee = Vec::with_capacity(traj.num_states());
+    for q in &traj.positions {
+        ee.push(
+            robot
+                .end_effector_position(q.as_slice())?
+                .0
+                .iter()
+                .copied()
+                .collect::<Vec<f64>>(),
+        );
+    }
+    traj.save_csv_with(&a.out, &names, &ee)?;
+
+    let mut report = Report::new(a.backend, &solver, Some(robot.name()), &solution);
+    let last = traj.num_states() - 1;
+    let distance = |a: &[f64], b: &DVector<f64>| {
+        a.iter()
+            .zip(b.iter())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    report.start_residual = match &start {
+        Start::Configuration(q) => distance(traj.positions[0].as_slice(), q),
+        Start::Position(p) => distance(&ee[0], p),
+    };
+    report.goal_residual = goal.as_ref().map(|g| match g {
+        Goal::Configuration(q) => distance(traj.positions[last].as_slice(), q),
+        Goal::Position(p) => distance(&ee[last], p),
+    });
+    for warning in skill.warnings() {
+        eprintln!("clamp: warning: skill: {warning}");
+    }
+    report.emit("reproduced skill", a.report.as_deref(), &a.out, a.json)
+}
+
+/// The learned mean path moved onto the new start, and (with a goal position) onto the goal:
+/// p_i = m_i + (1 − s_i)(p_start − m_0) + s_i (p_goal − m_N), s_i = i / N; without a goal the
+/// start offset fades out and the path ends on the learned mean.
+fn shifted_mean(
+    mean: &DMatrix<f64>,
+    start: &DVector<f64>,
+    goal: Option<&DVector<f64>>,
+) -> DMatrix<f64> {
+    let last = mean.ncols() - 1;
+    let start_offset = start - mean.column(0);
+    let goal_offset = goal.map_or_else(|| DVector::zeros(mean.nrows()), |g| g - mean.column(last));
+    let mut path = mean.clone();
+    for i in 0..=last {
+        let s = i as f64 / last as f64;
+        let shift = &start_offset * (1.0 - s) + &goal_offset * s;
+        path.set_column(i, &(mean.column(i) + shift));
+    }
+    path
+}

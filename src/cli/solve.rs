@@ -1,0 +1,149 @@
+//! What `clamp plan` and `clamp reproduce` share: the optimiser and backend flags, the solve,
+//! and the report they write.
+
+use crate::problem::Problem;
+use crate::solver::{Optimizer, Solution, SolverSettings};
+use crate::trajectory::Trajectory;
+use anyhow::Context;
+use clap::ValueEnum;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum OptimizerArg {
+    /// Levenberg-Marquardt
+    Lm,
+    /// Gauss-Newton
+    Gn,
+    /// Powell's dogleg (GPMP2's default)
+    Dogleg,
+}
+
+impl From<OptimizerArg> for Optimizer {
+    fn from(o: OptimizerArg) -> Self {
+        match o {
+            OptimizerArg::Lm => Optimizer::LevenbergMarquardt,
+            OptimizerArg::Gn => Optimizer::GaussNewton,
+            OptimizerArg::Dogleg => Optimizer::Dogleg,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum BackendArg {
+    /// GTSAM's optimisers on the C++ factors (needs the `gtsam` feature)
+    Gtsam,
+}
+
+impl BackendArg {
+    pub fn name(self) -> &'static str {
+        match self {
+            BackendArg::Gtsam => "gtsam",
+        }
+    }
+}
+
+/// The report of one solve, written by `--report` and printed by `--json`.
+#[derive(serde::Serialize)]
+pub struct Report {
+    pub backend: &'static str,
+    pub optimizer: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    pub dof: usize,
+    pub support_states: usize,
+    pub delta_t: f64,
+    pub iterations: usize,
+    pub initial_error: f64,
+    pub final_error: f64,
+    /// The final error by factor kind.
+    pub errors: BTreeMap<String, f64>,
+    pub solve_ms: f64,
+    /// How far the solution's first state is from the requested start (max abs, m or rad).
+    pub start_residual: f64,
+    /// The same at the last state for the requested goal; absent without a goal.
+    pub goal_residual: Option<f64>,
+}
+
+impl Report {
+    pub fn new(
+        backend: BackendArg,
+        settings: &SolverSettings,
+        robot: Option<&str>,
+        solution: &Solution,
+    ) -> Self {
+        let traj = &solution.trajectory;
+        Self {
+            backend: backend.name(),
+            optimizer: settings.optimizer.name(),
+            robot: robot.map(str::to_string),
+            dof: traj.dof(),
+            support_states: traj.num_states(),
+            delta_t: traj.delta_t,
+            iterations: solution.iterations,
+            initial_error: solution.initial_error,
+            final_error: solution.final_error,
+            errors: solution.errors.clone(),
+            solve_ms: solution.solve_ms,
+            start_residual: 0.0,
+            goal_residual: None,
+        }
+    }
+
+    /// Writes the report file if asked, then prints JSON or a two-line summary.
+    pub fn emit(
+        &self,
+        what: &str,
+        report_path: Option<&Path>,
+        out: &Path,
+        json: bool,
+    ) -> anyhow::Result<()> {
+        let text = serde_json::to_string_pretty(self)?;
+        if let Some(path) = report_path {
+            std::fs::write(path, format!("{text}\n"))
+                .with_context(|| format!("cannot write report to {}", path.display()))?;
+        }
+        if json {
+            println!("{text}");
+            return Ok(());
+        }
+        println!(
+            "{what}: {} dof, {} support states, dt {:.4} s, {} {} iterations, error {:.6e} -> {:.6e}, {:.2} ms",
+            self.dof, self.support_states, self.delta_t, self.iterations, self.optimizer, self.initial_error,
+            self.final_error, self.solve_ms
+        );
+        let goal = self
+            .goal_residual
+            .map_or("no goal".to_string(), |g| format!("goal residual {g:.3e}"));
+        println!(
+            "start residual {:.3e}, {goal}; wrote {}",
+            self.start_residual,
+            out.display()
+        );
+        Ok(())
+    }
+}
+
+#[cfg(feature = "gtsam")]
+pub fn solve(
+    _backend: BackendArg,
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+) -> anyhow::Result<Solution> {
+    Ok(crate::solver::gtsam::solve(problem, initial, settings)?)
+}
+
+#[cfg(not(feature = "gtsam"))]
+pub fn solve(
+    backend: BackendArg,
+    _problem: &Problem,
+    _initial: &Trajectory,
+    _settings: &SolverSettings,
+) -> anyhow::Result<Solution> {
+    anyhow::bail!(
+        "--backend {}: this clamp was built without the `gtsam` feature; rebuild with default \
+         features (after scripts/install-deps.sh) to use GTSAM",
+        backend.name()
+    )
+}

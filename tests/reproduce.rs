@@ -1,0 +1,240 @@
+//! `clamp reproduce` end to end on the shipped box-closing demonstrations.
+#![cfg(feature = "gtsam")]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::OnceLock;
+
+fn clamp() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_clamp"))
+}
+
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("clamp-reproduce-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The box-closing skill, learned once per test run.
+fn skill() -> &'static Path {
+    static SKILL: OnceLock<PathBuf> = OnceLock::new();
+    SKILL.get_or_init(|| {
+        let path = scratch().join("box_closing.json");
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/box_closing");
+        let out = clamp()
+            .arg("learn")
+            .arg(&data)
+            .arg("--out")
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        path
+    })
+}
+
+fn reproduce(args: &[&str], name: &str) -> (Vec<Vec<f64>>, serde_json::Value) {
+    let dir = scratch();
+    let (csv, report) = (
+        dir.join(format!("{name}.csv")),
+        dir.join(format!("{name}.json")),
+    );
+    let out = clamp()
+        .arg("reproduce")
+        .arg("--skill")
+        .arg(skill())
+        .args(args)
+        .arg("--out")
+        .arg(&csv)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (
+        rows,
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap(),
+    )
+}
+
+const NEW_START: &str = "0.2054,-0.4722,0.2625";
+
+#[test]
+fn a_point_robot_reproduces_box_closing_from_clamp_s_new_start() {
+    let (rows, report) = reproduce(&["--robot", "point3d", "--start-pos", NEW_START], "point");
+    assert_eq!(rows.len(), 250);
+    let first = &rows[0];
+    // columns: t, q1..q3, qd1..qd3, px, py, pz
+    for (got, want) in first[7..10].iter().zip([0.2054, -0.4722, 0.2625]) {
+        assert!((got - want).abs() < 1e-6, "start {got} vs {want}");
+    }
+    assert!(
+        report["final_error"].as_f64().unwrap() < 1e-3 * report["initial_error"].as_f64().unwrap()
+    );
+    assert!(report["start_residual"].as_f64().unwrap() < 1e-6);
+    assert!(report["errors"]["LearnedWorkspacePrior"].as_f64().is_some());
+}
+
+#[test]
+fn the_jaco2_arm_and_the_point_robot_reproduce_the_same_end_effector_path() {
+    let (point, _) = reproduce(
+        &["--robot", "point3d", "--start-pos", NEW_START],
+        "point-for-arm",
+    );
+    let (arm, report) = reproduce(
+        &[
+            "--robot",
+            "jaco2",
+            "--start-pos",
+            NEW_START,
+            "--seed-conf=-1.24,2.70,5.26,-1.10,-0.09,-1.83",
+        ],
+        "arm",
+    );
+    assert_eq!(report["robot"], "jaco2");
+    let worst = point
+        .iter()
+        .zip(&arm)
+        .map(|(p, a)| {
+            (0..3)
+                .map(|j| (p[7 + j] - a[13 + j]).abs())
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    // The learned prior is the same; the joint-space smoothness prior differs between the robots
+    // (q is the position for one, joint angles for the other), which moves the paths by about
+    // a millimetre (1.1 mm measured).
+    assert!(worst < 2e-3, "largest end-effector difference {worst} m");
+}
+
+#[test]
+fn goals_and_via_points_are_reached() {
+    let (rows, report) = reproduce(
+        &[
+            "--robot",
+            "point3d",
+            "--start-pos",
+            NEW_START,
+            "--goal-pos",
+            "0.45,-0.1,0.1",
+            "--via",
+            "20:0.35,-0.3,0.2",
+        ],
+        "goal",
+    );
+    let last = rows.last().unwrap();
+    for (got, want) in last[7..10].iter().zip([0.45, -0.1, 0.1]) {
+        assert!((got - want).abs() < 1e-5, "goal {got} vs {want}");
+    }
+    assert!(report["goal_residual"].as_f64().unwrap() < 1e-5);
+    let via = rows
+        .iter()
+        .min_by(|a, b| (a[0] - 20.0).abs().total_cmp(&(b[0] - 20.0).abs()))
+        .unwrap();
+    for (got, want) in via[7..10].iter().zip([0.35, -0.3, 0.2]) {
+        assert!((got - want).abs() < 1e-5, "via {got} vs {want}");
+    }
+}
+
+#[test]
+fn impossible_reproductions_are_clear_errors() {
+    let out_csv = scratch().join("bad.csv");
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--robot", "planar-2link", "--start-conf", "0,0"],
+            "moves its end effector in 2 dimensions",
+        ),
+        (
+            &["--robot", "point3d"],
+            "give the start as --start-conf or --start-pos",
+        ),
+        (
+            &["--robot", "point3d", "--start-pos", "0,0"],
+            "--start-pos has 2 values",
+        ),
+        (
+            &[
+                "--robot",
+                "point3d",
+                "--start-pos",
+                NEW_START,
+                "--via",
+                "500:0,0,0",
+            ],
+            "a via-point's time must lie in",
+        ),
+        (
+            &["--robot", "point3d", "--start-pos", NEW_START, "--via", "x"],
+            "expected t:x,y[,z]",
+        ),
+        (
+            &[
+                "--robot",
+                "point3d",
+                "--start-pos",
+                NEW_START,
+                "--init",
+                "zigzag",
+            ],
+            "--init \"zigzag\"",
+        ),
+        (
+            &[
+                "--robot",
+                "point3d",
+                "--start-pos",
+                NEW_START,
+                "--fix-sigma",
+                "-1",
+            ],
+            "fix_sigma",
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = clamp()
+            .arg("reproduce")
+            .arg("--skill")
+            .arg(skill())
+            .args(*args)
+            .arg("--out")
+            .arg(&out_csv)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(expected) && !stderr.contains("panicked"),
+            "{args:?}: expected {expected:?} in {stderr}"
+        );
+    }
+    let missing = clamp()
+        .args([
+            "reproduce",
+            "--skill",
+            "/nonexistent/skill.json",
+            "--robot",
+            "point3d",
+            "--start-pos",
+            NEW_START,
+            "--out",
+        ])
+        .arg(&out_csv)
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/skill.json"));
+}
