@@ -22,12 +22,23 @@ deps:
 build: deps
 	$(CARGO) build --release --locked
 
+# CLAMP's box-closing reproduction (reference/gpmp2_datasets.md): the new end-effector start and
+# the JACO2 configuration GPMP2/CLAMP initialise from (first joint negated into the model's
+# convention).
+BOX_START := 0.2054,-0.4722,0.2625
+JACO2_SEED := -1.24,2.70,5.26,-1.10,-0.09,-1.83
+
 demo: build
 	mkdir -p $(DEMO_DIR)
+	./target/release/clamp learn data/box_closing --align none --dt 0.16 --out $(DEMO_DIR)/box_closing.skill.json
+	./target/release/clamp prior $(DEMO_DIR)/box_closing.skill.json --plot $(DEMO_DIR)/box_closing-prior.png
+	./target/release/clamp reproduce --skill $(DEMO_DIR)/box_closing.skill.json --robot jaco2 \
+	  --start-pos=$(BOX_START) --seed-conf=$(JACO2_SEED) \
+	  --out $(DEMO_DIR)/box_closing-jaco2.csv --report $(DEMO_DIR)/box_closing-jaco2.json
 	./target/release/clamp plan --start-conf=$(WAM_START) --goal-conf=$(WAM_GOAL) \
 	  --total-time 2 --steps 10 --out $(DEMO_DIR)/wam-free-space.csv \
 	  --report $(DEMO_DIR)/wam-free-space.json
-	@echo "demo: trajectory in $(DEMO_DIR)/wam-free-space.csv, report in $(DEMO_DIR)/wam-free-space.json"
+	@echo "demo: outputs in $(DEMO_DIR)/ (skill, prior figure, JACO2 reproduction, WAM plan)"
 
 test: deps test-rust test-rust-nogtsam test-cpp
 
