@@ -33,7 +33,7 @@ fn box_closing_loads_with_positions_and_velocities_by_name() {
     for d in &demos {
         assert_eq!((d.dims(), d.num_samples()), (3, 250));
         let v = d.velocities.as_ref().unwrap();
-        assert_eq!(v[(0, 0)].abs() < 1.0, true);
+        assert!(v.iter().all(|x| x.is_finite() && x.abs() < 1.0));
     }
     assert_eq!(demos[0].positions[(1, 0)], -0.4327960026);
     assert_eq!(
@@ -176,8 +176,8 @@ fn malformed_csv_errors_name_the_file_line_and_column() {
         ),
         (
             "time.csv",
-            "t,px\n0,1\n0.2,2\n0.1,3\n",
-            &["time.csv", "line 4", "does not increase"],
+            "t,px\n0,1\n# a comment line\n0.2,2\n0.1,3\n",
+            &["time.csv", "line 5", "does not increase"],
         ),
         ("short.csv", "t,px\n0,1\n", &["short.csv", "1 sample"]),
         ("nohead.csv", "0,1,2\n0.1,1,2\n", &["nohead.csv", "header"]),

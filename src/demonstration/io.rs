@@ -304,6 +304,7 @@ pub fn load_csv(path: &Path, settings: &LoadSettings) -> Result<Demonstration, D
     }
     let k = positions.len();
     let mut times = Vec::new();
+    let mut lines: Vec<u64> = Vec::new();
     let mut pos_data: Vec<f64> = Vec::new();
     let mut vel_data: Vec<f64> = Vec::new();
     let mut record = csv::StringRecord::new();
@@ -339,6 +340,7 @@ pub fn load_csv(path: &Path, settings: &LoadSettings) -> Result<Demonstration, D
             }
             Ok(v)
         };
+        lines.push(line);
         times.push(match (settings.delta_t, time) {
             (Some(dt), _) => times.len() as f64 * dt,
             (None, Some(c)) => value(c)?,
@@ -361,7 +363,7 @@ pub fn load_csv(path: &Path, settings: &LoadSettings) -> Result<Demonstration, D
         positions: DMatrix::from_vec(k, t, pos_data),
         velocities: velocities.map(|_| DMatrix::from_vec(k, t, vel_data)),
     };
-    check_times(path, &demo.times, |j| format!("line {}", j + 2))?;
+    check_times(path, &demo.times, |j| format!("line {}", lines[j]))?;
     demo.validate()?;
     Ok(demo)
 }
@@ -561,8 +563,12 @@ fn load_npy(
             "an NPY array has no times: give the sample period with --dt",
         )
     })?;
-    let count = m * t * d;
     let data = &bytes[offset..];
+    let count = m
+        .checked_mul(t)
+        .and_then(|c| c.checked_mul(d))
+        .filter(|c| c.checked_mul(size).is_some())
+        .ok_or_else(|| format_error(path, format!("shape {shape:?} is too large")))?;
     if data.len() < count * size {
         return Err(format_error(
             path,

@@ -155,10 +155,13 @@ pub fn from_json(text: &str) -> Result<Skill, SkillError> {
     }
     let f: SkillFile =
         serde_json::from_value(value).map_err(|e| invalid("(schema)", e.to_string()))?;
-    let n = 2 * f.dims;
-    if f.dims == 0 {
-        return Err(invalid("dims", "must be at least 1"));
+    if f.dims == 0 || f.dims > 1000 {
+        return Err(invalid(
+            "dims",
+            format!("is {}; expected 1 to 1000", f.dims),
+        ));
     }
+    let n = 2 * f.dims;
     if f.intervals.len() != f.num_intervals {
         return Err(invalid(
             "intervals",
