@@ -16,7 +16,7 @@ mod cpp {
     use std::path::{Path, PathBuf};
 
     /// The `#[cxx::bridge]` modules, one per concept whose C++ twin Rust calls.
-    const BRIDGE_RUST: &[&str] = &["src/solver/gtsam.rs", "src/robot/cpp.rs"];
+    const BRIDGE_RUST: &[&str] = &["src/solver/gtsam.rs", "src/robot/cpp.rs", "src/scene/cpp.rs"];
 
     /// Every `.cpp` under `dir`, recursively, sorted, skipping the folders in `skip`.
     /// `cpp/CMakeLists.txt` globs the same library sources for C++ users.

@@ -18,6 +18,9 @@
 //!   `include/clamp/` and runs GTSAM's optimisers through a `cxx` bridge.
 //! - [`robot`] holds robot models (built-in DH arms, point robots, robot files, URDF chains) and
 //!   their kinematics with analytic Jacobians; `robot::cpp` reaches the C++ twin for cross-checks.
+//! - [`scene`] holds the obstacles (scene files, primitives, meshes, GPMP2's named datasets) and
+//!   the signed distance fields the obstacle factors query, 2D and 3D, with GPMP2's
+//!   interpolation; `scene::cpp` reaches the C++ fields for cross-checks.
 //! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form.
 //! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
 //!
@@ -30,6 +33,7 @@ pub mod demonstration;
 pub mod gp;
 pub mod problem;
 pub mod robot;
+pub mod scene;
 pub mod skill;
 pub mod solver;
 pub mod trajectory;

@@ -8,6 +8,7 @@ mod plan;
 mod prior;
 mod reproduce;
 mod solve;
+mod sdf;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -33,6 +34,7 @@ enum Command {
     Prior(prior::PriorArgs),
     Reproduce(reproduce::ReproduceArgs),
     Fk(fk::FkArgs),
+    Sdf(sdf::SdfArgs),
 }
 
 /// Runs the command line; errors are printed with their causes and give exit code 1 (clap's own
@@ -45,6 +47,7 @@ pub fn main() -> ExitCode {
         Command::Prior(args) => prior::run(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Fk(args) => fk::run(args),
+        Command::Sdf(args) => sdf::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

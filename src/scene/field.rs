@@ -1,0 +1,677 @@
+//! Signed distance fields on regular grids, queried as GPMP2 queries them.
+//!
+//! Node (i, j, k), 0-based, sits at `origin + (i, j, k)·cell_size`, i along x, j along y, k along
+//! z; values are stored x fastest, then y, then z (`data[i + nx·(j + ny·k)]`). A query is the
+//! trilinear (bilinear in 2D) interpolant of the surrounding nodes and its gradient is the
+//! analytic gradient of that interpolant. The arithmetic repeats `cpp/obstacle/*.cpp` operation
+//! for operation (GPMP2's term order), so the two implementations agree to the last bit.
+//!
+//! Outside the grid (any coordinate outside `[origin, origin + (n − 1)·cell_size]`, or NaN):
+//! - [`SignedDistanceField::signed_distance`] and friends return [`OutOfRange`] (GPMP2 throws);
+//! - [`SignedDistanceField::query`] returns the value and gradient of the field extended
+//!   constantly along the outward normals of the grid box — the point is clamped into the box
+//!   (NaN to the lower face) and the gradient components along clamped axes are zero — with
+//!   `in_range == false`, and increments the field's out-of-range counter. An obstacle factor
+//!   applies GPMP2's rule (zero cost, zero Jacobian) when `in_range` is false; the solution
+//!   reports the counter.
+//!
+//! A query exactly on an upper face uses the last cell (GPMP2 would read past its data there).
+
+use super::SceneError;
+use nalgebra::{SVector, Vector2, Vector3};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The result of a non-panicking query.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SdfQuery<const D: usize> {
+    /// Interpolated signed distance in metres (negative inside obstacles).
+    pub distance: f64,
+    /// Gradient of the interpolant, (∂/∂x, ∂/∂y[, ∂/∂z]).
+    pub gradient: SVector<f64, D>,
+    /// False when the point was outside the grid (then see the module docs for the value).
+    pub in_range: bool,
+}
+
+/// A GPMP2-style query outside the grid (GPMP2's `SDFQueryOutOfRange`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("Querying SDF out of range")]
+pub struct OutOfRange;
+
+/// Lower node of the cell for fractional index `t` on an axis of `n ≥ 2` nodes: ⌊t⌋ kept in
+/// [0, n − 2] (NaN → 0), as `lowerNode` in the C++.
+#[inline]
+fn lower_node(t: f64, n: usize) -> usize {
+    let f = t.floor();
+    if !(f >= 0.0) {
+        0
+    } else if f > (n - 2) as f64 {
+        n - 2
+    } else {
+        f as usize
+    }
+}
+
+/// Clamps `x` into [lo, hi] (NaN → lo) and says whether it moved, as `clampAxis` in the C++.
+#[inline]
+fn clamp_axis(x: f64, lo: f64, hi: f64) -> (f64, bool) {
+    if !(x >= lo) {
+        (lo, true)
+    } else if x > hi {
+        (hi, true)
+    } else {
+        (x, false)
+    }
+}
+
+fn validate_grid(
+    what: &str,
+    origin: &[f64],
+    cell_size: f64,
+    dims: &[usize],
+    data: &[f64],
+) -> Result<(), SceneError> {
+    if origin.iter().any(|v| !v.is_finite()) {
+        return Err(SceneError::InvalidGrid(format!(
+            "{what}: origin {origin:?} is not finite"
+        )));
+    }
+    if !(cell_size > 0.0) || !cell_size.is_finite() {
+        return Err(SceneError::InvalidGrid(format!(
+            "{what}: cell size {cell_size} is not a positive finite number"
+        )));
+    }
+    if dims.iter().any(|&n| n < 2) {
+        return Err(SceneError::InvalidGrid(format!(
+            "{what}: grid {dims:?} needs at least 2 nodes per axis"
+        )));
+    }
+    let count = dims
+        .iter()
+        .try_fold(1usize, |acc, &n| acc.checked_mul(n))
+        .ok_or_else(|| SceneError::InvalidGrid(format!("{what}: grid {dims:?} is too large")))?;
+    if data.len() != count {
+        return Err(SceneError::InvalidGrid(format!(
+            "{what}: {} values for a grid of {dims:?} ({count} nodes)",
+            data.len()
+        )));
+    }
+    if let Some((i, v)) = data.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(SceneError::InvalidGrid(format!(
+            "{what}: value {v} at flat index {i} is not finite"
+        )));
+    }
+    Ok(())
+}
+
+/// A 3D signed distance field (the twin of C++ `clamp::SignedDistanceField`). Immutable after
+/// construction apart from its out-of-range counter; share it with `Arc`.
+pub struct SignedDistanceField {
+    origin: Vector3<f64>,
+    cell_size: f64,
+    dims: [usize; 3],
+    data: Vec<f64>,
+    out_of_range: AtomicU64,
+}
+
+impl Clone for SignedDistanceField {
+    /// A copy of the grid with its own counter (starting at the original's count).
+    fn clone(&self) -> Self {
+        SignedDistanceField {
+            origin: self.origin,
+            cell_size: self.cell_size,
+            dims: self.dims,
+            data: self.data.clone(),
+            out_of_range: AtomicU64::new(self.out_of_range_queries()),
+        }
+    }
+}
+
+impl std::fmt::Debug for SignedDistanceField {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SignedDistanceField")
+            .field("origin", &self.origin.as_slice())
+            .field("cell_size", &self.cell_size)
+            .field("dims", &self.dims)
+            .finish_non_exhaustive()
+    }
+}
+
+impl SignedDistanceField {
+    /// A field from values stored x fastest, then y, then z. Refuses a non-finite origin or
+    /// value, a cell size that is not positive and finite, fewer than 2 nodes on an axis, or a
+    /// data length that does not match `dims`.
+    pub fn new(
+        origin: Vector3<f64>,
+        cell_size: f64,
+        dims: [usize; 3],
+        data: Vec<f64>,
+    ) -> Result<Self, SceneError> {
+        validate_grid("3D field", origin.as_slice(), cell_size, &dims, &data)?;
+        Ok(SignedDistanceField {
+            origin,
+            cell_size,
+            dims,
+            data,
+            out_of_range: AtomicU64::new(0),
+        })
+    }
+
+    /// A field with the same value at every node.
+    pub fn constant(
+        origin: Vector3<f64>,
+        cell_size: f64,
+        dims: [usize; 3],
+        value: f64,
+    ) -> Result<Self, SceneError> {
+        let count = dims
+            .iter()
+            .try_fold(1usize, |a, &n| a.checked_mul(n))
+            .ok_or_else(|| SceneError::InvalidGrid(format!("grid {dims:?} is too large")))?;
+        Self::new(origin, cell_size, dims, vec![value; count])
+    }
+
+    pub fn origin(&self) -> Vector3<f64> {
+        self.origin
+    }
+    pub fn cell_size(&self) -> f64 {
+        self.cell_size
+    }
+    /// Node counts (nx, ny, nz).
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+    /// The values, x fastest, then y, then z.
+    pub fn data(&self) -> &[f64] {
+        &self.data
+    }
+    pub fn into_data(self) -> Vec<f64> {
+        self.data
+    }
+    /// Value at node (i, j, k); panics if the node does not exist (an internal index, not user
+    /// input).
+    pub fn value(&self, i: usize, j: usize, k: usize) -> f64 {
+        self.data[i + self.dims[0] * (j + self.dims[1] * k)]
+    }
+    /// Position of node (i, j, k).
+    pub fn node(&self, i: usize, j: usize, k: usize) -> Vector3<f64> {
+        self.origin + Vector3::new(i as f64, j as f64, k as f64) * self.cell_size
+    }
+    /// The corner opposite the origin, `origin + (n − 1)·cell_size`.
+    pub fn upper(&self) -> Vector3<f64> {
+        Vector3::new(
+            self.origin.x + (self.dims[0] as f64 - 1.0) * self.cell_size,
+            self.origin.y + (self.dims[1] as f64 - 1.0) * self.cell_size,
+            self.origin.z + (self.dims[2] as f64 - 1.0) * self.cell_size,
+        )
+    }
+
+    /// Whether `p` lies inside the grid box (faces included); false for NaN.
+    pub fn contains(&self, p: &Vector3<f64>) -> bool {
+        let hi = self.upper();
+        (0..3).all(|a| p[a] >= self.origin[a] && p[a] <= hi[a])
+    }
+
+    /// Signed distance at `p` (GPMP2's `getSignedDistance`); `Err(OutOfRange)` outside the grid.
+    pub fn signed_distance(&self, p: &Vector3<f64>) -> Result<f64, OutOfRange> {
+        if !self.contains(p) {
+            return Err(OutOfRange);
+        }
+        let (r, c, z) = self.float_index(p);
+        Ok(self.interpolate(r, c, z))
+    }
+
+    /// Signed distance and gradient at `p`; `Err(OutOfRange)` outside the grid.
+    pub fn signed_distance_and_gradient(
+        &self,
+        p: &Vector3<f64>,
+    ) -> Result<(f64, Vector3<f64>), OutOfRange> {
+        if !self.contains(p) {
+            return Err(OutOfRange);
+        }
+        let (r, c, z) = self.float_index(p);
+        let g = self.index_gradient(r, c, z);
+        Ok((
+            self.interpolate(r, c, z),
+            Vector3::new(g[1], g[0], g[2]) / self.cell_size,
+        ))
+    }
+
+    /// Value, gradient and whether `p` was inside; never fails (see the module docs for points
+    /// outside). Counts the out-of-range queries.
+    pub fn query(&self, p: &Vector3<f64>) -> SdfQuery<3> {
+        let hi = self.upper();
+        let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
+        let (y, cy) = clamp_axis(p.y, self.origin.y, hi.y);
+        let (zz, cz) = clamp_axis(p.z, self.origin.z, hi.z);
+        let (r, c, z) = self.float_index(&Vector3::new(x, y, zz));
+        let g = self.index_gradient(r, c, z);
+        let in_range = !(cx || cy || cz);
+        if !in_range {
+            self.out_of_range.fetch_add(1, Ordering::Relaxed);
+        }
+        SdfQuery {
+            distance: self.interpolate(r, c, z),
+            gradient: Vector3::new(
+                if cx { 0.0 } else { g[1] / self.cell_size },
+                if cy { 0.0 } else { g[0] / self.cell_size },
+                if cz { 0.0 } else { g[2] / self.cell_size },
+            ),
+            in_range,
+        }
+    }
+
+    /// How many [`query`](Self::query) calls fell outside the grid since construction or the
+    /// last reset.
+    pub fn out_of_range_queries(&self) -> u64 {
+        self.out_of_range.load(Ordering::Relaxed)
+    }
+    pub fn reset_out_of_range_queries(&self) {
+        self.out_of_range.store(0, Ordering::Relaxed);
+    }
+
+    /// Fractional index in GPMP2's order (row = y, col = x, z).
+    #[inline]
+    fn float_index(&self, p: &Vector3<f64>) -> (f64, f64, f64) {
+        (
+            (p.y - self.origin.y) / self.cell_size,
+            (p.x - self.origin.x) / self.cell_size,
+            (p.z - self.origin.z) / self.cell_size,
+        )
+    }
+
+    /// Node value at (row = y, col = x, z), GPMP2's accessor order.
+    #[inline]
+    fn d(&self, r: usize, c: usize, z: usize) -> f64 {
+        self.data[c + self.dims[0] * (r + self.dims[1] * z)]
+    }
+
+    #[inline]
+    fn interpolate(&self, r: f64, c: f64, z: f64) -> f64 {
+        let (lri, lci, lzi) = (
+            lower_node(r, self.dims[1]),
+            lower_node(c, self.dims[0]),
+            lower_node(z, self.dims[2]),
+        );
+        let (hri, hci, hzi) = (lri + 1, lci + 1, lzi + 1);
+        let (lr, lc, lz) = (lri as f64, lci as f64, lzi as f64);
+        let (hr, hc, hz) = (lr + 1.0, lc + 1.0, lz + 1.0);
+        (hr - r) * (hc - c) * (hz - z) * self.d(lri, lci, lzi)
+            + (r - lr) * (hc - c) * (hz - z) * self.d(hri, lci, lzi)
+            + (hr - r) * (c - lc) * (hz - z) * self.d(lri, hci, lzi)
+            + (r - lr) * (c - lc) * (hz - z) * self.d(hri, hci, lzi)
+            + (hr - r) * (hc - c) * (z - lz) * self.d(lri, lci, hzi)
+            + (r - lr) * (hc - c) * (z - lz) * self.d(hri, lci, hzi)
+            + (hr - r) * (c - lc) * (z - lz) * self.d(lri, hci, hzi)
+            + (r - lr) * (c - lc) * (z - lz) * self.d(hri, hci, hzi)
+    }
+
+    /// Gradient of the interpolant with respect to the fractional index, (row, col, z) order.
+    #[inline]
+    fn index_gradient(&self, r: f64, c: f64, z: f64) -> [f64; 3] {
+        let (lri, lci, lzi) = (
+            lower_node(r, self.dims[1]),
+            lower_node(c, self.dims[0]),
+            lower_node(z, self.dims[2]),
+        );
+        let (hri, hci, hzi) = (lri + 1, lci + 1, lzi + 1);
+        let (lr, lc, lz) = (lri as f64, lci as f64, lzi as f64);
+        let (hr, hc, hz) = (lr + 1.0, lc + 1.0, lz + 1.0);
+        let d = |rr, cc, zz| self.d(rr, cc, zz);
+        [
+            (hc - c) * (hz - z) * (d(hri, lci, lzi) - d(lri, lci, lzi))
+                + (c - lc) * (hz - z) * (d(hri, hci, lzi) - d(lri, hci, lzi))
+                + (hc - c) * (z - lz) * (d(hri, lci, hzi) - d(lri, lci, hzi))
+                + (c - lc) * (z - lz) * (d(hri, hci, hzi) - d(lri, hci, hzi)),
+            (hr - r) * (hz - z) * (d(lri, hci, lzi) - d(lri, lci, lzi))
+                + (r - lr) * (hz - z) * (d(hri, hci, lzi) - d(hri, lci, lzi))
+                + (hr - r) * (z - lz) * (d(lri, hci, hzi) - d(lri, lci, hzi))
+                + (r - lr) * (z - lz) * (d(hri, hci, hzi) - d(hri, lci, hzi)),
+            (hr - r) * (hc - c) * (d(lri, lci, hzi) - d(lri, lci, lzi))
+                + (r - lr) * (hc - c) * (d(hri, lci, hzi) - d(hri, lci, lzi))
+                + (hr - r) * (c - lc) * (d(lri, hci, hzi) - d(lri, hci, lzi))
+                + (r - lr) * (c - lc) * (d(hri, hci, hzi) - d(hri, hci, lzi)),
+        ]
+    }
+}
+
+/// A 2D signed distance field (the twin of C++ `clamp::PlanarSDF`).
+pub struct PlanarSdf {
+    origin: Vector2<f64>,
+    cell_size: f64,
+    dims: [usize; 2],
+    data: Vec<f64>,
+    out_of_range: AtomicU64,
+}
+
+impl Clone for PlanarSdf {
+    fn clone(&self) -> Self {
+        PlanarSdf {
+            origin: self.origin,
+            cell_size: self.cell_size,
+            dims: self.dims,
+            data: self.data.clone(),
+            out_of_range: AtomicU64::new(self.out_of_range_queries()),
+        }
+    }
+}
+
+impl std::fmt::Debug for PlanarSdf {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanarSdf")
+            .field("origin", &self.origin.as_slice())
+            .field("cell_size", &self.cell_size)
+            .field("dims", &self.dims)
+            .finish_non_exhaustive()
+    }
+}
+
+impl PlanarSdf {
+    /// A field from values stored x fastest (`data[i + nx·j]`); validated as
+    /// [`SignedDistanceField::new`].
+    pub fn new(
+        origin: Vector2<f64>,
+        cell_size: f64,
+        dims: [usize; 2],
+        data: Vec<f64>,
+    ) -> Result<Self, SceneError> {
+        validate_grid("2D field", origin.as_slice(), cell_size, &dims, &data)?;
+        Ok(PlanarSdf {
+            origin,
+            cell_size,
+            dims,
+            data,
+            out_of_range: AtomicU64::new(0),
+        })
+    }
+
+    pub fn origin(&self) -> Vector2<f64> {
+        self.origin
+    }
+    pub fn cell_size(&self) -> f64 {
+        self.cell_size
+    }
+    /// Node counts (nx, ny).
+    pub fn dims(&self) -> [usize; 2] {
+        self.dims
+    }
+    pub fn data(&self) -> &[f64] {
+        &self.data
+    }
+    pub fn into_data(self) -> Vec<f64> {
+        self.data
+    }
+    pub fn value(&self, i: usize, j: usize) -> f64 {
+        self.data[i + self.dims[0] * j]
+    }
+    pub fn node(&self, i: usize, j: usize) -> Vector2<f64> {
+        self.origin + Vector2::new(i as f64, j as f64) * self.cell_size
+    }
+    pub fn upper(&self) -> Vector2<f64> {
+        Vector2::new(
+            self.origin.x + (self.dims[0] as f64 - 1.0) * self.cell_size,
+            self.origin.y + (self.dims[1] as f64 - 1.0) * self.cell_size,
+        )
+    }
+    pub fn contains(&self, p: &Vector2<f64>) -> bool {
+        let hi = self.upper();
+        (0..2).all(|a| p[a] >= self.origin[a] && p[a] <= hi[a])
+    }
+
+    pub fn signed_distance(&self, p: &Vector2<f64>) -> Result<f64, OutOfRange> {
+        if !self.contains(p) {
+            return Err(OutOfRange);
+        }
+        let (r, c) = self.float_index(p);
+        Ok(self.interpolate(r, c))
+    }
+
+    pub fn signed_distance_and_gradient(
+        &self,
+        p: &Vector2<f64>,
+    ) -> Result<(f64, Vector2<f64>), OutOfRange> {
+        if !self.contains(p) {
+            return Err(OutOfRange);
+        }
+        let (r, c) = self.float_index(p);
+        let g = self.index_gradient(r, c);
+        Ok((
+            self.interpolate(r, c),
+            Vector2::new(g[1], g[0]) / self.cell_size,
+        ))
+    }
+
+    /// As [`SignedDistanceField::query`], in 2D.
+    pub fn query(&self, p: &Vector2<f64>) -> SdfQuery<2> {
+        let hi = self.upper();
+        let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
+        let (y, cy) = clamp_axis(p.y, self.origin.y, hi.y);
+        let (r, c) = self.float_index(&Vector2::new(x, y));
+        let g = self.index_gradient(r, c);
+        let in_range = !(cx || cy);
+        if !in_range {
+            self.out_of_range.fetch_add(1, Ordering::Relaxed);
+        }
+        SdfQuery {
+            distance: self.interpolate(r, c),
+            gradient: Vector2::new(
+                if cx { 0.0 } else { g[1] / self.cell_size },
+                if cy { 0.0 } else { g[0] / self.cell_size },
+            ),
+            in_range,
+        }
+    }
+
+    pub fn out_of_range_queries(&self) -> u64 {
+        self.out_of_range.load(Ordering::Relaxed)
+    }
+    pub fn reset_out_of_range_queries(&self) {
+        self.out_of_range.store(0, Ordering::Relaxed);
+    }
+
+    #[inline]
+    fn float_index(&self, p: &Vector2<f64>) -> (f64, f64) {
+        (
+            (p.y - self.origin.y) / self.cell_size,
+            (p.x - self.origin.x) / self.cell_size,
+        )
+    }
+
+    #[inline]
+    fn d(&self, r: usize, c: usize) -> f64 {
+        self.data[c + self.dims[0] * r]
+    }
+
+    #[inline]
+    fn interpolate(&self, r: f64, c: f64) -> f64 {
+        let (lri, lci) = (lower_node(r, self.dims[1]), lower_node(c, self.dims[0]));
+        let (hri, hci) = (lri + 1, lci + 1);
+        let (lr, lc) = (lri as f64, lci as f64);
+        let (hr, hc) = (lr + 1.0, lc + 1.0);
+        (hr - r) * (hc - c) * self.d(lri, lci)
+            + (r - lr) * (hc - c) * self.d(hri, lci)
+            + (hr - r) * (c - lc) * self.d(lri, hci)
+            + (r - lr) * (c - lc) * self.d(hri, hci)
+    }
+
+    #[inline]
+    fn index_gradient(&self, r: f64, c: f64) -> [f64; 2] {
+        let (lri, lci) = (lower_node(r, self.dims[1]), lower_node(c, self.dims[0]));
+        let (hri, hci) = (lri + 1, lci + 1);
+        let (lr, lc) = (lri as f64, lci as f64);
+        let (hr, hc) = (lr + 1.0, lc + 1.0);
+        [
+            (hc - c) * (self.d(hri, lci) - self.d(lri, lci))
+                + (c - lc) * (self.d(hri, hci) - self.d(lri, hci)),
+            (hr - r) * (self.d(lri, hci) - self.d(lri, lci))
+                + (r - lr) * (self.d(hri, hci) - self.d(hri, lci)),
+        ]
+    }
+}
+
+/// A field of either dimension, as files and scenes produce them.
+#[derive(Debug, Clone)]
+pub enum Field {
+    Planar(PlanarSdf),
+    Spatial(SignedDistanceField),
+}
+
+/// A probe of a [`Field`] of either dimension (the CLI's `--probe`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Probe {
+    pub point: Vec<f64>,
+    pub distance: f64,
+    pub gradient: Vec<f64>,
+    pub in_range: bool,
+}
+
+impl Field {
+    /// 2 or 3.
+    pub fn dim(&self) -> usize {
+        match self {
+            Field::Planar(_) => 2,
+            Field::Spatial(_) => 3,
+        }
+    }
+    pub fn origin(&self) -> Vec<f64> {
+        match self {
+            Field::Planar(f) => f.origin().as_slice().to_vec(),
+            Field::Spatial(f) => f.origin().as_slice().to_vec(),
+        }
+    }
+    pub fn cell_size(&self) -> f64 {
+        match self {
+            Field::Planar(f) => f.cell_size(),
+            Field::Spatial(f) => f.cell_size(),
+        }
+    }
+    /// Node counts per axis (2 or 3 entries).
+    pub fn dims(&self) -> Vec<usize> {
+        match self {
+            Field::Planar(f) => f.dims().to_vec(),
+            Field::Spatial(f) => f.dims().to_vec(),
+        }
+    }
+    pub fn data(&self) -> &[f64] {
+        match self {
+            Field::Planar(f) => f.data(),
+            Field::Spatial(f) => f.data(),
+        }
+    }
+
+    /// The non-panicking query at a point of the field's dimension.
+    pub fn probe(&self, point: &[f64]) -> Result<Probe, SceneError> {
+        if point.len() != self.dim() {
+            return Err(SceneError::Dimension(format!(
+                "a {}D field needs a point with {} coordinates, got {point:?}",
+                self.dim(),
+                self.dim()
+            )));
+        }
+        let (distance, gradient, in_range) = match self {
+            Field::Planar(f) => {
+                let q = f.query(&Vector2::new(point[0], point[1]));
+                (q.distance, q.gradient.as_slice().to_vec(), q.in_range)
+            }
+            Field::Spatial(f) => {
+                let q = f.query(&Vector3::new(point[0], point[1], point[2]));
+                (q.distance, q.gradient.as_slice().to_vec(), q.in_range)
+            }
+        };
+        Ok(Probe {
+            point: point.to_vec(),
+            distance,
+            gradient,
+            in_range,
+        })
+    }
+
+    pub fn as_spatial(&self) -> Option<&SignedDistanceField> {
+        match self {
+            Field::Spatial(f) => Some(f),
+            Field::Planar(_) => None,
+        }
+    }
+    pub fn as_planar(&self) -> Option<&PlanarSdf> {
+        match self {
+            Field::Planar(f) => Some(f),
+            Field::Spatial(_) => None,
+        }
+    }
+}
+
+impl From<SignedDistanceField> for Field {
+    fn from(f: SignedDistanceField) -> Self {
+        Field::Spatial(f)
+    }
+}
+impl From<PlanarSdf> for Field {
+    fn from(f: PlanarSdf) -> Self {
+        Field::Planar(f)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> SignedDistanceField {
+        let dims = [4, 3, 3];
+        let mut data = Vec::new();
+        for k in 0..3 {
+            for j in 0..3 {
+                for i in 0..4 {
+                    data.push(0.1 * i as f64 - 0.2 * j as f64 + 0.05 * (i * k) as f64);
+                }
+            }
+        }
+        SignedDistanceField::new(Vector3::new(-1.0, 0.0, 0.5), 0.25, dims, data).unwrap()
+    }
+
+    #[test]
+    fn node_values_are_reproduced_at_nodes_including_upper_faces() {
+        let f = small();
+        for (i, j, k) in [(0, 0, 0), (3, 2, 2), (1, 2, 0), (3, 0, 1)] {
+            let p = f.node(i, j, k);
+            assert!((f.signed_distance(&p).unwrap() - f.value(i, j, k)).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn query_outside_is_the_clamped_value_with_zeroed_gradient_and_counts() {
+        let f = small();
+        let inside = Vector3::new(-0.3, 0.5, 0.5);
+        let outside = Vector3::new(-0.3, 0.5, -4.0);
+        let q = f.query(&outside);
+        let (d, g) = f.signed_distance_and_gradient(&inside).unwrap();
+        assert!(!q.in_range);
+        assert_eq!(q.distance, d);
+        assert_eq!(q.gradient, Vector3::new(g.x, g.y, 0.0));
+        assert_eq!(f.out_of_range_queries(), 1);
+        assert!(f.query(&inside).in_range);
+        assert_eq!(f.out_of_range_queries(), 1);
+        let nan = f.query(&Vector3::new(f64::NAN, 0.5, 0.5));
+        assert!(!nan.in_range && nan.distance.is_finite());
+        assert_eq!(f.signed_distance(&outside), Err(OutOfRange));
+        f.reset_out_of_range_queries();
+        assert_eq!(f.out_of_range_queries(), 0);
+    }
+
+    #[test]
+    fn invalid_grids_are_refused_with_the_reason() {
+        let o = Vector3::zeros();
+        let msg = |r: Result<SignedDistanceField, SceneError>| r.unwrap_err().to_string();
+        assert!(msg(SignedDistanceField::new(o, 0.0, [2, 2, 2], vec![0.0; 8])).contains("cell"));
+        assert!(msg(SignedDistanceField::new(o, -1.0, [2, 2, 2], vec![0.0; 8])).contains("cell"));
+        assert!(msg(SignedDistanceField::new(o, 0.1, [2, 2, 1], vec![0.0; 4])).contains("2 nodes"));
+        assert!(
+            msg(SignedDistanceField::new(o, 0.1, [2, 2, 2], vec![0.0; 7])).contains("7 values")
+        );
+        let mut v = vec![0.0; 8];
+        v[5] = f64::NAN;
+        assert!(msg(SignedDistanceField::new(o, 0.1, [2, 2, 2], v)).contains("index 5"));
+        let bad = Vector3::new(f64::INFINITY, 0.0, 0.0);
+        assert!(
+            msg(SignedDistanceField::new(bad, 0.1, [2, 2, 2], vec![0.0; 8])).contains("origin")
+        );
+    }
+}

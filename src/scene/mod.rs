@@ -1,0 +1,88 @@
+//! Scenes and signed distance fields: what the obstacle factors query.
+//!
+//! - [`field`] holds the two grids, [`PlanarSdf`] (2D) and [`SignedDistanceField`] (3D), with
+//!   GPMP2's bilinear/trilinear interpolation and the analytic gradient of the interpolant; they
+//!   are the Rust twins of `include/clamp/obstacle/{PlanarSDF,SignedDistanceField}.h` and agree
+//!   with them to the last bit. A query outside the grid returns a defined value, a flag and
+//!   increments the field's counter; it never panics.
+//! - [`edt`] builds a field from an occupancy grid by an exact signed Euclidean distance
+//!   transform in linear time (GPMP2's rule: EDT to the occupied cells minus EDT to the free
+//!   ones, times the cell size).
+//! - [`primitives`] and [`mesh`] give exact signed distances to boxes (rotatable), spheres,
+//!   cylinders, 2D boxes and circles, and to triangle meshes (STL, OBJ; signed with parry3d-f64).
+//! - [`scene`] reads the JSON scene file (SPEC §7) and samples it on a grid; [`datasets`] builds
+//!   GPMP2's named environments exactly as GPMP2 does.
+//! - [`io`] saves and loads fields (clamp's binary format, NPY) and imports GPMP2's `.vol` files;
+//!   [`plot`] draws a slice.
+//! - `cpp` (feature `gtsam`) is the bridge to the C++ fields, used by the tests that hold both
+//!   implementations to one contract.
+
+pub mod datasets;
+pub mod edt;
+pub mod field;
+pub mod io;
+pub mod mesh;
+pub mod plot;
+pub mod primitives;
+#[allow(clippy::module_inception)]
+pub mod scene;
+
+#[cfg(feature = "gtsam")]
+pub mod cpp;
+
+pub use datasets::Dataset;
+pub use field::{Field, PlanarSdf, SdfQuery, SignedDistanceField};
+pub use scene::{Scene, SceneSettings};
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong reading, building, saving or loading a scene or a field. Each
+/// variant names the file or field and the offending value.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// A grid or field parameter is unusable (zero/negative size, NaN, mismatched data).
+    #[error("invalid grid: {0}")]
+    InvalidGrid(String),
+    /// A scene file entry is malformed; `at` says which entry (e.g. `boxes[2].size`).
+    #[error("{file}: {at}: {message}")]
+    InvalidScene {
+        file: String,
+        at: String,
+        message: String,
+    },
+    #[error("unknown dataset {name:?}; known datasets: {known}")]
+    UnknownDataset { name: String, known: String },
+    /// A field or mesh file could not be read or is malformed.
+    #[error("{path}: {message}")]
+    File { path: PathBuf, message: String },
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A query or operation needs a field of the other dimension.
+    #[error("dimension mismatch: {0}")]
+    Dimension(String),
+    #[error("plot: {0}")]
+    Plot(String),
+    /// The C++ field refused its input or a query (through the bridge).
+    #[error("C++ field: {0}")]
+    Cpp(String),
+}
+
+impl SceneError {
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        SceneError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    pub(crate) fn file(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        SceneError::File {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+}
