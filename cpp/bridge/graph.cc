@@ -7,6 +7,8 @@
 #include <clamp/kinematics/GaussianPriorWorkspacePosition.h>
 #include <clamp/kinematics/JointLimitFactorVector.h>
 #include <clamp/kinematics/VelocityLimitFactorVector.h>
+#include <clamp/obstacle/ObstacleSDFFactor.h>
+#include <clamp/obstacle/ObstacleSDFFactorGP.h>
 
 #include <gtsam/inference/Symbol.h>
 #include <gtsam/nonlinear/DoglegOptimizer.h>
@@ -213,6 +215,46 @@ void GraphBuilder::add_velocity_limit(size_t state, rust::Slice<const double> li
   graph_.emplace_shared<VelocityLimitFactorVector>(
       velKey(state), gtsam::noiseModel::Isotropic::Sigma(dof_, sigma), sliceToVector(limit),
       sliceToVector(threshold));
+}
+
+void GraphBuilder::set_field3(const Sdf3& field) {
+  field3_ = field.field();
+  field2_.reset();
+}
+
+void GraphBuilder::set_field2(const Sdf2& field) {
+  field2_ = field.field();
+  field3_.reset();
+}
+
+void GraphBuilder::add_obstacle(size_t state, double epsilon, double cost_sigma) {
+  checkState(state, "ObstacleSDFFactor");
+  const auto& r = robot("ObstacleSDFFactor");
+  if (field3_) {
+    graph_.emplace_shared<ObstacleSDFFactor>(poseKey(state), r, field3_, cost_sigma, epsilon);
+  } else if (field2_) {
+    graph_.emplace_shared<ObstaclePlanarSDFFactor>(poseKey(state), r, field2_, cost_sigma, epsilon);
+  } else {
+    throw std::invalid_argument("ObstacleSDFFactor: the graph has no field (set_field first)");
+  }
+}
+
+void GraphBuilder::add_obstacle_gp(size_t from_state, double delta_t, double tau, double epsilon,
+                                   double cost_sigma, rust::Slice<const double> qc) {
+  checkState(from_state + 1, "ObstacleSDFFactorGP");
+  const auto& r = robot("ObstacleSDFFactorGP");
+  const Matrix Qc = columnMajorSquare(qc, "ObstacleSDFFactorGP Qc");
+  const gtsam::Key x1 = poseKey(from_state), v1 = velKey(from_state);
+  const gtsam::Key x2 = poseKey(from_state + 1), v2 = velKey(from_state + 1);
+  if (field3_) {
+    graph_.emplace_shared<ObstacleSDFFactorGP>(x1, v1, x2, v2, r, field3_, cost_sigma, epsilon, Qc,
+                                               delta_t, tau);
+  } else if (field2_) {
+    graph_.emplace_shared<ObstaclePlanarSDFFactorGP>(x1, v1, x2, v2, r, field2_, cost_sigma,
+                                                     epsilon, Qc, delta_t, tau);
+  } else {
+    throw std::invalid_argument("ObstacleSDFFactorGP: the graph has no field (set_field first)");
+  }
 }
 
 void GraphBuilder::set_initial(size_t state, rust::Slice<const double> q,

@@ -6,6 +6,7 @@
 #include "clamp/cpp/bridge/exceptions.h"
 #include "rust/cxx.h"
 
+#include "clamp/cpp/bridge/field.h"
 #include "clamp/cpp/bridge/kinematics.h"
 
 #include <gtsam/nonlinear/NonlinearFactorGraph.h>
@@ -47,6 +48,14 @@ class GraphBuilder {
   /// GPMP2's VelocityLimitFactorVector on q̇_state.
   void add_velocity_limit(size_t state, rust::Slice<const double> limit,
                           rust::Slice<const double> threshold, double sigma);
+  /// The field the obstacle factors query: spatial (3D robots) or planar (2D robots).
+  void set_field3(const Sdf3& field);
+  void set_field2(const Sdf2& field);
+  /// GPMP2's ObstacleSDFFactor (or its planar form) on q_state.
+  void add_obstacle(size_t state, double epsilon, double cost_sigma);
+  /// GPMP2's ObstacleSDFFactorGP at tau inside interval from_state (Qc column-major).
+  void add_obstacle_gp(size_t from_state, double delta_t, double tau, double epsilon,
+                       double cost_sigma, rust::Slice<const double> qc);
   void set_initial(size_t state, rust::Slice<const double> q, rust::Slice<const double> qd);
   SolveOutput optimize(const SolveSettings& settings) const;
 
@@ -60,6 +69,8 @@ class GraphBuilder {
   gtsam::NonlinearFactorGraph graph_;
   gtsam::Values initial_;
   std::shared_ptr<const RobotModel> robot_;
+  std::shared_ptr<const SignedDistanceField> field3_;
+  std::shared_ptr<const PlanarSDF> field2_;
   std::vector<bool> initialised_;
 };
 

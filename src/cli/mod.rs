@@ -2,6 +2,7 @@
 //! library's settings structs.
 
 mod args;
+mod field_args;
 mod fk;
 mod learn;
 mod plan;

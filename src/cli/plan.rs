@@ -1,12 +1,15 @@
 //! `clamp plan`: a trajectory between two joint states, GPMP2's planning graph.
 
 use super::args;
+use super::field_args::FieldArgs;
+use super::fk::robot_from_args;
 use super::solve::{solve, BackendArg, OptimizerArg, Report};
 use crate::problem::{init, planning};
 use crate::solver::SolverSettings;
 use clap::Args;
 use nalgebra::{DMatrix, DVector};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// Plan a joint-space trajectory from a start to a goal state as GPMP2's BatchTrajOptimize does:
 /// tight priors on the start and goal configurations and velocities, and a constant-velocity
@@ -19,6 +22,26 @@ pub struct PlanArgs {
     /// Start configuration, comma-separated joint values (rad or m), e.g. "0,0.5,-1"
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     start_conf: String,
+    /// Plan for this robot (built-in name, robot file or URDF); needed for obstacles
+    #[arg(long, value_name = "R")]
+    robot: Option<String>,
+    /// URDF only: the chain's base link
+    #[arg(long, value_name = "LINK", requires = "robot")]
+    base_link: Option<String>,
+    /// URDF only: the chain's tip link
+    #[arg(long, value_name = "LINK", requires = "robot")]
+    tip_link: Option<String>,
+    #[command(flatten)]
+    obstacles: FieldArgs,
+    /// Obstacle safety distance ε, metres (GPMP2 epsilon)
+    #[arg(long, default_value_t = 0.2, value_name = "E", allow_negative_numbers = true)]
+    epsilon: f64,
+    /// σ_obs of the obstacle factors (GPMP2 cost_sigma)
+    #[arg(long, default_value_t = 0.1, value_name = "S", allow_negative_numbers = true)]
+    cost_sigma: f64,
+    /// GP-interpolated obstacle checks per interval (GPMP2 obs_check_inter)
+    #[arg(long, default_value_t = 5, value_name = "K")]
+    obs_check_inter: usize,
     /// Goal configuration, same length as --start-conf
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     goal_conf: String,
@@ -153,8 +176,20 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         qc: Some(qc_matrix(&a.qc, dof)?),
         conf_prior_sigma: a.prior_sigma,
         vel_prior_sigma: a.prior_sigma,
+        epsilon: a.epsilon,
+        cost_sigma: a.cost_sigma,
+        obs_check_inter: a.obs_check_inter,
     };
-    let problem = planning::planning_problem(&start, &goal, &settings)?;
+    let field = a.obstacles.field()?;
+    let robot = match &a.robot {
+        Some(r) => Some(Arc::new(robot_from_args(r, &a.base_link, &a.tip_link)?)),
+        None if field.is_some() => anyhow::bail!("obstacles need --robot: its body spheres are what avoids them"),
+        None => None,
+    };
+    let problem = match &robot {
+        Some(robot) => planning::robot_planning_problem(robot.clone(), field, &start, &goal, &settings)?,
+        None => planning::planning_problem(&start, &goal, &settings)?,
+    };
     let initial = init::straight_line(&start.conf, &goal.conf, a.steps, problem.delta_t())?;
     let solver = SolverSettings {
         optimizer: a.optimizer.into(),
@@ -168,7 +203,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     let traj = &solution.trajectory;
     traj.save_csv(&a.out)?;
     let last = traj.num_states() - 1;
-    let mut report = Report::new(a.backend, &solver, None, &solution);
+    let mut report = Report::new(a.backend, &solver, robot.as_ref().map(|r| r.name()), &solution);
     report.start_residual = residual(&traj.positions[0], &traj.velocities[0], &start);
     report.goal_residual = Some(residual(
         &traj.positions[last],

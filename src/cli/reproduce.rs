@@ -2,6 +2,7 @@
 //! inference.
 
 use super::args;
+use super::field_args::FieldArgs;
 use super::fk::{robot_from_args, robot_help};
 use super::solve::{solve, BackendArg, OptimizerArg, Report};
 use crate::problem::init::{self, TrackingSettings};
@@ -63,6 +64,17 @@ pub struct ReproduceArgs {
     /// Goal configuration at the last state
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     goal_conf: Option<String>,
+    #[command(flatten)]
+    obstacles: FieldArgs,
+    /// Obstacle safety distance ε, metres
+    #[arg(long, default_value_t = 0.05, value_name = "E", allow_negative_numbers = true)]
+    epsilon: f64,
+    /// σ_obs of the obstacle factors
+    #[arg(long, default_value_t = 0.05, value_name = "S", allow_negative_numbers = true)]
+    cost_sigma: f64,
+    /// GP-interpolated obstacle checks per interval
+    #[arg(long, default_value_t = 0, value_name = "K")]
+    obs_check_inter: usize,
     /// Via-point "t:x,y[,z]": the end effector at that position at time t (s); repeatable
     #[arg(long, value_name = "T:P", allow_hyphen_values = true)]
     via: Vec<String>,
@@ -165,8 +177,12 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     let settings = ReproductionSettings {
         qc: a.qc,
         fix_sigma: a.fix_sigma,
+        epsilon: a.epsilon,
+        cost_sigma: a.cost_sigma,
+        obs_check_inter: a.obs_check_inter,
     };
-    let problem = reproduction_problem(&skill, robot.clone(), &scenario, &settings)?;
+    let field = a.obstacles.field()?;
+    let problem = reproduction_problem(&skill, robot.clone(), field, &scenario, &settings)?;
     let dt = skill.delta_t();
     let intervals = skill.num_intervals();
 

@@ -9,6 +9,7 @@ pub mod planning;
 pub mod reproduction;
 
 use crate::robot::RobotModel;
+use crate::scene::field::Field;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
@@ -100,6 +101,26 @@ pub struct VelocityLimit {
     pub sigma: f64,
 }
 
+/// GPMP2's ObstacleSDFFactor on q_state: per body sphere s, max(0, ε + r_s − d(c_s(q))) in the
+/// problem's field, isotropic σ_obs (`cost_sigma`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleSdf {
+    pub state: usize,
+    pub epsilon: f64,
+    pub cost_sigma: f64,
+}
+
+/// GPMP2's ObstacleSDFFactorGP: the same cost at the GP-interpolated configuration at `tau`
+/// (0 < τ < Δt) of interval `from_state` → `from_state + 1`, interpolated with PSD `qc`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleSdfGp {
+    pub from_state: usize,
+    pub tau: f64,
+    pub epsilon: f64,
+    pub cost_sigma: f64,
+    pub qc: DMatrix<f64>,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Factor {
     JointPrior(JointPrior),
@@ -109,6 +130,8 @@ pub enum Factor {
     WorkspacePositionPrior(WorkspacePositionPrior),
     JointLimit(JointLimit),
     VelocityLimit(VelocityLimit),
+    ObstacleSdf(ObstacleSdf),
+    ObstacleSdfGp(ObstacleSdfGp),
 }
 
 impl Factor {
@@ -125,6 +148,8 @@ impl Factor {
             Factor::WorkspacePositionPrior(_) => "GaussianPriorWorkspacePosition",
             Factor::JointLimit(_) => "JointLimitFactorVector",
             Factor::VelocityLimit(_) => "VelocityLimitFactorVector",
+            Factor::ObstacleSdf(_) => "ObstacleSDFFactor",
+            Factor::ObstacleSdfGp(_) => "ObstacleSDFFactorGP",
         }
     }
 }
@@ -132,6 +157,7 @@ impl Factor {
 #[derive(Clone, Debug)]
 pub struct Problem {
     robot: Option<Arc<RobotModel>>,
+    field: Option<Arc<Field>>,
     dof: usize,
     num_intervals: usize,
     delta_t: f64,
@@ -156,6 +182,7 @@ impl Problem {
         }
         Ok(Self {
             robot: None,
+            field: None,
             dof,
             num_intervals,
             delta_t,
@@ -176,6 +203,29 @@ impl Problem {
 
     pub fn robot(&self) -> Option<&Arc<RobotModel>> {
         self.robot.as_ref()
+    }
+
+    /// The signed distance field the obstacle factors query. A planar field serves robots whose
+    /// workspace is 2D, a spatial one 3D robots.
+    pub fn set_field(&mut self, field: Arc<Field>) -> Result<(), ProblemError> {
+        let robot = self.robot.as_ref().ok_or_else(|| invalid("field", "set", "a field needs a problem made with Problem::for_robot"))?;
+        let field_dim = match field.as_ref() {
+            Field::Planar(_) => 2,
+            Field::Spatial(_) => 3,
+        };
+        if field_dim != robot.workspace_dim() {
+            return Err(invalid(
+                "field",
+                format!("{field_dim}D"),
+                &format!("robot {} moves in {}D", robot.name(), robot.workspace_dim()),
+            ));
+        }
+        self.field = Some(field);
+        Ok(())
+    }
+
+    pub fn field(&self) -> Option<&Arc<Field>> {
+        self.field.as_ref()
     }
 
     pub fn dof(&self) -> usize {
@@ -292,6 +342,20 @@ impl Problem {
                 }
                 check_sigma(f.sigma, &bad)?;
             }
+            Factor::ObstacleSdf(f) => {
+                self.check_obstacle(f.epsilon, f.cost_sigma, &bad)?;
+                self.check_state(f.state, &bad)?;
+            }
+            Factor::ObstacleSdfGp(f) => {
+                self.check_obstacle(f.epsilon, f.cost_sigma, &bad)?;
+                if f.from_state >= self.num_intervals {
+                    return Err(bad(format!("interval {} out of range 0..{}", f.from_state, self.num_intervals)));
+                }
+                if !(f.tau > 0.0 && f.tau < self.delta_t) {
+                    return Err(bad(format!("tau {} must lie strictly inside (0, {})", f.tau, self.delta_t)));
+                }
+                check_covariance("Qc", &f.qc, self.dof, &bad)?;
+            }
             Factor::VelocityLimit(f) => {
                 self.check_state(f.state, &bad)?;
                 check_vector("limit", &f.limit, self.dof, &bad)?;
@@ -320,6 +384,20 @@ impl Problem {
             )));
         }
         Ok(())
+    }
+
+    fn check_obstacle(&self, epsilon: f64, cost_sigma: f64, bad: &dyn Fn(String) -> ProblemError) -> Result<(), ProblemError> {
+        let robot = self.robot.as_ref().ok_or_else(|| bad("an obstacle factor needs a problem made with Problem::for_robot".into()))?;
+        if robot.spheres().is_empty() {
+            return Err(bad(format!("robot {} has no body spheres", robot.name())));
+        }
+        if self.field.is_none() {
+            return Err(bad("an obstacle factor needs a field (Problem::set_field)".into()));
+        }
+        if !epsilon.is_finite() {
+            return Err(bad(format!("epsilon must be finite, got {epsilon}")));
+        }
+        check_sigma(cost_sigma, bad)
     }
 
     /// 2k for the problem's robot; an error when the problem has none.

@@ -20,6 +20,12 @@ pub struct PlanningSettings {
     pub conf_prior_sigma: f64,
     /// σ of the start and goal velocity priors (GPMP2 `vel_prior_model`).
     pub vel_prior_sigma: f64,
+    /// Obstacle safety distance ε, metres (GPMP2 `epsilon`).
+    pub epsilon: f64,
+    /// σ_obs of the obstacle factors (GPMP2 `cost_sigma`).
+    pub cost_sigma: f64,
+    /// GP-interpolated obstacle factors per interval (GPMP2 `obs_check_inter`).
+    pub obs_check_inter: usize,
 }
 
 impl Default for PlanningSettings {
@@ -30,6 +36,9 @@ impl Default for PlanningSettings {
             qc: None,
             conf_prior_sigma: 1e-4,
             vel_prior_sigma: 1e-4,
+            epsilon: 0.2,
+            cost_sigma: 0.1,
+            obs_check_inter: 5,
         }
     }
 }
@@ -165,4 +174,50 @@ mod tests {
             "{err}"
         );
     }
+}
+
+/// GPMP2's `BatchTrajOptimize` graph for `robot`: the planning graph above, plus with a field an
+/// obstacle factor on every support state 0..=N and `obs_check_inter` GP-interpolated ones per
+/// interval, at τ = j·Δt/(obs_check_inter + 1), j = 1..=obs_check_inter.
+pub fn robot_planning_problem(
+    robot: std::sync::Arc<crate::robot::RobotModel>,
+    field: Option<std::sync::Arc<crate::scene::field::Field>>,
+    start: &Boundary,
+    goal: &Boundary,
+    settings: &PlanningSettings,
+) -> Result<Problem, ProblemError> {
+    let free = planning_problem(start, goal, settings)?;
+    if free.dof() != robot.dof() {
+        return Err(ProblemError::InvalidSetting {
+            field: "start configuration",
+            value: format!("{} values", free.dof()),
+            reason: format!("robot {} has {} joints", robot.name(), robot.dof()),
+        });
+    }
+    let dt = free.delta_t();
+    let mut problem = Problem::for_robot(robot.clone(), settings.total_step, dt)?;
+    for factor in free.factors() {
+        problem.add(factor.clone())?;
+    }
+    let Some(field) = field else { return Ok(problem) };
+    problem.set_field(field)?;
+    let qc = settings.qc.clone().unwrap_or_else(|| DMatrix::identity(robot.dof(), robot.dof()));
+    let (epsilon, cost_sigma) = (settings.epsilon, settings.cost_sigma);
+    for state in 0..=settings.total_step {
+        problem.add(Factor::ObstacleSdf(super::ObstacleSdf { state, epsilon, cost_sigma }))?;
+        if state == settings.total_step {
+            break;
+        }
+        for j in 1..=settings.obs_check_inter {
+            let tau = j as f64 * dt / (settings.obs_check_inter + 1) as f64;
+            problem.add(Factor::ObstacleSdfGp(super::ObstacleSdfGp {
+                from_state: state,
+                tau,
+                epsilon,
+                cost_sigma,
+                qc: qc.clone(),
+            }))?;
+        }
+    }
+    Ok(problem)
 }

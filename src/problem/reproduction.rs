@@ -49,6 +49,12 @@ pub struct ReproductionSettings {
     pub qc: f64,
     /// σ of the start, goal and via-point likelihoods.
     pub fix_sigma: f64,
+    /// Obstacle safety distance ε, metres.
+    pub epsilon: f64,
+    /// σ_obs of the obstacle factors.
+    pub cost_sigma: f64,
+    /// GP-interpolated obstacle factors per interval (0: support states only, as CLAMP).
+    pub obs_check_inter: usize,
 }
 
 impl Default for ReproductionSettings {
@@ -56,6 +62,9 @@ impl Default for ReproductionSettings {
         Self {
             qc: 1.0,
             fix_sigma: 1e-6,
+            epsilon: 0.05,
+            cost_sigma: 0.05,
+            obs_check_inter: 0,
         }
     }
 }
@@ -81,6 +90,7 @@ fn symmetric(m: &DMatrix<f64>) -> DMatrix<f64> {
 pub fn reproduction_problem(
     skill: &Skill,
     robot: Arc<RobotModel>,
+    field: Option<Arc<crate::scene::field::Field>>,
     scenario: &Scenario,
     settings: &ReproductionSettings,
 ) -> Result<Problem, ProblemError> {
@@ -165,6 +175,20 @@ pub fn reproduction_problem(
         }
         let state = (via.time / skill.delta_t()).round() as usize;
         problem.add(position_prior(state.min(n), &via.position))?;
+    }
+    // Obstacles on states 1..=N (the start is given), optionally between them too.
+    if let Some(field) = field {
+        problem.set_field(field)?;
+        let (epsilon, cost_sigma) = (settings.epsilon, settings.cost_sigma);
+        for state in 1..=n {
+            problem.add(Factor::ObstacleSdf(super::ObstacleSdf { state, epsilon, cost_sigma }))?;
+        }
+        for from_state in 0..n {
+            for j in 1..=settings.obs_check_inter {
+                let tau = j as f64 * skill.delta_t() / (settings.obs_check_inter + 1) as f64;
+                problem.add(Factor::ObstacleSdfGp(super::ObstacleSdfGp { from_state, tau, epsilon, cost_sigma, qc: qc.clone() }))?;
+            }
+        }
     }
     Ok(problem)
 }

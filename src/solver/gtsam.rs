@@ -6,6 +6,8 @@
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
 use crate::problem::{Factor, Problem, StateVariable};
 use crate::robot::cpp::CppRobot;
+use crate::scene::cpp::{CppPlanarSdf, CppSignedDistanceField};
+use crate::scene::field::Field;
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
@@ -55,6 +57,8 @@ mod ffi {
 
         type GraphBuilder;
         type RobotHandle = crate::robot::cpp::ffi::RobotHandle;
+        type Sdf3 = crate::scene::cpp::Sdf3;
+        type Sdf2 = crate::scene::cpp::Sdf2;
 
         fn new_graph_builder(dof: usize, num_states: usize) -> Result<UniquePtr<GraphBuilder>>;
         fn add_joint_prior(
@@ -104,6 +108,23 @@ mod ffi {
             limit: &[f64],
             threshold: &[f64],
             sigma: f64,
+        ) -> Result<()>;
+        fn set_field3(self: Pin<&mut GraphBuilder>, field: &Sdf3);
+        fn set_field2(self: Pin<&mut GraphBuilder>, field: &Sdf2);
+        fn add_obstacle(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            epsilon: f64,
+            cost_sigma: f64,
+        ) -> Result<()>;
+        fn add_obstacle_gp(
+            self: Pin<&mut GraphBuilder>,
+            from_state: usize,
+            delta_t: f64,
+            tau: f64,
+            epsilon: f64,
+            cost_sigma: f64,
+            qc: &[f64],
         ) -> Result<()>;
         fn set_initial(
             self: Pin<&mut GraphBuilder>,
@@ -161,6 +182,19 @@ pub fn solve(
         let cpp = CppRobot::new(robot).map_err(|e| SolverError::Gtsam(e.to_string()))?;
         graph.pin_mut().set_robot(cpp.handle()).map_err(gtsam_err)?;
     }
+    if let Some(field) = problem.field() {
+        let scene_err = |e: crate::scene::SceneError| SolverError::Gtsam(e.to_string());
+        match field.as_ref() {
+            Field::Spatial(f) => {
+                let cpp = CppSignedDistanceField::new(f).map_err(scene_err)?;
+                graph.pin_mut().set_field3(cpp.handle());
+            }
+            Field::Planar(f) => {
+                let cpp = CppPlanarSdf::new(f).map_err(scene_err)?;
+                graph.pin_mut().set_field2(cpp.handle());
+            }
+        }
+    }
     for factor in problem.factors() {
         match factor {
             Factor::JointPrior(p) => graph.pin_mut().add_joint_prior(
@@ -196,6 +230,15 @@ pub fn solve(
                 f.upper.as_slice(),
                 f.threshold.as_slice(),
                 f.sigma,
+            ),
+            Factor::ObstacleSdf(f) => graph.pin_mut().add_obstacle(f.state, f.epsilon, f.cost_sigma),
+            Factor::ObstacleSdfGp(f) => graph.pin_mut().add_obstacle_gp(
+                f.from_state,
+                problem.delta_t(),
+                f.tau,
+                f.epsilon,
+                f.cost_sigma,
+                f.qc.as_slice(),
             ),
             Factor::VelocityLimit(f) => graph.pin_mut().add_velocity_limit(
                 f.state,

@@ -1,0 +1,48 @@
+//! The obstacle-field flags `plan` and `reproduce` share: a GPMP2 dataset by name, a scene file,
+//! or a saved field.
+
+use crate::scene::datasets::Dataset;
+use crate::scene::field::Field;
+use crate::scene::io::load_field;
+use crate::scene::scene::{Scene, SceneSettings};
+use anyhow::Context;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+#[derive(Args, Debug)]
+pub struct FieldArgs {
+    /// Obstacles: a GPMP2 dataset by name (e.g. WAMDeskDataset, OneObstacleDataset)
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["scene", "sdf"])]
+    pub dataset: Option<String>,
+    /// Obstacles: a scene file (JSON; boxes, spheres, cylinders, meshes, clamp_boxes)
+    #[arg(long, value_name = "FILE", conflicts_with = "sdf")]
+    pub scene: Option<PathBuf>,
+    /// Obstacles: a field saved by `clamp sdf --out` (binary or NPY)
+    #[arg(long, value_name = "FIELD")]
+    pub sdf: Option<PathBuf>,
+}
+
+impl FieldArgs {
+    /// The field, if any flag names one. Generation shows progress on a terminal only.
+    pub fn field(&self) -> anyhow::Result<Option<Arc<Field>>> {
+        let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
+        let field = if let Some(name) = &self.dataset {
+            let dataset = Dataset::from_name(name)?;
+            bar.set_message(dataset.name());
+            dataset.field(&bar).with_context(|| format!("building dataset {name}"))?
+        } else if let Some(path) = &self.scene {
+            bar.set_message(path.display().to_string());
+            Scene::load(path)?
+                .field(&SceneSettings::default(), &bar)
+                .with_context(|| format!("building the field of {}", path.display()))?
+        } else if let Some(path) = &self.sdf {
+            load_field(path)?
+        } else {
+            return Ok(None);
+        };
+        bar.finish_and_clear();
+        Ok(Some(Arc::new(field)))
+    }
+}
