@@ -14,10 +14,17 @@ use std::sync::Arc;
 #[test]
 fn gpmp2_s_wam_example_starts_from_gpmp2_s_initial_error() {
     // reference/gpmp2_datasets.md: GPMP2's BatchTrajOptimize3DArm reports 12,697,459.09.
-    let field = Dataset::from_name("WAMDeskDataset").unwrap().field(&ProgressBar::hidden()).unwrap();
+    let field = Dataset::from_name("WAMDeskDataset")
+        .unwrap()
+        .field(&ProgressBar::hidden())
+        .unwrap();
     let robot = Arc::new(builtin("wam").unwrap());
-    let start = Boundary::at_rest(DVector::from_vec(vec![-0.8, -1.70, 1.64, 1.29, 1.1, -0.106, 2.2]));
-    let goal = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55]));
+    let start = Boundary::at_rest(DVector::from_vec(vec![
+        -0.8, -1.70, 1.64, 1.29, 1.1, -0.106, 2.2,
+    ]));
+    let goal = Boundary::at_rest(DVector::from_vec(vec![
+        0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55,
+    ]));
     let settings = PlanningSettings {
         total_step: 10,
         total_time: 2.0,
@@ -26,10 +33,16 @@ fn gpmp2_s_wam_example_starts_from_gpmp2_s_initial_error() {
         obs_check_inter: 9,
         ..PlanningSettings::default()
     };
-    let problem = robot_planning_problem(robot, Some(Arc::new(field)), &start, &goal, &settings).unwrap();
+    let problem =
+        robot_planning_problem(robot, Some(Arc::new(field)), &start, &goal, &settings).unwrap();
     assert_eq!(problem.factors().len(), 4 + 10 + 11 + 90);
     let initial = init::straight_line(&start.conf, &goal.conf, 10, problem.delta_t()).unwrap();
-    let lm = SolverSettings { optimizer: Optimizer::LevenbergMarquardt, max_iterations: 100, relative_error_tol: 1e-2, ..SolverSettings::default() };
+    let lm = SolverSettings {
+        optimizer: Optimizer::LevenbergMarquardt,
+        max_iterations: 100,
+        relative_error_tol: 1e-2,
+        ..SolverSettings::default()
+    };
     let solution = solve(&problem, &initial, &lm).unwrap();
     let expected = 12_697_459.09;
     assert!(
@@ -38,5 +51,8 @@ fn gpmp2_s_wam_example_starts_from_gpmp2_s_initial_error() {
         solution.initial_error
     );
     assert!(solution.final_error < 1e-2 * solution.initial_error);
-    assert!(solution.errors["ObstacleSDFFactor"] >= 0.0 && solution.errors.contains_key("ObstacleSDFFactorGP"));
+    assert!(
+        solution.errors["ObstacleSDFFactor"] >= 0.0
+            && solution.errors.contains_key("ObstacleSDFFactorGP")
+    );
 }

@@ -238,3 +238,54 @@ fn impossible_reproductions_are_clear_errors() {
     assert_eq!(missing.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/nonexistent/skill.json"));
 }
+
+#[test]
+fn the_new_obstacle_pushes_the_reproduction_away() {
+    // CLAMP's box-closing obstacle (reference/gpmp2_datasets.md) on the point robot, whose body
+    // is one 5 cm sphere: with the obstacle the path keeps its distance, without it it does not.
+    use clamp::scene::field::Field;
+    use clamp::scene::scene::{Scene, SceneSettings};
+    let scene_path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/box_closing_obstacle.json");
+    let field = Scene::load(&scene_path)
+        .unwrap()
+        .field(&SceneSettings::default(), &indicatif::ProgressBar::hidden())
+        .unwrap();
+    let Field::Spatial(sdf) = &field else {
+        panic!("a 3D scene gives a spatial field")
+    };
+    let clearance = |rows: &[Vec<f64>]| {
+        rows.iter()
+            .map(|r| {
+                sdf.query(&nalgebra::Vector3::new(r[7], r[8], r[9]))
+                    .distance
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (free, _) = reproduce(
+        &["--robot", "point3d", "--start-pos", NEW_START],
+        "no-obstacle",
+    );
+    let scene = scene_path.display().to_string();
+    let (avoiding, report) = reproduce(
+        &[
+            "--robot",
+            "point3d",
+            "--start-pos",
+            NEW_START,
+            "--scene",
+            &scene,
+        ],
+        "obstacle",
+    );
+    let (before, after) = (clearance(&free), clearance(&avoiding));
+    assert!(
+        before < 0.05,
+        "the learned path should pass the obstacle closely: {before}"
+    );
+    assert!(
+        after > before + 0.01 && after > 0.04,
+        "clearance {before} -> {after}"
+    );
+    assert!(report["errors"]["ObstacleSDFFactor"].as_f64().is_some());
+}

@@ -31,7 +31,9 @@ impl FieldArgs {
         let field = if let Some(name) = &self.dataset {
             let dataset = Dataset::from_name(name)?;
             bar.set_message(dataset.name());
-            dataset.field(&bar).with_context(|| format!("building dataset {name}"))?
+            dataset
+                .field(&bar)
+                .with_context(|| format!("building dataset {name}"))?
         } else if let Some(path) = &self.scene {
             bar.set_message(path.display().to_string());
             Scene::load(path)?

@@ -8,8 +8,8 @@ mod learn;
 mod plan;
 mod prior;
 mod reproduce;
-mod solve;
 mod sdf;
+mod solve;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -34,10 +34,20 @@ pub struct PlanArgs {
     #[command(flatten)]
     obstacles: FieldArgs,
     /// Obstacle safety distance ε, metres (GPMP2 epsilon)
-    #[arg(long, default_value_t = 0.2, value_name = "E", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 0.2,
+        value_name = "E",
+        allow_negative_numbers = true
+    )]
     epsilon: f64,
     /// σ_obs of the obstacle factors (GPMP2 cost_sigma)
-    #[arg(long, default_value_t = 0.1, value_name = "S", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 0.1,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
     cost_sigma: f64,
     /// GP-interpolated obstacle checks per interval (GPMP2 obs_check_inter)
     #[arg(long, default_value_t = 5, value_name = "K")]
@@ -183,11 +193,15 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     let field = a.obstacles.field()?;
     let robot = match &a.robot {
         Some(r) => Some(Arc::new(robot_from_args(r, &a.base_link, &a.tip_link)?)),
-        None if field.is_some() => anyhow::bail!("obstacles need --robot: its body spheres are what avoids them"),
+        None if field.is_some() => {
+            anyhow::bail!("obstacles need --robot: its body spheres are what avoids them")
+        }
         None => None,
     };
     let problem = match &robot {
-        Some(robot) => planning::robot_planning_problem(robot.clone(), field, &start, &goal, &settings)?,
+        Some(robot) => {
+            planning::robot_planning_problem(robot.clone(), field, &start, &goal, &settings)?
+        }
         None => planning::planning_problem(&start, &goal, &settings)?,
     };
     let initial = init::straight_line(&start.conf, &goal.conf, a.steps, problem.delta_t())?;
@@ -203,7 +217,12 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     let traj = &solution.trajectory;
     traj.save_csv(&a.out)?;
     let last = traj.num_states() - 1;
-    let mut report = Report::new(a.backend, &solver, robot.as_ref().map(|r| r.name()), &solution);
+    let mut report = Report::new(
+        a.backend,
+        &solver,
+        robot.as_ref().map(|r| r.name()),
+        &solution,
+    );
     report.start_residual = residual(&traj.positions[0], &traj.velocities[0], &start);
     report.goal_residual = Some(residual(
         &traj.positions[last],

@@ -67,10 +67,20 @@ pub struct ReproduceArgs {
     #[command(flatten)]
     obstacles: FieldArgs,
     /// Obstacle safety distance ε, metres
-    #[arg(long, default_value_t = 0.05, value_name = "E", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 0.05,
+        value_name = "E",
+        allow_negative_numbers = true
+    )]
     epsilon: f64,
     /// σ_obs of the obstacle factors
-    #[arg(long, default_value_t = 0.05, value_name = "S", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 0.05,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
     cost_sigma: f64,
     /// GP-interpolated obstacle checks per interval
     #[arg(long, default_value_t = 0, value_name = "K")]

@@ -208,7 +208,13 @@ impl Problem {
     /// The signed distance field the obstacle factors query. A planar field serves robots whose
     /// workspace is 2D, a spatial one 3D robots.
     pub fn set_field(&mut self, field: Arc<Field>) -> Result<(), ProblemError> {
-        let robot = self.robot.as_ref().ok_or_else(|| invalid("field", "set", "a field needs a problem made with Problem::for_robot"))?;
+        let robot = self.robot.as_ref().ok_or_else(|| {
+            invalid(
+                "field",
+                "set",
+                "a field needs a problem made with Problem::for_robot",
+            )
+        })?;
         let field_dim = match field.as_ref() {
             Field::Planar(_) => 2,
             Field::Spatial(_) => 3,
@@ -349,10 +355,16 @@ impl Problem {
             Factor::ObstacleSdfGp(f) => {
                 self.check_obstacle(f.epsilon, f.cost_sigma, &bad)?;
                 if f.from_state >= self.num_intervals {
-                    return Err(bad(format!("interval {} out of range 0..{}", f.from_state, self.num_intervals)));
+                    return Err(bad(format!(
+                        "interval {} out of range 0..{}",
+                        f.from_state, self.num_intervals
+                    )));
                 }
                 if !(f.tau > 0.0 && f.tau < self.delta_t) {
-                    return Err(bad(format!("tau {} must lie strictly inside (0, {})", f.tau, self.delta_t)));
+                    return Err(bad(format!(
+                        "tau {} must lie strictly inside (0, {})",
+                        f.tau, self.delta_t
+                    )));
                 }
                 check_covariance("Qc", &f.qc, self.dof, &bad)?;
             }
@@ -386,13 +398,22 @@ impl Problem {
         Ok(())
     }
 
-    fn check_obstacle(&self, epsilon: f64, cost_sigma: f64, bad: &dyn Fn(String) -> ProblemError) -> Result<(), ProblemError> {
-        let robot = self.robot.as_ref().ok_or_else(|| bad("an obstacle factor needs a problem made with Problem::for_robot".into()))?;
+    fn check_obstacle(
+        &self,
+        epsilon: f64,
+        cost_sigma: f64,
+        bad: &dyn Fn(String) -> ProblemError,
+    ) -> Result<(), ProblemError> {
+        let robot = self.robot.as_ref().ok_or_else(|| {
+            bad("an obstacle factor needs a problem made with Problem::for_robot".into())
+        })?;
         if robot.spheres().is_empty() {
             return Err(bad(format!("robot {} has no body spheres", robot.name())));
         }
         if self.field.is_none() {
-            return Err(bad("an obstacle factor needs a field (Problem::set_field)".into()));
+            return Err(bad(
+                "an obstacle factor needs a field (Problem::set_field)".into()
+            ));
         }
         if !epsilon.is_finite() {
             return Err(bad(format!("epsilon must be finite, got {epsilon}")));

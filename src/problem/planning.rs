@@ -199,12 +199,21 @@ pub fn robot_planning_problem(
     for factor in free.factors() {
         problem.add(factor.clone())?;
     }
-    let Some(field) = field else { return Ok(problem) };
+    let Some(field) = field else {
+        return Ok(problem);
+    };
     problem.set_field(field)?;
-    let qc = settings.qc.clone().unwrap_or_else(|| DMatrix::identity(robot.dof(), robot.dof()));
+    let qc = settings
+        .qc
+        .clone()
+        .unwrap_or_else(|| DMatrix::identity(robot.dof(), robot.dof()));
     let (epsilon, cost_sigma) = (settings.epsilon, settings.cost_sigma);
     for state in 0..=settings.total_step {
-        problem.add(Factor::ObstacleSdf(super::ObstacleSdf { state, epsilon, cost_sigma }))?;
+        problem.add(Factor::ObstacleSdf(super::ObstacleSdf {
+            state,
+            epsilon,
+            cost_sigma,
+        }))?;
         if state == settings.total_step {
             break;
         }

@@ -231,7 +231,11 @@ pub fn solve(
                 f.threshold.as_slice(),
                 f.sigma,
             ),
-            Factor::ObstacleSdf(f) => graph.pin_mut().add_obstacle(f.state, f.epsilon, f.cost_sigma),
+            Factor::ObstacleSdf(f) => {
+                graph
+                    .pin_mut()
+                    .add_obstacle(f.state, f.epsilon, f.cost_sigma)
+            }
             Factor::ObstacleSdfGp(f) => graph.pin_mut().add_obstacle_gp(
                 f.from_state,
                 problem.delta_t(),
