@@ -89,6 +89,7 @@ fn optimised_trajectory_matches_the_closed_form_cubic() {
             qc: Some(rng.spd(n)),
             conf_prior_sigma: 1e-6,
             vel_prior_sigma: 1e-6,
+            ..PlanningSettings::default()
         };
         let problem = planning_problem(&start, &goal, &settings).unwrap();
         let initial = init::straight_line(

@@ -3,12 +3,11 @@
 use super::args;
 use super::field_args::FieldArgs;
 use super::fk::robot_from_args;
-use super::solve::{solve, BackendArg, OptimizerArg, Report};
+use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
 use crate::problem::{init, planning};
 use crate::solver::SolverSettings;
 use clap::Args;
 use nalgebra::{DMatrix, DVector};
-use std::path::PathBuf;
 use std::sync::Arc;
 
 /// Plan a joint-space trajectory from a start to a goal state as GPMP2's BatchTrajOptimize does:
@@ -110,18 +109,8 @@ pub struct PlanArgs {
         allow_negative_numbers = true
     )]
     lambda_initial: f64,
-    /// Solver backend
-    #[arg(long, value_enum, default_value = "gtsam")]
-    backend: BackendArg,
-    /// Output trajectory CSV: t, q1..qn, qd1..qdn
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
-    /// Also write a JSON report (errors, iterations, timings, boundary residuals)
-    #[arg(long, value_name = "FILE")]
-    report: Option<PathBuf>,
-    /// Print the report as JSON on stdout instead of the summary
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 fn qc_matrix(text: &str, dof: usize) -> anyhow::Result<DMatrix<f64>> {
@@ -212,13 +201,13 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         lambda_initial: a.lambda_initial,
         ..SolverSettings::default()
     };
-    let solution = solve(a.backend, &problem, &initial, &solver)?;
+    let solution = solve(a.output.backend, &problem, &initial, &solver)?;
 
     let traj = &solution.trajectory;
-    traj.save_csv(&a.out)?;
+    write_trajectory(traj, robot.as_deref(), &a.output.out)?;
     let last = traj.num_states() - 1;
     let mut report = Report::new(
-        a.backend,
+        a.output.backend,
         &solver,
         robot.as_ref().map(|r| r.name()),
         &solution,
@@ -229,5 +218,10 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         &traj.velocities[last],
         &goal,
     ));
-    report.emit("planned trajectory", a.report.as_deref(), &a.out, a.json)
+    report.emit(
+        "planned trajectory",
+        a.output.report.as_deref(),
+        &a.output.out,
+        a.output.json,
+    )
 }

@@ -4,7 +4,7 @@
 use super::args;
 use super::field_args::FieldArgs;
 use super::fk::{robot_from_args, robot_help};
-use super::solve::{solve, BackendArg, OptimizerArg, Report};
+use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{
     reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
@@ -126,18 +126,8 @@ pub struct ReproduceArgs {
         allow_negative_numbers = true
     )]
     lambda_initial: f64,
-    /// Solver backend
-    #[arg(long, value_enum, default_value = "gtsam")]
-    backend: BackendArg,
-    /// Output trajectory CSV: t, q1..qn, qd1..qdn, px, py[, pz] (end effector)
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
-    /// Also write a JSON report
-    #[arg(long, value_name = "FILE")]
-    report: Option<PathBuf>,
-    /// Print the report as JSON on stdout instead of the summary
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    output: OutputArgs,
 }
 
 fn sized(flag: &str, text: &str, len: usize, what: &str) -> anyhow::Result<DVector<f64>> {
@@ -238,26 +228,11 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         lambda_initial: a.lambda_initial,
         ..SolverSettings::clamp()
     };
-    let solution = solve(a.backend, &problem, &initial, &solver)?;
+    let solution = solve(a.output.backend, &problem, &initial, &solver)?;
     let traj = &solution.trajectory;
-    let names: Vec<String> = ["px", "py", "pz"][..k]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let mut ee = Vec::with_capacity(traj.num_states());
-    for q in &traj.positions {
-        ee.push(
-            robot
-                .end_effector_position(q.as_slice())?
-                .0
-                .iter()
-                .copied()
-                .collect::<Vec<f64>>(),
-        );
-    }
-    traj.save_csv_with(&a.out, &names, &ee)?;
+    let ee = write_trajectory(traj, Some(&robot), &a.output.out)?;
 
-    let mut report = Report::new(a.backend, &solver, Some(robot.name()), &solution);
+    let mut report = Report::new(a.output.backend, &solver, Some(robot.name()), &solution);
     let last = traj.num_states() - 1;
     let distance = |a: &[f64], b: &DVector<f64>| {
         a.iter()
@@ -276,7 +251,12 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     for warning in skill.warnings() {
         eprintln!("clamp: warning: skill: {warning}");
     }
-    report.emit("reproduced skill", a.report.as_deref(), &a.out, a.json)
+    report.emit(
+        "reproduced skill",
+        a.output.report.as_deref(),
+        &a.output.out,
+        a.output.json,
+    )
 }
 
 /// The learned mean path moved onto the new start, and (with a goal position) onto the goal:

@@ -43,6 +43,54 @@ impl BackendArg {
     }
 }
 
+/// Where a solve's results go.
+#[derive(clap::Args, Debug)]
+pub struct OutputArgs {
+    /// Solver backend
+    #[arg(long, value_enum, default_value = "gtsam")]
+    pub backend: BackendArg,
+    /// Output trajectory CSV: t, q1..qn, qd1..qdn, and with a robot its end effector px, py[, pz]
+    #[arg(long, value_name = "FILE")]
+    pub out: std::path::PathBuf,
+    /// Also write a JSON report (errors by factor kind, iterations, timings, residuals)
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<std::path::PathBuf>,
+    /// Print the report as JSON on stdout instead of the summary
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Writes the trajectory CSV, with the end-effector columns when there is a robot; returns the
+/// end-effector position of every state (empty without a robot).
+pub fn write_trajectory(
+    traj: &Trajectory,
+    robot: Option<&crate::robot::RobotModel>,
+    path: &Path,
+) -> anyhow::Result<Vec<Vec<f64>>> {
+    let Some(robot) = robot else {
+        traj.save_csv(path)?;
+        return Ok(Vec::new());
+    };
+    let k = robot.workspace_dim();
+    let names: Vec<String> = ["px", "py", "pz"][..k]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let mut ee = Vec::with_capacity(traj.num_states());
+    for q in &traj.positions {
+        ee.push(
+            robot
+                .end_effector_position(q.as_slice())?
+                .0
+                .iter()
+                .copied()
+                .collect::<Vec<f64>>(),
+        );
+    }
+    traj.save_csv_with(path, &names, &ee)?;
+    Ok(ee)
+}
+
 /// The report of one solve, written by `--report` and printed by `--json`.
 #[derive(serde::Serialize)]
 pub struct Report {

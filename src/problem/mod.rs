@@ -234,6 +234,38 @@ impl Problem {
         self.field.as_ref()
     }
 
+    /// GPMP2's obstacle factors: an ObstacleSDFFactor on every state in `states`, and on every
+    /// interval `inter` GP-interpolated ones at τ = j·Δt/(inter + 1), j = 1..=inter.
+    pub fn add_obstacle_factors(
+        &mut self,
+        states: std::ops::RangeInclusive<usize>,
+        inter: usize,
+        epsilon: f64,
+        cost_sigma: f64,
+        qc: &DMatrix<f64>,
+    ) -> Result<(), ProblemError> {
+        for state in states {
+            self.add(Factor::ObstacleSdf(ObstacleSdf {
+                state,
+                epsilon,
+                cost_sigma,
+            }))?;
+        }
+        for from_state in 0..self.num_intervals {
+            for j in 1..=inter {
+                let tau = j as f64 * self.delta_t / (inter + 1) as f64;
+                self.add(Factor::ObstacleSdfGp(ObstacleSdfGp {
+                    from_state,
+                    tau,
+                    epsilon,
+                    cost_sigma,
+                    qc: qc.clone(),
+                }))?;
+            }
+        }
+        Ok(())
+    }
+
     pub fn dof(&self) -> usize {
         self.dof
     }

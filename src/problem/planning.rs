@@ -207,26 +207,13 @@ pub fn robot_planning_problem(
         .qc
         .clone()
         .unwrap_or_else(|| DMatrix::identity(robot.dof(), robot.dof()));
-    let (epsilon, cost_sigma) = (settings.epsilon, settings.cost_sigma);
-    for state in 0..=settings.total_step {
-        problem.add(Factor::ObstacleSdf(super::ObstacleSdf {
-            state,
-            epsilon,
-            cost_sigma,
-        }))?;
-        if state == settings.total_step {
-            break;
-        }
-        for j in 1..=settings.obs_check_inter {
-            let tau = j as f64 * dt / (settings.obs_check_inter + 1) as f64;
-            problem.add(Factor::ObstacleSdfGp(super::ObstacleSdfGp {
-                from_state: state,
-                tau,
-                epsilon,
-                cost_sigma,
-                qc: qc.clone(),
-            }))?;
-        }
-    }
+    let last = settings.total_step;
+    problem.add_obstacle_factors(
+        0..=last,
+        settings.obs_check_inter,
+        settings.epsilon,
+        settings.cost_sigma,
+        &qc,
+    )?;
     Ok(problem)
 }

@@ -179,26 +179,12 @@ pub fn reproduction_problem(
     // Obstacles on states 1..=N (the start is given), optionally between them too.
     if let Some(field) = field {
         problem.set_field(field)?;
-        let (epsilon, cost_sigma) = (settings.epsilon, settings.cost_sigma);
-        for state in 1..=n {
-            problem.add(Factor::ObstacleSdf(super::ObstacleSdf {
-                state,
-                epsilon,
-                cost_sigma,
-            }))?;
-        }
-        for from_state in 0..n {
-            for j in 1..=settings.obs_check_inter {
-                let tau = j as f64 * skill.delta_t() / (settings.obs_check_inter + 1) as f64;
-                problem.add(Factor::ObstacleSdfGp(super::ObstacleSdfGp {
-                    from_state,
-                    tau,
-                    epsilon,
-                    cost_sigma,
-                    qc: qc.clone(),
-                }))?;
-            }
-        }
+        let (inter, epsilon, cost_sigma) = (
+            settings.obs_check_inter,
+            settings.epsilon,
+            settings.cost_sigma,
+        );
+        problem.add_obstacle_factors(1..=n, inter, epsilon, cost_sigma, &qc)?;
     }
     Ok(problem)
 }
