@@ -40,6 +40,21 @@ pub fn process_precision(qc: &DMatrix<f64>, tau: f64) -> Option<DMatrix<f64>> {
     ))
 }
 
+/// GP interpolation at τ ∈ [0, Δt]: (Λ, Ψ) with θ(τ) = Λ θ1 + Ψ θ2,
+/// Ψ = Q(τ) Φ(Δt − τ)ᵀ Q(Δt)⁻¹ and Λ = Φ(τ) − Ψ Φ(Δt); `None` if Qc is singular.
+pub fn interpolation(
+    qc: &DMatrix<f64>,
+    delta_t: f64,
+    tau: f64,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let n = qc.nrows();
+    let psi = process_covariance(qc, tau)
+        * transition(n, delta_t - tau).transpose()
+        * process_precision(qc, delta_t)?;
+    let lambda = transition(n, tau) - &psi * transition(n, delta_t);
+    Some((lambda, psi))
+}
+
 /// The GP prior's unwhitened error between consecutive states, Φ(Δt)[q1; q̇1] − [q2; q̇2].
 pub fn prior_error(
     delta_t: f64,

@@ -22,12 +22,15 @@
 //!   the signed distance fields the obstacle factors query, 2D and 3D, with GPMP2's
 //!   interpolation; `scene::cpp` reaches the C++ fields for cross-checks.
 //! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form.
+//! - [`clearance`] checks a solved trajectory against the obstacles along a dense GP
+//!   interpolation (the report's `min_clearance`, `collision_cost`, `out_of_grid`).
 //! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
 //!
 //! Conventions (SPEC §3): support states i = 0..=N at t_i = i·Δt; state i is the pair (q_i, q̇_i),
 //! GTSAM keys `Symbol('x', i)` and `Symbol('v', i)`; SI units, radians; matrices cross the FFI
 //! column-major.
 
+pub mod clearance;
 pub mod cli;
 pub mod demonstration;
 pub mod gp;

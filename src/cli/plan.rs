@@ -212,6 +212,11 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         robot.as_ref().map(|r| r.name()),
         &solution,
     );
+    let qc = settings
+        .qc
+        .clone()
+        .unwrap_or_else(|| DMatrix::identity(dof, dof));
+    report.check_clearance(&problem, &solution, &qc)?;
     report.start_residual = residual(&traj.positions[0], &traj.velocities[0], &start);
     report.goal_residual = Some(residual(
         &traj.positions[last],

@@ -233,6 +233,7 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     let ee = write_trajectory(traj, Some(&robot), &a.output.out)?;
 
     let mut report = Report::new(a.output.backend, &solver, Some(robot.name()), &solution);
+    report.check_clearance(&problem, &solution, &(DMatrix::identity(n, n) * a.qc))?;
     let last = traj.num_states() - 1;
     let distance = |a: &[f64], b: &DVector<f64>| {
         a.iter()

@@ -33,12 +33,15 @@ impl From<OptimizerArg> for Optimizer {
 pub enum BackendArg {
     /// GTSAM's optimisers on the C++ factors (needs the `gtsam` feature)
     Gtsam,
+    /// The pure-Rust solver (not available yet: it arrives with issue 6)
+    Rust,
 }
 
 impl BackendArg {
     pub fn name(self) -> &'static str {
         match self {
             BackendArg::Gtsam => "gtsam",
+            BackendArg::Rust => "rust",
         }
     }
 }
@@ -111,6 +114,15 @@ pub struct Report {
     pub start_residual: f64,
     /// The same at the last state for the requested goal; absent without a goal.
     pub goal_residual: Option<f64>,
+    /// With obstacles: Σ penetration depth of the spheres over a dense GP interpolation (m).
+    pub collision_cost: Option<f64>,
+    /// With obstacles: the smallest sphere-surface-to-obstacle distance over it (m).
+    pub min_clearance: Option<f64>,
+    /// With obstacles: sphere queries outside the field's grid in that check.
+    pub out_of_grid: Option<usize>,
+    /// With obstacles: the whole check (where the minimum occurs, states checked).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<crate::clearance::Clearance>,
 }
 
 impl Report {
@@ -135,7 +147,28 @@ impl Report {
             solve_ms: solution.solve_ms,
             start_residual: 0.0,
             goal_residual: None,
+            collision_cost: None,
+            min_clearance: None,
+            out_of_grid: None,
+            clearance: None,
         }
+    }
+
+    /// Fills the obstacle fields: the solution checked at 10 GP-interpolated states per interval.
+    pub fn check_clearance(
+        &mut self,
+        problem: &Problem,
+        solution: &Solution,
+        qc: &nalgebra::DMatrix<f64>,
+    ) -> anyhow::Result<()> {
+        if let (Some(robot), Some(field)) = (problem.robot(), problem.field()) {
+            let c = crate::clearance::check(robot, field, &solution.trajectory, qc, 10)?;
+            self.collision_cost = Some(c.collision_cost);
+            self.min_clearance = Some(c.min_clearance);
+            self.out_of_grid = Some(c.out_of_grid);
+            self.clearance = Some(c);
+        }
+        Ok(())
     }
 
     /// Writes the report file if asked, then prints JSON or a two-line summary.
@@ -160,6 +193,13 @@ impl Report {
             self.dof, self.support_states, self.delta_t, self.iterations, self.optimizer, self.initial_error,
             self.final_error, self.solve_ms
         );
+        if let (Some(clear), Some(cost), Some(out)) =
+            (self.min_clearance, self.collision_cost, self.out_of_grid)
+        {
+            println!(
+                "obstacles: min clearance {clear:.4} m, penetration sum {cost:.4} m, {out} queries outside the grid"
+            );
+        }
         let goal = self
             .goal_residual
             .map_or("no goal".to_string(), |g| format!("goal residual {g:.3e}"));
@@ -174,12 +214,22 @@ impl Report {
 
 #[cfg(feature = "gtsam")]
 pub fn solve(
-    _backend: BackendArg,
+    backend: BackendArg,
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
-    Ok(crate::solver::gtsam::solve(problem, initial, settings)?)
+    match backend {
+        BackendArg::Gtsam => Ok(crate::solver::gtsam::solve(problem, initial, settings)?),
+        BackendArg::Rust => rust_backend_unavailable(),
+    }
+}
+
+fn rust_backend_unavailable() -> anyhow::Result<Solution> {
+    anyhow::bail!(
+        "--backend rust: the pure-Rust solver is not available yet (it arrives with issue 6); \
+         use --backend gtsam"
+    )
 }
 
 #[cfg(not(feature = "gtsam"))]
@@ -189,6 +239,9 @@ pub fn solve(
     _initial: &Trajectory,
     _settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
+    if let BackendArg::Rust = backend {
+        return rust_backend_unavailable();
+    }
     anyhow::bail!(
         "--backend {}: this clamp was built without the `gtsam` feature; rebuild with default \
          features (after scripts/install-deps.sh) to use GTSAM",

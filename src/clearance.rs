@@ -1,0 +1,97 @@
+//! How close a solved trajectory comes to the obstacles: every body sphere checked against the
+//! field at the support states and at GP-interpolated states between them, as GPMP2 densifies a
+//! trajectory (`interpolateArmTraj`).
+
+use crate::gp;
+use crate::robot::{RobotError, RobotModel};
+use crate::scene::field::Field;
+use crate::trajectory::Trajectory;
+use nalgebra::{DMatrix, DVector, Vector2};
+
+/// The result of a clearance check.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Clearance {
+    /// The smallest sphere-surface-to-obstacle distance, d(c_s) − r_s, metres; negative inside.
+    pub min_clearance: f64,
+    /// Time (s) and sphere index where it occurs.
+    pub min_time: f64,
+    pub min_sphere: usize,
+    /// Σ over checked states and spheres of the penetration depth max(0, r_s − d(c_s)), metres:
+    /// 0 for a collision-free trajectory.
+    pub collision_cost: f64,
+    /// Sphere queries that fell outside the field's grid (treated as free, as GPMP2 does).
+    pub out_of_grid: usize,
+    /// Configurations checked (support states and interpolated ones).
+    pub checked_states: usize,
+}
+
+/// Checks `traj` with `per_interval` interpolated states in every interval (GP with PSD `qc`).
+pub fn check(
+    robot: &RobotModel,
+    field: &Field,
+    traj: &Trajectory,
+    qc: &DMatrix<f64>,
+    per_interval: usize,
+) -> Result<Clearance, RobotError> {
+    let mut out = Clearance {
+        min_clearance: f64::INFINITY,
+        min_time: 0.0,
+        min_sphere: 0,
+        collision_cost: 0.0,
+        out_of_grid: 0,
+        checked_states: 0,
+    };
+    let mut visit = |q: &DVector<f64>, time: f64| -> Result<(), RobotError> {
+        let centers = robot.sphere_centers(q.as_slice())?;
+        for (s, (c, sphere)) in centers.iter().zip(robot.spheres()).enumerate() {
+            let (distance, in_range) = match field {
+                Field::Spatial(f) => {
+                    let r = f.query(c);
+                    (r.distance, r.in_range)
+                }
+                Field::Planar(f) => {
+                    let r = f.query(&Vector2::new(c.x, c.y));
+                    (r.distance, r.in_range)
+                }
+            };
+            if !in_range {
+                out.out_of_grid += 1;
+                continue;
+            }
+            let clearance = distance - sphere.radius;
+            out.collision_cost += (-clearance).max(0.0);
+            if clearance < out.min_clearance {
+                out.min_clearance = clearance;
+                out.min_time = time;
+                out.min_sphere = s;
+            }
+        }
+        out.checked_states += 1;
+        Ok(())
+    };
+    let dt = traj.delta_t;
+    visit(&traj.positions[0], 0.0)?;
+    for i in 0..traj.num_states() - 1 {
+        let n = traj.dof();
+        let mut x1 = DVector::zeros(2 * n);
+        let mut x2 = DVector::zeros(2 * n);
+        x1.rows_mut(0, n).copy_from(&traj.positions[i]);
+        x1.rows_mut(n, n).copy_from(&traj.velocities[i]);
+        x2.rows_mut(0, n).copy_from(&traj.positions[i + 1]);
+        x2.rows_mut(n, n).copy_from(&traj.velocities[i + 1]);
+        for j in 1..=per_interval {
+            let tau = j as f64 * dt / (per_interval + 1) as f64;
+            let Some((lambda, psi)) = gp::interpolation(qc, dt, tau) else {
+                return Err(RobotError::Invalid {
+                    robot: robot.name().to_string(),
+                    field: "clearance check Qc".into(),
+                    reason: "singular".into(),
+                });
+            };
+            let x = lambda * &x1 + psi * &x2;
+            visit(&x.rows(0, n).into_owned(), traj.time(i) + tau)?;
+        }
+        visit(&traj.positions[i + 1], traj.time(i + 1))?;
+    }
+    Ok(out)
+}
