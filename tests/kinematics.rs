@@ -364,3 +364,28 @@ mod cpp_twin {
         );
     }
 }
+
+#[test]
+fn urdf_mesh_collisions_are_covered_by_their_scaled_bounding_box() {
+    let dir = std::env::temp_dir().join(format!("clamp-urdf-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("meshes")).unwrap();
+    // One triangle spanning x ∈ [0, 0.1], y ∈ [0, 0.2], z ∈ [0, 0.05] before scaling.
+    let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.1 0 0.05\nvertex 0 0.2 0\nendloop\nendfacet\nendsolid t\n";
+    std::fs::write(dir.join("meshes/part.stl"), stl).unwrap();
+    let urdf = r#"<robot name="m"><link name="a"/><link name="b"><collision>
+        <geometry><mesh filename="package://m/meshes/part.stl" scale="2 1 1"/></geometry></collision></link>
+        <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint></robot>"#;
+    let robot = urdf_from_str(urdf, "m.urdf", &dir, &UrdfChainOptions::default()).unwrap();
+    let centers = robot.sphere_centers(&[0.0]).unwrap();
+    assert!(!centers.is_empty());
+    for (c, s) in centers.iter().zip(robot.spheres()) {
+        // Every centre lies in the scaled box [0, 0.2] × [0, 0.2] × [0, 0.05].
+        assert!(c.x >= -1e-12 && c.x <= 0.2 + 1e-12 && c.y >= -1e-12 && c.y <= 0.2 + 1e-12, "{c}");
+        assert!(c.z >= -1e-12 && c.z <= 0.05 + 1e-12 && s.radius > 0.0, "{c}");
+    }
+    let corner = Vector3::new(0.2, 0.2, 0.05);
+    assert!(centers.iter().zip(robot.spheres()).any(|(c, s)| (c - corner).norm() <= s.radius + 1e-12));
+    let missing = urdf.replace("part.stl", "absent.stl");
+    let err = urdf_from_str(&missing, "m.urdf", &dir, &UrdfChainOptions::default()).unwrap_err().to_string();
+    assert!(err.contains("absent.stl") && err.contains("not found"), "{err}");
+}

@@ -359,8 +359,7 @@ fn cover_geometry(
                     ),
                 )
             })?;
-            let (min, max) =
-                mesh_bounds(&file).map_err(|reason| err(&file.display().to_string(), reason))?;
+            let (min, max) = mesh_bounds(&file)?;
             let s = Vector3::from(scale.as_ref().map_or([1.0; 3], |s| s.0));
             let (a, b) = (min.component_mul(&s), max.component_mul(&s));
             spheres::cover_mesh_bounds(pose, a.inf(&b), a.sup(&b))
@@ -384,67 +383,16 @@ fn resolve_mesh(filename: &str, dir: &Path) -> Option<PathBuf> {
     candidates.into_iter().find(|p| p.is_file())
 }
 
-/// Vertex bounds of a binary or ASCII STL or an OBJ file.
-fn mesh_bounds(path: &Path) -> Result<(Vector3<f64>, Vector3<f64>), String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read mesh: {e}"))?;
-    let mut min = Vector3::repeat(f64::INFINITY);
-    let mut max = Vector3::repeat(f64::NEG_INFINITY);
-    let mut add = |v: Vector3<f64>| {
-        min = min.inf(&v);
-        max = max.sup(&v);
-    };
-    let lower = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let text_vertices = |prefix: &str, add: &mut dyn FnMut(Vector3<f64>)| -> Result<(), String> {
-        let text = std::str::from_utf8(&bytes).map_err(|_| "not UTF-8 text".to_string())?;
-        for (n, line) in text.lines().enumerate() {
-            let mut it = line.split_whitespace();
-            if it.next() == Some(prefix) {
-                let v: Vec<f64> = it
-                    .take(3)
-                    .map(|t| t.parse::<f64>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| format!("line {}: bad vertex {line:?}", n + 1))?;
-                if v.len() != 3 || v.iter().any(|x| !x.is_finite()) {
-                    return Err(format!("line {}: bad vertex {line:?}", n + 1));
-                }
-                add(Vector3::new(v[0], v[1], v[2]));
-            }
-        }
-        Ok(())
-    };
-    if lower == "obj" {
-        text_vertices("v", &mut add)?;
-    } else if lower == "stl" {
-        let binary_len = bytes
-            .get(80..84)
-            .map(|b| 84 + 50 * u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize);
-        if binary_len == Some(bytes.len()) {
-            for tri in bytes[84..].chunks_exact(50) {
-                for k in 0..3 {
-                    let at = 12 + 12 * k;
-                    let f = |o: usize| {
-                        f32::from_le_bytes([
-                            tri[at + o],
-                            tri[at + o + 1],
-                            tri[at + o + 2],
-                            tri[at + o + 3],
-                        ]) as f64
-                    };
-                    add(Vector3::new(f(0), f(4), f(8)));
-                }
-            }
-        } else {
-            text_vertices("vertex", &mut add)?;
-        }
-    } else {
-        return Err(format!("mesh format {lower:?} not supported for sphere generation (STL, OBJ); give spheres in a robot file"));
-    }
-    if !(min.iter().all(|v| v.is_finite()) && max.iter().all(|v| v.is_finite())) {
-        return Err("mesh has no finite vertex".into());
-    }
-    Ok((min, max))
+/// Vertex bounds of a mesh file, read by the scene's STL/OBJ reader.
+fn mesh_bounds(path: &Path) -> Result<(Vector3<f64>, Vector3<f64>), RobotError> {
+    let soup = crate::scene::mesh::load_mesh_file(path)
+        .map_err(|e| err(&path.display().to_string(), e.to_string()))?;
+    let init = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    Ok(soup
+        .vertices
+        .iter()
+        .fold(init, |(lo, hi), v| (lo.inf(v), hi.sup(v))))
 }
