@@ -13,9 +13,11 @@
 //! - [`problem`] describes a trajectory-optimisation problem as plain data: the number of support
 //!   states, Δt, and a list of factor specifications; it also builds GPMP2-style planning problems
 //!   and initial trajectories.
+//! - [`factors`] are the factors of a problem in Rust: each one's error, Jacobians and noise.
 //! - [`solver`] answers a [`problem::Problem`] from an initial [`trajectory::Trajectory`]:
 //!   [`solver::gtsam`] (feature `gtsam`) hands it to the C++ factor library in `cpp/` and
-//!   `include/clamp/` and runs GTSAM's optimisers through a `cxx` bridge.
+//!   `include/clamp/` and runs GTSAM's optimisers through a `cxx` bridge; [`solver::rust`]
+//!   runs the same optimisers on [`factors`] in pure Rust, and the two check each other.
 //! - [`robot`] holds robot models (built-in DH arms, point robots, robot files, URDF chains) and
 //!   their kinematics with analytic Jacobians; `robot::cpp` reaches the C++ twin for cross-checks.
 //! - [`scene`] holds the obstacles (scene files, primitives, meshes, GPMP2's named datasets) and
@@ -33,6 +35,7 @@
 pub mod clearance;
 pub mod cli;
 pub mod demonstration;
+pub mod factors;
 pub mod gp;
 pub mod problem;
 pub mod robot;

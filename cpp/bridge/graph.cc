@@ -318,5 +318,35 @@ FactorEvaluation evaluate_gp_prior_linear(double delta_t, rust::Slice<const doub
   return out;
 }
 
+FactorEvaluation GraphBuilder::evaluate_factor(size_t index) const {
+  if (index >= graph_.size()) {
+    std::ostringstream msg;
+    msg << "evaluate_factor: factor " << index << " out of range (the graph has " << graph_.size()
+        << " factors)";
+    throw std::out_of_range(msg.str());
+  }
+  for (size_t i = 0; i < num_states_; ++i) {
+    if (!initialised_[i]) {
+      std::ostringstream msg;
+      msg << "evaluate_factor: state " << i << " was not set";
+      throw std::invalid_argument(msg.str());
+    }
+  }
+  const auto factor = CLAMP_DYNAMIC_POINTER_CAST<gtsam::NoiseModelFactor>(graph_.at(index));
+  if (!factor) throw std::invalid_argument("evaluate_factor: not a NoiseModelFactor");
+  std::vector<Matrix> H(factor->size());
+#if GTSAM_VERSION_NUMERIC >= 40300
+  const Vector e = factor->unwhitenedError(initial_, &H);
+#else
+  const Vector e = factor->unwhitenedError(initial_, H);
+#endif
+  FactorEvaluation out;
+  append(e, out.error);
+  append(factor->noiseModel()->whiten(e), out.whitened_error);
+  for (const Matrix& h : H) appendColumnMajor(h, out.jacobians);
+  out.cost = factor->error(initial_);
+  return out;
+}
+
 }  // namespace bridge
 }  // namespace clamp

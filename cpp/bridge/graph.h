@@ -58,6 +58,10 @@ class GraphBuilder {
                        double cost_sigma, rust::Slice<const double> qc);
   void set_initial(size_t state, rust::Slice<const double> q, rust::Slice<const double> qd);
   SolveOutput optimize(const SolveSettings& settings) const;
+  /// Factor `index` (in the order added) at the initial values: its unwhitened error, whitened
+  /// error, Jacobians (one per key, in key order, column-major, concatenated) and cost, through
+  /// GTSAM's generic NoiseModelFactor interface, so any factor can be compared with Rust's.
+  FactorEvaluation evaluate_factor(size_t index) const;
 
  private:
   gtsam::Vector toVector(rust::Slice<const double> values, const char* what) const;

@@ -217,6 +217,9 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| DMatrix::identity(dof, dof));
     report.check_clearance(&problem, &solution, &qc)?;
+    if a.output.cross_check {
+        report.cross_check(a.output.backend, &problem, &initial, &solver, &solution)?;
+    }
     report.start_residual = residual(&traj.positions[0], &traj.velocities[0], &start);
     report.goal_residual = Some(residual(
         &traj.positions[last],

@@ -234,6 +234,9 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
 
     let mut report = Report::new(a.output.backend, &solver, Some(robot.name()), &solution);
     report.check_clearance(&problem, &solution, &(DMatrix::identity(n, n) * a.qc))?;
+    if a.output.cross_check {
+        report.cross_check(a.output.backend, &problem, &initial, &solver, &solution)?;
+    }
     let last = traj.num_states() - 1;
     let distance = |a: &[f64], b: &DVector<f64>| {
         a.iter()

@@ -33,7 +33,7 @@ impl From<OptimizerArg> for Optimizer {
 pub enum BackendArg {
     /// GTSAM's optimisers on the C++ factors (needs the `gtsam` feature)
     Gtsam,
-    /// The pure-Rust solver (not available yet: it arrives with issue 6)
+    /// The pure-Rust solver (the same optimisers on the chain's block-tridiagonal structure)
     Rust,
 }
 
@@ -61,6 +61,10 @@ pub struct OutputArgs {
     /// Print the report as JSON on stdout instead of the summary
     #[arg(long)]
     pub json: bool,
+    /// Also solve with the other backend and report how far the two solutions are apart
+    /// (needs the `gtsam` feature)
+    #[arg(long)]
+    pub cross_check: bool,
 }
 
 /// Writes the trajectory CSV, with the end-effector columns when there is a robot; returns the
@@ -123,6 +127,50 @@ pub struct Report {
     /// With obstacles: the whole check (where the minimum occurs, states checked).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clearance: Option<crate::clearance::Clearance>,
+    /// With `--cross-check`: the GTSAM and Rust solutions compared.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_check: Option<CrossCheck>,
+}
+
+/// How far the two backends' answers to one problem are apart.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct CrossCheck {
+    /// max |q_gtsam − q_rust| over every state and joint.
+    pub max_abs_dq: f64,
+    /// max |q̇_gtsam − q̇_rust|.
+    pub max_abs_dqd: f64,
+    /// |e_gtsam − e_rust| / max(e_gtsam, e_rust) of the final errors (0 when both are 0).
+    pub final_error_relative_difference: f64,
+    pub gtsam_iterations: usize,
+    pub rust_iterations: usize,
+    pub gtsam_solve_ms: f64,
+    pub rust_solve_ms: f64,
+}
+
+impl CrossCheck {
+    pub fn new(gtsam: &Solution, rust: &Solution) -> Self {
+        let max_diff = |a: &[nalgebra::DVector<f64>], b: &[nalgebra::DVector<f64>]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).amax())
+                .fold(0.0, f64::max)
+        };
+        let (g, r) = (&gtsam.trajectory, &rust.trajectory);
+        let scale = gtsam.final_error.abs().max(rust.final_error.abs());
+        Self {
+            max_abs_dq: max_diff(&g.positions, &r.positions),
+            max_abs_dqd: max_diff(&g.velocities, &r.velocities),
+            final_error_relative_difference: if scale > 0.0 {
+                (gtsam.final_error - rust.final_error).abs() / scale
+            } else {
+                0.0
+            },
+            gtsam_iterations: gtsam.iterations,
+            rust_iterations: rust.iterations,
+            gtsam_solve_ms: gtsam.solve_ms,
+            rust_solve_ms: rust.solve_ms,
+        }
+    }
 }
 
 impl Report {
@@ -151,7 +199,36 @@ impl Report {
             min_clearance: None,
             out_of_grid: None,
             clearance: None,
+            cross_check: None,
         }
+    }
+
+    /// Fills `cross_check` with `solution` (from `backend`) against the other backend's answer.
+    pub fn cross_check(
+        &mut self,
+        backend: BackendArg,
+        problem: &Problem,
+        initial: &Trajectory,
+        settings: &SolverSettings,
+        solution: &Solution,
+    ) -> anyhow::Result<()> {
+        let other = match backend {
+            BackendArg::Gtsam => BackendArg::Rust,
+            BackendArg::Rust => BackendArg::Gtsam,
+        };
+        if cfg!(not(feature = "gtsam")) {
+            anyhow::bail!(
+                "--cross-check compares the Rust and GTSAM backends, and this clamp was built \
+                 without the `gtsam` feature; rebuild with default features to use it"
+            );
+        }
+        let second = solve(other, problem, initial, settings)
+            .with_context(|| format!("--cross-check: the {} backend", other.name()))?;
+        self.cross_check = Some(match backend {
+            BackendArg::Gtsam => CrossCheck::new(solution, &second),
+            BackendArg::Rust => CrossCheck::new(&second, solution),
+        });
+        Ok(())
     }
 
     /// Fills the obstacle fields: the solution checked at 10 GP-interpolated states per interval.
@@ -212,7 +289,7 @@ impl Report {
     }
 }
 
-#[cfg(feature = "gtsam")]
+/// Solves `problem` with `backend`.
 pub fn solve(
     backend: BackendArg,
     problem: &Problem,
@@ -220,31 +297,28 @@ pub fn solve(
     settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
     match backend {
-        BackendArg::Gtsam => Ok(crate::solver::gtsam::solve(problem, initial, settings)?),
-        BackendArg::Rust => rust_backend_unavailable(),
+        BackendArg::Rust => Ok(crate::solver::rust::solve(problem, initial, settings)?),
+        BackendArg::Gtsam => gtsam_solve(problem, initial, settings),
     }
 }
 
-fn rust_backend_unavailable() -> anyhow::Result<Solution> {
-    anyhow::bail!(
-        "--backend rust: the pure-Rust solver is not available yet (it arrives with issue 6); \
-         use --backend gtsam"
-    )
+#[cfg(feature = "gtsam")]
+fn gtsam_solve(
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+) -> anyhow::Result<Solution> {
+    Ok(crate::solver::gtsam::solve(problem, initial, settings)?)
 }
 
 #[cfg(not(feature = "gtsam"))]
-pub fn solve(
-    backend: BackendArg,
+fn gtsam_solve(
     _problem: &Problem,
     _initial: &Trajectory,
     _settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
-    if let BackendArg::Rust = backend {
-        return rust_backend_unavailable();
-    }
     anyhow::bail!(
-        "--backend {}: this clamp was built without the `gtsam` feature; rebuild with default \
-         features (after scripts/install-deps.sh) to use GTSAM",
-        backend.name()
+        "--backend gtsam: this clamp was built without the `gtsam` feature; use --backend rust, \
+         or rebuild with default features (after scripts/install-deps.sh) to use GTSAM"
     )
 }

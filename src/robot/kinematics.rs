@@ -12,7 +12,7 @@ use super::{JointKind, RobotError, RobotModel};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// Every frame of the chain at one configuration.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct ChainFrames {
     /// T_i, the pose of link frame i in the world.
     pub link_poses: Vec<Isometry3<f64>>,
@@ -33,16 +33,66 @@ pub struct WorkspaceState {
     pub d_qd: DMatrix<f64>,
 }
 
+impl WorkspaceState {
+    /// Zeros of the right sizes for `robot`, to be filled by [`RobotModel::workspace_state_into`].
+    pub fn zeros(robot: &RobotModel) -> Self {
+        let (k, n) = (robot.workspace_dim(), robot.dof());
+        Self {
+            state: DVector::zeros(2 * k),
+            d_q: DMatrix::zeros(2 * k, n),
+            d_qd: DMatrix::zeros(2 * k, n),
+        }
+    }
+}
+
+/// Buffers the allocation-free kinematics (`*_into`) reuse: a solver evaluates the kinematics
+/// thousands of times per solve, and allocating the frames each time costs more than the math.
+#[derive(Clone, Debug)]
+pub struct KinematicsScratch {
+    frames: ChainFrames,
+    /// J of the end-effector point, 3 × n.
+    jacobian: DMatrix<f64>,
+}
+
+impl KinematicsScratch {
+    pub fn new(robot: &RobotModel) -> Self {
+        let n = robot.dof();
+        Self {
+            frames: ChainFrames {
+                link_poses: Vec::with_capacity(n),
+                axes: Vec::with_capacity(n),
+                origins: Vec::with_capacity(n),
+            },
+            jacobian: DMatrix::zeros(3, n),
+        }
+    }
+
+    /// The frames of `robot` at `q`, computed into this scratch.
+    pub fn frames_at(
+        &mut self,
+        robot: &RobotModel,
+        q: &[f64],
+    ) -> Result<&ChainFrames, RobotError> {
+        robot.frames_into(q, &mut self.frames)?;
+        Ok(&self.frames)
+    }
+}
+
 impl RobotModel {
     /// All frames at configuration `q`.
     pub fn frames(&self, q: &[f64]) -> Result<ChainFrames, RobotError> {
+        let mut frames = ChainFrames::default();
+        self.frames_into(q, &mut frames)?;
+        Ok(frames)
+    }
+
+    /// All frames at configuration `q`, written into `frames` (no allocation once its vectors
+    /// have room for every joint).
+    pub fn frames_into(&self, q: &[f64], frames: &mut ChainFrames) -> Result<(), RobotError> {
         self.check_dof("configuration", q)?;
-        let n = self.dof();
-        let mut frames = ChainFrames {
-            link_poses: Vec::with_capacity(n),
-            axes: Vec::with_capacity(n),
-            origins: Vec::with_capacity(n),
-        };
+        frames.link_poses.clear();
+        frames.axes.clear();
+        frames.origins.clear();
         let mut parent = *self.base();
         for (joint, &qi) in self.joints().iter().zip(q) {
             let joint_frame = parent * joint.origin;
@@ -63,7 +113,7 @@ impl RobotModel {
             frames.link_poses.push(link);
             parent = link;
         }
-        Ok(frames)
+        Ok(())
     }
 
     /// T_i for every link.
@@ -71,14 +121,17 @@ impl RobotModel {
         Ok(self.frames(q)?.link_poses)
     }
 
+    /// The world centre of body sphere `sphere` in `frames`.
+    pub fn sphere_center(&self, frames: &ChainFrames, sphere: usize) -> Vector3<f64> {
+        let s = &self.spheres()[sphere];
+        (frames.link_poses[s.link] * nalgebra::Point3::from(s.center)).coords
+    }
+
     /// The world centre of every body sphere.
     pub fn sphere_centers(&self, q: &[f64]) -> Result<Vec<Vector3<f64>>, RobotError> {
         let frames = self.frames(q)?;
-        Ok(self
-            .spheres()
-            .iter()
-            .map(|s| frames.link_poses[s.link] * nalgebra::Point3::from(s.center))
-            .map(|p| p.coords)
+        Ok((0..self.spheres().len())
+            .map(|s| self.sphere_center(&frames, s))
             .collect())
     }
 
@@ -90,8 +143,8 @@ impl RobotModel {
         let frames = self.frames(q)?;
         let mut centers = Vec::with_capacity(self.spheres().len());
         let mut jacobians = Vec::with_capacity(self.spheres().len());
-        for s in self.spheres() {
-            let c = (frames.link_poses[s.link] * nalgebra::Point3::from(s.center)).coords;
+        for (i, s) in self.spheres().iter().enumerate() {
+            let c = self.sphere_center(&frames, i);
             jacobians.push(self.point_jacobian(&frames, s.link, &c));
             centers.push(c);
         }
@@ -106,11 +159,33 @@ impl RobotModel {
         x: &Vector3<f64>,
     ) -> DMatrix<f64> {
         let mut jac = DMatrix::zeros(3, self.dof());
-        for i in 0..=link {
-            let col = self.joint_column(frames, i, x);
+        self.point_jacobian_into(frames, link, x, &mut jac);
+        jac
+    }
+
+    /// J(x) written into `jac` (3 × n).
+    pub fn point_jacobian_into(
+        &self,
+        frames: &ChainFrames,
+        link: usize,
+        x: &Vector3<f64>,
+        jac: &mut DMatrix<f64>,
+    ) {
+        jac.fill(0.0);
+        for (i, col) in self.point_jacobian_columns(frames, link, x) {
             jac.fixed_view_mut::<3, 1>(0, i).copy_from(&col);
         }
-        jac
+    }
+
+    /// The columns of J(x) that can be non-zero, (i, ∂x/∂q_i) for i = 0..=link, without storing
+    /// the matrix: an obstacle factor only needs ∇dᵀ J, and only for spheres in contact.
+    pub fn point_jacobian_columns<'a>(
+        &'a self,
+        frames: &'a ChainFrames,
+        link: usize,
+        x: &'a Vector3<f64>,
+    ) -> impl Iterator<Item = (usize, Vector3<f64>)> + 'a {
+        (0..=link).map(move |i| (i, self.joint_column(frames, i, x)))
     }
 
     fn joint_column(&self, frames: &ChainFrames, i: usize, x: &Vector3<f64>) -> Vector3<f64> {
@@ -133,60 +208,99 @@ impl RobotModel {
         &self,
         q: &[f64],
     ) -> Result<(DVector<f64>, DMatrix<f64>), RobotError> {
-        let frames = self.frames(q)?;
-        let (p, jac) = self.end_effector_from_frames(&frames);
+        let mut scratch = KinematicsScratch::new(self);
         let k = self.workspace_dim();
-        Ok((
-            DVector::from_column_slice(&p.as_slice()[..k]),
-            jac.rows(0, k).into_owned(),
-        ))
+        let mut p = DVector::zeros(k);
+        let mut jac = DMatrix::zeros(k, self.dof());
+        self.end_effector_position_into(q, &mut scratch, &mut p, Some(&mut jac))?;
+        Ok((p, jac))
     }
 
-    fn end_effector_from_frames(&self, frames: &ChainFrames) -> (Vector3<f64>, DMatrix<f64>) {
+    /// p(q) into `p` (k values) and, if asked, J_p(q) into `jac` (k × n).
+    pub fn end_effector_position_into(
+        &self,
+        q: &[f64],
+        scratch: &mut KinematicsScratch,
+        p: &mut DVector<f64>,
+        jac: Option<&mut DMatrix<f64>>,
+    ) -> Result<(), RobotError> {
+        self.frames_into(q, &mut scratch.frames)?;
+        let point = self.end_effector_point(&scratch.frames);
+        let k = self.workspace_dim();
+        p.copy_from(&point.rows(0, k));
+        if let Some(jac) = jac {
+            let link = self.end_effector().link;
+            self.point_jacobian_into(&scratch.frames, link, &point, &mut scratch.jacobian);
+            jac.copy_from(&scratch.jacobian.rows(0, k));
+        }
+        Ok(())
+    }
+
+    /// The end-effector point in `frames`.
+    fn end_effector_point(&self, frames: &ChainFrames) -> Vector3<f64> {
         let ee = self.end_effector();
-        let p = (frames.link_poses[ee.link] * nalgebra::Point3::from(ee.point)).coords;
-        let jac = self.point_jacobian(frames, ee.link, &p);
-        (p, jac)
+        (frames.link_poses[ee.link] * nalgebra::Point3::from(ee.point)).coords
     }
 
     /// C(θ) = [p(q); J_p(q) q̇] with its Jacobians in q and q̇.
     pub fn workspace_state(&self, q: &[f64], qd: &[f64]) -> Result<WorkspaceState, RobotError> {
-        self.check_dof("velocity", qd)?;
-        let frames = self.frames(q)?;
-        let (p, jac) = self.end_effector_from_frames(&frames);
-        let n = self.dof();
-        let link = self.end_effector().link;
-        let qd_vec = DVector::from_column_slice(qd);
-        let pd = &jac * &qd_vec;
+        let mut scratch = KinematicsScratch::new(self);
+        let mut out = WorkspaceState::zeros(self);
+        self.workspace_state_into(q, qd, &mut scratch, &mut out)?;
+        Ok(out)
+    }
 
-        // ∂(J q̇)/∂q_i = Σ_{j ≥ i} q̇_j ω_i × J_j + Σ_{j < i} q̇_j ω_j × J_i (J_j = 0 past the link).
-        let columns: Vec<Vector3<f64>> = (0..n)
-            .map(|j| jac.fixed_view::<3, 1>(0, j).into_owned())
-            .collect();
-        let omegas: Vec<Vector3<f64>> = (0..n).map(|i| self.angular_axis(&frames, i)).collect();
-        let mut d_pd = DMatrix::zeros(3, n);
+    /// C(θ) and its Jacobians written into `out` (sized by [`WorkspaceState::zeros`]).
+    pub fn workspace_state_into(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        scratch: &mut KinematicsScratch,
+        out: &mut WorkspaceState,
+    ) -> Result<(), RobotError> {
+        self.check_dof("velocity", qd)?;
+        self.frames_into(q, &mut scratch.frames)?;
+        let frames = &scratch.frames;
+        let jac = &mut scratch.jacobian;
+        let p = self.end_effector_point(frames);
+        let link = self.end_effector().link;
+        self.point_jacobian_into(frames, link, &p, jac);
+        let k = self.workspace_dim();
+        let column = |j: usize| -> Vector3<f64> { jac.fixed_view::<3, 1>(0, j).into_owned() };
+
+        // ∂(J q̇)/∂q_i = ω_i × Σ_{j ≥ i} q̇_j J_j + (Σ_{j < i} q̇_j ω_j) × J_i (J_j = 0 past the
+        // link). The first sum runs down from the link and the second up from the base, so each
+        // column costs O(1) rather than O(n).
+        out.d_q.fill(0.0);
+        out.d_qd.fill(0.0);
+        let mut later = Vector3::zeros();
+        for i in (0..=link).rev() {
+            later += column(i) * qd[i];
+            let col = self.angular_axis(frames, i).cross(&later);
+            out.d_q
+                .view_mut((k, i), (k, 1))
+                .copy_from(&col.rows(0, k));
+        }
+        let mut earlier = Vector3::zeros();
         for i in 0..=link {
-            let mut later = Vector3::zeros();
-            for j in i..=link {
-                later += columns[j] * qd[j];
-            }
-            let mut earlier = Vector3::zeros();
-            for j in 0..i {
-                earlier += omegas[j] * qd[j];
-            }
-            let col = omegas[i].cross(&later) + earlier.cross(&columns[i]);
-            d_pd.fixed_view_mut::<3, 1>(0, i).copy_from(&col);
+            let col = earlier.cross(&column(i));
+            let mut target = out.d_q.view_mut((k, i), (k, 1));
+            target += col.rows(0, k);
+            earlier += self.angular_axis(frames, i) * qd[i];
         }
 
-        let k = self.workspace_dim();
-        let mut state = DVector::zeros(2 * k);
-        let mut d_q = DMatrix::zeros(2 * k, n);
-        let mut d_qd = DMatrix::zeros(2 * k, n);
-        state.rows_mut(0, k).copy_from(&p.rows(0, k));
-        state.rows_mut(k, k).copy_from(&pd.rows(0, k));
-        d_q.view_mut((0, 0), (k, n)).copy_from(&jac.rows(0, k));
-        d_q.view_mut((k, 0), (k, n)).copy_from(&d_pd.rows(0, k));
-        d_qd.view_mut((k, 0), (k, n)).copy_from(&jac.rows(0, k));
-        Ok(WorkspaceState { state, d_q, d_qd })
+        let mut pd = Vector3::zeros();
+        for (j, &v) in qd.iter().enumerate().take(link + 1) {
+            pd += column(j) * v;
+        }
+        out.state.rows_mut(0, k).copy_from(&p.rows(0, k));
+        out.state.rows_mut(k, k).copy_from(&pd.rows(0, k));
+        out.d_q
+            .view_mut((0, 0), (k, self.dof()))
+            .copy_from(&jac.rows(0, k));
+        out.d_qd
+            .view_mut((k, 0), (k, self.dof()))
+            .copy_from(&jac.rows(0, k));
+        Ok(())
     }
 }

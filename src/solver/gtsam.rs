@@ -142,6 +142,7 @@ mod ffi {
             x2: &[f64],
             v2: &[f64],
         ) -> Result<FactorEvaluation>;
+        fn evaluate_factor(self: &GraphBuilder, index: usize) -> Result<FactorEvaluation>;
     }
 }
 
@@ -175,6 +176,41 @@ pub fn solve(
     settings.validate()?;
     check_initial(problem, initial)?;
     let started = Instant::now();
+    let graph = build_graph(problem, initial)?;
+    let out = graph.optimize(&ffi_settings(settings)).map_err(gtsam_err)?;
+    let solve_ms = started.elapsed().as_secs_f64() * 1e3;
+
+    let n = problem.dof();
+    let states = |flat: &[f64]| {
+        flat.chunks(n)
+            .map(DVector::from_column_slice)
+            .collect::<Vec<_>>()
+    };
+    let trajectory = Trajectory::new(
+        problem.delta_t(),
+        states(&out.positions),
+        states(&out.velocities),
+    )?;
+    let mut errors = BTreeMap::new();
+    for (factor, e) in problem.factors().iter().zip(&out.factor_errors) {
+        *errors.entry(factor.kind().to_string()).or_insert(0.0) += e;
+    }
+    Ok(Solution {
+        trajectory,
+        iterations: out.iterations,
+        initial_error: out.initial_error,
+        final_error: out.final_error,
+        errors,
+        solve_ms,
+    })
+}
+
+/// The GTSAM graph of `problem` with `initial` as its initial values.
+fn build_graph(
+    problem: &Problem,
+    initial: &Trajectory,
+) -> Result<cxx::UniquePtr<ffi::GraphBuilder>, SolverError> {
+    check_initial(problem, initial)?;
     let mut graph =
         ffi::new_graph_builder(problem.dof(), problem.num_states()).map_err(gtsam_err)?;
     // The C++ robot is shared with the factors, which keep it alive as long as the graph.
@@ -264,32 +300,7 @@ pub fn solve(
             .set_initial(i, q.as_slice(), qd.as_slice())
             .map_err(gtsam_err)?;
     }
-    let out = graph.optimize(&ffi_settings(settings)).map_err(gtsam_err)?;
-    let solve_ms = started.elapsed().as_secs_f64() * 1e3;
-
-    let n = problem.dof();
-    let states = |flat: &[f64]| {
-        flat.chunks(n)
-            .map(DVector::from_column_slice)
-            .collect::<Vec<_>>()
-    };
-    let trajectory = Trajectory::new(
-        problem.delta_t(),
-        states(&out.positions),
-        states(&out.velocities),
-    )?;
-    let mut errors = BTreeMap::new();
-    for (factor, e) in problem.factors().iter().zip(&out.factor_errors) {
-        *errors.entry(factor.kind().to_string()).or_insert(0.0) += e;
-    }
-    Ok(Solution {
-        trajectory,
-        iterations: out.iterations,
-        initial_error: out.initial_error,
-        final_error: out.final_error,
-        errors,
-        solve_ms,
-    })
+    Ok(graph)
 }
 
 /// One factor's value as the C++ implementation computes it.
@@ -323,17 +334,27 @@ pub fn evaluate_gp_prior_linear(
         qd2.as_slice(),
     )
     .map_err(gtsam_err)?;
+    from_ffi(
+        "GaussianProcessPriorLinear",
+        out,
+        &[q1.len(), qd1.len(), q2.len(), qd2.len()],
+    )
+}
+
+/// A bridge evaluation with its Jacobians split into blocks of `cols` columns each.
+fn from_ffi(
+    kind: &str,
+    out: ffi::FactorEvaluation,
+    cols: &[usize],
+) -> Result<FactorEvaluation, SolverError> {
     let rows = out.error.len();
-    let cols = [q1.len(), qd1.len(), q2.len(), qd2.len()];
-    let mut jacobians = Vec::with_capacity(4);
+    let mut jacobians = Vec::with_capacity(cols.len());
     let mut offset = 0;
-    for c in cols {
+    for &c in cols {
         let block = out
             .jacobians
             .get(offset..offset + rows * c)
-            .ok_or_else(|| {
-                SolverError::Gtsam("GaussianProcessPriorLinear returned short Jacobians".into())
-            })?;
+            .ok_or_else(|| SolverError::Gtsam(format!("{kind} returned short Jacobians")))?;
         jacobians.push(DMatrix::from_column_slice(rows, c, block));
         offset += rows * c;
     }
@@ -343,6 +364,32 @@ pub fn evaluate_gp_prior_linear(
         jacobians,
         cost: out.cost,
     })
+}
+
+/// Every factor of `problem` as the C++ implementation evaluates it at `at`, in order, with its
+/// Jacobians in the C++ factor's key order; for comparing the Rust factors with the C++ ones.
+pub fn evaluate_factors(
+    problem: &Problem,
+    at: &Trajectory,
+) -> Result<Vec<FactorEvaluation>, SolverError> {
+    let graph = build_graph(problem, at)?;
+    let n = problem.dof();
+    problem
+        .factors()
+        .iter()
+        .enumerate()
+        .map(|(i, factor)| {
+            let out = graph.evaluate_factor(i).map_err(gtsam_err)?;
+            let keys = match factor {
+                Factor::GaussianProcessPriorLinear(_)
+                | Factor::LearnedWorkspacePrior(_)
+                | Factor::ObstacleSdfGp(_) => 4,
+                Factor::WorkspaceStatePrior(_) => 2,
+                _ => 1,
+            };
+            from_ffi(factor.kind(), out, &vec![n; keys])
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -1,10 +1,14 @@
 //! Solvers for a [`Problem`]: settings, the solution they return, and their errors.
 //!
 //! [`gtsam`] (feature `gtsam`) builds the problem as a GTSAM factor graph of the C++ factors in
-//! `include/clamp/` and runs GTSAM's optimiser on it.
+//! `include/clamp/` and runs GTSAM's optimiser on it. [`rust`] answers the same problem with the
+//! Rust factors of [`crate::factors`] and the same optimisers, exploiting the chain structure
+//! ([`block_tridiagonal`]); it needs no C++.
 
+pub mod block_tridiagonal;
 #[cfg(feature = "gtsam")]
 pub mod gtsam;
+pub mod rust;
 
 use crate::problem::Problem;
 use crate::trajectory::{Trajectory, TrajectoryError};
@@ -153,6 +157,12 @@ pub enum SolverError {
     InitialTrajectory(String),
     #[error("GTSAM: {0}")]
     Gtsam(String),
+    /// The undamped normal equations (Gauss–Newton, dogleg) could not be factored, where GTSAM
+    /// throws `IndeterminantLinearSystemException`.
+    #[error("indeterminant linear system: {0}")]
+    IndeterminantLinearSystem(String),
+    #[error(transparent)]
+    Factor(#[from] crate::factors::FactorError),
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
 }

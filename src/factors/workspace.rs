@@ -1,0 +1,129 @@
+//! Factors on the robot's end-effector workspace state C(θ) = [p(q); J_p(q) q̇] (2k values) and
+//! position p(q) (k values); C and its Jacobians ∂C/∂q, ∂C/∂q̇ come from
+//! [`crate::robot::RobotModel::workspace_state_into`].
+//!
+//! - LearnedWorkspacePrior (CLAMP, paper eq. 16): e = Φ C(θ1) + u − C(θ2), covariance Q;
+//!   ∂e/∂q1 = Φ ∂C/∂q(θ1), ∂e/∂q̇1 = Φ ∂C/∂q̇(θ1), ∂e/∂q2 = −∂C/∂q(θ2), ∂e/∂q̇2 = −∂C/∂q̇(θ2).
+//! - WorkspaceStatePrior: e = C(θ) − μ₀, covariance Q₀; ∂e/∂q = ∂C/∂q, ∂e/∂q̇ = ∂C/∂q̇.
+//! - WorkspacePositionPrior (GPMP2): e = p(q) − p*, isotropic σ; ∂e/∂q = J_p(q).
+
+use super::{kinematics_buffer, workspace_buffers, FactorError, Robot, Scratch};
+use nalgebra::{DMatrix, DVector};
+
+#[derive(Clone, Debug)]
+pub struct LearnedWorkspacePrior {
+    robot: Robot,
+    phi: DMatrix<f64>,
+    u: DVector<f64>,
+}
+
+impl LearnedWorkspacePrior {
+    pub fn new(robot: Robot, spec: &crate::problem::LearnedWorkspacePrior) -> Self {
+        Self {
+            robot,
+            phi: spec.phi.clone(),
+            u: spec.u.clone(),
+        }
+    }
+
+    pub fn dof(&self) -> usize {
+        self.robot.dof()
+    }
+
+    /// x = [q1, q̇1, q2, q̇2].
+    pub fn evaluate(
+        &self,
+        x: [&[f64]; 4],
+        error: &mut DVector<f64>,
+        jacobians: Option<&mut [DMatrix<f64>]>,
+        scratch: &mut Scratch,
+    ) -> Result<(), FactorError> {
+        let (kin, [c1, c2]) = workspace_buffers(scratch)?;
+        self.robot.workspace_state_into(x[0], x[1], kin, c1)?;
+        self.robot.workspace_state_into(x[2], x[3], kin, c2)?;
+        error.gemv(1.0, &self.phi, &c1.state, 0.0);
+        *error += &self.u;
+        *error -= &c2.state;
+        if let Some(h) = jacobians {
+            h[0].gemm(1.0, &self.phi, &c1.d_q, 0.0);
+            h[1].gemm(1.0, &self.phi, &c1.d_qd, 0.0);
+            h[2].copy_from(&c2.d_q);
+            h[2].neg_mut();
+            h[3].copy_from(&c2.d_qd);
+            h[3].neg_mut();
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct WorkspaceStatePrior {
+    robot: Robot,
+    mean: DVector<f64>,
+}
+
+impl WorkspaceStatePrior {
+    pub fn new(robot: Robot, spec: &crate::problem::WorkspaceStatePrior) -> Self {
+        Self {
+            robot,
+            mean: spec.mean.clone(),
+        }
+    }
+
+    pub fn dof(&self) -> usize {
+        self.robot.dof()
+    }
+
+    /// x = [q, q̇].
+    pub fn evaluate(
+        &self,
+        x: [&[f64]; 2],
+        error: &mut DVector<f64>,
+        jacobians: Option<&mut [DMatrix<f64>]>,
+        scratch: &mut Scratch,
+    ) -> Result<(), FactorError> {
+        let (kin, [c, _]) = workspace_buffers(scratch)?;
+        self.robot.workspace_state_into(x[0], x[1], kin, c)?;
+        error.copy_from(&c.state);
+        *error -= &self.mean;
+        if let Some(h) = jacobians {
+            h[0].copy_from(&c.d_q);
+            h[1].copy_from(&c.d_qd);
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct WorkspacePositionPrior {
+    robot: Robot,
+    target: DVector<f64>,
+}
+
+impl WorkspacePositionPrior {
+    pub fn new(robot: Robot, spec: &crate::problem::WorkspacePositionPrior) -> Self {
+        Self {
+            robot,
+            target: spec.target.clone(),
+        }
+    }
+
+    pub fn dof(&self) -> usize {
+        self.robot.dof()
+    }
+
+    pub fn evaluate(
+        &self,
+        q: &[f64],
+        error: &mut DVector<f64>,
+        jacobians: Option<&mut [DMatrix<f64>]>,
+        scratch: &mut Scratch,
+    ) -> Result<(), FactorError> {
+        let kin = kinematics_buffer(scratch)?;
+        let jacobian = jacobians.map(|h| &mut h[0]);
+        self.robot
+            .end_effector_position_into(q, kin, error, jacobian)?;
+        *error -= &self.target;
+        Ok(())
+    }
+}

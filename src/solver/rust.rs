@@ -1,0 +1,510 @@
+//! The pure-Rust backend: Levenberg–Marquardt, Gauss–Newton and Powell's dogleg with GTSAM
+//! 4.2's semantics, on the Rust factors of [`crate::factors`], exploiting the chain.
+//!
+//! Variables are ordered by time, (q_0, q̇_0, q_1, q̇_1, …), so the normal equations JᵀJ δ = −Jᵀr
+//! are block tridiagonal with 2n × 2n blocks ([`super::block_tridiagonal`]). Everything a solve
+//! touches in its iterations (factor errors, whitened Jacobians, the blocks, their factors) is
+//! allocated once before the first iteration.
+//!
+//! What "GTSAM's semantics" means here, from `LevenbergMarquardtOptimizer`, `NonlinearOptimizer`,
+//! `GaussNewtonOptimizer`, `DoglegOptimizer` and `DoglegOptimizerImpl` of GTSAM 4.2 with their
+//! default parameters (the ones the GTSAM backend uses):
+//! - The outer loop stops before iterating if the error is ≤ 0 (GTSAM's `errorTol`); then it
+//!   iterates while `iterations < max_iterations`, the error before the iteration was finite,
+//!   and the convergence test fails: the new error ≤ 0, or the decrease ≤ `absolute_error_tol`,
+//!   or (with a non-zero tolerance) decrease / previous error ≤ `relative_error_tol`.
+//! - An LM iteration linearises once and then tries λ, adding λ·I to the whole Hessian (no
+//!   diagonal damping). A try that cannot be solved (the damped system is not positive
+//!   definite) fails. Otherwise it compares the linearised cost change (the linear model's
+//!   error at 0 minus at δ, each ½ Σ ‖A δ + r‖²) with the nonlinear one: if the linear change is
+//!   negative the try fails; if it exceeds ε_machine × the linear error at 0 the model fidelity
+//!   is nonlinear / linear change, and the step succeeds when the fidelity > 10⁻³. A step whose
+//!   nonlinear change is below `relative_error_tol` × the error in magnitude ends the iteration
+//!   (unsuccessfully) instead of trying a larger λ.
+//! - Success: accept the step, λ ← max(λ_lower, λ / factor), and count an iteration (only
+//!   successful steps count). Failure: λ ← λ · factor, and if λ ≥ λ_upper the iteration ends
+//!   unchanged (so the outer loop sees no decrease and stops); else try again.
+//! - Gauss–Newton: solve the undamped system (an error if it is not positive definite), step,
+//!   count an iteration.
+//! - Dogleg (trust region Δ₀ = 1, one step per iteration): the Gauss–Newton point, the steepest
+//!   descent (Cauchy) point −(gᵀg / gᵀHg) g, the dogleg point on the trust region, and the gain
+//!   ratio ρ against the quadratic model; ρ ≥ 0.75 grows Δ to max(Δ, 3‖δ‖), 0.25 ≤ ρ < 0.75
+//!   keeps it, 0 ≤ ρ < 0.25 halves it (down to 10⁻⁵), and ρ < 0 halves Δ and retries, or below
+//!   Δ = 10⁻⁵ gives up with a zero step.
+
+use super::block_tridiagonal::BlockTridiagonal;
+use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
+use crate::factors::{FactorModel, Scratch};
+use crate::problem::{Problem, StateVariable};
+use crate::trajectory::Trajectory;
+use nalgebra::{DMatrix, DVector, DVectorView};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// GTSAM's `LevenbergMarquardtParams::minModelFidelity`.
+const MIN_MODEL_FIDELITY: f64 = 1e-3;
+/// GTSAM's `DoglegParams::deltaInitial`.
+const DOGLEG_DELTA_INITIAL: f64 = 1.0;
+
+/// Optimises `problem` from `initial` in pure Rust.
+pub fn solve(
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+) -> Result<Solution, SolverError> {
+    settings.validate()?;
+    check_initial(problem, initial)?;
+    let started = Instant::now();
+    let mut graph = Graph::new(problem)?;
+    let mut x = graph.flatten(initial);
+    let initial_error = graph.error(&x)?;
+    let mut optimizer = Workspace::new(&graph);
+    let iterations = match settings.optimizer {
+        Optimizer::LevenbergMarquardt => {
+            levenberg_marquardt(&mut graph, &mut optimizer, &mut x, initial_error, settings)?
+        }
+        Optimizer::GaussNewton => {
+            gauss_newton(&mut graph, &mut optimizer, &mut x, initial_error, settings)?
+        }
+        Optimizer::Dogleg => dogleg(&mut graph, &mut optimizer, &mut x, initial_error, settings)?,
+    };
+    let factor_errors = graph.factor_errors(&x)?;
+    let final_error = factor_errors.iter().sum();
+    let solve_ms = started.elapsed().as_secs_f64() * 1e3;
+
+    let mut errors = BTreeMap::new();
+    for (model, e) in graph.factors.iter().zip(&factor_errors) {
+        *errors.entry(model.kind().to_string()).or_insert(0.0) += e;
+    }
+    Ok(Solution {
+        trajectory: graph.unflatten(&x, problem.delta_t())?,
+        iterations,
+        initial_error,
+        final_error,
+        errors,
+        solve_ms,
+    })
+}
+
+/// One factor's linearisation: whitened error r = W e and whitened Jacobians A_k = W J_k.
+#[derive(Clone, Debug)]
+struct Linearized {
+    error: DVector<f64>,
+    jacobians: Vec<DMatrix<f64>>,
+    /// A δ + r, for the linear model's error.
+    residual: DVector<f64>,
+    /// Where each variable starts in the flat vector of values.
+    offsets: Vec<usize>,
+}
+
+/// The problem's factors with their buffers.
+struct Graph {
+    dof: usize,
+    num_states: usize,
+    factors: Vec<FactorModel>,
+    buffers: Vec<Linearized>,
+    scratch: Scratch,
+}
+
+impl Graph {
+    fn new(problem: &Problem) -> Result<Self, SolverError> {
+        let n = problem.dof();
+        let factors = FactorModel::all(problem)?;
+        let buffers = factors
+            .iter()
+            .map(|f| Linearized {
+                error: DVector::zeros(f.dim()),
+                jacobians: vec![DMatrix::zeros(f.dim(), n); f.variables().len()],
+                residual: DVector::zeros(f.dim()),
+                offsets: f
+                    .variables()
+                    .iter()
+                    .map(|v| {
+                        2 * n * v.state
+                            + match v.kind {
+                                StateVariable::Position => 0,
+                                StateVariable::Velocity => n,
+                            }
+                    })
+                    .collect(),
+            })
+            .collect();
+        Ok(Self {
+            dof: n,
+            num_states: problem.num_states(),
+            factors,
+            buffers,
+            scratch: Scratch::new(problem),
+        })
+    }
+
+    /// The number of unknowns, 2n(N + 1).
+    fn dim(&self) -> usize {
+        2 * self.dof * self.num_states
+    }
+
+    fn flatten(&self, t: &Trajectory) -> DVector<f64> {
+        let n = self.dof;
+        let mut x = DVector::zeros(self.dim());
+        for (i, (q, qd)) in t.positions.iter().zip(&t.velocities).enumerate() {
+            x.rows_mut(2 * n * i, n).copy_from(q);
+            x.rows_mut(2 * n * i + n, n).copy_from(qd);
+        }
+        x
+    }
+
+    fn unflatten(&self, x: &DVector<f64>, delta_t: f64) -> Result<Trajectory, SolverError> {
+        let n = self.dof;
+        let part = |offset: usize| -> Vec<DVector<f64>> {
+            (0..self.num_states)
+                .map(|i| x.rows(2 * n * i + offset, n).into_owned())
+                .collect()
+        };
+        Ok(Trajectory::new(delta_t, part(0), part(n))?)
+    }
+
+    /// Evaluates factor `f` at `x` into its buffer: the whitened error, and with `jacobians`
+    /// the whitened Jacobians; returns ½‖r‖².
+    fn evaluate(&mut self, f: usize, x: &DVector<f64>, jacobians: bool) -> Result<f64, SolverError> {
+        let n = self.dof;
+        let model = &self.factors[f];
+        let buffer = &mut self.buffers[f];
+        let mut values: [&[f64]; 4] = [&[]; 4];
+        for (v, &offset) in values.iter_mut().zip(&buffer.offsets) {
+            *v = &x.as_slice()[offset..offset + n];
+        }
+        let count = buffer.offsets.len();
+        let jac = if jacobians {
+            Some(&mut buffer.jacobians[..])
+        } else {
+            None
+        };
+        model.evaluate(&values[..count], &mut buffer.error, jac, &mut self.scratch)?;
+        model.noise().whiten(&mut buffer.error);
+        if jacobians {
+            for j in &mut buffer.jacobians {
+                model.noise().whiten_matrix(j);
+            }
+        }
+        Ok(0.5 * buffer.error.norm_squared())
+    }
+
+    /// GTSAM's graph error ½ Σ ‖W e‖² at `x`.
+    fn error(&mut self, x: &DVector<f64>) -> Result<f64, SolverError> {
+        let mut total = 0.0;
+        for f in 0..self.factors.len() {
+            total += self.evaluate(f, x, false)?;
+        }
+        Ok(total)
+    }
+
+    /// Each factor's ½‖W e‖² at `x`.
+    fn factor_errors(&mut self, x: &DVector<f64>) -> Result<Vec<f64>, SolverError> {
+        (0..self.factors.len())
+            .map(|f| self.evaluate(f, x, false))
+            .collect()
+    }
+
+    /// Linearises at `x`: H = Σ AᵀA into `system`, g = Σ Aᵀr into `gradient`; returns the error.
+    fn linearize(
+        &mut self,
+        x: &DVector<f64>,
+        system: &mut BlockTridiagonal,
+        gradient: &mut DVector<f64>,
+    ) -> Result<f64, SolverError> {
+        let n = self.dof;
+        let block = 2 * n;
+        system.clear();
+        gradient.fill(0.0);
+        let mut total = 0.0;
+        for f in 0..self.factors.len() {
+            total += self.evaluate(f, x, true)?;
+            let buffer = &self.buffers[f];
+            for (a, &oa) in buffer.jacobians.iter().zip(&buffer.offsets) {
+                gradient
+                    .rows_mut(oa, n)
+                    .gemv_tr(1.0, a, &buffer.error, 1.0);
+                let (sa, ra) = (oa / block, oa % block);
+                for (c, &oc) in buffer.jacobians.iter().zip(&buffer.offsets) {
+                    let (sc, rc) = (oc / block, oc % block);
+                    // Only the diagonal blocks and the blocks above them are stored.
+                    let target = if sc == sa {
+                        system.diagonal_mut(sa)
+                    } else if sc == sa + 1 {
+                        system.upper_mut(sa)
+                    } else {
+                        continue;
+                    };
+                    target.view_mut((ra, rc), (n, n)).gemm_tr(1.0, a, c, 1.0);
+                }
+            }
+        }
+        Ok(total)
+    }
+
+    /// The linear model's error ½ Σ ‖A δ + r‖² at step `delta`, from the last linearisation.
+    fn linear_error(&mut self, delta: &DVector<f64>) -> f64 {
+        let n = self.dof;
+        let mut total = 0.0;
+        for buffer in &mut self.buffers {
+            buffer.residual.copy_from(&buffer.error);
+            for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
+                let d = DVectorView::from_slice(&delta.as_slice()[offset..offset + n], n);
+                buffer.residual.gemv(1.0, a, &d, 1.0);
+            }
+            total += 0.5 * buffer.residual.norm_squared();
+        }
+        total
+    }
+}
+
+/// The optimiser's buffers, allocated once per solve.
+struct Workspace {
+    system: BlockTridiagonal,
+    gradient: DVector<f64>,
+    delta: DVector<f64>,
+    /// The candidate values x + step.
+    trial: DVector<f64>,
+    /// Dogleg: the steepest-descent point, the dogleg step, and H times a vector.
+    steepest: DVector<f64>,
+    step: DVector<f64>,
+    hessian_times: DVector<f64>,
+}
+
+impl Workspace {
+    fn new(graph: &Graph) -> Self {
+        let dim = graph.dim();
+        Self {
+            system: BlockTridiagonal::new(graph.num_states, 2 * graph.dof),
+            gradient: DVector::zeros(dim),
+            delta: DVector::zeros(dim),
+            trial: DVector::zeros(dim),
+            steepest: DVector::zeros(dim),
+            step: DVector::zeros(dim),
+            hessian_times: DVector::zeros(dim),
+        }
+    }
+
+    /// delta ← −(H + damping·I)⁻¹ g; the error names the variable whose pivot failed.
+    fn newton_step(&mut self, damping: f64, dof: usize) -> Result<(), SolverError> {
+        self.system
+            .factor(damping)
+            .map_err(|e| indeterminant(e, dof))?;
+        self.delta.copy_from(&self.gradient);
+        self.delta.neg_mut();
+        self.system.solve_in_place(&mut self.delta);
+        Ok(())
+    }
+}
+
+fn indeterminant(
+    e: super::block_tridiagonal::NotPositiveDefinite,
+    dof: usize,
+) -> SolverError {
+    let (key, joint) = if e.row < dof {
+        ('x', e.row)
+    } else {
+        ('v', e.row - dof)
+    };
+    SolverError::IndeterminantLinearSystem(format!(
+        "the normal equations are singular or indefinite near variable {key}{} (joint {joint}, \
+         pivot {:e}); the problem may leave a variable unconstrained",
+        e.block, e.pivot
+    ))
+}
+
+/// GTSAM's `checkConvergence` with `errorTol` = 0.
+fn converged(settings: &SolverSettings, current: f64, new: f64) -> bool {
+    if new <= 0.0 {
+        return true;
+    }
+    let absolute = current - new;
+    let relative = absolute / current;
+    (settings.relative_error_tol != 0.0 && relative <= settings.relative_error_tol)
+        || absolute <= settings.absolute_error_tol
+}
+
+/// `NonlinearOptimizer::defaultOptimize`: runs `iterate` (which returns the new error and
+/// updates `iterations`) until GTSAM would stop; returns the iteration count.
+fn outer_loop(
+    settings: &SolverSettings,
+    initial_error: f64,
+    mut iterate: impl FnMut(&mut usize, f64) -> Result<f64, SolverError>,
+) -> Result<usize, SolverError> {
+    let mut iterations = 0;
+    let max = settings.max_iterations as usize;
+    if initial_error <= 0.0 || iterations >= max {
+        return Ok(iterations);
+    }
+    let mut new_error = initial_error;
+    loop {
+        let current = new_error;
+        new_error = iterate(&mut iterations, current)?;
+        if !(iterations < max && !converged(settings, current, new_error) && current.is_finite()) {
+            return Ok(iterations);
+        }
+    }
+}
+
+fn levenberg_marquardt(
+    graph: &mut Graph,
+    ws: &mut Workspace,
+    x: &mut DVector<f64>,
+    initial_error: f64,
+    settings: &SolverSettings,
+) -> Result<usize, SolverError> {
+    let mut lambda = settings.lambda_initial;
+    outer_loop(settings, initial_error, |iterations, error| {
+        let old_linear = graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
+        loop {
+            let mut success = false;
+            let mut stop = false;
+            let mut new_error = f64::INFINITY;
+            // A damped system that cannot be factored is a failed try (GTSAM catches the
+            // IndeterminantLinearSystemException and raises λ).
+            if ws.newton_step(lambda, graph.dof).is_ok() {
+                let new_linear = graph.linear_error(&ws.delta);
+                let linear_change = old_linear - new_linear;
+                if linear_change >= 0.0 {
+                    ws.trial.copy_from(x);
+                    ws.trial += &ws.delta;
+                    new_error = graph.error(&ws.trial)?;
+                    let change = error - new_error;
+                    if linear_change > f64::EPSILON * old_linear {
+                        success = change / linear_change > MIN_MODEL_FIDELITY;
+                    }
+                    if change.abs() < settings.relative_error_tol * error {
+                        stop = true;
+                    }
+                }
+            }
+            if success {
+                lambda = (lambda / settings.lambda_factor).max(settings.lambda_lower_bound);
+                std::mem::swap(x, &mut ws.trial);
+                *iterations += 1;
+                return Ok(new_error);
+            }
+            if stop {
+                return Ok(error);
+            }
+            lambda *= settings.lambda_factor;
+            if lambda >= settings.lambda_upper_bound {
+                return Ok(error);
+            }
+        }
+    })
+}
+
+fn gauss_newton(
+    graph: &mut Graph,
+    ws: &mut Workspace,
+    x: &mut DVector<f64>,
+    initial_error: f64,
+    settings: &SolverSettings,
+) -> Result<usize, SolverError> {
+    outer_loop(settings, initial_error, |iterations, _| {
+        graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
+        ws.newton_step(0.0, graph.dof)?;
+        *x += &ws.delta;
+        *iterations += 1;
+        graph.error(x)
+    })
+}
+
+fn dogleg(
+    graph: &mut Graph,
+    ws: &mut Workspace,
+    x: &mut DVector<f64>,
+    initial_error: f64,
+    settings: &SolverSettings,
+) -> Result<usize, SolverError> {
+    let mut radius = DOGLEG_DELTA_INITIAL;
+    outer_loop(settings, initial_error, |iterations, error| {
+        graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
+        // The Gauss–Newton point, in ws.delta.
+        ws.newton_step(0.0, graph.dof)?;
+        // The Cauchy point −(gᵀg / gᵀHg) g.
+        ws.system.multiply(&ws.gradient, &mut ws.hessian_times);
+        let gg = ws.gradient.norm_squared();
+        let ghg = ws.gradient.dot(&ws.hessian_times);
+        ws.steepest.copy_from(&ws.gradient);
+        ws.steepest *= -gg / ghg;
+
+        let new_error = loop {
+            dogleg_point(radius, &ws.steepest, &ws.delta, &mut ws.step);
+            let decrease = model_decrease(
+                &ws.system,
+                &ws.gradient,
+                &ws.step,
+                &mut ws.hessian_times,
+            );
+            ws.trial.copy_from(x);
+            ws.trial += &ws.step;
+            let new_error = graph.error(&ws.trial)?;
+            let rho = if (error - new_error).abs() < 1e-15 || decrease.abs() < 1e-15 {
+                0.5
+            } else {
+                (error - new_error) / decrease
+            };
+            if rho >= 0.75 {
+                radius = radius.max(3.0 * ws.step.norm());
+            } else if (0.0..0.25).contains(&rho) && radius > 1e-5 {
+                radius *= 0.5;
+            } else if rho < 0.0 || rho.is_nan() {
+                // The error grew (or the step is undefined): shrink and retry, down to 1e-5,
+                // then give up on this iteration with a zero step.
+                if radius > 1e-5 {
+                    radius *= 0.5;
+                    continue;
+                }
+                ws.step.fill(0.0);
+                break error;
+            }
+            break new_error;
+        };
+        *x += &ws.step;
+        *iterations += 1;
+        Ok(new_error)
+    })
+}
+
+/// The quadratic model's decrease for `step`: −(gᵀδ + ½ δᵀHδ).
+fn model_decrease(
+    system: &BlockTridiagonal,
+    gradient: &DVector<f64>,
+    step: &DVector<f64>,
+    hessian_times: &mut DVector<f64>,
+) -> f64 {
+    system.multiply(step, hessian_times);
+    -(gradient.dot(step) + 0.5 * step.dot(hessian_times))
+}
+
+/// GTSAM's `ComputeDoglegPoint`: the steepest-descent step cut to the radius, the blend of the
+/// two points on the radius, or the Gauss–Newton step, into `out`.
+fn dogleg_point(radius: f64, steepest: &DVector<f64>, newton: &DVector<f64>, out: &mut DVector<f64>) {
+    let radius_sq = radius * radius;
+    let uu = steepest.norm_squared();
+    let nn = newton.norm_squared();
+    if radius_sq < uu {
+        out.copy_from(steepest);
+        *out *= (radius_sq / uu).sqrt();
+    } else if radius_sq < nn {
+        // τ ∈ [0, 1] with ‖(1 − τ) u + τ n‖ = radius.
+        let un = steepest.dot(newton);
+        let a = uu - 2.0 * un + nn;
+        let b = 2.0 * (un - uu);
+        let c = uu - radius_sq;
+        let root = (b * b - 4.0 * a * c).sqrt();
+        let tau1 = (-b + root) / (2.0 * a);
+        let tau = if (0.0..=1.0).contains(&tau1) {
+            tau1
+        } else {
+            (-b - root) / (2.0 * a)
+        };
+        out.copy_from(steepest);
+        *out *= 1.0 - tau;
+        out.axpy(tau, newton, 1.0);
+    } else {
+        out.copy_from(newton);
+    }
+}

@@ -1,0 +1,287 @@
+//! The Rust factors (`clamp::factors`): every factor's Jacobians against central differences of
+//! its error, and (feature `gtsam`) every factor's error, Jacobians and cost against the C++
+//! factor's through the bridge, on random states of arms and point robots in spatial and planar
+//! fields.
+
+mod common;
+
+use clamp::factors::{evaluate_all, FactorModel, Scratch};
+use clamp::problem::{
+    Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior,
+    ObstacleSdf, ObstacleSdfGp, Problem, StateVariable, VelocityLimit, WorkspacePositionPrior,
+    WorkspaceStatePrior,
+};
+use clamp::robot::builtin::builtin;
+use clamp::scene::field::{Field, PlanarSdf, SignedDistanceField};
+use clamp::trajectory::Trajectory;
+use common::{central_difference, Lcg};
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+use std::sync::Arc;
+
+const INTERVALS: usize = 3;
+const DT: f64 = 0.2;
+
+/// The signed distance to a ball (centre `c`, radius `r`) sampled on a grid that covers only
+/// part of the robot's reach, so that some spheres fall outside it.
+fn ball_field(c: Vector3<f64>, r: f64) -> Field {
+    let (origin, cell, dims) = (Vector3::new(-0.3, -0.7, -0.3), 0.05, [27, 29, 27]);
+    let mut data = Vec::with_capacity(dims.iter().product());
+    for k in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                let p = origin + Vector3::new(i as f64, j as f64, k as f64) * cell;
+                data.push((p - c).norm() - r);
+            }
+        }
+    }
+    Field::Spatial(SignedDistanceField::new(origin, cell, dims, data).unwrap())
+}
+
+/// The planar version: a disc.
+fn disc_field(c: Vector2<f64>, r: f64) -> Field {
+    let (origin, cell, dims) = (Vector2::new(-0.6, -0.9), 0.05, [29, 31]);
+    let mut data = Vec::with_capacity(dims.iter().product());
+    for j in 0..dims[1] {
+        for i in 0..dims[0] {
+            let p = origin + Vector2::new(i as f64, j as f64) * cell;
+            data.push((p - c).norm() - r);
+        }
+    }
+    Field::Planar(PlanarSdf::new(origin, cell, dims, data).unwrap())
+}
+
+/// A problem with every factor kind of SPEC §5 for built-in robot `name`.
+fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
+    let robot = Arc::new(builtin(name).unwrap());
+    let (n, k) = (robot.dof(), robot.workspace_dim());
+    let field = if k == 3 {
+        ball_field(Vector3::new(0.3, 0.1, 0.35), 0.25)
+    } else {
+        disc_field(Vector2::new(0.3, 0.2), 0.25)
+    };
+    let mut p = Problem::for_robot(robot, INTERVALS, DT).unwrap();
+    p.set_field(Arc::new(field)).unwrap();
+    let qc = rng.spd(n);
+    let mut add = |f: Factor| p.add(f).unwrap();
+    for (state, variable) in [
+        (0, StateVariable::Position),
+        (INTERVALS, StateVariable::Velocity),
+    ] {
+        add(Factor::JointPrior(JointPrior {
+            state,
+            variable,
+            mean: rng.vector(n, -1.0, 1.0),
+            sigma: 0.01,
+        }));
+    }
+    for i in 0..INTERVALS {
+        add(Factor::GaussianProcessPriorLinear(
+            GaussianProcessPriorLinear {
+                from_state: i,
+                qc: qc.clone(),
+            },
+        ));
+        add(Factor::LearnedWorkspacePrior(LearnedWorkspacePrior {
+            from_state: i,
+            phi: DMatrix::from_fn(2 * k, 2 * k, |_, _| rng.uniform(-1.0, 1.0)),
+            u: rng.vector(2 * k, -0.2, 0.2),
+            q: rng.spd(2 * k) * 0.01,
+        }));
+        add(Factor::ObstacleSdfGp(ObstacleSdfGp {
+            from_state: i,
+            tau: DT * rng.uniform(0.1, 0.9),
+            epsilon: 0.1,
+            cost_sigma: 0.05,
+            qc: qc.clone(),
+        }));
+    }
+    add(Factor::WorkspaceStatePrior(WorkspaceStatePrior {
+        state: 0,
+        mean: rng.vector(2 * k, -0.5, 0.5),
+        covariance: rng.spd(2 * k) * 0.1,
+    }));
+    add(Factor::WorkspacePositionPrior(WorkspacePositionPrior {
+        state: INTERVALS,
+        target: rng.vector(k, -0.5, 0.5),
+        sigma: 1e-3,
+    }));
+    for state in 0..=INTERVALS {
+        // Limits narrower than the sampled values, so every hinge branch occurs.
+        add(Factor::JointLimit(JointLimit {
+            state,
+            lower: rng.vector(n, -1.2, -0.4),
+            upper: rng.vector(n, 0.4, 1.2),
+            threshold: rng.vector(n, 0.0, 0.2),
+            sigma: 0.1,
+        }));
+        add(Factor::VelocityLimit(VelocityLimit {
+            state,
+            limit: rng.vector(n, 0.5, 1.5),
+            threshold: rng.vector(n, 0.0, 0.2),
+            sigma: 0.1,
+        }));
+        add(Factor::ObstacleSdf(ObstacleSdf {
+            state,
+            epsilon: 0.1,
+            cost_sigma: 0.05,
+        }));
+    }
+    p
+}
+
+fn random_trajectory(p: &Problem, rng: &mut Lcg) -> Trajectory {
+    let n = p.dof();
+    let states = p.num_states();
+    Trajectory::new(
+        p.delta_t(),
+        (0..states).map(|_| rng.vector(n, -1.5, 1.5)).collect(),
+        (0..states).map(|_| rng.vector(n, -2.0, 2.0)).collect(),
+    )
+    .unwrap()
+}
+
+const ROBOTS: [&str; 6] = ["wam", "jaco2", "planar-2link", "planar-3link", "point2d", "point3d"];
+
+/// The value of variable `v` (key order) of `factor` in `t`, as a vector.
+fn variable(t: &Trajectory, model: &FactorModel, v: usize) -> DVector<f64> {
+    let var = model.variables()[v];
+    match var.kind {
+        StateVariable::Position => t.positions[var.state].clone(),
+        StateVariable::Velocity => t.velocities[var.state].clone(),
+    }
+}
+
+#[test]
+fn every_rust_factor_s_jacobians_match_central_differences() {
+    let mut rng = Lcg::new(11);
+    let mut active_obstacles = 0;
+    for name in ROBOTS {
+        let problem = every_factor(name, &mut rng);
+        let scratch = std::cell::RefCell::new(Scratch::new(&problem));
+        for _ in 0..3 {
+            let t = random_trajectory(&problem, &mut rng);
+            let evaluations = evaluate_all(&problem, &t).unwrap();
+            for (index, eval) in evaluations.iter().enumerate() {
+                let model = FactorModel::new(&problem, index).unwrap();
+                if model.kind().starts_with("Obstacle") {
+                    active_obstacles += eval.error.iter().filter(|e| **e > 0.0).count();
+                }
+                let values: Vec<DVector<f64>> = (0..model.variables().len())
+                    .map(|v| variable(&t, &model, v))
+                    .collect();
+                for v in 0..values.len() {
+                    let numeric = central_difference(
+                        |x| {
+                            let mut vals = values.clone();
+                            vals[v] = x.clone();
+                            let slices: Vec<&[f64]> = vals.iter().map(|x| x.as_slice()).collect();
+                            let mut e = DVector::zeros(model.dim());
+                            model
+                                .evaluate(&slices, &mut e, None, &mut scratch.borrow_mut())
+                                .unwrap();
+                            e
+                        },
+                        &values[v],
+                        1e-6,
+                    );
+                    let analytic = &eval.jacobians[v];
+                    let worst = (analytic - &numeric).amax();
+                    assert!(
+                        worst < 1e-6 * analytic.amax().max(1.0),
+                        "{name}, factor {index} ({}), variable {v}: Jacobian off by {worst}\n\
+                         analytic {analytic}numeric {numeric}",
+                        model.kind()
+                    );
+                }
+            }
+        }
+    }
+    // The obstacle hinges must actually have been exercised.
+    assert!(active_obstacles > 20, "{active_obstacles} active obstacle errors");
+}
+
+#[test]
+fn obstacle_spheres_outside_the_grid_cost_nothing() {
+    let mut rng = Lcg::new(3);
+    let problem = every_factor("wam", &mut rng);
+    // Far outside the 1.3 m grid: every sphere is out of range.
+    let t = random_trajectory(&problem, &mut rng);
+    let robot = problem.robot().unwrap();
+    let far = clamp::robot::RobotModel::new(
+        "far",
+        nalgebra::Isometry3::translation(10.0, 0.0, 0.0) * *robot.base(),
+        robot.joints().to_vec(),
+        robot.spheres().to_vec(),
+        robot.end_effector().clone(),
+        None,
+        3,
+    )
+    .unwrap();
+    let mut moved = Problem::for_robot(Arc::new(far), INTERVALS, DT).unwrap();
+    moved.set_field(problem.field().unwrap().clone()).unwrap();
+    for f in problem.factors() {
+        if matches!(f, Factor::ObstacleSdf(_) | Factor::ObstacleSdfGp(_)) {
+            moved.add(f.clone()).unwrap();
+        }
+    }
+    for eval in evaluate_all(&moved, &t).unwrap() {
+        assert_eq!(eval.cost, 0.0);
+        assert!(eval.jacobians.iter().all(|j| j.amax() == 0.0));
+    }
+}
+
+#[test]
+fn mismatched_buffers_are_errors_not_panics() {
+    let mut rng = Lcg::new(5);
+    let problem = every_factor("point2d", &mut rng);
+    let model = FactorModel::new(&problem, 2).unwrap();
+    let mut scratch = Scratch::new(&problem);
+    let q = [0.0, 0.0];
+    let mut e = DVector::zeros(model.dim());
+    let err = model
+        .evaluate(&[&q[..]], &mut e, None, &mut scratch)
+        .unwrap_err();
+    assert!(err.to_string().contains("values given for 4 variables"), "{err}");
+    let short = [0.0];
+    let err = model
+        .evaluate(&[&q[..], &q[..], &short[..], &q[..]], &mut e, None, &mut scratch)
+        .unwrap_err();
+    assert!(err.to_string().contains("expected 2"), "{err}");
+    assert!(FactorModel::new(&problem, 999).is_err());
+}
+
+#[cfg(feature = "gtsam")]
+#[test]
+fn every_rust_factor_equals_the_cpp_factor() {
+    let mut rng = Lcg::new(29);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
+    let mut compared = std::collections::BTreeSet::new();
+    for name in ROBOTS {
+        let problem = every_factor(name, &mut rng);
+        for _ in 0..3 {
+            let t = random_trajectory(&problem, &mut rng);
+            let rust = evaluate_all(&problem, &t).unwrap();
+            let cpp = clamp::solver::gtsam::evaluate_factors(&problem, &t).unwrap();
+            assert_eq!(rust.len(), cpp.len());
+            for (index, (r, c)) in rust.iter().zip(&cpp).enumerate() {
+                let kind = problem.factors()[index].kind();
+                compared.insert(kind);
+                let what = format!("{name}, factor {index} ({kind})");
+                assert_eq!(r.error.len(), c.error.len(), "{what}");
+                for (a, b) in r.error.iter().zip(c.error.iter()) {
+                    assert!(close(*a, *b), "{what}: error {} vs C++ {}", r.error, c.error);
+                }
+                assert!(close(r.cost, c.cost), "{what}: cost {} vs {}", r.cost, c.cost);
+                assert_eq!(r.jacobians.len(), c.jacobians.len(), "{what}");
+                for (v, (a, b)) in r.jacobians.iter().zip(&c.jacobians).enumerate() {
+                    assert_eq!(a.shape(), b.shape(), "{what}, variable {v}");
+                    assert!(
+                        a.iter().zip(b.iter()).all(|(x, y)| close(*x, *y)),
+                        "{what}, variable {v}: {a} vs C++ {b}"
+                    );
+                }
+            }
+        }
+    }
+    assert_eq!(compared.len(), 10, "{compared:?}");
+}
