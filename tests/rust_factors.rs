@@ -61,7 +61,10 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
     };
     let mut p = Problem::for_robot(robot, INTERVALS, DT).unwrap();
     p.set_field(Arc::new(field)).unwrap();
-    let qc = rng.spd(n);
+    // Tiny covariances on the point robots: GTSAM's "smart" noise constructor would take them
+    // for diagonal (every off-diagonal entry within 1e-9 of zero), which the C++ factors must not.
+    let scale = if name.starts_with("point") { 1e-9 } else { 1.0 };
+    let qc = rng.spd(n) * scale;
     let mut add = |f: Factor| p.add(f).unwrap();
     for (state, variable) in [
         (0, StateVariable::Position),
@@ -85,7 +88,7 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
             from_state: i,
             phi: DMatrix::from_fn(2 * k, 2 * k, |_, _| rng.uniform(-1.0, 1.0)),
             u: rng.vector(2 * k, -0.2, 0.2),
-            q: rng.spd(2 * k) * 0.01,
+            q: rng.spd(2 * k) * (0.01 * scale),
         }));
         add(Factor::ObstacleSdfGp(ObstacleSdfGp {
             from_state: i,
@@ -98,7 +101,7 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
     add(Factor::WorkspaceStatePrior(WorkspaceStatePrior {
         state: 0,
         mean: rng.vector(2 * k, -0.5, 0.5),
-        covariance: rng.spd(2 * k) * 0.1,
+        covariance: rng.spd(2 * k) * (0.1 * scale),
     }));
     add(Factor::WorkspacePositionPrior(WorkspacePositionPrior {
         state: INTERVALS,

@@ -24,7 +24,10 @@ double checkedDeltaT(double delta_t) {
 
 gtsam::SharedNoiseModel priorNoise(const Matrix& Qc, double delta_t) {
   checkQc(Qc, 0, "GaussianProcessPriorLinear");
-  return gtsam::noiseModel::Gaussian::Covariance(calcQ(Qc, checkedDeltaT(delta_t)));
+  // Not GTSAM's "smart" constructor: it takes any covariance whose off-diagonal entries are all
+  // within 1e-9 of zero for diagonal and drops them, which for a small Qc or Δt loses Q's
+  // correlations.
+  return gtsam::noiseModel::Gaussian::Covariance(calcQ(Qc, checkedDeltaT(delta_t)), false);
 }
 
 void checkDims(const Vector& v, size_t dof, const char* name) {

@@ -91,7 +91,7 @@ pub fn solve(
 struct Linearized {
     error: DVector<f64>,
     jacobians: Vec<DMatrix<f64>>,
-    /// A δ + r, for the linear model's error.
+    /// A δ + r for the linear model's error, or W e at a trial point (see `Graph::evaluate`).
     residual: DVector<f64>,
     /// Where each variable starts in the flat vector of values.
     offsets: Vec<usize>,
@@ -163,8 +163,9 @@ impl Graph {
         Ok(Trajectory::new(delta_t, part(0), part(n))?)
     }
 
-    /// Evaluates factor `f` at `x` into its buffer: the whitened error, and with `jacobians`
-    /// the whitened Jacobians; returns ½‖r‖².
+    /// Evaluates factor `f` at `x`; returns ½‖r‖². With `jacobians` it is a linearisation:
+    /// the whitened error and Jacobians go into the buffer's `error` and `jacobians`. Without,
+    /// the error goes into `residual`, so trying steps leaves the linearisation intact.
     fn evaluate(&mut self, f: usize, x: &DVector<f64>, jacobians: bool) -> Result<f64, SolverError> {
         let n = self.dof;
         let model = &self.factors[f];
@@ -173,18 +174,21 @@ impl Graph {
         for (v, &offset) in values.iter_mut().zip(&buffer.offsets) {
             *v = &x.as_slice()[offset..offset + n];
         }
-        let count = buffer.offsets.len();
-        let jac = if jacobians {
-            Some(&mut buffer.jacobians[..])
-        } else {
-            None
-        };
-        model.evaluate(&values[..count], &mut buffer.error, jac, &mut self.scratch)?;
+        let values = &values[..buffer.offsets.len()];
+        if !jacobians {
+            model.evaluate(values, &mut buffer.residual, None, &mut self.scratch)?;
+            model.noise().whiten(&mut buffer.residual);
+            return Ok(0.5 * buffer.residual.norm_squared());
+        }
+        model.evaluate(
+            values,
+            &mut buffer.error,
+            Some(&mut buffer.jacobians),
+            &mut self.scratch,
+        )?;
         model.noise().whiten(&mut buffer.error);
-        if jacobians {
-            for j in &mut buffer.jacobians {
-                model.noise().whiten_matrix(j);
-            }
+        for j in &mut buffer.jacobians {
+            model.noise().whiten_matrix(j);
         }
         Ok(0.5 * buffer.error.norm_squared())
     }

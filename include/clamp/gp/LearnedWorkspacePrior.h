@@ -67,7 +67,10 @@ class LearnedWorkspacePrior
           "LearnedWorkspacePrior: Phi, u and Q must match the robot's workspace state (2k)");
     if (!Phi.allFinite() || !u.allFinite()) throw std::invalid_argument("LearnedWorkspacePrior: non-finite Phi or u");
     if (Q.llt().info() != Eigen::Success) throw std::invalid_argument("LearnedWorkspacePrior: Q must be positive definite");
-    return gtsam::noiseModel::Gaussian::Covariance(Q);
+    // smart = false: GTSAM's smart constructor takes a covariance whose off-diagonal entries are
+    // all within 1e-9 of zero for diagonal and drops them; learned Q_i are often that small
+    // (entries ~1e-11 on box closing), and dropping their correlations changes the cost 3-fold.
+    return gtsam::noiseModel::Gaussian::Covariance(Q, false);
   }
 
   std::shared_ptr<const RobotModel> robot_;

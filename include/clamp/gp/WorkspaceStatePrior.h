@@ -49,7 +49,9 @@ class WorkspaceStatePrior : public gtsam::NoiseModelFactor2<gtsam::Vector, gtsam
       throw std::invalid_argument("WorkspaceStatePrior: mu and Q must match the robot's workspace state (2k)");
     if (!mu.allFinite()) throw std::invalid_argument("WorkspaceStatePrior: non-finite mu");
     if (Q.llt().info() != Eigen::Success) throw std::invalid_argument("WorkspaceStatePrior: Q must be positive definite");
-    return gtsam::noiseModel::Gaussian::Covariance(Q);
+    // smart = false: GTSAM's smart constructor would take Q₀ for diagonal whenever its
+    // off-diagonal entries are all within 1e-9 of zero, as learned covariances often are.
+    return gtsam::noiseModel::Gaussian::Covariance(Q, false);
   }
 
   std::shared_ptr<const RobotModel> robot_;
