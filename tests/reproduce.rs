@@ -289,3 +289,41 @@ fn the_new_obstacle_pushes_the_reproduction_away() {
     );
     assert!(report["errors"]["ObstacleSDFFactor"].as_f64().is_some());
 }
+
+#[test]
+fn the_rust_and_gtsam_backends_reproduce_box_closing_alike() {
+    // CLAMP's JACO2 reproduction without and with the new obstacle, solved by both backends
+    // (--cross-check). With the obstacle LM runs to its 500-iteration limit, too slow for a
+    // debug build; 150 iterations still walk both backends through the obstacle's push.
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/scenes/box_closing_obstacle.json")
+        .display()
+        .to_string();
+    let jaco2 = [
+        "--robot",
+        "jaco2",
+        "--start-pos",
+        NEW_START,
+        "--seed-conf=-1.24,2.70,5.26,-1.10,-0.09,-1.83",
+        "--backend",
+        "rust",
+        "--cross-check",
+    ];
+    let obstacle = ["--scene", scene.as_str(), "--max-iter", "150"];
+    for (name, extra) in [
+        ("jaco2-both", &[][..]),
+        ("jaco2-obstacle-both", &obstacle[..]),
+    ] {
+        let args: Vec<&str> = jaco2.iter().chain(extra).copied().collect();
+        let (_, report) = reproduce(&args, name);
+        assert_eq!(report["backend"], "rust");
+        let c = &report["cross_check"];
+        assert_eq!(c["gtsam_iterations"], c["rust_iterations"], "{name}: {c}");
+        assert!(c["rust_iterations"].as_u64().unwrap() >= 10, "{name}: {c}");
+        assert!(c["max_abs_dq"].as_f64().unwrap() < 1e-5, "{name}: {c}");
+        assert!(
+            c["final_error_relative_difference"].as_f64().unwrap() < 1e-6,
+            "{name}: {c}"
+        );
+    }
+}

@@ -7,57 +7,38 @@ mod common;
 
 use clamp::factors::{evaluate_all, FactorModel, Scratch};
 use clamp::problem::{
-    Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior,
-    ObstacleSdf, ObstacleSdfGp, Problem, StateVariable, VelocityLimit, WorkspacePositionPrior,
+    Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior, ObstacleSdf,
+    ObstacleSdfGp, Problem, StateVariable, VelocityLimit, WorkspacePositionPrior,
     WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
-use clamp::scene::field::{Field, PlanarSdf, SignedDistanceField};
 use clamp::trajectory::Trajectory;
-use common::{central_difference, Lcg};
+use common::{balls_field, central_difference, discs_field, Lcg};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::sync::Arc;
 
 const INTERVALS: usize = 3;
 const DT: f64 = 0.2;
 
-/// The signed distance to a ball (centre `c`, radius `r`) sampled on a grid that covers only
-/// part of the robot's reach, so that some spheres fall outside it.
-fn ball_field(c: Vector3<f64>, r: f64) -> Field {
-    let (origin, cell, dims) = (Vector3::new(-0.3, -0.7, -0.3), 0.05, [27, 29, 27]);
-    let mut data = Vec::with_capacity(dims.iter().product());
-    for k in 0..dims[2] {
-        for j in 0..dims[1] {
-            for i in 0..dims[0] {
-                let p = origin + Vector3::new(i as f64, j as f64, k as f64) * cell;
-                data.push((p - c).norm() - r);
-            }
-        }
-    }
-    Field::Spatial(SignedDistanceField::new(origin, cell, dims, data).unwrap())
-}
-
-/// The planar version: a disc.
-fn disc_field(c: Vector2<f64>, r: f64) -> Field {
-    let (origin, cell, dims) = (Vector2::new(-0.6, -0.9), 0.05, [29, 31]);
-    let mut data = Vec::with_capacity(dims.iter().product());
-    for j in 0..dims[1] {
-        for i in 0..dims[0] {
-            let p = origin + Vector2::new(i as f64, j as f64) * cell;
-            data.push((p - c).norm() - r);
-        }
-    }
-    Field::Planar(PlanarSdf::new(origin, cell, dims, data).unwrap())
-}
-
 /// A problem with every factor kind of SPEC §5 for built-in robot `name`.
 fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
     let robot = Arc::new(builtin(name).unwrap());
     let (n, k) = (robot.dof(), robot.workspace_dim());
+    // Grids that cover only part of the robots' reach, so that some spheres fall outside.
     let field = if k == 3 {
-        ball_field(Vector3::new(0.3, 0.1, 0.35), 0.25)
+        balls_field(
+            &[(Vector3::new(0.3, 0.1, 0.35), 0.25)],
+            Vector3::new(-0.3, -0.7, -0.3),
+            0.05,
+            [27, 29, 27],
+        )
     } else {
-        disc_field(Vector2::new(0.3, 0.2), 0.25)
+        discs_field(
+            &[(Vector2::new(0.3, 0.2), 0.25)],
+            Vector2::new(-0.6, -0.9),
+            0.05,
+            [29, 31],
+        )
     };
     let mut p = Problem::for_robot(robot, INTERVALS, DT).unwrap();
     p.set_field(Arc::new(field)).unwrap();
@@ -143,7 +124,14 @@ fn random_trajectory(p: &Problem, rng: &mut Lcg) -> Trajectory {
     .unwrap()
 }
 
-const ROBOTS: [&str; 6] = ["wam", "jaco2", "planar-2link", "planar-3link", "point2d", "point3d"];
+const ROBOTS: [&str; 6] = [
+    "wam",
+    "jaco2",
+    "planar-2link",
+    "planar-3link",
+    "point2d",
+    "point3d",
+];
 
 /// The value of variable `v` (key order) of `factor` in `t`, as a vector.
 fn variable(t: &Trajectory, model: &FactorModel, v: usize) -> DVector<f64> {
@@ -200,7 +188,10 @@ fn every_rust_factor_s_jacobians_match_central_differences() {
         }
     }
     // The obstacle hinges must actually have been exercised.
-    assert!(active_obstacles > 20, "{active_obstacles} active obstacle errors");
+    assert!(
+        active_obstacles > 20,
+        "{active_obstacles} active obstacle errors"
+    );
 }
 
 #[test]
@@ -244,10 +235,18 @@ fn mismatched_buffers_are_errors_not_panics() {
     let err = model
         .evaluate(&[&q[..]], &mut e, None, &mut scratch)
         .unwrap_err();
-    assert!(err.to_string().contains("values given for 4 variables"), "{err}");
+    assert!(
+        err.to_string().contains("values given for 4 variables"),
+        "{err}"
+    );
     let short = [0.0];
     let err = model
-        .evaluate(&[&q[..], &q[..], &short[..], &q[..]], &mut e, None, &mut scratch)
+        .evaluate(
+            &[&q[..], &q[..], &short[..], &q[..]],
+            &mut e,
+            None,
+            &mut scratch,
+        )
         .unwrap_err();
     assert!(err.to_string().contains("expected 2"), "{err}");
     assert!(FactorModel::new(&problem, 999).is_err());
@@ -272,9 +271,19 @@ fn every_rust_factor_equals_the_cpp_factor() {
                 let what = format!("{name}, factor {index} ({kind})");
                 assert_eq!(r.error.len(), c.error.len(), "{what}");
                 for (a, b) in r.error.iter().zip(c.error.iter()) {
-                    assert!(close(*a, *b), "{what}: error {} vs C++ {}", r.error, c.error);
+                    assert!(
+                        close(*a, *b),
+                        "{what}: error {} vs C++ {}",
+                        r.error,
+                        c.error
+                    );
                 }
-                assert!(close(r.cost, c.cost), "{what}: cost {} vs {}", r.cost, c.cost);
+                assert!(
+                    close(r.cost, c.cost),
+                    "{what}: cost {} vs {}",
+                    r.cost,
+                    c.cost
+                );
                 assert_eq!(r.jacobians.len(), c.jacobians.len(), "{what}");
                 for (v, (a, b)) in r.jacobians.iter().zip(&c.jacobians).enumerate() {
                     assert_eq!(a.shape(), b.shape(), "{what}, variable {v}");

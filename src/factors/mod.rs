@@ -92,7 +92,9 @@ impl Noise {
         let l = flipped.cholesky()?.unpack();
         let u = DMatrix::from_fn(d, d, |i, j| l[(d - 1 - i, d - 1 - j)]);
         let r = u.solve_upper_triangular(&DMatrix::identity(d, d))?;
-        r.iter().all(|v| v.is_finite()).then_some(Noise::Gaussian { r })
+        r.iter()
+            .all(|v| v.is_finite())
+            .then_some(Noise::Gaussian { r })
     }
 
     /// v ← W v.
@@ -243,10 +245,7 @@ impl FactorModel {
                 vec![Variable::position(f.state)],
                 f.target.len(),
                 Noise::isotropic(f.sigma),
-                Model::WorkspacePositionPrior(workspace::WorkspacePositionPrior::new(
-                    robot()?,
-                    f,
-                )),
+                Model::WorkspacePositionPrior(workspace::WorkspacePositionPrior::new(robot()?, f)),
             ),
             Factor::JointLimit(f) => (
                 vec![Variable::position(f.state)],
@@ -361,12 +360,7 @@ impl FactorModel {
             Model::ObstacleSdf(f) => f.dof(),
             Model::ObstacleSdfGp(f) => f.dof(),
         };
-        let bad = |what: String| {
-            Err(FactorError::Values(format!(
-                "{}: {what}",
-                self.kind
-            )))
-        };
+        let bad = |what: String| Err(FactorError::Values(format!("{}: {what}", self.kind)));
         if x.len() != self.variables.len() {
             return bad(format!(
                 "{} values given for {} variables",
@@ -473,9 +467,10 @@ fn workspace_buffers(
 }
 
 fn kinematics_buffer(scratch: &mut Scratch) -> Result<&mut KinematicsScratch, FactorError> {
-    scratch.kinematics.as_mut().ok_or_else(|| {
-        FactorError::Values("scratch was made for a problem without a robot".into())
-    })
+    scratch
+        .kinematics
+        .as_mut()
+        .ok_or_else(|| FactorError::Values("scratch was made for a problem without a robot".into()))
 }
 
 /// A robot handle shared by the robot-based factors.

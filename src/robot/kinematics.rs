@@ -68,11 +68,7 @@ impl KinematicsScratch {
     }
 
     /// The frames of `robot` at `q`, computed into this scratch.
-    pub fn frames_at(
-        &mut self,
-        robot: &RobotModel,
-        q: &[f64],
-    ) -> Result<&ChainFrames, RobotError> {
+    pub fn frames_at(&mut self, robot: &RobotModel, q: &[f64]) -> Result<&ChainFrames, RobotError> {
         robot.frames_into(q, &mut self.frames)?;
         Ok(&self.frames)
     }
@@ -277,9 +273,7 @@ impl RobotModel {
         for i in (0..=link).rev() {
             later += column(i) * qd[i];
             let col = self.angular_axis(frames, i).cross(&later);
-            out.d_q
-                .view_mut((k, i), (k, 1))
-                .copy_from(&col.rows(0, k));
+            out.d_q.view_mut((k, i), (k, 1)).copy_from(&col.rows(0, k));
         }
         let mut earlier = Vector3::zeros();
         for i in 0..=link {

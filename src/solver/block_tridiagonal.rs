@@ -14,7 +14,9 @@ use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
 /// The factorisation met a pivot that is not positive: H + λI is singular or indefinite.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-#[error("the linear system is not positive definite: pivot {pivot:e} at row {row} of block {block}")]
+#[error(
+    "the linear system is not positive definite: pivot {pivot:e} at row {row} of block {block}"
+)]
 pub struct NotPositiveDefinite {
     pub block: usize,
     pub row: usize,

@@ -166,7 +166,12 @@ impl Graph {
     /// Evaluates factor `f` at `x`; returns ½‖r‖². With `jacobians` it is a linearisation:
     /// the whitened error and Jacobians go into the buffer's `error` and `jacobians`. Without,
     /// the error goes into `residual`, so trying steps leaves the linearisation intact.
-    fn evaluate(&mut self, f: usize, x: &DVector<f64>, jacobians: bool) -> Result<f64, SolverError> {
+    fn evaluate(
+        &mut self,
+        f: usize,
+        x: &DVector<f64>,
+        jacobians: bool,
+    ) -> Result<f64, SolverError> {
         let n = self.dof;
         let model = &self.factors[f];
         let buffer = &mut self.buffers[f];
@@ -225,9 +230,7 @@ impl Graph {
             total += self.evaluate(f, x, true)?;
             let buffer = &self.buffers[f];
             for (a, &oa) in buffer.jacobians.iter().zip(&buffer.offsets) {
-                gradient
-                    .rows_mut(oa, n)
-                    .gemv_tr(1.0, a, &buffer.error, 1.0);
+                gradient.rows_mut(oa, n).gemv_tr(1.0, a, &buffer.error, 1.0);
                 let (sa, ra) = (oa / block, oa % block);
                 for (c, &oc) in buffer.jacobians.iter().zip(&buffer.offsets) {
                     let (sc, rc) = (oc / block, oc % block);
@@ -301,10 +304,7 @@ impl Workspace {
     }
 }
 
-fn indeterminant(
-    e: super::block_tridiagonal::NotPositiveDefinite,
-    dof: usize,
-) -> SolverError {
+fn indeterminant(e: super::block_tridiagonal::NotPositiveDefinite, dof: usize) -> SolverError {
     let (key, joint) = if e.row < dof {
         ('x', e.row)
     } else {
@@ -436,12 +436,8 @@ fn dogleg(
 
         let new_error = loop {
             dogleg_point(radius, &ws.steepest, &ws.delta, &mut ws.step);
-            let decrease = model_decrease(
-                &ws.system,
-                &ws.gradient,
-                &ws.step,
-                &mut ws.hessian_times,
-            );
+            let decrease =
+                model_decrease(&ws.system, &ws.gradient, &ws.step, &mut ws.hessian_times);
             ws.trial.copy_from(x);
             ws.trial += &ws.step;
             let new_error = graph.error(&ws.trial)?;
@@ -485,7 +481,12 @@ fn model_decrease(
 
 /// GTSAM's `ComputeDoglegPoint`: the steepest-descent step cut to the radius, the blend of the
 /// two points on the radius, or the Gauss–Newton step, into `out`.
-fn dogleg_point(radius: f64, steepest: &DVector<f64>, newton: &DVector<f64>, out: &mut DVector<f64>) {
+fn dogleg_point(
+    radius: f64,
+    steepest: &DVector<f64>,
+    newton: &DVector<f64>,
+    out: &mut DVector<f64>,
+) {
     let radius_sq = radius * radius;
     let uu = steepest.norm_squared();
     let nn = newton.norm_squared();

@@ -69,3 +69,47 @@ pub fn cubic_hermite(
         / total_time;
     (pos, vel)
 }
+
+/// The signed distance to the nearest of `balls` (centre, radius), sampled on a grid.
+pub fn balls_field(
+    balls: &[(nalgebra::Vector3<f64>, f64)],
+    origin: nalgebra::Vector3<f64>,
+    cell: f64,
+    dims: [usize; 3],
+) -> clamp::scene::field::Field {
+    let mut data = Vec::with_capacity(dims.iter().product());
+    for k in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                let p = origin + nalgebra::Vector3::new(i as f64, j as f64, k as f64) * cell;
+                data.push(nearest(balls.iter().map(|(c, r)| (p - c).norm() - r)));
+            }
+        }
+    }
+    clamp::scene::field::Field::Spatial(
+        clamp::scene::field::SignedDistanceField::new(origin, cell, dims, data).unwrap(),
+    )
+}
+
+/// The planar version: the nearest of `discs`.
+pub fn discs_field(
+    discs: &[(nalgebra::Vector2<f64>, f64)],
+    origin: nalgebra::Vector2<f64>,
+    cell: f64,
+    dims: [usize; 2],
+) -> clamp::scene::field::Field {
+    let mut data = Vec::with_capacity(dims.iter().product());
+    for j in 0..dims[1] {
+        for i in 0..dims[0] {
+            let p = origin + nalgebra::Vector2::new(i as f64, j as f64) * cell;
+            data.push(nearest(discs.iter().map(|(c, r)| (p - c).norm() - r)));
+        }
+    }
+    clamp::scene::field::Field::Planar(
+        clamp::scene::field::PlanarSdf::new(origin, cell, dims, data).unwrap(),
+    )
+}
+
+fn nearest(distances: impl Iterator<Item = f64>) -> f64 {
+    distances.fold(f64::INFINITY, f64::min)
+}
