@@ -179,9 +179,32 @@ pub struct FactorModel {
     model: Model,
 }
 
+/// Constants that many factors share, computed once per [`FactorModel::all`]: GPMP2 puts its
+/// interpolated obstacle factors at the same few τ on every interval, and every GP prior of a
+/// problem usually has the same Qc.
+#[derive(Default)]
+struct Shared {
+    /// (τ, Qc) → the interpolation blocks of an ObstacleSdfGp.
+    interpolations: Vec<(f64, DMatrix<f64>, Arc<[DMatrix<f64>; 4]>)>,
+    /// Qc → the noise of a GaussianProcessPriorLinear.
+    gp_noises: Vec<(DMatrix<f64>, Noise)>,
+}
+
 impl FactorModel {
     /// The evaluable form of factor `index` of `problem`.
     pub fn new(problem: &Problem, index: usize) -> Result<Self, FactorError> {
+        Self::build(problem, index, &mut Shared::default())
+    }
+
+    /// Every factor of `problem`, in order.
+    pub fn all(problem: &Problem) -> Result<Vec<Self>, FactorError> {
+        let mut shared = Shared::default();
+        (0..problem.factors().len())
+            .map(|i| Self::build(problem, i, &mut shared))
+            .collect()
+    }
+
+    fn build(problem: &Problem, index: usize, shared: &mut Shared) -> Result<Self, FactorError> {
         let factor = problem.factors().get(index).ok_or_else(|| {
             FactorError::Values(format!(
                 "factor {index} does not exist; the problem has {}",
@@ -223,12 +246,23 @@ impl FactorModel {
                 Noise::isotropic(p.sigma),
                 Model::JointPrior(joint::JointPrior::new(p)),
             ),
-            Factor::GaussianProcessPriorLinear(g) => (
-                interval(g.from_state),
-                2 * n,
-                gaussian(&crate::gp::process_covariance(&g.qc, problem.delta_t()))?,
-                Model::GpPrior(gp_prior::GpPrior::new(n, problem.delta_t())),
-            ),
+            Factor::GaussianProcessPriorLinear(g) => {
+                let noise = match shared.gp_noises.iter().find(|(qc, _)| *qc == g.qc) {
+                    Some((_, noise)) => noise.clone(),
+                    None => {
+                        let q = crate::gp::process_covariance(&g.qc, problem.delta_t());
+                        let noise = gaussian(&q)?;
+                        shared.gp_noises.push((g.qc.clone(), noise.clone()));
+                        noise
+                    }
+                };
+                (
+                    interval(g.from_state),
+                    2 * n,
+                    noise,
+                    Model::GpPrior(gp_prior::GpPrior::new(n, problem.delta_t())),
+                )
+            }
             Factor::LearnedWorkspacePrior(f) => (
                 interval(f.from_state),
                 f.u.len(),
@@ -269,13 +303,29 @@ impl FactorModel {
                 )
             }
             Factor::ObstacleSdfGp(f) => {
+                let known = shared
+                    .interpolations
+                    .iter()
+                    .find(|(tau, qc, _)| *tau == f.tau && *qc == f.qc);
+                let blocks = match known {
+                    Some((_, _, blocks)) => blocks.clone(),
+                    None => {
+                        let blocks =
+                            obstacle::interpolation_blocks(&f.qc, problem.delta_t(), f.tau)
+                                .map(Arc::new)
+                                .ok_or_else(|| bad("Qc is singular".into()))?;
+                        shared
+                            .interpolations
+                            .push((f.tau, f.qc.clone(), blocks.clone()));
+                        blocks
+                    }
+                };
                 let o = obstacle::ObstacleSdfGp::new(
                     robot()?,
                     field(problem, &bad)?,
-                    f,
-                    problem.delta_t(),
-                )
-                .ok_or_else(|| bad("Qc is singular".into()))?;
+                    f.epsilon,
+                    blocks,
+                );
                 (
                     interval(f.from_state),
                     o.dim(),
@@ -291,13 +341,6 @@ impl FactorModel {
             noise,
             model,
         })
-    }
-
-    /// Every factor of `problem`, in order.
-    pub fn all(problem: &Problem) -> Result<Vec<Self>, FactorError> {
-        (0..problem.factors().len())
-            .map(|i| Self::new(problem, i))
-            .collect()
     }
 
     /// [`crate::problem::Factor::kind`].

@@ -65,30 +65,38 @@ impl ObstacleSdf {
 #[derive(Clone, Debug)]
 pub struct ObstacleSdfGp {
     obstacle: ObstacleSdf,
-    /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂: ∂q(τ)/∂(q1, q̇1, q2, q̇2).
-    blocks: [DMatrix<f64>; 4],
+    /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂: ∂q(τ)/∂(q1, q̇1, q2, q̇2), shared by the factors at the same τ.
+    blocks: Arc<[DMatrix<f64>; 4]>,
+}
+
+/// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂ of GP interpolation at `tau` in an interval of `delta_t` with PSD `qc`;
+/// `None` if Qc is singular.
+pub fn interpolation_blocks(
+    qc: &DMatrix<f64>,
+    delta_t: f64,
+    tau: f64,
+) -> Option<[DMatrix<f64>; 4]> {
+    let n = qc.nrows();
+    let (lambda, psi) = crate::gp::interpolation(qc, delta_t, tau)?;
+    Some([
+        lambda.view((0, 0), (n, n)).into_owned(),
+        lambda.view((0, n), (n, n)).into_owned(),
+        psi.view((0, 0), (n, n)).into_owned(),
+        psi.view((0, n), (n, n)).into_owned(),
+    ])
 }
 
 impl ObstacleSdfGp {
-    /// `None` if the spec's Qc is singular.
     pub fn new(
         robot: Robot,
         field: Arc<Field>,
-        spec: &crate::problem::ObstacleSdfGp,
-        delta_t: f64,
-    ) -> Option<Self> {
-        let n = robot.dof();
-        let (lambda, psi) = crate::gp::interpolation(&spec.qc, delta_t, spec.tau)?;
-        let blocks = [
-            lambda.view((0, 0), (n, n)).into_owned(),
-            lambda.view((0, n), (n, n)).into_owned(),
-            psi.view((0, 0), (n, n)).into_owned(),
-            psi.view((0, n), (n, n)).into_owned(),
-        ];
-        Some(Self {
-            obstacle: ObstacleSdf::new(robot, field, spec.epsilon),
+        epsilon: f64,
+        blocks: Arc<[DMatrix<f64>; 4]>,
+    ) -> Self {
+        Self {
+            obstacle: ObstacleSdf::new(robot, field, epsilon),
             blocks,
-        })
+        }
     }
 
     pub fn dof(&self) -> usize {
@@ -133,7 +141,7 @@ impl ObstacleSdfGp {
             kin,
         )?;
         if let Some(jac) = jacobians {
-            for (j, block) in jac.iter_mut().zip(&self.blocks) {
+            for (j, block) in jac.iter_mut().zip(self.blocks.iter()) {
                 j.gemm(1.0, obstacle_jacobian, block, 0.0);
             }
         }
@@ -158,35 +166,38 @@ fn sphere_errors(
     for (s, sphere) in robot.spheres().iter().enumerate() {
         let center = robot.sphere_center(frames, s);
         let safety = epsilon + sphere.radius;
-        let (distance, gradient, in_range) = query(field, &center);
+        let (distance, in_range) = distance(field, &center);
         if !in_range || distance > safety {
             error[s] = 0.0;
             continue;
         }
         error[s] = safety - distance;
+        // The gradient only where the sphere is in contact: most are not.
         if let Some(h) = jacobian.as_deref_mut() {
+            let g = gradient(field, &center);
             for (i, column) in robot.point_jacobian_columns(frames, sphere.link, &center) {
-                h[(s, i)] = -gradient.dot(&column);
+                h[(s, i)] = -g.dot(&column);
             }
         }
     }
     Ok(())
 }
 
-/// d(c), ∇d(c) as a 3-vector, and whether c was inside the grid.
-fn query(field: &Field, c: &Vector3<f64>) -> (f64, Vector3<f64>, bool) {
+/// d(c) and whether c was inside the grid.
+fn distance(field: &Field, c: &Vector3<f64>) -> (f64, bool) {
     match field {
-        Field::Spatial(f) => {
-            let r = f.query(c);
-            (r.distance, r.gradient, r.in_range)
-        }
+        Field::Spatial(f) => f.query_distance(c),
+        Field::Planar(f) => f.query_distance(&Vector2::new(c.x, c.y)),
+    }
+}
+
+/// ∇d(c) as a 3-vector (a planar field's has no z component).
+fn gradient(field: &Field, c: &Vector3<f64>) -> Vector3<f64> {
+    match field {
+        Field::Spatial(f) => f.query(c).gradient,
         Field::Planar(f) => {
-            let r = f.query(&Vector2::new(c.x, c.y));
-            (
-                r.distance,
-                Vector3::new(r.gradient.x, r.gradient.y, 0.0),
-                r.in_range,
-            )
+            let g = f.query(&Vector2::new(c.x, c.y)).gradient;
+            Vector3::new(g.x, g.y, 0.0)
         }
     }
 }

@@ -239,16 +239,8 @@ impl SignedDistanceField {
     /// Value, gradient and whether `p` was inside; never fails (see the module docs for points
     /// outside). Counts the out-of-range queries.
     pub fn query(&self, p: &Vector3<f64>) -> SdfQuery<3> {
-        let hi = self.upper();
-        let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
-        let (y, cy) = clamp_axis(p.y, self.origin.y, hi.y);
-        let (zz, cz) = clamp_axis(p.z, self.origin.z, hi.z);
-        let (r, c, z) = self.float_index(&Vector3::new(x, y, zz));
+        let ((r, c, z), [cx, cy, cz]) = self.clamped_index(p);
         let g = self.index_gradient(r, c, z);
-        let in_range = !(cx || cy || cz);
-        if !in_range {
-            self.out_of_range.fetch_add(1, Ordering::Relaxed);
-        }
         SdfQuery {
             distance: self.interpolate(r, c, z),
             gradient: Vector3::new(
@@ -256,8 +248,28 @@ impl SignedDistanceField {
                 if cy { 0.0 } else { g[0] / self.cell_size },
                 if cz { 0.0 } else { g[2] / self.cell_size },
             ),
-            in_range,
+            in_range: !(cx || cy || cz),
         }
+    }
+
+    /// The distance and `in_range` of [`query`](Self::query) without the gradient, for callers
+    /// that need the gradient only where the distance is small (the obstacle factors).
+    pub fn query_distance(&self, p: &Vector3<f64>) -> (f64, bool) {
+        let ((r, c, z), clamped) = self.clamped_index(p);
+        (self.interpolate(r, c, z), !clamped.contains(&true))
+    }
+
+    /// The fractional index of `p` clamped into the grid, and which axes were clamped; counts
+    /// the query as out of range if any was.
+    fn clamped_index(&self, p: &Vector3<f64>) -> ((f64, f64, f64), [bool; 3]) {
+        let hi = self.upper();
+        let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
+        let (y, cy) = clamp_axis(p.y, self.origin.y, hi.y);
+        let (z, cz) = clamp_axis(p.z, self.origin.z, hi.z);
+        if cx || cy || cz {
+            self.out_of_range.fetch_add(1, Ordering::Relaxed);
+        }
+        (self.float_index(&Vector3::new(x, y, z)), [cx, cy, cz])
     }
 
     /// How many [`query`](Self::query) calls fell outside the grid since construction or the
@@ -442,23 +454,32 @@ impl PlanarSdf {
 
     /// As [`SignedDistanceField::query`], in 2D.
     pub fn query(&self, p: &Vector2<f64>) -> SdfQuery<2> {
-        let hi = self.upper();
-        let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
-        let (y, cy) = clamp_axis(p.y, self.origin.y, hi.y);
-        let (r, c) = self.float_index(&Vector2::new(x, y));
+        let ((r, c), [cx, cy]) = self.clamped_index(p);
         let g = self.index_gradient(r, c);
-        let in_range = !(cx || cy);
-        if !in_range {
-            self.out_of_range.fetch_add(1, Ordering::Relaxed);
-        }
         SdfQuery {
             distance: self.interpolate(r, c),
             gradient: Vector2::new(
                 if cx { 0.0 } else { g[1] / self.cell_size },
                 if cy { 0.0 } else { g[0] / self.cell_size },
             ),
-            in_range,
+            in_range: !(cx || cy),
         }
+    }
+
+    /// As [`SignedDistanceField::query_distance`], in 2D.
+    pub fn query_distance(&self, p: &Vector2<f64>) -> (f64, bool) {
+        let ((r, c), clamped) = self.clamped_index(p);
+        (self.interpolate(r, c), !clamped.contains(&true))
+    }
+
+    fn clamped_index(&self, p: &Vector2<f64>) -> ((f64, f64), [bool; 2]) {
+        let hi = self.upper();
+        let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
+        let (y, cy) = clamp_axis(p.y, self.origin.y, hi.y);
+        if cx || cy {
+            self.out_of_range.fetch_add(1, Ordering::Relaxed);
+        }
+        (self.float_index(&Vector2::new(x, y)), [cx, cy])
     }
 
     pub fn out_of_range_queries(&self) -> u64 {

@@ -97,12 +97,25 @@ struct Linearized {
     offsets: Vec<usize>,
 }
 
+/// One factor's contribution to the normal equations, in buffers sized for the largest factor.
+struct Stacked {
+    /// [A_1 … A_k] restricted to rows with a derivative.
+    jacobian: DMatrix<f64>,
+    /// r on the same rows.
+    residual: DVector<f64>,
+    /// [A_1 … A_k]ᵀ[A_1 … A_k].
+    outer: DMatrix<f64>,
+    /// [A_1 … A_k]ᵀ r.
+    projected: DVector<f64>,
+}
+
 /// The problem's factors with their buffers.
 struct Graph {
     dof: usize,
     num_states: usize,
     factors: Vec<FactorModel>,
     buffers: Vec<Linearized>,
+    stacked: Stacked,
     scratch: Scratch,
 }
 
@@ -129,11 +142,23 @@ impl Graph {
                     .collect(),
             })
             .collect();
+        let rows = factors.iter().map(FactorModel::dim).max().unwrap_or(0);
+        let cols = n * factors
+            .iter()
+            .map(|f| f.variables().len())
+            .max()
+            .unwrap_or(0);
         Ok(Self {
             dof: n,
             num_states: problem.num_states(),
             factors,
             buffers,
+            stacked: Stacked {
+                jacobian: DMatrix::zeros(rows, cols),
+                residual: DVector::zeros(rows),
+                outer: DMatrix::zeros(cols, cols),
+                projected: DVector::zeros(cols),
+            },
             scratch: Scratch::new(problem),
         })
     }
@@ -229,10 +254,48 @@ impl Graph {
         for f in 0..self.factors.len() {
             total += self.evaluate(f, x, true)?;
             let buffer = &self.buffers[f];
-            for (a, &oa) in buffer.jacobians.iter().zip(&buffer.offsets) {
-                gradient.rows_mut(oa, n).gemv_tr(1.0, a, &buffer.error, 1.0);
+            let Stacked {
+                jacobian,
+                residual,
+                outer,
+                projected,
+            } = &mut self.stacked;
+            // [A_1 … A_k] and r with only the rows that carry a derivative: a row of zeros (a
+            // sphere out of contact, a joint inside its limits) adds nothing to H or g, and
+            // most obstacle rows are such rows.
+            let mut rows = 0;
+            for i in 0..buffer.error.len() {
+                if buffer
+                    .jacobians
+                    .iter()
+                    .all(|a| a.row(i).iter().all(|v| *v == 0.0))
+                {
+                    continue;
+                }
+                for (v, a) in buffer.jacobians.iter().enumerate() {
+                    jacobian
+                        .view_mut((rows, v * n), (1, n))
+                        .copy_from(&a.row(i));
+                }
+                residual[rows] = buffer.error[i];
+                rows += 1;
+            }
+            if rows == 0 {
+                continue;
+            }
+            let cols = buffer.offsets.len() * n;
+            let a = jacobian.view((0, 0), (rows, cols));
+            outer
+                .view_mut((0, 0), (cols, cols))
+                .gemm_tr(1.0, &a, &a, 0.0);
+            projected
+                .rows_mut(0, cols)
+                .gemv_tr(1.0, &a, &residual.rows(0, rows), 0.0);
+            for (va, &oa) in buffer.offsets.iter().enumerate() {
+                let mut g = gradient.rows_mut(oa, n);
+                g += projected.rows(va * n, n);
                 let (sa, ra) = (oa / block, oa % block);
-                for (c, &oc) in buffer.jacobians.iter().zip(&buffer.offsets) {
+                for (vc, &oc) in buffer.offsets.iter().enumerate() {
                     let (sc, rc) = (oc / block, oc % block);
                     // Only the diagonal blocks and the blocks above them are stored.
                     let target = if sc == sa {
@@ -242,7 +305,8 @@ impl Graph {
                     } else {
                         continue;
                     };
-                    target.view_mut((ra, rc), (n, n)).gemm_tr(1.0, a, c, 1.0);
+                    let mut t = target.view_mut((ra, rc), (n, n));
+                    t += outer.view((va * n, vc * n), (n, n));
                 }
             }
         }
