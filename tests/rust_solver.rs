@@ -337,8 +337,12 @@ fn random_planar_point_robot_problems_take_the_same_path_in_both_backends() {
                 )
             })
             .collect();
-        // The grid stops short of the start, so some queries fall outside it.
-        let field = common::discs_field(&discs, Vector2::new(-0.8, -0.8), 0.02, [81, 81]);
+        // The grid stops short of the start, so some queries fall outside it. Its odd origin
+        // and cell size keep the straight-line start off the cell faces: the field's gradient
+        // jumps across a face, so a state on one (as every third state would be on a 0.02 m
+        // grid from −0.8) takes its gradient from whichever cell the last bit of its coordinate
+        // picks, and the backends' different rounding would send them down different paths.
+        let field = common::discs_field(&discs, Vector2::new(-0.8137, -0.8071), 0.0203, [81, 81]);
         let start = Boundary::at_rest(DVector::from_vec(vec![-0.9, rng.uniform(-0.7, 0.7)]));
         let goal = Boundary::at_rest(DVector::from_vec(vec![0.7, rng.uniform(-0.7, 0.7)]));
         let settings = PlanningSettings {

@@ -66,9 +66,32 @@ impl Variable {
 pub enum Noise {
     /// σ·I: W = I/σ.
     Isotropic { inv_sigma: f64 },
-    /// Covariance Σ: W = R, upper triangular with RᵀR = Σ⁻¹. Upper triangular because then
-    /// R v can overwrite v from the top row down, which the solver's hot loop relies on.
-    Gaussian { r: DMatrix<f64> },
+    /// Covariance Σ: W = R, upper triangular with RᵀR = Σ⁻¹.
+    Gaussian(Whitening),
+}
+
+/// The R of a Gaussian noise model. Upper triangular because then R v can overwrite v from the
+/// top row down; stored row by row so that each row's product reads contiguous memory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Whitening {
+    dim: usize,
+    rows: Vec<f64>,
+}
+
+impl Whitening {
+    /// R as a matrix.
+    pub fn matrix(&self) -> DMatrix<f64> {
+        DMatrix::from_row_slice(self.dim, self.dim, &self.rows)
+    }
+
+    /// v ← R v, in place: row i reads only v_j, j ≥ i, not yet overwritten.
+    fn apply(&self, v: &mut [f64]) {
+        let d = self.dim;
+        for i in 0..d {
+            let row = &self.rows[i * d + i..(i + 1) * d];
+            v[i] = row.iter().zip(&v[i..]).map(|(r, x)| r * x).sum();
+        }
+    }
 }
 
 impl Noise {
@@ -92,16 +115,20 @@ impl Noise {
         let l = flipped.cholesky()?.unpack();
         let u = DMatrix::from_fn(d, d, |i, j| l[(d - 1 - i, d - 1 - j)]);
         let r = u.solve_upper_triangular(&DMatrix::identity(d, d))?;
-        r.iter()
-            .all(|v| v.is_finite())
-            .then_some(Noise::Gaussian { r })
+        if r.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        Some(Noise::Gaussian(Whitening {
+            dim: d,
+            rows: r.transpose().as_slice().to_vec(),
+        }))
     }
 
     /// v ← W v.
     pub fn whiten(&self, v: &mut DVector<f64>) {
         match self {
             Noise::Isotropic { inv_sigma } => *v *= *inv_sigma,
-            Noise::Gaussian { r } => whiten_upper(r, v.as_mut_slice()),
+            Noise::Gaussian(r) => r.apply(v.as_mut_slice()),
         }
     }
 
@@ -109,25 +136,13 @@ impl Noise {
     pub fn whiten_matrix(&self, m: &mut DMatrix<f64>) {
         match self {
             Noise::Isotropic { inv_sigma } => *m *= *inv_sigma,
-            Noise::Gaussian { r } => {
+            Noise::Gaussian(r) => {
                 let rows = m.nrows();
                 for column in m.as_mut_slice().chunks_exact_mut(rows) {
-                    whiten_upper(r, column);
+                    r.apply(column);
                 }
             }
         }
-    }
-}
-
-/// v ← R v for upper-triangular R, in place: row i reads only v_j, j ≥ i, not yet overwritten.
-fn whiten_upper(r: &DMatrix<f64>, v: &mut [f64]) {
-    let d = v.len();
-    for i in 0..d {
-        let mut sum = 0.0;
-        for (j, vj) in v.iter().enumerate().skip(i) {
-            sum += r[(i, j)] * vj;
-        }
-        v[i] = sum;
     }
 }
 
@@ -357,6 +372,10 @@ impl FactorModel {
     }
     pub fn noise(&self) -> &Noise {
         &self.noise
+    }
+    /// Whether the Jacobians are the same at every value (the error is linear in the values).
+    pub fn has_constant_jacobians(&self) -> bool {
+        matches!(self.model, Model::JointPrior(_) | Model::GpPrior(_))
     }
 
     /// The unwhitened error at `x` (one slice of n values per variable, in key order) into

@@ -141,8 +141,21 @@ impl ObstacleSdfGp {
             kin,
         )?;
         if let Some(jac) = jacobians {
-            for (j, block) in jac.iter_mut().zip(self.blocks.iter()) {
-                j.gemm(1.0, obstacle_jacobian, block, 0.0);
+            // J_k = H B_k, row by row over the spheres in contact only: the other rows of H are
+            // zero, and most spheres are out of contact.
+            let h = &*obstacle_jacobian;
+            for j in jac.iter_mut() {
+                j.fill(0.0);
+            }
+            for s in 0..h.nrows() {
+                if h.row(s).iter().all(|v| *v == 0.0) {
+                    continue;
+                }
+                for (j, block) in jac.iter_mut().zip(self.blocks.iter()) {
+                    for (c, column) in block.as_slice().chunks_exact(n).enumerate() {
+                        j[(s, c)] = (0..n).map(|i| h[(s, i)] * column[i]).sum();
+                    }
+                }
             }
         }
         Ok(())

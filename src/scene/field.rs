@@ -41,13 +41,12 @@ pub struct OutOfRange;
 /// [0, n − 2] (NaN → 0), as `lowerNode` in the C++.
 #[inline]
 fn lower_node(t: f64, n: usize) -> usize {
-    let f = t.floor();
-    if !(f >= 0.0) {
+    // Truncation is ⌊t⌋ for t ≥ 0, and below 0 (or NaN) the node is 0 either way. `floor` is a
+    // libm call on baseline x86-64, a fifth of the time of a query.
+    if !(t >= 0.0) {
         0
-    } else if f > (n - 2) as f64 {
-        n - 2
     } else {
-        f as usize
+        (t as usize).min(n - 2)
     }
 }
 

@@ -30,6 +30,9 @@ pub struct BlockTridiagonal {
     upper: Vec<DMatrix<f64>>,
     /// L_i after [`Self::factor`] (lower triangle; the strict upper triangle is zero).
     chol: Vec<DMatrix<f64>>,
+    /// 1 / diag(L_i): the substitutions multiply by these, as a division per row would leave
+    /// them waiting on the divider.
+    inv_diag: Vec<Vec<f64>>,
     /// Y_i = L_i⁻¹ B_i after [`Self::factor`].
     coupling: Vec<DMatrix<f64>>,
     factored: bool,
@@ -45,6 +48,7 @@ impl BlockTridiagonal {
             diagonal: zeros(blocks),
             upper: zeros(off),
             chol: zeros(blocks),
+            inv_diag: vec![vec![0.0; size]; blocks],
             coupling: zeros(off),
             factored: false,
         }
@@ -97,10 +101,10 @@ impl BlockTridiagonal {
                 l[(j, j)] += damping;
             }
             if i > 0 {
-                let y = &self.coupling[i - 1];
-                l.gemm_tr(-1.0, y, y, 1.0);
+                subtract_gram(l, &self.coupling[i - 1]);
             }
-            cholesky_in_place(l).map_err(|(row, pivot)| NotPositiveDefinite {
+            let inv = &mut self.inv_diag[i];
+            cholesky_in_place(l, inv).map_err(|(row, pivot)| NotPositiveDefinite {
                 block: i,
                 row,
                 pivot,
@@ -108,8 +112,7 @@ impl BlockTridiagonal {
             if i + 1 < blocks {
                 let y = &mut self.coupling[i];
                 y.copy_from(&self.upper[i]);
-                // L_i has a positive diagonal, so the triangular solve cannot fail.
-                l.solve_lower_triangular_mut(y);
+                forward_substitute_columns(l, inv, y);
             }
         }
         self.factored = true;
@@ -126,21 +129,32 @@ impl BlockTridiagonal {
         let data = x.as_mut_slice();
         for i in 0..self.blocks() {
             let (done, rest) = data.split_at_mut(i * b);
-            let mut zi = DVectorViewMut::from_slice(&mut rest[..b], b);
+            let zi = &mut rest[..b];
             if i > 0 {
-                let prev = DVectorView::from_slice(&done[(i - 1) * b..], b);
-                zi.gemv_tr(-1.0, &self.coupling[i - 1], &prev, 1.0);
+                // z_i −= Y_{i−1}ᵀ z_{i−1}: row j of Yᵀ is column j of Y.
+                let prev = &done[(i - 1) * b..];
+                for (z, column) in zi
+                    .iter_mut()
+                    .zip(self.coupling[i - 1].as_slice().chunks_exact(b))
+                {
+                    *z -= dot(column, prev);
+                }
             }
-            self.chol[i].solve_lower_triangular_mut(&mut zi);
+            forward_substitute(&self.chol[i], &self.inv_diag[i], zi);
         }
         for i in (0..self.blocks()).rev() {
             let (head, later) = data.split_at_mut((i + 1) * b);
-            let mut xi = DVectorViewMut::from_slice(&mut head[i * b..], b);
+            let xi = &mut head[i * b..];
             if i + 1 < self.blocks() {
-                let next = DVectorView::from_slice(&later[..b], b);
-                xi.gemv(-1.0, &self.coupling[i], &next, 1.0);
+                // x_i −= Y_i x_{i+1}, column by column of Y_i.
+                let next = &later[..b];
+                for (column, &v) in self.coupling[i].as_slice().chunks_exact(b).zip(next) {
+                    for (x, y) in xi.iter_mut().zip(column) {
+                        *x -= y * v;
+                    }
+                }
             }
-            self.chol[i].tr_solve_lower_triangular_mut(&mut xi);
+            backward_substitute_transposed(&self.chol[i], &self.inv_diag[i], xi);
         }
         true
     }
@@ -166,35 +180,121 @@ impl BlockTridiagonal {
     }
 }
 
-/// A ← L with A = L Lᵀ (lower triangle; the strict upper triangle is zeroed). Fails with the
-/// row and value of the first pivot that is not positive and finite, as Eigen's LLT (which
-/// GTSAM's elimination uses) fails on a pivot ≤ 0.
-fn cholesky_in_place(a: &mut DMatrix<f64>) -> Result<(), (usize, f64)> {
+/// A ← L with A = L Lᵀ (lower triangle; the strict upper triangle is zeroed), and `inv` ← 1 /
+/// diag(L). Fails with the row and value of the first pivot that is not positive and finite, as
+/// Eigen's LLT (which GTSAM's elimination uses) fails on a pivot ≤ 0.
+fn cholesky_in_place(a: &mut DMatrix<f64>, inv: &mut [f64]) -> Result<(), (usize, f64)> {
     let n = a.nrows();
-    // Column by column (left-looking), so the inner loops run down contiguous columns.
+    let data = a.as_mut_slice();
+    // Column by column (left-looking): column j −= L[j, k] · column k for k < j, each a run
+    // down contiguous memory.
     for j in 0..n {
+        let (done, rest) = data.split_at_mut(j * n);
+        let column = &mut rest[..n];
         for k in 0..j {
-            let ljk = a[(j, k)];
+            let lk = &done[k * n..(k + 1) * n];
+            let ljk = lk[j];
             if ljk != 0.0 {
-                for i in j..n {
-                    a[(i, j)] -= a[(i, k)] * ljk;
+                for (c, l) in column[j..].iter_mut().zip(&lk[j..]) {
+                    *c -= l * ljk;
                 }
             }
         }
-        let pivot = a[(j, j)];
+        let pivot = column[j];
         if !(pivot > 0.0 && pivot.is_finite()) {
             return Err((j, pivot));
         }
         let ljj = pivot.sqrt();
-        a[(j, j)] = ljj;
-        for i in j + 1..n {
-            a[(i, j)] /= ljj;
+        column[j] = ljj;
+        inv[j] = 1.0 / ljj;
+        for c in &mut column[j + 1..] {
+            *c *= inv[j];
         }
-        for i in 0..j {
-            a[(i, j)] = 0.0;
-        }
+        column[..j].fill(0.0);
     }
     Ok(())
+}
+
+/// A ← A − YᵀY for symmetric A (both triangles).
+fn subtract_gram(a: &mut DMatrix<f64>, y: &DMatrix<f64>) {
+    let n = a.nrows();
+    let yd = y.as_slice();
+    let ad = a.as_mut_slice();
+    for j in 0..n {
+        let yj = &yd[j * n..(j + 1) * n];
+        for k in j..n {
+            let g = dot(yj, &yd[k * n..(k + 1) * n]);
+            ad[j * n + k] -= g;
+            if k != j {
+                ad[k * n + j] -= g;
+            }
+        }
+    }
+}
+
+/// v ← L⁻¹ v for lower-triangular L, `inv` = 1 / diag(L), column-oriented.
+fn forward_substitute(l: &DMatrix<f64>, inv: &[f64], v: &mut [f64]) {
+    let n = v.len();
+    let data = l.as_slice();
+    for k in 0..n {
+        let column = &data[k * n..(k + 1) * n];
+        v[k] *= inv[k];
+        let vk = v[k];
+        if vk != 0.0 {
+            for (x, lk) in v[k + 1..].iter_mut().zip(&column[k + 1..]) {
+                *x -= lk * vk;
+            }
+        }
+    }
+}
+
+/// Y ← L⁻¹ Y, all columns at once: step k of every column's substitution is independent of
+/// the other columns', so interleaving them keeps the processor busy where one column alone
+/// would wait on each step.
+fn forward_substitute_columns(l: &DMatrix<f64>, inv: &[f64], y: &mut DMatrix<f64>) {
+    let n = l.nrows();
+    let data = l.as_slice();
+    for k in 0..n {
+        let lk = &data[k * n + k + 1..(k + 1) * n];
+        for column in y.as_mut_slice().chunks_exact_mut(n) {
+            let ykc = column[k] * inv[k];
+            column[k] = ykc;
+            if ykc != 0.0 {
+                for (x, l) in column[k + 1..].iter_mut().zip(lk) {
+                    *x -= l * ykc;
+                }
+            }
+        }
+    }
+}
+
+/// v ← L⁻ᵀ v for lower-triangular L, `inv` = 1 / diag(L): row k of Lᵀ is column k of L.
+fn backward_substitute_transposed(l: &DMatrix<f64>, inv: &[f64], v: &mut [f64]) {
+    let n = v.len();
+    let data = l.as_slice();
+    for k in (0..n).rev() {
+        let column = &data[k * n..(k + 1) * n];
+        v[k] = (v[k] - dot(&column[k + 1..], &v[k + 1..])) * inv[k];
+    }
+}
+
+/// aᵀb with four partial sums: a single running sum makes every add wait for the last, which
+/// for blocks this small is most of the time spent.
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail: f64 = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    let mut sums = [0.0; 4];
+    for (x, y) in a4.zip(b4) {
+        for k in 0..4 {
+            sums[k] += x[k] * y[k];
+        }
+    }
+    (sums[0] + sums[1]) + (sums[2] + sums[3]) + tail
 }
 
 #[cfg(test)]

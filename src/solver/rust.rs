@@ -95,14 +95,16 @@ struct Linearized {
     residual: DVector<f64>,
     /// Where each variable starts in the flat vector of values.
     offsets: Vec<usize>,
+    /// For a factor whose Jacobians do not depend on the values (the GP and joint priors):
+    /// [A_1 … A_k]ᵀ[A_1 … A_k], and whether it and `jacobians` have been computed, so later
+    /// linearisations only evaluate the error.
+    constant: Option<(DMatrix<f64>, bool)>,
 }
 
 /// One factor's contribution to the normal equations, in buffers sized for the largest factor.
 struct Stacked {
-    /// [A_1 … A_k] restricted to rows with a derivative.
-    jacobian: DMatrix<f64>,
-    /// r on the same rows.
-    residual: DVector<f64>,
+    /// One row of [A_1 … A_k].
+    row: DVector<f64>,
     /// [A_1 … A_k]ᵀ[A_1 … A_k].
     outer: DMatrix<f64>,
     /// [A_1 … A_k]ᵀ r.
@@ -140,9 +142,12 @@ impl Graph {
                             }
                     })
                     .collect(),
+                constant: f.has_constant_jacobians().then(|| {
+                    let cols = n * f.variables().len();
+                    (DMatrix::zeros(cols, cols), false)
+                }),
             })
             .collect();
-        let rows = factors.iter().map(FactorModel::dim).max().unwrap_or(0);
         let cols = n * factors
             .iter()
             .map(|f| f.variables().len())
@@ -154,8 +159,7 @@ impl Graph {
             factors,
             buffers,
             stacked: Stacked {
-                jacobian: DMatrix::zeros(rows, cols),
-                residual: DVector::zeros(rows),
+                row: DVector::zeros(cols),
                 outer: DMatrix::zeros(cols, cols),
                 projected: DVector::zeros(cols),
             },
@@ -210,6 +214,11 @@ impl Graph {
             model.noise().whiten(&mut buffer.residual);
             return Ok(0.5 * buffer.residual.norm_squared());
         }
+        if let Some((_, true)) = buffer.constant {
+            model.evaluate(values, &mut buffer.error, None, &mut self.scratch)?;
+            model.noise().whiten(&mut buffer.error);
+            return Ok(0.5 * buffer.error.norm_squared());
+        }
         model.evaluate(
             values,
             &mut buffer.error,
@@ -255,42 +264,67 @@ impl Graph {
             total += self.evaluate(f, x, true)?;
             let buffer = &self.buffers[f];
             let Stacked {
-                jacobian,
-                residual,
+                row,
                 outer,
                 projected,
             } = &mut self.stacked;
-            // [A_1 … A_k] and r with only the rows that carry a derivative: a row of zeros (a
-            // sphere out of contact, a joint inside its limits) adds nothing to H or g, and
-            // most obstacle rows are such rows.
-            let mut rows = 0;
+            // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each
+            // is a run of contiguous multiply-adds, where AᵀA by dot products would be chains of
+            // tiny sums. Rows of zeros (a sphere out of contact, a joint inside its limits) add
+            // nothing and are skipped; most obstacle rows are such rows.
+            let cols = buffer.offsets.len() * n;
+            // A factor with constant Jacobians has its AᵀA from the first linearisation.
+            let known = matches!(buffer.constant, Some((_, true)));
+            let stride = outer.nrows();
+            let outer_data = outer.as_mut_slice();
+            if !known {
+                for j in 0..cols {
+                    outer_data[j * stride..j * stride + cols].fill(0.0);
+                }
+            }
+            projected.fill(0.0);
+            let mut any = false;
             for i in 0..buffer.error.len() {
-                if buffer
-                    .jacobians
-                    .iter()
-                    .all(|a| a.row(i).iter().all(|v| *v == 0.0))
-                {
+                let row = &mut row.as_mut_slice()[..cols];
+                for (v, a) in buffer.jacobians.iter().enumerate() {
+                    for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
+                        *value = a[(i, c)];
+                    }
+                }
+                if row.iter().all(|v| *v == 0.0) {
                     continue;
                 }
-                for (v, a) in buffer.jacobians.iter().enumerate() {
-                    jacobian
-                        .view_mut((rows, v * n), (1, n))
-                        .copy_from(&a.row(i));
+                any = true;
+                if !known {
+                    for (j, &aj) in row.iter().enumerate() {
+                        if aj != 0.0 {
+                            let column = &mut outer_data[j * stride..j * stride + cols];
+                            for (o, &ak) in column.iter_mut().zip(row.iter()) {
+                                *o += aj * ak;
+                            }
+                        }
+                    }
                 }
-                residual[rows] = buffer.error[i];
-                rows += 1;
+                let ri = buffer.error[i];
+                for (p, &aj) in projected.iter_mut().zip(row.iter()) {
+                    *p += aj * ri;
+                }
             }
-            if rows == 0 {
+            if !any {
                 continue;
             }
-            let cols = buffer.offsets.len() * n;
-            let a = jacobian.view((0, 0), (rows, cols));
-            outer
-                .view_mut((0, 0), (cols, cols))
-                .gemm_tr(1.0, &a, &a, 0.0);
-            projected
-                .rows_mut(0, cols)
-                .gemv_tr(1.0, &a, &residual.rows(0, rows), 0.0);
+            let buffer = &mut self.buffers[f];
+            let outer: &DMatrix<f64> = match &mut buffer.constant {
+                Some((cached, ready)) => {
+                    if !*ready {
+                        cached.copy_from(&outer.view((0, 0), (cols, cols)));
+                        *ready = true;
+                    }
+                    cached
+                }
+                None => outer,
+            };
+            let outer = outer.view((0, 0), (cols, cols));
             for (va, &oa) in buffer.offsets.iter().enumerate() {
                 let mut g = gradient.rows_mut(oa, n);
                 g += projected.rows(va * n, n);
