@@ -16,12 +16,18 @@ mod cpp {
     use std::path::{Path, PathBuf};
 
     /// The `#[cxx::bridge]` modules, one per concept whose C++ twin Rust calls.
-    const BRIDGE_RUST: &[&str] = &["src/solver/gtsam.rs", "src/robot/cpp.rs", "src/scene/cpp.rs"];
+    const BRIDGE_RUST: &[&str] = &[
+        "src/solver/gtsam.rs",
+        "src/robot/cpp.rs",
+        "src/scene/cpp.rs",
+    ];
 
     /// Every `.cpp` under `dir`, recursively, sorted, skipping the folders in `skip`.
     /// `cpp/CMakeLists.txt` globs the same library sources for C++ users.
     fn sources(dir: &Path, ext: &str, skip: &[&str], out: &mut Vec<PathBuf>) {
-        let Ok(entries) = std::fs::read_dir(dir) else { return };
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
         let mut paths: Vec<PathBuf> = entries.filter_map(|e| e.ok().map(|e| e.path())).collect();
         paths.sort();
         for path in paths {
@@ -97,7 +103,12 @@ mod cpp {
 
         // The factor library (cpp/<concept>/*.cpp) and the bridge's C++ half (cpp/bridge/*.cc).
         let mut library = Vec::new();
-        sources(Path::new("cpp"), "cpp", &["tests", "bridge", "cmake"], &mut library);
+        sources(
+            Path::new("cpp"),
+            "cpp",
+            &["tests", "bridge", "cmake"],
+            &mut library,
+        );
         let mut bridge = Vec::new();
         sources(Path::new("cpp/bridge"), "cc", &[], &mut bridge);
 

@@ -181,3 +181,26 @@ fn cpp_refuses_invalid_grids_with_a_message_instead_of_aborting() {
         .to_string();
     assert!(err.contains("at least 2"), "{err}");
 }
+
+#[test]
+fn the_cpp_twin_is_made_once_per_field_and_agrees_with_it() {
+    let mut rng = Lcg::new(41);
+    let field = random_field(&mut rng, [6, 5, 4]);
+    let first: *const CppSignedDistanceField = field.cpp_twin().unwrap();
+    let second: *const CppSignedDistanceField = field.cpp_twin().unwrap();
+    assert!(std::ptr::eq(first, second), "the twin must be reused");
+    // A clone is an independent field with its own twin.
+    let copy = field.clone();
+    assert!(!std::ptr::eq(first, copy.cpp_twin().unwrap()));
+    for p in points_3d(&mut rng, &field, 50) {
+        let (rust, cpp) = (
+            field.query(&p),
+            field.cpp_twin().unwrap().query(&p).unwrap(),
+        );
+        assert_eq!(rust.in_range, cpp.in_range);
+        assert!((rust.distance - cpp.distance).abs() <= 1e-12);
+    }
+    let planar = random_planar(&mut rng, [5, 7]);
+    let twin: *const CppPlanarSdf = planar.cpp_twin().unwrap();
+    assert!(std::ptr::eq(twin, planar.cpp_twin().unwrap()));
+}

@@ -380,12 +380,26 @@ fn urdf_mesh_collisions_are_covered_by_their_scaled_bounding_box() {
     assert!(!centers.is_empty());
     for (c, s) in centers.iter().zip(robot.spheres()) {
         // Every centre lies in the scaled box [0, 0.2] × [0, 0.2] × [0, 0.05].
-        assert!(c.x >= -1e-12 && c.x <= 0.2 + 1e-12 && c.y >= -1e-12 && c.y <= 0.2 + 1e-12, "{c}");
-        assert!(c.z >= -1e-12 && c.z <= 0.05 + 1e-12 && s.radius > 0.0, "{c}");
+        assert!(
+            c.x >= -1e-12 && c.x <= 0.2 + 1e-12 && c.y >= -1e-12 && c.y <= 0.2 + 1e-12,
+            "{c}"
+        );
+        assert!(
+            c.z >= -1e-12 && c.z <= 0.05 + 1e-12 && s.radius > 0.0,
+            "{c}"
+        );
     }
     let corner = Vector3::new(0.2, 0.2, 0.05);
-    assert!(centers.iter().zip(robot.spheres()).any(|(c, s)| (c - corner).norm() <= s.radius + 1e-12));
+    assert!(centers
+        .iter()
+        .zip(robot.spheres())
+        .any(|(c, s)| (c - corner).norm() <= s.radius + 1e-12));
     let missing = urdf.replace("part.stl", "absent.stl");
-    let err = urdf_from_str(&missing, "m.urdf", &dir, &UrdfChainOptions::default()).unwrap_err().to_string();
-    assert!(err.contains("absent.stl") && err.contains("not found"), "{err}");
+    let err = urdf_from_str(&missing, "m.urdf", &dir, &UrdfChainOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("absent.stl") && err.contains("not found"),
+        "{err}"
+    );
 }

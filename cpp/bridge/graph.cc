@@ -16,6 +16,8 @@
 #include <gtsam/nonlinear/LevenbergMarquardtOptimizer.h>
 #include <gtsam/nonlinear/PriorFactor.h>
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -275,6 +277,10 @@ SolveOutput GraphBuilder::optimize(const SolveSettings& settings) const {
       throw std::invalid_argument(msg.str());
     }
   }
+  // GTSAM eliminates cliques as TBB tasks. Our graphs are chains of tiny cliques, where TBB's
+  // scheduling costs more than the work it spreads (40 % of a box-closing solve on two cores,
+  // measured with perf), so a solve runs on the calling thread; batches run solves in parallel.
+  tbb::global_control oneThread(tbb::global_control::max_allowed_parallelism, 1);
   SolveOutput out;
   out.initial_error = graph_.error(initial_);
   size_t iterations = 0;

@@ -59,6 +59,14 @@ mod ffi {
 
 pub use ffi::{Sdf2, Sdf3};
 
+// SAFETY: a C++ field is immutable after construction (it holds a `shared_ptr<const ...>` and
+// every method the bridge exposes is `const` and touches no shared mutable state), so handles
+// may move between and be shared by threads, as Rust fields are.
+unsafe impl Send for ffi::Sdf3 {}
+unsafe impl Sync for ffi::Sdf3 {}
+unsafe impl Send for ffi::Sdf2 {}
+unsafe impl Sync for ffi::Sdf2 {}
+
 fn cpp_err(e: cxx::Exception) -> SceneError {
     SceneError::Cpp(e.what().to_string())
 }

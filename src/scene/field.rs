@@ -111,6 +111,11 @@ pub struct SignedDistanceField {
     dims: [usize; 3],
     data: Vec<f64>,
     out_of_range: AtomicU64,
+    /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
+    /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
+    /// grid never changes after construction, so the twin never goes stale.
+    #[cfg(feature = "gtsam")]
+    cpp_twin: std::sync::OnceLock<super::cpp::CppSignedDistanceField>,
 }
 
 impl Clone for SignedDistanceField {
@@ -122,6 +127,8 @@ impl Clone for SignedDistanceField {
             dims: self.dims,
             data: self.data.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
+            #[cfg(feature = "gtsam")]
+            cpp_twin: std::sync::OnceLock::new(),
         }
     }
 }
@@ -153,6 +160,8 @@ impl SignedDistanceField {
             dims,
             data,
             out_of_range: AtomicU64::new(0),
+            #[cfg(feature = "gtsam")]
+            cpp_twin: std::sync::OnceLock::new(),
         })
     }
 
@@ -168,6 +177,17 @@ impl SignedDistanceField {
             .try_fold(1usize, |a, &n| a.checked_mul(n))
             .ok_or_else(|| SceneError::InvalidGrid(format!("grid {dims:?} is too large")))?;
         Self::new(origin, cell_size, dims, vec![value; count])
+    }
+
+    /// This field in C++, copied on the first call and kept for the field's lifetime.
+    #[cfg(feature = "gtsam")]
+    pub fn cpp_twin(&self) -> Result<&super::cpp::CppSignedDistanceField, SceneError> {
+        if let Some(twin) = self.cpp_twin.get() {
+            return Ok(twin);
+        }
+        // Two threads may race to build it; one copy wins and the other is dropped.
+        let twin = super::cpp::CppSignedDistanceField::new(self)?;
+        Ok(self.cpp_twin.get_or_init(|| twin))
     }
 
     pub fn origin(&self) -> Vector3<f64> {
@@ -341,6 +361,11 @@ pub struct PlanarSdf {
     dims: [usize; 2],
     data: Vec<f64>,
     out_of_range: AtomicU64,
+    /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
+    /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
+    /// grid never changes after construction, so the twin never goes stale.
+    #[cfg(feature = "gtsam")]
+    cpp_twin: std::sync::OnceLock<super::cpp::CppPlanarSdf>,
 }
 
 impl Clone for PlanarSdf {
@@ -351,6 +376,8 @@ impl Clone for PlanarSdf {
             dims: self.dims,
             data: self.data.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
+            #[cfg(feature = "gtsam")]
+            cpp_twin: std::sync::OnceLock::new(),
         }
     }
 }
@@ -381,7 +408,20 @@ impl PlanarSdf {
             dims,
             data,
             out_of_range: AtomicU64::new(0),
+            #[cfg(feature = "gtsam")]
+            cpp_twin: std::sync::OnceLock::new(),
         })
+    }
+
+    /// This field in C++, copied on the first call and kept for the field's lifetime.
+    #[cfg(feature = "gtsam")]
+    pub fn cpp_twin(&self) -> Result<&super::cpp::CppPlanarSdf, SceneError> {
+        if let Some(twin) = self.cpp_twin.get() {
+            return Ok(twin);
+        }
+        // Two threads may race to build it; one copy wins and the other is dropped.
+        let twin = super::cpp::CppPlanarSdf::new(self)?;
+        Ok(self.cpp_twin.get_or_init(|| twin))
     }
 
     pub fn origin(&self) -> Vector2<f64> {

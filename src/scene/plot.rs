@@ -126,7 +126,10 @@ fn colour(d: f64, lo: f64, hi: f64) -> RGBColor {
         mix(if lo < 0.0 { d / lo } else { 1.0 }, (178.0, 24.0, 43.0))
     } else {
         // √ spreads the colours near the surface, where planning happens.
-        mix(if hi > 0.0 { (d / hi).sqrt() } else { 0.0 }, (33.0, 102.0, 172.0))
+        mix(
+            if hi > 0.0 { (d / hi).sqrt() } else { 0.0 },
+            (33.0, 102.0, 172.0),
+        )
     }
 }
 

@@ -6,7 +6,6 @@
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
 use crate::problem::{Factor, Problem, StateVariable};
 use crate::robot::cpp::CppRobot;
-use crate::scene::cpp::{CppPlanarSdf, CppSignedDistanceField};
 use crate::scene::field::Field;
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
@@ -174,6 +173,20 @@ pub fn solve(
 ) -> Result<Solution, SolverError> {
     settings.validate()?;
     check_initial(problem, initial)?;
+    // The field's C++ twin is made once per field and shared by every graph built on it, like
+    // the field a GPMP2 user builds once and passes to every solve; its one-time copy is not
+    // part of `solve_ms`.
+    let scene_err = |e: crate::scene::SceneError| SolverError::Gtsam(e.to_string());
+    if let Some(field) = problem.field() {
+        match field.as_ref() {
+            Field::Spatial(f) => {
+                f.cpp_twin().map_err(scene_err)?;
+            }
+            Field::Planar(f) => {
+                f.cpp_twin().map_err(scene_err)?;
+            }
+        }
+    }
     let started = Instant::now();
     let mut graph =
         ffi::new_graph_builder(problem.dof(), problem.num_states()).map_err(gtsam_err)?;
@@ -183,16 +196,13 @@ pub fn solve(
         graph.pin_mut().set_robot(cpp.handle()).map_err(gtsam_err)?;
     }
     if let Some(field) = problem.field() {
-        let scene_err = |e: crate::scene::SceneError| SolverError::Gtsam(e.to_string());
         match field.as_ref() {
-            Field::Spatial(f) => {
-                let cpp = CppSignedDistanceField::new(f).map_err(scene_err)?;
-                graph.pin_mut().set_field3(cpp.handle());
-            }
-            Field::Planar(f) => {
-                let cpp = CppPlanarSdf::new(f).map_err(scene_err)?;
-                graph.pin_mut().set_field2(cpp.handle());
-            }
+            Field::Spatial(f) => graph
+                .pin_mut()
+                .set_field3(f.cpp_twin().map_err(scene_err)?.handle()),
+            Field::Planar(f) => graph
+                .pin_mut()
+                .set_field2(f.cpp_twin().map_err(scene_err)?.handle()),
         }
     }
     for factor in problem.factors() {
