@@ -2,7 +2,7 @@
 //! and the report they write.
 
 use crate::problem::Problem;
-use crate::solver::{Optimizer, Solution, SolverSettings};
+use crate::solver::{Backend, Optimizer, Solution, SolverSettings};
 use crate::trajectory::Trajectory;
 use anyhow::Context;
 use clap::ValueEnum;
@@ -37,12 +37,18 @@ pub enum BackendArg {
     Rust,
 }
 
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Gtsam => Backend::Gtsam,
+            BackendArg::Rust => Backend::Rust,
+        }
+    }
+}
+
 impl BackendArg {
     pub fn name(self) -> &'static str {
-        match self {
-            BackendArg::Gtsam => "gtsam",
-            BackendArg::Rust => "rust",
-        }
+        Backend::from(self).name()
     }
 }
 
@@ -212,39 +218,12 @@ impl Report {
     }
 }
 
-#[cfg(feature = "gtsam")]
 pub fn solve(
     backend: BackendArg,
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
-    match backend {
-        BackendArg::Gtsam => Ok(crate::solver::gtsam::solve(problem, initial, settings)?),
-        BackendArg::Rust => rust_backend_unavailable(),
-    }
-}
-
-fn rust_backend_unavailable() -> anyhow::Result<Solution> {
-    anyhow::bail!(
-        "--backend rust: the pure-Rust solver is not available yet (it arrives with issue 6); \
-         use --backend gtsam"
-    )
-}
-
-#[cfg(not(feature = "gtsam"))]
-pub fn solve(
-    backend: BackendArg,
-    _problem: &Problem,
-    _initial: &Trajectory,
-    _settings: &SolverSettings,
-) -> anyhow::Result<Solution> {
-    if let BackendArg::Rust = backend {
-        return rust_backend_unavailable();
-    }
-    anyhow::bail!(
-        "--backend {}: this clamp was built without the `gtsam` feature; rebuild with default \
-         features (after scripts/install-deps.sh) to use GTSAM",
-        backend.name()
-    )
+    crate::solver::solve(backend.into(), problem, initial, settings)
+        .with_context(|| format!("--backend {}", backend.name()))
 }

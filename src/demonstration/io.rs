@@ -212,11 +212,28 @@ fn find_columns(
 /// Loads one CSV demonstration: a header row, then one sample per line.
 pub fn load_csv(path: &Path, settings: &LoadSettings) -> Result<Demonstration, DemonstrationError> {
     let file = std::fs::File::open(path).map_err(|e| io_error(path, e))?;
+    read_csv(std::io::BufReader::new(file), path, settings)
+}
+
+/// Parses one CSV demonstration held in memory; `name` stands for the file in errors.
+pub fn parse_csv(
+    text: &str,
+    name: &Path,
+    settings: &LoadSettings,
+) -> Result<Demonstration, DemonstrationError> {
+    read_csv(text.as_bytes(), name, settings)
+}
+
+fn read_csv(
+    input: impl std::io::Read,
+    path: &Path,
+    settings: &LoadSettings,
+) -> Result<Demonstration, DemonstrationError> {
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
-        .from_reader(std::io::BufReader::new(file));
+        .from_reader(input);
     let header: Vec<String> = reader
         .headers()
         .map_err(|e| format_error(path, format!("cannot read the header row: {e}")))?

@@ -28,6 +28,51 @@ impl Optimizer {
     }
 }
 
+/// Which implementation answers a problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Backend {
+    /// GTSAM's optimisers on the C++ factors of `include/clamp/` (feature `gtsam`).
+    Gtsam,
+    /// The pure-Rust solver.
+    Rust,
+}
+
+impl Backend {
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Gtsam => "gtsam",
+            Backend::Rust => "rust",
+        }
+    }
+}
+
+/// Optimises `problem` from `initial` with `backend`.
+pub fn solve(
+    backend: Backend,
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+) -> Result<Solution, SolverError> {
+    #[cfg(not(feature = "gtsam"))]
+    let _ = (problem, initial, settings); // until the Rust solver lands, no backend uses them
+    match backend {
+        #[cfg(feature = "gtsam")]
+        Backend::Gtsam => gtsam::solve(problem, initial, settings),
+        #[cfg(not(feature = "gtsam"))]
+        Backend::Gtsam => Err(SolverError::Unavailable(
+            "the GTSAM backend: this clamp was built without the `gtsam` feature; rebuild with \
+             default features (after scripts/install-deps.sh)"
+                .into(),
+        )),
+        Backend::Rust => Err(SolverError::Unavailable(
+            "the pure-Rust solver is not available yet (it arrives with issue 6); use the GTSAM \
+             backend"
+                .into(),
+        )),
+    }
+}
+
 /// Optimiser settings with GTSAM's meaning; `Default` is GTSAM's `LevenbergMarquardtParams`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverSettings {
@@ -153,6 +198,8 @@ pub enum SolverError {
     InitialTrajectory(String),
     #[error("GTSAM: {0}")]
     Gtsam(String),
+    #[error("{0} is not available")]
+    Unavailable(String),
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
 }
