@@ -25,6 +25,64 @@ pub struct Clearance {
     pub checked_states: usize,
 }
 
+fn empty() -> Clearance {
+    Clearance {
+        min_clearance: f64::INFINITY,
+        min_time: 0.0,
+        min_sphere: 0,
+        collision_cost: 0.0,
+        out_of_grid: 0,
+        checked_states: 0,
+    }
+}
+
+/// Adds configuration `q` (at `time`) to `out`.
+fn visit_configuration(
+    robot: &RobotModel,
+    field: &Field,
+    q: &[f64],
+    time: f64,
+    out: &mut Clearance,
+) -> Result<(), RobotError> {
+    let centers = robot.sphere_centers(q)?;
+    for (s, (c, sphere)) in centers.iter().zip(robot.spheres()).enumerate() {
+        let (distance, in_range) = match field {
+            Field::Spatial(f) => {
+                let r = f.query(c);
+                (r.distance, r.in_range)
+            }
+            Field::Planar(f) => {
+                let r = f.query(&Vector2::new(c.x, c.y));
+                (r.distance, r.in_range)
+            }
+        };
+        if !in_range {
+            out.out_of_grid += 1;
+            continue;
+        }
+        let clearance = distance - sphere.radius;
+        out.collision_cost += (-clearance).max(0.0);
+        if clearance < out.min_clearance {
+            out.min_clearance = clearance;
+            out.min_time = time;
+            out.min_sphere = s;
+        }
+    }
+    out.checked_states += 1;
+    Ok(())
+}
+
+/// Checks one configuration (`min_time` is 0).
+pub fn check_configuration(
+    robot: &RobotModel,
+    field: &Field,
+    q: &[f64],
+) -> Result<Clearance, RobotError> {
+    let mut out = empty();
+    visit_configuration(robot, field, q, 0.0, &mut out)?;
+    Ok(out)
+}
+
 /// Checks `traj` with `per_interval` interpolated states in every interval (GP with PSD `qc`).
 pub fn check(
     robot: &RobotModel,
@@ -33,41 +91,9 @@ pub fn check(
     qc: &DMatrix<f64>,
     per_interval: usize,
 ) -> Result<Clearance, RobotError> {
-    let mut out = Clearance {
-        min_clearance: f64::INFINITY,
-        min_time: 0.0,
-        min_sphere: 0,
-        collision_cost: 0.0,
-        out_of_grid: 0,
-        checked_states: 0,
-    };
-    let mut visit = |q: &DVector<f64>, time: f64| -> Result<(), RobotError> {
-        let centers = robot.sphere_centers(q.as_slice())?;
-        for (s, (c, sphere)) in centers.iter().zip(robot.spheres()).enumerate() {
-            let (distance, in_range) = match field {
-                Field::Spatial(f) => {
-                    let r = f.query(c);
-                    (r.distance, r.in_range)
-                }
-                Field::Planar(f) => {
-                    let r = f.query(&Vector2::new(c.x, c.y));
-                    (r.distance, r.in_range)
-                }
-            };
-            if !in_range {
-                out.out_of_grid += 1;
-                continue;
-            }
-            let clearance = distance - sphere.radius;
-            out.collision_cost += (-clearance).max(0.0);
-            if clearance < out.min_clearance {
-                out.min_clearance = clearance;
-                out.min_time = time;
-                out.min_sphere = s;
-            }
-        }
-        out.checked_states += 1;
-        Ok(())
+    let mut out = empty();
+    let mut visit = |q: &DVector<f64>, time: f64| {
+        visit_configuration(robot, field, q.as_slice(), time, &mut out)
     };
     let dt = traj.delta_t;
     visit(&traj.positions[0], 0.0)?;

@@ -24,6 +24,8 @@
 //! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form.
 //! - [`clearance`] checks a solved trajectory against the obstacles along a dense GP
 //!   interpolation (the report's `min_clearance`, `collision_cost`, `out_of_grid`).
+//! - [`examples`] holds the built-in examples (CLAMP's box closing, GPMP2's WAM example,
+//!   synthetic 2D skills) that benchmarks, tests and the demo share.
 //! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
 //!
 //! Conventions (SPEC §3): support states i = 0..=N at t_i = i·Δt; state i is the pair (q_i, q̇_i),
@@ -33,6 +35,7 @@
 pub mod clearance;
 pub mod cli;
 pub mod demonstration;
+pub mod examples;
 pub mod gp;
 pub mod problem;
 pub mod robot;

@@ -680,3 +680,22 @@ fn learning_settings_are_validated() {
         assert!(skill::learn(&set, &s).is_err());
     }
 }
+
+#[test]
+fn the_built_in_box_closing_example_is_the_shipped_data() {
+    let demos = clamp::examples::box_closing_demonstrations().unwrap();
+    assert_eq!(demos.len(), 6);
+    for d in &demos {
+        assert_eq!(d.num_samples(), 250);
+        assert!(d.velocities.is_some());
+        assert!((d.times[1] - clamp::examples::BOX_CLOSING_DT).abs() < 1e-15);
+    }
+    let skill = clamp::examples::box_closing_skill().unwrap();
+    assert_eq!((skill.num_states(), skill.dims()), (250, 3));
+    // Synthetic 2D skills of any length.
+    let skill = clamp::examples::point2d_skill(12).unwrap();
+    assert_eq!(
+        (skill.num_states(), skill.dims(), skill.num_demos()),
+        (12, 2, 7)
+    );
+}

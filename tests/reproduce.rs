@@ -182,6 +182,32 @@ fn impossible_reproductions_are_clear_errors() {
             "expected t:x,y[,z]",
         ),
         (
+            &["--robot", "jaco2", "--start-pos", "2,2,2"],
+            "out of reach: 3.464 m from the first joint of robot jaco2",
+        ),
+        (
+            &[
+                "--robot",
+                "jaco2",
+                "--start-pos",
+                NEW_START,
+                "--goal-pos",
+                "0,0,-1.5",
+            ],
+            "goal = (0, 0, -1.5): out of reach",
+        ),
+        (
+            &[
+                "--robot",
+                "point3d",
+                "--start-pos",
+                NEW_START,
+                "--dataset",
+                "NoSuchDataset",
+            ],
+            "unknown dataset \"NoSuchDataset\"; known datasets: OneObstacleDataset",
+        ),
+        (
             &[
                 "--robot",
                 "point3d",
@@ -288,4 +314,126 @@ fn the_new_obstacle_pushes_the_reproduction_away() {
         "clearance {before} -> {after}"
     );
     assert!(report["errors"]["ObstacleSDFFactor"].as_f64().is_some());
+}
+
+const JACO2_SEED: &str = "--seed-conf=-1.24,2.70,5.26,-1.10,-0.09,-1.83";
+
+fn obstacle_scene() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/scenes/box_closing_obstacle.json")
+        .display()
+        .to_string()
+}
+
+/// The demonstrations' last positions, one row each.
+fn demo_final_positions() -> Vec<[f64; 3]> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/box_closing");
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|f| {
+            let text = std::fs::read_to_string(f).unwrap();
+            let last: Vec<f64> = text
+                .lines()
+                .last()
+                .unwrap()
+                .split(',')
+                .map(|v| v.parse().unwrap())
+                .collect();
+            [last[1], last[2], last[3]]
+        })
+        .collect()
+}
+
+#[test]
+fn box_closing_on_the_jaco2_ends_within_the_demonstrations_final_spread() {
+    // CLAMP's scenario without the obstacle: a new start, the learned skill completes the task,
+    // so the box is closed where the demonstrations closed it.
+    let (rows, report) = reproduce(
+        &["--robot", "jaco2", "--start-pos", NEW_START, JACO2_SEED],
+        "jaco2-free",
+    );
+    assert!(report["start_residual"].as_f64().unwrap() < 1e-3);
+    assert_eq!(report["warnings"].as_array().unwrap().len(), 1, "{report}"); // only Q₀'s floor
+    let last = rows.last().unwrap();
+    let finals = demo_final_positions();
+    for axis in 0..3 {
+        let lo = finals.iter().map(|p| p[axis]).fold(f64::INFINITY, f64::min);
+        let hi = finals
+            .iter()
+            .map(|p| p[axis])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let got = last[13 + axis];
+        assert!(
+            (lo..=hi).contains(&got),
+            "final position axis {axis}: {got} outside the demonstrations' [{lo}, {hi}]"
+        );
+    }
+    // The demonstrations end at rest; so does the reproduction (joint velocities).
+    let speed = last[7..13].iter().map(|v| v.abs()).fold(0.0, f64::max);
+    assert!(speed < 1e-2, "final joint speed {speed} rad/s");
+}
+
+#[test]
+fn box_closing_on_the_jaco2_avoids_clamp_s_new_obstacle() {
+    // CLAMP's scenario with its new obstacle: the reproduction starts at the requested
+    // position, and no body sphere penetrates the obstacle anywhere along a dense GP
+    // interpolation (10 states per interval, checked in the report).
+    let scene = obstacle_scene();
+    let (rows, report) = reproduce(
+        &[
+            "--robot",
+            "jaco2",
+            "--start-pos",
+            NEW_START,
+            JACO2_SEED,
+            "--scene",
+            &scene,
+        ],
+        "jaco2-obstacle",
+    );
+    let first = &rows[0];
+    for (got, want) in first[13..16].iter().zip([0.2054, -0.4722, 0.2625]) {
+        assert!((got - want).abs() < 1e-3, "start {got} vs {want}");
+    }
+    assert!(report["start_residual"].as_f64().unwrap() < 1e-3);
+    let clearance = &report["clearance"];
+    assert!(clearance["checked_states"].as_u64().unwrap() >= 249 * 11);
+    assert_eq!(report["out_of_grid"].as_u64(), Some(0));
+    assert_eq!(report["collision_cost"].as_f64(), Some(0.0));
+    let min = report["min_clearance"].as_f64().unwrap();
+    assert!(
+        min > 0.0,
+        "a sphere penetrates the obstacle: clearance {min} m"
+    );
+}
+
+#[test]
+fn a_start_inside_the_obstacle_is_a_warning_in_the_report() {
+    let scene = obstacle_scene();
+    let (_, report) = reproduce(
+        &[
+            "--robot",
+            "point3d",
+            "--start-pos",
+            "0.32,-0.32,0.13",
+            "--scene",
+            &scene,
+            "--max-iter",
+            "20",
+        ],
+        "start-inside",
+    );
+    let warnings = report["warnings"].as_array().unwrap();
+    assert!(
+        warnings.iter().any(|w| w
+            .as_str()
+            .unwrap()
+            .contains("the start is inside an obstacle")),
+        "{warnings:?}"
+    );
 }

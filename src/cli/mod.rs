@@ -2,6 +2,7 @@
 //! library's settings structs.
 
 mod args;
+mod bench;
 mod field_args;
 mod fk;
 mod learn;
@@ -30,6 +31,7 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    Bench(bench::BenchArgs),
     Learn(learn::LearnArgs),
     Plan(plan::PlanArgs),
     Prior(prior::PriorArgs),
@@ -43,6 +45,7 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Bench(args) => bench::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Prior(args) => prior::run(args),
@@ -57,4 +60,12 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// A spinner with a message on stderr; indicatif draws nothing when stderr is not a terminal.
+fn progress_spinner() -> indicatif::ProgressBar {
+    let bar =
+        indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr());
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
 }

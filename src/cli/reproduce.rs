@@ -7,7 +7,7 @@ use super::fk::{robot_from_args, robot_help};
 use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{
-    reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
+    check_reproduction, reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
 };
 use crate::skill::Skill;
 use crate::solver::SolverSettings;
@@ -197,24 +197,17 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
             dt,
         )?
     } else if a.init == "track" {
-        let seed = match (&start, &a.seed_conf) {
-            (Start::Configuration(q), _) => q.clone(),
-            (Start::Position(_), Some(s)) => sized("--seed-conf", s, n, &joints)?,
-            (Start::Position(_), None) => DVector::zeros(n),
+        let seed = match &a.seed_conf {
+            Some(text) => Some(sized("--seed-conf", text, n, &joints)?),
+            None => None,
         };
-        let start_p = match &start {
-            Start::Position(p) => p.clone(),
-            Start::Configuration(q) => robot.end_effector_position(q.as_slice())?.0,
-        };
-        let path = shifted_mean(
-            &skill.mean_positions(),
-            &start_p,
-            goal.as_ref().and_then(|g| match g {
-                Goal::Position(p) => Some(p),
-                Goal::Configuration(_) => None,
-            }),
-        );
-        init::track_prior(&robot, &seed, &path, dt, &TrackingSettings::default())?
+        init::track_skill(
+            &skill,
+            &robot,
+            &scenario,
+            seed.as_ref(),
+            &TrackingSettings::default(),
+        )?
     } else {
         anyhow::bail!(
             "--init {:?}: expected \"track\" or \"straight:QA:QB\"",
@@ -230,52 +223,21 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     };
     let solution = solve(a.output.backend, &problem, &initial, &solver)?;
     let traj = &solution.trajectory;
-    let ee = write_trajectory(traj, Some(&robot), &a.output.out)?;
+    write_trajectory(traj, Some(&robot), &a.output.out)?;
 
     let mut report = Report::new(a.output.backend, &solver, Some(robot.name()), &solution);
     report.check_clearance(&problem, &solution, &(DMatrix::identity(n, n) * a.qc))?;
-    let last = traj.num_states() - 1;
-    let distance = |a: &[f64], b: &DVector<f64>| {
-        a.iter()
-            .zip(b.iter())
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max)
-    };
-    report.start_residual = match &start {
-        Start::Configuration(q) => distance(traj.positions[0].as_slice(), q),
-        Start::Position(p) => distance(&ee[0], p),
-    };
-    report.goal_residual = goal.as_ref().map(|g| match g {
-        Goal::Configuration(q) => distance(traj.positions[last].as_slice(), q),
-        Goal::Position(p) => distance(&ee[last], p),
-    });
-    for warning in skill.warnings() {
-        eprintln!("clamp: warning: skill: {warning}");
-    }
+    let check = check_reproduction(&problem, &scenario, traj)?;
+    report.start_residual = check.start_residual;
+    report.goal_residual = check.goal_residual;
+    report.warnings.extend(check.warnings);
+    report
+        .warnings
+        .extend(skill.warnings().iter().map(|w| format!("skill: {w}")));
     report.emit(
         "reproduced skill",
         a.output.report.as_deref(),
         &a.output.out,
         a.output.json,
     )
-}
-
-/// The learned mean path moved onto the new start, and (with a goal position) onto the goal:
-/// p_i = m_i + (1 − s_i)(p_start − m_0) + s_i (p_goal − m_N), s_i = i / N; without a goal the
-/// start offset fades out and the path ends on the learned mean.
-fn shifted_mean(
-    mean: &DMatrix<f64>,
-    start: &DVector<f64>,
-    goal: Option<&DVector<f64>>,
-) -> DMatrix<f64> {
-    let last = mean.ncols() - 1;
-    let start_offset = start - mean.column(0);
-    let goal_offset = goal.map_or_else(|| DVector::zeros(mean.nrows()), |g| g - mean.column(last));
-    let mut path = mean.clone();
-    for i in 0..=last {
-        let s = i as f64 / last as f64;
-        let shift = &start_offset * (1.0 - s) + &goal_offset * s;
-        path.set_column(i, &(mean.column(i) + shift));
-    }
-    path
 }

@@ -100,6 +100,17 @@ pub fn write_trajectory(
     Ok(ee)
 }
 
+/// A warning when the optimiser stopped at its iteration limit rather than by its tolerances.
+fn not_converged(settings: &SolverSettings, solution: &Solution) -> Option<String> {
+    (solution.iterations >= settings.max_iterations as usize).then(|| {
+        format!(
+            "the optimiser stopped at its limit of {} iterations before the error settled \
+             (relative tolerance {:e}); the result may not be the optimum (raise --max-iter)",
+            settings.max_iterations, settings.relative_error_tol
+        )
+    })
+}
+
 /// The report of one solve, written by `--report` and printed by `--json`.
 #[derive(serde::Serialize)]
 pub struct Report {
@@ -129,6 +140,8 @@ pub struct Report {
     /// With obstacles: the whole check (where the minimum occurs, states checked).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clearance: Option<crate::clearance::Clearance>,
+    /// What the user should know before trusting the result (also printed on stderr).
+    pub warnings: Vec<String>,
 }
 
 impl Report {
@@ -157,6 +170,7 @@ impl Report {
             min_clearance: None,
             out_of_grid: None,
             clearance: None,
+            warnings: not_converged(settings, solution).into_iter().collect(),
         }
     }
 
@@ -185,6 +199,9 @@ impl Report {
         out: &Path,
         json: bool,
     ) -> anyhow::Result<()> {
+        for warning in &self.warnings {
+            eprintln!("clamp: warning: {warning}");
+        }
         let text = serde_json::to_string_pretty(self)?;
         if let Some(path) = report_path {
             std::fs::write(path, format!("{text}\n"))

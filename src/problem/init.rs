@@ -127,3 +127,61 @@ pub fn track_prior(
         .collect();
     Trajectory::new(delta_t, positions, velocities)
 }
+
+/// CLAMP reproduction's default initial trajectory: the skill's mean path, shifted to begin at
+/// the scenario's start (and, with a goal position, to end at it; the shift blends linearly in
+/// between), tracked by [`track_prior`] from `seed` — the start configuration when the scenario
+/// gives one, else `seed` (zeros when `None`).
+pub fn track_skill(
+    skill: &crate::skill::Skill,
+    robot: &crate::robot::RobotModel,
+    scenario: &super::reproduction::Scenario,
+    seed: Option<&DVector<f64>>,
+    settings: &TrackingSettings,
+) -> Result<Trajectory, TrajectoryError> {
+    use super::reproduction::{Goal, Start};
+    let shape = |e: crate::robot::RobotError| TrajectoryError::Shape(e.to_string());
+    let seed = match (&scenario.start, seed) {
+        (Start::Configuration(q), _) => q.clone(),
+        (Start::Position(_), Some(s)) => s.clone(),
+        (Start::Position(_), None) => DVector::zeros(robot.dof()),
+    };
+    let start = match &scenario.start {
+        Start::Position(p) => p.clone(),
+        Start::Configuration(q) => robot.end_effector_position(q.as_slice()).map_err(shape)?.0,
+    };
+    let goal = match &scenario.goal {
+        Some(Goal::Position(p)) => Some(p),
+        _ => None,
+    };
+    let mean = skill.mean_positions();
+    if mean.nrows() != start.len() {
+        return Err(TrajectoryError::Shape(format!(
+            "the skill is {}-D, the start position {}-D",
+            mean.nrows(),
+            start.len()
+        )));
+    }
+    let path = shifted_path(&mean, &start, goal);
+    track_prior(robot, &seed, &path, skill.delta_t(), settings)
+}
+
+/// The learned mean path (k × (N + 1)) moved onto the new start, and (with a goal position) onto
+/// the goal: p_i = m_i + (1 − s_i)(p_start − m_0) + s_i (p_goal − m_N), s_i = i / N; without a
+/// goal the start offset fades out and the path ends on the learned mean.
+fn shifted_path(
+    mean: &nalgebra::DMatrix<f64>,
+    start: &DVector<f64>,
+    goal: Option<&DVector<f64>>,
+) -> nalgebra::DMatrix<f64> {
+    let last = mean.ncols() - 1;
+    let start_offset = start - mean.column(0);
+    let goal_offset = goal.map_or_else(|| DVector::zeros(mean.nrows()), |g| g - mean.column(last));
+    let mut path = mean.clone();
+    for i in 0..=last {
+        let s = i as f64 / last.max(1) as f64;
+        let shift = &start_offset * (1.0 - s) + &goal_offset * s;
+        path.set_column(i, &(mean.column(i) + shift));
+    }
+    path
+}

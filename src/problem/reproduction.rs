@@ -115,6 +115,34 @@ pub fn reproduction_problem(
             "must be finite and > 0",
         ));
     }
+    // Positions no configuration reaches make the problem impossible, not merely hard.
+    let mut positions: Vec<(&'static str, &DVector<f64>)> = Vec::new();
+    if let Start::Position(p) = &scenario.start {
+        positions.push(("start", p));
+    }
+    if let Some(Goal::Position(p)) = &scenario.goal {
+        positions.push(("goal", p));
+    }
+    positions.extend(scenario.via.iter().map(|v| ("via", &v.position)));
+    if let Some((origin, reach)) = robot.reach_bound() {
+        for (field, p) in positions {
+            if p.len() != k {
+                continue; // the factor's own validation names the dimension mismatch
+            }
+            let distance = (p - origin.rows(0, k)).norm();
+            if distance > reach {
+                return Err(bad(
+                    field,
+                    describe(p.as_slice()),
+                    format!(
+                        "out of reach: {distance:.3} m from the first joint of robot {}, which \
+                         reaches at most {reach:.3} m",
+                        robot.name()
+                    ),
+                ));
+            }
+        }
+    }
     let n = skill.num_intervals();
     let dof = robot.dof();
     let mut problem = Problem::for_robot(robot, n, skill.delta_t())?;
@@ -187,4 +215,102 @@ pub fn reproduction_problem(
         problem.add_obstacle_factors(1..=n, inter, epsilon, cost_sigma, &qc)?;
     }
     Ok(problem)
+}
+
+/// How close a reproduction must come to its requested start and goal before it is reported as
+/// missing them: 1 mm (or 1 mrad for configurations).
+pub const ENDPOINT_TOLERANCE: f64 = 1e-3;
+
+/// What a solved reproduction is checked for before anyone trusts it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReproductionCheck {
+    /// Largest absolute difference between the first state and the requested start (m or rad).
+    pub start_residual: f64,
+    /// The same at the last state for the requested goal.
+    pub goal_residual: Option<f64>,
+    /// Plain-language problems: a start or goal missed (out of reach?), a start inside an
+    /// obstacle.
+    pub warnings: Vec<String>,
+}
+
+fn max_abs_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn describe(v: &[f64]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+    format!("({})", parts.join(", "))
+}
+
+/// Checks the solution `traj` of the reproduction of `scenario` on `problem`'s robot (and field).
+pub fn check_reproduction(
+    problem: &Problem,
+    scenario: &Scenario,
+    traj: &crate::trajectory::Trajectory,
+) -> Result<ReproductionCheck, crate::robot::RobotError> {
+    let robot = problem
+        .robot()
+        .expect("a reproduction problem always has a robot");
+    let last = traj.num_states() - 1;
+    let ee = |i: usize| robot.end_effector_position(traj.positions[i].as_slice());
+    let mut warnings = Vec::new();
+    let out_of_reach = |p: &DVector<f64>| -> String {
+        match robot.reach_bound() {
+            Some((origin, reach)) if (p - origin.rows(0, p.len())).norm() > reach => format!(
+                "; it is {:.3} m from the robot's first joint, beyond its reach of at most {reach:.3} m",
+                (p - origin.rows(0, p.len())).norm()
+            ),
+            _ => "; it may be out of the robot's reach or need another --seed-conf".into(),
+        }
+    };
+    let start_residual = match &scenario.start {
+        Start::Configuration(q) => max_abs_difference(traj.positions[0].as_slice(), q.as_slice()),
+        Start::Position(p) => {
+            let r = max_abs_difference(ee(0)?.0.as_slice(), p.as_slice());
+            if r > ENDPOINT_TOLERANCE {
+                warnings.push(format!(
+                    "the reproduction starts {r:.4} m from the requested start position {}{}",
+                    describe(p.as_slice()),
+                    out_of_reach(p)
+                ));
+            }
+            r
+        }
+    };
+    let goal_residual = match &scenario.goal {
+        None => None,
+        Some(Goal::Configuration(q)) => Some(max_abs_difference(
+            traj.positions[last].as_slice(),
+            q.as_slice(),
+        )),
+        Some(Goal::Position(p)) => {
+            let r = max_abs_difference(ee(last)?.0.as_slice(), p.as_slice());
+            if r > ENDPOINT_TOLERANCE {
+                warnings.push(format!(
+                    "the reproduction ends {r:.4} m from the requested goal position {}{}",
+                    describe(p.as_slice()),
+                    out_of_reach(p)
+                ));
+            }
+            Some(r)
+        }
+    };
+    if let Some(field) = problem.field() {
+        let c = crate::clearance::check_configuration(robot, field, traj.positions[0].as_slice())?;
+        if c.min_clearance < 0.0 {
+            warnings.push(format!(
+                "the start is inside an obstacle: body sphere {} is {:.4} m deep at the first \
+                 state (obstacle factors act on states 1..N only, so the start stays there)",
+                c.min_sphere, -c.min_clearance
+            ));
+        }
+    }
+    Ok(ReproductionCheck {
+        start_residual,
+        goal_residual,
+        warnings,
+    })
 }

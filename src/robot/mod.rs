@@ -256,6 +256,33 @@ impl RobotModel {
         self.joints.iter().map(|j| j.link_name.clone()).collect()
     }
 
+    /// An upper bound on how far the end effector can get from the first joint's origin, with
+    /// that origin in the world: the sum of the chain's segment lengths up to the end-effector
+    /// point (rotations keep lengths). `None` when a prismatic joint makes the reach depend on
+    /// its travel.
+    pub fn reach_bound(&self) -> Option<(Vector3<f64>, f64)> {
+        let first = self.joints.first()?;
+        let link = self.end_effector.link;
+        let chain = &self.joints[..=link.min(self.joints.len() - 1)];
+        if chain.iter().any(|j| j.kind == JointKind::Prismatic) {
+            return None;
+        }
+        let origin = (self.base * first.origin).translation.vector;
+        let segments: f64 = chain
+            .iter()
+            .enumerate()
+            .map(|(i, j)| {
+                let before = if i == 0 {
+                    0.0
+                } else {
+                    j.origin.translation.vector.norm()
+                };
+                before + j.post.translation.vector.norm()
+            })
+            .sum();
+        Some((origin, segments + self.end_effector.point.norm()))
+    }
+
     /// k: 2 for planar robots, 3 otherwise.
     pub fn workspace_dim(&self) -> usize {
         self.workspace_dim

@@ -61,8 +61,8 @@ pub fn solve(
         Backend::Gtsam => gtsam::solve(problem, initial, settings),
         #[cfg(not(feature = "gtsam"))]
         Backend::Gtsam => Err(SolverError::Unavailable(
-            "the GTSAM backend: this clamp was built without the `gtsam` feature; rebuild with \
-             default features (after scripts/install-deps.sh)"
+            "the GTSAM backend is not available: this clamp was built without the `gtsam` \
+             feature; rebuild with default features (after scripts/install-deps.sh)"
                 .into(),
         )),
         Backend::Rust => Err(SolverError::Unavailable(
@@ -198,7 +198,7 @@ pub enum SolverError {
     InitialTrajectory(String),
     #[error("GTSAM: {0}")]
     Gtsam(String),
-    #[error("{0} is not available")]
+    #[error("{0}")]
     Unavailable(String),
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),

@@ -1,0 +1,284 @@
+//! The built-in examples, usable without any file: CLAMP's box-closing skill (the six kinesthetic
+//! JACO2 demonstrations of `data/box_closing/`, compiled in) with its new start and new obstacle,
+//! GPMP2's WAM planning example, and synthetic 2D point-robot skills of any length. `clamp bench`
+//! times them, tests and the demo reuse them, so every figure refers to one definition.
+//!
+//! The numbers come from `reference/gpmp2_datasets.md` (GPMP2's WAM example; CLAMP's reproduction
+//! environment).
+
+use crate::demonstration::{self, io::LoadSettings, Alignment, Demonstration, PrepareSettings};
+use crate::problem::init::{self, TrackingSettings};
+use crate::problem::planning::{robot_planning_problem, Boundary, PlanningSettings};
+use crate::problem::reproduction::{reproduction_problem, ReproductionSettings, Scenario, Start};
+use crate::problem::Problem;
+use crate::robot::builtin::builtin;
+use crate::scene::field::Field;
+use crate::scene::scene::{Scene, SceneSettings};
+use crate::skill::{self, LearnSettings, Skill};
+use crate::solver::{Optimizer, SolverSettings};
+use crate::trajectory::Trajectory;
+use indicatif::ProgressBar;
+use nalgebra::{DMatrix, DVector};
+use std::path::Path;
+use std::sync::Arc;
+
+/// The recorded sample period of the box-closing demonstrations (their time column is rounded
+/// to 0.08 s), as CLAMP learns them.
+pub const BOX_CLOSING_DT: f64 = 0.16;
+/// CLAMP's new end-effector start for the box-closing reproduction, metres.
+pub const BOX_CLOSING_START: [f64; 3] = [0.2054, -0.4722, 0.2625];
+/// The JACO2 configuration CLAMP initialises from, in the model's joint convention (CLAMP's
+/// first joint is the negative of the model's).
+pub const JACO2_SEED: [f64; 6] = [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83];
+/// CLAMP's new obstacle, one of its rows [cx, cy, cz, length_x, width_y, height_z], metres, in
+/// its 200³ grid at 0.01 m from (−1, −1, −1).
+pub const BOX_CLOSING_OBSTACLE_SCENE: &str =
+    include_str!("../data/scenes/box_closing_obstacle.json");
+/// GPMP2's WAM example: start and goal configurations, at rest.
+pub const WAM_START: [f64; 7] = [-0.8, -1.70, 1.64, 1.29, 1.1, -0.106, 2.2];
+pub const WAM_GOAL: [f64; 7] = [0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55];
+
+const BOX_CLOSING_FILES: [(&str, &str); 6] = [
+    (
+        "demo_01.csv",
+        include_str!("../data/box_closing/demo_01.csv"),
+    ),
+    (
+        "demo_02.csv",
+        include_str!("../data/box_closing/demo_02.csv"),
+    ),
+    (
+        "demo_03.csv",
+        include_str!("../data/box_closing/demo_03.csv"),
+    ),
+    (
+        "demo_04.csv",
+        include_str!("../data/box_closing/demo_04.csv"),
+    ),
+    (
+        "demo_05.csv",
+        include_str!("../data/box_closing/demo_05.csv"),
+    ),
+    (
+        "demo_06.csv",
+        include_str!("../data/box_closing/demo_06.csv"),
+    ),
+];
+
+/// A problem ready to solve: what to optimise, where to start, and how.
+#[derive(Clone, Debug)]
+pub struct Example {
+    pub name: String,
+    pub problem: Problem,
+    pub initial: Trajectory,
+    pub settings: SolverSettings,
+}
+
+/// The six box-closing demonstrations (t, p, ṗ; samples every [`BOX_CLOSING_DT`]).
+pub fn box_closing_demonstrations() -> anyhow::Result<Vec<Demonstration>> {
+    let load = LoadSettings {
+        delta_t: Some(BOX_CLOSING_DT),
+        ..LoadSettings::default()
+    };
+    BOX_CLOSING_FILES
+        .iter()
+        .map(|(name, text)| {
+            let path = Path::new("data/box_closing").join(name);
+            Ok(demonstration::io::parse_csv(text, &path, &load)?)
+        })
+        .collect()
+}
+
+/// The box-closing skill as CLAMP learns it: no time alignment (the demonstrations are equally
+/// long), one support state per sample, per-axis models, λ = 1e-10.
+pub fn box_closing_skill() -> anyhow::Result<Skill> {
+    let demos = box_closing_demonstrations()?;
+    let set = demonstration::prepare(
+        &demos,
+        &PrepareSettings {
+            alignment: Alignment::None,
+            ..PrepareSettings::default()
+        },
+    )?;
+    Ok(skill::learn(&set, &LearnSettings::default())?)
+}
+
+/// CLAMP's new obstacle as a field (200³ nodes; about a second to sample).
+pub fn box_closing_obstacle_field() -> anyhow::Result<Field> {
+    let scene = Scene::from_json(
+        BOX_CLOSING_OBSTACLE_SCENE,
+        "box_closing_obstacle.json",
+        Path::new("."),
+    )?;
+    Ok(scene.field(&SceneSettings::default(), &ProgressBar::hidden())?)
+}
+
+/// CLAMP's box-closing reproduction on the JACO2 from its new start, with CLAMP's settings and
+/// the prior-tracking initialisation seeded at [`JACO2_SEED`]; with `obstacle`, its new obstacle.
+pub fn box_closing_reproduction(
+    skill: &Skill,
+    obstacle: Option<Arc<Field>>,
+) -> anyhow::Result<Example> {
+    let robot = Arc::new(builtin("jaco2")?);
+    let scenario = Scenario {
+        start: Start::Position(DVector::from_row_slice(&BOX_CLOSING_START)),
+        goal: None,
+        via: Vec::new(),
+    };
+    let name = if obstacle.is_some() {
+        "box closing (jaco2, obstacle)"
+    } else {
+        "box closing (jaco2)"
+    };
+    let problem = reproduction_problem(
+        skill,
+        robot.clone(),
+        obstacle,
+        &scenario,
+        &ReproductionSettings::default(),
+    )?;
+    let seed = DVector::from_row_slice(&JACO2_SEED);
+    let initial = init::track_skill(
+        skill,
+        &robot,
+        &scenario,
+        Some(&seed),
+        &TrackingSettings::default(),
+    )?;
+    Ok(Example {
+        name: name.into(),
+        problem,
+        initial,
+        settings: SolverSettings::clamp(),
+    })
+}
+
+/// GPMP2's WAM example (`BatchTrajOptimize3DArm` with its settings: 10 intervals over 2 s,
+/// obs_check_inter 9, cost_sigma 0.02, ε 0.2) in `field` — the WAMDeskDataset for the published
+/// numbers — with LM and GPMP2's iteration limit and relative threshold.
+pub fn wam_planning(field: Option<Arc<Field>>) -> anyhow::Result<Example> {
+    let robot = Arc::new(builtin("wam")?);
+    let start = Boundary::at_rest(DVector::from_row_slice(&WAM_START));
+    let goal = Boundary::at_rest(DVector::from_row_slice(&WAM_GOAL));
+    let settings = PlanningSettings {
+        total_step: 10,
+        total_time: 2.0,
+        epsilon: 0.2,
+        cost_sigma: 0.02,
+        obs_check_inter: 9,
+        ..PlanningSettings::default()
+    };
+    let name = if field.is_some() {
+        "GPMP2 WAM example"
+    } else {
+        "GPMP2 WAM example (free space)"
+    };
+    let problem = robot_planning_problem(robot, field, &start, &goal, &settings)?;
+    let initial = init::straight_line(&start.conf, &goal.conf, 10, problem.delta_t())?;
+    Ok(Example {
+        name: name.into(),
+        problem,
+        initial,
+        settings: SolverSettings {
+            optimizer: Optimizer::LevenbergMarquardt,
+            max_iterations: 100,
+            relative_error_tol: 1e-2,
+            ..SolverSettings::default()
+        },
+    })
+}
+
+/// Seven synthetic 2D demonstrations of `num_states` samples, Δt = 0.05 s: a reach along x with
+/// a sideways arc, each with its own start offset, arc height and timing, plus small
+/// deterministic jitter so that no covariance is degenerate. Velocities are exact.
+pub fn point2d_demonstrations(num_states: usize) -> anyhow::Result<Vec<Demonstration>> {
+    anyhow::ensure!(num_states >= 2, "a demonstration needs at least 2 samples");
+    let dt = 0.05;
+    let duration = dt * (num_states - 1) as f64;
+    let mut jitter = Jitter(0x2545_f491_4f6c_dd1d);
+    (0..7)
+        .map(|m| {
+            let m = m as f64;
+            let (x0, y0) = (0.02 * (m - 3.0), -0.015 * (m - 3.0) * (m - 3.0) / 3.0);
+            let (height, lead) = (0.3 + 0.02 * m, 0.04 * (m - 3.0));
+            let mut positions = DMatrix::zeros(2, num_states);
+            let mut velocities = DMatrix::zeros(2, num_states);
+            for j in 0..num_states {
+                let s = j as f64 / (num_states - 1) as f64;
+                // Time runs slightly early or late: σ(s) = s + lead·s(1 − s).
+                let sigma = s + lead * s * (1.0 - s);
+                let dsigma = (1.0 + lead * (1.0 - 2.0 * s)) / duration;
+                let phase = std::f64::consts::PI * sigma;
+                let noise = (jitter.next() * 1e-4, jitter.next() * 1e-4);
+                positions[(0, j)] = x0 + sigma + noise.0;
+                positions[(1, j)] = y0 * (1.0 - sigma) + height * phase.sin() + noise.1;
+                velocities[(0, j)] = dsigma;
+                velocities[(1, j)] = (-y0 + height * std::f64::consts::PI * phase.cos()) * dsigma;
+            }
+            let times = (0..num_states).map(|j| j as f64 * dt).collect();
+            Ok(Demonstration::new(
+                format!("synthetic 2D demo {}", m as usize + 1),
+                times,
+                positions,
+                Some(velocities),
+            )?)
+        })
+        .collect()
+}
+
+/// The skill of [`point2d_demonstrations`] (no alignment; per-axis; CLAMP's λ).
+pub fn point2d_skill(num_states: usize) -> anyhow::Result<Skill> {
+    let demos = point2d_demonstrations(num_states)?;
+    let set = demonstration::prepare(
+        &demos,
+        &PrepareSettings {
+            alignment: Alignment::None,
+            ..PrepareSettings::default()
+        },
+    )?;
+    Ok(skill::learn(
+        &set,
+        &LearnSettings {
+            leave_one_out: false,
+            ..LearnSettings::default()
+        },
+    )?)
+}
+
+/// The 2D skill reproduced by the point robot from a start 5 cm off the demonstrations' mean
+/// start, no obstacle: a linear-Gaussian problem.
+pub fn point2d_reproduction(skill: &Skill) -> anyhow::Result<Example> {
+    let robot = Arc::new(builtin("point2d")?);
+    let start = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
+    let scenario = Scenario {
+        start: Start::Configuration(start),
+        goal: None,
+        via: Vec::new(),
+    };
+    let problem = reproduction_problem(
+        skill,
+        robot.clone(),
+        None,
+        &scenario,
+        &ReproductionSettings::default(),
+    )?;
+    let initial = init::track_skill(skill, &robot, &scenario, None, &TrackingSettings::default())?;
+    Ok(Example {
+        name: format!("2D point skill, N = {}", skill.num_intervals()),
+        problem,
+        initial,
+        settings: SolverSettings::clamp(),
+    })
+}
+
+/// A small xorshift generator in [−1, 1), so the synthetic data are the same everywhere.
+struct Jitter(u64);
+
+impl Jitter {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+    }
+}

@@ -1,0 +1,61 @@
+//! `clamp bench` runs the fixed set and reports it as a table or as JSON.
+
+use std::process::Command;
+
+#[test]
+fn bench_json_lists_every_problem_on_both_backends_with_its_figures() {
+    let out = Command::new(env!("CARGO_BIN_EXE_clamp"))
+        .args([
+            "bench",
+            "--json",
+            "--only",
+            "point",
+            "--point-sizes",
+            "10,20",
+            "--repeats",
+            "2",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let problems = json["problems"].as_array().unwrap();
+    assert_eq!(problems.len(), 4, "{json}");
+    for (p, (name, backend)) in problems.iter().zip([
+        ("2D point skill, N = 10", "gtsam"),
+        ("2D point skill, N = 10", "rust"),
+        ("2D point skill, N = 20", "gtsam"),
+        ("2D point skill, N = 20", "rust"),
+    ]) {
+        assert_eq!(p["name"], name);
+        assert_eq!(p["backend"], backend);
+        // A backend this build lacks is listed with its reason instead of figures.
+        if p["error"].is_null() {
+            assert!(p["median_ms"].as_f64().unwrap() > 0.0);
+            assert!(p["iterations"].as_u64().unwrap() >= 1);
+            assert!(p["final_error"].as_f64().unwrap().is_finite());
+            assert!(p["runs"].as_u64().unwrap() >= 1);
+        } else {
+            assert!(p["median_ms"].is_null());
+        }
+    }
+    if cfg!(feature = "gtsam") {
+        assert!(problems[0]["error"].is_null(), "{}", problems[0]);
+    }
+    assert!(json["ratios"].is_object());
+    assert!(json["machine"]["cpus"].as_u64().unwrap() >= 1);
+}
+
+#[test]
+fn bench_refuses_impossible_settings() {
+    let out = Command::new(env!("CARGO_BIN_EXE_clamp"))
+        .args(["bench", "--repeats", "0"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--repeats must be at least 1"));
+}
