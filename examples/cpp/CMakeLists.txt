@@ -9,3 +9,6 @@ find_package(clamp_factors 0.1 REQUIRED)
 
 add_executable(gp_prior_chain gp_prior_chain.cpp)
 target_link_libraries(gp_prior_chain PRIVATE clamp::factors)
+
+add_executable(reproduce_skill reproduce_skill.cpp)
+target_link_libraries(reproduce_skill PRIVATE clamp::factors)

@@ -13,3 +13,4 @@ cmake --install "$build_dir" --prefix "$scratch/prefix" >/dev/null
 cmake -S "$here" -B "$scratch/build" -DCMAKE_PREFIX_PATH="$scratch/prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$scratch/build" -j 2 >/dev/null
 "$scratch/build/gp_prior_chain"
+"$scratch/build/reproduce_skill"
