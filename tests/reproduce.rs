@@ -437,3 +437,41 @@ fn a_start_inside_the_obstacle_is_a_warning_in_the_report() {
         "{warnings:?}"
     );
 }
+
+#[test]
+fn plot_draws_the_reproduction_figure() {
+    let scene = obstacle_scene();
+    let dir = scratch();
+    let (png, svg) = (dir.join("figure5.png"), dir.join("figure5.svg"));
+    for (name, file) in [("plot-png", &png), ("plot-svg", &svg)] {
+        let file = file.display().to_string();
+        reproduce(
+            &[
+                "--robot",
+                "point3d",
+                "--start-pos",
+                NEW_START,
+                "--scene",
+                &scene,
+                "--plot",
+                &file,
+            ],
+            name,
+        );
+    }
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    assert!(bytes.len() > 50_000, "a real figure, not an empty canvas");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    for label in [
+        "reproduction",
+        "prior mean",
+        "demonstrations",
+        "p_z [m]",
+        "z up",
+    ] {
+        assert!(text.contains(label), "SVG lacks {label:?}");
+    }
+    // The obstacle is drawn: yellow marks (OBSTACLE colour) appear in the path panel.
+    assert!(text.contains("#E6B414"), "no obstacle drawn");
+}

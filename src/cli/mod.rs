@@ -4,6 +4,7 @@
 mod args;
 mod bench;
 mod field_args;
+mod figure;
 mod fk;
 mod learn;
 mod plan;

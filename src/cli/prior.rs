@@ -2,12 +2,16 @@
 //! and velocity against time with the prior mean, a 95 % envelope and the demonstrations, plus
 //! the path in 2D or 3D — as PNG or SVG.
 
+use super::figure::{axis_name, e, range, PlotError, DEMO, FAMILY, MEAN};
 use crate::skill::{Skill, StandardNormal};
 use anyhow::Context;
 use clap::Args;
 use nalgebra::DMatrix;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+
+const BAND: RGBColor = RGBColor(120, 160, 230);
+const SAMPLE: RGBColor = RGBColor(214, 96, 40);
 use std::path::{Path, PathBuf};
 
 /// Summarise a learned skill (its size, demonstrations' scores and regularisation) and
@@ -35,21 +39,6 @@ pub struct PriorArgs {
     /// Figure height in pixels [default: 330 per axis]
     #[arg(long, value_name = "PX")]
     height: Option<u32>,
-}
-
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
-
-/// plotters draws text through ab_glyph from the font compiled in, so no fontconfig or system
-/// fonts are needed.
-fn register_font() -> anyhow::Result<()> {
-    static DONE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    let ok = *DONE
-        .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
-    if !ok {
-        anyhow::bail!("the built-in font could not be loaded");
-    }
-    Ok(())
 }
 
 pub fn run(a: PriorArgs) -> anyhow::Result<()> {
@@ -101,7 +90,7 @@ pub fn plot(
     path: &Path,
     size: (u32, u32),
 ) -> anyhow::Result<()> {
-    register_font()?;
+    super::figure::register_font()?;
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -124,38 +113,6 @@ pub fn plot(
     }
     Ok(())
 }
-
-fn axis_name(a: usize, k: usize) -> String {
-    if k <= 3 {
-        ["x", "y", "z"][a].to_string()
-    } else {
-        format!("{}", a + 1)
-    }
-}
-
-fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite()) {
-        lo = lo.min(v);
-        hi = hi.max(v);
-    }
-    if !lo.is_finite() {
-        return 0.0..1.0;
-    }
-    let pad = ((hi - lo) * 0.05).max(1e-9 * (1.0 + hi.abs()));
-    (lo - pad)..(hi + pad)
-}
-
-type PlotError = anyhow::Error;
-
-fn e<E: std::fmt::Display>(err: E) -> PlotError {
-    anyhow::anyhow!("{err}")
-}
-
-const MEAN: RGBColor = RGBColor(31, 86, 184);
-const BAND: RGBColor = RGBColor(120, 160, 230);
-const DEMO: RGBColor = RGBColor(90, 90, 90);
-const SAMPLE: RGBColor = RGBColor(214, 96, 40);
 
 fn draw<DB: DrawingBackend>(
     skill: &Skill,

@@ -3,6 +3,7 @@
 
 use super::args;
 use super::field_args::FieldArgs;
+use super::figure::{plot_reproduction, ReproductionFigure};
 use super::fk::{robot_from_args, robot_help};
 use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
 use crate::problem::init::{self, TrackingSettings};
@@ -11,6 +12,7 @@ use crate::problem::reproduction::{
 };
 use crate::skill::Skill;
 use crate::solver::SolverSettings;
+use anyhow::Context;
 use clap::Args;
 use nalgebra::{DMatrix, DVector};
 use std::path::PathBuf;
@@ -126,6 +128,11 @@ pub struct ReproduceArgs {
         allow_negative_numbers = true
     )]
     lambda_initial: f64,
+    /// Draw the reproduction (the paper's Figure 5) to FILE, .png or .svg: end-effector
+    /// position per axis against time and the path, with the demonstrations (grey), the prior
+    /// mean (blue), the reproduction (red, start marked) and the obstacles (yellow)
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -223,7 +230,7 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     };
     let solution = solve(a.output.backend, &problem, &initial, &solver)?;
     let traj = &solution.trajectory;
-    write_trajectory(traj, Some(&robot), &a.output.out)?;
+    let ee = write_trajectory(traj, Some(&robot), &a.output.out)?;
 
     let mut report = Report::new(a.output.backend, &solver, Some(robot.name()), &solution);
     report.check_clearance(&problem, &solution, &(DMatrix::identity(n, n) * a.qc))?;
@@ -234,6 +241,26 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     report
         .warnings
         .extend(skill.warnings().iter().map(|w| format!("skill: {w}")));
+    if let Some(path) = &a.plot {
+        let ee_path = DMatrix::from_fn(k, ee.len(), |r, c| ee[c][r]);
+        let figure = ReproductionFigure {
+            skill: &skill,
+            path: &ee_path,
+            field: problem.field().map(|f| f.as_ref()),
+            title: format!(
+                "{} reproduced by {} from a new start{}",
+                a.skill.display(),
+                robot.name(),
+                if problem.field().is_some() {
+                    ", with obstacles"
+                } else {
+                    ""
+                }
+            ),
+        };
+        plot_reproduction(&figure, path)
+            .with_context(|| format!("cannot plot to {}", path.display()))?;
+    }
     report.emit(
         "reproduced skill",
         a.output.report.as_deref(),
