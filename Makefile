@@ -34,14 +34,16 @@ demo: build
 	./target/release/clamp prior $(DEMO_DIR)/box_closing.skill.json --plot $(DEMO_DIR)/box_closing-prior.png
 	./target/release/clamp reproduce --skill $(DEMO_DIR)/box_closing.skill.json --robot jaco2 \
 	  --start-pos=$(BOX_START) --seed-conf=$(JACO2_SEED) \
-	  --out $(DEMO_DIR)/box_closing-jaco2.csv --report $(DEMO_DIR)/box_closing-jaco2.json
+	  --out $(DEMO_DIR)/box_closing-jaco2.csv --report $(DEMO_DIR)/box_closing-jaco2.json \
+	  --plot $(DEMO_DIR)/box_closing-jaco2.png
 	./target/release/clamp reproduce --skill $(DEMO_DIR)/box_closing.skill.json --robot jaco2 \
 	  --start-pos=$(BOX_START) --seed-conf=$(JACO2_SEED) --scene data/scenes/box_closing_obstacle.json \
-	  --out $(DEMO_DIR)/box_closing-jaco2-obstacle.csv --report $(DEMO_DIR)/box_closing-jaco2-obstacle.json
+	  --out $(DEMO_DIR)/box_closing-jaco2-obstacle.csv --report $(DEMO_DIR)/box_closing-jaco2-obstacle.json \
+	  --plot $(DEMO_DIR)/box_closing-jaco2-obstacle.png
 	./target/release/clamp plan --start-conf=$(WAM_START) --goal-conf=$(WAM_GOAL) \
 	  --total-time 2 --steps 10 --out $(DEMO_DIR)/wam-free-space.csv \
 	  --report $(DEMO_DIR)/wam-free-space.json
-	@echo "demo: outputs in $(DEMO_DIR)/ (skill, prior figure, JACO2 reproductions without and with the obstacle, WAM plan)"
+	@echo "demo: outputs in $(DEMO_DIR)/ (skill, prior figure, JACO2 reproductions and their figures without and with the obstacle, WAM plan)"
 
 test: deps test-rust test-rust-nogtsam test-cpp
 
