@@ -1,10 +1,14 @@
 //! Solvers for a [`Problem`]: settings, the solution they return, and their errors.
 //!
 //! [`gtsam`] (feature `gtsam`) builds the problem as a GTSAM factor graph of the C++ factors in
-//! `include/clamp/` and runs GTSAM's optimiser on it.
+//! `include/clamp/` and runs GTSAM's optimiser on it. [`rust`] answers the same problem with the
+//! Rust factors of [`crate::factors`] and the same optimisers, exploiting the chain structure
+//! ([`block_tridiagonal`]); it needs no C++.
 
+pub mod block_tridiagonal;
 #[cfg(feature = "gtsam")]
 pub mod gtsam;
+pub mod rust;
 
 use crate::problem::Problem;
 use crate::trajectory::{Trajectory, TrajectoryError};
@@ -54,22 +58,17 @@ pub fn solve(
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> Result<Solution, SolverError> {
-    #[cfg(not(feature = "gtsam"))]
-    let _ = (problem, initial, settings); // until the Rust solver lands, no backend uses them
     match backend {
         #[cfg(feature = "gtsam")]
         Backend::Gtsam => gtsam::solve(problem, initial, settings),
         #[cfg(not(feature = "gtsam"))]
         Backend::Gtsam => Err(SolverError::Unavailable(
             "the GTSAM backend is not available: this clamp was built without the `gtsam` \
-             feature; rebuild with default features (after scripts/install-deps.sh)"
+             feature; use the Rust backend, or rebuild with default features (after \
+             scripts/install-deps.sh)"
                 .into(),
         )),
-        Backend::Rust => Err(SolverError::Unavailable(
-            "the pure-Rust solver is not available yet (it arrives with issue 6); use the GTSAM \
-             backend"
-                .into(),
-        )),
+        Backend::Rust => rust::solve(problem, initial, settings),
     }
 }
 
@@ -200,6 +199,12 @@ pub enum SolverError {
     Gtsam(String),
     #[error("{0}")]
     Unavailable(String),
+    /// The undamped normal equations (Gauss–Newton, dogleg) could not be factored, where GTSAM
+    /// throws `IndeterminantLinearSystemException`.
+    #[error("indeterminant linear system: {0}")]
+    IndeterminantLinearSystem(String),
+    #[error(transparent)]
+    Factor(#[from] crate::factors::FactorError),
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
 }
