@@ -190,7 +190,8 @@ pub fn wam_planning(field: Option<Arc<Field>>) -> anyhow::Result<Example> {
 
 /// Seven synthetic 2D demonstrations of `num_states` samples, Δt = 0.05 s: a reach along x with
 /// a sideways arc, each with its own start offset, arc height and timing, plus small
-/// deterministic jitter so that no covariance is degenerate. Velocities are exact.
+/// deterministic jitter so that no covariance is degenerate (velocities: the exact derivative
+/// plus jitter).
 pub fn point2d_demonstrations(num_states: usize) -> anyhow::Result<Vec<Demonstration>> {
     anyhow::ensure!(num_states >= 2, "a demonstration needs at least 2 samples");
     let dt = 0.05;
@@ -198,9 +199,16 @@ pub fn point2d_demonstrations(num_states: usize) -> anyhow::Result<Vec<Demonstra
     let mut jitter = Jitter(0x2545_f491_4f6c_dd1d);
     (0..7)
         .map(|m| {
-            let m = m as f64;
-            let (x0, y0) = (0.02 * (m - 3.0), -0.015 * (m - 3.0) * (m - 3.0) / 3.0);
-            let (height, lead) = (0.3 + 0.02 * m, 0.04 * (m - 3.0));
+            // Start offset, arc height and timing vary independently across the demonstrations
+            // (the index permutations keep them from being collinear, which would make the start
+            // covariance singular).
+            let (a, b, c) = (
+                m as f64 - 3.0,
+                ((3 * m) % 7) as f64 - 3.0,
+                ((2 * m + 1) % 7) as f64 - 3.0,
+            );
+            let (x0, y0) = (0.02 * a, 0.015 * b);
+            let (height, lead) = (0.3 + 0.02 * c, 0.04 * b);
             let mut positions = DMatrix::zeros(2, num_states);
             let mut velocities = DMatrix::zeros(2, num_states);
             for j in 0..num_states {
@@ -212,12 +220,13 @@ pub fn point2d_demonstrations(num_states: usize) -> anyhow::Result<Vec<Demonstra
                 let noise = (jitter.next() * 1e-4, jitter.next() * 1e-4);
                 positions[(0, j)] = x0 + sigma + noise.0;
                 positions[(1, j)] = y0 * (1.0 - sigma) + height * phase.sin() + noise.1;
-                velocities[(0, j)] = dsigma;
-                velocities[(1, j)] = (-y0 + height * std::f64::consts::PI * phase.cos()) * dsigma;
+                velocities[(0, j)] = dsigma + jitter.next() * 1e-3;
+                velocities[(1, j)] = (-y0 + height * std::f64::consts::PI * phase.cos()) * dsigma
+                    + jitter.next() * 1e-3;
             }
             let times = (0..num_states).map(|j| j as f64 * dt).collect();
             Ok(Demonstration::new(
-                format!("synthetic 2D demo {}", m as usize + 1),
+                format!("synthetic 2D demo {}", m + 1),
                 times,
                 positions,
                 Some(velocities),
