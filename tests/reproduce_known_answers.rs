@@ -20,10 +20,10 @@ fn a_2d_point_skill_reproduces_as_the_gaussian_conditional_of_its_prior_on_the_s
         via: Vec::new(),
     };
     // The joint-space smoothness prior is a second prior CLAMP multiplies in; make it flat
-    // (Qc = 1e6: its precision is ~1e-9 of the learned one's) so that the MAP is the learned
+    // (Qc = 1e9: its precision is ~1e-12 of the learned one's) so that the MAP is the learned
     // prior's conditional alone.
     let settings = ReproductionSettings {
-        qc: 1e6,
+        qc: 1e9,
         ..ReproductionSettings::default()
     };
     let robot = Arc::new(builtin("point2d").unwrap());
@@ -47,8 +47,8 @@ fn a_2d_point_skill_reproduces_as_the_gaussian_conditional_of_its_prior_on_the_s
     let conditional = &mu + &k_xo * k_oo.lu().solve(&innovation).unwrap();
 
     // A linear problem: Gauss–Newton lands on the MAP in one step; LM with CLAMP's settings
-    // gets there too, more slowly. Both agree with the conditional to 2e-10 (measured); with
-    // CLAMP's Qc = 1 the smoothness prior moves the MAP by 2e-6, which this tolerance catches.
+    // gets there too, more slowly. With CLAMP's Qc = 1 the smoothness prior moves the
+    // MAP by 1e-2 (measured), which this tolerance catches.
     for (optimizer, tolerance) in [
         (Optimizer::GaussNewton, 1e-8),
         (Optimizer::LevenbergMarquardt, 1e-8),
