@@ -2,7 +2,7 @@
 //! and the report they write.
 
 use crate::problem::Problem;
-use crate::solver::{Optimizer, Solution, SolverSettings};
+use crate::solver::{Backend, Optimizer, Solution, SolverSettings};
 use crate::trajectory::Trajectory;
 use anyhow::Context;
 use clap::ValueEnum;
@@ -37,12 +37,18 @@ pub enum BackendArg {
     Rust,
 }
 
+impl From<BackendArg> for Backend {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Gtsam => Backend::Gtsam,
+            BackendArg::Rust => Backend::Rust,
+        }
+    }
+}
+
 impl BackendArg {
     pub fn name(self) -> &'static str {
-        match self {
-            BackendArg::Gtsam => "gtsam",
-            BackendArg::Rust => "rust",
-        }
+        Backend::from(self).name()
     }
 }
 
@@ -98,6 +104,17 @@ pub fn write_trajectory(
     Ok(ee)
 }
 
+/// A warning when the optimiser stopped at its iteration limit rather than by its tolerances.
+fn not_converged(settings: &SolverSettings, solution: &Solution) -> Option<String> {
+    (solution.iterations >= settings.max_iterations as usize).then(|| {
+        format!(
+            "the optimiser stopped at its limit of {} iterations before the error settled \
+             (relative tolerance {:e}); the result may not be the optimum (raise --max-iter)",
+            settings.max_iterations, settings.relative_error_tol
+        )
+    })
+}
+
 /// The report of one solve, written by `--report` and printed by `--json`.
 #[derive(serde::Serialize)]
 pub struct Report {
@@ -127,6 +144,8 @@ pub struct Report {
     /// With obstacles: the whole check (where the minimum occurs, states checked).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clearance: Option<crate::clearance::Clearance>,
+    /// What the user should know before trusting the result (also printed on stderr).
+    pub warnings: Vec<String>,
     /// With `--cross-check`: the GTSAM and Rust solutions compared.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cross_check: Option<CrossCheck>,
@@ -199,6 +218,7 @@ impl Report {
             min_clearance: None,
             out_of_grid: None,
             clearance: None,
+            warnings: not_converged(settings, solution).into_iter().collect(),
             cross_check: None,
         }
     }
@@ -256,6 +276,9 @@ impl Report {
         out: &Path,
         json: bool,
     ) -> anyhow::Result<()> {
+        for warning in &self.warnings {
+            eprintln!("clamp: warning: {warning}");
+        }
         let text = serde_json::to_string_pretty(self)?;
         if let Some(path) = report_path {
             std::fs::write(path, format!("{text}\n"))
@@ -296,29 +319,6 @@ pub fn solve(
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
-    match backend {
-        BackendArg::Rust => Ok(crate::solver::rust::solve(problem, initial, settings)?),
-        BackendArg::Gtsam => gtsam_solve(problem, initial, settings),
-    }
-}
-
-#[cfg(feature = "gtsam")]
-fn gtsam_solve(
-    problem: &Problem,
-    initial: &Trajectory,
-    settings: &SolverSettings,
-) -> anyhow::Result<Solution> {
-    Ok(crate::solver::gtsam::solve(problem, initial, settings)?)
-}
-
-#[cfg(not(feature = "gtsam"))]
-fn gtsam_solve(
-    _problem: &Problem,
-    _initial: &Trajectory,
-    _settings: &SolverSettings,
-) -> anyhow::Result<Solution> {
-    anyhow::bail!(
-        "--backend gtsam: this clamp was built without the `gtsam` feature; use --backend rust, \
-         or rebuild with default features (after scripts/install-deps.sh) to use GTSAM"
-    )
+    crate::solver::solve(backend.into(), problem, initial, settings)
+        .with_context(|| format!("--backend {}", backend.name()))
 }

@@ -32,6 +32,46 @@ impl Optimizer {
     }
 }
 
+/// Which implementation answers a problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Backend {
+    /// GTSAM's optimisers on the C++ factors of `include/clamp/` (feature `gtsam`).
+    Gtsam,
+    /// The pure-Rust solver.
+    Rust,
+}
+
+impl Backend {
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Gtsam => "gtsam",
+            Backend::Rust => "rust",
+        }
+    }
+}
+
+/// Optimises `problem` from `initial` with `backend`.
+pub fn solve(
+    backend: Backend,
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+) -> Result<Solution, SolverError> {
+    match backend {
+        #[cfg(feature = "gtsam")]
+        Backend::Gtsam => gtsam::solve(problem, initial, settings),
+        #[cfg(not(feature = "gtsam"))]
+        Backend::Gtsam => Err(SolverError::Unavailable(
+            "the GTSAM backend is not available: this clamp was built without the `gtsam` \
+             feature; use the Rust backend, or rebuild with default features (after \
+             scripts/install-deps.sh)"
+                .into(),
+        )),
+        Backend::Rust => rust::solve(problem, initial, settings),
+    }
+}
+
 /// Optimiser settings with GTSAM's meaning; `Default` is GTSAM's `LevenbergMarquardtParams`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverSettings {
@@ -157,6 +197,8 @@ pub enum SolverError {
     InitialTrajectory(String),
     #[error("GTSAM: {0}")]
     Gtsam(String),
+    #[error("{0}")]
+    Unavailable(String),
     /// The undamped normal equations (Gauss–Newton, dogleg) could not be factored, where GTSAM
     /// throws `IndeterminantLinearSystemException`.
     #[error("indeterminant linear system: {0}")]
