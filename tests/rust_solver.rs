@@ -11,8 +11,7 @@ use clamp::problem::{
     StateVariable, WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
-use clamp::solver::{rust, Optimizer, Solution, SolverError, SolverSettings};
-use clamp::trajectory::Trajectory;
+use clamp::solver::{rust, Optimizer, SolverError, SolverSettings};
 use common::{cubic_hermite, Lcg};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
@@ -234,7 +233,8 @@ fn lm_counts_only_accepted_steps_and_stops_at_max_iterations() {
 }
 
 /// The straight-line start of a planning problem.
-fn straight(problem: &Problem, start: &Boundary, goal: &Boundary) -> Trajectory {
+#[cfg(feature = "gtsam")]
+fn straight(problem: &Problem, start: &Boundary, goal: &Boundary) -> clamp::trajectory::Trajectory {
     init::straight_line(
         &start.conf,
         &goal.conf,
@@ -246,7 +246,7 @@ fn straight(problem: &Problem, start: &Boundary, goal: &Boundary) -> Trajectory 
 
 /// The two backends walked the same path: same iterations, q to 1e-5, final errors to 1e-6.
 #[cfg(feature = "gtsam")]
-fn assert_same_path(what: &str, gtsam: &Solution, rust: &Solution) {
+fn assert_same_path(what: &str, gtsam: &clamp::solver::Solution, rust: &clamp::solver::Solution) {
     assert_eq!(gtsam.iterations, rust.iterations, "{what}: iterations");
     let rel = |a: f64, b: f64| (a - b).abs() / a.abs().max(b.abs()).max(1e-300);
     assert!(
@@ -282,40 +282,21 @@ fn assert_same_path(what: &str, gtsam: &Solution, rust: &Solution) {
 #[cfg(feature = "gtsam")]
 #[test]
 fn gpmp2_s_wam_example_takes_the_same_path_in_both_backends() {
-    use clamp::problem::planning::robot_planning_problem;
     use clamp::scene::datasets::Dataset;
     let field = Dataset::from_name("WAMDeskDataset")
         .unwrap()
         .field(&indicatif::ProgressBar::hidden())
         .unwrap();
-    let start = Boundary::at_rest(DVector::from_vec(vec![
-        -0.8, -1.70, 1.64, 1.29, 1.1, -0.106, 2.2,
-    ]));
-    let goal = Boundary::at_rest(DVector::from_vec(vec![
-        0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55,
-    ]));
-    let settings = PlanningSettings {
-        total_step: 10,
-        total_time: 2.0,
-        epsilon: 0.2,
-        cost_sigma: 0.02,
-        obs_check_inter: 9,
-        ..PlanningSettings::default()
-    };
-    let robot = Arc::new(builtin("wam").unwrap());
-    let problem =
-        robot_planning_problem(robot, Some(Arc::new(field)), &start, &goal, &settings).unwrap();
-    let initial = straight(&problem, &start, &goal);
+    let example = clamp::examples::wam_planning(Some(Arc::new(field))).unwrap();
     for optimizer in OPTIMIZERS {
-        // GPMP2's example settings: at most 100 iterations, relative tolerance 1e-2.
+        // GPMP2's example settings (at most 100 iterations, relative tolerance 1e-2) with each
+        // optimiser.
         let s = SolverSettings {
             optimizer,
-            max_iterations: 100,
-            relative_error_tol: 1e-2,
-            ..SolverSettings::default()
+            ..example.settings.clone()
         };
-        let g = clamp::solver::gtsam::solve(&problem, &initial, &s).unwrap();
-        let r = rust::solve(&problem, &initial, &s).unwrap();
+        let g = clamp::solver::gtsam::solve(&example.problem, &example.initial, &s).unwrap();
+        let r = rust::solve(&example.problem, &example.initial, &s).unwrap();
         assert!(r.iterations >= 3, "{optimizer:?}: {}", r.iterations);
         assert_same_path(&format!("WAM, {optimizer:?}"), &g, &r);
     }

@@ -8,10 +8,10 @@
 //! allocate nothing. Variables come in the C++ factor's key order (x1 v1 x2 v2, x v, x or v),
 //! and the Jacobians in the same order, one m × n block per variable.
 //!
-//! - [`gp_prior`]: GaussianProcessPriorLinear.
-//! - [`workspace`]: LearnedWorkspacePrior, WorkspaceStatePrior, WorkspacePositionPrior.
-//! - [`joint`]: joint priors, JointLimit, VelocityLimit.
-//! - [`obstacle`]: ObstacleSdf and ObstacleSdfGp, for spatial and planar fields.
+//! - [`gp_prior`] holds GaussianProcessPriorLinear;
+//! - [`workspace`] LearnedWorkspacePrior, WorkspaceStatePrior and WorkspacePositionPrior;
+//! - [`joint`] the joint priors, JointLimit and VelocityLimit;
+//! - [`obstacle`] ObstacleSdf and ObstacleSdfGp, for spatial and planar fields.
 
 pub mod gp_prior;
 pub mod joint;
@@ -200,7 +200,7 @@ pub struct FactorModel {
 #[derive(Default)]
 struct Shared {
     /// (τ, Qc) → the interpolation blocks of an ObstacleSdfGp.
-    interpolations: Vec<(f64, DMatrix<f64>, Arc<[DMatrix<f64>; 4]>)>,
+    interpolations: Vec<(f64, DMatrix<f64>, Arc<obstacle::InterpolationBlocks>)>,
     /// Qc → the noise of a GaussianProcessPriorLinear.
     gp_noises: Vec<(DMatrix<f64>, Noise)>,
 }

@@ -65,9 +65,12 @@ impl ObstacleSdf {
 #[derive(Clone, Debug)]
 pub struct ObstacleSdfGp {
     obstacle: ObstacleSdf,
-    /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂: ∂q(τ)/∂(q1, q̇1, q2, q̇2), shared by the factors at the same τ.
-    blocks: Arc<[DMatrix<f64>; 4]>,
+    /// Shared by the factors at the same τ.
+    blocks: Arc<InterpolationBlocks>,
 }
+
+/// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂: ∂q(τ)/∂(q1, q̇1, q2, q̇2).
+pub type InterpolationBlocks = [DMatrix<f64>; 4];
 
 /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂ of GP interpolation at `tau` in an interval of `delta_t` with PSD `qc`;
 /// `None` if Qc is singular.
@@ -75,7 +78,7 @@ pub fn interpolation_blocks(
     qc: &DMatrix<f64>,
     delta_t: f64,
     tau: f64,
-) -> Option<[DMatrix<f64>; 4]> {
+) -> Option<InterpolationBlocks> {
     let n = qc.nrows();
     let (lambda, psi) = crate::gp::interpolation(qc, delta_t, tau)?;
     Some([
@@ -91,7 +94,7 @@ impl ObstacleSdfGp {
         robot: Robot,
         field: Arc<Field>,
         epsilon: f64,
-        blocks: Arc<[DMatrix<f64>; 4]>,
+        blocks: Arc<InterpolationBlocks>,
     ) -> Self {
         Self {
             obstacle: ObstacleSdf::new(robot, field, epsilon),

@@ -276,11 +276,11 @@ impl RobotModel {
             out.d_q.view_mut((k, i), (k, 1)).copy_from(&col.rows(0, k));
         }
         let mut earlier = Vector3::zeros();
-        for i in 0..=link {
+        for (i, &v) in qd.iter().enumerate().take(link + 1) {
             let col = earlier.cross(&column(i));
             let mut target = out.d_q.view_mut((k, i), (k, 1));
             target += col.rows(0, k);
-            earlier += self.angular_axis(frames, i) * qd[i];
+            earlier += self.angular_axis(frames, i) * v;
         }
 
         let mut pd = Vector3::zeros();

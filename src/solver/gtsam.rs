@@ -316,18 +316,9 @@ fn build_graph(
     Ok(graph)
 }
 
-/// One factor's value as the C++ implementation computes it.
-#[derive(Clone, Debug)]
-pub struct FactorEvaluation {
-    /// Unwhitened error.
-    pub error: DVector<f64>,
-    /// Error whitened by the factor's noise model.
-    pub whitened_error: DVector<f64>,
-    /// ∂(unwhitened error)/∂(each key), in the factor's key order.
-    pub jacobians: Vec<DMatrix<f64>>,
-    /// GTSAM's factor error ½‖whitened error‖².
-    pub cost: f64,
-}
+/// One factor's value as the C++ implementation computes it (the same record as the Rust
+/// factors'); `jacobians` are ∂(unwhitened error)/∂(each key), in the factor's key order.
+pub use crate::factors::Evaluation as FactorEvaluation;
 
 /// Evaluates the C++ `clamp::GaussianProcessPriorLinear` at (q1, q̇1, q2, q̇2).
 pub fn evaluate_gp_prior_linear(
