@@ -282,13 +282,16 @@ impl Graph {
                     outer_data[j * stride..j * stride + cols].fill(0.0);
                 }
             }
+            let projected = &mut projected.as_mut_slice()[..cols];
             projected.fill(0.0);
+            let m = buffer.error.len();
             let mut any = false;
-            for i in 0..buffer.error.len() {
+            for i in 0..m {
                 let row = &mut row.as_mut_slice()[..cols];
                 for (v, a) in buffer.jacobians.iter().enumerate() {
+                    let a = a.as_slice();
                     for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
-                        *value = a[(i, c)];
+                        *value = a[c * m + i];
                     }
                 }
                 if row.iter().all(|v| *v == 0.0) {
@@ -296,9 +299,10 @@ impl Graph {
                 }
                 any = true;
                 if !known {
+                    // The upper triangle only (rows 0..=j of column j); mirrored below.
                     for (j, &aj) in row.iter().enumerate() {
                         if aj != 0.0 {
-                            let column = &mut outer_data[j * stride..j * stride + cols];
+                            let column = &mut outer_data[j * stride..j * stride + j + 1];
                             for (o, &ak) in column.iter_mut().zip(row.iter()) {
                                 *o += aj * ak;
                             }
@@ -313,6 +317,13 @@ impl Graph {
             if !any {
                 continue;
             }
+            if !known {
+                for j in 0..cols {
+                    for k in j + 1..cols {
+                        outer_data[j * stride + k] = outer_data[k * stride + j];
+                    }
+                }
+            }
             let buffer = &mut self.buffers[f];
             let outer: &DMatrix<f64> = match &mut buffer.constant {
                 Some((cached, ready)) => {
@@ -324,10 +335,12 @@ impl Graph {
                 }
                 None => outer,
             };
-            let outer = outer.view((0, 0), (cols, cols));
+            let (ostride, od) = (outer.nrows(), outer.as_slice());
             for (va, &oa) in buffer.offsets.iter().enumerate() {
-                let mut g = gradient.rows_mut(oa, n);
-                g += projected.rows(va * n, n);
+                let g = &mut gradient.as_mut_slice()[oa..oa + n];
+                for (g, p) in g.iter_mut().zip(&projected[va * n..(va + 1) * n]) {
+                    *g += p;
+                }
                 let (sa, ra) = (oa / block, oa % block);
                 for (vc, &oc) in buffer.offsets.iter().enumerate() {
                     let (sc, rc) = (oc / block, oc % block);
@@ -339,8 +352,16 @@ impl Graph {
                     } else {
                         continue;
                     };
-                    let mut t = target.view_mut((ra, rc), (n, n));
-                    t += outer.view((va * n, vc * n), (n, n));
+                    // target[ra.., rc..] += outer[va·n.., vc·n..], column by column.
+                    let tstride = target.nrows();
+                    let td = target.as_mut_slice();
+                    for c in 0..n {
+                        let dst = &mut td[(rc + c) * tstride + ra..][..n];
+                        let src = &od[(vc * n + c) * ostride + va * n..][..n];
+                        for (d, s) in dst.iter_mut().zip(src) {
+                            *d += s;
+                        }
+                    }
                 }
             }
         }
