@@ -36,7 +36,7 @@ impl GpPrior {
         }
         if let Some(h) = jacobians {
             for m in h.iter_mut() {
-                m.fill(0.0);
+                m.as_mut_slice().fill(0.0);
             }
             for j in 0..n {
                 h[0][(j, j)] = 1.0;

@@ -76,7 +76,7 @@ impl Hinge {
     ) {
         let mut h = jacobians;
         if let Some(h) = h.as_deref_mut() {
-            h[0].fill(0.0);
+            h[0].as_mut_slice().fill(0.0);
         }
         for j in 0..self.dof() {
             let (low, high) = (

@@ -127,7 +127,7 @@ impl Noise {
     /// v ← W v.
     pub fn whiten(&self, v: &mut DVector<f64>) {
         match self {
-            Noise::Isotropic { inv_sigma } => *v *= *inv_sigma,
+            Noise::Isotropic { inv_sigma } => scale(v.as_mut_slice(), *inv_sigma),
             Noise::Gaussian(r) => r.apply(v.as_mut_slice()),
         }
     }
@@ -135,7 +135,7 @@ impl Noise {
     /// m ← W m, column by column.
     pub fn whiten_matrix(&self, m: &mut DMatrix<f64>) {
         match self {
-            Noise::Isotropic { inv_sigma } => *m *= *inv_sigma,
+            Noise::Isotropic { inv_sigma } => scale(m.as_mut_slice(), *inv_sigma),
             Noise::Gaussian(r) => {
                 let rows = m.nrows();
                 for column in m.as_mut_slice().chunks_exact_mut(rows) {
@@ -143,6 +143,47 @@ impl Noise {
                 }
             }
         }
+    }
+}
+
+/// The small dense operations of the factors and the solver on plain slices: nalgebra's general
+/// versions go through strided iterators and cost more than they compute at these sizes (a
+/// quarter of a WAM solve, measured with perf).
+pub(crate) fn scale(v: &mut [f64], s: f64) {
+    for x in v {
+        *x *= s;
+    }
+}
+
+/// out ← a·b, or out += a·b with `accumulate`; b and out column-major with b.len() / a.ncols()
+/// columns (one for a vector).
+pub(crate) fn multiply_into(out: &mut [f64], a: &DMatrix<f64>, b: &[f64], accumulate: bool) {
+    let (m, k) = a.shape();
+    if !accumulate {
+        out.fill(0.0);
+    }
+    for (oc, bc) in out.chunks_exact_mut(m).zip(b.chunks_exact(k)) {
+        for (ac, &bik) in a.as_slice().chunks_exact(m).zip(bc) {
+            if bik != 0.0 {
+                for (o, av) in oc.iter_mut().zip(ac) {
+                    *o += av * bik;
+                }
+            }
+        }
+    }
+}
+
+/// out ← −v.
+pub(crate) fn negate_into(out: &mut [f64], v: &[f64]) {
+    for (o, x) in out.iter_mut().zip(v) {
+        *o = -x;
+    }
+}
+
+/// out ← a + b.
+pub(crate) fn add_into(out: &mut [f64], a: &[f64], b: &[f64]) {
+    for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+        *o = x + y;
     }
 }
 

@@ -10,11 +10,11 @@
 //! q(τ) = Λ₁₁ q1 + Λ₁₂ q̇1 + Ψ₁₁ q2 + Ψ₁₂ q̇2 (the top block rows of Λ(τ), Ψ(τ), `crate::gp`),
 //! so by the chain rule its Jacobians are ∂e/∂q(τ) times Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂.
 
-use super::{kinematics_buffer, FactorError, Robot, Scratch};
+use super::{kinematics_buffer, multiply_into, FactorError, Robot, Scratch};
 use crate::robot::kinematics::KinematicsScratch;
 use crate::robot::RobotModel;
 use crate::scene::field::Field;
-use nalgebra::{DMatrix, DVector, DVectorView, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::sync::Arc;
 
 #[derive(Clone, Debug)]
@@ -128,9 +128,9 @@ impl ObstacleSdfGp {
         let kin = kinematics.as_mut().ok_or_else(|| {
             FactorError::Values("scratch was made for a problem without a robot".into())
         })?;
-        q_tau.fill(0.0);
+        q_tau.as_mut_slice().fill(0.0);
         for (block, v) in self.blocks.iter().zip(x) {
-            q_tau.gemv(1.0, block, &DVectorView::from_slice(v, n), 1.0);
+            multiply_into(q_tau.as_mut_slice(), block, v, true);
         }
         let o = &self.obstacle;
         let h = jacobians.is_some().then_some(&mut *obstacle_jacobian);
@@ -148,7 +148,7 @@ impl ObstacleSdfGp {
             // zero, and most spheres are out of contact.
             let h = &*obstacle_jacobian;
             for j in jac.iter_mut() {
-                j.fill(0.0);
+                j.as_mut_slice().fill(0.0);
             }
             for s in 0..h.nrows() {
                 if h.row(s).iter().all(|v| *v == 0.0) {
@@ -177,7 +177,7 @@ fn sphere_errors(
 ) -> Result<(), FactorError> {
     let frames = kin.frames_at(robot, q)?;
     if let Some(h) = jacobian.as_deref_mut() {
-        h.fill(0.0);
+        h.as_mut_slice().fill(0.0);
     }
     for (s, sphere) in robot.spheres().iter().enumerate() {
         let center = robot.sphere_center(frames, s);

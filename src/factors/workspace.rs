@@ -7,7 +7,9 @@
 //! - WorkspaceStatePrior: e = C(θ) − μ₀, covariance Q₀; ∂e/∂q = ∂C/∂q, ∂e/∂q̇ = ∂C/∂q̇.
 //! - WorkspacePositionPrior (GPMP2): e = p(q) − p*, isotropic σ; ∂e/∂q = J_p(q).
 
-use super::{kinematics_buffer, workspace_buffers, FactorError, Robot, Scratch};
+use super::{
+    kinematics_buffer, multiply_into, negate_into, workspace_buffers, FactorError, Robot, Scratch,
+};
 use nalgebra::{DMatrix, DVector};
 
 #[derive(Clone, Debug)]
@@ -41,16 +43,16 @@ impl LearnedWorkspacePrior {
         let (kin, [c1, c2]) = workspace_buffers(scratch)?;
         self.robot.workspace_state_into(x[0], x[1], kin, c1)?;
         self.robot.workspace_state_into(x[2], x[3], kin, c2)?;
-        error.gemv(1.0, &self.phi, &c1.state, 0.0);
-        *error += &self.u;
-        *error -= &c2.state;
+        let e = error.as_mut_slice();
+        multiply_into(e, &self.phi, c1.state.as_slice(), false);
+        for ((e, u), c) in e.iter_mut().zip(self.u.iter()).zip(c2.state.iter()) {
+            *e = *e + u - c;
+        }
         if let Some(h) = jacobians {
-            h[0].gemm(1.0, &self.phi, &c1.d_q, 0.0);
-            h[1].gemm(1.0, &self.phi, &c1.d_qd, 0.0);
-            h[2].copy_from(&c2.d_q);
-            h[2].neg_mut();
-            h[3].copy_from(&c2.d_qd);
-            h[3].neg_mut();
+            multiply_into(h[0].as_mut_slice(), &self.phi, c1.d_q.as_slice(), false);
+            multiply_into(h[1].as_mut_slice(), &self.phi, c1.d_qd.as_slice(), false);
+            negate_into(h[2].as_mut_slice(), c2.d_q.as_slice());
+            negate_into(h[3].as_mut_slice(), c2.d_qd.as_slice());
         }
         Ok(())
     }
@@ -84,11 +86,12 @@ impl WorkspaceStatePrior {
     ) -> Result<(), FactorError> {
         let (kin, [c, _]) = workspace_buffers(scratch)?;
         self.robot.workspace_state_into(x[0], x[1], kin, c)?;
-        error.copy_from(&c.state);
-        *error -= &self.mean;
+        for ((e, c), m) in error.iter_mut().zip(c.state.iter()).zip(self.mean.iter()) {
+            *e = c - m;
+        }
         if let Some(h) = jacobians {
-            h[0].copy_from(&c.d_q);
-            h[1].copy_from(&c.d_qd);
+            h[0].as_mut_slice().copy_from_slice(c.d_q.as_slice());
+            h[1].as_mut_slice().copy_from_slice(c.d_qd.as_slice());
         }
         Ok(())
     }

@@ -167,7 +167,7 @@ impl RobotModel {
         x: &Vector3<f64>,
         jac: &mut DMatrix<f64>,
     ) {
-        jac.fill(0.0);
+        jac.as_mut_slice().fill(0.0);
         for (i, col) in self.point_jacobian_columns(frames, link, x) {
             jac.fixed_view_mut::<3, 1>(0, i).copy_from(&col);
         }
@@ -267,8 +267,8 @@ impl RobotModel {
         // ∂(J q̇)/∂q_i = ω_i × Σ_{j ≥ i} q̇_j J_j + (Σ_{j < i} q̇_j ω_j) × J_i (J_j = 0 past the
         // link). The first sum runs down from the link and the second up from the base, so each
         // column costs O(1) rather than O(n).
-        out.d_q.fill(0.0);
-        out.d_qd.fill(0.0);
+        out.d_q.as_mut_slice().fill(0.0);
+        out.d_qd.as_mut_slice().fill(0.0);
         let mut later = Vector3::zeros();
         for i in (0..=link).rev() {
             later += column(i) * qd[i];

@@ -68,7 +68,7 @@ impl BlockTridiagonal {
     /// Sets H to zero.
     pub fn clear(&mut self) {
         for m in self.diagonal.iter_mut().chain(self.upper.iter_mut()) {
-            m.fill(0.0);
+            m.as_mut_slice().fill(0.0);
         }
         self.factored = false;
     }
@@ -96,7 +96,8 @@ impl BlockTridiagonal {
         let blocks = self.blocks();
         for i in 0..blocks {
             let l = &mut self.chol[i];
-            l.copy_from(&self.diagonal[i]);
+            l.as_mut_slice()
+                .copy_from_slice(self.diagonal[i].as_slice());
             for j in 0..self.size {
                 l[(j, j)] += damping;
             }
@@ -111,7 +112,7 @@ impl BlockTridiagonal {
             })?;
             if i + 1 < blocks {
                 let y = &mut self.coupling[i];
-                y.copy_from(&self.upper[i]);
+                y.as_mut_slice().copy_from_slice(self.upper[i].as_slice());
                 forward_substitute_columns(l, inv, y);
             }
         }

@@ -34,10 +34,10 @@
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
-use crate::factors::{FactorModel, Scratch};
+use crate::factors::{add_into, multiply_into, negate_into, FactorModel, Scratch};
 use crate::problem::{Problem, StateVariable};
 use crate::trajectory::Trajectory;
-use nalgebra::{DMatrix, DVector, DVectorView};
+use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -258,7 +258,7 @@ impl Graph {
         let n = self.dof;
         let block = 2 * n;
         system.clear();
-        gradient.fill(0.0);
+        gradient.as_mut_slice().fill(0.0);
         let mut total = 0.0;
         for f in 0..self.factors.len() {
             total += self.evaluate(f, x, true)?;
@@ -373,10 +373,10 @@ impl Graph {
         let n = self.dof;
         let mut total = 0.0;
         for buffer in &mut self.buffers {
-            buffer.residual.copy_from(&buffer.error);
+            let residual = buffer.residual.as_mut_slice();
+            residual.copy_from_slice(buffer.error.as_slice());
             for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
-                let d = DVectorView::from_slice(&delta.as_slice()[offset..offset + n], n);
-                buffer.residual.gemv(1.0, a, &d, 1.0);
+                multiply_into(residual, a, &delta.as_slice()[offset..offset + n], true);
             }
             total += 0.5 * buffer.residual.norm_squared();
         }
@@ -416,8 +416,7 @@ impl Workspace {
         self.system
             .factor(damping)
             .map_err(|e| indeterminant(e, dof))?;
-        self.delta.copy_from(&self.gradient);
-        self.delta.neg_mut();
+        negate_into(self.delta.as_mut_slice(), self.gradient.as_slice());
         self.system.solve_in_place(&mut self.delta);
         Ok(())
     }
@@ -489,8 +488,7 @@ fn levenberg_marquardt(
                 let new_linear = graph.linear_error(&ws.delta);
                 let linear_change = old_linear - new_linear;
                 if linear_change >= 0.0 {
-                    ws.trial.copy_from(x);
-                    ws.trial += &ws.delta;
+                    add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.delta.as_slice());
                     new_error = graph.error(&ws.trial)?;
                     let change = error - new_error;
                     if linear_change > f64::EPSILON * old_linear {
@@ -557,8 +555,7 @@ fn dogleg(
             dogleg_point(radius, &ws.steepest, &ws.delta, &mut ws.step);
             let decrease =
                 model_decrease(&ws.system, &ws.gradient, &ws.step, &mut ws.hessian_times);
-            ws.trial.copy_from(x);
-            ws.trial += &ws.step;
+            add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.step.as_slice());
             let new_error = graph.error(&ws.trial)?;
             let rho = if (error - new_error).abs() < 1e-15 || decrease.abs() < 1e-15 {
                 0.5
@@ -576,7 +573,7 @@ fn dogleg(
                     radius *= 0.5;
                     continue;
                 }
-                ws.step.fill(0.0);
+                ws.step.as_mut_slice().fill(0.0);
                 break error;
             }
             break new_error;
