@@ -204,6 +204,7 @@ impl Graph {
         let n = self.dof;
         let model = &self.factors[f];
         let buffer = &mut self.buffers[f];
+        // No factor touches more than four variables (x1 v1 x2 v2).
         let mut values: [&[f64]; 4] = [&[]; 4];
         for (v, &offset) in values.iter_mut().zip(&buffer.offsets) {
             *v = &x.as_slice()[offset..offset + n];
