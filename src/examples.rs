@@ -92,15 +92,20 @@ pub fn box_closing_demonstrations() -> anyhow::Result<Vec<Demonstration>> {
 /// The box-closing skill as CLAMP learns it: no time alignment (the demonstrations are equally
 /// long), one support state per sample, per-axis models, λ = 1e-10.
 pub fn box_closing_skill() -> anyhow::Result<Skill> {
-    let demos = box_closing_demonstrations()?;
+    learn_unaligned(&box_closing_demonstrations()?, &LearnSettings::default())
+}
+
+/// Learns from demonstrations that are already aligned and equally long: one support state per
+/// sample, no time warping.
+pub fn learn_unaligned(demos: &[Demonstration], settings: &LearnSettings) -> anyhow::Result<Skill> {
     let set = demonstration::prepare(
-        &demos,
+        demos,
         &PrepareSettings {
             alignment: Alignment::None,
             ..PrepareSettings::default()
         },
     )?;
-    Ok(skill::learn(&set, &LearnSettings::default())?)
+    Ok(skill::learn(&set, settings)?)
 }
 
 /// CLAMP's new obstacle as a field (200³ nodes; about a second to sample).
@@ -237,21 +242,13 @@ pub fn point2d_demonstrations(num_states: usize) -> anyhow::Result<Vec<Demonstra
 
 /// The skill of [`point2d_demonstrations`] (no alignment; per-axis; CLAMP's λ).
 pub fn point2d_skill(num_states: usize) -> anyhow::Result<Skill> {
-    let demos = point2d_demonstrations(num_states)?;
-    let set = demonstration::prepare(
-        &demos,
-        &PrepareSettings {
-            alignment: Alignment::None,
-            ..PrepareSettings::default()
-        },
-    )?;
-    Ok(skill::learn(
-        &set,
+    learn_unaligned(
+        &point2d_demonstrations(num_states)?,
         &LearnSettings {
             leave_one_out: false,
             ..LearnSettings::default()
         },
-    )?)
+    )
 }
 
 /// The 2D skill reproduced by the point robot from a start 5 cm off the demonstrations' mean

@@ -146,14 +146,7 @@ fn time_learning(limits: &Limits) -> anyhow::Result<Timing> {
     let demos = examples::box_closing_demonstrations()?;
     let (ms, runs, skill) = repeat(limits, || {
         let started = Instant::now();
-        let set = crate::demonstration::prepare(
-            &demos,
-            &crate::demonstration::PrepareSettings {
-                alignment: crate::demonstration::Alignment::None,
-                ..Default::default()
-            },
-        )?;
-        let skill = crate::skill::learn(&set, &crate::skill::LearnSettings::default())?;
+        let skill = examples::learn_unaligned(&demos, &crate::skill::LearnSettings::default())?;
         Ok((started.elapsed().as_secs_f64() * 1e3, skill))
     })?;
     Ok(Timing {
