@@ -7,6 +7,7 @@ fn main() {
     println!("cargo:rerun-if-env-changed=GTSAM_INCLUDE_DIR");
     println!("cargo:rerun-if-env-changed=GTSAM_LIB_DIR");
     println!("cargo:rerun-if-env-changed=EIGEN_INCLUDE_DIR");
+    println!("cargo:rerun-if-env-changed=FCL_INCLUDE_DIR");
     #[cfg(feature = "gtsam")]
     cpp::build();
 }
@@ -20,6 +21,7 @@ mod cpp {
         "src/solver/gtsam.rs",
         "src/robot/cpp.rs",
         "src/scene/cpp.rs",
+        "src/check/fcl.rs",
     ];
 
     /// Every `.cpp` under `dir`, recursively, sorted, skipping the folders in `skip`.
@@ -93,6 +95,12 @@ mod cpp {
             "libgtsam.so",
             "the GTSAM library (libgtsam.so)",
         );
+        let fcl_include = find_dir(
+            "FCL_INCLUDE_DIR",
+            &["/usr/include", "/usr/local/include"],
+            "fcl/config.h",
+            "FCL 0.7's headers (fcl/config.h), for the exact collision check",
+        );
         let boost_marker = gtsam_include.join("boost/optional.hpp");
         if !boost_marker.exists() && !Path::new("/usr/include/boost/optional.hpp").exists() {
             missing(
@@ -119,6 +127,7 @@ mod cpp {
             .include("include")
             .include(&eigen_include)
             .include(&gtsam_include)
+            .include(&fcl_include)
             .std("c++17")
             .flag_if_supported("-Wno-deprecated-declarations")
             .flag_if_supported("-Wno-unused-parameter")
@@ -132,6 +141,7 @@ mod cpp {
         // Debian's GTSAM CMake config names a libCppUnitLite.a it does not ship, so link directly.
         println!("cargo:rustc-link-lib=dylib=gtsam");
         println!("cargo:rustc-link-lib=dylib=tbb");
+        println!("cargo:rustc-link-lib=dylib=fcl");
         for path in BRIDGE_RUST {
             println!("cargo:rerun-if-changed={path}");
         }

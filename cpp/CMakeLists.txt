@@ -18,6 +18,9 @@ option(CLAMP_BUILD_TESTS "Build the C++ tests and register them with ctest" ON)
 include(GNUInstallDirs)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ClampFindGTSAM)
+# FCL for the exact collision check (clamp/collision/FclWorld.h); Debian's libfcl-dev ships the
+# `fcl` CMake package.
+find_package(fcl REQUIRED)
 
 set(CLAMP_INCLUDE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../include")
 # Every cpp/<concept>/*.cpp is part of the library (build.rs compiles the same set for Rust);
@@ -33,7 +36,7 @@ set_target_properties(clamp_factors PROPERTIES
 target_include_directories(clamp_factors PUBLIC
   $<BUILD_INTERFACE:${CLAMP_INCLUDE_ROOT}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(clamp_factors PUBLIC clamp::gtsam)
+target_link_libraries(clamp_factors PUBLIC clamp::gtsam fcl)
 target_compile_options(clamp_factors PRIVATE -Wall -Wextra -Wno-deprecated-declarations)
 
 include(CMakePackageConfigHelpers)

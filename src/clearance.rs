@@ -6,7 +6,7 @@ use crate::gp;
 use crate::robot::{RobotError, RobotModel};
 use crate::scene::field::Field;
 use crate::trajectory::Trajectory;
-use nalgebra::{DMatrix, DVector, Vector2};
+use nalgebra::{DMatrix, Vector2};
 
 /// The result of a clearance check.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -91,33 +91,15 @@ pub fn check(
     qc: &DMatrix<f64>,
     per_interval: usize,
 ) -> Result<Clearance, RobotError> {
+    let states =
+        gp::interpolate_dense(traj, qc, per_interval).ok_or_else(|| RobotError::Invalid {
+            robot: robot.name().to_string(),
+            field: "clearance check Qc".into(),
+            reason: format!("must be a non-singular {0} × {0} matrix", traj.dof()),
+        })?;
     let mut out = empty();
-    let mut visit = |q: &DVector<f64>, time: f64| {
-        visit_configuration(robot, field, q.as_slice(), time, &mut out)
-    };
-    let dt = traj.delta_t;
-    visit(&traj.positions[0], 0.0)?;
-    for i in 0..traj.num_states() - 1 {
-        let n = traj.dof();
-        let mut x1 = DVector::zeros(2 * n);
-        let mut x2 = DVector::zeros(2 * n);
-        x1.rows_mut(0, n).copy_from(&traj.positions[i]);
-        x1.rows_mut(n, n).copy_from(&traj.velocities[i]);
-        x2.rows_mut(0, n).copy_from(&traj.positions[i + 1]);
-        x2.rows_mut(n, n).copy_from(&traj.velocities[i + 1]);
-        for j in 1..=per_interval {
-            let tau = j as f64 * dt / (per_interval + 1) as f64;
-            let Some((lambda, psi)) = gp::interpolation(qc, dt, tau) else {
-                return Err(RobotError::Invalid {
-                    robot: robot.name().to_string(),
-                    field: "clearance check Qc".into(),
-                    reason: "singular".into(),
-                });
-            };
-            let x = lambda * &x1 + psi * &x2;
-            visit(&x.rows(0, n).into_owned(), traj.time(i) + tau)?;
-        }
-        visit(&traj.positions[i + 1], traj.time(i + 1))?;
+    for s in &states {
+        visit_configuration(robot, field, s.position.as_slice(), s.time, &mut out)?;
     }
     Ok(out)
 }

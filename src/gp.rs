@@ -55,6 +55,70 @@ pub fn interpolation(
     Some((lambda, psi))
 }
 
+/// One state of a densely interpolated trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DenseState {
+    pub time: f64,
+    /// The support state before it (the state itself when `fraction` is 0).
+    pub interval: usize,
+    /// Position in the interval, 0 at a support state, in (0, 1) between.
+    pub fraction: f64,
+    pub position: DVector<f64>,
+    pub velocity: DVector<f64>,
+}
+
+/// `traj` with `per_interval` GP-interpolated states (white-noise-on-acceleration prior of PSD
+/// `qc`) between every two support states, in time order, support states included: what GPMP2's
+/// `interpolateArmTraj` produces and what the obstacle factors with `obs_check_inter` see.
+/// `None` if `qc` is singular or not `dof × dof`.
+pub fn interpolate_dense(
+    traj: &crate::trajectory::Trajectory,
+    qc: &DMatrix<f64>,
+    per_interval: usize,
+) -> Option<Vec<DenseState>> {
+    let n = traj.dof();
+    if qc.shape() != (n, n) {
+        return None;
+    }
+    let dt = traj.delta_t;
+    let support = |i: usize| DenseState {
+        time: traj.time(i),
+        interval: i,
+        fraction: 0.0,
+        position: traj.positions[i].clone(),
+        velocity: traj.velocities[i].clone(),
+    };
+    let stack = |i: usize| {
+        let mut x = DVector::zeros(2 * n);
+        x.rows_mut(0, n).copy_from(&traj.positions[i]);
+        x.rows_mut(n, n).copy_from(&traj.velocities[i]);
+        x
+    };
+    // The interpolation matrices depend on τ only, not on the interval.
+    let mut weights = Vec::with_capacity(per_interval);
+    for j in 1..=per_interval {
+        let tau = j as f64 * dt / (per_interval + 1) as f64;
+        weights.push((tau, interpolation(qc, dt, tau)?));
+    }
+    let mut out = Vec::with_capacity((traj.num_states() - 1) * (per_interval + 1) + 1);
+    out.push(support(0));
+    for i in 0..traj.num_states() - 1 {
+        let (x1, x2) = (stack(i), stack(i + 1));
+        for (tau, (lambda, psi)) in &weights {
+            let x = lambda * &x1 + psi * &x2;
+            out.push(DenseState {
+                time: traj.time(i) + tau,
+                interval: i,
+                fraction: tau / dt,
+                position: x.rows(0, n).into_owned(),
+                velocity: x.rows(n, n).into_owned(),
+            });
+        }
+        out.push(support(i + 1));
+    }
+    Some(out)
+}
+
 /// The GP prior's unwhitened error between consecutive states, Φ(Δt)[q1; q̇1] − [q2; q̇2].
 pub fn prior_error(
     delta_t: f64,

@@ -34,6 +34,7 @@
 //! GTSAM keys `Symbol('x', i)` and `Symbol('v', i)`; SI units, radians; matrices cross the FFI
 //! column-major.
 
+pub mod check;
 pub mod clearance;
 pub mod cli;
 pub mod demonstration;

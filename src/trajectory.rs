@@ -8,6 +8,8 @@ use std::path::Path;
 pub enum TrajectoryError {
     #[error("trajectory: {0}")]
     Shape(String),
+    #[error("trajectory file {path}: {reason}")]
+    Read { path: String, reason: String },
     #[error("cannot write trajectory to {path}: {source}")]
     Write {
         path: String,
@@ -130,6 +132,104 @@ impl Trajectory {
         let mut out = std::io::BufWriter::new(file);
         self.write_csv_with(&mut out, names, extra).map_err(wrap)?;
         out.flush().map_err(wrap)
+    }
+}
+
+impl Trajectory {
+    /// Reads the CSV that `save_csv` writes: a header `t,q1..qn,qd1..qdn` (further columns, such
+    /// as the end-effector position, are ignored) and one row per support state, equally spaced
+    /// in time.
+    pub fn load_csv(path: &Path) -> Result<Self, TrajectoryError> {
+        let text = std::fs::read_to_string(path).map_err(|e| TrajectoryError::Read {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        Self::parse_csv(&text).map_err(|reason| TrajectoryError::Read {
+            path: path.display().to_string(),
+            reason,
+        })
+    }
+
+    /// [`Trajectory::load_csv`] on text held in memory.
+    pub fn parse_csv(text: &str) -> Result<Self, String> {
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or("the file is empty")?;
+        let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        let column = |name: &str| names.iter().position(|n| *n == name);
+        let t_col = column("t").ok_or("the header has no column `t`")?;
+        let mut q_cols = Vec::new();
+        let mut qd_cols = Vec::new();
+        for j in 1.. {
+            match (column(&format!("q{j}")), column(&format!("qd{j}"))) {
+                (Some(q), Some(qd)) => {
+                    q_cols.push(q);
+                    qd_cols.push(qd);
+                }
+                (None, None) => break,
+                _ => return Err(format!("the header has only one of q{j} and qd{j}")),
+            }
+        }
+        if q_cols.is_empty() {
+            return Err("the header has no joint columns q1.., qd1..".into());
+        }
+        let mut times = Vec::new();
+        let (mut positions, mut velocities) = (Vec::new(), Vec::new());
+        for (line_no, line) in lines {
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            if fields.len() != names.len() {
+                return Err(format!(
+                    "line {}: {} values, the header has {}",
+                    line_no + 1,
+                    fields.len(),
+                    names.len()
+                ));
+            }
+            let value = |c: usize| -> Result<f64, String> {
+                let v: f64 = fields[c].parse().map_err(|_| {
+                    format!(
+                        "line {}, column {}: {:?} is not a number",
+                        line_no + 1,
+                        names[c],
+                        fields[c]
+                    )
+                })?;
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(format!(
+                        "line {}, column {}: {v} is not finite",
+                        line_no + 1,
+                        names[c]
+                    ))
+                }
+            };
+            times.push(value(t_col)?);
+            let q: Result<Vec<f64>, String> = q_cols.iter().map(|&c| value(c)).collect();
+            let qd: Result<Vec<f64>, String> = qd_cols.iter().map(|&c| value(c)).collect();
+            positions.push(DVector::from_vec(q?));
+            velocities.push(DVector::from_vec(qd?));
+        }
+        if times.len() < 2 {
+            return Err(format!(
+                "{} state(s); a trajectory needs at least 2",
+                times.len()
+            ));
+        }
+        let delta_t = (times[times.len() - 1] - times[0]) / (times.len() - 1) as f64;
+        for (i, w) in times.windows(2).enumerate() {
+            let step = w[1] - w[0];
+            if !(step > 0.0) || (step - delta_t).abs() > 1e-6 * delta_t.max(1e-9) + 1e-9 {
+                return Err(format!(
+                    "times must be equally spaced and increasing: t[{}] − t[{i}] = {step}, the \
+                     mean step is {delta_t}",
+                    i + 1
+                ));
+            }
+        }
+        Trajectory::new(delta_t, positions, velocities).map_err(|e| e.to_string())
     }
 }
 

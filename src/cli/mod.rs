@@ -3,6 +3,7 @@
 
 mod args;
 mod bench;
+mod check;
 mod field_args;
 mod figure;
 mod fk;
@@ -33,6 +34,7 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     Bench(bench::BenchArgs),
+    Check(check::CheckArgs),
     Learn(learn::LearnArgs),
     Plan(plan::PlanArgs),
     Prior(prior::PriorArgs),
@@ -42,11 +44,12 @@ enum Command {
 }
 
 /// Runs the command line; errors are printed with their causes and give exit code 1 (clap's own
-/// usage errors give 2).
+/// usage errors give 2, a trajectory that fails `clamp check` gives 3).
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Bench(args) => bench::run(args),
+        Command::Check(args) => check::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Prior(args) => prior::run(args),
@@ -56,6 +59,8 @@ pub fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // The verdict and its reasons are already printed.
+        Err(err) if err.is::<check::CheckFailed>() => ExitCode::from(3),
         Err(err) => {
             eprintln!("clamp: error: {err:#}");
             ExitCode::FAILURE

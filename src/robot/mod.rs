@@ -14,6 +14,7 @@
 //! axis, `post = I`.
 
 pub mod builtin;
+pub mod collision;
 #[cfg(feature = "gtsam")]
 pub mod cpp;
 pub mod file;
@@ -101,6 +102,8 @@ pub struct RobotModel {
     end_effector: EndEffector,
     limits: JointLimits,
     workspace_dim: usize,
+    /// Exact collision shapes (from a URDF); empty when the spheres are the geometry.
+    collision: Vec<collision::CollisionShape>,
 }
 
 impl RobotModel {
@@ -227,6 +230,7 @@ impl RobotModel {
             end_effector,
             limits,
             workspace_dim,
+            collision: Vec::new(),
         })
     }
 
@@ -297,7 +301,8 @@ impl RobotModel {
     /// The same robot with other body spheres (e.g. a hand-made collision model).
     pub fn with_spheres(self, spheres: Vec<BodySphere>) -> Result<Self, RobotError> {
         let limits = Some(self.limits.clone());
-        Self::new(
+        let collision = self.collision;
+        let mut model = Self::new(
             self.name,
             self.base,
             self.joints,
@@ -305,7 +310,9 @@ impl RobotModel {
             self.end_effector,
             limits,
             self.workspace_dim,
-        )
+        )?;
+        model.collision = collision;
+        Ok(model)
     }
 
     /// Fails unless `values` has one entry per joint.

@@ -12,6 +12,7 @@
 //!   `<urdf dir>/../NAME/rest`, `<urdf dir>/NAME/rest`, then `<urdf dir>/rest`.
 //! - The end effector is the tip link's origin.
 
+use super::collision::{CollisionShape, Geometry};
 use super::spheres::{self, Sphere};
 use super::{
     pose_xyz_rpy, BodySphere, EndEffector, Joint, JointKind, JointLimits, RobotError, RobotModel,
@@ -273,18 +274,26 @@ pub fn urdf_from_str(
     }
 
     let mut body = Vec::new();
+    let mut shapes = Vec::new();
     for link in &urdf.links {
         let Some(&(Some(frame), to_frame)) = attached.get(link.name.as_str()) else {
             continue;
         };
-        for collision in &link.collision {
+        for (c, collision) in link.collision.iter().enumerate() {
             let pose = to_frame * pose_xyz_rpy(collision.origin.xyz.0, collision.origin.rpy.0);
-            let covered = cover_geometry(&collision.geometry, &pose, mesh_dir, source, &link.name)?;
+            let (covered, geometry) =
+                cover_geometry(&collision.geometry, &pose, mesh_dir, source, &link.name)?;
             body.extend(covered.into_iter().map(|s: Sphere| BodySphere {
                 link: frame,
                 center: s.center,
                 radius: s.radius,
             }));
+            shapes.push(CollisionShape {
+                link: frame,
+                pose,
+                geometry,
+                label: format!("link {}, collision {c}", link.name),
+            });
         }
     }
     let end_effector = EndEffector {
@@ -305,6 +314,7 @@ pub fn urdf_from_str(
         Some(limits),
         3,
     )
+    .and_then(|model| model.with_collision_shapes(shapes))
     .map_err(|e| err(source, e.to_string()))
 }
 
@@ -318,7 +328,7 @@ fn cover_geometry(
     mesh_dir: &Path,
     source: &str,
     link: &str,
-) -> Result<Vec<Sphere>, RobotError> {
+) -> Result<(Vec<Sphere>, Geometry), RobotError> {
     let positive = |what: &str, v: f64| {
         if v > 0.0 && v.is_finite() {
             Ok(v)
@@ -331,23 +341,36 @@ fn cover_geometry(
     };
     Ok(match geometry {
         urdf_rs::Geometry::Sphere { radius } => {
-            spheres::cover_sphere(pose, positive("sphere radius", *radius)?)
+            let radius = positive("sphere radius", *radius)?;
+            (
+                spheres::cover_sphere(pose, radius),
+                Geometry::Sphere { radius },
+            )
         }
-        urdf_rs::Geometry::Cylinder { radius, length } => spheres::cover_cylinder(
-            pose,
-            positive("cylinder radius", *radius)?,
-            positive("cylinder length", *length)?,
-        ),
-        urdf_rs::Geometry::Capsule { radius, length } => spheres::cover_capsule(
-            pose,
-            positive("capsule radius", *radius)?,
-            positive("capsule length", *length)?,
-        ),
+        urdf_rs::Geometry::Cylinder { radius, length } => {
+            let radius = positive("cylinder radius", *radius)?;
+            let length = positive("cylinder length", *length)?;
+            (
+                spheres::cover_cylinder(pose, radius, length),
+                Geometry::Cylinder { radius, length },
+            )
+        }
+        urdf_rs::Geometry::Capsule { radius, length } => {
+            let radius = positive("capsule radius", *radius)?;
+            let length = positive("capsule length", *length)?;
+            (
+                spheres::cover_capsule(pose, radius, length),
+                Geometry::Capsule { radius, length },
+            )
+        }
         urdf_rs::Geometry::Box { size } => {
             for v in size.0 {
                 positive("box size", v)?;
             }
-            spheres::cover_box(pose, size.0)
+            (
+                spheres::cover_box(pose, size.0),
+                Geometry::Box { size: size.0 },
+            )
         }
         urdf_rs::Geometry::Mesh { filename, scale } => {
             let file = resolve_mesh(filename, mesh_dir).ok_or_else(|| {
@@ -359,10 +382,17 @@ fn cover_geometry(
                     ),
                 )
             })?;
-            let (min, max) = mesh_bounds(&file)?;
-            let s = Vector3::from(scale.as_ref().map_or([1.0; 3], |s| s.0));
-            let (a, b) = (min.component_mul(&s), max.component_mul(&s));
-            spheres::cover_mesh_bounds(pose, a.inf(&b), a.sup(&b))
+            let scale = Vector3::from(scale.as_ref().map_or([1.0; 3], |s| s.0));
+            let mut soup = crate::scene::mesh::load_mesh_file(&file)
+                .map_err(|e| err(&file.display().to_string(), e.to_string()))?;
+            for v in &mut soup.vertices {
+                *v = v.component_mul(&scale);
+            }
+            let (min, max) = soup_bounds(&soup);
+            (
+                spheres::cover_mesh_bounds(pose, min, max),
+                Geometry::Mesh(std::sync::Arc::new(soup)),
+            )
         }
     })
 }
@@ -383,16 +413,13 @@ fn resolve_mesh(filename: &str, dir: &Path) -> Option<PathBuf> {
     candidates.into_iter().find(|p| p.is_file())
 }
 
-/// Vertex bounds of a mesh file, read by the scene's STL/OBJ reader.
-fn mesh_bounds(path: &Path) -> Result<(Vector3<f64>, Vector3<f64>), RobotError> {
-    let soup = crate::scene::mesh::load_mesh_file(path)
-        .map_err(|e| err(&path.display().to_string(), e.to_string()))?;
+/// Vertex bounds of a triangle soup.
+fn soup_bounds(soup: &crate::scene::mesh::TriangleSoup) -> (Vector3<f64>, Vector3<f64>) {
     let init = (
         Vector3::repeat(f64::INFINITY),
         Vector3::repeat(f64::NEG_INFINITY),
     );
-    Ok(soup
-        .vertices
+    soup.vertices
         .iter()
-        .fold(init, |(lo, hi), v| (lo.inf(v), hi.sup(v))))
+        .fold(init, |(lo, hi), v| (lo.inf(v), hi.sup(v)))
 }

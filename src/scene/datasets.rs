@@ -18,7 +18,8 @@
 
 use super::edt::OccupancyGrid;
 use super::field::{Field, PlanarSdf, SignedDistanceField};
-use super::primitives::Primitive;
+use super::primitives::{Primitive, Primitive2};
+use super::scene::{FieldMethod, Grid, Obstacle, Scene};
 use super::SceneError;
 use indicatif::ProgressBar;
 use nalgebra::{Vector2, Vector3};
@@ -44,12 +45,18 @@ pub struct DatasetMap {
     pub cell_size: f64,
     /// 2 or 3.
     pub dim: usize,
+    /// The obstacles as solids, axis-aligned boxes (lower, upper corner; z unused in 2D): each
+    /// `add_obstacle` block as the union of its occupied cells, a cell reaching half a cell
+    /// beyond its node on every side. This is what `clamp check` tests exactly with FCL.
+    pub boxes: Vec<(Vector3<f64>, Vector3<f64>)>,
 }
 
 /// A MATLAB-style map that grows when written past its end. Indices here are 1-based (x, y, z).
 struct MatlabMap {
     dims: [usize; 3],
     cells: Vec<bool>,
+    /// Every `add_obstacle` block, 1-based inclusive (lo, hi) cell indices.
+    blocks: Vec<([i64; 3], [i64; 3])>,
 }
 
 impl MatlabMap {
@@ -57,6 +64,7 @@ impl MatlabMap {
         MatlabMap {
             dims,
             cells: vec![false; dims[0] * dims[1] * dims[2]],
+            blocks: Vec::new(),
         }
     }
 
@@ -89,6 +97,8 @@ impl MatlabMap {
         let hi: Vec<i64> = (0..3).map(|a| center[a] + half[a]).collect();
         // MATLAB would refuse indices below 1; none of the datasets has any.
         debug_assert!(lo.iter().all(|&l| l >= 1));
+        self.blocks
+            .push(([lo[0], lo[1], lo[2]], [hi[0], hi[1], hi[2]]));
         self.grow_to([hi[0] as usize, hi[1] as usize, hi[2] as usize]);
         for k in lo[2]..=hi[2] {
             for j in lo[1]..=hi[1] {
@@ -169,6 +179,8 @@ impl Dataset {
         let planar = |cols: usize, rows: usize, origin: [f64; 2], cell: f64| {
             (MatlabMap::new([cols, rows, 1]), origin.to_vec(), cell)
         };
+        // The exact solid where the map is sampled from one (CLAMP's box); else the blocks.
+        let mut solid: Option<(Vector3<f64>, Vector3<f64>)> = None;
         let (m, origin, cell) = match self {
             Dataset::OneObstacleDataset => {
                 let (mut m, o, c) = planar(300, 300, [-1.0, -1.0], 0.01);
@@ -250,6 +262,7 @@ impl Dataset {
                     Vector3::new(0.09, 0.06, 0.28),
                     [0.0; 3],
                 );
+                solid = Some(obstacle.bounds());
                 let mut m = MatlabMap::new(dims);
                 for k in 0..dims[2] {
                     for j in 0..dims[1] {
@@ -266,12 +279,34 @@ impl Dataset {
             }
         };
         let dim = self.dim();
+        let node = |i: i64, axis: usize| {
+            let o = if axis < origin.len() {
+                origin[axis]
+            } else {
+                0.0
+            };
+            o + (i - 1) as f64 * cell
+        };
+        let boxes = match solid {
+            Some(b) => vec![b],
+            None => m
+                .blocks
+                .iter()
+                .map(|(lo, hi)| {
+                    let corner = |idx: &[i64; 3], side: f64| {
+                        Vector3::from_fn(|a, _| node(idx[a], a) + side * 0.5 * cell)
+                    };
+                    (corner(lo, -1.0), corner(hi, 1.0))
+                })
+                .collect(),
+        };
         DatasetMap {
             map: OccupancyGrid::from_cells(m.dims, m.cells)
                 .expect("MatlabMap keeps its cells and dims consistent"),
             origin,
             cell_size: cell,
             dim,
+            boxes,
         }
     }
 
@@ -282,6 +317,41 @@ impl Dataset {
 }
 
 impl DatasetMap {
+    /// The map's obstacles as a scene of boxes ([`DatasetMap::boxes`]) on the map's grid.
+    pub fn scene(&self) -> Scene {
+        let (d, o) = (self.map.dims(), &self.origin);
+        let dims = if self.dim == 2 {
+            vec![d[0], d[1]]
+        } else {
+            d.to_vec()
+        };
+        let grid = Grid {
+            origin: o.clone(),
+            cell_size: self.cell_size,
+            dims,
+        };
+        let mut scene = Scene {
+            dim: self.dim,
+            grid: Some(grid),
+            method: FieldMethod::Occupancy,
+            obstacles: Vec::new(),
+            obstacles_2d: Vec::new(),
+        };
+        for (lo, hi) in &self.boxes {
+            let (center, size) = ((lo + hi) / 2.0, hi - lo);
+            if self.dim == 2 {
+                scene
+                    .obstacles_2d
+                    .push(Primitive2::rectangle(center.xy(), size.xy(), 0.0));
+            } else {
+                scene.obstacles.push(Obstacle::Primitive(Primitive::cuboid(
+                    center, size, [0.0; 3],
+                )));
+            }
+        }
+        scene
+    }
+
     /// The signed distance field of this map by GPMP2's rule, placed at its origin.
     pub fn field(&self, progress: &ProgressBar) -> Result<Field, SceneError> {
         let data = self.map.signed_distance(self.cell_size, progress);

@@ -272,6 +272,22 @@ impl MeshObstacle {
         Some(if proj.is_inside { -d } else { d })
     }
 
+    /// The placed mesh as parry holds it (outward-oriented, world coordinates).
+    pub fn trimesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// The placed mesh's world vertices and triangles, for other collision libraries.
+    pub fn world_triangles(&self) -> (Vec<Vector3<f64>>, Vec<[u32; 3]>) {
+        let vertices = self
+            .mesh
+            .vertices()
+            .iter()
+            .map(|v| Vector3::new(v.x, v.y, v.z))
+            .collect();
+        (vertices, self.mesh.indices().to_vec())
+    }
+
     /// Axis-aligned bounds (min, max) of the placed mesh.
     pub fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
         (self.lower, self.upper)

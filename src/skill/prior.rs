@@ -215,7 +215,22 @@ impl Skill {
 
     pub(crate) fn log_likelihood_unchecked(&self, states: &DMatrix<f64>) -> f64 {
         let col = |i: usize| -> DVectorView<'_, f64> { states.column(i) };
-        let mut ll = gaussian_log_density(&self.initial_chol, &(col(0) - self.initial_mean()));
+        gaussian_log_density(&self.initial_chol, &(col(0) - self.initial_mean()))
+            + self.transition_log_likelihood_unchecked(states)
+    }
+
+    /// The log-likelihood of X's motion alone: Σ_i log N(x_{i+1} − Φ_i x_i − u_i; 0, Q_i),
+    /// without the term of the first state. This is the success score of a reproduction: a new
+    /// start is the point of reproducing a skill, so where the trajectory starts must not count
+    /// against it, only how it moves from there.
+    pub fn transition_log_likelihood(&self, states: &DMatrix<f64>) -> Result<f64, SkillError> {
+        self.check_trajectory(states)?;
+        Ok(self.transition_log_likelihood_unchecked(states))
+    }
+
+    pub(crate) fn transition_log_likelihood_unchecked(&self, states: &DMatrix<f64>) -> f64 {
+        let col = |i: usize| -> DVectorView<'_, f64> { states.column(i) };
+        let mut ll = 0.0;
         for (i, (iv, chol)) in self.intervals().iter().zip(&self.noise_chol).enumerate() {
             let e = col(i + 1) - &iv.transition * col(i) - &iv.bias;
             ll += gaussian_log_density(chol, &e);

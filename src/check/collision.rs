@@ -1,0 +1,325 @@
+//! Exact collision checking of a trajectory: the robot's collision shapes
+//! ([`crate::robot::collision`]) against the scene's obstacles as they are, not against the
+//! sampled field the optimiser used, at every support state and at GP-interpolated states
+//! between them.
+//!
+//! Two engines answer the same pair query with the same contract ([`DistanceEngine`]): FCL
+//! through the C++ bridge ([`super::fcl`], feature `gtsam`), and a Rust one here, analytic for
+//! spheres (the built-in robots) and parry3d for the other shapes. The sign convention: the
+//! separation when apart; when overlapping, minus the penetration depth, or 0 when a mesh is
+//! involved and the depth is not known (FCL cannot sign distances inside meshes).
+
+use crate::gp::DenseState;
+use crate::robot::collision::{CollisionShape, Geometry};
+use crate::robot::RobotModel;
+use crate::scene::primitives::{Primitive, Primitive2};
+use crate::scene::scene::{Obstacle, Scene};
+use nalgebra::{Isometry3, Vector3};
+use parry3d_f64::math::{Pose, Rotation, Vector as PVector};
+use parry3d_f64::query;
+use parry3d_f64::shape::{Ball, Capsule, Cuboid, Cylinder, Shape, TriMesh};
+
+use super::CheckError;
+
+/// One obstacle of the checked scene, 3D or planar.
+#[derive(Clone, Debug)]
+pub enum SceneObstacle {
+    Spatial(Obstacle),
+    Planar(Primitive2),
+}
+
+impl SceneObstacle {
+    /// "box 0", "mesh 2", … (index among all the scene's obstacles).
+    pub fn label(&self, index: usize) -> String {
+        let kind = match self {
+            SceneObstacle::Spatial(Obstacle::Primitive(Primitive::Box { .. })) => "box",
+            SceneObstacle::Spatial(Obstacle::Primitive(Primitive::Sphere { .. })) => "sphere",
+            SceneObstacle::Spatial(Obstacle::Primitive(Primitive::Cylinder { .. })) => "cylinder",
+            SceneObstacle::Spatial(Obstacle::Mesh(_)) => "mesh",
+            SceneObstacle::Planar(Primitive2::Box { .. }) => "rectangle",
+            SceneObstacle::Planar(Primitive2::Circle { .. }) => "circle",
+        };
+        format!("obstacle {index} ({kind})")
+    }
+}
+
+/// The obstacles of `scene`, in file order.
+pub fn scene_obstacles(scene: &Scene) -> Vec<SceneObstacle> {
+    if scene.dim == 2 {
+        scene
+            .obstacles_2d
+            .iter()
+            .cloned()
+            .map(SceneObstacle::Planar)
+            .collect()
+    } else {
+        scene
+            .obstacles
+            .iter()
+            .cloned()
+            .map(SceneObstacle::Spatial)
+            .collect()
+    }
+}
+
+/// A pair-distance query: robot shape `shape` (an index into the robot's collision shapes) at
+/// world pose `pose` against obstacle `obstacle`, signed as the module documentation says.
+pub trait DistanceEngine {
+    /// "fcl" or "rust".
+    fn name(&self) -> &'static str;
+    fn distance(
+        &self,
+        shape: usize,
+        pose: &Isometry3<f64>,
+        obstacle: usize,
+    ) -> Result<f64, CheckError>;
+}
+
+/// The closest approach of the whole trajectory.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Closest {
+    /// Signed distance (see the module documentation), metres.
+    pub distance: f64,
+    pub time: f64,
+    /// The support state at or before it, and where in the interval (0 at the support state).
+    pub state: usize,
+    pub fraction: f64,
+    /// The robot shape ("sphere 12", "link wrist, collision 0") and its link.
+    pub robot_shape: String,
+    pub link: String,
+    pub obstacle: String,
+}
+
+/// What the collision sweep found.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct CollisionReport {
+    /// "fcl" or "rust".
+    pub engine: String,
+    /// "exact shapes" (a URDF's collision elements) or "body spheres".
+    pub robot_geometry: String,
+    pub checked_states: usize,
+    pub obstacles: usize,
+    /// `None` when the scene has no obstacle.
+    pub closest: Option<Closest>,
+    /// Checked states in which some shape touches or enters an obstacle (distance ≤ 0).
+    pub colliding_states: usize,
+    /// The first such state's time.
+    pub first_collision_time: Option<f64>,
+}
+
+/// Sweeps `states` of `robot` against `obstacles` with `engine`.
+pub fn sweep(
+    robot: &RobotModel,
+    shapes: &[CollisionShape],
+    obstacles: &[SceneObstacle],
+    states: &[DenseState],
+    engine: &dyn DistanceEngine,
+) -> Result<CollisionReport, CheckError> {
+    let mut report = CollisionReport {
+        engine: engine.name().into(),
+        robot_geometry: if robot.has_exact_collision_shapes() {
+            "exact shapes".into()
+        } else {
+            "body spheres".into()
+        },
+        checked_states: states.len(),
+        obstacles: obstacles.len(),
+        closest: None,
+        colliding_states: 0,
+        first_collision_time: None,
+    };
+    let link_names = robot.link_names();
+    for s in states {
+        let links = robot.link_poses(s.position.as_slice())?;
+        let mut colliding = false;
+        for (k, shape) in shapes.iter().enumerate() {
+            let pose = links[shape.link] * shape.pose;
+            for o in 0..obstacles.len() {
+                let d = engine.distance(k, &pose, o)?;
+                colliding |= d <= 0.0;
+                if report.closest.as_ref().is_none_or(|c| d < c.distance) {
+                    report.closest = Some(Closest {
+                        distance: d,
+                        time: s.time,
+                        state: s.interval,
+                        fraction: s.fraction,
+                        robot_shape: shape.label.clone(),
+                        link: link_names[shape.link].clone(),
+                        obstacle: obstacles[o].label(o),
+                    });
+                }
+            }
+        }
+        if colliding {
+            report.colliding_states += 1;
+            report.first_collision_time.get_or_insert(s.time);
+        }
+    }
+    Ok(report)
+}
+
+/// The Rust engine: analytic signed distances for spheres and planar circles, parry3d for the
+/// other robot shapes.
+pub struct RustEngine {
+    shapes: Vec<CollisionShape>,
+    obstacles: Vec<SceneObstacle>,
+    /// parry versions of the shapes and obstacles, built once (`None` for planar obstacles).
+    parry_shapes: Vec<(Box<dyn Shape>, Isometry3<f64>, bool)>,
+    parry_obstacles: Vec<Option<(Box<dyn Shape>, Pose, bool)>>,
+}
+
+fn to_pose(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector;
+    let q = iso.rotation.coords; // i, j, k, w
+    Pose::from_parts(
+        PVector::new(t.x, t.y, t.z),
+        Rotation::from_xyzw(q.x, q.y, q.z, q.w),
+    )
+}
+
+/// parry's cylinders run along y, ours along z: this turns y onto z.
+fn y_to_z() -> Isometry3<f64> {
+    Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
+}
+
+fn soup_trimesh(vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> Result<TriMesh, CheckError> {
+    let v = vertices
+        .iter()
+        .map(|p| PVector::new(p.x, p.y, p.z))
+        .collect();
+    TriMesh::new(v, triangles.to_vec())
+        .map_err(|e| CheckError::Geometry(format!("not a usable triangle mesh: {e:?}")))
+}
+
+impl RustEngine {
+    pub fn new(shapes: &[CollisionShape], obstacles: &[SceneObstacle]) -> Result<Self, CheckError> {
+        let mut parry_shapes = Vec::with_capacity(shapes.len());
+        for s in shapes {
+            let (shape, local, mesh): (Box<dyn Shape>, Isometry3<f64>, bool) = match &s.geometry {
+                Geometry::Sphere { radius } => {
+                    (Box::new(Ball::new(*radius)), Isometry3::identity(), false)
+                }
+                Geometry::Box { size } => (
+                    Box::new(Cuboid::new(PVector::new(size[0], size[1], size[2]) / 2.0)),
+                    Isometry3::identity(),
+                    false,
+                ),
+                Geometry::Cylinder { radius, length } => (
+                    Box::new(Cylinder::new(length / 2.0, *radius)),
+                    y_to_z(),
+                    false,
+                ),
+                Geometry::Capsule { radius, length } => (
+                    Box::new(Capsule::new_z(length / 2.0, *radius)),
+                    Isometry3::identity(),
+                    false,
+                ),
+                Geometry::Mesh(soup) => (
+                    Box::new(soup_trimesh(&soup.vertices, &soup.triangles)?),
+                    Isometry3::identity(),
+                    true,
+                ),
+            };
+            parry_shapes.push((shape, local, mesh));
+        }
+        let mut parry_obstacles = Vec::with_capacity(obstacles.len());
+        for o in obstacles {
+            parry_obstacles.push(match o {
+                SceneObstacle::Planar(_) => None,
+                SceneObstacle::Spatial(Obstacle::Mesh(m)) => Some((
+                    Box::new(m.trimesh().clone()) as Box<dyn Shape>,
+                    Pose::IDENTITY,
+                    true,
+                )),
+                SceneObstacle::Spatial(Obstacle::Primitive(p)) => Some(match p {
+                    Primitive::Box {
+                        center,
+                        half,
+                        rotation,
+                    } => (
+                        Box::new(Cuboid::new(PVector::new(half.x, half.y, half.z)))
+                            as Box<dyn Shape>,
+                        to_pose(&Isometry3::from_parts((*center).into(), (*rotation).into())),
+                        false,
+                    ),
+                    Primitive::Sphere { center, radius } => (
+                        Box::new(Ball::new(*radius)) as Box<dyn Shape>,
+                        to_pose(&Isometry3::translation(center.x, center.y, center.z)),
+                        false,
+                    ),
+                    Primitive::Cylinder {
+                        center,
+                        radius,
+                        half_length,
+                        rotation,
+                    } => (
+                        Box::new(Cylinder::new(*half_length, *radius)) as Box<dyn Shape>,
+                        to_pose(
+                            &(Isometry3::from_parts((*center).into(), (*rotation).into())
+                                * y_to_z()),
+                        ),
+                        false,
+                    ),
+                }),
+            });
+        }
+        Ok(RustEngine {
+            shapes: shapes.to_vec(),
+            obstacles: obstacles.to_vec(),
+            parry_shapes,
+            parry_obstacles,
+        })
+    }
+}
+
+impl DistanceEngine for RustEngine {
+    fn name(&self) -> &'static str {
+        "rust"
+    }
+
+    fn distance(
+        &self,
+        shape: usize,
+        pose: &Isometry3<f64>,
+        obstacle: usize,
+    ) -> Result<f64, CheckError> {
+        let s = &self.shapes[shape];
+        let center = pose.translation.vector;
+        // A sphere's signed distance to any obstacle is the obstacle's signed distance at its
+        // centre minus its radius: exact, inside as well as outside.
+        if let Geometry::Sphere { radius } = s.geometry {
+            return Ok(match &self.obstacles[obstacle] {
+                SceneObstacle::Spatial(o) => o.signed_distance(&center) - radius,
+                SceneObstacle::Planar(o) => o.signed_distance(&center.xy()) - radius,
+            });
+        }
+        let Some((g2, pose2, mesh2)) = &self.parry_obstacles[obstacle] else {
+            return Err(CheckError::Geometry(format!(
+                "robot shape {} is a {}; a planar scene takes body spheres only",
+                s.label,
+                s.geometry.kind()
+            )));
+        };
+        let (g1, local, mesh1) = &self.parry_shapes[shape];
+        let pose1 = to_pose(&(pose * local));
+        let unsupported = |_| {
+            CheckError::Geometry(format!(
+                "no distance query between {} ({}) and obstacle {obstacle}",
+                s.label,
+                s.geometry.kind()
+            ))
+        };
+        let d = query::distance(&pose1, g1.as_ref(), pose2, g2.as_ref())
+            .map_err(unsupported)?
+            .distance;
+        if d > 0.0 {
+            return Ok(d);
+        }
+        if *mesh1 || *mesh2 {
+            return Ok(0.0);
+        }
+        let contact =
+            query::contact(&pose1, g1.as_ref(), pose2, g2.as_ref(), 0.0).map_err(unsupported)?;
+        Ok(contact.map_or(0.0, |c| c.dist.min(0.0)))
+    }
+}

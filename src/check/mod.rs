@@ -1,0 +1,349 @@
+//! The pre-execution check of a trajectory (`clamp check`): before a robot runs it, is it free
+//! of collisions with the scene as it really is, within the joint and velocity limits, and —
+//! for a reproduced skill — close enough to what the demonstrations do to succeed?
+//!
+//! - [`collision`]: exact distances between the robot's collision shapes and the scene's
+//!   obstacles along a dense GP interpolation, with FCL ([`fcl`], feature `gtsam`) or the Rust
+//!   engine.
+//! - [`success`]: the demonstration-based success score (the paper's Section 6).
+//! - Limits are checked here, on the same dense states.
+
+pub mod collision;
+#[cfg(feature = "gtsam")]
+pub mod fcl;
+pub mod success;
+
+use crate::gp;
+use crate::robot::RobotModel;
+use crate::scene::scene::Scene;
+use crate::skill::Skill;
+use crate::trajectory::Trajectory;
+use collision::{CollisionReport, DistanceEngine};
+use nalgebra::DMatrix;
+use success::SuccessReport;
+
+#[derive(Debug, thiserror::Error)]
+pub enum CheckError {
+    #[error("check setting {setting} = {value}: {reason}")]
+    InvalidSetting {
+        setting: &'static str,
+        value: String,
+        reason: String,
+    },
+    #[error("collision geometry: {0}")]
+    Geometry(String),
+    #[error("success score: {0}")]
+    Skill(String),
+    #[error("FCL: {0}")]
+    Cpp(String),
+    #[error("the FCL engine is not available: this clamp was built without the `gtsam` feature (which brings the C++ side); use --engine rust, or rebuild with default features after scripts/install-deps.sh")]
+    Unavailable,
+    #[error(transparent)]
+    Robot(#[from] crate::robot::RobotError),
+}
+
+/// Which engine computes the exact distances.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Engine {
+    /// FCL through the C++ bridge (needs the `gtsam` feature).
+    Fcl,
+    /// Analytic sphere distances and parry3d, in Rust.
+    Rust,
+}
+
+impl Engine {
+    /// FCL when the C++ side is built, Rust otherwise.
+    pub fn default_available() -> Self {
+        if cfg!(feature = "gtsam") {
+            Engine::Fcl
+        } else {
+            Engine::Rust
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct CheckSettings {
+    /// GP-interpolated states checked between two support states (GPMP2's `obs_check_inter`).
+    pub states_per_interval: usize,
+    /// The GP's Qc for the interpolation, a multiple of the identity (as both CLAMP and GPMP2
+    /// use); the interpolation does not depend on its scale.
+    pub qc: f64,
+    /// The trajectory passes only if every robot shape stays farther than this from every
+    /// obstacle, metres.
+    pub min_clearance: f64,
+    pub engine: Engine,
+    /// Allowed excess over a joint or velocity limit (numerical slack), in the joint's units.
+    pub limit_tolerance: f64,
+}
+
+impl Default for CheckSettings {
+    fn default() -> Self {
+        CheckSettings {
+            states_per_interval: 10,
+            qc: 1.0,
+            min_clearance: 0.0,
+            engine: Engine::default_available(),
+            limit_tolerance: 1e-9,
+        }
+    }
+}
+
+/// A joint that leaves its position or velocity range; the worst excess along the trajectory.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LimitViolation {
+    pub joint: usize,
+    pub name: String,
+    /// "position" or "velocity".
+    pub kind: &'static str,
+    pub value: f64,
+    /// The bound it crosses (for velocity, the limit on |q̇|).
+    pub limit: f64,
+    pub time: f64,
+}
+
+/// The verdict and everything it rests on.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct CheckReport {
+    /// "pass" or "fail".
+    pub verdict: &'static str,
+    /// Why it failed; empty on a pass.
+    pub reasons: Vec<String>,
+    pub robot: String,
+    pub support_states: usize,
+    pub duration: f64,
+    /// `None` when no scene was given.
+    pub collision: Option<CollisionReport>,
+    pub min_clearance: f64,
+    pub limit_violations: Vec<LimitViolation>,
+    /// `None` when no skill was given.
+    pub success: Option<SuccessReport>,
+}
+
+impl CheckReport {
+    pub fn passed(&self) -> bool {
+        self.reasons.is_empty()
+    }
+}
+
+fn check_settings(s: &CheckSettings) -> Result<(), CheckError> {
+    let bad = |setting, value: f64, reason: &str| {
+        Err(CheckError::InvalidSetting {
+            setting,
+            value: value.to_string(),
+            reason: reason.into(),
+        })
+    };
+    if !(s.qc.is_finite() && s.qc > 0.0) {
+        return bad("qc", s.qc, "must be finite and > 0");
+    }
+    if !s.min_clearance.is_finite() {
+        return bad("min_clearance", s.min_clearance, "must be finite");
+    }
+    if !(s.limit_tolerance.is_finite() && s.limit_tolerance >= 0.0) {
+        return bad(
+            "limit_tolerance",
+            s.limit_tolerance,
+            "must be finite and ≥ 0",
+        );
+    }
+    if s.states_per_interval > 1000 {
+        return bad(
+            "states_per_interval",
+            s.states_per_interval as f64,
+            "at most 1000 (the check is exact at each checked state; 10 to 50 is dense)",
+        );
+    }
+    Ok(())
+}
+
+/// The engine `settings` ask for, loaded with the robot's shapes and the scene's obstacles.
+fn make_engine(
+    engine: Engine,
+    shapes: &[crate::robot::collision::CollisionShape],
+    obstacles: &[collision::SceneObstacle],
+    planar: bool,
+) -> Result<Box<dyn DistanceEngine>, CheckError> {
+    match engine {
+        #[cfg(feature = "gtsam")]
+        Engine::Fcl => Ok(Box::new(fcl::FclEngine::new(shapes, obstacles, planar)?)),
+        #[cfg(not(feature = "gtsam"))]
+        Engine::Fcl => {
+            let _ = planar;
+            Err(CheckError::Unavailable)
+        }
+        Engine::Rust => Ok(Box::new(collision::RustEngine::new(shapes, obstacles)?)),
+    }
+}
+
+/// The workspace states [p; ṗ] of `robot`'s end effector along `traj`, 2k × (N + 1).
+pub fn workspace_states(robot: &RobotModel, traj: &Trajectory) -> Result<DMatrix<f64>, CheckError> {
+    let k = robot.workspace_dim();
+    let mut states = DMatrix::zeros(2 * k, traj.num_states());
+    for i in 0..traj.num_states() {
+        let w =
+            robot.workspace_state(traj.positions[i].as_slice(), traj.velocities[i].as_slice())?;
+        states.column_mut(i).copy_from(&w.state);
+    }
+    Ok(states)
+}
+
+/// Checks `traj` of `robot` against `scene` (collisions), the robot's limits, and `skill` (the
+/// success score). The trajectory must have one value per joint; with a skill, the skill's
+/// number of support states and Δt.
+pub fn check_trajectory(
+    robot: &RobotModel,
+    traj: &Trajectory,
+    scene: Option<&Scene>,
+    skill: Option<&Skill>,
+    settings: &CheckSettings,
+) -> Result<CheckReport, CheckError> {
+    check_settings(settings)?;
+    robot.check_dof("trajectory", traj.positions[0].as_slice())?;
+    let n = robot.dof();
+    let qc = DMatrix::identity(n, n) * settings.qc;
+    let states = gp::interpolate_dense(traj, &qc, settings.states_per_interval)
+        .expect("a positive multiple of the identity is a valid Qc");
+    let mut reasons = Vec::new();
+
+    let collision = match scene {
+        None => None,
+        Some(scene) => {
+            if (scene.dim == 2) != (robot.workspace_dim() == 2) {
+                return Err(CheckError::Geometry(format!(
+                    "the scene is {}-D but robot {} works in {}-D",
+                    scene.dim,
+                    robot.name(),
+                    robot.workspace_dim()
+                )));
+            }
+            let shapes = robot.collision_shapes();
+            let obstacles = collision::scene_obstacles(scene);
+            let engine = make_engine(settings.engine, &shapes, &obstacles, scene.dim == 2)?;
+            let report = collision::sweep(robot, &shapes, &obstacles, &states, engine.as_ref())?;
+            if let Some(c) = &report.closest {
+                if c.distance <= 0.0 {
+                    reasons.push(format!(
+                        "collision: {} of link {} {} {} at t = {:.3} s ({} of {} checked states \
+                         collide)",
+                        c.robot_shape,
+                        c.link,
+                        if c.distance < 0.0 {
+                            format!("is {:.4} m inside", -c.distance)
+                        } else {
+                            "touches or enters".to_string()
+                        },
+                        c.obstacle,
+                        c.time,
+                        report.colliding_states,
+                        report.checked_states
+                    ));
+                } else if c.distance <= settings.min_clearance {
+                    reasons.push(format!(
+                        "clearance: {} of link {} comes within {:.4} m of {} at t = {:.3} s, \
+                         less than the required {} m",
+                        c.robot_shape,
+                        c.link,
+                        c.distance,
+                        c.obstacle,
+                        c.time,
+                        settings.min_clearance
+                    ));
+                }
+            }
+            Some(report)
+        }
+    };
+
+    let limit_violations = limits(robot, &states, settings.limit_tolerance);
+    for v in &limit_violations {
+        reasons.push(format!(
+            "{} limit: joint {} ({}) reaches {:.4} at t = {:.3} s, beyond {:.4}",
+            v.kind, v.joint, v.name, v.value, v.time, v.limit
+        ));
+    }
+
+    let success = match skill {
+        None => None,
+        Some(skill) => {
+            if traj.num_states() != skill.num_states()
+                || (traj.delta_t - skill.delta_t()).abs() > 1e-6 * skill.delta_t()
+            {
+                return Err(CheckError::Skill(format!(
+                    "the trajectory has {} states {} s apart; the skill has {} states {} s \
+                     apart (check the trajectory that `clamp reproduce` made with this skill)",
+                    traj.num_states(),
+                    traj.delta_t,
+                    skill.num_states(),
+                    skill.delta_t()
+                )));
+            }
+            if robot.workspace_dim() != skill.dims() {
+                return Err(CheckError::Skill(format!(
+                    "robot {} works in {}-D, the skill in {}-D",
+                    robot.name(),
+                    robot.workspace_dim(),
+                    skill.dims()
+                )));
+            }
+            let report = success::success(skill, &workspace_states(robot, traj)?)?;
+            if !report.pass {
+                let t = &report.trajectory;
+                reasons.push(format!(
+                    "success: the end effector's path scores {:.2} per state against the skill, \
+                     below every demonstration (the worst scores {:.2}); it strays {:.1} standard \
+                     deviations from what the demonstrations do at t = {:.2} s, so the skill is \
+                     unlikely to succeed",
+                    t.score, report.threshold, t.worst_mahalanobis, report.worst_time
+                ));
+            }
+            Some(report)
+        }
+    };
+
+    Ok(CheckReport {
+        verdict: if reasons.is_empty() { "pass" } else { "fail" },
+        reasons,
+        robot: robot.name().to_string(),
+        support_states: traj.num_states(),
+        duration: traj.time(traj.num_states() - 1),
+        collision,
+        min_clearance: settings.min_clearance,
+        limit_violations,
+        success,
+    })
+}
+
+/// The worst excess of every joint over its position and velocity limits.
+fn limits(robot: &RobotModel, states: &[gp::DenseState], tolerance: f64) -> Vec<LimitViolation> {
+    let l = robot.limits();
+    let names = robot.joints();
+    let mut out: Vec<LimitViolation> = Vec::new();
+    for j in 0..robot.dof() {
+        // The worst position and the worst velocity excess, each with where it happens.
+        let mut worst: [Option<(f64, LimitViolation)>; 2] = [None, None];
+        for s in states {
+            let (q, qd) = (s.position[j], s.velocity[j]);
+            let candidates = [
+                (0, l.lower[j] - q, "position", q, l.lower[j]),
+                (0, q - l.upper[j], "position", q, l.upper[j]),
+                (1, qd.abs() - l.velocity[j], "velocity", qd, l.velocity[j]),
+            ];
+            for (slot, excess, kind, value, limit) in candidates {
+                if excess > tolerance && worst[slot].as_ref().is_none_or(|(e, _)| excess > *e) {
+                    let v = LimitViolation {
+                        joint: j,
+                        name: names[j].name.clone(),
+                        kind,
+                        value,
+                        limit,
+                        time: s.time,
+                    };
+                    worst[slot] = Some((excess, v));
+                }
+            }
+        }
+        out.extend(worst.into_iter().flatten().map(|(_, v)| v));
+    }
+    out
+}
