@@ -8,10 +8,6 @@ BUILD_DIR ?= build
 DEMO_DIR ?= clamp-demo
 PREFIX ?= /usr/local
 
-# GPMP2's WAM example (reference/gpmp2_datasets.md): start and goal of the 7-dof WAM arm.
-WAM_START := -0.8,-1.70,1.64,1.29,1.1,-0.106,2.2
-WAM_GOAL := 0,0.94,0,1.6,0,-0.919,1.55
-
 .PHONY: all deps build demo test test-rust test-rust-nogtsam test-cpp cpp install-cpp clean
 
 all: build
@@ -22,28 +18,11 @@ deps:
 build: deps
 	$(CARGO) build --release --locked
 
-# CLAMP's box-closing reproduction (reference/gpmp2_datasets.md): the new end-effector start and
-# the JACO2 configuration GPMP2/CLAMP initialise from (first joint negated into the model's
-# convention).
-BOX_START := 0.2054,-0.4722,0.2625
-JACO2_SEED := -1.24,2.70,5.26,-1.10,-0.09,-1.83
-
+# The built-in example end to end (`clamp demo --help`): learn CLAMP's box-closing skill,
+# reproduce it on the JACO2 without and with CLAMP's obstacle and with the paper's failure case,
+# check every reproduction, and write trajectories, reports, figures and a summary.
 demo: build
-	mkdir -p $(DEMO_DIR)
-	./target/release/clamp learn data/box_closing --align none --dt 0.16 --out $(DEMO_DIR)/box_closing.skill.json
-	./target/release/clamp prior $(DEMO_DIR)/box_closing.skill.json --plot $(DEMO_DIR)/box_closing-prior.png
-	./target/release/clamp reproduce --skill $(DEMO_DIR)/box_closing.skill.json --robot jaco2 \
-	  --start-pos=$(BOX_START) --seed-conf=$(JACO2_SEED) \
-	  --out $(DEMO_DIR)/box_closing-jaco2.csv --report $(DEMO_DIR)/box_closing-jaco2.json \
-	  --plot $(DEMO_DIR)/box_closing-jaco2.png
-	./target/release/clamp reproduce --skill $(DEMO_DIR)/box_closing.skill.json --robot jaco2 \
-	  --start-pos=$(BOX_START) --seed-conf=$(JACO2_SEED) --scene data/scenes/box_closing_obstacle.json \
-	  --out $(DEMO_DIR)/box_closing-jaco2-obstacle.csv --report $(DEMO_DIR)/box_closing-jaco2-obstacle.json \
-	  --plot $(DEMO_DIR)/box_closing-jaco2-obstacle.png
-	./target/release/clamp plan --start-conf=$(WAM_START) --goal-conf=$(WAM_GOAL) \
-	  --total-time 2 --steps 10 --out $(DEMO_DIR)/wam-free-space.csv \
-	  --report $(DEMO_DIR)/wam-free-space.json
-	@echo "demo: outputs in $(DEMO_DIR)/ (skill, prior figure, JACO2 reproductions and their figures without and with the obstacle, WAM plan)"
+	./target/release/clamp demo --out $(DEMO_DIR)
 
 test: deps test-rust test-rust-nogtsam test-cpp
 

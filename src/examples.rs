@@ -34,6 +34,14 @@ pub const JACO2_SEED: [f64; 6] = [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83];
 /// its 200³ grid at 0.01 m from (−1, −1, −1).
 pub const BOX_CLOSING_OBSTACLE_SCENE: &str =
     include_str!("../data/scenes/box_closing_obstacle.json");
+/// The paper's failure case: an obstacle in front of the box, where the arm must slide the lid
+/// shut. The robot can avoid it but then cannot complete the skill, which `clamp check`'s
+/// success score must catch.
+pub const BOX_CLOSING_BLOCKED_SCENE: &str = include_str!("../data/scenes/box_closing_blocked.json");
+/// σ_obs of the blocked reproduction: tighter than CLAMP's 0.05, so that the optimiser keeps
+/// the arm clear of the obstacle (with 0.05 it prefers to graze it) and the failure is one of
+/// the skill, not a collision.
+pub const BOX_CLOSING_BLOCKED_COST_SIGMA: f64 = 0.01;
 /// GPMP2's WAM example: start and goal configurations, at rest.
 pub const WAM_START: [f64; 7] = [-0.8, -1.70, 1.64, 1.29, 1.1, -0.106, 2.2];
 pub const WAM_GOAL: [f64; 7] = [0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55];
@@ -72,6 +80,8 @@ pub struct Example {
     pub problem: Problem,
     pub initial: Trajectory,
     pub settings: SolverSettings,
+    /// The new situation of a reproduction (`None` for planning).
+    pub scenario: Option<Scenario>,
 }
 
 /// The six box-closing demonstrations (t, p, ṗ; samples every [`BOX_CLOSING_DT`]).
@@ -110,12 +120,17 @@ pub fn learn_unaligned(demos: &[Demonstration], settings: &LearnSettings) -> any
 
 /// CLAMP's new obstacle as a field (200³ nodes; about a second to sample).
 pub fn box_closing_obstacle_field() -> anyhow::Result<Field> {
-    let scene = Scene::from_json(
-        BOX_CLOSING_OBSTACLE_SCENE,
-        "box_closing_obstacle.json",
-        Path::new("."),
-    )?;
-    Ok(scene.field(&SceneSettings::default(), &ProgressBar::hidden())?)
+    scene_field(BOX_CLOSING_OBSTACLE_SCENE, "box_closing_obstacle.json")
+}
+
+/// A built-in scene (JSON text) read as if from the file `name`.
+pub fn scene(json: &str, name: &str) -> anyhow::Result<Scene> {
+    Ok(Scene::from_json(json, name, Path::new("."))?)
+}
+
+/// A built-in scene's field, sampled on its grid.
+pub fn scene_field(json: &str, name: &str) -> anyhow::Result<Field> {
+    Ok(scene(json, name)?.field(&SceneSettings::default(), &ProgressBar::hidden())?)
 }
 
 /// CLAMP's box-closing reproduction on the JACO2 from its new start, with CLAMP's settings and
@@ -123,6 +138,15 @@ pub fn box_closing_obstacle_field() -> anyhow::Result<Field> {
 pub fn box_closing_reproduction(
     skill: &Skill,
     obstacle: Option<Arc<Field>>,
+) -> anyhow::Result<Example> {
+    box_closing_reproduction_with(skill, obstacle, &ReproductionSettings::default())
+}
+
+/// [`box_closing_reproduction`] with other reproduction settings.
+pub fn box_closing_reproduction_with(
+    skill: &Skill,
+    obstacle: Option<Arc<Field>>,
+    settings: &ReproductionSettings,
 ) -> anyhow::Result<Example> {
     let robot = Arc::new(builtin("jaco2")?);
     let scenario = Scenario {
@@ -135,13 +159,7 @@ pub fn box_closing_reproduction(
     } else {
         "box closing (jaco2)"
     };
-    let problem = reproduction_problem(
-        skill,
-        robot.clone(),
-        obstacle,
-        &scenario,
-        &ReproductionSettings::default(),
-    )?;
+    let problem = reproduction_problem(skill, robot.clone(), obstacle, &scenario, settings)?;
     let seed = DVector::from_row_slice(&JACO2_SEED);
     let initial = init::track_skill(
         skill,
@@ -155,6 +173,7 @@ pub fn box_closing_reproduction(
         problem,
         initial,
         settings: SolverSettings::clamp(),
+        scenario: Some(scenario),
     })
 }
 
@@ -190,6 +209,7 @@ pub fn wam_planning(field: Option<Arc<Field>>) -> anyhow::Result<Example> {
             relative_error_tol: 1e-2,
             ..SolverSettings::default()
         },
+        scenario: None,
     })
 }
 
@@ -274,6 +294,7 @@ pub fn point2d_reproduction(skill: &Skill) -> anyhow::Result<Example> {
         problem,
         initial,
         settings: SolverSettings::clamp(),
+        scenario: Some(scenario),
     })
 }
 

@@ -4,6 +4,7 @@
 mod args;
 mod bench;
 mod check;
+mod demo;
 mod field_args;
 mod figure;
 mod fk;
@@ -35,6 +36,7 @@ struct Cli {
 enum Command {
     Bench(bench::BenchArgs),
     Check(check::CheckArgs),
+    Demo(demo::DemoArgs),
     Learn(learn::LearnArgs),
     Plan(plan::PlanArgs),
     Prior(prior::PriorArgs),
@@ -50,6 +52,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Bench(args) => bench::run(args),
         Command::Check(args) => check::run(args),
+        Command::Demo(args) => demo::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Prior(args) => prior::run(args),
