@@ -167,12 +167,19 @@ double FclWorld::distance(size_t shape, const Eigen::Isometry3d& pose, size_t ob
   fcl::CollisionResultd cres;
   fcl::collide(&a, &b, creq, cres);
   if (!cres.isCollision()) {
-    fcl::DistanceRequestd dreq;
+    // FCL's defaults stop GJK at 1e-6 relative, which leaves curved pairs (cylinders,
+    // capsules) off by up to 1e-4 m; ask for far tighter convergence. Spheres against anything
+    // are solved in closed form either way.
+    fcl::DistanceRequestd dreq(false, false, 0.0, 0.0, 1e-12, fcl::GST_LIBCCD);
     fcl::DistanceResultd dres;
     fcl::distance(&a, &b, dreq, dres);
     return dres.min_distance;
   }
-  if (isMesh(g) || isMesh(o.geometry) || cres.numContacts() == 0) return 0.0;
+  // FCL's depth is exact for a sphere against a primitive (closed-form narrow phase); for other
+  // pairs it comes from MPR/EPA and can be off by a factor of two, and inside meshes it is not
+  // defined: report an overlap of unknown depth.
+  const bool exact_depth = g->getNodeType() == fcl::GEOM_SPHERE && !isMesh(o.geometry);
+  if (!exact_depth || cres.numContacts() == 0) return 0.0;
   return -cres.getContact(0).penetration_depth;
 }
 

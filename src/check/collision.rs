@@ -6,8 +6,9 @@
 //! Two engines answer the same pair query with the same contract ([`DistanceEngine`]): FCL
 //! through the C++ bridge ([`super::fcl`], feature `gtsam`), and a Rust one here, analytic for
 //! spheres (the built-in robots) and parry3d for the other shapes. The sign convention: the
-//! separation when apart; when overlapping, minus the penetration depth, or 0 when a mesh is
-//! involved and the depth is not known (FCL cannot sign distances inside meshes).
+//! separation when apart (≥ 0); when overlapping, minus the penetration depth where the engine
+//! knows it exactly, 0 (an overlap of unknown depth) where it does not. Both know it for a body
+//! sphere against a primitive; the Rust engine also inside meshes and in planar scenes.
 
 use crate::gp::DenseState;
 use crate::robot::collision::{CollisionShape, Geometry};
@@ -164,8 +165,8 @@ pub struct RustEngine {
     shapes: Vec<CollisionShape>,
     obstacles: Vec<SceneObstacle>,
     /// parry versions of the shapes and obstacles, built once (`None` for planar obstacles).
-    parry_shapes: Vec<(Box<dyn Shape>, Isometry3<f64>, bool)>,
-    parry_obstacles: Vec<Option<(Box<dyn Shape>, Pose, bool)>>,
+    parry_shapes: Vec<(Box<dyn Shape>, Isometry3<f64>)>,
+    parry_obstacles: Vec<Option<(Box<dyn Shape>, Pose)>>,
 }
 
 fn to_pose(iso: &Isometry3<f64>) -> Pose {
@@ -195,32 +196,27 @@ impl RustEngine {
     pub fn new(shapes: &[CollisionShape], obstacles: &[SceneObstacle]) -> Result<Self, CheckError> {
         let mut parry_shapes = Vec::with_capacity(shapes.len());
         for s in shapes {
-            let (shape, local, mesh): (Box<dyn Shape>, Isometry3<f64>, bool) = match &s.geometry {
+            let (shape, local): (Box<dyn Shape>, Isometry3<f64>) = match &s.geometry {
                 Geometry::Sphere { radius } => {
-                    (Box::new(Ball::new(*radius)), Isometry3::identity(), false)
+                    (Box::new(Ball::new(*radius)), Isometry3::identity())
                 }
                 Geometry::Box { size } => (
                     Box::new(Cuboid::new(PVector::new(size[0], size[1], size[2]) / 2.0)),
                     Isometry3::identity(),
-                    false,
                 ),
-                Geometry::Cylinder { radius, length } => (
-                    Box::new(Cylinder::new(length / 2.0, *radius)),
-                    y_to_z(),
-                    false,
-                ),
+                Geometry::Cylinder { radius, length } => {
+                    (Box::new(Cylinder::new(length / 2.0, *radius)), y_to_z())
+                }
                 Geometry::Capsule { radius, length } => (
                     Box::new(Capsule::new_z(length / 2.0, *radius)),
                     Isometry3::identity(),
-                    false,
                 ),
                 Geometry::Mesh(soup) => (
                     Box::new(soup_trimesh(&soup.vertices, &soup.triangles)?),
                     Isometry3::identity(),
-                    true,
                 ),
             };
-            parry_shapes.push((shape, local, mesh));
+            parry_shapes.push((shape, local));
         }
         let mut parry_obstacles = Vec::with_capacity(obstacles.len());
         for o in obstacles {
@@ -229,7 +225,6 @@ impl RustEngine {
                 SceneObstacle::Spatial(Obstacle::Mesh(m)) => Some((
                     Box::new(m.trimesh().clone()) as Box<dyn Shape>,
                     Pose::IDENTITY,
-                    true,
                 )),
                 SceneObstacle::Spatial(Obstacle::Primitive(p)) => Some(match p {
                     Primitive::Box {
@@ -240,12 +235,10 @@ impl RustEngine {
                         Box::new(Cuboid::new(PVector::new(half.x, half.y, half.z)))
                             as Box<dyn Shape>,
                         to_pose(&Isometry3::from_parts((*center).into(), (*rotation).into())),
-                        false,
                     ),
                     Primitive::Sphere { center, radius } => (
                         Box::new(Ball::new(*radius)) as Box<dyn Shape>,
                         to_pose(&Isometry3::translation(center.x, center.y, center.z)),
-                        false,
                     ),
                     Primitive::Cylinder {
                         center,
@@ -258,7 +251,6 @@ impl RustEngine {
                             &(Isometry3::from_parts((*center).into(), (*rotation).into())
                                 * y_to_z()),
                         ),
-                        false,
                     ),
                 }),
             });
@@ -293,14 +285,14 @@ impl DistanceEngine for RustEngine {
                 SceneObstacle::Planar(o) => o.signed_distance(&center.xy()) - radius,
             });
         }
-        let Some((g2, pose2, mesh2)) = &self.parry_obstacles[obstacle] else {
+        let Some((g2, pose2)) = &self.parry_obstacles[obstacle] else {
             return Err(CheckError::Geometry(format!(
                 "robot shape {} is a {}; a planar scene takes body spheres only",
                 s.label,
                 s.geometry.kind()
             )));
         };
-        let (g1, local, mesh1) = &self.parry_shapes[shape];
+        let (g1, local) = &self.parry_shapes[shape];
         let pose1 = to_pose(&(pose * local));
         let unsupported = |_| {
             CheckError::Geometry(format!(
@@ -312,14 +304,8 @@ impl DistanceEngine for RustEngine {
         let d = query::distance(&pose1, g1.as_ref(), pose2, g2.as_ref())
             .map_err(unsupported)?
             .distance;
-        if d > 0.0 {
-            return Ok(d);
-        }
-        if *mesh1 || *mesh2 {
-            return Ok(0.0);
-        }
-        let contact =
-            query::contact(&pose1, g1.as_ref(), pose2, g2.as_ref(), 0.0).map_err(unsupported)?;
-        Ok(contact.map_or(0.0, |c| c.dist.min(0.0)))
+        // Overlapping: parry's depths for these pairs are iterative estimates; by the contract,
+        // report an overlap of unknown depth.
+        Ok(d.max(0.0))
     }
 }

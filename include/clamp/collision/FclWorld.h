@@ -9,8 +9,9 @@
  * Robot shapes are added once, in their own frame; each query places one shape at a world pose.
  * Boxes and cylinders are centred on their origin, cylinders and capsules run along z, sizes are
  * full lengths. distance() is the separation when the two are apart; when they overlap it is
- * minus the penetration depth for two primitives and 0 when a mesh is involved (FCL cannot
- * tell how deep a point lies inside a mesh).
+ * minus the penetration depth for a sphere against a primitive, where FCL computes it in closed
+ * form, and 0 (an overlap of unknown depth) otherwise: FCL's iterative depths are approximate
+ * and it cannot tell how deep a point lies inside a mesh.
  *
  * Planar scenes are checked as extrusions: circles become z-aligned cylinders and rectangles
  * z-aligned boxes of one common height, whose distances are the planar ones.

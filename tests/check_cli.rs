@@ -1,0 +1,320 @@
+//! `clamp check` and `clamp demo` end to end: the demo's reproductions pass the pre-execution
+//! check, the paper's failure case (an obstacle in front of the box) fails it, and bad input is
+//! named.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+fn clamp() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_clamp"))
+}
+
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("clamp-check-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn repo(path: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join(path)
+        .display()
+        .to_string()
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// `clamp demo`, run once per test binary.
+fn demo() -> &'static (PathBuf, String) {
+    static DEMO: OnceLock<(PathBuf, String)> = OnceLock::new();
+    DEMO.get_or_init(|| {
+        let dir = scratch().join("demo");
+        let out = clamp().arg("demo").arg("--out").arg(&dir).output().unwrap();
+        assert!(out.status.success(), "{}", text(&out));
+        (dir, String::from_utf8_lossy(&out.stdout).into_owned())
+    })
+}
+
+fn demo_file(name: &str) -> String {
+    demo().0.join(name).display().to_string()
+}
+
+fn check(args: &[&str]) -> Output {
+    clamp().arg("check").args(args).output().unwrap()
+}
+
+#[test]
+fn the_demo_writes_every_file_and_a_summary_in_which_both_reproductions_pass() {
+    let (dir, stdout) = demo();
+    for scene in ["free", "obstacle", "blocked"] {
+        for ext in ["csv", "report.json", "check.json", "png"] {
+            let f = dir.join(format!("box_closing-{scene}.{ext}"));
+            assert!(f.is_file(), "missing {}", f.display());
+        }
+    }
+    for figure in [
+        "box_closing-prior.png",
+        "box_closing-free.png",
+        "box_closing-obstacle.png",
+        "box_closing-blocked.png",
+    ] {
+        let bytes = std::fs::read(dir.join(figure)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{figure}");
+        // A blank 1800 × 1050 canvas compresses to a few kB; a figure with curves does not.
+        assert!(bytes.len() > 50_000, "{figure}: {} bytes", bytes.len());
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["all_as_expected"], true);
+    let verdict = |i: usize| {
+        summary["scenes"][i]["verdict"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        [verdict(0), verdict(1), verdict(2)],
+        ["pass", "pass", "fail"],
+        "{summary}"
+    );
+    // The obstacle scene is collision-free by the exact check, the blocked one too: its failure
+    // is the skill's, which only the success score sees.
+    for i in [1, 2] {
+        assert!(summary["scenes"][i]["closest_distance"].as_f64().unwrap() > 0.0);
+    }
+    let blocked = &summary["scenes"][2];
+    assert!(
+        blocked["success_score"].as_f64().unwrap() < blocked["success_threshold"].as_f64().unwrap()
+    );
+    for word in [
+        "scene", "verdict", "free", "obstacle", "blocked", "success:",
+    ] {
+        assert!(stdout.contains(word), "summary lacks {word:?}:\n{stdout}");
+    }
+}
+
+#[test]
+fn check_passes_the_reproduction_around_clamp_s_obstacle() {
+    let out = check(&[
+        "--robot",
+        "jaco2",
+        "--scene",
+        &repo("data/scenes/box_closing_obstacle.json"),
+        "--skill",
+        &demo_file("box_closing.skill.json"),
+        &demo_file("box_closing-obstacle.csv"),
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["verdict"], "pass");
+    let collision = &report["collision"];
+    assert_eq!(collision["checked_states"], 249 * 11 + 1);
+    assert_eq!(collision["colliding_states"], 0);
+    let closest = collision["closest"]["distance"].as_f64().unwrap();
+    assert!(closest > 0.0 && closest < 0.05, "{closest}");
+    assert!(report["limit_violations"].as_array().unwrap().is_empty());
+    let success = &report["success"];
+    assert_eq!(success["demonstrations"].as_array().unwrap().len(), 6);
+    assert_eq!(success["pass"], true);
+}
+
+#[test]
+fn check_fails_the_paper_s_failure_case_on_its_success_score() {
+    let out = check(&[
+        "--robot",
+        "jaco2",
+        "--scene",
+        &repo("data/scenes/box_closing_blocked.json"),
+        "--skill",
+        &demo_file("box_closing.skill.json"),
+        &demo_file("box_closing-blocked.csv"),
+    ]);
+    assert_eq!(out.status.code(), Some(3), "{}", text(&out));
+    let t = text(&out);
+    assert!(t.contains("verdict     FAIL"), "{t}");
+    assert!(t.contains("success: the end effector's path scores"), "{t}");
+    assert!(!t.contains("collision:"), "{t}");
+}
+
+#[test]
+fn check_finds_the_collision_of_the_unobstructed_reproduction_with_the_obstacle() {
+    // Reproduced without the obstacle, the skill runs straight through it.
+    let out = check(&[
+        "--robot",
+        "jaco2",
+        "--scene",
+        &repo("data/scenes/box_closing_obstacle.json"),
+        &demo_file("box_closing-free.csv"),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(3), "{}", text(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["verdict"], "fail");
+    let c = &report["collision"];
+    assert!(c["colliding_states"].as_u64().unwrap() > 10, "{c}");
+    // A body sphere inside a box: the depth is known exactly.
+    assert!(c["closest"]["distance"].as_f64().unwrap() < -0.01, "{c}");
+    assert!(
+        c["closest"]["link"].as_str().unwrap().starts_with("link"),
+        "{c}"
+    );
+    assert!(report["success"].is_null());
+    let reason = report["reasons"][0].as_str().unwrap();
+    assert!(reason.starts_with("collision:"), "{reason}");
+}
+
+#[cfg(feature = "gtsam")]
+#[test]
+fn the_fcl_and_rust_engines_report_the_same_closest_approach() {
+    let closest = |engine: &str| {
+        let out = check(&[
+            "--robot",
+            "jaco2",
+            "--scene",
+            &repo("data/scenes/box_closing_obstacle.json"),
+            &demo_file("box_closing-obstacle.csv"),
+            "--engine",
+            engine,
+            "--json",
+        ]);
+        assert!(out.status.success(), "{}", text(&out));
+        let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(report["collision"]["engine"], engine);
+        report["collision"]["closest"].clone()
+    };
+    let (fcl, rust) = (closest("fcl"), closest("rust"));
+    let d = |v: &serde_json::Value| v["distance"].as_f64().unwrap();
+    assert!((d(&fcl) - d(&rust)).abs() < 1e-9, "{fcl} vs {rust}");
+    assert_eq!(fcl["time"], rust["time"]);
+    assert_eq!(fcl["robot_shape"], rust["robot_shape"]);
+}
+
+const URDF: &str = r#"<robot name="limited">
+  <link name="base"/>
+  <link name="a"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="b"><collision><origin xyz="0.2 0 0"/><geometry><box size="0.3 0.05 0.05"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="2"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" effort="1" velocity="0.5"/></joint>
+</robot>"#;
+
+#[test]
+fn check_reports_joint_and_velocity_limit_violations() {
+    let dir = scratch();
+    let urdf = dir.join("limited.urdf");
+    std::fs::write(&urdf, URDF).unwrap();
+    // j1 goes to 1.2 (beyond 1); j2 moves at 0.8 rad/s (beyond 0.5).
+    let traj = dir.join("limits.csv");
+    let mut csv = String::from("t,q1,q2,qd1,qd2\n");
+    for i in 0..=10 {
+        let t = i as f64 * 0.1;
+        csv += &format!("{t},{},{},1.2,0.8\n", 1.2 * t, 0.8 * t);
+    }
+    std::fs::write(&traj, csv).unwrap();
+    let out = check(&[
+        "--robot",
+        &urdf.display().to_string(),
+        traj.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(out.status.code(), Some(3), "{}", text(&out));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = report["limit_violations"].as_array().unwrap();
+    let kinds: Vec<(u64, &str)> = v
+        .iter()
+        .map(|x| (x["joint"].as_u64().unwrap(), x["kind"].as_str().unwrap()))
+        .collect();
+    assert_eq!(kinds, [(0, "position"), (1, "velocity")]);
+    let position = &v[0];
+    assert!(
+        (position["value"].as_f64().unwrap() - 1.2).abs() < 1e-9,
+        "{position}"
+    );
+    assert_eq!(position["limit"], 1.0);
+    assert_eq!(position["name"], "j1");
+}
+
+#[test]
+fn bad_input_is_named() {
+    let dir = scratch();
+    let write = |name: &str, body: &str| {
+        let p = dir.join(name);
+        std::fs::write(&p, body).unwrap();
+        p.display().to_string()
+    };
+    let malformed = write(
+        "malformed.csv",
+        "t,q1,q2,qd1,qd2\n0,0,0,0,0\n0.1,0,abc,0,0\n",
+    );
+    let two_dof = write("two.csv", "t,q1,q2,qd1,qd2\n0,0,0,0,0\n0.1,0,0,0,0\n");
+    let uneven = write("uneven.csv", "t,q1,qd1\n0,0,0\n0.1,0,0\n0.3,0,0\n");
+    let planar_scene = write(
+        "planar.json",
+        r#"{"boxes": [{"center": [0, 0], "size": [1, 1]}]}"#,
+    );
+    let jaco_short = write(
+        "short.csv",
+        "t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6\n0,0,0,0,0,0,0,0,0,0,0,0,0\n0.16,0,0,0,0,0,0,0,0,0,0,0,0\n",
+    );
+    let skill = demo_file("box_closing.skill.json");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--robot", "jaco2", &malformed],
+            "line 3, column q2: \"abc\" is not a number",
+        ),
+        (
+            vec!["--robot", "jaco2", &two_dof],
+            "2 values, the robot has 6 joints",
+        ),
+        (
+            vec!["--robot", "point1d", &two_dof],
+            "unknown robot \"point1d\"",
+        ),
+        (vec!["--robot", "point2d", &uneven], "equally spaced"),
+        (
+            vec!["--robot", "jaco2", "--scene", &planar_scene, &jaco_short],
+            "the scene is 2-D but robot jaco2 works in 3-D",
+        ),
+        (
+            vec!["--robot", "jaco2", "--skill", &skill, &jaco_short],
+            "the trajectory has 2 states",
+        ),
+        (
+            vec![
+                "--robot",
+                "jaco2",
+                "--dataset",
+                "NoSuchDataset",
+                &jaco_short,
+            ],
+            "NoSuchDataset",
+        ),
+        (
+            vec![
+                "--robot",
+                "jaco2",
+                "--states-per-interval",
+                "5000",
+                &jaco_short,
+            ],
+            "states_per_interval",
+        ),
+        (vec!["--robot", "jaco2", "missing.csv"], "missing.csv"),
+    ];
+    for (args, want) in cases {
+        let out = check(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", text(&out));
+        let t = text(&out);
+        assert!(t.contains(want), "{args:?}: expected {want:?} in:\n{t}");
+        assert!(!t.contains("panicked"), "{t}");
+    }
+}
