@@ -94,3 +94,46 @@ fn every_dataset_builds_with_gpmp2_extents() {
         9 * 5 * 27
     );
 }
+
+/// `clamp check --dataset` tests the datasets' obstacles as boxes: each must be exactly the set
+/// of occupied nodes it was made from, every node half a cell inside its box's faces.
+#[test]
+fn dataset_boxes_are_exactly_the_occupied_cells() {
+    for ds in Dataset::ALL {
+        if ds == Dataset::WAMDeskDataset {
+            continue; // 27 M nodes; the same code path as SmallDemo
+        }
+        let m = ds.map();
+        let [nx, ny, nz] = m.map.dims();
+        let origin: Vec<f64> = (0..3).map(|a| m.origin.get(a).copied().unwrap_or(0.0)).collect();
+        let planar = m.dim == 2;
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    let p = Vector3::new(
+                        origin[0] + i as f64 * m.cell_size,
+                        origin[1] + j as f64 * m.cell_size,
+                        origin[2] + k as f64 * m.cell_size,
+                    );
+                    let inside = m.boxes.iter().any(|(lo, hi)| {
+                        (0..if planar { 2 } else { 3 }).all(|a| p[a] > lo[a] && p[a] < hi[a])
+                    });
+                    assert_eq!(
+                        inside,
+                        m.map.get(i, j, k),
+                        "{}: node ({i}, {j}, {k}) at {p:?}",
+                        ds.name()
+                    );
+                }
+            }
+        }
+        let scene = m.scene();
+        assert_eq!(scene.dim, m.dim);
+        assert_eq!(
+            scene.obstacles.len() + scene.obstacles_2d.len(),
+            m.boxes.len(),
+            "{}",
+            ds.name()
+        );
+    }
+}
