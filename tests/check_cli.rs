@@ -318,3 +318,123 @@ fn bad_input_is_named() {
         assert!(!t.contains("panicked"), "{t}");
     }
 }
+
+#[test]
+fn a_batch_solves_every_scenario_checks_it_and_summarises() {
+    let dir = scratch().join("batch");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("scenarios.json");
+    std::fs::write(
+        &file,
+        format!(
+            r#"{{"scenarios": [
+  {{"name": "clamp-start", "start_pos": [0.2054, -0.4722, 0.2625],
+    "seed_conf": [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83]}},
+  {{"name": "blocked", "start_pos": [0.2054, -0.4722, 0.2625],
+    "seed_conf": [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83],
+    "scene": "{}", "cost_sigma": 0.01}},
+  {{"name": "unreachable", "start_pos": [3, 3, 3]}}
+]}}"#,
+            repo("data/scenes/box_closing_blocked.json")
+        ),
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    let out = clamp()
+        .args([
+            "reproduce",
+            "--robot",
+            "jaco2",
+            "--backend",
+            "rust",
+            "--skill",
+        ])
+        .arg(demo_file("box_closing.skill.json"))
+        .arg("--batch")
+        .arg(&file)
+        .arg("--out-dir")
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    // One scenario cannot be solved: the batch says so and fails, after writing the others.
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let t = text(&out);
+    assert!(
+        t.contains("unreachable: error: ") && t.contains("out of reach"),
+        "{t}"
+    );
+    for name in ["clamp-start", "blocked"] {
+        for ext in ["csv", "report.json", "check.json"] {
+            assert!(
+                out_dir.join(format!("{name}.{ext}")).is_file(),
+                "{name}.{ext}"
+            );
+        }
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        (&summary["passed"], &summary["failed"], &summary["errors"]),
+        (&1.into(), &1.into(), &1.into()),
+        "{summary}"
+    );
+    let scenarios = summary["scenarios"].as_array().unwrap();
+    let verdicts: Vec<&str> = scenarios
+        .iter()
+        .map(|s| s["verdict"].as_str().unwrap())
+        .collect();
+    assert_eq!(verdicts, ["pass", "fail", "error"]);
+    // The batch's answer for a scenario is the single run's: the demo solved the same one.
+    let single: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(demo_file("box_closing-free.report.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(scenarios[0]["iterations"], single["iterations"]);
+    assert_eq!(scenarios[0]["final_error"], single["final_error"]);
+
+    // Bad scenario files are named.
+    for (body, want) in [
+        (
+            r#"{"scenarios": [{"name": "a"}]}"#,
+            "give exactly one of start_conf and start_pos",
+        ),
+        (
+            r#"{"scenarios": [{"name": "a", "start_pos": [0, 0]}]}"#,
+            "start_pos has 2 values",
+        ),
+        (
+            r#"{"scenarios": [{"name": "a", "start_pos": [0.2, -0.4, 0.2], "speed": 1}]}"#,
+            "unknown field `speed`",
+        ),
+        (
+            r#"{"scenarios": [{"name": "a b", "start_pos": [0.2, -0.4, 0.2]}]}"#,
+            "scenario name \"a b\"",
+        ),
+        (r#"{"scenarios": []}"#, "`scenarios` is empty"),
+    ] {
+        std::fs::write(&file, body).unwrap();
+        let out = clamp()
+            .args([
+                "reproduce",
+                "--robot",
+                "jaco2",
+                "--backend",
+                "rust",
+                "--skill",
+            ])
+            .arg(demo_file("box_closing.skill.json"))
+            .arg("--batch")
+            .arg(&file)
+            .arg("--out-dir")
+            .arg(&out_dir)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1), "{body}: {}", text(&out));
+        assert!(
+            text(&out).contains(want),
+            "{body}: expected {want:?} in {}",
+            text(&out)
+        );
+    }
+}

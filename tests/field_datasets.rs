@@ -105,7 +105,9 @@ fn dataset_boxes_are_exactly_the_occupied_cells() {
         }
         let m = ds.map();
         let [nx, ny, nz] = m.map.dims();
-        let origin: Vec<f64> = (0..3).map(|a| m.origin.get(a).copied().unwrap_or(0.0)).collect();
+        let origin: Vec<f64> = (0..3)
+            .map(|a| m.origin.get(a).copied().unwrap_or(0.0))
+            .collect();
         let planar = m.dim == 2;
         for k in 0..nz {
             for j in 0..ny {

@@ -699,3 +699,13 @@ fn the_built_in_box_closing_example_is_the_shipped_data() {
         (12, 2, 7)
     );
 }
+
+/// A skill file holds the learned numbers to the last bit: a reproduction from a loaded skill is
+/// the reproduction from the one in memory (serde_json's default parser can be an ulp off).
+#[test]
+fn a_skill_file_round_trips_bit_for_bit() {
+    let skill = clamp::examples::box_closing_skill().unwrap();
+    let text = clamp::skill::file::to_json(&skill).unwrap();
+    let back = clamp::skill::file::from_json(&text).unwrap();
+    assert!(back.parts() == skill.parts(), "a loaded skill differs from the saved one");
+}

@@ -2,6 +2,7 @@
 //! library's settings structs.
 
 mod args;
+mod batch;
 mod bench;
 mod check;
 mod demo;

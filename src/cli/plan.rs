@@ -204,7 +204,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     let solution = solve(a.output.backend, &problem, &initial, &solver)?;
 
     let traj = &solution.trajectory;
-    write_trajectory(traj, robot.as_deref(), &a.output.out)?;
+    write_trajectory(traj, robot.as_deref(), a.output.out_path()?)?;
     let last = traj.num_states() - 1;
     let mut report = Report::new(
         a.output.backend,
@@ -229,7 +229,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     report.emit(
         "planned trajectory",
         a.output.report.as_deref(),
-        &a.output.out,
+        a.output.out_path()?,
         a.output.json,
     )
 }

@@ -2,6 +2,7 @@
 //! inference.
 
 use super::args;
+use super::batch::BatchJob;
 use super::field_args::FieldArgs;
 use super::figure::{plot_reproduction, ReproductionFigure};
 use super::fk::{robot_from_args, robot_help};
@@ -26,6 +27,17 @@ use std::sync::Arc;
 /// The trajectory has the skill's support states and Δt. It starts, by default, from a
 /// prior-tracking initialisation: damped least-squares IK along the learned mean, shifted to the
 /// new start and (with a goal position) onto the goal.
+///
+/// --batch FILE --out-dir DIR solves many scenarios of the skill and robot across all cores
+/// (a progress bar on a terminal), each written as DIR/<name>.csv, .report.json and .check.json
+/// (the pre-execution check of `clamp check`), plus DIR/summary.json. FILE is JSON; paths in it
+/// are relative to it; each scenario needs a name and one start, the rest is optional, and
+/// epsilon/cost_sigma override the command line's:
+///   {"scenarios": [
+///     {"name": "a", "start_pos": [0.2054, -0.4722, 0.2625],
+///      "seed_conf": [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83], "scene": "obstacle.json"},
+///     {"name": "b", "start_conf": [...], "goal_pos": [...], "via": [{"t": 20, "pos": [...]}],
+///      "dataset": "ClampBoxClosing", "epsilon": 0.08, "cost_sigma": 0.02}]}
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment, after_help = robot_help())]
 pub struct ReproduceArgs {
@@ -133,6 +145,19 @@ pub struct ReproduceArgs {
     /// mean (blue), the reproduction (red, start marked) and the obstacles (yellow)
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Solve many scenarios instead of one: a JSON file of scenarios (starts, goals, via-points,
+    /// obstacles; see `clamp reproduce --help`), run across all cores; needs --out-dir
+    #[arg(
+        long,
+        value_name = "FILE",
+        requires = "out_dir",
+        conflicts_with_all = ["start_conf", "start_pos", "seed_conf", "goal_pos", "goal_conf", "via", "plot", "out", "report", "init", "dataset", "scene", "sdf"]
+    )]
+    batch: Option<PathBuf>,
+    /// With --batch: the output directory, one <name>.csv, .report.json and .check.json per
+    /// scenario and summary.json
+    #[arg(long, value_name = "DIR", requires = "batch")]
+    out_dir: Option<PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -148,6 +173,30 @@ fn sized(flag: &str, text: &str, len: usize, what: &str) -> anyhow::Result<DVect
 pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     let skill = Skill::load(&a.skill)?;
     let robot = Arc::new(robot_from_args(&a.robot, &a.base_link, &a.tip_link)?);
+    let settings = ReproductionSettings {
+        qc: a.qc,
+        fix_sigma: a.fix_sigma,
+        epsilon: a.epsilon,
+        cost_sigma: a.cost_sigma,
+        obs_check_inter: a.obs_check_inter,
+    };
+    let solver = SolverSettings {
+        optimizer: a.optimizer.into(),
+        max_iterations: a.max_iter,
+        lambda_initial: a.lambda_initial,
+        ..SolverSettings::clamp()
+    };
+    if let (Some(file), Some(dir)) = (&a.batch, &a.out_dir) {
+        let job = BatchJob {
+            skill,
+            robot,
+            settings,
+            solver,
+            backend: a.output.backend,
+            cross_check: a.output.cross_check,
+        };
+        return super::batch::run(job, file, dir, a.output.json);
+    }
     let (n, k) = (robot.dof(), robot.workspace_dim());
     let joints = format!("robot {}", robot.name());
     let workspace = format!("the {k}-D workspace of robot {}", robot.name());
@@ -180,13 +229,6 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         start: start.clone(),
         goal: goal.clone(),
         via,
-    };
-    let settings = ReproductionSettings {
-        qc: a.qc,
-        fix_sigma: a.fix_sigma,
-        epsilon: a.epsilon,
-        cost_sigma: a.cost_sigma,
-        obs_check_inter: a.obs_check_inter,
     };
     let field = a.obstacles.field()?;
     let problem = reproduction_problem(&skill, robot.clone(), field, &scenario, &settings)?;
@@ -222,15 +264,9 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         );
     };
 
-    let solver = SolverSettings {
-        optimizer: a.optimizer.into(),
-        max_iterations: a.max_iter,
-        lambda_initial: a.lambda_initial,
-        ..SolverSettings::clamp()
-    };
     let solution = solve(a.output.backend, &problem, &initial, &solver)?;
     let traj = &solution.trajectory;
-    let ee = write_trajectory(traj, Some(&robot), &a.output.out)?;
+    let ee = write_trajectory(traj, Some(&robot), a.output.out_path()?)?;
 
     let mut report = Report::new(a.output.backend, &solver, Some(robot.name()), &solution);
     report.check_clearance(&problem, &solution, &(DMatrix::identity(n, n) * a.qc))?;
@@ -267,7 +303,7 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     report.emit(
         "reproduced skill",
         a.output.report.as_deref(),
-        &a.output.out,
+        a.output.out_path()?,
         a.output.json,
     )
 }

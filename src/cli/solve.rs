@@ -60,7 +60,7 @@ pub struct OutputArgs {
     pub backend: BackendArg,
     /// Output trajectory CSV: t, q1..qn, qd1..qdn, and with a robot its end effector px, py[, pz]
     #[arg(long, value_name = "FILE")]
-    pub out: std::path::PathBuf,
+    pub out: Option<std::path::PathBuf>,
     /// Also write a JSON report (errors by factor kind, iterations, timings, residuals)
     #[arg(long, value_name = "FILE")]
     pub report: Option<std::path::PathBuf>,
@@ -71,6 +71,15 @@ pub struct OutputArgs {
     /// (needs the `gtsam` feature)
     #[arg(long)]
     pub cross_check: bool,
+}
+
+impl OutputArgs {
+    /// `--out`, which every single solve needs.
+    pub fn out_path(&self) -> anyhow::Result<&Path> {
+        self.out
+            .as_deref()
+            .ok_or_else(|| anyhow::anyhow!("--out FILE is required: where to write the trajectory"))
+    }
 }
 
 /// Writes the trajectory CSV, with the end-effector columns when there is a robot; returns the
