@@ -707,5 +707,8 @@ fn a_skill_file_round_trips_bit_for_bit() {
     let skill = clamp::examples::box_closing_skill().unwrap();
     let text = clamp::skill::file::to_json(&skill).unwrap();
     let back = clamp::skill::file::from_json(&text).unwrap();
-    assert!(back.parts() == skill.parts(), "a loaded skill differs from the saved one");
+    assert!(
+        back.parts() == skill.parts(),
+        "a loaded skill differs from the saved one"
+    );
 }

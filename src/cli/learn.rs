@@ -36,6 +36,10 @@ pub struct LearnArgs {
     /// Demonstration files or directories
     #[arg(required = true, value_name = "DEMOS")]
     demos: Vec<PathBuf>,
+    /// Print a summary of the learned skill as JSON on stdout (as `clamp prior --json`, plus
+    /// timings)
+    #[arg(long)]
+    json: bool,
     /// Output skill file (JSON)
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
@@ -142,6 +146,16 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         .with_context(|| format!("cannot write the skill to {}", a.out.display()))?;
     for w in skill.warnings() {
         eprintln!("clamp: warning: {w}");
+    }
+    if a.json {
+        let summary = serde_json::json!({
+            "skill": super::prior::SkillSummary::new(&skill),
+            "out": a.out.display().to_string(),
+            "alignment_ms": prepare_ms,
+            "learning_ms": learn_ms,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
     }
     println!(
         "learned a {} skill from {} demonstrations: {} support states (N = {}), {} dimensions, \

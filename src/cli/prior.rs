@@ -39,33 +39,52 @@ pub struct PriorArgs {
     /// Figure height in pixels [default: 330 per axis]
     #[arg(long, value_name = "PX")]
     height: Option<u32>,
+    /// Print the summary as JSON on stdout
+    #[arg(long)]
+    json: bool,
+}
+
+/// What a skill is, as `clamp learn --json` and `clamp prior --json` print it.
+#[derive(serde::Serialize)]
+pub struct SkillSummary {
+    pub coupling: &'static str,
+    pub demonstrations: usize,
+    pub support_states: usize,
+    pub intervals: usize,
+    pub dims: usize,
+    pub delta_t: f64,
+    pub duration: f64,
+    pub lambda: f64,
+    pub demo_scores: Vec<crate::skill::DemoScore>,
+    pub warnings: Vec<String>,
+}
+
+impl SkillSummary {
+    pub fn new(skill: &Skill) -> Self {
+        SkillSummary {
+            coupling: skill.coupling().name(),
+            demonstrations: skill.num_demos(),
+            support_states: skill.num_states(),
+            intervals: skill.num_intervals(),
+            dims: skill.dims(),
+            delta_t: skill.delta_t(),
+            duration: skill.delta_t() * skill.num_intervals() as f64,
+            lambda: skill.lambda(),
+            demo_scores: skill.demo_scores().to_vec(),
+            warnings: skill.warnings().to_vec(),
+        }
+    }
 }
 
 pub fn run(a: PriorArgs) -> anyhow::Result<()> {
     let skill = Skill::load(&a.skill)?;
-    println!(
-        "skill {}: {} coupling, {} demonstrations, {} support states (N = {}), {} dimensions, \
-         dt {:.4} s, lambda {:e}",
-        a.skill.display(),
-        skill.coupling().name(),
-        skill.num_demos(),
-        skill.num_states(),
-        skill.num_intervals(),
-        skill.dims(),
-        skill.delta_t(),
-        skill.lambda()
-    );
-    for s in skill.demo_scores() {
-        match s.leave_one_out {
-            Some(loo) => println!(
-                "  {}: log-likelihood {:.6e}, leave-one-out {:.6e}",
-                s.name, s.log_likelihood, loo
-            ),
-            None => println!("  {}: log-likelihood {:.6e}", s.name, s.log_likelihood),
-        }
-    }
-    for w in skill.warnings() {
-        println!("  learning warned: {w}");
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&SkillSummary::new(&skill))?
+        );
+    } else {
+        print_summary(&a.skill, &skill);
     }
     if let Some(path) = &a.plot {
         if a.width < 400 || a.height.is_some_and(|h| h < 200) {
@@ -78,7 +97,9 @@ pub fn run(a: PriorArgs) -> anyhow::Result<()> {
         let height = a.height.unwrap_or(330 * skill.dims().max(1) as u32 + 60);
         plot(&skill, &samples, path, (a.width, height))
             .with_context(|| format!("cannot plot to {}", path.display()))?;
-        println!("wrote {}", path.display());
+        if !a.json {
+            println!("wrote {}", path.display());
+        }
     }
     Ok(())
 }
@@ -359,4 +380,32 @@ where
             .map_err(e)?;
     }
     Ok(())
+}
+
+/// The skill's size, its demonstrations' scores and what learning had to regularise.
+fn print_summary(file: &Path, skill: &Skill) {
+    println!(
+        "skill {}: {} coupling, {} demonstrations, {} support states (N = {}), {} dimensions, \
+         dt {:.4} s, lambda {:e}",
+        file.display(),
+        skill.coupling().name(),
+        skill.num_demos(),
+        skill.num_states(),
+        skill.num_intervals(),
+        skill.dims(),
+        skill.delta_t(),
+        skill.lambda()
+    );
+    for s in skill.demo_scores() {
+        match s.leave_one_out {
+            Some(loo) => println!(
+                "  {}: log-likelihood {:.6e}, leave-one-out {:.6e}",
+                s.name, s.log_likelihood, loo
+            ),
+            None => println!("  {}: log-likelihood {:.6e}", s.name, s.log_likelihood),
+        }
+    }
+    for w in skill.warnings() {
+        println!("  learning warned: {w}");
+    }
 }
