@@ -12,3 +12,6 @@ target_link_libraries(gp_prior_chain PRIVATE clamp::factors)
 
 add_executable(reproduce_skill reproduce_skill.cpp)
 target_link_libraries(reproduce_skill PRIVATE clamp::factors)
+
+add_executable(check_clearance check_clearance.cpp)
+target_link_libraries(check_clearance PRIVATE clamp::factors)

@@ -14,3 +14,4 @@ cmake -S "$here" -B "$scratch/build" -DCMAKE_PREFIX_PATH="$scratch/prefix" -DCMA
 cmake --build "$scratch/build" -j 2 >/dev/null
 "$scratch/build/gp_prior_chain"
 "$scratch/build/reproduce_skill"
+"$scratch/build/check_clearance"
