@@ -38,6 +38,7 @@ pub mod check;
 pub mod clearance;
 pub mod cli;
 pub mod demonstration;
+pub mod evaluation;
 pub mod examples;
 pub mod factors;
 pub mod gp;

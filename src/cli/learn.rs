@@ -1,6 +1,6 @@
 //! `clamp learn`: demonstrations in, skill file out.
 
-use crate::demonstration::{self, Alignment, LoadSettings, PrepareSettings};
+use crate::demonstration::{self, Alignment, Demonstration, LoadSettings, PrepareSettings};
 use crate::skill::{self, Coupling, LearnSettings};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
@@ -22,6 +22,121 @@ pub enum CouplingArg {
     Full,
 }
 
+/// The demonstrations and how they are prepared for learning: shared by `clamp learn` and
+/// `clamp evaluate`.
+#[derive(Args, Debug)]
+pub struct DemoArgs {
+    /// Demonstration files or directories
+    #[arg(required = true, value_name = "DEMOS")]
+    pub demos: Vec<PathBuf>,
+    /// Time alignment
+    #[arg(long, value_enum, default_value = "dtw")]
+    pub align: AlignArg,
+    /// Reference demonstration for alignment and duration, by index in input order
+    /// [default: the one of median length]
+    #[arg(long, value_name = "M")]
+    pub reference: Option<usize>,
+    /// Number of support states N + 1 [default: the reference's number of samples]
+    #[arg(long, value_name = "N")]
+    pub states: Option<usize>,
+    /// Sample period in seconds: sample j is at j·dt, overriding any time column (needed for NPY
+    /// and inputs without times)
+    #[arg(long, value_name = "F", allow_negative_numbers = true)]
+    pub dt: Option<f64>,
+    /// CSV time column
+    #[arg(long, default_value = "t", value_name = "NAME")]
+    pub time_column: String,
+    /// CSV position columns, comma-separated [default: all but time and velocity columns]
+    #[arg(long, value_name = "A,B,..", value_delimiter = ',')]
+    pub pos_columns: Option<Vec<String>>,
+    /// CSV velocity columns, comma-separated, one per position column [default: found by name,
+    /// vx for px or x; with --pos-columns and without this, velocities come from splines]
+    #[arg(long, value_name = "A,B,..", value_delimiter = ',')]
+    pub vel_columns: Option<Vec<String>>,
+}
+
+impl DemoArgs {
+    /// Reads the demonstrations.
+    pub fn load(&self) -> anyhow::Result<Vec<Demonstration>> {
+        if let Some(dt) = self.dt {
+            if !(dt.is_finite() && dt > 0.0) {
+                anyhow::bail!("--dt must be finite and > 0, got {dt}");
+            }
+        }
+        let load = LoadSettings {
+            time_column: self.time_column.clone(),
+            position_columns: self.pos_columns.clone(),
+            velocity_columns: self.vel_columns.clone(),
+            delta_t: self.dt,
+        };
+        Ok(demonstration::load_all(&self.demos, &load)?)
+    }
+
+    /// How to prepare them, with `states` support states (`None`: --states).
+    pub fn prepare_settings(&self, states: Option<usize>) -> anyhow::Result<PrepareSettings> {
+        let states = states.or(self.states);
+        if states.is_some_and(|s| s < 2) {
+            anyhow::bail!("--states must be at least 2");
+        }
+        Ok(PrepareSettings {
+            alignment: match self.align {
+                AlignArg::Dtw => Alignment::Dtw,
+                AlignArg::None => Alignment::None,
+            },
+            reference: self.reference,
+            num_states: states,
+            ..PrepareSettings::default()
+        })
+    }
+}
+
+/// The regression's settings: shared by `clamp learn` and `clamp evaluate`.
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// Ridge regularisation λ on the transition matrices
+    #[arg(
+        long,
+        default_value_t = 1e-10,
+        value_name = "F",
+        allow_negative_numbers = true
+    )]
+    pub lambda: f64,
+    /// How the coordinates are coupled in the regression
+    #[arg(long, value_enum, default_value = "per-axis")]
+    pub coupling: CouplingArg,
+    /// Relative variance floor for covariances the demonstrations cannot determine (0: off)
+    #[arg(
+        long,
+        default_value_t = 1e-6,
+        value_name = "F",
+        allow_negative_numbers = true
+    )]
+    pub variance_floor: f64,
+}
+
+impl FitArgs {
+    pub fn settings(&self) -> anyhow::Result<LearnSettings> {
+        if !(self.lambda.is_finite() && self.lambda >= 0.0) {
+            anyhow::bail!("--lambda must be finite and ≥ 0, got {}", self.lambda);
+        }
+        if !(self.variance_floor.is_finite() && self.variance_floor >= 0.0) {
+            anyhow::bail!(
+                "--variance-floor must be finite and ≥ 0, got {}",
+                self.variance_floor
+            );
+        }
+        Ok(LearnSettings {
+            lambda: self.lambda,
+            coupling: match self.coupling {
+                CouplingArg::PerAxis => Coupling::PerAxis,
+                CouplingArg::Full => Coupling::Full,
+            },
+            variance_floor: self.variance_floor,
+            ..LearnSettings::default()
+        })
+    }
+}
+
 /// Learn a skill (a workspace trajectory prior) from demonstrations: align them in time, resample
 /// them onto N + 1 support states, estimate missing velocities by cubic splines, and fit a linear
 /// time-varying SDE per interval by ridge regression (CLAMP, CoRL 2017, §4.3).
@@ -30,12 +145,16 @@ pub enum CouplingArg {
 /// t,px,py,pz,vx,vy,vz), directories of CSV files (one demonstration each, sorted by name), JSON
 /// files ({"dt"?: f, "demos": [{"t"?: [...], "pos": [[...]], "vel"?: [[...]]}]}) or NPY arrays
 /// (M × T × D positions, with --dt).
+///
+/// --auto first picks λ and the coupling that reproduce held-out demonstrations best (see
+/// `clamp evaluate`).
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct LearnArgs {
-    /// Demonstration files or directories
-    #[arg(required = true, value_name = "DEMOS")]
-    demos: Vec<PathBuf>,
+    #[command(flatten)]
+    demos: DemoArgs,
+    #[command(flatten)]
+    fit: FitArgs,
     /// Print a summary of the learned skill as JSON on stdout (as `clamp prior --json`, plus
     /// timings)
     #[arg(long)]
@@ -43,101 +162,33 @@ pub struct LearnArgs {
     /// Output skill file (JSON)
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
-    /// Time alignment
-    #[arg(long, value_enum, default_value = "dtw")]
-    align: AlignArg,
-    /// Reference demonstration for alignment and duration, by index in input order
-    /// [default: the one of median length]
-    #[arg(long, value_name = "M")]
-    reference: Option<usize>,
-    /// Number of support states N + 1 [default: the reference's number of samples]
-    #[arg(long, value_name = "N")]
-    states: Option<usize>,
-    /// Ridge regularisation λ on the transition matrices
-    #[arg(
-        long,
-        default_value_t = 1e-10,
-        value_name = "F",
-        allow_negative_numbers = true
-    )]
-    lambda: f64,
-    /// How the coordinates are coupled in the regression
-    #[arg(long, value_enum, default_value = "per-axis")]
-    coupling: CouplingArg,
-    /// Sample period in seconds: sample j is at j·dt, overriding any time column (needed for NPY
-    /// and inputs without times)
-    #[arg(long, value_name = "F", allow_negative_numbers = true)]
-    dt: Option<f64>,
-    /// CSV time column
-    #[arg(long, default_value = "t", value_name = "NAME")]
-    time_column: String,
-    /// CSV position columns, comma-separated [default: all but time and velocity columns]
-    #[arg(long, value_name = "A,B,..", value_delimiter = ',')]
-    pos_columns: Option<Vec<String>>,
-    /// CSV velocity columns, comma-separated, one per position column [default: found by name,
-    /// vx for px or x; with --pos-columns and without this, velocities come from splines]
-    #[arg(long, value_name = "A,B,..", value_delimiter = ',')]
-    vel_columns: Option<Vec<String>>,
-    /// Relative variance floor for covariances the demonstrations cannot determine (0: off)
-    #[arg(
-        long,
-        default_value_t = 1e-6,
-        value_name = "F",
-        allow_negative_numbers = true
-    )]
-    variance_floor: f64,
     /// Skip the leave-one-out scores (M fewer fits)
     #[arg(long)]
     no_leave_one_out: bool,
+    /// Choose λ and the coupling by leave-one-out reproduction (`clamp evaluate --grid
+    /// lambda=1e-10,1e-6,1e-3 --grid coupling=per-axis,full` on a point robot of the
+    /// demonstrations' dimension), then learn with the best; --lambda and --coupling are ignored
+    #[arg(long)]
+    auto: bool,
 }
 
 pub fn run(a: LearnArgs) -> anyhow::Result<()> {
-    if !(a.lambda.is_finite() && a.lambda >= 0.0) {
-        anyhow::bail!("--lambda must be finite and ≥ 0, got {}", a.lambda);
-    }
-    if let Some(dt) = a.dt {
-        if !(dt.is_finite() && dt > 0.0) {
-            anyhow::bail!("--dt must be finite and > 0, got {dt}");
-        }
-    }
-    if !(a.variance_floor.is_finite() && a.variance_floor >= 0.0) {
-        anyhow::bail!(
-            "--variance-floor must be finite and ≥ 0, got {}",
-            a.variance_floor
-        );
-    }
-    if a.states.is_some_and(|s| s < 2) {
-        anyhow::bail!("--states must be at least 2");
-    }
-    let load = LoadSettings {
-        time_column: a.time_column,
-        position_columns: a.pos_columns,
-        velocity_columns: a.vel_columns,
-        delta_t: a.dt,
-    };
-    let demos = demonstration::load_all(&a.demos, &load)?;
-    let prepare = PrepareSettings {
-        alignment: match a.align {
-            AlignArg::Dtw => Alignment::Dtw,
-            AlignArg::None => Alignment::None,
-        },
-        reference: a.reference,
-        num_states: a.states,
-        ..PrepareSettings::default()
-    };
+    let demos = a.demos.load()?;
+    let prepare = a.demos.prepare_settings(None)?;
     let start = std::time::Instant::now();
     let set = demonstration::prepare(&demos, &prepare)?;
     let prepare_ms = start.elapsed().as_secs_f64() * 1e3;
-    let settings = LearnSettings {
-        lambda: a.lambda,
-        coupling: match a.coupling {
-            CouplingArg::PerAxis => Coupling::PerAxis,
-            CouplingArg::Full => Coupling::Full,
-        },
-        variance_floor: a.variance_floor,
+    let mut settings = LearnSettings {
         leave_one_out: !a.no_leave_one_out,
-        ..LearnSettings::default()
+        ..a.fit.settings()?
     };
+    let mut auto = None;
+    if a.auto {
+        let search = super::evaluate::auto_settings(&set, &settings)?;
+        settings.lambda = search.best.lambda;
+        settings.coupling = search.best_coupling();
+        auto = Some(search);
+    }
     let start = std::time::Instant::now();
     let skill = skill::learn(&set, &settings)?;
     let learn_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -153,9 +204,13 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
             "out": a.out.display().to_string(),
             "alignment_ms": prepare_ms,
             "learning_ms": learn_ms,
+            "auto": auto,
         });
         println!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
+    }
+    if let Some(search) = &auto {
+        println!("{}", search.describe());
     }
     println!(
         "learned a {} skill from {} demonstrations: {} support states (N = {}), {} dimensions, \

@@ -6,6 +6,7 @@ mod batch;
 mod bench;
 mod check;
 mod demo;
+mod evaluate;
 mod field_args;
 mod figure;
 mod fk;
@@ -38,6 +39,7 @@ enum Command {
     Bench(bench::BenchArgs),
     Check(check::CheckArgs),
     Demo(demo::DemoArgs),
+    Evaluate(evaluate::EvaluateArgs),
     Learn(learn::LearnArgs),
     Plan(plan::PlanArgs),
     Prior(prior::PriorArgs),
@@ -54,6 +56,7 @@ pub fn main() -> ExitCode {
         Command::Bench(args) => bench::run(args),
         Command::Check(args) => check::run(args),
         Command::Demo(args) => demo::run(args),
+        Command::Evaluate(args) => evaluate::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Prior(args) => prior::run(args),

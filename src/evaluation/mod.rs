@@ -1,0 +1,287 @@
+//! How good is a skill before the robot moves? Leave-one-out evaluation (`clamp evaluate`): for
+//! each demonstration in turn, learn from the others, reproduce from the held-out
+//! demonstration's start (and goal), and compare the reproduction with what the demonstrator
+//! did. Two baselines run on the same folds: the mean of the training demonstrations, and a
+//! ProMP conditioned on the same start ([`promp`]). A grid over learning settings picks the
+//! settings that generalise best (`clamp learn --auto`).
+//!
+//! The held-out demonstration is compared as prepared for learning (aligned and resampled with
+//! all the others), so every method sees the same time grid.
+
+pub mod promp;
+
+use crate::check::workspace_states;
+use crate::demonstration::{align::dtw_path, TrainingSet};
+use crate::problem::init::{self, TrackingSettings};
+use crate::problem::reproduction::{
+    reproduction_problem, Goal, ReproductionSettings, Scenario, Start,
+};
+use crate::robot::RobotModel;
+use crate::skill::{self, Coupling, LearnSettings};
+use crate::solver::{self, Backend, SolverSettings};
+use nalgebra::{DMatrix, DVector};
+use promp::{Promp, PrompSettings};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// How one predicted trajectory compares with the held-out demonstration.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Metrics {
+    /// Mean over support states of ‖p − p_demo‖, metres.
+    pub mean_position_error: f64,
+    /// ‖p_N − p_demo,N‖, metres.
+    pub final_position_error: f64,
+    /// Mean Euclidean distance along the DTW alignment of the two paths, metres: the error in
+    /// shape, forgiving timing.
+    pub dtw_distance: f64,
+    /// Root mean square over states and axes of ṗ − ṗ_demo, metres per second.
+    pub velocity_rmse: f64,
+    /// 2D only: the area swept between the two paths (Σ over intervals of the quadrilateral
+    /// p_i, p_{i+1}, p_demo,i+1, p_demo,i), square metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub swept_area: Option<f64>,
+}
+
+impl Metrics {
+    /// Compares `x` with `reference`, both 2k × (N + 1) states [p; ṗ].
+    pub fn compare(x: &DMatrix<f64>, reference: &DMatrix<f64>) -> Metrics {
+        let k = x.nrows() / 2;
+        let n = x.ncols();
+        let p = x.rows(0, k).into_owned();
+        let q = reference.rows(0, k).into_owned();
+        let errors: Vec<f64> = (0..n).map(|i| (p.column(i) - q.column(i)).norm()).collect();
+        let path = dtw_path(&q, &p);
+        let dtw = path
+            .iter()
+            .map(|&(i, j)| (q.column(i) - p.column(j)).norm())
+            .sum::<f64>()
+            / path.len() as f64;
+        let dv = x.rows(k, k) - reference.rows(k, k);
+        let swept_area = (k == 2).then(|| {
+            (0..n - 1)
+                .map(|i| {
+                    let corners = [p.column(i), p.column(i + 1), q.column(i + 1), q.column(i)];
+                    let mut twice = 0.0;
+                    for c in 0..4 {
+                        let (a, b) = (corners[c], corners[(c + 1) % 4]);
+                        twice += a[0] * b[1] - b[0] * a[1];
+                    }
+                    twice.abs() / 2.0
+                })
+                .sum()
+        });
+        Metrics {
+            mean_position_error: errors.iter().sum::<f64>() / n as f64,
+            final_position_error: errors[n - 1],
+            dtw_distance: dtw,
+            velocity_rmse: (dv.norm_squared() / dv.len() as f64).sqrt(),
+            swept_area,
+        }
+    }
+
+    fn mean(all: &[&Metrics]) -> Metrics {
+        let m = all.len() as f64;
+        let avg = |f: &dyn Fn(&Metrics) -> f64| all.iter().map(|x| f(x)).sum::<f64>() / m;
+        Metrics {
+            mean_position_error: avg(&|x| x.mean_position_error),
+            final_position_error: avg(&|x| x.final_position_error),
+            dtw_distance: avg(&|x| x.dtw_distance),
+            velocity_rmse: avg(&|x| x.velocity_rmse),
+            swept_area: all[0]
+                .swept_area
+                .map(|_| avg(&|x| x.swept_area.unwrap_or(0.0))),
+        }
+    }
+}
+
+/// The methods compared, in the order they are reported.
+pub const METHODS: [&str; 3] = ["clamp", "mean", "promp"];
+
+/// One fold: the held-out demonstration and each method's metrics.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Fold {
+    pub held_out: String,
+    pub clamp: Metrics,
+    pub mean: Metrics,
+    pub promp: Metrics,
+    /// LM iterations of the clamp reproduction.
+    pub iterations: usize,
+}
+
+/// Every fold and the means over them.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Evaluation {
+    pub folds: Vec<Fold>,
+    pub clamp: Metrics,
+    pub mean: Metrics,
+    pub promp: Metrics,
+}
+
+/// How the folds are reproduced.
+#[derive(Clone, Debug)]
+pub struct EvaluationSettings {
+    pub learn: LearnSettings,
+    /// The robot whose end effector reproduces the skill (a point robot of the demonstrations'
+    /// dimension for workspace-only evaluation).
+    pub robot: Arc<RobotModel>,
+    /// IK seed for an arm's start.
+    pub seed: Option<DVector<f64>>,
+    /// Also condition on the held-out demonstration's final position.
+    pub goal: bool,
+    pub reproduction: ReproductionSettings,
+    pub solver: SolverSettings,
+    pub promp: PrompSettings,
+}
+
+impl EvaluationSettings {
+    /// clamp's defaults on `robot`: CLAMP's reproduction and LM settings, ProMP with 30 bases.
+    pub fn new(robot: Arc<RobotModel>) -> Self {
+        EvaluationSettings {
+            learn: LearnSettings {
+                // Each fold is scored by reproduction, not by likelihood.
+                leave_one_out: false,
+                ..LearnSettings::default()
+            },
+            robot,
+            seed: None,
+            goal: false,
+            reproduction: ReproductionSettings::default(),
+            solver: SolverSettings::clamp(),
+            promp: PrompSettings::default(),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum EvaluationError {
+    #[error("evaluation: {0}")]
+    Invalid(String),
+    #[error("fold {fold} (held out: {name}): {reason}")]
+    Fold {
+        fold: usize,
+        name: String,
+        reason: String,
+    },
+}
+
+/// Leave-one-out over the demonstrations of `set` (at least 3: two to learn from).
+pub fn leave_one_out(
+    set: &TrainingSet,
+    settings: &EvaluationSettings,
+) -> Result<Evaluation, EvaluationError> {
+    let m = set.num_demos();
+    if m < 3 {
+        return Err(EvaluationError::Invalid(format!(
+            "leave-one-out needs at least 3 demonstrations (2 to learn from), got {m}"
+        )));
+    }
+    if settings.robot.workspace_dim() != set.dims() {
+        return Err(EvaluationError::Invalid(format!(
+            "the demonstrations are {}-D but robot {} works in {}-D",
+            set.dims(),
+            settings.robot.name(),
+            settings.robot.workspace_dim()
+        )));
+    }
+    let folds: Vec<Result<Fold, EvaluationError>> = (0..m)
+        .into_par_iter()
+        .map(|fold| {
+            evaluate_fold(set, fold, settings).map_err(|reason| EvaluationError::Fold {
+                fold,
+                name: set.names()[fold].clone(),
+                reason,
+            })
+        })
+        .collect();
+    let folds: Vec<Fold> = folds.into_iter().collect::<Result<_, _>>()?;
+    let of = |f: fn(&Fold) -> &Metrics| Metrics::mean(&folds.iter().map(f).collect::<Vec<_>>());
+    Ok(Evaluation {
+        clamp: of(|f| &f.clamp),
+        mean: of(|f| &f.mean),
+        promp: of(|f| &f.promp),
+        folds,
+    })
+}
+
+fn evaluate_fold(
+    set: &TrainingSet,
+    fold: usize,
+    settings: &EvaluationSettings,
+) -> Result<Fold, String> {
+    let k = set.dims();
+    let held_out = set.demo(fold);
+    let training = set.without(fold).map_err(|e| e.to_string())?;
+    let start: DVector<f64> = held_out.column(0).rows(0, k).into_owned();
+    let last = held_out.ncols() - 1;
+    let goal: DVector<f64> = held_out.column(last).rows(0, k).into_owned();
+
+    // clamp: learn from the others, reproduce by MAP inference from the held-out start.
+    let skill = skill::learn(&training, &settings.learn).map_err(|e| e.to_string())?;
+    let scenario = Scenario {
+        start: Start::Position(start.clone()),
+        goal: settings.goal.then(|| Goal::Position(goal.clone())),
+        via: Vec::new(),
+    };
+    let problem = reproduction_problem(
+        &skill,
+        settings.robot.clone(),
+        None,
+        &scenario,
+        &settings.reproduction,
+    )
+    .map_err(|e| e.to_string())?;
+    let initial = init::track_skill(
+        &skill,
+        &settings.robot,
+        &scenario,
+        settings.seed.as_ref(),
+        &TrackingSettings::default(),
+    )
+    .map_err(|e| e.to_string())?;
+    let solution = solver::solve(Backend::Rust, &problem, &initial, &settings.solver)
+        .map_err(|e| e.to_string())?;
+    let reproduced =
+        workspace_states(&settings.robot, &solution.trajectory).map_err(|e| e.to_string())?;
+
+    // The mean of the training demonstrations.
+    let mean = training.demos().iter().fold(
+        DMatrix::zeros(held_out.nrows(), held_out.ncols()),
+        |a, x| a + x,
+    ) / training.num_demos() as f64;
+
+    // ProMP conditioned on the same start (and goal).
+    let mut promp = Promp::fit(training.demos(), set.delta_t(), &settings.promp)?;
+    promp.condition(0, &start);
+    if settings.goal {
+        promp.condition(last, &goal);
+    }
+    Ok(Fold {
+        held_out: set.names()[fold].clone(),
+        clamp: Metrics::compare(&reproduced, held_out),
+        mean: Metrics::compare(&mean, held_out),
+        promp: Metrics::compare(&promp.mean_trajectory(), held_out),
+        iterations: solution.iterations,
+    })
+}
+
+/// One combination of learning settings in a grid.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Candidate {
+    pub lambda: f64,
+    pub coupling: &'static str,
+    /// Support states N + 1 (`None`: as prepared).
+    pub states: Option<usize>,
+}
+
+/// The settings of a candidate applied to `base`.
+pub fn learn_settings(base: &LearnSettings, c: &Candidate) -> LearnSettings {
+    LearnSettings {
+        lambda: c.lambda,
+        coupling: if c.coupling == "full" {
+            Coupling::Full
+        } else {
+            Coupling::PerAxis
+        },
+        ..base.clone()
+    }
+}

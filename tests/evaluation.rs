@@ -1,0 +1,239 @@
+//! Leave-one-out evaluation (`clamp evaluate`): known answers of the metrics, clamp against the
+//! ProMP baseline on box closing, and the errors on a known LTV system against their expectation.
+
+use clamp::demonstration::{self, PrepareSettings, TrainingSet};
+use clamp::evaluation::{leave_one_out, EvaluationSettings, Metrics};
+use clamp::robot::builtin::builtin;
+use clamp::skill::{Coupling, Interval, Skill, SkillParts, StandardNormal};
+use nalgebra::{DMatrix, DVector};
+use std::process::Command;
+use std::sync::Arc;
+
+#[test]
+fn metrics_have_known_answers() {
+    // A straight 2D path and the same path shifted sideways by 3 cm, velocities off by 0.1.
+    let n = 11;
+    let path = DMatrix::from_fn(4, n, |r, c| match r {
+        0 => c as f64 * 0.1,
+        2 => 1.0,
+        _ => 0.0,
+    });
+    let mut shifted = path.clone();
+    for c in 0..n {
+        shifted[(1, c)] += 0.03;
+        shifted[(3, c)] += 0.1;
+    }
+    let m = Metrics::compare(&shifted, &path);
+    assert!((m.mean_position_error - 0.03).abs() < 1e-12, "{m:?}");
+    assert!((m.final_position_error - 0.03).abs() < 1e-12, "{m:?}");
+    assert!((m.dtw_distance - 0.03).abs() < 1e-12, "{m:?}");
+    // Only the y velocity is off: RMS over 2 axes of (0, 0.1).
+    assert!((m.velocity_rmse - 0.1 / 2f64.sqrt()).abs() < 1e-12, "{m:?}");
+    // A 1 m long strip 3 cm wide.
+    assert!((m.swept_area.unwrap() - 0.03).abs() < 1e-12, "{m:?}");
+    let same = Metrics::compare(&path, &path);
+    assert_eq!(
+        same.mean_position_error + same.dtw_distance + same.velocity_rmse,
+        0.0
+    );
+}
+
+#[test]
+fn on_box_closing_clamp_generalises_better_than_promp_and_the_mean() {
+    let demos = clamp::examples::box_closing_demonstrations().unwrap();
+    let set = demonstration::prepare(&demos, &PrepareSettings::default()).unwrap();
+    let settings = EvaluationSettings::new(Arc::new(builtin("point3d").unwrap()));
+    let e = leave_one_out(&set, &settings).unwrap();
+    assert_eq!(e.folds.len(), 6);
+    let (clamp, promp, mean) = (
+        e.clamp.mean_position_error,
+        e.promp.mean_position_error,
+        e.mean.mean_position_error,
+    );
+    // The figures: about 15 mm for clamp against about 21 mm for ProMP.
+    assert!((0.010..0.020).contains(&clamp), "clamp {clamp}");
+    assert!(
+        clamp < promp && promp < mean,
+        "clamp {clamp}, promp {promp}, mean {mean}"
+    );
+    // Every reproduction starts where the held-out demonstration starts.
+    for f in &e.folds {
+        assert!(
+            f.clamp.mean_position_error < f.mean.mean_position_error,
+            "{f:?}"
+        );
+    }
+}
+
+/// Per axis, white-noise acceleration of PSD q from a random start: the LTV system whose
+/// leave-one-out errors have a closed form.
+fn known_system(dt: f64, intervals: usize) -> Skill {
+    let (q, sp, sv) = (0.02, 0.05, 0.1);
+    let i2 = DMatrix::<f64>::identity(2, 2);
+    let mut phi = DMatrix::identity(4, 4);
+    phi.view_mut((0, 2), (2, 2)).copy_from(&(&i2 * dt));
+    let mut noise = DMatrix::zeros(4, 4);
+    noise
+        .view_mut((0, 0), (2, 2))
+        .copy_from(&(&i2 * (q * dt.powi(3) / 3.0)));
+    noise
+        .view_mut((0, 2), (2, 2))
+        .copy_from(&(&i2 * (q * dt * dt / 2.0)));
+    noise
+        .view_mut((2, 0), (2, 2))
+        .copy_from(&(&i2 * (q * dt * dt / 2.0)));
+    noise.view_mut((2, 2), (2, 2)).copy_from(&(&i2 * (q * dt)));
+    let interval = Interval {
+        transition: phi,
+        bias: DVector::from_row_slice(&[0.01, -0.005, 0.0, 0.0]),
+        noise,
+    };
+    Skill::from_parts(SkillParts {
+        dims: 2,
+        delta_t: dt,
+        lambda: 0.0,
+        coupling: Coupling::PerAxis,
+        num_demos: 0,
+        initial_mean: DVector::from_row_slice(&[0.5, -0.2, 0.3, 0.1]),
+        initial_covariance: DMatrix::from_diagonal(&DVector::from_row_slice(&[
+            sp * sp,
+            sp * sp,
+            sv * sv,
+            sv * sv,
+        ])),
+        intervals: vec![interval; intervals],
+        demo_scores: Vec::new(),
+        demonstrations: None,
+        warnings: Vec::new(),
+    })
+    .unwrap()
+}
+
+#[test]
+fn leave_one_out_errors_on_a_known_ltv_system_match_their_expectation() {
+    let (dt, intervals, m) = (0.1, 20, 200);
+    let truth = known_system(dt, intervals);
+    let mut normal = StandardNormal::new(11);
+    let demos: Vec<DMatrix<f64>> = (0..m)
+        .map(|_| truth.sample(&mut || normal.draw()))
+        .collect();
+    let names = (0..m).map(|i| format!("sample {i}")).collect();
+    let set = TrainingSet::new(dt, names, demos).unwrap();
+
+    // Given the start position, the position at state i is Gaussian about the prior's prediction
+    // with covariance σ_i² I: the start velocity stays unknown (P₀ = diag(0, σ_v² I)), and the
+    // process noise adds up. ‖error‖ is then Rayleigh-distributed, of mean σ_i √(π/2).
+    let mut p = DMatrix::<f64>::zeros(4, 4);
+    p[(2, 2)] = 0.01;
+    p[(3, 3)] = 0.01;
+    let mut expected = 0.0; // state 0: no error
+    for iv in truth.intervals() {
+        p = &iv.transition * &p * iv.transition.transpose() + &iv.noise;
+        expected += p[(0, 0)].sqrt() * (std::f64::consts::PI / 2.0).sqrt();
+    }
+    expected /= (intervals + 1) as f64;
+
+    // The reproduction must be the conditional mean: a negligible joint-space smoothness prior.
+    let mut settings = EvaluationSettings::new(Arc::new(builtin("point2d").unwrap()));
+    settings.reproduction.qc = 1e8;
+    let e = leave_one_out(&set, &settings).unwrap();
+    let measured = e.clamp.mean_position_error;
+    // 200 folds: the sampling error of the mean is about 4 %; learning from 199 draws adds a
+    // little on top.
+    assert!(
+        (measured / expected - 1.0).abs() < 0.12,
+        "measured {measured}, expected {expected}"
+    );
+}
+
+fn clamp_cli(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_clamp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn evaluate_prints_folds_searches_a_grid_and_learn_auto_uses_the_best() {
+    let data = format!("{}/data/box_closing", env!("CARGO_MANIFEST_DIR"));
+    let out = clamp_cli(&[
+        "evaluate",
+        &data,
+        "--robot",
+        "point3d",
+        "--loo",
+        "--grid",
+        "lambda=1e-10,1e-3",
+        "--grid",
+        "coupling=per-axis,full",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let evaluations = v["evaluations"].as_array().unwrap();
+    assert_eq!(evaluations.len(), 4);
+    let error = |e: &serde_json::Value| {
+        e["evaluation"]["clamp"]["mean_position_error"]
+            .as_f64()
+            .unwrap()
+    };
+    let best = evaluations
+        .iter()
+        .min_by(|a, b| error(a).total_cmp(&error(b)))
+        .unwrap();
+    assert_eq!(best["settings"], v["best"]);
+    assert_eq!(
+        evaluations[0]["evaluation"]["folds"]
+            .as_array()
+            .unwrap()
+            .len(),
+        6
+    );
+
+    let dir = std::env::temp_dir().join(format!("clamp-evaluate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let skill = dir.join("auto.json");
+    let out = clamp_cli(&[
+        "learn",
+        &data,
+        "--auto",
+        "--json",
+        "--out",
+        skill.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let learned: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let chosen = &learned["auto"]["best"];
+    assert_eq!(learned["auto"]["results"].as_array().unwrap().len(), 6);
+    assert_eq!(learned["skill"]["lambda"], chosen["lambda"]);
+    assert_eq!(learned["skill"]["coupling"], chosen["coupling"]);
+
+    // Bad grids are named.
+    for (grid, want) in [
+        ("speed=1,2", "unknown setting"),
+        ("lambda=-1", "lambda: \"-1\""),
+        ("coupling=diagonal", "not per-axis or full"),
+        ("states=1", "count ≥ 2"),
+        ("lambda", "expected KEY=V1,V2"),
+    ] {
+        let out = clamp_cli(&["evaluate", &data, "--grid", grid]);
+        assert_eq!(out.status.code(), Some(1), "{grid}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{grid}: {err}");
+    }
+    let out = clamp_cli(&[
+        "evaluate",
+        &format!("{data}/demo_01.csv"),
+        &format!("{data}/demo_02.csv"),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 3 demonstrations"));
+}
