@@ -237,3 +237,17 @@ fn evaluate_prints_folds_searches_a_grid_and_learn_auto_uses_the_best() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("at least 3 demonstrations"));
 }
+
+#[test]
+fn with_a_goal_every_method_that_conditions_on_it_ends_there() {
+    let demos = clamp::examples::box_closing_demonstrations().unwrap();
+    let set = demonstration::prepare(&demos, &PrepareSettings::default()).unwrap();
+    let mut settings = EvaluationSettings::new(Arc::new(builtin("point3d").unwrap()));
+    settings.goal = true;
+    let e = leave_one_out(&set, &settings).unwrap();
+    // clamp's goal likelihood (σ_fix = 1e-6) and ProMP's conditioning (σ_y = 1e-5) both hold;
+    // the mean of the training demonstrations does not condition on anything.
+    assert!(e.clamp.final_position_error < 1e-4, "{:?}", e.clamp);
+    assert!(e.promp.final_position_error < 1e-3, "{:?}", e.promp);
+    assert!(e.mean.final_position_error > 5e-3, "{:?}", e.mean);
+}

@@ -10,7 +10,11 @@
 //! weights of all dimensions form one Gaussian N(μ_w, Σ_w) over the demonstrations (Σ_w with a
 //! 1e-8 floor on its diagonal, as ProMP implementations regularise it). Conditioning on a
 //! position p* at phase z*: μ_w ← μ_w + Σ_w Hᵀ (σ_y² I + H Σ_w Hᵀ)⁻¹ (p* − H μ_w), with
-//! H = I_k ⊗ φ(z*)ᵀ and σ_y = 1e-4 m; velocities are dφ/dz · (1/T) times the weights.
+//! H = I_k ⊗ φ(z*)ᵀ and σ_y = 1e-5 m; velocities are dφ/dz · (1/T) times the weights.
+//!
+//! σ_y² (1e-10) sits below the weight floor (1e-8) on purpose: M − 1 training demonstrations
+//! span at most M − 2 weight directions, which a start and a goal in 3D (six constraints) can
+//! exhaust; the floor's directions then take up the rest, so the conditioned mean meets both.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -23,7 +27,7 @@ pub struct PrompSettings {
     pub ridge: f64,
     /// Added to the diagonal of the weight covariance.
     pub covariance_floor: f64,
-    /// σ of the conditioning observations, metres.
+    /// σ of the conditioning observations, metres (see the module documentation).
     pub observation_sigma: f64,
 }
 
@@ -33,7 +37,7 @@ impl Default for PrompSettings {
             basis: 30,
             ridge: 1e-6,
             covariance_floor: 1e-8,
-            observation_sigma: 1e-4,
+            observation_sigma: 1e-5,
         }
     }
 }
