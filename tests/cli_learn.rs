@@ -126,7 +126,7 @@ fn learn_aligns_a_2d_json_input_by_dtw_and_plots_the_path() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(
-        stdout.contains("full skill from 4 demonstrations") && stdout.contains("50 support states"),
+        stdout.contains("full coupling, 4 demonstrations") && stdout.contains("50 support states"),
         "{stdout}"
     );
     // Full coupling over 2k = 4 coordinates needs 6 demonstrations: regularised, with a warning.

@@ -1,7 +1,7 @@
 //! `clamp check`: the pre-execution check of a trajectory — exact collisions against the scene,
 //! joint and velocity limits, and the demonstration-based success score — with a verdict.
 
-use super::fk::{robot_from_args, robot_help};
+use super::fk::{robot_help, ChainArgs};
 use crate::check::{check_trajectory, CheckReport, CheckSettings, Engine};
 use crate::scene::datasets::Dataset;
 use crate::scene::scene::Scene;
@@ -35,12 +35,8 @@ pub struct CheckArgs {
     /// A built-in robot name, a robot file (.json) or a URDF (.urdf)
     #[arg(long, value_name = "R")]
     robot: String,
-    /// URDF only: the chain's base link
-    #[arg(long, value_name = "LINK")]
-    base_link: Option<String>,
-    /// URDF only: the chain's tip link (the end effector)
-    #[arg(long, value_name = "LINK")]
-    tip_link: Option<String>,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// Obstacles: a scene file (JSON; boxes, spheres, cylinders, meshes, clamp_boxes)
     #[arg(long, value_name = "FILE", conflicts_with = "dataset")]
     scene: Option<PathBuf>,
@@ -83,7 +79,7 @@ pub enum EngineArg {
 pub struct CheckFailed;
 
 pub fn run(a: CheckArgs) -> anyhow::Result<()> {
-    let robot = robot_from_args(&a.robot, &a.base_link, &a.tip_link)?;
+    let robot = a.chain.robot(&a.robot)?;
     let traj = Trajectory::load_csv(&a.trajectory)?;
     let scene = if let Some(path) = &a.scene {
         Some(Scene::load(path)?)

@@ -2,7 +2,7 @@
 //! ProMP baselines on the same folds, and a grid over learning settings (`clamp learn --auto`).
 
 use super::args;
-use super::fk::robot_from_args;
+use super::fk::ChainArgs;
 use super::learn::{DemoArgs, FitArgs};
 use crate::demonstration::{self, TrainingSet};
 use crate::evaluation::{
@@ -38,12 +38,8 @@ pub struct EvaluateArgs {
     /// Robot whose end effector reproduces the skill [default: point2d or point3d]
     #[arg(long, value_name = "R")]
     robot: Option<String>,
-    /// URDF only: the chain's base link
-    #[arg(long, value_name = "LINK")]
-    base_link: Option<String>,
-    /// URDF only: the chain's tip link
-    #[arg(long, value_name = "LINK")]
-    tip_link: Option<String>,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// IK seed for an arm's start configuration
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     seed_conf: Option<String>,
@@ -214,7 +210,7 @@ pub fn run(a: EvaluateArgs) -> anyhow::Result<()> {
     let demos = a.demos.load()?;
     let dims = demos.first().map_or(0, |d| d.dims());
     let robot = match &a.robot {
-        Some(r) => Arc::new(robot_from_args(r, &a.base_link, &a.tip_link)?),
+        Some(r) => Arc::new(a.chain.robot(r)?),
         None => point_robot(dims)?,
     };
     let mut settings = EvaluationSettings::new(robot.clone());

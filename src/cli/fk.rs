@@ -15,12 +15,8 @@ pub struct FkArgs {
     /// A built-in robot name, a robot file (.json) or a URDF (.urdf)
     #[arg(long, value_name = "R")]
     robot: String,
-    /// URDF only: the chain's base link [default: the tree's root]
-    #[arg(long, value_name = "LINK")]
-    base_link: Option<String>,
-    /// URDF only: the chain's tip link, the end effector [default: the only leaf]
-    #[arg(long, value_name = "LINK")]
-    tip_link: Option<String>,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// Joint values, comma-separated (rad for revolute, m for prismatic joints)
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     conf: String,
@@ -41,17 +37,26 @@ pub fn robot_help() -> String {
     text
 }
 
-/// Loads `--robot` with the URDF chain options.
-pub fn robot_from_args(
-    robot: &str,
-    base_link: &Option<String>,
-    tip_link: &Option<String>,
-) -> anyhow::Result<RobotModel> {
-    let options = UrdfChainOptions {
-        base_link: base_link.clone(),
-        tip_link: tip_link.clone(),
-    };
-    Ok(load_robot(robot, &options)?)
+/// The URDF chain flags every command with `--robot` takes.
+#[derive(clap::Args, Debug)]
+pub struct ChainArgs {
+    /// URDF only: the chain's base link [default: the tree's root]
+    #[arg(long, value_name = "LINK")]
+    pub base_link: Option<String>,
+    /// URDF only: the chain's tip link, the end effector [default: the only leaf]
+    #[arg(long, value_name = "LINK")]
+    pub tip_link: Option<String>,
+}
+
+impl ChainArgs {
+    /// Loads `robot` (a built-in name, a robot file or a URDF) with these chain options.
+    pub fn robot(&self, robot: &str) -> anyhow::Result<RobotModel> {
+        let options = UrdfChainOptions {
+            base_link: self.base_link.clone(),
+            tip_link: self.tip_link.clone(),
+        };
+        Ok(load_robot(robot, &options)?)
+    }
 }
 
 #[derive(serde::Serialize)]
@@ -73,7 +78,7 @@ struct FkOut {
 }
 
 pub fn run(a: FkArgs) -> anyhow::Result<()> {
-    let robot = robot_from_args(&a.robot, &a.base_link, &a.tip_link)?;
+    let robot = a.chain.robot(&a.robot)?;
     let q = args::vector("--conf", &a.conf)?;
     robot.check_dof("--conf", q.as_slice())?;
     let qd = match &a.vel {

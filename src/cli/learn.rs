@@ -212,17 +212,7 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
     if let Some(search) = &auto {
         println!("{}", search.describe());
     }
-    println!(
-        "learned a {} skill from {} demonstrations: {} support states (N = {}), {} dimensions, \
-         dt {:.4} s, lambda {:e}",
-        settings.coupling.name(),
-        skill.num_demos(),
-        skill.num_states(),
-        skill.num_intervals(),
-        skill.dims(),
-        skill.delta_t(),
-        skill.lambda()
-    );
+    println!("learned a skill: {}", super::prior::describe(&skill));
     println!(
         "alignment {} {:.2} ms, learning {:.2} ms{}; wrote {}",
         match prepare.alignment {

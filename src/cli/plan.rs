@@ -2,7 +2,7 @@
 
 use super::args;
 use super::field_args::FieldArgs;
-use super::fk::robot_from_args;
+use super::fk::ChainArgs;
 use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
 use crate::problem::{init, planning};
 use crate::solver::SolverSettings;
@@ -24,12 +24,8 @@ pub struct PlanArgs {
     /// Plan for this robot (built-in name, robot file or URDF); needed for obstacles
     #[arg(long, value_name = "R")]
     robot: Option<String>,
-    /// URDF only: the chain's base link
-    #[arg(long, value_name = "LINK", requires = "robot")]
-    base_link: Option<String>,
-    /// URDF only: the chain's tip link
-    #[arg(long, value_name = "LINK", requires = "robot")]
-    tip_link: Option<String>,
+    #[command(flatten)]
+    chain: ChainArgs,
     #[command(flatten)]
     obstacles: FieldArgs,
     /// Obstacle safety distance ε, metres (GPMP2 epsilon)
@@ -180,8 +176,11 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         obs_check_inter: a.obs_check_inter,
     };
     let field = a.obstacles.field()?;
+    if a.robot.is_none() && (a.chain.base_link.is_some() || a.chain.tip_link.is_some()) {
+        anyhow::bail!("--base-link and --tip-link choose a URDF robot's chain: give --robot too");
+    }
     let robot = match &a.robot {
-        Some(r) => Some(Arc::new(robot_from_args(r, &a.base_link, &a.tip_link)?)),
+        Some(r) => Some(Arc::new(a.chain.robot(r)?)),
         None if field.is_some() => {
             anyhow::bail!("obstacles need --robot: its body spheres are what avoids them")
         }

@@ -382,12 +382,11 @@ where
     Ok(())
 }
 
-/// The skill's size, its demonstrations' scores and what learning had to regularise.
-fn print_summary(file: &Path, skill: &Skill) {
-    println!(
-        "skill {}: {} coupling, {} demonstrations, {} support states (N = {}), {} dimensions, \
-         dt {:.4} s, lambda {:e}",
-        file.display(),
+/// "per-axis coupling, 6 demonstrations, 250 support states (N = 249), …": what a skill is.
+pub fn describe(skill: &Skill) -> String {
+    format!(
+        "{} coupling, {} demonstrations, {} support states (N = {}), {} dimensions, dt {:.4} s, \
+         lambda {:e}",
         skill.coupling().name(),
         skill.num_demos(),
         skill.num_states(),
@@ -395,7 +394,12 @@ fn print_summary(file: &Path, skill: &Skill) {
         skill.dims(),
         skill.delta_t(),
         skill.lambda()
-    );
+    )
+}
+
+/// The skill's size, its demonstrations' scores and what learning had to regularise.
+fn print_summary(file: &Path, skill: &Skill) {
+    println!("skill {}: {}", file.display(), describe(skill));
     for s in skill.demo_scores() {
         match s.leave_one_out {
             Some(loo) => println!(

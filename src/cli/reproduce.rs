@@ -5,7 +5,7 @@ use super::args;
 use super::batch::BatchJob;
 use super::field_args::FieldArgs;
 use super::figure::{plot_reproduction, ReproductionFigure};
-use super::fk::{robot_from_args, robot_help};
+use super::fk::{robot_help, ChainArgs};
 use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{
@@ -47,12 +47,8 @@ pub struct ReproduceArgs {
     /// A built-in robot name, a robot file (.json) or a URDF (.urdf)
     #[arg(long, value_name = "R")]
     robot: String,
-    /// URDF only: the chain's base link
-    #[arg(long, value_name = "LINK")]
-    base_link: Option<String>,
-    /// URDF only: the chain's tip link (the end effector)
-    #[arg(long, value_name = "LINK")]
-    tip_link: Option<String>,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// Start configuration (comma-separated joint values)
     #[arg(
         long,
@@ -172,7 +168,7 @@ fn sized(flag: &str, text: &str, len: usize, what: &str) -> anyhow::Result<DVect
 
 pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     let skill = Skill::load(&a.skill)?;
-    let robot = Arc::new(robot_from_args(&a.robot, &a.base_link, &a.tip_link)?);
+    let robot = Arc::new(a.chain.robot(&a.robot)?);
     let settings = ReproductionSettings {
         qc: a.qc,
         fix_sigma: a.fix_sigma,
