@@ -340,22 +340,25 @@ fn a_batch_solves_every_scenario_checks_it_and_summarises() {
     )
     .unwrap();
     let out_dir = dir.join("out");
-    let out = clamp()
-        .args([
-            "reproduce",
-            "--robot",
-            "jaco2",
-            "--backend",
-            "rust",
-            "--skill",
-        ])
-        .arg(demo_file("box_closing.skill.json"))
-        .arg("--batch")
-        .arg(&file)
-        .arg("--out-dir")
-        .arg(&out_dir)
-        .output()
-        .unwrap();
+    let batch = || {
+        clamp()
+            .args([
+                "reproduce",
+                "--robot",
+                "jaco2",
+                "--backend",
+                "rust",
+                "--skill",
+            ])
+            .arg(demo_file("box_closing.skill.json"))
+            .arg("--batch")
+            .arg(&file)
+            .arg("--out-dir")
+            .arg(&out_dir)
+            .output()
+            .unwrap()
+    };
+    let out = batch();
     // One scenario cannot be solved: the batch says so and fails, after writing the others.
     assert_eq!(out.status.code(), Some(1), "{}", text(&out));
     let t = text(&out);
@@ -414,22 +417,7 @@ fn a_batch_solves_every_scenario_checks_it_and_summarises() {
         (r#"{"scenarios": []}"#, "`scenarios` is empty"),
     ] {
         std::fs::write(&file, body).unwrap();
-        let out = clamp()
-            .args([
-                "reproduce",
-                "--robot",
-                "jaco2",
-                "--backend",
-                "rust",
-                "--skill",
-            ])
-            .arg(demo_file("box_closing.skill.json"))
-            .arg("--batch")
-            .arg(&file)
-            .arg("--out-dir")
-            .arg(&out_dir)
-            .output()
-            .unwrap();
+        let out = batch();
         assert_eq!(out.status.code(), Some(1), "{body}: {}", text(&out));
         assert!(
             text(&out).contains(want),

@@ -281,39 +281,22 @@ fn help_explains_the_learn_and_prior_commands() {
 
 #[test]
 fn learn_and_prior_print_json_summaries() {
-    let dir = std::env::temp_dir().join(format!("clamp-learn-json-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("json-summary");
     let skill = dir.join("s.json");
-    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/box_closing");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_clamp"))
-        .arg("learn")
-        .arg(&data)
-        .arg("--out")
-        .arg(&skill)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let learned: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/box_closing");
+    let json = |out: Output| -> serde_json::Value {
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let learned = json(clamp(&["learn", s(&data), "--out", s(&skill), "--json"]));
     assert_eq!(learned["skill"]["demonstrations"], 6);
     assert_eq!(learned["skill"]["dims"], 3);
     assert!(learned["learning_ms"].as_f64().unwrap() > 0.0);
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_clamp"))
-        .arg("prior")
-        .arg(&skill)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let prior: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let prior = json(clamp(&["prior", s(&skill), "--json"]));
     assert_eq!(prior, learned["skill"]);
     assert_eq!(prior["demo_scores"].as_array().unwrap().len(), 6);
 }
