@@ -13,8 +13,9 @@ use crate::skill::{Coupling, LearnSettings};
 use clap::Args;
 use std::sync::Arc;
 
-/// Evaluate how well a skill learned from these demonstrations generalises, before any robot
-/// moves: for each demonstration in turn (leave-one-out), learn from the others, reproduce from
+/// Evaluate how well a skill learned from these demonstrations generalises (leave-one-out).
+///
+/// Before any robot moves: for each demonstration in turn (leave-one-out), learn from the others, reproduce from
 /// the held-out demonstration's start (with --goal, also its goal) and compare with what the
 /// demonstrator did. The same folds score two baselines: the mean of the training
 /// demonstrations, and a ProMP (a Gaussian over --basis radial-basis weights per dimension)

@@ -6,7 +6,9 @@ use crate::robot::urdf::UrdfChainOptions;
 use crate::robot::RobotModel;
 use clap::Args;
 
-/// Forward kinematics at one configuration: every link frame's origin, every body sphere's
+/// Forward kinematics at one configuration.
+///
+/// Every link frame's origin, every body sphere's
 /// centre and radius, and the end-effector point's position (and velocity with --vel), in the
 /// world frame, metres.
 #[derive(Args, Debug)]

@@ -137,8 +137,9 @@ impl FitArgs {
     }
 }
 
-/// Learn a skill (a workspace trajectory prior) from demonstrations: align them in time, resample
-/// them onto N + 1 support states, estimate missing velocities by cubic splines, and fit a linear
+/// Learn a skill (a workspace trajectory prior) from demonstrations.
+///
+/// Align them in time, resample them onto N + 1 support states, estimate missing velocities by cubic splines, and fit a linear
 /// time-varying SDE per interval by ridge regression (CLAMP, CoRL 2017, §4.3).
 ///
 /// DEMOS are CSV files (header row: t, position columns, optional velocity columns such as

@@ -10,8 +10,9 @@ use clap::Args;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
-/// Plan a joint-space trajectory from a start to a goal state as GPMP2's BatchTrajOptimize does:
-/// tight priors on the start and goal configurations and velocities, and a constant-velocity
+/// Plan a joint-space trajectory from a start to a goal state, as GPMP2's BatchTrajOptimize.
+///
+/// Tight priors on the start and goal configurations and velocities, and a constant-velocity
 /// Gaussian-process prior (acceleration PSD Qc) on every interval, optimised by GTSAM. Without
 /// obstacles the answer is the minimum-acceleration trajectory (a cubic per joint). Defaults are
 /// GPMP2's TrajOptimizerSetting.

@@ -14,10 +14,11 @@ const BAND: RGBColor = RGBColor(120, 160, 230);
 const SAMPLE: RGBColor = RGBColor(214, 96, 40);
 use std::path::{Path, PathBuf};
 
-/// Summarise a learned skill (its size, demonstrations' scores and regularisation) and
-/// optionally plot it: for each axis, position and velocity against time with the prior mean, a
-/// 95 % envelope (±1.96 σ of the marginal covariance) and the demonstrations, plus the path in
-/// 2D or 3D (CLAMP, CoRL 2017, Figure 4).
+/// Summarise a learned skill and optionally plot it (the paper's Figure 4).
+///
+/// The summary: its size, the demonstrations' scores and what learning regularised. The plot:
+/// for each axis, position and velocity against time with the prior mean, a 95 % envelope
+/// (±1.96 σ of the marginal covariance) and the demonstrations, plus the path in 2D or 3D.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct PriorArgs {

@@ -19,8 +19,9 @@ use nalgebra::{DMatrix, DVector};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-/// Reproduce a learned skill with a robot in a new situation: MAP inference on CLAMP's factor
-/// graph (the learned workspace prior on the robot's end effector, a joint-space GP smoothness
+/// Reproduce a learned skill with a robot in a new situation.
+///
+/// MAP inference on CLAMP's factor graph (the learned workspace prior on the robot's end effector, a joint-space GP smoothness
 /// prior, the skill's start prior, and tight likelihoods on the new start, the optional goal and
 /// via-points), optimised by Levenberg-Marquardt with CLAMP's settings.
 ///
