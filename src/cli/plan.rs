@@ -128,6 +128,7 @@ fn residual(q: &DVector<f64>, qd: &DVector<f64>, b: &planning::Boundary) -> f64 
 }
 
 pub fn run(a: PlanArgs) -> anyhow::Result<()> {
+    a.output.out_path()?; // before any work
     let start_conf = args::vector("--start-conf", &a.start_conf)?;
     let goal_conf = args::vector("--goal-conf", &a.goal_conf)?;
     let dof = start_conf.len();

@@ -194,6 +194,7 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         };
         return super::batch::run(job, file, dir, a.output.json);
     }
+    a.output.out_path()?; // before any work
     let (n, k) = (robot.dof(), robot.workspace_dim());
     let joints = format!("robot {}", robot.name());
     let workspace = format!("the {k}-D workspace of robot {}", robot.name());
