@@ -34,6 +34,9 @@ pub struct BenchArgs {
     /// Only the problems whose name contains this text (case-insensitive)
     #[arg(long, value_name = "TEXT")]
     only: Option<String>,
+    /// Only this backend (for profiling one of them; the ratios need both)
+    #[arg(long, value_enum, value_name = "BACKEND")]
+    backend: Option<super::solve::BackendArg>,
     /// Sizes N of the 2D point-robot skill
     #[arg(
         long,
@@ -221,6 +224,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     }
     for example in &set {
         for backend in [Backend::Gtsam, Backend::Rust] {
+            if a.backend.is_some_and(|b| Backend::from(b) != backend) {
+                continue;
+            }
             bar.set_message(format!("{} on {}", example.name, backend.name()));
             problems.push(time_solve(example, backend, &limits));
         }
