@@ -5,6 +5,8 @@
 //!   e_s = ε_s − d(c_s) where d(c_s) ≤ ε_s, else 0;   ∂e_s/∂q = −∇d(c_s)ᵀ ∂c_s/∂q where active.
 //! A centre outside the field's grid counts as free space (GPMP2's rule): e_s = 0 with a zero
 //! Jacobian row. A planar field is queried at the centre's (x, y), so ∇d has no z component.
+//! The field is asked for d(c_s) only where it may be ≤ ε_s (`query_distance_below`); elsewhere
+//! e_s is 0 without reading the grid.
 //!
 //! ObstacleSdfGp applies the same error at the GP-interpolated configuration
 //! q(τ) = Λ₁₁ q1 + Λ₁₂ q̇1 + Ψ₁₁ q2 + Ψ₁₂ q̇2 (the top block rows of Λ(τ), Ψ(τ), `crate::gp`),
@@ -182,11 +184,13 @@ fn sphere_errors(
     for (s, sphere) in robot.spheres().iter().enumerate() {
         let center = robot.sphere_center(frames, s);
         let safety = epsilon + sphere.radius;
-        let (distance, in_range) = distance(field, &center);
-        if !in_range || distance > safety {
-            error[s] = 0.0;
-            continue;
-        }
+        let distance = match distance_below(field, &center, safety) {
+            (Some(d), true) if d <= safety => d,
+            _ => {
+                error[s] = 0.0;
+                continue;
+            }
+        };
         error[s] = safety - distance;
         // The gradient only where the sphere is in contact: most are not.
         if let Some(h) = jacobian.as_deref_mut() {
@@ -199,11 +203,12 @@ fn sphere_errors(
     Ok(())
 }
 
-/// d(c) and whether c was inside the grid.
-fn distance(field: &Field, c: &Vector3<f64>) -> (f64, bool) {
+/// d(c) unless the field can tell it is above `limit` without reading its grid, and whether c
+/// was inside the grid.
+fn distance_below(field: &Field, c: &Vector3<f64>, limit: f64) -> (Option<f64>, bool) {
     match field {
-        Field::Spatial(f) => f.query_distance(c),
-        Field::Planar(f) => f.query_distance(&Vector2::new(c.x, c.y)),
+        Field::Spatial(f) => f.query_distance_below(c, limit),
+        Field::Planar(f) => f.query_distance_below(&Vector2::new(c.x, c.y), limit),
     }
 }
 

@@ -16,6 +16,11 @@
 //!   reports the counter.
 //!
 //! A query exactly on an upper face uses the last cell (GPMP2 would read past its data there).
+//!
+//! Each field also keeps a lower bound of itself over blocks of 8³ cells (`BlockBounds`, built
+//! with the field), so that [`SignedDistanceField::query_distance_below`] can tell that a point is
+//! farther than some limit from every obstacle without reading the grid: most of an obstacle
+//! factor's spheres are, and for a large grid the eight nodes of a query are cache misses.
 
 use super::SceneError;
 use nalgebra::{SVector, Vector2, Vector3};
@@ -102,6 +107,92 @@ fn validate_grid(
     Ok(())
 }
 
+/// Cells per axis of a [`BlockBounds`] block: 8³ cells of a 300³ grid leave 38³ bounds (440 kB,
+/// about one core's L2), where the grid itself (216 MB) is read from memory.
+const BOUND_BLOCK: usize = 8;
+
+/// A lower bound of the interpolated field over each block of `BOUND_BLOCK` cells per axis, so
+/// that a query that only needs to know whether d(p) ≤ some limit (an obstacle hinge) can often
+/// answer from a small grid that stays in cache instead of the eight nodes of the big one.
+///
+/// Inside a cell the interpolant is a convex combination of the cell's corner nodes, so it is at
+/// least their minimum, and so at least the minimum over the nodes of the block holding the cell.
+/// Rounding can take the computed interpolant below that minimum by a few ulps of the largest
+/// value (a weight can come out at −1e-16 on an upper face), so the stored bound is lowered by
+/// `1e-9 · (1 + max |value|)`, far more than rounding can reach: a skipped query is always one
+/// whose computed distance is above the limit, and the hinge is exactly 0 either way.
+#[derive(Clone, Debug)]
+struct BlockBounds {
+    /// Blocks per axis, x fastest.
+    dims: Vec<usize>,
+    /// Minimum node value of each block minus the slack.
+    bounds: Vec<f64>,
+}
+
+impl BlockBounds {
+    /// `dims` are the grid's node counts (each ≥ 2), x fastest, as `data` is stored.
+    fn new(dims: &[usize], data: &[f64]) -> Self {
+        // Block b of an axis of n nodes covers nodes bB..=min((b+1)B, n−1), the nodes of its
+        // cells. The grid itself is read once, row by row along x (contiguous); the other axes
+        // then reduce the much smaller result, whole rows at a time.
+        let min = |m: f64, v: f64| if v < m { v } else { m };
+        let span = |b: usize, n: usize| b * BOUND_BLOCK..=((b + 1) * BOUND_BLOCK).min(n - 1);
+        let mut shape = dims.to_vec();
+        let blocks = (dims[0] - 1).div_ceil(BOUND_BLOCK);
+        let mut values = Vec::with_capacity(data.len() / dims[0] * blocks);
+        let mut largest = 0.0f64;
+        for row in data.chunks_exact(dims[0]) {
+            for b in 0..blocks {
+                values.push(
+                    row[span(b, dims[0])]
+                        .iter()
+                        .fold(f64::INFINITY, |m, &v| min(m, v)),
+                );
+            }
+            largest = row.iter().fold(largest, |m, v| m.max(v.abs()));
+        }
+        shape[0] = blocks;
+        for axis in 1..dims.len() {
+            let n = shape[axis];
+            let blocks = (n - 1).div_ceil(BOUND_BLOCK);
+            let inner: usize = shape[..axis].iter().product();
+            let outer: usize = shape[axis + 1..].iter().product();
+            let mut reduced = vec![f64::INFINITY; inner * blocks * outer];
+            for o in 0..outer {
+                for b in 0..blocks {
+                    let dst = &mut reduced[inner * (b + blocks * o)..][..inner];
+                    for t in span(b, n) {
+                        let src = &values[inner * (t + n * o)..][..inner];
+                        for (d, &v) in dst.iter_mut().zip(src) {
+                            *d = min(*d, v);
+                        }
+                    }
+                }
+            }
+            shape[axis] = blocks;
+            values = reduced;
+        }
+        let slack = 1e-9 * (1.0 + largest);
+        for v in &mut values {
+            *v -= slack;
+        }
+        Self {
+            dims: shape,
+            bounds: values,
+        }
+    }
+
+    /// The bound of the block holding the cell whose lower node is `lower` (x first).
+    #[inline]
+    fn at(&self, lower: &[usize]) -> f64 {
+        let mut index = 0;
+        for (axis, &l) in lower.iter().enumerate().rev() {
+            index = index * self.dims[axis] + l / BOUND_BLOCK;
+        }
+        self.bounds[index]
+    }
+}
+
 /// A 3D signed distance field (the twin of C++ `clamp::SignedDistanceField`). Immutable after
 /// construction apart from its out-of-range counter; share it with `Arc`.
 pub struct SignedDistanceField {
@@ -109,6 +200,7 @@ pub struct SignedDistanceField {
     cell_size: f64,
     dims: [usize; 3],
     data: Vec<f64>,
+    bounds: BlockBounds,
     out_of_range: AtomicU64,
     /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
     /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
@@ -125,6 +217,7 @@ impl Clone for SignedDistanceField {
             cell_size: self.cell_size,
             dims: self.dims,
             data: self.data.clone(),
+            bounds: self.bounds.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
             #[cfg(feature = "gtsam")]
             cpp_twin: std::sync::OnceLock::new(),
@@ -157,6 +250,7 @@ impl SignedDistanceField {
             origin,
             cell_size,
             dims,
+            bounds: BlockBounds::new(&dims, &data),
             data,
             out_of_range: AtomicU64::new(0),
             #[cfg(feature = "gtsam")]
@@ -278,6 +372,23 @@ impl SignedDistanceField {
         (self.interpolate(r, c, z), !clamped.contains(&true))
     }
 
+    /// [`query_distance`](Self::query_distance) for a caller that only needs the distance
+    /// where it is ≤ `limit`: `None` instead of the distance where a block lower bound proves
+    /// it larger (see `BlockBounds`), without reading the grid.
+    pub fn query_distance_below(&self, p: &Vector3<f64>, limit: f64) -> (Option<f64>, bool) {
+        let ((r, c, z), clamped) = self.clamped_index(p);
+        let in_range = !clamped.contains(&true);
+        let lower = [
+            lower_node(c, self.dims[0]),
+            lower_node(r, self.dims[1]),
+            lower_node(z, self.dims[2]),
+        ];
+        if self.bounds.at(&lower) > limit {
+            return (None, in_range);
+        }
+        (Some(self.interpolate(r, c, z)), in_range)
+    }
+
     /// The fractional index of `p` clamped into the grid, and which axes were clamped; counts
     /// the query as out of range if any was.
     fn clamped_index(&self, p: &Vector3<f64>) -> ((f64, f64, f64), [bool; 3]) {
@@ -371,6 +482,7 @@ pub struct PlanarSdf {
     cell_size: f64,
     dims: [usize; 2],
     data: Vec<f64>,
+    bounds: BlockBounds,
     out_of_range: AtomicU64,
     /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
     /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
@@ -386,6 +498,7 @@ impl Clone for PlanarSdf {
             cell_size: self.cell_size,
             dims: self.dims,
             data: self.data.clone(),
+            bounds: self.bounds.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
             #[cfg(feature = "gtsam")]
             cpp_twin: std::sync::OnceLock::new(),
@@ -417,6 +530,7 @@ impl PlanarSdf {
             origin,
             cell_size,
             dims,
+            bounds: BlockBounds::new(&dims, &data),
             data,
             out_of_range: AtomicU64::new(0),
             #[cfg(feature = "gtsam")]
@@ -509,6 +623,17 @@ impl PlanarSdf {
     pub fn query_distance(&self, p: &Vector2<f64>) -> (f64, bool) {
         let ((r, c), clamped) = self.clamped_index(p);
         (self.interpolate(r, c), !clamped.contains(&true))
+    }
+
+    /// As [`SignedDistanceField::query_distance_below`], in 2D.
+    pub fn query_distance_below(&self, p: &Vector2<f64>, limit: f64) -> (Option<f64>, bool) {
+        let ((r, c), clamped) = self.clamped_index(p);
+        let in_range = !clamped.contains(&true);
+        let lower = [lower_node(c, self.dims[0]), lower_node(r, self.dims[1])];
+        if self.bounds.at(&lower) > limit {
+            return (None, in_range);
+        }
+        (Some(self.interpolate(r, c)), in_range)
     }
 
     fn clamped_index(&self, p: &Vector2<f64>) -> ((f64, f64), [bool; 2]) {
@@ -714,6 +839,74 @@ mod tests {
         assert_eq!(f.signed_distance(&outside), Err(OutOfRange));
         f.reset_out_of_range_queries();
         assert_eq!(f.out_of_range_queries(), 0);
+    }
+
+    #[test]
+    fn block_bounds_never_exceed_the_interpolant_and_skip_only_above_the_limit() {
+        // A rough field of 21 × 13 × 11 nodes (blocks of 8 cells, the last ones partial), probed
+        // densely, faces and out-of-range points included.
+        let dims = [21, 13, 11];
+        let mut seed = 7u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Distance to a ball at one corner, roughened, so that far blocks have large minima.
+        let mut data = Vec::new();
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    let r = ((i * i + j * j + k * k) as f64).sqrt() * 0.1;
+                    data.push(r - 0.3 + 0.05 * next());
+                }
+            }
+        }
+        let f = SignedDistanceField::new(Vector3::new(-0.3, 0.2, 0.0), 0.1, dims, data).unwrap();
+        let hi = f.upper();
+        let mut skipped = 0;
+        for step in 0..20_000 {
+            // Mostly inside, some outside, and every 5th coordinate exactly on the upper face.
+            let lo = f.origin();
+            let mut coordinate = |a: usize| {
+                if step % 5 == a {
+                    hi[a]
+                } else {
+                    lo[a] + (next() * 1.1 - 0.05) * (hi[a] - lo[a])
+                }
+            };
+            let p = Vector3::new(coordinate(0), coordinate(1), coordinate(2));
+            let (d, in_range) = f.query_distance(&p);
+            for limit in [-0.4, 0.0, 0.2, 0.9, 1.5] {
+                match f.query_distance_below(&p, limit) {
+                    (Some(e), r) => assert_eq!((e, r), (d, in_range)),
+                    (None, r) => {
+                        assert_eq!(r, in_range);
+                        assert!(d > limit, "skipped {p:?}: d = {d} ≤ {limit}");
+                        skipped += 1;
+                    }
+                }
+            }
+        }
+        assert!(skipped > 10_000, "{skipped}");
+        let p2 = PlanarSdf::new(
+            Vector2::new(0.0, 0.0),
+            0.5,
+            [19, 10],
+            (0..190)
+                .map(|i| ((i * 37 % 19) as f64) * 0.1 - 0.3)
+                .collect(),
+        )
+        .unwrap();
+        for i in 0..2000 {
+            let p = Vector2::new((i % 50) as f64 * 0.19 - 0.1, (i / 50) as f64 * 0.12 - 0.1);
+            let (d, in_range) = p2.query_distance(&p);
+            match p2.query_distance_below(&p, 0.5) {
+                (Some(e), r) => assert_eq!((e, r), (d, in_range)),
+                (None, r) => assert!(r == in_range && d > 0.5),
+            }
+        }
     }
 
     #[test]
