@@ -34,7 +34,7 @@
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
-use crate::factors::{add_into, multiply_into, negate_into, FactorModel, Scratch};
+use crate::factors::{add_into, negate_into, FactorModel, Scratch};
 use crate::problem::{Problem, StateVariable};
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
@@ -99,6 +99,10 @@ struct Linearized {
     /// [A_1 … A_k]ᵀ[A_1 … A_k], and whether it and `jacobians` have been computed, so later
     /// linearisations only evaluate the error.
     constant: Option<(DMatrix<f64>, bool)>,
+    /// The rows of [A_1 … A_k] that are not all zero at the last linearisation: the rest add
+    /// nothing to the normal equations and leave A δ + r = r (most obstacle rows are such rows:
+    /// a sphere out of contact).
+    active: Vec<usize>,
 }
 
 /// One factor's contribution to the normal equations, in buffers sized for the largest factor.
@@ -109,6 +113,45 @@ struct Stacked {
     outer: DMatrix<f64>,
     /// [A_1 … A_k]ᵀ r.
     projected: DVector<f64>,
+    /// Whether each row of [A_1 … A_k] has a non-zero.
+    nonzero: Vec<bool>,
+}
+
+/// Each factor's error ½‖W e‖² at one point, so that the solution's per-factor errors need no
+/// extra pass when the final values were the last ones evaluated or linearised.
+struct Costs {
+    costs: Vec<f64>,
+    at: DVector<f64>,
+    valid: bool,
+}
+
+impl Costs {
+    fn new(factors: usize, dim: usize) -> Self {
+        Self {
+            costs: vec![0.0; factors],
+            at: DVector::zeros(dim),
+            valid: false,
+        }
+    }
+
+    /// The costs are at `x` from now on.
+    fn set_point(&mut self, x: &DVector<f64>) {
+        self.at.copy_from(x);
+        self.valid = true;
+    }
+
+    fn at(&self, x: &DVector<f64>) -> Option<&[f64]> {
+        (self.valid && self.at == *x).then_some(&self.costs)
+    }
+
+    /// GTSAM's graph error: the costs summed in factor order.
+    fn total(&self) -> f64 {
+        let mut total = 0.0;
+        for c in &self.costs {
+            total += c;
+        }
+        total
+    }
 }
 
 /// The problem's factors with their buffers.
@@ -119,12 +162,21 @@ struct Graph {
     buffers: Vec<Linearized>,
     stacked: Stacked,
     scratch: Scratch,
+    /// The order factors are evaluated in: by the first support state they touch (then by
+    /// index), so the factors on one state follow each other and the kinematics scratch finds
+    /// that state's frames still cached. Errors are still summed, and the normal equations
+    /// accumulated, in factor order.
+    order: Vec<usize>,
+    /// The costs of the last [`Graph::error`] and of the last [`Graph::linearize`].
+    evaluated: Costs,
+    linearized: Costs,
 }
 
 impl Graph {
     fn new(problem: &Problem) -> Result<Self, SolverError> {
         let n = problem.dof();
         let factors = FactorModel::all(problem)?;
+        let factors_len = factors.len();
         let buffers = factors
             .iter()
             .map(|f| Linearized {
@@ -146,8 +198,13 @@ impl Graph {
                     let cols = n * f.variables().len();
                     (DMatrix::zeros(cols, cols), false)
                 }),
+                active: Vec::with_capacity(f.dim()),
             })
             .collect();
+        let mut order: Vec<usize> = (0..factors.len()).collect();
+        order.sort_by_key(|&f| factors[f].variables().iter().map(|v| v.state).min());
+        let rows = factors.iter().map(|f| f.dim()).max().unwrap_or(0);
+        let dim = 2 * n * problem.num_states();
         let cols = n * factors
             .iter()
             .map(|f| f.variables().len())
@@ -162,8 +219,12 @@ impl Graph {
                 row: DVector::zeros(cols),
                 outer: DMatrix::zeros(cols, cols),
                 projected: DVector::zeros(cols),
+                nonzero: vec![false; rows],
             },
             scratch: Scratch::new(problem),
+            order,
+            evaluated: Costs::new(factors_len, dim),
+            linearized: Costs::new(factors_len, dim),
         })
     }
 
@@ -235,18 +296,22 @@ impl Graph {
 
     /// GTSAM's graph error ½ Σ ‖W e‖² at `x`.
     fn error(&mut self, x: &DVector<f64>) -> Result<f64, SolverError> {
-        let mut total = 0.0;
-        for f in 0..self.factors.len() {
-            total += self.evaluate(f, x, false)?;
+        self.evaluated.valid = false;
+        for i in 0..self.order.len() {
+            let f = self.order[i];
+            self.evaluated.costs[f] = self.evaluate(f, x, false)?;
         }
-        Ok(total)
+        self.evaluated.set_point(x);
+        Ok(self.evaluated.total())
     }
 
     /// Each factor's ½‖W e‖² at `x`.
     fn factor_errors(&mut self, x: &DVector<f64>) -> Result<Vec<f64>, SolverError> {
-        (0..self.factors.len())
-            .map(|f| self.evaluate(f, x, false))
-            .collect()
+        if let Some(costs) = self.evaluated.at(x).or_else(|| self.linearized.at(x)) {
+            return Ok(costs.to_vec());
+        }
+        self.error(x)?;
+        Ok(self.evaluated.costs.clone())
     }
 
     /// Linearises at `x`: H = Σ AᵀA into `system`, g = Σ Aᵀr into `gradient`; returns the error.
@@ -256,117 +321,132 @@ impl Graph {
         system: &mut BlockTridiagonal,
         gradient: &mut DVector<f64>,
     ) -> Result<f64, SolverError> {
-        let n = self.dof;
-        let block = 2 * n;
+        self.linearized.valid = false;
+        for i in 0..self.order.len() {
+            let f = self.order[i];
+            self.linearized.costs[f] = self.evaluate(f, x, true)?;
+        }
+        self.linearized.set_point(x);
         system.clear();
         gradient.as_mut_slice().fill(0.0);
-        let mut total = 0.0;
         for f in 0..self.factors.len() {
-            total += self.evaluate(f, x, true)?;
-            let buffer = &self.buffers[f];
-            let Stacked {
-                row,
-                outer,
-                projected,
-            } = &mut self.stacked;
-            // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each
-            // is a run of contiguous multiply-adds, where AᵀA by dot products would be chains of
-            // tiny sums. Rows of zeros (a sphere out of contact, a joint inside its limits) add
-            // nothing and are skipped; most obstacle rows are such rows.
-            let cols = buffer.offsets.len() * n;
-            // A factor with constant Jacobians has its AᵀA from the first linearisation.
-            let known = matches!(buffer.constant, Some((_, true)));
-            let stride = outer.nrows();
-            let outer_data = outer.as_mut_slice();
-            if !known {
-                for j in 0..cols {
-                    outer_data[j * stride..j * stride + cols].fill(0.0);
+            self.accumulate(f, system, gradient);
+        }
+        Ok(self.linearized.total())
+    }
+
+    /// Adds factor `f`'s AᵀA and Aᵀr from its last linearisation to `system` and `gradient`.
+    fn accumulate(&mut self, f: usize, system: &mut BlockTridiagonal, gradient: &mut DVector<f64>) {
+        let n = self.dof;
+        let block = 2 * n;
+        let buffer = &mut self.buffers[f];
+        let Stacked {
+            row,
+            outer,
+            projected,
+            nonzero,
+        } = &mut self.stacked;
+        // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each is a
+        // run of contiguous multiply-adds, where AᵀA by dot products would be chains of tiny
+        // sums. Rows of zeros (a sphere out of contact, a joint inside its limits) add nothing
+        // and are skipped; they are found column by column, down contiguous memory.
+        let m = buffer.error.len();
+        let nonzero = &mut nonzero[..m];
+        nonzero.fill(false);
+        for a in &buffer.jacobians {
+            for column in a.as_slice().chunks_exact(m) {
+                for (z, &v) in nonzero.iter_mut().zip(column) {
+                    *z |= v != 0.0;
                 }
             }
-            let projected = &mut projected.as_mut_slice()[..cols];
-            projected.fill(0.0);
-            let m = buffer.error.len();
-            let mut any = false;
-            for i in 0..m {
-                let row = &mut row.as_mut_slice()[..cols];
-                for (v, a) in buffer.jacobians.iter().enumerate() {
-                    let a = a.as_slice();
-                    for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
-                        *value = a[c * m + i];
+        }
+        buffer.active.clear();
+        buffer.active.extend((0..m).filter(|&i| nonzero[i]));
+        if buffer.active.is_empty() {
+            return;
+        }
+        let cols = buffer.offsets.len() * n;
+        // A factor with constant Jacobians has its AᵀA from the first linearisation.
+        let known = matches!(buffer.constant, Some((_, true)));
+        let stride = outer.nrows();
+        let outer_data = outer.as_mut_slice();
+        if !known {
+            for j in 0..cols {
+                outer_data[j * stride..j * stride + cols].fill(0.0);
+            }
+        }
+        let projected = &mut projected.as_mut_slice()[..cols];
+        projected.fill(0.0);
+        for &i in &buffer.active {
+            let row = &mut row.as_mut_slice()[..cols];
+            for (v, a) in buffer.jacobians.iter().enumerate() {
+                let a = a.as_slice();
+                for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
+                    *value = a[c * m + i];
+                }
+            }
+            if !known {
+                // The upper triangle only (rows 0..=j of column j); mirrored below.
+                for (j, &aj) in row.iter().enumerate() {
+                    if aj != 0.0 {
+                        let column = &mut outer_data[j * stride..j * stride + j + 1];
+                        for (o, &ak) in column.iter_mut().zip(row.iter()) {
+                            *o += aj * ak;
+                        }
                     }
                 }
-                if row.iter().all(|v| *v == 0.0) {
+            }
+            let ri = buffer.error[i];
+            for (p, &aj) in projected.iter_mut().zip(row.iter()) {
+                *p += aj * ri;
+            }
+        }
+        if !known {
+            for j in 0..cols {
+                for k in j + 1..cols {
+                    outer_data[j * stride + k] = outer_data[k * stride + j];
+                }
+            }
+        }
+        let outer: &DMatrix<f64> = match &mut buffer.constant {
+            Some((cached, ready)) => {
+                if !*ready {
+                    cached.copy_from(&outer.view((0, 0), (cols, cols)));
+                    *ready = true;
+                }
+                cached
+            }
+            None => outer,
+        };
+        let (ostride, od) = (outer.nrows(), outer.as_slice());
+        for (va, &oa) in buffer.offsets.iter().enumerate() {
+            let g = &mut gradient.as_mut_slice()[oa..oa + n];
+            for (g, p) in g.iter_mut().zip(&projected[va * n..(va + 1) * n]) {
+                *g += p;
+            }
+            let (sa, ra) = (oa / block, oa % block);
+            for (vc, &oc) in buffer.offsets.iter().enumerate() {
+                let (sc, rc) = (oc / block, oc % block);
+                // Only the diagonal blocks and the blocks above them are stored.
+                let target = if sc == sa {
+                    system.diagonal_mut(sa)
+                } else if sc == sa + 1 {
+                    system.upper_mut(sa)
+                } else {
                     continue;
-                }
-                any = true;
-                if !known {
-                    // The upper triangle only (rows 0..=j of column j); mirrored below.
-                    for (j, &aj) in row.iter().enumerate() {
-                        if aj != 0.0 {
-                            let column = &mut outer_data[j * stride..j * stride + j + 1];
-                            for (o, &ak) in column.iter_mut().zip(row.iter()) {
-                                *o += aj * ak;
-                            }
-                        }
-                    }
-                }
-                let ri = buffer.error[i];
-                for (p, &aj) in projected.iter_mut().zip(row.iter()) {
-                    *p += aj * ri;
-                }
-            }
-            if !any {
-                continue;
-            }
-            if !known {
-                for j in 0..cols {
-                    for k in j + 1..cols {
-                        outer_data[j * stride + k] = outer_data[k * stride + j];
-                    }
-                }
-            }
-            let buffer = &mut self.buffers[f];
-            let outer: &DMatrix<f64> = match &mut buffer.constant {
-                Some((cached, ready)) => {
-                    if !*ready {
-                        cached.copy_from(&outer.view((0, 0), (cols, cols)));
-                        *ready = true;
-                    }
-                    cached
-                }
-                None => outer,
-            };
-            let (ostride, od) = (outer.nrows(), outer.as_slice());
-            for (va, &oa) in buffer.offsets.iter().enumerate() {
-                let g = &mut gradient.as_mut_slice()[oa..oa + n];
-                for (g, p) in g.iter_mut().zip(&projected[va * n..(va + 1) * n]) {
-                    *g += p;
-                }
-                let (sa, ra) = (oa / block, oa % block);
-                for (vc, &oc) in buffer.offsets.iter().enumerate() {
-                    let (sc, rc) = (oc / block, oc % block);
-                    // Only the diagonal blocks and the blocks above them are stored.
-                    let target = if sc == sa {
-                        system.diagonal_mut(sa)
-                    } else if sc == sa + 1 {
-                        system.upper_mut(sa)
-                    } else {
-                        continue;
-                    };
-                    // target[ra.., rc..] += outer[va·n.., vc·n..], column by column.
-                    let tstride = target.nrows();
-                    let td = target.as_mut_slice();
-                    for c in 0..n {
-                        let dst = &mut td[(rc + c) * tstride + ra..][..n];
-                        let src = &od[(vc * n + c) * ostride + va * n..][..n];
-                        for (d, s) in dst.iter_mut().zip(src) {
-                            *d += s;
-                        }
+                };
+                // target[ra.., rc..] += outer[va·n.., vc·n..], column by column.
+                let tstride = target.nrows();
+                let td = target.as_mut_slice();
+                for c in 0..n {
+                    let dst = &mut td[(rc + c) * tstride + ra..][..n];
+                    let src = &od[(vc * n + c) * ostride + va * n..][..n];
+                    for (d, s) in dst.iter_mut().zip(src) {
+                        *d += s;
                     }
                 }
             }
         }
-        Ok(total)
     }
 
     /// The linear model's error ½ Σ ‖A δ + r‖² at step `delta`, from the last linearisation.
@@ -376,8 +456,21 @@ impl Graph {
         for buffer in &mut self.buffers {
             let residual = buffer.residual.as_mut_slice();
             residual.copy_from_slice(buffer.error.as_slice());
-            for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
-                multiply_into(residual, a, &delta.as_slice()[offset..offset + n], true);
+            // Row i of A δ, for the rows that are not all zero, in the order of a column-wise
+            // product (variable by variable, column by column, skipping zeros of δ), so the
+            // sum is the same to the last bit.
+            let m = residual.len();
+            for &i in &buffer.active {
+                let mut r = residual[i];
+                for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
+                    let a = a.as_slice();
+                    for (c, &d) in delta.as_slice()[offset..offset + n].iter().enumerate() {
+                        if d != 0.0 {
+                            r += a[c * m + i] * d;
+                        }
+                    }
+                }
+                residual[i] = r;
             }
             total += 0.5 * buffer.residual.norm_squared();
         }
