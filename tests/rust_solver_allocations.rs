@@ -1,6 +1,7 @@
 //! The Rust solver allocates its buffers once per solve: more iterations must not mean more
 //! allocations. A counting global allocator sees every allocation of this test binary, which
-//! therefore holds this one test only.
+//! therefore holds this one test only, and counts per thread: the test harness's main thread
+//! allocates now and then while the test runs, which made a global count flaky.
 
 mod common;
 
@@ -10,23 +11,35 @@ use clamp::robot::builtin::builtin;
 use clamp::solver::{rust, Optimizer, SolverSettings};
 use nalgebra::{DVector, Vector2};
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 use std::sync::Arc;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// Allocations made by this thread (const-initialised: touching it never allocates).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count_one() {
+    // `try_with`: the slot is gone while a thread is being torn down.
+    let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count_one();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count_one();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -72,12 +85,9 @@ fn iterations_allocate_nothing() {
                 absolute_error_tol: 0.0,
                 ..SolverSettings::default()
             };
-            let before = ALLOCATIONS.load(Ordering::Relaxed);
+            let before = allocations();
             let solution = rust::solve(&problem, &initial, &s).unwrap();
-            (
-                ALLOCATIONS.load(Ordering::Relaxed) - before,
-                solution.iterations,
-            )
+            (allocations() - before, solution.iterations)
         };
         let (one, one_iterations) = count(1);
         let (more, more_iterations) = count(6);
