@@ -41,8 +41,16 @@ impl LearnedWorkspacePrior {
         scratch: &mut Scratch,
     ) -> Result<(), FactorError> {
         let (kin, [c1, c2]) = workspace_buffers(scratch)?;
-        self.robot.workspace_state_into(x[0], x[1], kin, c1)?;
-        self.robot.workspace_state_into(x[2], x[3], kin, c2)?;
+        if jacobians.is_some() {
+            self.robot.workspace_state_into(x[0], x[1], kin, c1)?;
+            self.robot.workspace_state_into(x[2], x[3], kin, c2)?;
+        } else {
+            // Without the Jacobians C(θ)'s derivatives are not needed: most of its cost.
+            self.robot
+                .workspace_state_value_into(x[0], x[1], kin, &mut c1.state)?;
+            self.robot
+                .workspace_state_value_into(x[2], x[3], kin, &mut c2.state)?;
+        }
         let e = error.as_mut_slice();
         multiply_into(e, &self.phi, c1.state.as_slice(), false);
         for ((e, u), c) in e.iter_mut().zip(self.u.iter()).zip(c2.state.iter()) {
@@ -85,7 +93,12 @@ impl WorkspaceStatePrior {
         scratch: &mut Scratch,
     ) -> Result<(), FactorError> {
         let (kin, [c, _]) = workspace_buffers(scratch)?;
-        self.robot.workspace_state_into(x[0], x[1], kin, c)?;
+        if jacobians.is_some() {
+            self.robot.workspace_state_into(x[0], x[1], kin, c)?;
+        } else {
+            self.robot
+                .workspace_state_value_into(x[0], x[1], kin, &mut c.state)?;
+        }
         for ((e, c), m) in error.iter_mut().zip(c.state.iter()).zip(self.mean.iter()) {
             *e = c - m;
         }

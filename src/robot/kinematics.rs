@@ -8,18 +8,114 @@
 //! ∂(J q̇)/∂q_i = Σ_{j ≥ i} q̇_j ω_i × J_j + Σ_{j < i} q̇_j ω_j × J_i, which is what
 //! `workspace_state` uses for the lower half of ∂C/∂q.
 
-use super::{JointKind, RobotError, RobotModel};
-use nalgebra::{DMatrix, DVector, Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use super::{Joint, JointKind, RobotError, RobotModel};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
 
 /// Every frame of the chain at one configuration.
 #[derive(Clone, Debug, Default)]
 pub struct ChainFrames {
-    /// T_i, the pose of link frame i in the world.
-    pub link_poses: Vec<Isometry3<f64>>,
+    /// T_i = (R_i, t_i), the pose of link frame i in the world.
+    pub rotations: Vec<Matrix3<f64>>,
+    pub translations: Vec<Vector3<f64>>,
     /// z_i, joint i's unit motion axis in the world.
     pub axes: Vec<Vector3<f64>>,
     /// o_i, a world point on joint i's axis (the joint frame's origin).
     pub origins: Vec<Vector3<f64>>,
+}
+
+impl ChainFrames {
+    /// T_i as an isometry.
+    pub fn link_pose(&self, i: usize) -> Isometry3<f64> {
+        let rotation = Rotation3::from_matrix_unchecked(self.rotations[i]);
+        Isometry3::from_parts(
+            Translation3::from(self.translations[i]),
+            UnitQuaternion::from_rotation_matrix(&rotation),
+        )
+    }
+
+    /// T_i x for a point x in link frame i.
+    #[inline]
+    pub fn transform_point(&self, i: usize, x: &Vector3<f64>) -> Vector3<f64> {
+        self.rotations[i] * x + self.translations[i]
+    }
+
+    fn clear(&mut self) {
+        self.rotations.clear();
+        self.translations.clear();
+        self.axes.clear();
+        self.origins.clear();
+    }
+
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            rotations: Vec::with_capacity(n),
+            translations: Vec::with_capacity(n),
+            axes: Vec::with_capacity(n),
+            origins: Vec::with_capacity(n),
+        }
+    }
+}
+
+/// The base and joints of a [`RobotModel`] as rotation matrices and translations, with the
+/// products that do not depend on q formed once, so that a joint costs a sine, a cosine and
+/// about sixty multiply-adds (composing quaternion isometries cost about three times that).
+///
+/// A revolute joint about unit axis a turns by R(θ) = I + sin θ K + (1 − cos θ) K², K = [a]×
+/// (Rodrigues), so with the post transform (P, p) the link frame is
+///   R_i = R_J (P + sin θ KP + (1 − cos θ) K²P),  t_i = R_J (p + sin θ Kp + (1 − cos θ) K²p) + t_J,
+/// where (R_J, t_J) = T_{i−1} · origin_i is the joint frame.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Chain {
+    base: (Matrix3<f64>, Vector3<f64>),
+    joints: Vec<ChainJoint>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct ChainJoint {
+    kind: JointKind,
+    offset: f64,
+    axis: Vector3<f64>,
+    /// None for the identity (every DH joint).
+    origin: Option<(Matrix3<f64>, Vector3<f64>)>,
+    post: (Matrix3<f64>, Vector3<f64>),
+    /// K P, K² P, K p, K² p (revolute joints).
+    k_post: (Matrix3<f64>, Vector3<f64>),
+    k2_post: (Matrix3<f64>, Vector3<f64>),
+}
+
+fn matrices(t: &Isometry3<f64>) -> (Matrix3<f64>, Vector3<f64>) {
+    (
+        t.rotation.to_rotation_matrix().into_inner(),
+        t.translation.vector,
+    )
+}
+
+impl Chain {
+    pub(crate) fn new(base: &Isometry3<f64>, joints: &[Joint]) -> Self {
+        let joints = joints
+            .iter()
+            .map(|j| {
+                let post = matrices(&j.post);
+                let k = j.axis.cross_matrix();
+                let k2 = k * k;
+                ChainJoint {
+                    kind: j.kind,
+                    offset: j.offset,
+                    axis: j.axis,
+                    origin: (j.origin != Isometry3::identity()).then(|| matrices(&j.origin)),
+                    k_post: (k * post.0, k * post.1),
+                    k2_post: (k2 * post.0, k2 * post.1),
+                    post,
+                }
+            })
+            .collect();
+        Self {
+            base: matrices(base),
+            joints,
+        }
+    }
 }
 
 /// C(θ) and its Jacobians.
@@ -47,30 +143,65 @@ impl WorkspaceState {
 
 /// Buffers the allocation-free kinematics (`*_into`) reuse: a solver evaluates the kinematics
 /// thousands of times per solve, and allocating the frames each time costs more than the math.
+///
+/// It also remembers the frames of the last two configurations it computed: the factors on one
+/// support state (a workspace prior on each side, an obstacle factor) follow each other in a
+/// solver's passes and each needs that state's frames. A configuration is recognised by its exact
+/// bits, so a remembered result is the one the kinematics would compute again.
 #[derive(Clone, Debug)]
 pub struct KinematicsScratch {
-    frames: ChainFrames,
+    frames: FrameCache,
     /// J of the end-effector point, 3 × n.
     jacobian: DMatrix<f64>,
+}
+
+/// Two slots, each a configuration and its frames; `recent` is the one used last.
+#[derive(Clone, Debug)]
+struct FrameCache {
+    keys: [Vec<f64>; 2],
+    filled: [bool; 2],
+    slots: [ChainFrames; 2],
+    recent: usize,
 }
 
 impl KinematicsScratch {
     pub fn new(robot: &RobotModel) -> Self {
         let n = robot.dof();
         Self {
-            frames: ChainFrames {
-                link_poses: Vec::with_capacity(n),
-                axes: Vec::with_capacity(n),
-                origins: Vec::with_capacity(n),
+            frames: FrameCache {
+                keys: [vec![0.0; n], vec![0.0; n]],
+                filled: [false; 2],
+                slots: [ChainFrames::with_capacity(n), ChainFrames::with_capacity(n)],
+                recent: 0,
             },
             jacobian: DMatrix::zeros(3, n),
         }
     }
 
-    /// The frames of `robot` at `q`, computed into this scratch.
+    /// The frames of `robot` at `q`, remembered or computed into this scratch. The scratch must
+    /// only ever be used with one robot.
     pub fn frames_at(&mut self, robot: &RobotModel, q: &[f64]) -> Result<&ChainFrames, RobotError> {
-        robot.frames_into(q, &mut self.frames)?;
-        Ok(&self.frames)
+        self.frames.at(robot, q)
+    }
+}
+
+impl FrameCache {
+    fn at(&mut self, robot: &RobotModel, q: &[f64]) -> Result<&ChainFrames, RobotError> {
+        robot.check_dof("configuration", q)?;
+        let same = |key: &[f64]| key.iter().zip(q).all(|(a, b)| a.to_bits() == b.to_bits());
+        for slot in [self.recent, 1 - self.recent] {
+            if self.filled[slot] && same(&self.keys[slot]) {
+                self.recent = slot;
+                return Ok(&self.slots[slot]);
+            }
+        }
+        let slot = 1 - self.recent;
+        self.filled[slot] = false;
+        robot.frames_into(q, &mut self.slots[slot])?;
+        self.keys[slot].copy_from_slice(q);
+        self.filled[slot] = true;
+        self.recent = slot;
+        Ok(&self.slots[slot])
     }
 }
 
@@ -86,41 +217,47 @@ impl RobotModel {
     /// have room for every joint).
     pub fn frames_into(&self, q: &[f64], frames: &mut ChainFrames) -> Result<(), RobotError> {
         self.check_dof("configuration", q)?;
-        frames.link_poses.clear();
-        frames.axes.clear();
-        frames.origins.clear();
-        let mut parent = *self.base();
-        for (joint, &qi) in self.joints().iter().zip(q) {
-            let joint_frame = parent * joint.origin;
+        frames.clear();
+        let (mut rotation, mut translation) = self.chain.base;
+        for (joint, &qi) in self.chain.joints.iter().zip(q) {
+            // The joint frame T_{i−1} · origin_i.
+            if let Some((r, t)) = &joint.origin {
+                translation += rotation * t;
+                rotation *= r;
+            }
+            frames.axes.push(rotation * joint.axis);
+            frames.origins.push(translation);
             let value = qi + joint.offset;
-            let motion = match joint.kind {
-                JointKind::Revolute => Isometry3::from_parts(
-                    Translation3::identity(),
-                    UnitQuaternion::from_axis_angle(&Unit::new_unchecked(joint.axis), value),
-                ),
-                JointKind::Prismatic => Isometry3::from_parts(
-                    Translation3::from(joint.axis * value),
-                    UnitQuaternion::identity(),
-                ),
+            let (r, t) = match joint.kind {
+                JointKind::Revolute => {
+                    let (s, c) = value.sin_cos();
+                    let v = 1.0 - c;
+                    (
+                        joint.post.0 + joint.k_post.0 * s + joint.k2_post.0 * v,
+                        joint.post.1 + joint.k_post.1 * s + joint.k2_post.1 * v,
+                    )
+                }
+                JointKind::Prismatic => (joint.post.0, joint.post.1 + joint.axis * value),
             };
-            frames.axes.push(joint_frame.rotation * joint.axis);
-            frames.origins.push(joint_frame.translation.vector);
-            let link = joint_frame * motion * joint.post;
-            frames.link_poses.push(link);
-            parent = link;
+            translation += rotation * t;
+            rotation *= r;
+            frames.rotations.push(rotation);
+            frames.translations.push(translation);
         }
         Ok(())
     }
 
     /// T_i for every link.
     pub fn link_poses(&self, q: &[f64]) -> Result<Vec<Isometry3<f64>>, RobotError> {
-        Ok(self.frames(q)?.link_poses)
+        let frames = self.frames(q)?;
+        Ok((0..self.dof()).map(|i| frames.link_pose(i)).collect())
     }
 
     /// The world centre of body sphere `sphere` in `frames`.
+    #[inline]
     pub fn sphere_center(&self, frames: &ChainFrames, sphere: usize) -> Vector3<f64> {
         let s = &self.spheres()[sphere];
-        (frames.link_poses[s.link] * nalgebra::Point3::from(s.center)).coords
+        frames.transform_point(s.link, &s.center)
     }
 
     /// The world centre of every body sphere.
@@ -220,13 +357,13 @@ impl RobotModel {
         p: &mut DVector<f64>,
         jac: Option<&mut DMatrix<f64>>,
     ) -> Result<(), RobotError> {
-        self.frames_into(q, &mut scratch.frames)?;
-        let point = self.end_effector_point(&scratch.frames);
+        let frames = scratch.frames.at(self, q)?;
+        let point = self.end_effector_point(frames);
         let k = self.workspace_dim();
         p.copy_from(&point.rows(0, k));
         if let Some(jac) = jac {
             let link = self.end_effector().link;
-            self.point_jacobian_into(&scratch.frames, link, &point, &mut scratch.jacobian);
+            self.point_jacobian_into(frames, link, &point, &mut scratch.jacobian);
             jac.copy_from(&scratch.jacobian.rows(0, k));
         }
         Ok(())
@@ -235,7 +372,7 @@ impl RobotModel {
     /// The end-effector point in `frames`.
     fn end_effector_point(&self, frames: &ChainFrames) -> Vector3<f64> {
         let ee = self.end_effector();
-        (frames.link_poses[ee.link] * nalgebra::Point3::from(ee.point)).coords
+        frames.transform_point(ee.link, &ee.point)
     }
 
     /// C(θ) = [p(q); J_p(q) q̇] with its Jacobians in q and q̇.
@@ -255,8 +392,7 @@ impl RobotModel {
         out: &mut WorkspaceState,
     ) -> Result<(), RobotError> {
         self.check_dof("velocity", qd)?;
-        self.frames_into(q, &mut scratch.frames)?;
-        let frames = &scratch.frames;
+        let frames = scratch.frames.at(self, q)?;
         let jac = &mut scratch.jacobian;
         let p = self.end_effector_point(frames);
         let link = self.end_effector().link;
@@ -295,6 +431,29 @@ impl RobotModel {
         out.d_qd
             .view_mut((k, 0), (k, self.dof()))
             .copy_from(&jac.rows(0, k));
+        Ok(())
+    }
+
+    /// C(θ) alone into `state` (2k values), for evaluating an error without its Jacobians; the
+    /// same operations as [`Self::workspace_state_into`], so the same values to the last bit.
+    pub fn workspace_state_value_into(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        scratch: &mut KinematicsScratch,
+        state: &mut DVector<f64>,
+    ) -> Result<(), RobotError> {
+        self.check_dof("velocity", qd)?;
+        let frames = scratch.frames.at(self, q)?;
+        let p = self.end_effector_point(frames);
+        let link = self.end_effector().link;
+        let mut pd = Vector3::zeros();
+        for (j, &v) in qd.iter().enumerate().take(link + 1) {
+            pd += self.joint_column(frames, j, &p) * v;
+        }
+        let k = self.workspace_dim();
+        state.rows_mut(0, k).copy_from(&p.rows(0, k));
+        state.rows_mut(k, k).copy_from(&pd.rows(0, k));
         Ok(())
     }
 }

@@ -101,6 +101,8 @@ pub struct RobotModel {
     end_effector: EndEffector,
     limits: JointLimits,
     workspace_dim: usize,
+    /// The base and joints as matrices, for the forward kinematics (derived from the above).
+    chain: kinematics::Chain,
 }
 
 impl RobotModel {
@@ -219,6 +221,7 @@ impl RobotModel {
                 ));
             }
         }
+        let chain = kinematics::Chain::new(&base, &joints);
         Ok(Self {
             name,
             base,
@@ -227,6 +230,7 @@ impl RobotModel {
             end_effector,
             limits,
             workspace_dim,
+            chain,
         })
     }
 
@@ -291,6 +295,7 @@ impl RobotModel {
     /// The same robot with another base pose.
     pub fn with_base(mut self, base: Isometry3<f64>) -> Self {
         self.base = base;
+        self.chain = kinematics::Chain::new(&self.base, &self.joints);
         self
     }
 
