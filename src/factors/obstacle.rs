@@ -72,7 +72,34 @@ pub struct ObstacleSdfGp {
 }
 
 /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂: ∂q(τ)/∂(q1, q̇1, q2, q̇2).
-pub type InterpolationBlocks = [DMatrix<f64>; 4];
+#[derive(Clone, Debug, PartialEq)]
+pub struct InterpolationBlocks {
+    pub matrices: [DMatrix<f64>; 4],
+    /// The four diagonals when every block is diagonal, as they are for a diagonal Qc (GPMP2's
+    /// is σ²I): then q(τ) and each Jacobian row cost n multiply-adds per block instead of n².
+    /// The off-diagonal zeros would only add ±0 to the same sums, so both ways give the same
+    /// values.
+    diagonals: Option<[Vec<f64>; 4]>,
+}
+
+impl InterpolationBlocks {
+    pub fn new(matrices: [DMatrix<f64>; 4]) -> Self {
+        let diagonal = |m: &DMatrix<f64>| {
+            m.is_square()
+                && m.iter()
+                    .enumerate()
+                    .all(|(k, v)| *v == 0.0 || k % m.nrows() == k / m.nrows())
+        };
+        let diagonals = matrices
+            .iter()
+            .all(diagonal)
+            .then(|| matrices.clone().map(|m| m.diagonal().as_slice().to_vec()));
+        Self {
+            matrices,
+            diagonals,
+        }
+    }
+}
 
 /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂ of GP interpolation at `tau` in an interval of `delta_t` with PSD `qc`;
 /// `None` if Qc is singular.
@@ -83,12 +110,12 @@ pub fn interpolation_blocks(
 ) -> Option<InterpolationBlocks> {
     let n = qc.nrows();
     let (lambda, psi) = crate::gp::interpolation(qc, delta_t, tau)?;
-    Some([
+    Some(InterpolationBlocks::new([
         lambda.view((0, 0), (n, n)).into_owned(),
         lambda.view((0, n), (n, n)).into_owned(),
         psi.view((0, 0), (n, n)).into_owned(),
         psi.view((0, n), (n, n)).into_owned(),
-    ])
+    ]))
 }
 
 impl ObstacleSdfGp {
@@ -130,9 +157,21 @@ impl ObstacleSdfGp {
         let kin = kinematics.as_mut().ok_or_else(|| {
             FactorError::Values("scratch was made for a problem without a robot".into())
         })?;
-        q_tau.as_mut_slice().fill(0.0);
-        for (block, v) in self.blocks.iter().zip(x) {
-            multiply_into(q_tau.as_mut_slice(), block, v, true);
+        let q = q_tau.as_mut_slice();
+        q.fill(0.0);
+        match &self.blocks.diagonals {
+            Some(diagonals) => {
+                for (d, v) in diagonals.iter().zip(x) {
+                    for ((q, d), v) in q.iter_mut().zip(d).zip(v) {
+                        *q += d * v;
+                    }
+                }
+            }
+            None => {
+                for (block, v) in self.blocks.matrices.iter().zip(x) {
+                    multiply_into(q, block, v, true);
+                }
+            }
         }
         let o = &self.obstacle;
         let h = jacobians.is_some().then_some(&mut *obstacle_jacobian);
@@ -156,9 +195,20 @@ impl ObstacleSdfGp {
                 if h.row(s).iter().all(|v| *v == 0.0) {
                     continue;
                 }
-                for (j, block) in jac.iter_mut().zip(self.blocks.iter()) {
-                    for (c, column) in block.as_slice().chunks_exact(n).enumerate() {
-                        j[(s, c)] = (0..n).map(|i| h[(s, i)] * column[i]).sum();
+                match &self.blocks.diagonals {
+                    Some(diagonals) => {
+                        for (j, d) in jac.iter_mut().zip(diagonals) {
+                            for (c, d) in d.iter().enumerate() {
+                                j[(s, c)] = h[(s, c)] * d;
+                            }
+                        }
+                    }
+                    None => {
+                        for (j, block) in jac.iter_mut().zip(&self.blocks.matrices) {
+                            for (c, column) in block.as_slice().chunks_exact(n).enumerate() {
+                                j[(s, c)] = (0..n).map(|i| h[(s, i)] * column[i]).sum();
+                            }
+                        }
                     }
                 }
             }

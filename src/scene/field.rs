@@ -200,6 +200,8 @@ pub struct SignedDistanceField {
     cell_size: f64,
     dims: [usize; 3],
     data: Vec<f64>,
+    /// `origin + (n − 1)·cell_size`, formed once: every query clamps against it.
+    upper: Vector3<f64>,
     bounds: BlockBounds,
     out_of_range: AtomicU64,
     /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
@@ -217,6 +219,7 @@ impl Clone for SignedDistanceField {
             cell_size: self.cell_size,
             dims: self.dims,
             data: self.data.clone(),
+            upper: self.upper,
             bounds: self.bounds.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
             #[cfg(feature = "gtsam")]
@@ -250,6 +253,11 @@ impl SignedDistanceField {
             origin,
             cell_size,
             dims,
+            upper: Vector3::new(
+                origin.x + (dims[0] as f64 - 1.0) * cell_size,
+                origin.y + (dims[1] as f64 - 1.0) * cell_size,
+                origin.z + (dims[2] as f64 - 1.0) * cell_size,
+            ),
             bounds: BlockBounds::new(&dims, &data),
             data,
             out_of_range: AtomicU64::new(0),
@@ -311,11 +319,7 @@ impl SignedDistanceField {
     }
     /// The corner opposite the origin, `origin + (n − 1)·cell_size`.
     pub fn upper(&self) -> Vector3<f64> {
-        Vector3::new(
-            self.origin.x + (self.dims[0] as f64 - 1.0) * self.cell_size,
-            self.origin.y + (self.dims[1] as f64 - 1.0) * self.cell_size,
-            self.origin.z + (self.dims[2] as f64 - 1.0) * self.cell_size,
-        )
+        self.upper
     }
 
     /// Whether `p` lies inside the grid box (faces included); false for NaN.
@@ -378,15 +382,11 @@ impl SignedDistanceField {
     pub fn query_distance_below(&self, p: &Vector3<f64>, limit: f64) -> (Option<f64>, bool) {
         let ((r, c, z), clamped) = self.clamped_index(p);
         let in_range = !clamped.contains(&true);
-        let lower = [
-            lower_node(c, self.dims[0]),
-            lower_node(r, self.dims[1]),
-            lower_node(z, self.dims[2]),
-        ];
-        if self.bounds.at(&lower) > limit {
+        let cell = self.cell_of(r, c, z);
+        if self.bounds.at(&cell) > limit {
             return (None, in_range);
         }
-        (Some(self.interpolate(r, c, z)), in_range)
+        (Some(self.interpolate_in(r, c, z, cell)), in_range)
     }
 
     /// The fractional index of `p` clamped into the grid, and which axes were clamped; counts
@@ -429,11 +429,23 @@ impl SignedDistanceField {
 
     #[inline]
     fn interpolate(&self, r: f64, c: f64, z: f64) -> f64 {
-        let (lri, lci, lzi) = (
-            lower_node(r, self.dims[1]),
+        self.interpolate_in(r, c, z, self.cell_of(r, c, z))
+    }
+
+    /// The lower node of the cell of fractional index (r, c, z), x first.
+    #[inline]
+    fn cell_of(&self, r: f64, c: f64, z: f64) -> [usize; 3] {
+        [
             lower_node(c, self.dims[0]),
+            lower_node(r, self.dims[1]),
             lower_node(z, self.dims[2]),
-        );
+        ]
+    }
+
+    /// The interpolant at (r, c, z) in the cell whose lower node is `cell` (x first).
+    #[inline]
+    fn interpolate_in(&self, r: f64, c: f64, z: f64, cell: [usize; 3]) -> f64 {
+        let [lci, lri, lzi] = cell;
         let (hri, hci, hzi) = (lri + 1, lci + 1, lzi + 1);
         let (lr, lc, lz) = (lri as f64, lci as f64, lzi as f64);
         let (hr, hc, hz) = (lr + 1.0, lc + 1.0, lz + 1.0);
@@ -482,6 +494,7 @@ pub struct PlanarSdf {
     cell_size: f64,
     dims: [usize; 2],
     data: Vec<f64>,
+    upper: Vector2<f64>,
     bounds: BlockBounds,
     out_of_range: AtomicU64,
     /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
@@ -498,6 +511,7 @@ impl Clone for PlanarSdf {
             cell_size: self.cell_size,
             dims: self.dims,
             data: self.data.clone(),
+            upper: self.upper,
             bounds: self.bounds.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
             #[cfg(feature = "gtsam")]
@@ -530,6 +544,10 @@ impl PlanarSdf {
             origin,
             cell_size,
             dims,
+            upper: Vector2::new(
+                origin.x + (dims[0] as f64 - 1.0) * cell_size,
+                origin.y + (dims[1] as f64 - 1.0) * cell_size,
+            ),
             bounds: BlockBounds::new(&dims, &data),
             data,
             out_of_range: AtomicU64::new(0),
@@ -572,10 +590,7 @@ impl PlanarSdf {
         self.origin + Vector2::new(i as f64, j as f64) * self.cell_size
     }
     pub fn upper(&self) -> Vector2<f64> {
-        Vector2::new(
-            self.origin.x + (self.dims[0] as f64 - 1.0) * self.cell_size,
-            self.origin.y + (self.dims[1] as f64 - 1.0) * self.cell_size,
-        )
+        self.upper
     }
     pub fn contains(&self, p: &Vector2<f64>) -> bool {
         let hi = self.upper();
@@ -629,11 +644,11 @@ impl PlanarSdf {
     pub fn query_distance_below(&self, p: &Vector2<f64>, limit: f64) -> (Option<f64>, bool) {
         let ((r, c), clamped) = self.clamped_index(p);
         let in_range = !clamped.contains(&true);
-        let lower = [lower_node(c, self.dims[0]), lower_node(r, self.dims[1])];
-        if self.bounds.at(&lower) > limit {
+        let cell = self.cell_of(r, c);
+        if self.bounds.at(&cell) > limit {
             return (None, in_range);
         }
-        (Some(self.interpolate(r, c)), in_range)
+        (Some(self.interpolate_in(r, c, cell)), in_range)
     }
 
     fn clamped_index(&self, p: &Vector2<f64>) -> ((f64, f64), [bool; 2]) {
@@ -668,7 +683,18 @@ impl PlanarSdf {
 
     #[inline]
     fn interpolate(&self, r: f64, c: f64) -> f64 {
-        let (lri, lci) = (lower_node(r, self.dims[1]), lower_node(c, self.dims[0]));
+        self.interpolate_in(r, c, self.cell_of(r, c))
+    }
+
+    /// The lower node of the cell of fractional index (r, c), x first.
+    #[inline]
+    fn cell_of(&self, r: f64, c: f64) -> [usize; 2] {
+        [lower_node(c, self.dims[0]), lower_node(r, self.dims[1])]
+    }
+
+    #[inline]
+    fn interpolate_in(&self, r: f64, c: f64, cell: [usize; 2]) -> f64 {
+        let [lci, lri] = cell;
         let (hri, hci) = (lri + 1, lci + 1);
         let (lr, lc) = (lri as f64, lci as f64);
         let (hr, hc) = (lr + 1.0, lc + 1.0);

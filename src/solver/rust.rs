@@ -113,8 +113,9 @@ struct Stacked {
     outer: DMatrix<f64>,
     /// [A_1 … A_k]ᵀ r.
     projected: DVector<f64>,
-    /// Whether each row of [A_1 … A_k] has a non-zero.
-    nonzero: Vec<bool>,
+    /// Σ |a_ij| over each row i of [A_1 … A_k]: zero exactly when the row is (NaN counts as
+    /// non-zero). Sums of magnitudes, unlike flags, vectorise.
+    magnitudes: Vec<f64>,
 }
 
 /// Each factor's error ½‖W e‖² at one point, so that the solution's per-factor errors need no
@@ -219,7 +220,7 @@ impl Graph {
                 row: DVector::zeros(cols),
                 outer: DMatrix::zeros(cols, cols),
                 projected: DVector::zeros(cols),
-                nonzero: vec![false; rows],
+                magnitudes: vec![0.0; rows],
             },
             scratch: Scratch::new(problem),
             order,
@@ -344,24 +345,26 @@ impl Graph {
             row,
             outer,
             projected,
-            nonzero,
+            magnitudes,
         } = &mut self.stacked;
         // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each is a
         // run of contiguous multiply-adds, where AᵀA by dot products would be chains of tiny
         // sums. Rows of zeros (a sphere out of contact, a joint inside its limits) add nothing
         // and are skipped; they are found column by column, down contiguous memory.
         let m = buffer.error.len();
-        let nonzero = &mut nonzero[..m];
-        nonzero.fill(false);
+        let magnitudes = &mut magnitudes[..m];
+        magnitudes.fill(0.0);
         for a in &buffer.jacobians {
             for column in a.as_slice().chunks_exact(m) {
-                for (z, &v) in nonzero.iter_mut().zip(column) {
-                    *z |= v != 0.0;
+                for (z, &v) in magnitudes.iter_mut().zip(column) {
+                    *z += v.abs();
                 }
             }
         }
         buffer.active.clear();
-        buffer.active.extend((0..m).filter(|&i| nonzero[i]));
+        buffer
+            .active
+            .extend((0..m).filter(|&i| magnitudes[i] != 0.0));
         if buffer.active.is_empty() {
             return;
         }
