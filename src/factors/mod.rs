@@ -225,6 +225,15 @@ enum Model {
     ObstacleSdfGp(obstacle::ObstacleSdfGp),
 }
 
+/// What a factor may remember between evaluations to skip work, never to change a result (see
+/// [`obstacle`]: per sphere, where the field was last queried and a lower bound of the distance
+/// there). Only obstacle factors keep anything; [`FactorModel::memo`] makes one of the right
+/// shape, and `Memo::default()` remembers nothing.
+#[derive(Clone, Debug, Default)]
+pub struct Memo {
+    anchors: Vec<obstacle::Anchor>,
+}
+
 /// A factor ready to evaluate.
 #[derive(Clone, Debug)]
 pub struct FactorModel {
@@ -414,6 +423,15 @@ impl FactorModel {
     pub fn noise(&self) -> &Noise {
         &self.noise
     }
+    /// An empty memo for [`Self::evaluate_with_memo`].
+    pub fn memo(&self) -> Memo {
+        match &self.model {
+            Model::ObstacleSdf(f) => f.memo(),
+            Model::ObstacleSdfGp(f) => f.memo(),
+            _ => Memo::default(),
+        }
+    }
+
     /// Whether the Jacobians are the same at every value (the error is linear in the values).
     pub fn has_constant_jacobians(&self) -> bool {
         matches!(self.model, Model::JointPrior(_) | Model::GpPrior(_))
@@ -429,6 +447,19 @@ impl FactorModel {
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
     ) -> Result<(), FactorError> {
+        self.evaluate_with_memo(x, error, jacobians, scratch, &mut Memo::default())
+    }
+
+    /// [`Self::evaluate`] with a memo (from [`Self::memo`]) kept by the caller from one
+    /// evaluation of this factor to the next, to skip work; the results are the same.
+    pub fn evaluate_with_memo(
+        &self,
+        x: &[&[f64]],
+        error: &mut DVector<f64>,
+        jacobians: Option<&mut [DMatrix<f64>]>,
+        scratch: &mut Scratch,
+        memo: &mut Memo,
+    ) -> Result<(), FactorError> {
         self.check_shapes(x, error, jacobians.as_deref())?;
         match &self.model {
             Model::JointPrior(f) => f.evaluate(x[0], error, jacobians),
@@ -439,9 +470,9 @@ impl FactorModel {
             Model::WorkspaceStatePrior(f) => f.evaluate([x[0], x[1]], error, jacobians, scratch)?,
             Model::WorkspacePositionPrior(f) => f.evaluate(x[0], error, jacobians, scratch)?,
             Model::JointLimit(f) | Model::VelocityLimit(f) => f.evaluate(x[0], error, jacobians),
-            Model::ObstacleSdf(f) => f.evaluate(x[0], error, jacobians, scratch)?,
+            Model::ObstacleSdf(f) => f.evaluate(x[0], error, jacobians, scratch, memo)?,
             Model::ObstacleSdfGp(f) => {
-                f.evaluate([x[0], x[1], x[2], x[3]], error, jacobians, scratch)?
+                f.evaluate([x[0], x[1], x[2], x[3]], error, jacobians, scratch, memo)?
             }
         }
         Ok(())

@@ -6,16 +6,20 @@
 //! A centre outside the field's grid counts as free space (GPMP2's rule): e_s = 0 with a zero
 //! Jacobian row. A planar field is queried at the centre's (x, y), so ∇d has no z component.
 //! The field is asked for d(c_s) only where it may be ≤ ε_s (`query_distance_below`); elsewhere
-//! e_s is 0 without reading the grid.
+//! e_s is 0 without reading the grid. With a [`Memo`], a factor also remembers for each sphere
+//! where the field was last queried and a lower bound of d there; while the sphere stays close
+//! enough to that point for the field's rate of change to keep d above ε_s
+//! (`lower_bound_near`), the field is not asked at all. An optimiser's trial steps move spheres
+//! by little, so most are skipped this way. Neither shortcut changes an error or a Jacobian.
 //!
 //! ObstacleSdfGp applies the same error at the GP-interpolated configuration
 //! q(τ) = Λ₁₁ q1 + Λ₁₂ q̇1 + Ψ₁₁ q2 + Ψ₁₂ q̇2 (the top block rows of Λ(τ), Ψ(τ), `crate::gp`),
 //! so by the chain rule its Jacobians are ∂e/∂q(τ) times Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂.
 
-use super::{kinematics_buffer, multiply_into, FactorError, Robot, Scratch};
+use super::{kinematics_buffer, multiply_into, FactorError, Memo, Robot, Scratch};
 use crate::robot::kinematics::KinematicsScratch;
 use crate::robot::RobotModel;
-use crate::scene::field::Field;
+use crate::scene::field::{DistanceBelow, Field};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::sync::Arc;
 
@@ -44,12 +48,20 @@ impl ObstacleSdf {
         self.robot.spheres().len()
     }
 
+    /// A memo with no anchors yet, for [`Self::evaluate`].
+    pub fn memo(&self) -> Memo {
+        Memo {
+            anchors: vec![Anchor::NONE; self.dim()],
+        }
+    }
+
     pub fn evaluate(
         &self,
         q: &[f64],
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
+        memo: &mut Memo,
     ) -> Result<(), FactorError> {
         let kin = kinematics_buffer(scratch)?;
         sphere_errors(
@@ -60,8 +72,25 @@ impl ObstacleSdf {
             error,
             jacobians.map(|h| &mut h[0]),
             kin,
+            &mut memo.anchors,
         )
     }
+}
+
+/// A sphere centre where the field was queried inside its grid, and a lower bound of d there
+/// (the distance, or the block bound that spared computing it).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Anchor {
+    center: Vector3<f64>,
+    lower_bound: f64,
+}
+
+impl Anchor {
+    /// No anchor: its bound proves nothing.
+    const NONE: Anchor = Anchor {
+        center: Vector3::new(0.0, 0.0, 0.0),
+        lower_bound: f64::NEG_INFINITY,
+    };
 }
 
 #[derive(Clone, Debug)]
@@ -139,6 +168,10 @@ impl ObstacleSdfGp {
         self.obstacle.dim()
     }
 
+    pub fn memo(&self) -> Memo {
+        self.obstacle.memo()
+    }
+
     /// x = [q1, q̇1, q2, q̇2].
     pub fn evaluate(
         &self,
@@ -146,6 +179,7 @@ impl ObstacleSdfGp {
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
+        memo: &mut Memo,
     ) -> Result<(), FactorError> {
         let n = self.dof();
         let Scratch {
@@ -183,6 +217,7 @@ impl ObstacleSdfGp {
             error,
             h,
             kin,
+            &mut memo.anchors,
         )?;
         if let Some(jac) = jacobians {
             // J_k = H B_k, row by row over the spheres in contact only: the other rows of H are
@@ -217,7 +252,9 @@ impl ObstacleSdfGp {
     }
 }
 
-/// The hinge error of every sphere at `q` into `error` and, if asked, ∂e/∂q into `jacobian`.
+/// The hinge error of every sphere at `q` into `error` and, if asked, ∂e/∂q into `jacobian`;
+/// `anchors` holds one anchor per sphere, or none (then every sphere is queried).
+#[allow(clippy::too_many_arguments)]
 fn sphere_errors(
     robot: &RobotModel,
     field: &Field,
@@ -226,16 +263,29 @@ fn sphere_errors(
     error: &mut DVector<f64>,
     mut jacobian: Option<&mut DMatrix<f64>>,
     kin: &mut KinematicsScratch,
+    anchors: &mut [Anchor],
 ) -> Result<(), FactorError> {
     let frames = kin.frames_at(robot, q)?;
     if let Some(h) = jacobian.as_deref_mut() {
         h.as_mut_slice().fill(0.0);
     }
+    let remember = anchors.len() == robot.spheres().len();
     for (s, sphere) in robot.spheres().iter().enumerate() {
         let center = robot.sphere_center(frames, s);
         let safety = epsilon + sphere.radius;
-        let distance = match distance_below(field, &center, safety) {
-            (Some(d), true) if d <= safety => d,
+        if remember && bound_near(field, &anchors[s], &center) > safety {
+            error[s] = 0.0;
+            continue;
+        }
+        let found = distance_below(field, &center, safety);
+        if remember && found.in_range {
+            anchors[s] = Anchor {
+                center,
+                lower_bound: found.lower_bound,
+            };
+        }
+        let distance = match found.distance {
+            Some(d) if found.in_range && d <= safety => d,
             _ => {
                 error[s] = 0.0;
                 continue;
@@ -253,12 +303,25 @@ fn sphere_errors(
     Ok(())
 }
 
-/// d(c) unless the field can tell it is above `limit` without reading its grid, and whether c
-/// was inside the grid.
-fn distance_below(field: &Field, c: &Vector3<f64>, limit: f64) -> (Option<f64>, bool) {
+/// d(c) unless the field can tell it is above `limit` without reading its grid, a lower bound
+/// of it, and whether c was inside the grid.
+fn distance_below(field: &Field, c: &Vector3<f64>, limit: f64) -> DistanceBelow {
     match field {
         Field::Spatial(f) => f.query_distance_below(c, limit),
         Field::Planar(f) => f.query_distance_below(&Vector2::new(c.x, c.y), limit),
+    }
+}
+
+/// A lower bound of d(c) from `anchor`, without reading the grid; −∞ unless c is in the grid
+/// (outside it the field must be asked, which counts the query as out of range).
+fn bound_near(field: &Field, anchor: &Anchor, c: &Vector3<f64>) -> f64 {
+    let (a, known) = (&anchor.center, anchor.lower_bound);
+    match field {
+        Field::Spatial(f) if f.contains(c) => f.lower_bound_near(a, known, c),
+        Field::Planar(f) if f.contains(&Vector2::new(c.x, c.y)) => {
+            f.lower_bound_near(&Vector2::new(a.x, a.y), known, &Vector2::new(c.x, c.y))
+        }
+        _ => f64::NEG_INFINITY,
     }
 }
 

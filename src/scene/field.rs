@@ -37,6 +37,17 @@ pub struct SdfQuery<const D: usize> {
     pub in_range: bool,
 }
 
+/// What [`SignedDistanceField::query_distance_below`] found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DistanceBelow {
+    /// d(p), unless a bound showed it above the limit without reading the grid.
+    pub distance: Option<f64>,
+    /// A lower bound of d(p): the distance itself when it was computed.
+    pub lower_bound: f64,
+    /// False when the point was outside the grid (then see the module docs for the value).
+    pub in_range: bool,
+}
+
 /// A GPMP2-style query outside the grid (GPMP2's `SDFQueryOutOfRange`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("Querying SDF out of range")]
@@ -193,6 +204,64 @@ impl BlockBounds {
     }
 }
 
+/// How fast the interpolated field can change along each axis, to bound d(p) near a point where
+/// a lower bound is known without reading the grid at p.
+///
+/// Along an axis-aligned segment the interpolant is piecewise linear with slopes that are convex
+/// combinations of the differences of neighbouring nodes along that axis over the cell size, so
+/// |d(p) − d(p')| ≤ Σ_a L_a |p_a − p'_a| with L_a the largest such difference along axis a, for
+/// p, p' in the grid box (the path axis by axis stays in the box). Rounding moves the computed
+/// interpolant and its fractional index by a few ulps of the values and of the grid's extent;
+/// `slack`, 1e-9 · (1 + max |value| + Σ_a L_a · extent_a), covers both many times over.
+#[derive(Clone, Debug)]
+struct Lipschitz {
+    per_axis: Vec<f64>,
+    slack: f64,
+}
+
+impl Lipschitz {
+    /// `dims` are the node counts, x fastest, as `data` is stored.
+    fn new(dims: &[usize], data: &[f64], cell_size: f64) -> Self {
+        let mut per_axis = vec![0.0f64; dims.len()];
+        let mut stride = 1;
+        for (axis, &n) in dims.iter().enumerate() {
+            // Node i and node i + stride are neighbours along this axis unless i is on the
+            // axis's last layer.
+            let layer = stride * n;
+            let mut largest = 0.0f64;
+            for block in data.chunks_exact(layer) {
+                let (low, high) = (&block[..layer - stride], &block[stride..]);
+                largest = low
+                    .iter()
+                    .zip(high)
+                    .fold(largest, |m, (a, b)| m.max((b - a).abs()));
+            }
+            per_axis[axis] = largest / cell_size;
+            stride = layer;
+        }
+        let largest_value = data.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let extent: f64 = dims
+            .iter()
+            .zip(&per_axis)
+            .map(|(&n, l)| l * (n - 1) as f64 * cell_size)
+            .sum();
+        Self {
+            per_axis,
+            slack: 1e-9 * (1.0 + largest_value + extent),
+        }
+    }
+
+    /// A lower bound of d(p) given `known` ≤ d(anchor), both points in the grid box.
+    #[inline]
+    fn bound(&self, anchor: &[f64], known: f64, p: &[f64]) -> f64 {
+        let mut change = 0.0;
+        for ((l, a), x) in self.per_axis.iter().zip(anchor).zip(p) {
+            change += l * (x - a).abs();
+        }
+        known - change - self.slack
+    }
+}
+
 /// A 3D signed distance field (the twin of C++ `clamp::SignedDistanceField`). Immutable after
 /// construction apart from its out-of-range counter; share it with `Arc`.
 pub struct SignedDistanceField {
@@ -203,6 +272,7 @@ pub struct SignedDistanceField {
     /// `origin + (n − 1)·cell_size`, formed once: every query clamps against it.
     upper: Vector3<f64>,
     bounds: BlockBounds,
+    lipschitz: Lipschitz,
     out_of_range: AtomicU64,
     /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
     /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
@@ -221,6 +291,7 @@ impl Clone for SignedDistanceField {
             data: self.data.clone(),
             upper: self.upper,
             bounds: self.bounds.clone(),
+            lipschitz: self.lipschitz.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
             #[cfg(feature = "gtsam")]
             cpp_twin: std::sync::OnceLock::new(),
@@ -259,6 +330,7 @@ impl SignedDistanceField {
                 origin.z + (dims[2] as f64 - 1.0) * cell_size,
             ),
             bounds: BlockBounds::new(&dims, &data),
+            lipschitz: Lipschitz::new(&dims, &data, cell_size),
             data,
             out_of_range: AtomicU64::new(0),
             #[cfg(feature = "gtsam")]
@@ -379,14 +451,32 @@ impl SignedDistanceField {
     /// [`query_distance`](Self::query_distance) for a caller that only needs the distance
     /// where it is ≤ `limit`: `None` instead of the distance where a block lower bound proves
     /// it larger (see `BlockBounds`), without reading the grid.
-    pub fn query_distance_below(&self, p: &Vector3<f64>, limit: f64) -> (Option<f64>, bool) {
+    pub fn query_distance_below(&self, p: &Vector3<f64>, limit: f64) -> DistanceBelow {
         let ((r, c, z), clamped) = self.clamped_index(p);
         let in_range = !clamped.contains(&true);
         let cell = self.cell_of(r, c, z);
-        if self.bounds.at(&cell) > limit {
-            return (None, in_range);
+        let bound = self.bounds.at(&cell);
+        if bound > limit {
+            return DistanceBelow {
+                distance: None,
+                lower_bound: bound,
+                in_range,
+            };
         }
-        (Some(self.interpolate_in(r, c, z, cell)), in_range)
+        let d = self.interpolate_in(r, c, z, cell);
+        DistanceBelow {
+            distance: Some(d),
+            lower_bound: d,
+            in_range,
+        }
+    }
+
+    /// A lower bound of d(p) from `known` ≤ d(anchor), for `anchor` and `p` inside the grid
+    /// (see [`Self::contains`]); no grid access. The field changes by at most its largest node
+    /// difference per cell along each axis, so this is `known` less that rate times the
+    /// distance along each axis (and a rounding margin).
+    pub fn lower_bound_near(&self, anchor: &Vector3<f64>, known: f64, p: &Vector3<f64>) -> f64 {
+        self.lipschitz.bound(anchor.as_slice(), known, p.as_slice())
     }
 
     /// The fractional index of `p` clamped into the grid, and which axes were clamped; counts
@@ -496,6 +586,7 @@ pub struct PlanarSdf {
     data: Vec<f64>,
     upper: Vector2<f64>,
     bounds: BlockBounds,
+    lipschitz: Lipschitz,
     out_of_range: AtomicU64,
     /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
     /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
@@ -513,6 +604,7 @@ impl Clone for PlanarSdf {
             data: self.data.clone(),
             upper: self.upper,
             bounds: self.bounds.clone(),
+            lipschitz: self.lipschitz.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
             #[cfg(feature = "gtsam")]
             cpp_twin: std::sync::OnceLock::new(),
@@ -549,6 +641,7 @@ impl PlanarSdf {
                 origin.y + (dims[1] as f64 - 1.0) * cell_size,
             ),
             bounds: BlockBounds::new(&dims, &data),
+            lipschitz: Lipschitz::new(&dims, &data, cell_size),
             data,
             out_of_range: AtomicU64::new(0),
             #[cfg(feature = "gtsam")]
@@ -641,14 +734,29 @@ impl PlanarSdf {
     }
 
     /// As [`SignedDistanceField::query_distance_below`], in 2D.
-    pub fn query_distance_below(&self, p: &Vector2<f64>, limit: f64) -> (Option<f64>, bool) {
+    pub fn query_distance_below(&self, p: &Vector2<f64>, limit: f64) -> DistanceBelow {
         let ((r, c), clamped) = self.clamped_index(p);
         let in_range = !clamped.contains(&true);
         let cell = self.cell_of(r, c);
-        if self.bounds.at(&cell) > limit {
-            return (None, in_range);
+        let bound = self.bounds.at(&cell);
+        if bound > limit {
+            return DistanceBelow {
+                distance: None,
+                lower_bound: bound,
+                in_range,
+            };
         }
-        (Some(self.interpolate_in(r, c, cell)), in_range)
+        let d = self.interpolate_in(r, c, cell);
+        DistanceBelow {
+            distance: Some(d),
+            lower_bound: d,
+            in_range,
+        }
+    }
+
+    /// As [`SignedDistanceField::lower_bound_near`], in 2D.
+    pub fn lower_bound_near(&self, anchor: &Vector2<f64>, known: f64, p: &Vector2<f64>) -> f64 {
+        self.lipschitz.bound(anchor.as_slice(), known, p.as_slice())
     }
 
     fn clamped_index(&self, p: &Vector2<f64>) -> ((f64, f64), [bool; 2]) {
@@ -905,10 +1013,12 @@ mod tests {
             let p = Vector3::new(coordinate(0), coordinate(1), coordinate(2));
             let (d, in_range) = f.query_distance(&p);
             for limit in [-0.4, 0.0, 0.2, 0.9, 1.5] {
-                match f.query_distance_below(&p, limit) {
-                    (Some(e), r) => assert_eq!((e, r), (d, in_range)),
-                    (None, r) => {
-                        assert_eq!(r, in_range);
+                let q = f.query_distance_below(&p, limit);
+                assert_eq!(q.in_range, in_range);
+                assert!(q.lower_bound <= d);
+                match q.distance {
+                    Some(e) => assert_eq!(e, d),
+                    None => {
                         assert!(d > limit, "skipped {p:?}: d = {d} ≤ {limit}");
                         skipped += 1;
                     }
@@ -928,11 +1038,57 @@ mod tests {
         for i in 0..2000 {
             let p = Vector2::new((i % 50) as f64 * 0.19 - 0.1, (i / 50) as f64 * 0.12 - 0.1);
             let (d, in_range) = p2.query_distance(&p);
-            match p2.query_distance_below(&p, 0.5) {
-                (Some(e), r) => assert_eq!((e, r), (d, in_range)),
-                (None, r) => assert!(r == in_range && d > 0.5),
+            let q = p2.query_distance_below(&p, 0.5);
+            assert!(q.in_range == in_range && q.lower_bound <= d);
+            match q.distance {
+                Some(e) => assert_eq!(e, d),
+                None => assert!(d > 0.5),
             }
         }
+    }
+
+    #[test]
+    fn lipschitz_bounds_hold_between_any_two_points_of_the_grid() {
+        // A field with a sharp step (a signed field's jump across an obstacle's surface) and
+        // noise, so the largest rates differ per axis.
+        let dims = [12, 9, 7];
+        let mut data = Vec::new();
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    let step = if i < 5 { -0.2 } else { 0.3 };
+                    data.push(
+                        step + 0.05 * j as f64 + 0.01 * ((i * 7 + j * 3 + k * 5) % 11) as f64,
+                    );
+                }
+            }
+        }
+        let f = SignedDistanceField::new(Vector3::new(0.1, -0.2, 0.3), 0.05, dims, data).unwrap();
+        let (lo, hi) = (f.origin(), f.upper());
+        let mut seed = 3u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut point = || {
+            Vector3::new(
+                lo.x + next() * (hi.x - lo.x),
+                lo.y + next() * (hi.y - lo.y),
+                lo.z + next() * (hi.z - lo.z),
+            )
+        };
+        let mut tight = 0;
+        for _ in 0..20_000 {
+            let (a, p) = (point(), point());
+            let (da, db) = (f.query_distance(&a).0, f.query_distance(&p).0);
+            let bound = f.lower_bound_near(&a, da, &p);
+            assert!(bound <= db, "{a:?} → {p:?}: {bound} > {db}");
+            tight += usize::from(db - bound < 0.05);
+        }
+        // Not vacuous: some bounds come close.
+        assert!(tight > 0);
     }
 
     #[test]

@@ -34,7 +34,7 @@
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
-use crate::factors::{add_into, negate_into, FactorModel, Scratch};
+use crate::factors::{add_into, negate_into, FactorModel, Memo, Scratch};
 use crate::problem::{Problem, StateVariable};
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
@@ -103,6 +103,8 @@ struct Linearized {
     /// nothing to the normal equations and leave A δ + r = r (most obstacle rows are such rows:
     /// a sphere out of contact).
     active: Vec<usize>,
+    /// What the factor remembers from one evaluation to the next (see [`crate::factors::Memo`]).
+    memo: Memo,
 }
 
 /// One factor's contribution to the normal equations, in buffers sized for the largest factor.
@@ -200,6 +202,7 @@ impl Graph {
                     (DMatrix::zeros(cols, cols), false)
                 }),
                 active: Vec::with_capacity(f.dim()),
+                memo: f.memo(),
             })
             .collect();
         let mut order: Vec<usize> = (0..factors.len()).collect();
@@ -273,20 +276,33 @@ impl Graph {
         }
         let values = &values[..buffer.offsets.len()];
         if !jacobians {
-            model.evaluate(values, &mut buffer.residual, None, &mut self.scratch)?;
+            model.evaluate_with_memo(
+                values,
+                &mut buffer.residual,
+                None,
+                &mut self.scratch,
+                &mut buffer.memo,
+            )?;
             model.noise().whiten(&mut buffer.residual);
             return Ok(0.5 * buffer.residual.norm_squared());
         }
         if let Some((_, true)) = buffer.constant {
-            model.evaluate(values, &mut buffer.error, None, &mut self.scratch)?;
+            model.evaluate_with_memo(
+                values,
+                &mut buffer.error,
+                None,
+                &mut self.scratch,
+                &mut buffer.memo,
+            )?;
             model.noise().whiten(&mut buffer.error);
             return Ok(0.5 * buffer.error.norm_squared());
         }
-        model.evaluate(
+        model.evaluate_with_memo(
             values,
             &mut buffer.error,
             Some(&mut buffer.jacobians),
             &mut self.scratch,
+            &mut buffer.memo,
         )?;
         model.noise().whiten(&mut buffer.error);
         for j in &mut buffer.jacobians {
