@@ -349,6 +349,17 @@ impl Graph {
         for f in 0..self.factors.len() {
             self.accumulate(f, system, gradient);
         }
+        // `add_rows` filled the upper triangles of the diagonal blocks only.
+        for s in 0..self.num_states {
+            let d = system.diagonal_mut(s);
+            let b = d.nrows();
+            let data = d.as_mut_slice();
+            for c in 0..b {
+                for r in 0..c {
+                    data[r * b + c] = data[c * b + r];
+                }
+            }
+        }
         Ok(self.linearized.total())
     }
 
@@ -382,6 +393,10 @@ impl Graph {
             .active
             .extend((0..m).filter(|&i| magnitudes[i] != 0.0));
         if buffer.active.is_empty() {
+            return;
+        }
+        if buffer.constant.is_none() {
+            Self::add_rows(n, buffer, &mut row.as_mut_slice()[..], system, gradient);
             return;
         }
         let cols = buffer.offsets.len() * n;
@@ -462,6 +477,67 @@ impl Graph {
                     let src = &od[(vc * n + c) * ostride + va * n..][..n];
                     for (d, s) in dst.iter_mut().zip(src) {
                         *d += s;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Adds a_i a_iᵀ and a_i r_i of each active row a_i of A = [A_1 … A_k] straight into H's
+    /// blocks and g, `row` holding one row at a time. For variables u, w of the factor with u
+    /// not after w in the ordering, H[u, w] += a_u a_wᵀ: the blocks above the diagonal, and the
+    /// upper triangles of the diagonal blocks (mirrored once per linearisation). Each product is
+    /// a run of contiguous multiply-adds down a column; there is no intermediate AᵀA to clear,
+    /// mirror and scatter.
+    fn add_rows(
+        n: usize,
+        buffer: &Linearized,
+        row: &mut [f64],
+        system: &mut BlockTridiagonal,
+        gradient: &mut DVector<f64>,
+    ) {
+        let block = 2 * n;
+        let m = buffer.error.len();
+        let cols = buffer.offsets.len() * n;
+        let row = &mut row[..cols];
+        for &i in &buffer.active {
+            for (v, a) in buffer.jacobians.iter().enumerate() {
+                let a = a.as_slice();
+                for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
+                    *value = a[c * m + i];
+                }
+            }
+            let ri = buffer.error[i];
+            for (va, &oa) in buffer.offsets.iter().enumerate() {
+                let au = &row[va * n..(va + 1) * n];
+                for (g, &a) in gradient.as_mut_slice()[oa..oa + n].iter_mut().zip(au) {
+                    *g += a * ri;
+                }
+                let (sa, ra) = (oa / block, oa % block);
+                for (vc, &oc) in buffer.offsets.iter().enumerate() {
+                    if oc < oa {
+                        continue;
+                    }
+                    let (sc, rc) = (oc / block, oc % block);
+                    let target = if sc == sa {
+                        system.diagonal_mut(sa)
+                    } else if sc == sa + 1 {
+                        system.upper_mut(sa)
+                    } else {
+                        continue;
+                    };
+                    let aw = &row[vc * n..(vc + 1) * n];
+                    let td = target.as_mut_slice();
+                    for (q, &wq) in aw.iter().enumerate() {
+                        if wq == 0.0 {
+                            continue;
+                        }
+                        // Column rc + q, rows ra.. (up to the diagonal within one variable).
+                        let rows = if oc == oa { q + 1 } else { n };
+                        let column = &mut td[(rc + q) * block + ra..][..rows];
+                        for (t, &up) in column.iter_mut().zip(au) {
+                            *t += up * wq;
+                        }
                     }
                 }
             }
