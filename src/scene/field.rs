@@ -118,6 +118,17 @@ fn validate_grid(
     Ok(())
 }
 
+/// max(m, v) for the finite values of a validated grid; unlike `f64::max` (which must handle
+/// NaN) it vectorises, and these folds run over every node of a 27 M-node grid.
+#[inline]
+fn larger(m: f64, v: f64) -> f64 {
+    if v > m {
+        v
+    } else {
+        m
+    }
+}
+
 /// Cells per axis of a [`BlockBounds`] block: 8³ cells of a 300³ grid leave 38³ bounds (440 kB,
 /// about one core's L2), where the grid itself (216 MB) is read from memory.
 const BOUND_BLOCK: usize = 8;
@@ -160,7 +171,7 @@ impl BlockBounds {
                         .fold(f64::INFINITY, |m, &v| min(m, v)),
                 );
             }
-            largest = row.iter().fold(largest, |m, v| m.max(v.abs()));
+            largest = row.iter().fold(largest, |m, v| larger(m, v.abs()));
         }
         shape[0] = blocks;
         for axis in 1..dims.len() {
@@ -222,24 +233,33 @@ struct Lipschitz {
 impl Lipschitz {
     /// `dims` are the node counts, x fastest, as `data` is stored.
     fn new(dims: &[usize], data: &[f64], cell_size: f64) -> Self {
-        let mut per_axis = vec![0.0f64; dims.len()];
-        let mut stride = 1;
-        for (axis, &n) in dims.iter().enumerate() {
-            // Node i and node i + stride are neighbours along this axis unless i is on the
-            // axis's last layer.
-            let layer = stride * n;
-            let mut largest = 0.0f64;
-            for block in data.chunks_exact(layer) {
-                let (low, high) = (&block[..layer - stride], &block[stride..]);
-                largest = low
-                    .iter()
-                    .zip(high)
-                    .fold(largest, |m, (a, b)| m.max((b - a).abs()));
+        // One pass, row by row along x: each row against itself shifted by one node (x), the
+        // next row (y) and the row one layer up (z), which are still in cache.
+        let nx = dims[0];
+        let ny = dims[1];
+        let layer = nx * ny;
+        let mut largest = [0.0f64; 3];
+        let mut largest_value = 0.0f64;
+        let differences = |m: f64, a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .fold(m, |m, (x, y)| larger(m, (y - x).abs()))
+        };
+        for (r, row) in data.chunks_exact(nx).enumerate() {
+            let start = r * nx;
+            largest[0] = differences(largest[0], &row[..nx - 1], &row[1..]);
+            if (r + 1) % ny != 0 {
+                largest[1] = differences(largest[1], row, &data[start + nx..start + 2 * nx]);
             }
-            per_axis[axis] = largest / cell_size;
-            stride = layer;
+            if start + layer < data.len() {
+                largest[2] = differences(largest[2], row, &data[start + layer..][..nx]);
+            }
+            largest_value = row.iter().fold(largest_value, |m, v| larger(m, v.abs()));
         }
-        let largest_value = data.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let per_axis: Vec<f64> = largest[..dims.len()]
+            .iter()
+            .map(|l| l / cell_size)
+            .collect();
         let extent: f64 = dims
             .iter()
             .zip(&per_axis)
