@@ -195,6 +195,53 @@ fn every_rust_factor_s_jacobians_match_central_differences() {
 }
 
 #[test]
+fn an_obstacle_factor_s_memo_changes_no_error_or_jacobian() {
+    // A walk of small steps (where remembered bounds spare most queries) and occasional jumps
+    // (where they must not), each evaluated with one memo kept across the walk and without.
+    let mut rng = Lcg::new(21);
+    for name in ROBOTS {
+        let problem = every_factor(name, &mut rng);
+        let mut scratch = Scratch::new(&problem);
+        let mut t = random_trajectory(&problem, &mut rng);
+        let models: Vec<FactorModel> = FactorModel::all(&problem)
+            .unwrap()
+            .into_iter()
+            .filter(|m| m.kind().starts_with("Obstacle"))
+            .collect();
+        let mut memos: Vec<_> = models.iter().map(|m| m.memo()).collect();
+        for step in 0..60 {
+            let size = if step % 10 == 9 { 0.5 } else { 1e-3 };
+            for q in t.positions.iter_mut().chain(t.velocities.iter_mut()) {
+                *q += rng.vector(q.len(), -size, size);
+            }
+            for (model, memo) in models.iter().zip(&mut memos) {
+                let values: Vec<DVector<f64>> = (0..model.variables().len())
+                    .map(|v| variable(&t, model, v))
+                    .collect();
+                let slices: Vec<&[f64]> = values.iter().map(|x| x.as_slice()).collect();
+                let n = problem.dof();
+                let with_jacobians = step % 3 == 0;
+                let mut evaluate = |memo: Option<&mut clamp::factors::Memo>| {
+                    let mut e = DVector::zeros(model.dim());
+                    let mut j = vec![DMatrix::zeros(model.dim(), n); slices.len()];
+                    let jac = with_jacobians.then_some(&mut j[..]);
+                    match memo {
+                        Some(memo) => model
+                            .evaluate_with_memo(&slices, &mut e, jac, &mut scratch, memo)
+                            .unwrap(),
+                        None => model.evaluate(&slices, &mut e, jac, &mut scratch).unwrap(),
+                    }
+                    (e, j)
+                };
+                let remembered = evaluate(Some(memo));
+                let fresh = evaluate(None);
+                assert_eq!(remembered, fresh, "{name}, step {step}, {}", model.kind());
+            }
+        }
+    }
+}
+
+#[test]
 fn obstacle_spheres_outside_the_grid_cost_nothing() {
     let mut rng = Lcg::new(3);
     let problem = every_factor("wam", &mut rng);
