@@ -5,15 +5,21 @@
 //!   e_s = ε_s − d(c_s) where d(c_s) ≤ ε_s, else 0;   ∂e_s/∂q = −∇d(c_s)ᵀ ∂c_s/∂q where active.
 //! A centre outside the field's grid counts as free space (GPMP2's rule): e_s = 0 with a zero
 //! Jacobian row. A planar field is queried at the centre's (x, y), so ∇d has no z component.
+//! The field is asked for d(c_s) only where it may be ≤ ε_s (`query_distance_below`); elsewhere
+//! e_s is 0 without reading the grid. With a [`Memo`], a factor also remembers for each sphere
+//! where the field was last queried and a lower bound of d there; while the sphere stays close
+//! enough to that point for the field's rate of change to keep d above ε_s
+//! (`lower_bound_near`), the field is not asked at all. An optimiser's trial steps move spheres
+//! by little, so most are skipped this way. Neither shortcut changes an error or a Jacobian.
 //!
 //! ObstacleSdfGp applies the same error at the GP-interpolated configuration
 //! q(τ) = Λ₁₁ q1 + Λ₁₂ q̇1 + Ψ₁₁ q2 + Ψ₁₂ q̇2 (the top block rows of Λ(τ), Ψ(τ), `crate::gp`),
 //! so by the chain rule its Jacobians are ∂e/∂q(τ) times Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂.
 
-use super::{kinematics_buffer, multiply_into, FactorError, Robot, Scratch};
+use super::{kinematics_buffer, multiply_into, FactorError, Memo, Robot, Scratch};
 use crate::robot::kinematics::KinematicsScratch;
 use crate::robot::RobotModel;
-use crate::scene::field::Field;
+use crate::scene::field::{DistanceBelow, Field};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::sync::Arc;
 
@@ -42,12 +48,20 @@ impl ObstacleSdf {
         self.robot.spheres().len()
     }
 
+    /// A memo with no anchors yet, for [`Self::evaluate`].
+    pub fn memo(&self) -> Memo {
+        Memo {
+            anchors: vec![Anchor::NONE; self.dim()],
+        }
+    }
+
     pub fn evaluate(
         &self,
         q: &[f64],
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
+        memo: &mut Memo,
     ) -> Result<(), FactorError> {
         let kin = kinematics_buffer(scratch)?;
         sphere_errors(
@@ -58,8 +72,25 @@ impl ObstacleSdf {
             error,
             jacobians.map(|h| &mut h[0]),
             kin,
+            &mut memo.anchors,
         )
     }
+}
+
+/// A sphere centre where the field was queried inside its grid, and a lower bound of d there
+/// (the distance, or the block bound that spared computing it).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Anchor {
+    center: Vector3<f64>,
+    lower_bound: f64,
+}
+
+impl Anchor {
+    /// No anchor: its bound proves nothing.
+    const NONE: Anchor = Anchor {
+        center: Vector3::new(0.0, 0.0, 0.0),
+        lower_bound: f64::NEG_INFINITY,
+    };
 }
 
 #[derive(Clone, Debug)]
@@ -70,7 +101,34 @@ pub struct ObstacleSdfGp {
 }
 
 /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂: ∂q(τ)/∂(q1, q̇1, q2, q̇2).
-pub type InterpolationBlocks = [DMatrix<f64>; 4];
+#[derive(Clone, Debug, PartialEq)]
+pub struct InterpolationBlocks {
+    pub matrices: [DMatrix<f64>; 4],
+    /// The four diagonals when every block is diagonal, as they are for a diagonal Qc (GPMP2's
+    /// is σ²I): then q(τ) and each Jacobian row cost n multiply-adds per block instead of n².
+    /// The off-diagonal zeros would only add ±0 to the same sums, so both ways give the same
+    /// values.
+    diagonals: Option<[Vec<f64>; 4]>,
+}
+
+impl InterpolationBlocks {
+    pub fn new(matrices: [DMatrix<f64>; 4]) -> Self {
+        let diagonal = |m: &DMatrix<f64>| {
+            m.is_square()
+                && m.iter()
+                    .enumerate()
+                    .all(|(k, v)| *v == 0.0 || k % m.nrows() == k / m.nrows())
+        };
+        let diagonals = matrices
+            .iter()
+            .all(diagonal)
+            .then(|| matrices.clone().map(|m| m.diagonal().as_slice().to_vec()));
+        Self {
+            matrices,
+            diagonals,
+        }
+    }
+}
 
 /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂ of GP interpolation at `tau` in an interval of `delta_t` with PSD `qc`;
 /// `None` if Qc is singular.
@@ -81,12 +139,12 @@ pub fn interpolation_blocks(
 ) -> Option<InterpolationBlocks> {
     let n = qc.nrows();
     let (lambda, psi) = crate::gp::interpolation(qc, delta_t, tau)?;
-    Some([
+    Some(InterpolationBlocks::new([
         lambda.view((0, 0), (n, n)).into_owned(),
         lambda.view((0, n), (n, n)).into_owned(),
         psi.view((0, 0), (n, n)).into_owned(),
         psi.view((0, n), (n, n)).into_owned(),
-    ])
+    ]))
 }
 
 impl ObstacleSdfGp {
@@ -110,6 +168,10 @@ impl ObstacleSdfGp {
         self.obstacle.dim()
     }
 
+    pub fn memo(&self) -> Memo {
+        self.obstacle.memo()
+    }
+
     /// x = [q1, q̇1, q2, q̇2].
     pub fn evaluate(
         &self,
@@ -117,6 +179,7 @@ impl ObstacleSdfGp {
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
+        memo: &mut Memo,
     ) -> Result<(), FactorError> {
         let n = self.dof();
         let Scratch {
@@ -128,9 +191,21 @@ impl ObstacleSdfGp {
         let kin = kinematics.as_mut().ok_or_else(|| {
             FactorError::Values("scratch was made for a problem without a robot".into())
         })?;
-        q_tau.as_mut_slice().fill(0.0);
-        for (block, v) in self.blocks.iter().zip(x) {
-            multiply_into(q_tau.as_mut_slice(), block, v, true);
+        let q = q_tau.as_mut_slice();
+        q.fill(0.0);
+        match &self.blocks.diagonals {
+            Some(diagonals) => {
+                for (d, v) in diagonals.iter().zip(x) {
+                    for ((q, d), v) in q.iter_mut().zip(d).zip(v) {
+                        *q += d * v;
+                    }
+                }
+            }
+            None => {
+                for (block, v) in self.blocks.matrices.iter().zip(x) {
+                    multiply_into(q, block, v, true);
+                }
+            }
         }
         let o = &self.obstacle;
         let h = jacobians.is_some().then_some(&mut *obstacle_jacobian);
@@ -142,6 +217,7 @@ impl ObstacleSdfGp {
             error,
             h,
             kin,
+            &mut memo.anchors,
         )?;
         if let Some(jac) = jacobians {
             // J_k = H B_k, row by row over the spheres in contact only: the other rows of H are
@@ -154,9 +230,20 @@ impl ObstacleSdfGp {
                 if h.row(s).iter().all(|v| *v == 0.0) {
                     continue;
                 }
-                for (j, block) in jac.iter_mut().zip(self.blocks.iter()) {
-                    for (c, column) in block.as_slice().chunks_exact(n).enumerate() {
-                        j[(s, c)] = (0..n).map(|i| h[(s, i)] * column[i]).sum();
+                match &self.blocks.diagonals {
+                    Some(diagonals) => {
+                        for (j, d) in jac.iter_mut().zip(diagonals) {
+                            for (c, d) in d.iter().enumerate() {
+                                j[(s, c)] = h[(s, c)] * d;
+                            }
+                        }
+                    }
+                    None => {
+                        for (j, block) in jac.iter_mut().zip(&self.blocks.matrices) {
+                            for (c, column) in block.as_slice().chunks_exact(n).enumerate() {
+                                j[(s, c)] = (0..n).map(|i| h[(s, i)] * column[i]).sum();
+                            }
+                        }
                     }
                 }
             }
@@ -165,7 +252,9 @@ impl ObstacleSdfGp {
     }
 }
 
-/// The hinge error of every sphere at `q` into `error` and, if asked, ∂e/∂q into `jacobian`.
+/// The hinge error of every sphere at `q` into `error` and, if asked, ∂e/∂q into `jacobian`;
+/// `anchors` holds one anchor per sphere, or none (then every sphere is queried).
+#[allow(clippy::too_many_arguments)]
 fn sphere_errors(
     robot: &RobotModel,
     field: &Field,
@@ -174,19 +263,34 @@ fn sphere_errors(
     error: &mut DVector<f64>,
     mut jacobian: Option<&mut DMatrix<f64>>,
     kin: &mut KinematicsScratch,
+    anchors: &mut [Anchor],
 ) -> Result<(), FactorError> {
     let frames = kin.frames_at(robot, q)?;
     if let Some(h) = jacobian.as_deref_mut() {
         h.as_mut_slice().fill(0.0);
     }
+    let remember = anchors.len() == robot.spheres().len();
     for (s, sphere) in robot.spheres().iter().enumerate() {
         let center = robot.sphere_center(frames, s);
         let safety = epsilon + sphere.radius;
-        let (distance, in_range) = distance(field, &center);
-        if !in_range || distance > safety {
+        if remember && bound_near(field, &anchors[s], &center) > safety {
             error[s] = 0.0;
             continue;
         }
+        let found = distance_below(field, &center, safety);
+        if remember && found.in_range {
+            anchors[s] = Anchor {
+                center,
+                lower_bound: found.lower_bound,
+            };
+        }
+        let distance = match found.distance {
+            Some(d) if found.in_range && d <= safety => d,
+            _ => {
+                error[s] = 0.0;
+                continue;
+            }
+        };
         error[s] = safety - distance;
         // The gradient only where the sphere is in contact: most are not.
         if let Some(h) = jacobian.as_deref_mut() {
@@ -199,11 +303,25 @@ fn sphere_errors(
     Ok(())
 }
 
-/// d(c) and whether c was inside the grid.
-fn distance(field: &Field, c: &Vector3<f64>) -> (f64, bool) {
+/// d(c) unless the field can tell it is above `limit` without reading its grid, a lower bound
+/// of it, and whether c was inside the grid.
+fn distance_below(field: &Field, c: &Vector3<f64>, limit: f64) -> DistanceBelow {
     match field {
-        Field::Spatial(f) => f.query_distance(c),
-        Field::Planar(f) => f.query_distance(&Vector2::new(c.x, c.y)),
+        Field::Spatial(f) => f.query_distance_below(c, limit),
+        Field::Planar(f) => f.query_distance_below(&Vector2::new(c.x, c.y), limit),
+    }
+}
+
+/// A lower bound of d(c) from `anchor`, without reading the grid; −∞ unless c is in the grid
+/// (outside it the field must be asked, which counts the query as out of range).
+fn bound_near(field: &Field, anchor: &Anchor, c: &Vector3<f64>) -> f64 {
+    let (a, known) = (&anchor.center, anchor.lower_bound);
+    match field {
+        Field::Spatial(f) if f.contains(c) => f.lower_bound_near(a, known, c),
+        Field::Planar(f) if f.contains(&Vector2::new(c.x, c.y)) => {
+            f.lower_bound_near(&Vector2::new(a.x, a.y), known, &Vector2::new(c.x, c.y))
+        }
+        _ => f64::NEG_INFINITY,
     }
 }
 

@@ -104,6 +104,8 @@ pub struct RobotModel {
     workspace_dim: usize,
     /// Exact collision shapes (from a URDF); empty when the spheres are the geometry.
     collision: Vec<collision::CollisionShape>,
+    /// The base and joints as matrices, for the forward kinematics (derived from the above).
+    chain: kinematics::Chain,
 }
 
 impl RobotModel {
@@ -222,6 +224,7 @@ impl RobotModel {
                 ));
             }
         }
+        let chain = kinematics::Chain::new(&base, &joints);
         Ok(Self {
             name,
             base,
@@ -231,6 +234,7 @@ impl RobotModel {
             limits,
             workspace_dim,
             collision: Vec::new(),
+            chain,
         })
     }
 
@@ -295,6 +299,7 @@ impl RobotModel {
     /// The same robot with another base pose.
     pub fn with_base(mut self, base: Isometry3<f64>) -> Self {
         self.base = base;
+        self.chain = kinematics::Chain::new(&self.base, &self.joints);
         self
     }
 

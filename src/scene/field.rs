@@ -16,6 +16,11 @@
 //!   reports the counter.
 //!
 //! A query exactly on an upper face uses the last cell (GPMP2 would read past its data there).
+//!
+//! Each field also keeps a lower bound of itself over blocks of 8³ cells (`BlockBounds`, built
+//! with the field), so that [`SignedDistanceField::query_distance_below`] can tell that a point is
+//! farther than some limit from every obstacle without reading the grid: most of an obstacle
+//! factor's spheres are, and for a large grid the eight nodes of a query are cache misses.
 
 use super::SceneError;
 use nalgebra::{SVector, Vector2, Vector3};
@@ -28,6 +33,17 @@ pub struct SdfQuery<const D: usize> {
     pub distance: f64,
     /// Gradient of the interpolant, (∂/∂x, ∂/∂y[, ∂/∂z]).
     pub gradient: SVector<f64, D>,
+    /// False when the point was outside the grid (then see the module docs for the value).
+    pub in_range: bool,
+}
+
+/// What [`SignedDistanceField::query_distance_below`] found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DistanceBelow {
+    /// d(p), unless a bound showed it above the limit without reading the grid.
+    pub distance: Option<f64>,
+    /// A lower bound of d(p): the distance itself when it was computed.
+    pub lower_bound: f64,
     /// False when the point was outside the grid (then see the module docs for the value).
     pub in_range: bool,
 }
@@ -102,6 +118,170 @@ fn validate_grid(
     Ok(())
 }
 
+/// max(m, v) for the finite values of a validated grid; unlike `f64::max` (which must handle
+/// NaN) it vectorises, and these folds run over every node of a 27 M-node grid.
+#[inline]
+fn larger(m: f64, v: f64) -> f64 {
+    if v > m {
+        v
+    } else {
+        m
+    }
+}
+
+/// Cells per axis of a [`BlockBounds`] block: 8³ cells of a 300³ grid leave 38³ bounds (440 kB,
+/// about one core's L2), where the grid itself (216 MB) is read from memory.
+const BOUND_BLOCK: usize = 8;
+
+/// A lower bound of the interpolated field over each block of `BOUND_BLOCK` cells per axis, so
+/// that a query that only needs to know whether d(p) ≤ some limit (an obstacle hinge) can often
+/// answer from a small grid that stays in cache instead of the eight nodes of the big one.
+///
+/// Inside a cell the interpolant is a convex combination of the cell's corner nodes, so it is at
+/// least their minimum, and so at least the minimum over the nodes of the block holding the cell.
+/// Rounding can take the computed interpolant below that minimum by a few ulps of the largest
+/// value (a weight can come out at −1e-16 on an upper face), so the stored bound is lowered by
+/// `1e-9 · (1 + max |value|)`, far more than rounding can reach: a skipped query is always one
+/// whose computed distance is above the limit, and the hinge is exactly 0 either way.
+#[derive(Clone, Debug)]
+struct BlockBounds {
+    /// Blocks per axis, x fastest.
+    dims: Vec<usize>,
+    /// Minimum node value of each block minus the slack.
+    bounds: Vec<f64>,
+}
+
+impl BlockBounds {
+    /// `dims` are the grid's node counts (each ≥ 2), x fastest, as `data` is stored.
+    fn new(dims: &[usize], data: &[f64]) -> Self {
+        // Block b of an axis of n nodes covers nodes bB..=min((b+1)B, n−1), the nodes of its
+        // cells. The grid itself is read once, row by row along x (contiguous); the other axes
+        // then reduce the much smaller result, whole rows at a time.
+        let min = |m: f64, v: f64| if v < m { v } else { m };
+        let span = |b: usize, n: usize| b * BOUND_BLOCK..=((b + 1) * BOUND_BLOCK).min(n - 1);
+        let mut shape = dims.to_vec();
+        let blocks = (dims[0] - 1).div_ceil(BOUND_BLOCK);
+        let mut values = Vec::with_capacity(data.len() / dims[0] * blocks);
+        let mut largest = 0.0f64;
+        for row in data.chunks_exact(dims[0]) {
+            for b in 0..blocks {
+                values.push(
+                    row[span(b, dims[0])]
+                        .iter()
+                        .fold(f64::INFINITY, |m, &v| min(m, v)),
+                );
+            }
+            largest = row.iter().fold(largest, |m, v| larger(m, v.abs()));
+        }
+        shape[0] = blocks;
+        for axis in 1..dims.len() {
+            let n = shape[axis];
+            let blocks = (n - 1).div_ceil(BOUND_BLOCK);
+            let inner: usize = shape[..axis].iter().product();
+            let outer: usize = shape[axis + 1..].iter().product();
+            let mut reduced = vec![f64::INFINITY; inner * blocks * outer];
+            for o in 0..outer {
+                for b in 0..blocks {
+                    let dst = &mut reduced[inner * (b + blocks * o)..][..inner];
+                    for t in span(b, n) {
+                        let src = &values[inner * (t + n * o)..][..inner];
+                        for (d, &v) in dst.iter_mut().zip(src) {
+                            *d = min(*d, v);
+                        }
+                    }
+                }
+            }
+            shape[axis] = blocks;
+            values = reduced;
+        }
+        let slack = 1e-9 * (1.0 + largest);
+        for v in &mut values {
+            *v -= slack;
+        }
+        Self {
+            dims: shape,
+            bounds: values,
+        }
+    }
+
+    /// The bound of the block holding the cell whose lower node is `lower` (x first).
+    #[inline]
+    fn at(&self, lower: &[usize]) -> f64 {
+        let mut index = 0;
+        for (axis, &l) in lower.iter().enumerate().rev() {
+            index = index * self.dims[axis] + l / BOUND_BLOCK;
+        }
+        self.bounds[index]
+    }
+}
+
+/// How fast the interpolated field can change along each axis, to bound d(p) near a point where
+/// a lower bound is known without reading the grid at p.
+///
+/// Along an axis-aligned segment the interpolant is piecewise linear with slopes that are convex
+/// combinations of the differences of neighbouring nodes along that axis over the cell size, so
+/// |d(p) − d(p')| ≤ Σ_a L_a |p_a − p'_a| with L_a the largest such difference along axis a, for
+/// p, p' in the grid box (the path axis by axis stays in the box). Rounding moves the computed
+/// interpolant and its fractional index by a few ulps of the values and of the grid's extent;
+/// `slack`, 1e-9 · (1 + max |value| + Σ_a L_a · extent_a), covers both many times over.
+#[derive(Clone, Debug)]
+struct Lipschitz {
+    per_axis: Vec<f64>,
+    slack: f64,
+}
+
+impl Lipschitz {
+    /// `dims` are the node counts, x fastest, as `data` is stored.
+    fn new(dims: &[usize], data: &[f64], cell_size: f64) -> Self {
+        // One pass, row by row along x: each row against itself shifted by one node (x), the
+        // next row (y) and the row one layer up (z), which are still in cache.
+        let nx = dims[0];
+        let ny = dims[1];
+        let layer = nx * ny;
+        let mut largest = [0.0f64; 3];
+        let mut largest_value = 0.0f64;
+        let differences = |m: f64, a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .fold(m, |m, (x, y)| larger(m, (y - x).abs()))
+        };
+        for (r, row) in data.chunks_exact(nx).enumerate() {
+            let start = r * nx;
+            largest[0] = differences(largest[0], &row[..nx - 1], &row[1..]);
+            if (r + 1) % ny != 0 {
+                largest[1] = differences(largest[1], row, &data[start + nx..start + 2 * nx]);
+            }
+            if start + layer < data.len() {
+                largest[2] = differences(largest[2], row, &data[start + layer..][..nx]);
+            }
+            largest_value = row.iter().fold(largest_value, |m, v| larger(m, v.abs()));
+        }
+        let per_axis: Vec<f64> = largest[..dims.len()]
+            .iter()
+            .map(|l| l / cell_size)
+            .collect();
+        let extent: f64 = dims
+            .iter()
+            .zip(&per_axis)
+            .map(|(&n, l)| l * (n - 1) as f64 * cell_size)
+            .sum();
+        Self {
+            per_axis,
+            slack: 1e-9 * (1.0 + largest_value + extent),
+        }
+    }
+
+    /// A lower bound of d(p) given `known` ≤ d(anchor), both points in the grid box.
+    #[inline]
+    fn bound(&self, anchor: &[f64], known: f64, p: &[f64]) -> f64 {
+        let mut change = 0.0;
+        for ((l, a), x) in self.per_axis.iter().zip(anchor).zip(p) {
+            change += l * (x - a).abs();
+        }
+        known - change - self.slack
+    }
+}
+
 /// A 3D signed distance field (the twin of C++ `clamp::SignedDistanceField`). Immutable after
 /// construction apart from its out-of-range counter; share it with `Arc`.
 pub struct SignedDistanceField {
@@ -109,6 +289,10 @@ pub struct SignedDistanceField {
     cell_size: f64,
     dims: [usize; 3],
     data: Vec<f64>,
+    /// `origin + (n − 1)·cell_size`, formed once: every query clamps against it.
+    upper: Vector3<f64>,
+    bounds: BlockBounds,
+    lipschitz: Lipschitz,
     out_of_range: AtomicU64,
     /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
     /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
@@ -125,6 +309,9 @@ impl Clone for SignedDistanceField {
             cell_size: self.cell_size,
             dims: self.dims,
             data: self.data.clone(),
+            upper: self.upper,
+            bounds: self.bounds.clone(),
+            lipschitz: self.lipschitz.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
             #[cfg(feature = "gtsam")]
             cpp_twin: std::sync::OnceLock::new(),
@@ -157,6 +344,13 @@ impl SignedDistanceField {
             origin,
             cell_size,
             dims,
+            upper: Vector3::new(
+                origin.x + (dims[0] as f64 - 1.0) * cell_size,
+                origin.y + (dims[1] as f64 - 1.0) * cell_size,
+                origin.z + (dims[2] as f64 - 1.0) * cell_size,
+            ),
+            bounds: BlockBounds::new(&dims, &data),
+            lipschitz: Lipschitz::new(&dims, &data, cell_size),
             data,
             out_of_range: AtomicU64::new(0),
             #[cfg(feature = "gtsam")]
@@ -217,11 +411,7 @@ impl SignedDistanceField {
     }
     /// The corner opposite the origin, `origin + (n − 1)·cell_size`.
     pub fn upper(&self) -> Vector3<f64> {
-        Vector3::new(
-            self.origin.x + (self.dims[0] as f64 - 1.0) * self.cell_size,
-            self.origin.y + (self.dims[1] as f64 - 1.0) * self.cell_size,
-            self.origin.z + (self.dims[2] as f64 - 1.0) * self.cell_size,
-        )
+        self.upper
     }
 
     /// Whether `p` lies inside the grid box (faces included); false for NaN.
@@ -278,6 +468,37 @@ impl SignedDistanceField {
         (self.interpolate(r, c, z), !clamped.contains(&true))
     }
 
+    /// [`query_distance`](Self::query_distance) for a caller that only needs the distance
+    /// where it is ≤ `limit`: `None` instead of the distance where a block lower bound proves
+    /// it larger (see `BlockBounds`), without reading the grid.
+    pub fn query_distance_below(&self, p: &Vector3<f64>, limit: f64) -> DistanceBelow {
+        let ((r, c, z), clamped) = self.clamped_index(p);
+        let in_range = !clamped.contains(&true);
+        let cell = self.cell_of(r, c, z);
+        let bound = self.bounds.at(&cell);
+        if bound > limit {
+            return DistanceBelow {
+                distance: None,
+                lower_bound: bound,
+                in_range,
+            };
+        }
+        let d = self.interpolate_in(r, c, z, cell);
+        DistanceBelow {
+            distance: Some(d),
+            lower_bound: d,
+            in_range,
+        }
+    }
+
+    /// A lower bound of d(p) from `known` ≤ d(anchor), for `anchor` and `p` inside the grid
+    /// (see [`Self::contains`]); no grid access. The field changes by at most its largest node
+    /// difference per cell along each axis, so this is `known` less that rate times the
+    /// distance along each axis (and a rounding margin).
+    pub fn lower_bound_near(&self, anchor: &Vector3<f64>, known: f64, p: &Vector3<f64>) -> f64 {
+        self.lipschitz.bound(anchor.as_slice(), known, p.as_slice())
+    }
+
     /// The fractional index of `p` clamped into the grid, and which axes were clamped; counts
     /// the query as out of range if any was.
     fn clamped_index(&self, p: &Vector3<f64>) -> ((f64, f64, f64), [bool; 3]) {
@@ -318,11 +539,23 @@ impl SignedDistanceField {
 
     #[inline]
     fn interpolate(&self, r: f64, c: f64, z: f64) -> f64 {
-        let (lri, lci, lzi) = (
-            lower_node(r, self.dims[1]),
+        self.interpolate_in(r, c, z, self.cell_of(r, c, z))
+    }
+
+    /// The lower node of the cell of fractional index (r, c, z), x first.
+    #[inline]
+    fn cell_of(&self, r: f64, c: f64, z: f64) -> [usize; 3] {
+        [
             lower_node(c, self.dims[0]),
+            lower_node(r, self.dims[1]),
             lower_node(z, self.dims[2]),
-        );
+        ]
+    }
+
+    /// The interpolant at (r, c, z) in the cell whose lower node is `cell` (x first).
+    #[inline]
+    fn interpolate_in(&self, r: f64, c: f64, z: f64, cell: [usize; 3]) -> f64 {
+        let [lci, lri, lzi] = cell;
         let (hri, hci, hzi) = (lri + 1, lci + 1, lzi + 1);
         let (lr, lc, lz) = (lri as f64, lci as f64, lzi as f64);
         let (hr, hc, hz) = (lr + 1.0, lc + 1.0, lz + 1.0);
@@ -371,6 +604,9 @@ pub struct PlanarSdf {
     cell_size: f64,
     dims: [usize; 2],
     data: Vec<f64>,
+    upper: Vector2<f64>,
+    bounds: BlockBounds,
+    lipschitz: Lipschitz,
     out_of_range: AtomicU64,
     /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
     /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
@@ -386,6 +622,9 @@ impl Clone for PlanarSdf {
             cell_size: self.cell_size,
             dims: self.dims,
             data: self.data.clone(),
+            upper: self.upper,
+            bounds: self.bounds.clone(),
+            lipschitz: self.lipschitz.clone(),
             out_of_range: AtomicU64::new(self.out_of_range_queries()),
             #[cfg(feature = "gtsam")]
             cpp_twin: std::sync::OnceLock::new(),
@@ -417,6 +656,12 @@ impl PlanarSdf {
             origin,
             cell_size,
             dims,
+            upper: Vector2::new(
+                origin.x + (dims[0] as f64 - 1.0) * cell_size,
+                origin.y + (dims[1] as f64 - 1.0) * cell_size,
+            ),
+            bounds: BlockBounds::new(&dims, &data),
+            lipschitz: Lipschitz::new(&dims, &data, cell_size),
             data,
             out_of_range: AtomicU64::new(0),
             #[cfg(feature = "gtsam")]
@@ -458,10 +703,7 @@ impl PlanarSdf {
         self.origin + Vector2::new(i as f64, j as f64) * self.cell_size
     }
     pub fn upper(&self) -> Vector2<f64> {
-        Vector2::new(
-            self.origin.x + (self.dims[0] as f64 - 1.0) * self.cell_size,
-            self.origin.y + (self.dims[1] as f64 - 1.0) * self.cell_size,
-        )
+        self.upper
     }
     pub fn contains(&self, p: &Vector2<f64>) -> bool {
         let hi = self.upper();
@@ -511,6 +753,32 @@ impl PlanarSdf {
         (self.interpolate(r, c), !clamped.contains(&true))
     }
 
+    /// As [`SignedDistanceField::query_distance_below`], in 2D.
+    pub fn query_distance_below(&self, p: &Vector2<f64>, limit: f64) -> DistanceBelow {
+        let ((r, c), clamped) = self.clamped_index(p);
+        let in_range = !clamped.contains(&true);
+        let cell = self.cell_of(r, c);
+        let bound = self.bounds.at(&cell);
+        if bound > limit {
+            return DistanceBelow {
+                distance: None,
+                lower_bound: bound,
+                in_range,
+            };
+        }
+        let d = self.interpolate_in(r, c, cell);
+        DistanceBelow {
+            distance: Some(d),
+            lower_bound: d,
+            in_range,
+        }
+    }
+
+    /// As [`SignedDistanceField::lower_bound_near`], in 2D.
+    pub fn lower_bound_near(&self, anchor: &Vector2<f64>, known: f64, p: &Vector2<f64>) -> f64 {
+        self.lipschitz.bound(anchor.as_slice(), known, p.as_slice())
+    }
+
     fn clamped_index(&self, p: &Vector2<f64>) -> ((f64, f64), [bool; 2]) {
         let hi = self.upper();
         let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
@@ -543,7 +811,18 @@ impl PlanarSdf {
 
     #[inline]
     fn interpolate(&self, r: f64, c: f64) -> f64 {
-        let (lri, lci) = (lower_node(r, self.dims[1]), lower_node(c, self.dims[0]));
+        self.interpolate_in(r, c, self.cell_of(r, c))
+    }
+
+    /// The lower node of the cell of fractional index (r, c), x first.
+    #[inline]
+    fn cell_of(&self, r: f64, c: f64) -> [usize; 2] {
+        [lower_node(c, self.dims[0]), lower_node(r, self.dims[1])]
+    }
+
+    #[inline]
+    fn interpolate_in(&self, r: f64, c: f64, cell: [usize; 2]) -> f64 {
+        let [lci, lri] = cell;
         let (hri, hci) = (lri + 1, lci + 1);
         let (lr, lc) = (lri as f64, lci as f64);
         let (hr, hc) = (lr + 1.0, lc + 1.0);
@@ -714,6 +993,122 @@ mod tests {
         assert_eq!(f.signed_distance(&outside), Err(OutOfRange));
         f.reset_out_of_range_queries();
         assert_eq!(f.out_of_range_queries(), 0);
+    }
+
+    #[test]
+    fn block_bounds_never_exceed_the_interpolant_and_skip_only_above_the_limit() {
+        // A rough field of 21 × 13 × 11 nodes (blocks of 8 cells, the last ones partial), probed
+        // densely, faces and out-of-range points included.
+        let dims = [21, 13, 11];
+        let mut seed = 7u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        // Distance to a ball at one corner, roughened, so that far blocks have large minima.
+        let mut data = Vec::new();
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    let r = ((i * i + j * j + k * k) as f64).sqrt() * 0.1;
+                    data.push(r - 0.3 + 0.05 * next());
+                }
+            }
+        }
+        let f = SignedDistanceField::new(Vector3::new(-0.3, 0.2, 0.0), 0.1, dims, data).unwrap();
+        let hi = f.upper();
+        let mut skipped = 0;
+        for step in 0..20_000 {
+            // Mostly inside, some outside, and every 5th coordinate exactly on the upper face.
+            let lo = f.origin();
+            let mut coordinate = |a: usize| {
+                if step % 5 == a {
+                    hi[a]
+                } else {
+                    lo[a] + (next() * 1.1 - 0.05) * (hi[a] - lo[a])
+                }
+            };
+            let p = Vector3::new(coordinate(0), coordinate(1), coordinate(2));
+            let (d, in_range) = f.query_distance(&p);
+            for limit in [-0.4, 0.0, 0.2, 0.9, 1.5] {
+                let q = f.query_distance_below(&p, limit);
+                assert_eq!(q.in_range, in_range);
+                assert!(q.lower_bound <= d);
+                match q.distance {
+                    Some(e) => assert_eq!(e, d),
+                    None => {
+                        assert!(d > limit, "skipped {p:?}: d = {d} ≤ {limit}");
+                        skipped += 1;
+                    }
+                }
+            }
+        }
+        assert!(skipped > 10_000, "{skipped}");
+        let p2 = PlanarSdf::new(
+            Vector2::new(0.0, 0.0),
+            0.5,
+            [19, 10],
+            (0..190)
+                .map(|i| ((i * 37 % 19) as f64) * 0.1 - 0.3)
+                .collect(),
+        )
+        .unwrap();
+        for i in 0..2000 {
+            let p = Vector2::new((i % 50) as f64 * 0.19 - 0.1, (i / 50) as f64 * 0.12 - 0.1);
+            let (d, in_range) = p2.query_distance(&p);
+            let q = p2.query_distance_below(&p, 0.5);
+            assert!(q.in_range == in_range && q.lower_bound <= d);
+            match q.distance {
+                Some(e) => assert_eq!(e, d),
+                None => assert!(d > 0.5),
+            }
+        }
+    }
+
+    #[test]
+    fn lipschitz_bounds_hold_between_any_two_points_of_the_grid() {
+        // A field with a sharp step (a signed field's jump across an obstacle's surface) and
+        // noise, so the largest rates differ per axis.
+        let dims = [12, 9, 7];
+        let mut data = Vec::new();
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    let step = if i < 5 { -0.2 } else { 0.3 };
+                    data.push(
+                        step + 0.05 * j as f64 + 0.01 * ((i * 7 + j * 3 + k * 5) % 11) as f64,
+                    );
+                }
+            }
+        }
+        let f = SignedDistanceField::new(Vector3::new(0.1, -0.2, 0.3), 0.05, dims, data).unwrap();
+        let (lo, hi) = (f.origin(), f.upper());
+        let mut seed = 3u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut point = || {
+            Vector3::new(
+                lo.x + next() * (hi.x - lo.x),
+                lo.y + next() * (hi.y - lo.y),
+                lo.z + next() * (hi.z - lo.z),
+            )
+        };
+        let mut tight = 0;
+        for _ in 0..20_000 {
+            let (a, p) = (point(), point());
+            let (da, db) = (f.query_distance(&a).0, f.query_distance(&p).0);
+            let bound = f.lower_bound_near(&a, da, &p);
+            assert!(bound <= db, "{a:?} → {p:?}: {bound} > {db}");
+            tight += usize::from(db - bound < 0.05);
+        }
+        // Not vacuous: some bounds come close.
+        assert!(tight > 0);
     }
 
     #[test]

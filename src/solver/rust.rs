@@ -34,7 +34,7 @@
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
-use crate::factors::{add_into, multiply_into, negate_into, FactorModel, Scratch};
+use crate::factors::{add_into, negate_into, FactorModel, Memo, Scratch};
 use crate::problem::{Problem, StateVariable};
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
@@ -99,6 +99,12 @@ struct Linearized {
     /// [A_1 … A_k]ᵀ[A_1 … A_k], and whether it and `jacobians` have been computed, so later
     /// linearisations only evaluate the error.
     constant: Option<(DMatrix<f64>, bool)>,
+    /// The rows of [A_1 … A_k] that are not all zero at the last linearisation: the rest add
+    /// nothing to the normal equations and leave A δ + r = r (most obstacle rows are such rows:
+    /// a sphere out of contact).
+    active: Vec<usize>,
+    /// What the factor remembers from one evaluation to the next (see [`crate::factors::Memo`]).
+    memo: Memo,
 }
 
 /// One factor's contribution to the normal equations, in buffers sized for the largest factor.
@@ -109,6 +115,46 @@ struct Stacked {
     outer: DMatrix<f64>,
     /// [A_1 … A_k]ᵀ r.
     projected: DVector<f64>,
+    /// Σ |a_ij| over each row i of [A_1 … A_k]: zero exactly when the row is (NaN counts as
+    /// non-zero). Sums of magnitudes, unlike flags, vectorise.
+    magnitudes: Vec<f64>,
+}
+
+/// Each factor's error ½‖W e‖² at one point, so that the solution's per-factor errors need no
+/// extra pass when the final values were the last ones evaluated or linearised.
+struct Costs {
+    costs: Vec<f64>,
+    at: DVector<f64>,
+    valid: bool,
+}
+
+impl Costs {
+    fn new(factors: usize, dim: usize) -> Self {
+        Self {
+            costs: vec![0.0; factors],
+            at: DVector::zeros(dim),
+            valid: false,
+        }
+    }
+
+    /// The costs are at `x` from now on.
+    fn set_point(&mut self, x: &DVector<f64>) {
+        self.at.copy_from(x);
+        self.valid = true;
+    }
+
+    fn at(&self, x: &DVector<f64>) -> Option<&[f64]> {
+        (self.valid && self.at == *x).then_some(&self.costs)
+    }
+
+    /// GTSAM's graph error: the costs summed in factor order.
+    fn total(&self) -> f64 {
+        let mut total = 0.0;
+        for c in &self.costs {
+            total += c;
+        }
+        total
+    }
 }
 
 /// The problem's factors with their buffers.
@@ -119,12 +165,21 @@ struct Graph {
     buffers: Vec<Linearized>,
     stacked: Stacked,
     scratch: Scratch,
+    /// The order factors are evaluated in: by the first support state they touch (then by
+    /// index), so the factors on one state follow each other and the kinematics scratch finds
+    /// that state's frames still cached. Errors are still summed, and the normal equations
+    /// accumulated, in factor order.
+    order: Vec<usize>,
+    /// The costs of the last [`Graph::error`] and of the last [`Graph::linearize`].
+    evaluated: Costs,
+    linearized: Costs,
 }
 
 impl Graph {
     fn new(problem: &Problem) -> Result<Self, SolverError> {
         let n = problem.dof();
         let factors = FactorModel::all(problem)?;
+        let factors_len = factors.len();
         let buffers = factors
             .iter()
             .map(|f| Linearized {
@@ -146,8 +201,14 @@ impl Graph {
                     let cols = n * f.variables().len();
                     (DMatrix::zeros(cols, cols), false)
                 }),
+                active: Vec::with_capacity(f.dim()),
+                memo: f.memo(),
             })
             .collect();
+        let mut order: Vec<usize> = (0..factors.len()).collect();
+        order.sort_by_key(|&f| factors[f].variables().iter().map(|v| v.state).min());
+        let rows = factors.iter().map(|f| f.dim()).max().unwrap_or(0);
+        let dim = 2 * n * problem.num_states();
         let cols = n * factors
             .iter()
             .map(|f| f.variables().len())
@@ -162,8 +223,12 @@ impl Graph {
                 row: DVector::zeros(cols),
                 outer: DMatrix::zeros(cols, cols),
                 projected: DVector::zeros(cols),
+                magnitudes: vec![0.0; rows],
             },
             scratch: Scratch::new(problem),
+            order,
+            evaluated: Costs::new(factors_len, dim),
+            linearized: Costs::new(factors_len, dim),
         })
     }
 
@@ -211,20 +276,33 @@ impl Graph {
         }
         let values = &values[..buffer.offsets.len()];
         if !jacobians {
-            model.evaluate(values, &mut buffer.residual, None, &mut self.scratch)?;
+            model.evaluate_with_memo(
+                values,
+                &mut buffer.residual,
+                None,
+                &mut self.scratch,
+                &mut buffer.memo,
+            )?;
             model.noise().whiten(&mut buffer.residual);
             return Ok(0.5 * buffer.residual.norm_squared());
         }
         if let Some((_, true)) = buffer.constant {
-            model.evaluate(values, &mut buffer.error, None, &mut self.scratch)?;
+            model.evaluate_with_memo(
+                values,
+                &mut buffer.error,
+                None,
+                &mut self.scratch,
+                &mut buffer.memo,
+            )?;
             model.noise().whiten(&mut buffer.error);
             return Ok(0.5 * buffer.error.norm_squared());
         }
-        model.evaluate(
+        model.evaluate_with_memo(
             values,
             &mut buffer.error,
             Some(&mut buffer.jacobians),
             &mut self.scratch,
+            &mut buffer.memo,
         )?;
         model.noise().whiten(&mut buffer.error);
         for j in &mut buffer.jacobians {
@@ -235,18 +313,22 @@ impl Graph {
 
     /// GTSAM's graph error ½ Σ ‖W e‖² at `x`.
     fn error(&mut self, x: &DVector<f64>) -> Result<f64, SolverError> {
-        let mut total = 0.0;
-        for f in 0..self.factors.len() {
-            total += self.evaluate(f, x, false)?;
+        self.evaluated.valid = false;
+        for i in 0..self.order.len() {
+            let f = self.order[i];
+            self.evaluated.costs[f] = self.evaluate(f, x, false)?;
         }
-        Ok(total)
+        self.evaluated.set_point(x);
+        Ok(self.evaluated.total())
     }
 
     /// Each factor's ½‖W e‖² at `x`.
     fn factor_errors(&mut self, x: &DVector<f64>) -> Result<Vec<f64>, SolverError> {
-        (0..self.factors.len())
-            .map(|f| self.evaluate(f, x, false))
-            .collect()
+        if let Some(costs) = self.evaluated.at(x).or_else(|| self.linearized.at(x)) {
+            return Ok(costs.to_vec());
+        }
+        self.error(x)?;
+        Ok(self.evaluated.costs.clone())
     }
 
     /// Linearises at `x`: H = Σ AᵀA into `system`, g = Σ Aᵀr into `gradient`; returns the error.
@@ -256,96 +338,187 @@ impl Graph {
         system: &mut BlockTridiagonal,
         gradient: &mut DVector<f64>,
     ) -> Result<f64, SolverError> {
-        let n = self.dof;
-        let block = 2 * n;
+        self.linearized.valid = false;
+        for i in 0..self.order.len() {
+            let f = self.order[i];
+            self.linearized.costs[f] = self.evaluate(f, x, true)?;
+        }
+        self.linearized.set_point(x);
         system.clear();
         gradient.as_mut_slice().fill(0.0);
-        let mut total = 0.0;
         for f in 0..self.factors.len() {
-            total += self.evaluate(f, x, true)?;
-            let buffer = &self.buffers[f];
-            let Stacked {
-                row,
-                outer,
-                projected,
-            } = &mut self.stacked;
-            // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each
-            // is a run of contiguous multiply-adds, where AᵀA by dot products would be chains of
-            // tiny sums. Rows of zeros (a sphere out of contact, a joint inside its limits) add
-            // nothing and are skipped; most obstacle rows are such rows.
-            let cols = buffer.offsets.len() * n;
-            // A factor with constant Jacobians has its AᵀA from the first linearisation.
-            let known = matches!(buffer.constant, Some((_, true)));
-            let stride = outer.nrows();
-            let outer_data = outer.as_mut_slice();
-            if !known {
-                for j in 0..cols {
-                    outer_data[j * stride..j * stride + cols].fill(0.0);
+            self.accumulate(f, system, gradient);
+        }
+        // `add_rows` filled the upper triangles of the diagonal blocks only.
+        for s in 0..self.num_states {
+            let d = system.diagonal_mut(s);
+            let b = d.nrows();
+            let data = d.as_mut_slice();
+            for c in 0..b {
+                for r in 0..c {
+                    data[r * b + c] = data[c * b + r];
                 }
             }
-            let projected = &mut projected.as_mut_slice()[..cols];
-            projected.fill(0.0);
-            let m = buffer.error.len();
-            let mut any = false;
-            for i in 0..m {
-                let row = &mut row.as_mut_slice()[..cols];
-                for (v, a) in buffer.jacobians.iter().enumerate() {
-                    let a = a.as_slice();
-                    for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
-                        *value = a[c * m + i];
-                    }
+        }
+        Ok(self.linearized.total())
+    }
+
+    /// Adds factor `f`'s AᵀA and Aᵀr from its last linearisation to `system` and `gradient`.
+    fn accumulate(&mut self, f: usize, system: &mut BlockTridiagonal, gradient: &mut DVector<f64>) {
+        let n = self.dof;
+        let block = 2 * n;
+        let buffer = &mut self.buffers[f];
+        let Stacked {
+            row,
+            outer,
+            projected,
+            magnitudes,
+        } = &mut self.stacked;
+        // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each is a
+        // run of contiguous multiply-adds, where AᵀA by dot products would be chains of tiny
+        // sums. Rows of zeros (a sphere out of contact, a joint inside its limits) add nothing
+        // and are skipped; they are found column by column, down contiguous memory.
+        let m = buffer.error.len();
+        let magnitudes = &mut magnitudes[..m];
+        magnitudes.fill(0.0);
+        for a in &buffer.jacobians {
+            for column in a.as_slice().chunks_exact(m) {
+                for (z, &v) in magnitudes.iter_mut().zip(column) {
+                    *z += v.abs();
                 }
-                if row.iter().all(|v| *v == 0.0) {
-                    continue;
+            }
+        }
+        buffer.active.clear();
+        buffer
+            .active
+            .extend((0..m).filter(|&i| magnitudes[i] != 0.0));
+        if buffer.active.is_empty() {
+            return;
+        }
+        if buffer.constant.is_none() {
+            Self::add_rows(n, buffer, &mut row.as_mut_slice()[..], system, gradient);
+            return;
+        }
+        let cols = buffer.offsets.len() * n;
+        // A factor with constant Jacobians has its AᵀA from the first linearisation.
+        let known = matches!(buffer.constant, Some((_, true)));
+        let stride = outer.nrows();
+        let outer_data = outer.as_mut_slice();
+        if !known {
+            for j in 0..cols {
+                outer_data[j * stride..j * stride + cols].fill(0.0);
+            }
+        }
+        let projected = &mut projected.as_mut_slice()[..cols];
+        projected.fill(0.0);
+        for &i in &buffer.active {
+            let row = &mut row.as_mut_slice()[..cols];
+            for (v, a) in buffer.jacobians.iter().enumerate() {
+                let a = a.as_slice();
+                for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
+                    *value = a[c * m + i];
                 }
-                any = true;
-                if !known {
-                    // The upper triangle only (rows 0..=j of column j); mirrored below.
-                    for (j, &aj) in row.iter().enumerate() {
-                        if aj != 0.0 {
-                            let column = &mut outer_data[j * stride..j * stride + j + 1];
-                            for (o, &ak) in column.iter_mut().zip(row.iter()) {
-                                *o += aj * ak;
-                            }
+            }
+            if !known {
+                // The upper triangle only (rows 0..=j of column j); mirrored below.
+                for (j, &aj) in row.iter().enumerate() {
+                    if aj != 0.0 {
+                        let column = &mut outer_data[j * stride..j * stride + j + 1];
+                        for (o, &ak) in column.iter_mut().zip(row.iter()) {
+                            *o += aj * ak;
                         }
                     }
                 }
-                let ri = buffer.error[i];
-                for (p, &aj) in projected.iter_mut().zip(row.iter()) {
-                    *p += aj * ri;
+            }
+            let ri = buffer.error[i];
+            for (p, &aj) in projected.iter_mut().zip(row.iter()) {
+                *p += aj * ri;
+            }
+        }
+        if !known {
+            for j in 0..cols {
+                for k in j + 1..cols {
+                    outer_data[j * stride + k] = outer_data[k * stride + j];
                 }
             }
-            if !any {
-                continue;
+        }
+        let outer: &DMatrix<f64> = match &mut buffer.constant {
+            Some((cached, ready)) => {
+                if !*ready {
+                    cached.copy_from(&outer.view((0, 0), (cols, cols)));
+                    *ready = true;
+                }
+                cached
             }
-            if !known {
-                for j in 0..cols {
-                    for k in j + 1..cols {
-                        outer_data[j * stride + k] = outer_data[k * stride + j];
+            None => outer,
+        };
+        let (ostride, od) = (outer.nrows(), outer.as_slice());
+        for (va, &oa) in buffer.offsets.iter().enumerate() {
+            let g = &mut gradient.as_mut_slice()[oa..oa + n];
+            for (g, p) in g.iter_mut().zip(&projected[va * n..(va + 1) * n]) {
+                *g += p;
+            }
+            let (sa, ra) = (oa / block, oa % block);
+            for (vc, &oc) in buffer.offsets.iter().enumerate() {
+                let (sc, rc) = (oc / block, oc % block);
+                // Only the diagonal blocks and the blocks above them are stored.
+                let target = if sc == sa {
+                    system.diagonal_mut(sa)
+                } else if sc == sa + 1 {
+                    system.upper_mut(sa)
+                } else {
+                    continue;
+                };
+                // target[ra.., rc..] += outer[va·n.., vc·n..], column by column.
+                let tstride = target.nrows();
+                let td = target.as_mut_slice();
+                for c in 0..n {
+                    let dst = &mut td[(rc + c) * tstride + ra..][..n];
+                    let src = &od[(vc * n + c) * ostride + va * n..][..n];
+                    for (d, s) in dst.iter_mut().zip(src) {
+                        *d += s;
                     }
                 }
             }
-            let buffer = &mut self.buffers[f];
-            let outer: &DMatrix<f64> = match &mut buffer.constant {
-                Some((cached, ready)) => {
-                    if !*ready {
-                        cached.copy_from(&outer.view((0, 0), (cols, cols)));
-                        *ready = true;
-                    }
-                    cached
+        }
+    }
+
+    /// Adds a_i a_iᵀ and a_i r_i of each active row a_i of A = [A_1 … A_k] straight into H's
+    /// blocks and g, `row` holding one row at a time. For variables u, w of the factor with u
+    /// not after w in the ordering, H[u, w] += a_u a_wᵀ: the blocks above the diagonal, and the
+    /// upper triangles of the diagonal blocks (mirrored once per linearisation). Each product is
+    /// a run of contiguous multiply-adds down a column; there is no intermediate AᵀA to clear,
+    /// mirror and scatter.
+    fn add_rows(
+        n: usize,
+        buffer: &Linearized,
+        row: &mut [f64],
+        system: &mut BlockTridiagonal,
+        gradient: &mut DVector<f64>,
+    ) {
+        let block = 2 * n;
+        let m = buffer.error.len();
+        let cols = buffer.offsets.len() * n;
+        let row = &mut row[..cols];
+        for &i in &buffer.active {
+            for (v, a) in buffer.jacobians.iter().enumerate() {
+                let a = a.as_slice();
+                for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
+                    *value = a[c * m + i];
                 }
-                None => outer,
-            };
-            let (ostride, od) = (outer.nrows(), outer.as_slice());
+            }
+            let ri = buffer.error[i];
             for (va, &oa) in buffer.offsets.iter().enumerate() {
-                let g = &mut gradient.as_mut_slice()[oa..oa + n];
-                for (g, p) in g.iter_mut().zip(&projected[va * n..(va + 1) * n]) {
-                    *g += p;
+                let au = &row[va * n..(va + 1) * n];
+                for (g, &a) in gradient.as_mut_slice()[oa..oa + n].iter_mut().zip(au) {
+                    *g += a * ri;
                 }
                 let (sa, ra) = (oa / block, oa % block);
                 for (vc, &oc) in buffer.offsets.iter().enumerate() {
+                    if oc < oa {
+                        continue;
+                    }
                     let (sc, rc) = (oc / block, oc % block);
-                    // Only the diagonal blocks and the blocks above them are stored.
                     let target = if sc == sa {
                         system.diagonal_mut(sa)
                     } else if sc == sa + 1 {
@@ -353,20 +526,22 @@ impl Graph {
                     } else {
                         continue;
                     };
-                    // target[ra.., rc..] += outer[va·n.., vc·n..], column by column.
-                    let tstride = target.nrows();
+                    let aw = &row[vc * n..(vc + 1) * n];
                     let td = target.as_mut_slice();
-                    for c in 0..n {
-                        let dst = &mut td[(rc + c) * tstride + ra..][..n];
-                        let src = &od[(vc * n + c) * ostride + va * n..][..n];
-                        for (d, s) in dst.iter_mut().zip(src) {
-                            *d += s;
+                    for (q, &wq) in aw.iter().enumerate() {
+                        if wq == 0.0 {
+                            continue;
+                        }
+                        // Column rc + q, rows ra.. (up to the diagonal within one variable).
+                        let rows = if oc == oa { q + 1 } else { n };
+                        let column = &mut td[(rc + q) * block + ra..][..rows];
+                        for (t, &up) in column.iter_mut().zip(au) {
+                            *t += up * wq;
                         }
                     }
                 }
             }
         }
-        Ok(total)
     }
 
     /// The linear model's error ½ Σ ‖A δ + r‖² at step `delta`, from the last linearisation.
@@ -376,8 +551,21 @@ impl Graph {
         for buffer in &mut self.buffers {
             let residual = buffer.residual.as_mut_slice();
             residual.copy_from_slice(buffer.error.as_slice());
-            for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
-                multiply_into(residual, a, &delta.as_slice()[offset..offset + n], true);
+            // Row i of A δ, for the rows that are not all zero, in the order of a column-wise
+            // product (variable by variable, column by column, skipping zeros of δ), so the
+            // sum is the same to the last bit.
+            let m = residual.len();
+            for &i in &buffer.active {
+                let mut r = residual[i];
+                for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
+                    let a = a.as_slice();
+                    for (c, &d) in delta.as_slice()[offset..offset + n].iter().enumerate() {
+                        if d != 0.0 {
+                            r += a[c * m + i] * d;
+                        }
+                    }
+                }
+                residual[i] = r;
             }
             total += 0.5 * buffer.residual.norm_squared();
         }
