@@ -120,7 +120,10 @@ pub fn learn_unaligned(demos: &[Demonstration], settings: &LearnSettings) -> any
 
 /// CLAMP's new obstacle as a field (200³ nodes; about a second to sample).
 pub fn box_closing_obstacle_field() -> anyhow::Result<Field> {
-    scene_field(BOX_CLOSING_OBSTACLE_SCENE, "box_closing_obstacle.json")
+    scene_field(&scene(
+        BOX_CLOSING_OBSTACLE_SCENE,
+        "box_closing_obstacle.json",
+    )?)
 }
 
 /// A built-in scene (JSON text) read as if from the file `name`.
@@ -128,9 +131,9 @@ pub fn scene(json: &str, name: &str) -> anyhow::Result<Scene> {
     Ok(Scene::from_json(json, name, Path::new("."))?)
 }
 
-/// A built-in scene's field, sampled on its grid.
-pub fn scene_field(json: &str, name: &str) -> anyhow::Result<Field> {
-    Ok(scene(json, name)?.field(&SceneSettings::default(), &ProgressBar::hidden())?)
+/// A scene's field, sampled on its grid with the default settings.
+pub fn scene_field(scene: &Scene) -> anyhow::Result<Field> {
+    Ok(scene.field(&SceneSettings::default(), &ProgressBar::hidden())?)
 }
 
 /// CLAMP's box-closing reproduction on the JACO2 from its new start, with CLAMP's settings and

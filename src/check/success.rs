@@ -62,18 +62,14 @@ impl<'a> Predictor<'a> {
     pub fn new(skill: &'a Skill) -> Result<Self, CheckError> {
         let k = skill.dims();
         let n = skill.state_dim();
-        let mut p = DMatrix::<f64>::zeros(n, n);
+        let covariances = skill.propagate_covariance(DMatrix::zeros(n, n));
         let mut factors = Vec::with_capacity(skill.num_intervals());
         let mut half_log = 0.0;
-        for (i, iv) in skill.intervals().iter().enumerate() {
-            p = &iv.transition * &p * iv.transition.transpose() + &iv.noise;
-            let pp = p.view((0, 0), (k, k)).into_owned();
-            let pp = (&pp + pp.transpose()) * 0.5;
-            let chol = Cholesky::new(pp).ok_or_else(|| {
+        for (i, p) in covariances.iter().enumerate().skip(1) {
+            let chol = Cholesky::new(p.view((0, 0), (k, k)).into_owned()).ok_or_else(|| {
                 CheckError::Skill(format!(
-                    "the prior's predicted position covariance at state {} is not positive \
-                     definite",
-                    i + 1
+                    "the prior's predicted position covariance at state {i} is not positive \
+                     definite"
                 ))
             })?;
             let log_det: f64 = chol.l().diagonal().iter().map(|d| 2.0 * d.ln()).sum();

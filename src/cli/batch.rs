@@ -13,11 +13,11 @@
 //! ]}
 //! ```
 
-use super::solve::{solve, write_trajectory, BackendArg, Report};
+use super::solve::{solve, write_json, write_trajectory, BackendArg, Report};
 use crate::check::{check_trajectory, CheckSettings};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{
-    check_reproduction, reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
+    reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
 };
 use crate::robot::RobotModel;
 use crate::scene::datasets::Dataset;
@@ -28,7 +28,7 @@ use crate::skill::Skill;
 use crate::solver::SolverSettings;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use rayon::prelude::*;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -269,20 +269,17 @@ fn run_one(
     let traj = &solution.trajectory;
     write_trajectory(traj, Some(&job.robot), &dir.join(format!("{}.csv", p.name)))?;
 
-    let n = job.robot.dof();
-    let mut report = Report::new(job.backend, &job.solver, Some(job.robot.name()), &solution);
-    report.check_clearance(
+    let mut report = Report::reproduction(
+        job.backend,
+        &job.solver,
         &problem,
+        &p.scenario,
         &solution,
-        &(DMatrix::identity(n, n) * p.settings.qc),
+        p.settings.qc,
     )?;
     if job.cross_check {
         report.cross_check(job.backend, &problem, &initial, &job.solver, &solution)?;
     }
-    let residuals = check_reproduction(&problem, &p.scenario, traj)?;
-    report.start_residual = residuals.start_residual;
-    report.goal_residual = residuals.goal_residual;
-    report.warnings.extend(residuals.warnings);
     write_json(&dir.join(format!("{}.report.json", p.name)), &report)?;
 
     let scene = env.and_then(|(_, s)| s.as_ref());
@@ -309,7 +306,7 @@ fn run_one(
         iterations: Some(solution.iterations),
         final_error: Some(solution.final_error),
         solve_ms: Some(solution.solve_ms),
-        start_residual: Some(residuals.start_residual),
+        start_residual: Some(report.start_residual),
         closest_distance: check
             .collision
             .as_ref()
@@ -318,12 +315,6 @@ fn run_one(
         reasons: check.reasons,
         warnings,
     })
-}
-
-fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
-    let text = serde_json::to_string_pretty(value)?;
-    std::fs::write(path, format!("{text}\n"))
-        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Runs the batch in `file`, writing into `dir`. Prints a table (or with `json`, the summary).

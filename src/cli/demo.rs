@@ -5,10 +5,10 @@
 
 use super::check::summary as check_summary;
 use super::figure::{plot_reproduction, ReproductionFigure};
-use super::solve::{solve, write_trajectory, BackendArg, Report};
+use super::solve::{solve, write_json, write_trajectory, BackendArg, Report};
 use crate::check::{check_trajectory, CheckReport, CheckSettings};
 use crate::examples;
-use crate::problem::reproduction::{check_reproduction, ReproductionSettings};
+use crate::problem::reproduction::ReproductionSettings;
 use crate::scene::scene::Scene;
 use anyhow::Context;
 use clap::Args;
@@ -155,7 +155,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
             Some((json, name)) => {
                 bar.set_message(format!("{}: sampling the field of {name}", case.name));
                 let scene: Scene = examples::scene(json, name)?;
-                let field = examples::scene_field(json, name)?;
+                let field = examples::scene_field(&scene)?;
                 (Some(scene), Some(Arc::new(field)))
             }
         };
@@ -177,12 +177,17 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
 
         let csv = file(&format!("{stem}.csv"));
         let ee = write_trajectory(traj, Some(&robot), &csv)?;
-        let mut report = Report::new(a.backend, &example.settings, Some(robot.name()), &solution);
-        let n = robot.dof();
-        report.check_clearance(
+        let scenario = example
+            .scenario
+            .as_ref()
+            .expect("a reproduction has a scenario");
+        let mut report = Report::reproduction(
+            a.backend,
+            &example.settings,
             &example.problem,
+            scenario,
             &solution,
-            &(DMatrix::identity(n, n) * case.settings.qc),
+            case.settings.qc,
         )?;
         if a.cross_check {
             bar.set_message(format!(
@@ -197,13 +202,6 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
                 &solution,
             )?;
         }
-        let scenario = example
-            .scenario
-            .as_ref()
-            .expect("a reproduction has a scenario");
-        let residuals = check_reproduction(&example.problem, scenario, traj)?;
-        report.start_residual = residuals.start_residual;
-        report.warnings.extend(residuals.warnings);
         let report_path = file(&format!("{stem}.report.json"));
         write_json(&report_path, &report)?;
 
@@ -240,7 +238,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
             iterations: solution.iterations,
             final_error: solution.final_error,
             solve_ms: solution.solve_ms,
-            start_residual: residuals.start_residual,
+            start_residual: report.start_residual,
             closest_distance: check
                 .collision
                 .as_ref()
@@ -281,12 +279,6 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
-    let text = serde_json::to_string_pretty(value)?;
-    std::fs::write(path, format!("{text}\n"))
-        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 fn print_table(summary: &Summary, checks: &[(String, CheckReport)], dir: &Path) {

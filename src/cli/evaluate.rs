@@ -8,7 +8,7 @@ use crate::demonstration::{self, TrainingSet};
 use crate::evaluation::{
     learn_settings, leave_one_out, Candidate, Evaluation, EvaluationSettings, Metrics,
 };
-use crate::robot::builtin::builtin;
+use crate::robot::builtin;
 use crate::skill::{Coupling, LearnSettings};
 use clap::Args;
 use std::sync::Arc;
@@ -100,22 +100,21 @@ impl GridSearch {
     }
 }
 
+/// The point robot of the demonstrations' dimension, which reproduces them in the workspace.
 fn point_robot(dims: usize) -> anyhow::Result<Arc<crate::robot::RobotModel>> {
-    Ok(Arc::new(builtin(if dims == 2 {
-        "point2d"
-    } else {
-        "point3d"
-    })?))
+    if !(dims == 2 || dims == 3) {
+        anyhow::bail!(
+            "the demonstrations are {dims}-D; the point robots are 2-D or 3-D: give --robot"
+        );
+    }
+    Ok(Arc::new(builtin::point_robot(dims)))
 }
 
 /// `clamp learn --auto`: λ ∈ {1e-10, 1e-6, 1e-3} × coupling ∈ {per-axis, full} by leave-one-out
 /// on a point robot.
 pub fn auto_settings(set: &TrainingSet, base: &LearnSettings) -> anyhow::Result<GridSearch> {
     let mut settings = EvaluationSettings::new(point_robot(set.dims())?);
-    settings.learn = LearnSettings {
-        leave_one_out: false,
-        ..base.clone()
-    };
+    settings.learn = base.clone();
     let mut results = Vec::new();
     for lambda in [1e-10, 1e-6, 1e-3] {
         for coupling in ["per-axis", "full"] {
@@ -225,19 +224,25 @@ pub fn run(a: EvaluateArgs) -> anyhow::Result<()> {
         robot.check_dof("--seed-conf", q.as_slice())?;
         settings.seed = Some(q);
     }
-    let base = LearnSettings {
-        leave_one_out: false,
-        ..a.fit.settings()?
-    };
+    let base = a.fit.settings()?;
     let candidates = candidates(&a)?;
     let bar = super::progress_spinner();
     let mut evaluations: Vec<(Candidate, Evaluation)> = Vec::new();
+    // Candidates come grouped by their number of states: prepare once per group.
+    let mut prepared: Option<(Option<usize>, TrainingSet)> = None;
     for (i, c) in candidates.iter().enumerate() {
         bar.set_message(format!("setting {} of {}", i + 1, candidates.len()));
-        let set = demonstration::prepare(&demos, &a.demos.prepare_settings(c.states)?)?;
+        if prepared
+            .as_ref()
+            .is_none_or(|(states, _)| *states != c.states)
+        {
+            let set = demonstration::prepare(&demos, &a.demos.prepare_settings(c.states)?)?;
+            prepared = Some((c.states, set));
+        }
+        let set = &prepared.as_ref().expect("prepared above").1;
         let mut s = settings.clone();
         s.learn = learn_settings(&base, c);
-        evaluations.push((c.clone(), leave_one_out(&set, &s)?));
+        evaluations.push((c.clone(), leave_one_out(set, &s)?));
     }
     bar.finish_and_clear();
     let grid = search(

@@ -9,7 +9,7 @@ use super::fk::{robot_help, ChainArgs};
 use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{
-    check_reproduction, reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
+    reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
 };
 use crate::skill::Skill;
 use crate::solver::SolverSettings;
@@ -266,15 +266,17 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     let traj = &solution.trajectory;
     let ee = write_trajectory(traj, Some(&robot), a.output.out_path()?)?;
 
-    let mut report = Report::new(a.output.backend, &solver, Some(robot.name()), &solution);
-    report.check_clearance(&problem, &solution, &(DMatrix::identity(n, n) * a.qc))?;
+    let mut report = Report::reproduction(
+        a.output.backend,
+        &solver,
+        &problem,
+        &scenario,
+        &solution,
+        a.qc,
+    )?;
     if a.output.cross_check {
         report.cross_check(a.output.backend, &problem, &initial, &solver, &solution)?;
     }
-    let check = check_reproduction(&problem, &scenario, traj)?;
-    report.start_residual = check.start_residual;
-    report.goal_residual = check.goal_residual;
-    report.warnings.extend(check.warnings);
     report
         .warnings
         .extend(skill.warnings().iter().map(|w| format!("skill: {w}")));

@@ -232,6 +232,33 @@ impl Report {
         }
     }
 
+    /// The report of a reproduction of `scenario`: the solve, the clearance along the field (GP
+    /// interpolation with Qc = qc·I) and the start and goal residuals with their warnings.
+    pub fn reproduction(
+        backend: BackendArg,
+        settings: &SolverSettings,
+        problem: &Problem,
+        scenario: &crate::problem::reproduction::Scenario,
+        solution: &Solution,
+        qc: f64,
+    ) -> anyhow::Result<Self> {
+        let robot = problem
+            .robot()
+            .expect("a reproduction problem always has a robot");
+        let mut report = Self::new(backend, settings, Some(robot.name()), solution);
+        let n = robot.dof();
+        report.check_clearance(problem, solution, &(nalgebra::DMatrix::identity(n, n) * qc))?;
+        let residuals = crate::problem::reproduction::check_reproduction(
+            problem,
+            scenario,
+            &solution.trajectory,
+        )?;
+        report.start_residual = residuals.start_residual;
+        report.goal_residual = residuals.goal_residual;
+        report.warnings.extend(residuals.warnings);
+        Ok(report)
+    }
+
     /// Fills `cross_check` with `solution` (from `backend`) against the other backend's answer.
     pub fn cross_check(
         &mut self,
@@ -319,6 +346,13 @@ impl Report {
         );
         Ok(())
     }
+}
+
+/// Writes `value` as pretty JSON, with a final newline, to `path`.
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, format!("{text}\n"))
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Solves `problem` with `backend`.

@@ -137,11 +137,7 @@ impl EvaluationSettings {
     /// clamp's defaults on `robot`: CLAMP's reproduction and LM settings, ProMP with 30 bases.
     pub fn new(robot: Arc<RobotModel>) -> Self {
         EvaluationSettings {
-            learn: LearnSettings {
-                // Each fold is scored by reproduction, not by likelihood.
-                leave_one_out: false,
-                ..LearnSettings::default()
-            },
+            learn: LearnSettings::default(),
             robot,
             seed: None,
             goal: false,
@@ -216,7 +212,12 @@ fn evaluate_fold(
     let goal: DVector<f64> = held_out.column(last).rows(0, k).into_owned();
 
     // clamp: learn from the others, reproduce by MAP inference from the held-out start.
-    let skill = skill::learn(&training, &settings.learn).map_err(|e| e.to_string())?;
+    // Each fold is scored by reproduction, not by likelihood: no leave-one-out scores inside.
+    let learn = LearnSettings {
+        leave_one_out: false,
+        ..settings.learn.clone()
+    };
+    let skill = skill::learn(&training, &learn).map_err(|e| e.to_string())?;
     let scenario = Scenario {
         start: Start::Position(start.clone()),
         goal: settings.goal.then(|| Goal::Position(goal.clone())),

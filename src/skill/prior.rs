@@ -127,8 +127,15 @@ impl Skill {
     /// The marginal covariance P_i of each state: P_0 = Q₀, P_{i+1} = Φ_i P_i Φ_iᵀ + Q_i (the
     /// diagonal blocks of K).
     pub fn marginal_covariances(&self) -> Vec<DMatrix<f64>> {
+        self.propagate_covariance(self.initial_covariance().clone())
+    }
+
+    /// The covariance of each state when the first one's is `initial`: P_0 = `initial`,
+    /// P_{i+1} = Φ_i P_i Φ_iᵀ + Q_i, symmetrised at every step. With `initial` = 0 it is the
+    /// spread of the states about the prior's prediction from a known first state.
+    pub fn propagate_covariance(&self, initial: DMatrix<f64>) -> Vec<DMatrix<f64>> {
         let mut out = Vec::with_capacity(self.num_states());
-        out.push(self.initial_covariance().clone());
+        out.push(initial);
         for iv in self.intervals() {
             let prev = &out[out.len() - 1];
             let p = &iv.transition * prev * iv.transition.transpose() + &iv.noise;
