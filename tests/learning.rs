@@ -636,7 +636,8 @@ fn too_few_demonstrations_are_regularised_with_a_warning() {
         .demo_scores()
         .iter()
         .all(|s| s.leave_one_out.is_none()));
-    // Full coupling needs 2k + 2 = 8 demonstrations; with 6 it warns and stays healthy.
+    // Full coupling needs (2k + 1) + 2k = 13 demonstrations (`regression_shape`); with 6 it warns
+    // and stays healthy.
     let full = skill::learn(
         &set,
         &LearnSettings {
@@ -647,7 +648,7 @@ fn too_few_demonstrations_are_regularised_with_a_warning() {
     .unwrap();
     assert_healthy(&full);
     assert!(
-        full.warnings().iter().any(|w| w.contains("at least 8")),
+        full.warnings().iter().any(|w| w.contains("at least 13")),
         "{:?}",
         full.warnings()
     );

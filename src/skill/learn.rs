@@ -19,8 +19,8 @@ pub enum Coupling {
     /// One regression per axis a on [1, p^a, ṗ^a] (CLAMP's code): Φ_i and Q_i couple each
     /// position only with its own velocity.
     PerAxis,
-    /// One regression on all 2k coordinates (the paper's eq. 12–13). Needs more than 2k + 1
-    /// demonstrations for an identifiable noise covariance.
+    /// One regression on all 2k coordinates (the paper's eq. 12–13). Needs at least 4k + 1
+    /// demonstrations for an identifiable noise covariance (see [`regression_shape`]).
     Full,
 }
 
@@ -43,9 +43,10 @@ pub struct LearnSettings {
     /// Added to the diagonal of Q₀ and of every Q_i (CLAMP: 1e-12).
     pub jitter: f64,
     /// Degenerate-covariance floor, relative. A covariance is degenerate when the data cannot
-    /// determine it: too few demonstrations (Q_i: no more demonstrations of positive weight than
-    /// regression parameters per output, 3 per axis or 2k + 1 full; Q₀: fewer than 2k + 1
-    /// demonstrations), or demonstrations that agree exactly (a residual variance of zero). Then
+    /// determine it: too few demonstrations (Q_i: fewer demonstrations of positive weight than
+    /// regression parameters plus outputs, 3 + 2 per axis or (2k + 1) + 2k full, see
+    /// [`regression_shape`]; Q₀: fewer than 2k + 1 demonstrations), or demonstrations that agree
+    /// exactly (a residual variance of zero). Then
     /// `variance_floor` × var_c is added to its diagonal, var_c being the variance of coordinate
     /// c over all states of all demonstrations (the extent of the motion), and learning warns.
     /// Covariances the data do determine are left as CLAMP computes them, however small (real
@@ -306,18 +307,17 @@ impl Fit {
     fn warnings(&self, set: &TrainingSet, s: &LearnSettings) -> Vec<String> {
         let n = 2 * set.dims();
         let demos = self.demos;
-        let params = match s.coupling {
-            Coupling::PerAxis => 3,
-            Coupling::Full => n + 1,
-        };
+        let (params, outputs) = regression_shape(s.coupling, n);
         let mut warnings = Vec::new();
-        if demos <= params {
+        if demos < params + outputs {
             warnings.push(format!(
-                "{demos} demonstrations fit the {params} parameters per output of each {} \
-                 regression exactly: the noise covariances Q_i are not identifiable from the data \
-                 and come from the variance floor; give at least {} demonstrations",
+                "{demos} demonstrations leave the residuals of each {} regression ({params} \
+                 parameters per output) {} degree(s) of freedom for {outputs} outputs: the noise \
+                 covariances Q_i are not identifiable from the data and come from the variance \
+                 floor; give at least {} demonstrations",
                 s.coupling.name(),
-                params + 1
+                demos.saturating_sub(params),
+                params + outputs
             ));
         }
         if self.ridge.count > 0 {
@@ -394,6 +394,20 @@ fn coordinate_variances(set: &TrainingSet, used: &[usize]) -> Vec<f64> {
         .collect()
 }
 
+/// (parameters, outputs) of one interval's regression: [1, p^a, ṗ^a] → [p^a, ṗ^a] per axis, or
+/// [1, x] → x coupled, x having `n` = 2k coordinates.
+///
+/// The residuals r_m of a least-squares fit satisfy one normal equation per parameter
+/// (Σ w_m r_m z_mᵀ = 0), so M demonstrations leave them M − parameters degrees of freedom, and
+/// their covariance, outputs × outputs, has rank at most that: it is singular (only the jitter
+/// keeps it invertible, with a condition number near 1e12) unless M ≥ parameters + outputs.
+pub fn regression_shape(coupling: Coupling, n: usize) -> (usize, usize) {
+    match coupling {
+        Coupling::PerAxis => (3, 2),
+        Coupling::Full => (n + 1, n),
+    }
+}
+
 /// Whether a residual covariance is degenerate although enough demonstrations were given: some
 /// coordinate's residual variance is zero to rounding (the demonstrations agree exactly there).
 fn agrees_exactly(v: impl Fn(usize) -> f64, coords: &[usize], variances: &[f64]) -> bool {
@@ -433,10 +447,7 @@ fn fit(
     let weight = |m: usize, i: usize| weights.map_or(1.0, |w| w[(m, i)]);
     let variances = coordinate_variances(set, &used);
     let floors: Vec<f64> = variances.iter().map(|v| v * s.variance_floor).collect();
-    let params = match s.coupling {
-        Coupling::PerAxis => 3,
-        Coupling::Full => n + 1,
-    };
+    let (params, outputs) = regression_shape(s.coupling, n);
     let mut ridge = Tally::default();
     let mut floored = Tally::default();
     let mut intervals = Vec::with_capacity(set.num_intervals());
@@ -500,7 +511,7 @@ fn fit(
                     }
                     q /= norm;
                     let degenerate =
-                        positive <= params || agrees_exactly(|j| q[(j, j)], &idx, &variances);
+                        positive < params + outputs || agrees_exactly(|j| q[(j, j)], &idx, &variances);
                     q[(0, 0)] += s.jitter;
                     q[(1, 1)] += s.jitter;
                     if degenerate && s.variance_floor > 0.0 {
@@ -562,7 +573,7 @@ fn fit(
                 q = (&q + q.transpose()) * 0.5;
                 let all: Vec<usize> = (0..n).collect();
                 let degenerate =
-                    positive <= params || agrees_exactly(|j| q[(j, j)], &all, &variances);
+                    positive < params + outputs || agrees_exactly(|j| q[(j, j)], &all, &variances);
                 add_diagonal(&mut q, |_| s.jitter);
                 if degenerate && s.variance_floor > 0.0 {
                     add_diagonal(&mut q, |j| floors[j]);

@@ -113,3 +113,35 @@ pub fn discs_field(
 fn nearest(distances: impl Iterator<Item = f64>) -> f64 {
     distances.fold(f64::INFINITY, f64::min)
 }
+
+/// The settings of a property test: `default_cases` random cases unless `PROPTEST_CASES` asks for
+/// another number (proptest reads the variable itself, but a fixed count in code would override
+/// it), and failures persisted beside `source_file` (pass `file!()`) as the `proptest!` macro
+/// does, so that a shrunk counterexample is replayed first on the next run.
+pub fn property_config(default_cases: u32, source_file: &'static str) -> proptest::test_runner::Config {
+    let mut config = proptest::test_runner::Config::default();
+    if std::env::var_os("PROPTEST_CASES").is_none() {
+        config.cases = default_cases;
+    }
+    config.source_file = Some(source_file);
+    config
+}
+
+/// Runs `property` on values from `strategy` under [`property_config`], panicking with the
+/// shrunk counterexample on failure (as `proptest!` does). A plain function rather than the
+/// macro so that a test can check afterwards what the cases covered.
+pub fn check_property<S: proptest::strategy::Strategy>(
+    name: &'static str,
+    config: proptest::test_runner::Config,
+    strategy: S,
+    property: impl Fn(S::Value) -> Result<(), proptest::test_runner::TestCaseError>,
+) where
+    S::Value: std::fmt::Debug,
+{
+    let mut config = config;
+    config.test_name = Some(name);
+    let mut runner = proptest::test_runner::TestRunner::new(config);
+    if let Err(e) = runner.run(&strategy, property) {
+        panic!("{name}: {e}\n{runner}");
+    }
+}
