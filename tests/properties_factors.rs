@@ -180,7 +180,10 @@ fn field(case: &Case, robot: &RobotModel) -> Field {
             )
         })
         .collect();
-    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
     for c in centers.iter().flatten() {
         lo = lo.inf(c);
         hi = hi.sup(c);
@@ -372,9 +375,18 @@ impl Coverage {
             self.limit_contacts.get()
         );
         // The steering must not hollow the property out.
-        assert!(straddling * 100 < compared, "{what}: {straddling} of {compared} skipped");
-        assert!(self.obstacle_contacts.get() > 0, "{what}: no obstacle contact");
-        assert!(self.limit_contacts.get() > 0, "{what}: no active limit hinge");
+        assert!(
+            straddling * 100 < compared,
+            "{what}: {straddling} of {compared} skipped"
+        );
+        assert!(
+            self.obstacle_contacts.get() > 0,
+            "{what}: no obstacle contact"
+        );
+        assert!(
+            self.limit_contacts.get() > 0,
+            "{what}: no active limit hinge"
+        );
     }
 }
 
@@ -418,8 +430,10 @@ fn check_jacobians(
                 };
                 let (plus, minus) = (moved(H), moved(-H));
                 let (e_plus, e_minus) = (evaluate(&plus), evaluate(&minus));
-                let (places_plus, places_minus) =
-                    (sphere_places(problem, &plus), sphere_places(problem, &minus));
+                let (places_plus, places_minus) = (
+                    sphere_places(problem, &plus),
+                    sphere_places(problem, &minus),
+                );
                 for (f, model) in models.iter().enumerate() {
                     let Some(v) = model
                         .variables()
@@ -434,13 +448,13 @@ fn check_jacobians(
                     for r in 0..model.dim() {
                         let active = [&base[f], &e_plus[f], &e_minus[f]].map(|e| e.error[r] != 0.0);
                         if hinge(factor) {
-                            let one_piece = match (&base_places[f], &places_plus[f], &places_minus[f])
-                            {
-                                (Some(b), Some(p), Some(m)) => {
-                                    b[r] != Place::OnFace && b[r] == p[r] && b[r] == m[r]
-                                }
-                                _ => true,
-                            };
+                            let one_piece =
+                                match (&base_places[f], &places_plus[f], &places_minus[f]) {
+                                    (Some(b), Some(p), Some(m)) => {
+                                        b[r] != Place::OnFace && b[r] == p[r] && b[r] == m[r]
+                                    }
+                                    _ => true,
+                                };
                             if !one_piece || active[0] != active[1] || active[0] != active[2] {
                                 Coverage::add(&coverage.straddling, 1);
                                 continue;
@@ -476,7 +490,7 @@ fn every_rust_factor_s_jacobian_matches_central_differences_on_random_inputs() {
     let coverage = Coverage::default();
     check_property(
         "every_rust_factor_s_jacobian_matches_central_differences_on_random_inputs",
-        property_config(48, file!()),
+        property_config(64, file!()),
         case(),
         |case| {
             let problem = problem(&case);
@@ -493,7 +507,7 @@ fn every_cpp_factor_s_jacobian_matches_central_differences_on_random_inputs() {
     let coverage = Coverage::default();
     check_property(
         "every_cpp_factor_s_jacobian_matches_central_differences_on_random_inputs",
-        property_config(32, file!()),
+        property_config(48, file!()),
         case(),
         |case| {
             let problem = problem(&case);

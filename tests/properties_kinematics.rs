@@ -79,7 +79,7 @@ fn revolute_joints_are_two_pi_periodic() {
     // itself is exact for |q| ≤ 1e3 up to ulp(1e3) ≈ 1e-13 rad, which moves a centre by ~1e-13 m.
     check_property(
         "revolute_joints_are_two_pi_periodic",
-        property_config(96, file!()),
+        property_config(256, file!()),
         case(),
         |case| {
             let robot = case.robot();
@@ -101,7 +101,12 @@ fn revolute_joints_are_two_pi_periodic() {
                     c1[s],
                     c2[s]
                 );
-                prop_assert!(close(&j1[s], &j2[s], 1e-10), "sphere {s}: {} vs {}", j1[s], j2[s]);
+                prop_assert!(
+                    close(&j1[s], &j2[s], 1e-10),
+                    "sphere {s}: {} vs {}",
+                    j1[s],
+                    j2[s]
+                );
             }
             let w1 = robot.workspace_state(&case.q, &case.qd).unwrap();
             let w2 = robot.workspace_state(&reduced, &case.qd).unwrap();
@@ -120,7 +125,7 @@ fn spheres_on_one_link_keep_their_distances() {
     // distance between their centres in that link's frame, at every configuration.
     check_property(
         "spheres_on_one_link_keep_their_distances",
-        property_config(96, file!()),
+        property_config(256, file!()),
         case(),
         |case| {
             let robot = case.robot();
@@ -157,7 +162,7 @@ fn rust_and_cpp_kinematics_agree_on_random_configurations() {
     const TOL: f64 = 1e-9;
     check_property(
         "rust_and_cpp_kinematics_agree_on_random_configurations",
-        property_config(128, file!()),
+        property_config(256, file!()),
         case(),
         |case| {
             let robot = case.robot();
@@ -208,8 +213,18 @@ fn rust_and_cpp_kinematics_agree_on_random_configurations() {
                 &DMatrix::from_column_slice(cw.state.len(), 1, cw.state.as_slice()),
                 TOL
             ));
-            prop_assert!(close(&rw.d_q, &cw.d_q, TOL), "∂C/∂q: Rust {}, C++ {}", rw.d_q, cw.d_q);
-            prop_assert!(close(&rw.d_qd, &cw.d_qd, TOL), "∂C/∂q̇: Rust {}, C++ {}", rw.d_qd, cw.d_qd);
+            prop_assert!(
+                close(&rw.d_q, &cw.d_q, TOL),
+                "∂C/∂q: Rust {}, C++ {}",
+                rw.d_q,
+                cw.d_q
+            );
+            prop_assert!(
+                close(&rw.d_qd, &cw.d_qd, TOL),
+                "∂C/∂q̇: Rust {}, C++ {}",
+                rw.d_qd,
+                cw.d_qd
+            );
             Ok(())
         },
     );

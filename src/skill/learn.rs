@@ -510,8 +510,8 @@ fn fit(
                         q += r * r.transpose() * weight(m, i);
                     }
                     q /= norm;
-                    let degenerate =
-                        positive < params + outputs || agrees_exactly(|j| q[(j, j)], &idx, &variances);
+                    let degenerate = positive < params + outputs
+                        || agrees_exactly(|j| q[(j, j)], &idx, &variances);
                     q[(0, 0)] += s.jitter;
                     q[(1, 1)] += s.jitter;
                     if degenerate && s.variance_floor > 0.0 {

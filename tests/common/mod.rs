@@ -118,7 +118,10 @@ fn nearest(distances: impl Iterator<Item = f64>) -> f64 {
 /// another number (proptest reads the variable itself, but a fixed count in code would override
 /// it), and failures persisted beside `source_file` (pass `file!()`) as the `proptest!` macro
 /// does, so that a shrunk counterexample is replayed first on the next run.
-pub fn property_config(default_cases: u32, source_file: &'static str) -> proptest::test_runner::Config {
+pub fn property_config(
+    default_cases: u32,
+    source_file: &'static str,
+) -> proptest::test_runner::Config {
     let mut config = proptest::test_runner::Config::default();
     if std::env::var_os("PROPTEST_CASES").is_none() {
         config.cases = default_cases;
