@@ -254,6 +254,15 @@ fn one_demo_and_mismatched_dimensions_are_rejected_by_prepare() {
     let a = demo("a", vec![0.0, 1.0, 2.0], |t| [t, 2.0 * t]);
     let err = demonstration::prepare(&[a.clone()], &PrepareSettings::default()).unwrap_err();
     assert!(matches!(err, DemonstrationError::TooFewDemos { count: 1 }));
+    let err = demonstration::prepare(
+        &[a.clone(), a.clone(), a.clone()],
+        &PrepareSettings::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(err, DemonstrationError::IdenticalDemos { count: 3, .. }),
+        "{err}"
+    );
     let b = Demonstration::new("b.csv", vec![0.0, 1.0, 2.0], DMatrix::zeros(3, 3), None).unwrap();
     let err = demonstration::prepare(&[a.clone(), b], &PrepareSettings::default())
         .unwrap_err()
@@ -377,7 +386,8 @@ fn spline_velocities_of_a_cubic_are_exact_through_prepare() {
         .map(|j| j as f64 * 0.1 + 0.03 * (j % 3) as f64)
         .collect();
     let a = demo("a", uneven.clone(), cubic);
-    let b = demo("b", uneven, cubic);
+    // A second, shifted recording (identical copies are refused): the first is checked.
+    let b = demo("b", uneven, |t| cubic(t).map(|x| x + 0.1));
     // Resampled onto 40 states over the same span without warping.
     let set = demonstration::prepare(
         &[a, b],

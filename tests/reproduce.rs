@@ -293,6 +293,8 @@ fn the_new_obstacle_pushes_the_reproduction_away() {
         "no-obstacle",
     );
     let scene = scene_path.display().to_string();
+    // σ_obs = 0.02: with the default 0.05 the MAP still grazes the obstacle by 4 mm, which
+    // `reproduce` reports as a collision (exit status 3).
     let (avoiding, report) = reproduce(
         &[
             "--robot",
@@ -301,6 +303,8 @@ fn the_new_obstacle_pushes_the_reproduction_away() {
             NEW_START,
             "--scene",
             &scene,
+            "--cost-sigma",
+            "0.02",
         ],
         "obstacle",
     );
@@ -413,28 +417,27 @@ fn box_closing_on_the_jaco2_avoids_clamp_s_new_obstacle() {
 }
 
 #[test]
-fn a_start_inside_the_obstacle_is_a_warning_in_the_report() {
-    let scene = obstacle_scene();
-    let (_, report) = reproduce(
-        &[
+fn a_start_inside_the_obstacle_is_refused_before_solving() {
+    let out = clamp()
+        .args(["reproduce", "--skill"])
+        .arg(skill())
+        .args([
             "--robot",
             "point3d",
             "--start-pos",
             "0.32,-0.32,0.13",
             "--scene",
-            &scene,
-            "--max-iter",
-            "20",
-        ],
-        "start-inside",
-    );
-    let warnings = report["warnings"].as_array().unwrap();
+        ])
+        .arg(obstacle_scene())
+        .arg("--out")
+        .arg(scratch().join("start-inside.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
-        warnings.iter().any(|w| w
-            .as_str()
-            .unwrap()
-            .contains("the start is inside an obstacle")),
-        "{warnings:?}"
+        stderr.contains("start position = [0.32, -0.32, 0.13]: inside an obstacle"),
+        "{stderr}"
     );
 }
 
@@ -453,6 +456,8 @@ fn plot_draws_the_reproduction_figure() {
                 NEW_START,
                 "--scene",
                 &scene,
+                "--cost-sigma",
+                "0.02",
                 "--plot",
                 &file,
             ],

@@ -62,7 +62,8 @@ void PlanarSDF::validate() const {
     msg << "cell size " << cell_size_ << " is not a positive finite number";
   else if (nx_ < 2 || ny_ < 2)
     msg << "grid " << nx_ << " x " << ny_ << " needs at least 2 nodes per axis";
-  else if (data_.size() != nx_ * ny_)
+  // Compared by division, so a grid whose product would wrap round size_t cannot pass.
+  else if (data_.size() / nx_ != ny_ || data_.size() % nx_ != 0)
     msg << data_.size() << " values for a grid of " << nx_ << " x " << ny_;
   else {
     for (size_t i = 0; i < data_.size(); ++i)

@@ -84,7 +84,9 @@ void SignedDistanceField::validate() const {
     msg << "cell size " << cell_size_ << " is not a positive finite number";
   else if (nx_ < 2 || ny_ < 2 || nz_ < 2)
     msg << "grid " << nx_ << " x " << ny_ << " x " << nz_ << " needs at least 2 nodes per axis";
-  else if (data_.size() != nx_ * ny_ * nz_)
+  // The node count is compared by division, so a grid whose product would wrap round size_t
+  // cannot pass for a small one.
+  else if (data_.size() / nx_ / ny_ != nz_ || data_.size() % (nx_ * ny_) != 0)
     msg << data_.size() << " values for a grid of " << nx_ << " x " << ny_ << " x " << nz_;
   else {
     for (size_t i = 0; i < data_.size(); ++i)
@@ -222,6 +224,14 @@ SignedDistanceField::shared_ptr readSDFvolfile(const std::string& prefix) {
   }
   const size_t nx = static_cast<size_t>(cols), ny = static_cast<size_t>(rows),
                nz = static_cast<size_t>(layers);
+  // The head alone must not make us allocate: 10^8 nodes (800 MB) is clamp's limit for a grid
+  // (the Rust side's SceneSettings::max_nodes), and 2^20 per axis keeps the product in range.
+  if (nx * ny * nz > 100000000) {
+    std::ostringstream msg;
+    msg << head_name << ": grid " << nx << " x " << ny << " x " << nz
+        << " exceeds the limit of 100000000 nodes";
+    throw std::runtime_error(msg.str());
+  }
   const std::string data_name = prefix + ".vol.data";
   std::ifstream in(data_name);
   if (!in) throw std::runtime_error("cannot open " + data_name);

@@ -103,6 +103,8 @@ struct Outcome {
     #[serde(skip_serializing_if = "Option::is_none")]
     error: Option<String>,
     iterations: Option<usize>,
+    /// False when the optimiser stopped at its iteration limit (the run then exits with 4).
+    converged: Option<bool>,
     final_error: Option<f64>,
     solve_ms: Option<f64>,
     start_residual: Option<f64>,
@@ -141,6 +143,11 @@ fn plan_scenarios(job: &BatchJob, file: &Path) -> anyhow::Result<Vec<Planned>> {
         anyhow::bail!("scenarios file {}: `scenarios` is empty", file.display());
     }
     let base = file.parent().unwrap_or(Path::new("."));
+    check_scenarios(job, parsed, base).with_context(|| format!("scenarios file {}", file.display()))
+}
+
+/// Validates every scenario of a parsed batch file (paths in it relative to `base`).
+fn check_scenarios(job: &BatchJob, parsed: BatchFile, base: &Path) -> anyhow::Result<Vec<Planned>> {
     let (n, k) = (job.robot.dof(), job.robot.workspace_dim());
     let joints = format!("robot {}", job.robot.name());
     let workspace = format!("the {k}-D workspace of robot {}", job.robot.name());
@@ -219,24 +226,34 @@ fn load_environments(planned: &[Planned], bar: &ProgressBar) -> anyhow::Result<E
             continue;
         }
         bar.set_message(format!("building the field of {o:?}"));
-        let env = match o {
-            Obstacles::Scene(path) => {
-                let scene = Scene::load(path)?;
-                let field = scene
-                    .field(&SceneSettings::default(), &ProgressBar::hidden())
-                    .with_context(|| format!("building the field of {}", path.display()))?;
-                (Arc::new(field), Some(scene))
-            }
-            Obstacles::Dataset(name) => {
-                let ds = Dataset::from_name(name)?;
-                let map = ds.map();
-                (
-                    Arc::new(map.field(&ProgressBar::hidden())?),
-                    Some(map.scene()),
-                )
-            }
-            Obstacles::Sdf(path) => (Arc::new(load_field(path)?), None),
-        };
+        let env = (|| -> anyhow::Result<_> {
+            Ok(match o {
+                Obstacles::Scene(path) => {
+                    let scene = Scene::load(path)?;
+                    let field = scene
+                        .field(&SceneSettings::default(), &ProgressBar::hidden())
+                        .with_context(|| format!("building the field of {}", path.display()))?;
+                    (Arc::new(field), Some(scene))
+                }
+                Obstacles::Dataset(name) => {
+                    let ds = Dataset::from_name(name)?;
+                    let map = ds.map();
+                    (
+                        Arc::new(map.field(&ProgressBar::hidden())?),
+                        Some(map.scene()),
+                    )
+                }
+                Obstacles::Sdf(path) => (Arc::new(load_field(path)?), None),
+            })
+        })()
+        .with_context(|| {
+            let users: Vec<&str> = planned
+                .iter()
+                .filter(|q| q.obstacles.as_ref() == Some(o))
+                .map(|q| q.name.as_str())
+                .collect();
+            format!("the obstacles of scenario(s) {}", users.join(", "))
+        })?;
         out.insert(o.clone(), env);
     }
     Ok(out)
@@ -304,6 +321,7 @@ fn run_one(
         verdict: check.verdict.into(),
         error: None,
         iterations: Some(solution.iterations),
+        converged: Some(report.converged),
         final_error: Some(solution.final_error),
         solve_ms: Some(solution.solve_ms),
         start_residual: Some(report.start_residual),
@@ -318,7 +336,8 @@ fn run_one(
 }
 
 /// Runs the batch in `file`, writing into `dir`. Prints a table (or with `json`, the summary).
-/// Fails at the end if any scenario could not be solved; the others are still written.
+/// Fails at the end if any scenario could not be solved (exit 1), failed its check (exit 3) or
+/// stopped at the iteration limit (exit 4); every other scenario is still written.
 pub fn run(job: BatchJob, file: &Path, dir: &Path, json: bool) -> anyhow::Result<()> {
     let planned = plan_scenarios(&job, file)?;
     std::fs::create_dir_all(dir)
@@ -342,8 +361,9 @@ pub fn run(job: BatchJob, file: &Path, dir: &Path, json: bool) -> anyhow::Result
             let outcome = run_one(&job, p, &envs, dir).unwrap_or_else(|e| Outcome {
                 name: p.name.clone(),
                 verdict: "error".into(),
-                error: Some(format!("{e:#}")),
+                error: Some(super::error_message(&e)),
                 iterations: None,
+                converged: None,
                 final_error: None,
                 solve_ms: None,
                 start_residual: None,
@@ -362,6 +382,10 @@ pub fn run(job: BatchJob, file: &Path, dir: &Path, json: bool) -> anyhow::Result
 
     let count = |v: &str| outcomes.iter().filter(|o| o.verdict == v).count();
     let (passed, failed, errors) = (count("pass"), count("fail"), count("error"));
+    let not_converged = outcomes
+        .iter()
+        .filter(|o| o.converged == Some(false))
+        .count();
     let summary = serde_json::json!({
         "scenarios_file": file.display().to_string(),
         "backend": job.backend.name(),
@@ -370,6 +394,7 @@ pub fn run(job: BatchJob, file: &Path, dir: &Path, json: bool) -> anyhow::Result
         "passed": passed,
         "failed": failed,
         "errors": errors,
+        "not_converged": not_converged,
         "scenarios": outcomes,
     });
     write_json(&dir.join("summary.json"), &summary)?;
@@ -382,11 +407,17 @@ pub fn run(job: BatchJob, file: &Path, dir: &Path, json: bool) -> anyhow::Result
         );
         let opt = |v: Option<f64>, f: &dyn Fn(f64) -> String| v.map_or("-".to_string(), f);
         for o in &outcomes {
+            // An asterisk: stopped at the iteration limit.
+            let iterations = match (o.iterations, o.converged) {
+                (Some(i), Some(false)) => format!("{i}*"),
+                (Some(i), _) => i.to_string(),
+                (None, _) => "-".into(),
+            };
             println!(
                 "{:<24} {:>7} {:>6} {:>11} {:>10} {:>11} {:>9}",
                 o.name,
                 o.verdict,
-                o.iterations.map_or("-".into(), |i| i.to_string()),
+                iterations,
                 opt(o.final_error, &|v| format!("{v:.4e}")),
                 opt(o.solve_ms, &|v| format!("{v:.1}")),
                 opt(o.closest_distance, &|v| format!("{v:+.4}")),
@@ -415,6 +446,20 @@ pub fn run(job: BatchJob, file: &Path, dir: &Path, json: bool) -> anyhow::Result
             "{errors} of {} scenarios could not be solved (see above)",
             outcomes.len()
         );
+    }
+    if failed > 0 {
+        eprintln!(
+            "clamp: {failed} of {} scenarios failed the pre-execution check (see above)",
+            outcomes.len()
+        );
+        return Err(super::check::CheckFailed.into());
+    }
+    if not_converged > 0 {
+        return Err(super::solve::NotConverged {
+            what: format!("{not_converged} of {} scenarios (marked *)", outcomes.len()),
+            max_iterations: job.solver.max_iterations,
+        }
+        .into());
     }
     Ok(())
 }

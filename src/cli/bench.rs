@@ -140,7 +140,7 @@ fn time_solve(example: &Example, backend: Backend, limits: &Limits) -> Timing {
             iterations: None,
             ms_per_iteration: None,
             final_error: None,
-            error: Some(format!("{e:#}")),
+            error: Some(super::error_message(&e)),
         },
     }
 }

@@ -103,6 +103,8 @@ struct Row {
     scene: &'static str,
     description: &'static str,
     iterations: usize,
+    /// False when the optimiser stopped at its iteration limit (CLAMP's 500).
+    converged: bool,
     final_error: f64,
     solve_ms: f64,
     start_residual: f64,
@@ -236,6 +238,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
             scene: case.name,
             description: case.what,
             iterations: solution.iterations,
+            converged: report.converged,
             final_error: solution.final_error,
             solve_ms: solution.solve_ms,
             start_residual: report.start_residual,
@@ -306,16 +309,16 @@ fn print_table(summary: &Summary, checks: &[(String, CheckReport)], dir: &Path) 
             (Some(s), Some(t)) => format!("{s:.2} ({t:.2})"),
             _ => "-".into(),
         };
+        // An asterisk: stopped at the iteration limit.
+        let iterations = format!("{}{}", r.iterations, if r.converged { "" } else { "*" });
         println!(
             "{:<9} {:>6} {:>11.4e} {:>10.1} {:>11} {:>16} {:>8} {:>9}",
-            r.scene,
-            r.iterations,
-            r.final_error,
-            r.solve_ms,
-            closest,
-            success,
-            r.verdict,
-            r.expected
+            r.scene, iterations, r.final_error, r.solve_ms, closest, success, r.verdict, r.expected
+        );
+    }
+    if summary.scenes.iter().any(|r| !r.converged) {
+        println!(
+            "* stopped at the iteration limit of CLAMP's settings, the error still falling slowly"
         );
     }
     println!();

@@ -27,7 +27,13 @@ use std::process::ExitCode;
     about = "Learn robot skills from demonstrations and plan trajectories by MAP inference on factor graphs",
     long_about = "clamp turns trajectory generation into MAP inference on a factor graph: Gaussian-process \
                   priors over joint-space trajectories plus likelihood factors, optimised by GTSAM's \
-                  Levenberg-Marquardt (CLAMP, CoRL 2017; GPMP2)."
+                  Levenberg-Marquardt (CLAMP, CoRL 2017; GPMP2).",
+    after_help = "Exit status: 0 success; 1 bad input or a failed computation (the message names \
+                  the file, field or value); 2 a usage error; 3 a trajectory that failed `clamp \
+                  check`, or a solution of `reproduce` or `plan` in collision, or a batch with a \
+                  failed check; 4 an optimiser that stopped at its iteration limit (`reproduce`, \
+                  `plan`, a batch). With 3 and 4 the outputs are still written. docs/errors.md \
+                  lists the errors."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -49,7 +55,8 @@ enum Command {
 }
 
 /// Runs the command line; errors are printed with their causes and give exit code 1 (clap's own
-/// usage errors give 2, a trajectory that fails `clamp check` gives 3).
+/// usage errors give 2, a trajectory that fails `clamp check` or a solution in collision gives 3,
+/// an optimiser that stopped at its iteration limit gives 4).
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -68,11 +75,35 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         // The verdict and its reasons are already printed.
         Err(err) if err.is::<check::CheckFailed>() => ExitCode::from(3),
+        // The outputs are written and the warnings printed; the status tells a script.
+        Err(err) if err.is::<solve::InCollision>() => {
+            eprintln!("clamp: {err}; the outputs were written");
+            ExitCode::from(3)
+        }
+        Err(err) if err.is::<solve::NotConverged>() => {
+            eprintln!("clamp: {err}; the outputs were written (see the report's \"converged\")");
+            ExitCode::from(4)
+        }
         Err(err) => {
-            eprintln!("clamp: error: {err:#}");
+            eprintln!("clamp: error: {}", error_message(&err));
             ExitCode::FAILURE
         }
     }
+}
+
+/// An error and its causes on one line, "outer: cause: root cause". Many of our errors already
+/// end with their source's text (a file error says why the file could not be read), so a cause
+/// whose text the line already holds is not repeated.
+pub fn error_message(err: &anyhow::Error) -> String {
+    let mut line = err.to_string();
+    for cause in err.chain().skip(1) {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
 }
 
 /// A spinner with a message on stderr; indicatif draws nothing when stderr is not a terminal.

@@ -15,7 +15,8 @@ use std::sync::Arc;
 /// Tight priors on the start and goal configurations and velocities, and a constant-velocity
 /// Gaussian-process prior (acceleration PSD Qc) on every interval, optimised by GTSAM. Without
 /// obstacles the answer is the minimum-acceleration trajectory (a cubic per joint). Defaults are
-/// GPMP2's TrajOptimizerSetting.
+/// GPMP2's TrajOptimizerSetting. A start or goal configuration in collision is refused before
+/// solving; an optimiser that stops at --max-iter writes its outputs and exits with status 4.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct PlanArgs {
@@ -232,5 +233,6 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         a.output.report.as_deref(),
         a.output.out_path()?,
         a.output.json,
-    )
+    )?;
+    report.outcome("plan", &solver)
 }

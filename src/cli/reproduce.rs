@@ -29,6 +29,10 @@ use std::sync::Arc;
 /// prior-tracking initialisation: damped least-squares IK along the learned mean, shifted to the
 /// new start and (with a goal position) onto the goal.
 ///
+/// A start, goal or via-point inside an obstacle is refused before solving. An optimiser that
+/// stops at --max-iter writes its outputs, says so in the report ("converged": false) and exits
+/// with status 4.
+///
 /// --batch FILE --out-dir DIR solves many scenarios of the skill and robot across all cores
 /// (a progress bar on a terminal), each written as DIR/<name>.csv, .report.json and .check.json
 /// (the pre-execution check of `clamp check`), plus DIR/summary.json. FILE is JSON; paths in it
@@ -305,5 +309,6 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         a.output.report.as_deref(),
         a.output.out_path()?,
         a.output.json,
-    )
+    )?;
+    report.outcome("reproduce", &solver)
 }

@@ -113,9 +113,27 @@ pub fn write_trajectory(
     Ok(ee)
 }
 
+/// The optimiser stopped at its iteration limit: the outputs are written, and `clamp` exits with
+/// status 4 so that a script does not take the result for an optimum.
+#[derive(Debug, thiserror::Error)]
+#[error("{what}: the optimiser did not converge within {max_iterations} iterations")]
+pub struct NotConverged {
+    pub what: String,
+    pub max_iterations: u32,
+}
+
+/// The solution passes through an obstacle: the outputs are written, and `clamp` exits with
+/// status 3, as `clamp check` does for a trajectory that fails it.
+#[derive(Debug, thiserror::Error)]
+#[error("{what}: the trajectory is in collision ({how})")]
+pub struct InCollision {
+    pub what: String,
+    pub how: String,
+}
+
 /// A warning when the optimiser stopped at its iteration limit rather than by its tolerances.
 fn not_converged(settings: &SolverSettings, solution: &Solution) -> Option<String> {
-    (solution.iterations >= settings.max_iterations as usize).then(|| {
+    (!solution.converged(settings)).then(|| {
         format!(
             "the optimiser stopped at its limit of {} iterations before the error settled \
              (relative tolerance {:e}); the result may not be the optimum (raise --max-iter)",
@@ -135,6 +153,9 @@ pub struct Report {
     pub support_states: usize,
     pub delta_t: f64,
     pub iterations: usize,
+    /// False when the optimiser stopped at its iteration limit: the command then exits with
+    /// status 4 after writing its outputs.
+    pub converged: bool,
     pub initial_error: f64,
     pub final_error: f64,
     /// The final error by factor kind.
@@ -217,6 +238,7 @@ impl Report {
             support_states: traj.num_states(),
             delta_t: traj.delta_t,
             iterations: solution.iterations,
+            converged: solution.converged(settings),
             initial_error: solution.initial_error,
             final_error: solution.final_error,
             errors: solution.errors.clone(),
@@ -299,6 +321,24 @@ impl Report {
             self.collision_cost = Some(c.collision_cost);
             self.min_clearance = Some(c.min_clearance);
             self.out_of_grid = Some(c.out_of_grid);
+            if c.min_clearance < 0.0 {
+                self.warnings.push(format!(
+                    "the trajectory is in collision: body sphere {} is {:.4} m inside an obstacle \
+                     at t = {:.3} s (penetration summed over the check: {:.4} m); do not run it \
+                     (a larger --epsilon or a smaller --cost-sigma pushes harder)",
+                    c.min_sphere, -c.min_clearance, c.min_time, c.collision_cost
+                ));
+            }
+            if c.out_of_grid > 0 {
+                let (lo, hi) = (field.origin(), field.upper());
+                self.warnings.push(format!(
+                    "{} of the {} body-sphere queries of the clearance check fell outside the \
+                     field's grid ({lo:?} to {hi:?}): obstacles there are unknown and were \
+                     treated as free space; enlarge the grid if the robot goes there",
+                    c.out_of_grid,
+                    c.checked_states * robot.spheres().len()
+                ));
+            }
             self.clearance = Some(c);
         }
         Ok(())
@@ -344,6 +384,32 @@ impl Report {
             self.start_residual,
             out.display()
         );
+        Ok(())
+    }
+
+    /// After the outputs are written: `Err(InCollision)` when the solution passes through an
+    /// obstacle (exit status 3), else `Err(NotConverged)` when the optimiser stopped at its
+    /// iteration limit (exit status 4).
+    pub fn outcome(&self, what: &str, settings: &SolverSettings) -> anyhow::Result<()> {
+        if let (Some(clearance), Some(c)) = (self.min_clearance, &self.clearance) {
+            if clearance < 0.0 {
+                return Err(InCollision {
+                    what: what.to_string(),
+                    how: format!(
+                        "body sphere {} is {:.4} m inside an obstacle at t = {:.3} s",
+                        c.min_sphere, -clearance, c.min_time
+                    ),
+                }
+                .into());
+            }
+        }
+        if !self.converged {
+            return Err(NotConverged {
+                what: what.to_string(),
+                max_iterations: settings.max_iterations,
+            }
+            .into());
+        }
         Ok(())
     }
 }

@@ -70,6 +70,20 @@ pub fn prepare(
             });
         }
     }
+    // Copies of one recording carry no variation to learn from: they count as one.
+    let same_recording = |a: &Demonstration, b: &Demonstration| {
+        a.times == b.times && a.positions == b.positions && a.velocities == b.velocities
+    };
+    if demos.iter().all(|d| same_recording(d, &demos[0])) {
+        return Err(DemonstrationError::IdenticalDemos {
+            count: demos.len(),
+            names: demos
+                .iter()
+                .map(|d| d.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        });
+    }
     let r = match settings.reference {
         Some(r) if r >= demos.len() => {
             return Err(DemonstrationError::InvalidSetting {

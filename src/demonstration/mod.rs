@@ -53,6 +53,8 @@ pub enum DemonstrationError {
     TooFewSamples { name: String, found: usize },
     #[error("{count} demonstration(s) given; learning needs at least 2 (3 or more for a non-degenerate covariance)")]
     TooFewDemos { count: usize },
+    #[error("the {count} demonstrations ({names}) are identical: copies of one recording count as one, and learning needs at least 2 different ones")]
+    IdenticalDemos { count: usize, names: String },
     #[error("{name} has {found} position dimension(s), but {first} has {expected}")]
     DimensionMismatch {
         name: String,

@@ -29,6 +29,72 @@ pub enum ProblemError {
     },
 }
 
+/// Refuses a configuration the problem pins (a start or goal) when one of the robot's body
+/// spheres is inside an obstacle: the tight prior holds it there, so no trajectory from it can be
+/// free. Sphere queries outside the field's grid count as free, as everywhere else.
+pub fn refuse_configuration_in_collision(
+    what: &'static str,
+    robot: &RobotModel,
+    field: &Field,
+    q: &DVector<f64>,
+) -> Result<(), ProblemError> {
+    let c = crate::clearance::check_configuration(robot, field, q.as_slice()).map_err(|e| {
+        ProblemError::InvalidSetting {
+            field: what,
+            value: format!("{:?}", q.as_slice()),
+            reason: e.to_string(),
+        }
+    })?;
+    if c.min_clearance < 0.0 {
+        let sphere = &robot.spheres()[c.min_sphere];
+        let link = robot
+            .link_names()
+            .get(sphere.link)
+            .cloned()
+            .unwrap_or_else(|| format!("#{}", sphere.link));
+        return Err(ProblemError::InvalidSetting {
+            field: what,
+            value: format!("{:?}", q.as_slice()),
+            reason: format!(
+                "in collision: body sphere {} (link {link}, radius {} m) is {:.4} m inside an \
+                 obstacle; the trajectory is pinned there, so move it out of the obstacle",
+                c.min_sphere, sphere.radius, -c.min_clearance
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// Refuses an end-effector position the problem pins when it lies inside an obstacle (negative
+/// signed distance; positions outside the field's grid count as free).
+pub fn refuse_position_in_obstacle(
+    what: &'static str,
+    field: &Field,
+    p: &DVector<f64>,
+) -> Result<(), ProblemError> {
+    if p.len() != field.dim() {
+        return Ok(()); // the factor's own validation names the dimension mismatch
+    }
+    let probe = field
+        .probe(p.as_slice())
+        .map_err(|e| ProblemError::InvalidSetting {
+            field: what,
+            value: format!("{:?}", p.as_slice()),
+            reason: e.to_string(),
+        })?;
+    if probe.in_range && probe.distance < 0.0 {
+        return Err(ProblemError::InvalidSetting {
+            field: what,
+            value: format!("{:?}", p.as_slice()),
+            reason: format!(
+                "inside an obstacle ({:.4} m deep): the end effector cannot be there",
+                -probe.distance
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Which half of a support state a factor touches: q (GTSAM key 'x') or q̇ (key 'v').
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StateVariable {
@@ -244,6 +310,20 @@ impl Problem {
         cost_sigma: f64,
         qc: &DMatrix<f64>,
     ) -> Result<(), ProblemError> {
+        if !epsilon.is_finite() {
+            return Err(ProblemError::InvalidSetting {
+                field: "epsilon",
+                value: epsilon.to_string(),
+                reason: "the obstacle safety distance must be finite (metres)".into(),
+            });
+        }
+        if !(cost_sigma.is_finite() && cost_sigma > 0.0) {
+            return Err(ProblemError::InvalidSetting {
+                field: "cost_sigma",
+                value: cost_sigma.to_string(),
+                reason: "σ_obs of the obstacle factors must be finite and > 0".into(),
+            });
+        }
         for state in states {
             self.add(Factor::ObstacleSdf(ObstacleSdf {
                 state,

@@ -202,6 +202,8 @@ pub fn robot_planning_problem(
     let Some(field) = field else {
         return Ok(problem);
     };
+    super::refuse_configuration_in_collision("start configuration", &robot, &field, &start.conf)?;
+    super::refuse_configuration_in_collision("goal configuration", &robot, &field, &goal.conf)?;
     problem.set_field(field)?;
     let qc = settings
         .qc

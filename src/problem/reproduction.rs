@@ -206,6 +206,7 @@ pub fn reproduction_problem(
     }
     // Obstacles on states 1..=N (the start is given), optionally between them too.
     if let Some(field) = field {
+        refuse_endpoints_in_obstacles(problem.robot().expect("for_robot"), &field, scenario)?;
         problem.set_field(field)?;
         let (inter, epsilon, cost_sigma) = (
             settings.obs_check_inter,
@@ -215,6 +216,34 @@ pub fn reproduction_problem(
         problem.add_obstacle_factors(1..=n, inter, epsilon, cost_sigma, &qc)?;
     }
     Ok(problem)
+}
+
+/// A start, goal or via-point inside an obstacle makes a reproduction impossible: the tight
+/// likelihoods hold the trajectory there. (A start configuration found by IK from a start
+/// position is checked after solving, in [`check_reproduction`].)
+fn refuse_endpoints_in_obstacles(
+    robot: &RobotModel,
+    field: &crate::scene::field::Field,
+    scenario: &Scenario,
+) -> Result<(), ProblemError> {
+    use super::{refuse_configuration_in_collision, refuse_position_in_obstacle};
+    match &scenario.start {
+        Start::Configuration(q) => {
+            refuse_configuration_in_collision("start configuration", robot, field, q)?
+        }
+        Start::Position(p) => refuse_position_in_obstacle("start position", field, p)?,
+    }
+    match &scenario.goal {
+        Some(Goal::Configuration(q)) => {
+            refuse_configuration_in_collision("goal configuration", robot, field, q)?
+        }
+        Some(Goal::Position(p)) => refuse_position_in_obstacle("goal position", field, p)?,
+        None => {}
+    }
+    for via in &scenario.via {
+        refuse_position_in_obstacle("via-point", field, &via.position)?;
+    }
+    Ok(())
 }
 
 /// How close a reproduction must come to its requested start and goal before it is reported as

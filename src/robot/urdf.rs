@@ -373,12 +373,13 @@ fn cover_geometry(
             )
         }
         urdf_rs::Geometry::Mesh { filename, scale } => {
-            let file = resolve_mesh(filename, mesh_dir).ok_or_else(|| {
+            let file = resolve_mesh(filename, mesh_dir).map_err(|tried| {
+                let tried: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
                 err(
                     source,
                     format!(
-                        "link {link:?}: mesh {filename:?} not found near {}",
-                        mesh_dir.display()
+                        "link {link:?}: mesh {filename:?} not found (looked for {})",
+                        tried.join(", ")
                     ),
                 )
             })?;
@@ -397,7 +398,8 @@ fn cover_geometry(
     })
 }
 
-fn resolve_mesh(filename: &str, dir: &Path) -> Option<PathBuf> {
+/// The mesh file a URDF names, or the paths tried.
+fn resolve_mesh(filename: &str, dir: &Path) -> Result<PathBuf, Vec<PathBuf>> {
     let candidates: Vec<PathBuf> = if let Some(rest) = filename.strip_prefix("package://") {
         let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
         vec![
@@ -410,7 +412,10 @@ fn resolve_mesh(filename: &str, dir: &Path) -> Option<PathBuf> {
     } else {
         vec![dir.join(filename)]
     };
-    candidates.into_iter().find(|p| p.is_file())
+    match candidates.iter().find(|p| p.is_file()) {
+        Some(p) => Ok(p.clone()),
+        None => Err(candidates),
+    }
 }
 
 /// Vertex bounds of a triangle soup.

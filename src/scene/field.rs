@@ -877,6 +877,13 @@ impl Field {
             Field::Spatial(f) => f.origin().as_slice().to_vec(),
         }
     }
+    /// The grid's last node (the far corner of its bounds).
+    pub fn upper(&self) -> Vec<f64> {
+        match self {
+            Field::Planar(f) => f.upper().as_slice().to_vec(),
+            Field::Spatial(f) => f.upper().as_slice().to_vec(),
+        }
+    }
     pub fn cell_size(&self) -> f64 {
         match self {
             Field::Planar(f) => f.cell_size(),

@@ -260,7 +260,16 @@ pub fn save_npy(field: &Field, path: &Path) -> Result<(), SceneError> {
 
 fn read_npy_sidecar(path: &Path) -> Result<(Vec<f64>, f64), SceneError> {
     let side = sidecar(path);
-    let text = std::fs::read_to_string(&side).map_err(|e| SceneError::io(&side, e))?;
+    let text = std::fs::read_to_string(&side).map_err(|e| {
+        SceneError::file(
+            path,
+            format!(
+                "an NPY field needs its sidecar {} with \"origin\" and \"cell_size\" (as \
+                 `clamp sdf --out x.npy` writes it): {e}",
+                side.display()
+            ),
+        )
+    })?;
     #[derive(serde::Deserialize)]
     struct Meta {
         origin: Vec<f64>,
@@ -404,6 +413,14 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
     let text = std::fs::read_to_string(&data_path).map_err(|e| SceneError::io(&data_path, e))?;
     let [nx, ny, nz] = dims;
     let total = nx * ny * nz;
+    // The head alone must not make us allocate gigabytes: the same limit as a scene's grid.
+    let limit = super::scene::SceneSettings::default().max_nodes;
+    if total > limit {
+        return Err(SceneError::file(
+            &head_path,
+            format!("a grid of {nx} x {ny} x {nz} nodes exceeds the limit of {limit} nodes"),
+        ));
+    }
     let mut data = vec![0.0; total];
     let mut values = text.split_whitespace();
     for x in 0..nx {

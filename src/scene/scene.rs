@@ -382,7 +382,7 @@ impl Scene {
                 None => vec![1.0; 3],
             };
             let path: PathBuf = base.join(&m.path);
-            let soup = load_mesh_file(&path)?;
+            let soup = load_mesh_file(&path).map_err(|e| ck.err(at("path"), e.to_string()))?;
             let mesh = MeshObstacle::new(&soup, v3(&xyz), rpy, v3(&scale))
                 .map_err(|e| ck.err(at("path"), format!("{}: {e}", path.display())))?;
             obstacles.push(Obstacle::Mesh(mesh));

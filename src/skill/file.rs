@@ -135,23 +135,29 @@ pub fn from_json(text: &str) -> Result<Skill, SkillError> {
             format!("not JSON: line {}, column {}: {e}", e.line(), e.column()),
         )
     })?;
-    match value.get("format").and_then(|v| v.as_str()) {
-        Some(FORMAT) => {}
-        other => {
-            return Err(invalid(
-                "format",
-                format!("is {other:?}; a skill file has \"format\": \"{FORMAT}\""),
-            ))
-        }
+    // What a field holds, for messages: its JSON text, or "missing".
+    let shown = |key: &str| {
+        value
+            .get(key)
+            .map_or("missing".to_string(), |v| format!("is {v}"))
+    };
+    if value.get("format").and_then(|v| v.as_str()) != Some(FORMAT) {
+        return Err(invalid(
+            "format",
+            format!(
+                "{}; a skill file has \"format\": \"{FORMAT}\"",
+                shown("format")
+            ),
+        ));
     }
-    match value.get("version").and_then(|v| v.as_u64()) {
-        Some(v) if v == u64::from(VERSION) => {}
-        other => {
-            return Err(invalid(
-                "version",
-                format!("is {other:?}; this clamp reads skill files of version {VERSION}"),
-            ))
-        }
+    if value.get("version").and_then(|v| v.as_u64()) != Some(u64::from(VERSION)) {
+        return Err(invalid(
+            "version",
+            format!(
+                "{}; this clamp reads skill files of version {VERSION}",
+                shown("version")
+            ),
+        ));
     }
     let f: SkillFile =
         serde_json::from_value(value).map_err(|e| invalid("(schema)", e.to_string()))?;
@@ -159,6 +165,15 @@ pub fn from_json(text: &str) -> Result<Skill, SkillError> {
         return Err(invalid(
             "dims",
             format!("is {}; expected 1 to 1000", f.dims),
+        ));
+    }
+    if !(f.delta_t.is_finite() && f.delta_t > 0.0) {
+        return Err(invalid(
+            "delta_t",
+            format!(
+                "is {}; the support-state period must be finite and > 0",
+                f.delta_t
+            ),
         ));
     }
     let n = 2 * f.dims;

@@ -70,6 +70,27 @@ pub fn solve(
         )),
         Backend::Rust => rust::solve(problem, initial, settings),
     }
+    .and_then(finite)
+}
+
+/// A solution with a non-finite error or state is not an answer: it says the problem is broken
+/// (a NaN from a factor, an overflow), never that the robot may move.
+fn finite(solution: Solution) -> Result<Solution, SolverError> {
+    let traj = &solution.trajectory;
+    let bad_state = (0..traj.num_states()).find(|&i| {
+        !(traj.positions[i].iter().all(|v| v.is_finite())
+            && traj.velocities[i].iter().all(|v| v.is_finite()))
+    });
+    if !solution.final_error.is_finite() || bad_state.is_some() {
+        return Err(SolverError::NonFinite(match bad_state {
+            Some(i) => format!(
+                "state {i} of the solution is not finite (final error {})",
+                solution.final_error
+            ),
+            None => format!("the final error is {}", solution.final_error),
+        }));
+    }
+    Ok(solution)
 }
 
 /// Optimiser settings with GTSAM's meaning; `Default` is GTSAM's `LevenbergMarquardtParams`.
@@ -185,6 +206,15 @@ pub struct Solution {
     pub solve_ms: f64,
 }
 
+impl Solution {
+    /// Whether the optimiser stopped by its own test (the error settled, or no step could lower
+    /// it) rather than at `max_iterations`. An optimiser that reaches the limit on the very
+    /// iteration its tolerance is met counts as stopped at the limit.
+    pub fn converged(&self, settings: &SolverSettings) -> bool {
+        self.iterations < settings.max_iterations as usize
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum SolverError {
     #[error("solver setting {field} = {value}: {reason}")]
@@ -199,6 +229,8 @@ pub enum SolverError {
     Gtsam(String),
     #[error("{0}")]
     Unavailable(String),
+    #[error("the optimiser diverged: {0}")]
+    NonFinite(String),
     /// The undamped normal equations (Gauss–Newton, dogleg) could not be factored, where GTSAM
     /// throws `IndeterminantLinearSystemException`.
     #[error("indeterminant linear system: {0}")]
