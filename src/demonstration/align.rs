@@ -104,6 +104,17 @@ pub fn prepare(
             reason: "need at least 2 support states".into(),
         });
     }
+    // A skill becomes a reproduction problem with as many support states.
+    if num_states > crate::problem::MAX_SUPPORT_STATES {
+        return Err(DemonstrationError::InvalidSetting {
+            setting: "states",
+            value: num_states.to_string(),
+            reason: format!(
+                "at most {} support states (the largest problem clamp solves)",
+                crate::problem::MAX_SUPPORT_STATES
+            ),
+        });
+    }
     let duration = reference.duration();
     let delta_t = duration / (num_states - 1) as f64;
     let grid: Vec<f64> = (0..num_states).map(|i| i as f64 * delta_t).collect();

@@ -230,6 +230,14 @@ pub struct Problem {
     factors: Vec<Factor>,
 }
 
+/// The most support states a problem (and so a skill) may have. GPMP2's problems have tens,
+/// CLAMP's hundreds; a million states of a 7-dof arm would take gigabytes, and a typo such as
+/// `--steps 1000000000` must be an error, not an attempt to allocate terabytes.
+pub const MAX_SUPPORT_STATES: usize = 100_000;
+
+/// The most GP-interpolated obstacle checks per interval (GPMP2's examples use up to 10).
+pub const MAX_CHECKS_PER_INTERVAL: usize = 1_000;
+
 impl Problem {
     /// An empty problem over `num_intervals` + 1 support states of a `dof`-dimensional robot.
     pub fn new(dof: usize, num_intervals: usize, delta_t: f64) -> Result<Self, ProblemError> {
@@ -241,6 +249,13 @@ impl Problem {
                 "num_intervals",
                 num_intervals,
                 "must be at least 1",
+            ));
+        }
+        if num_intervals >= MAX_SUPPORT_STATES {
+            return Err(invalid(
+                "num_intervals",
+                num_intervals,
+                &format!("clamp solves at most {MAX_SUPPORT_STATES} support states"),
             ));
         }
         if !(delta_t > 0.0 && delta_t.is_finite()) {
@@ -310,6 +325,13 @@ impl Problem {
         cost_sigma: f64,
         qc: &DMatrix<f64>,
     ) -> Result<(), ProblemError> {
+        if inter > MAX_CHECKS_PER_INTERVAL {
+            return Err(ProblemError::InvalidSetting {
+                field: "obs_check_inter",
+                value: inter.to_string(),
+                reason: format!("at most {MAX_CHECKS_PER_INTERVAL} checks per interval"),
+            });
+        }
         if !epsilon.is_finite() {
             return Err(ProblemError::InvalidSetting {
                 field: "epsilon",
