@@ -204,8 +204,18 @@ pub fn urdf_from_str(
         if !(axis.norm() > 1e-12) {
             return Err(err(source, format!("joint {:?} has a zero axis", j.name)));
         }
-        let limited = !matches!(j.joint_type, urdf_rs::JointType::Continuous)
-            && j.limit.lower < j.limit.upper;
+        let continuous = matches!(j.joint_type, urdf_rs::JointType::Continuous);
+        if !continuous && j.limit.lower > j.limit.upper {
+            return Err(err(
+                source,
+                format!(
+                    "joint {:?}: limit lower {} > upper {}",
+                    j.name, j.limit.lower, j.limit.upper
+                ),
+            ));
+        }
+        // lower = upper (both 0 when <limit> leaves them out) means no position limits.
+        let limited = !continuous && j.limit.lower < j.limit.upper;
         lower.push(if limited {
             j.limit.lower
         } else {
