@@ -137,9 +137,8 @@ fn a_gtsam_reproduction_is_the_same_on_any_number_of_threads() {
     reproductions_agree("gtsam");
 }
 
-#[test]
-fn a_batch_gives_the_same_files_on_one_thread_as_on_two() {
-    let dir = scratch("batch");
+fn batches_agree(backend: &str) {
+    let dir = scratch(&format!("batch-{backend}"));
     let scenarios = dir.join("scenarios.json");
     std::fs::write(
         &scenarios,
@@ -166,7 +165,7 @@ fn a_batch_gives_the_same_files_on_one_thread_as_on_two() {
                 "--robot",
                 "point3d",
                 "--backend",
-                "rust",
+                backend,
                 "--batch",
                 scenarios.to_str().unwrap(),
                 "--out-dir",
@@ -196,4 +195,15 @@ fn a_batch_gives_the_same_files_on_one_thread_as_on_two() {
         "the summaries differ beyond their timings"
     );
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_rust_batch_gives_the_same_files_on_one_thread_as_on_two() {
+    batches_agree("rust");
+}
+
+#[cfg(feature = "gtsam")]
+#[test]
+fn a_gtsam_batch_gives_the_same_files_on_one_thread_as_on_two() {
+    batches_agree("gtsam");
 }
