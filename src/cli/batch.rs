@@ -78,7 +78,7 @@ struct ScenarioFile {
 
 /// Where a scenario's obstacles come from; also the key fields are shared by.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
-enum Obstacles {
+pub enum Obstacles {
     Scene(PathBuf),
     Dataset(String),
     Sdf(PathBuf),
@@ -132,20 +132,40 @@ fn vector(
     Ok(Some(DVector::from_column_slice(v)))
 }
 
-fn plan_scenarios(job: &BatchJob, file: &Path) -> anyhow::Result<Vec<Planned>> {
-    let text = std::fs::read_to_string(file)
-        .with_context(|| format!("cannot read the scenarios file {}", file.display()))?;
-    let parsed: BatchFile = serde_json::from_str(&text)
+/// One scenario of a batch file, checked against the robot: what [`parse_scenarios`] returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BatchScenario {
+    /// Names the output files: letters, digits, '-', '_' and '.' only, unique in the file.
+    pub name: String,
+    pub scenario: Scenario,
+    pub seed: Option<DVector<f64>>,
+    /// Paths already resolved against the batch file's folder.
+    pub obstacles: Option<Obstacles>,
+    /// Overrides of the command line's ε and cost σ for this scenario.
+    pub epsilon: Option<f64>,
+    pub cost_sigma: Option<f64>,
+}
+
+/// Parses and checks batch-file text for a robot of `dof` joints and a `workspace_dim`-D
+/// workspace; `file` names it in errors and anchors the scene and field paths. Reads no file.
+pub fn parse_scenarios(
+    text: &str,
+    file: &Path,
+    dof: usize,
+    workspace_dim: usize,
+    robot_name: &str,
+) -> anyhow::Result<Vec<BatchScenario>> {
+    let parsed: BatchFile = serde_json::from_str(text)
         .with_context(|| format!("scenarios file {}", file.display()))?;
     if parsed.scenarios.is_empty() {
         anyhow::bail!("scenarios file {}: `scenarios` is empty", file.display());
     }
     let base = file.parent().unwrap_or(Path::new("."));
-    let (n, k) = (job.robot.dof(), job.robot.workspace_dim());
-    let joints = format!("robot {}", job.robot.name());
-    let workspace = format!("the {k}-D workspace of robot {}", job.robot.name());
+    let (n, k) = (dof, workspace_dim);
+    let joints = format!("robot {robot_name}");
+    let workspace = format!("the {k}-D workspace of robot {robot_name}");
     let mut names = std::collections::BTreeSet::new();
-    let mut planned = Vec::with_capacity(parsed.scenarios.len());
+    let mut out = Vec::with_capacity(parsed.scenarios.len());
     for s in parsed.scenarios {
         let name = s.name.clone();
         let valid = !name.is_empty()
@@ -193,19 +213,43 @@ fn plan_scenarios(job: &BatchJob, file: &Path) -> anyhow::Result<Vec<Planned>> {
             (None, None, Some(p)) => Some(Obstacles::Sdf(base.join(p))),
             _ => anyhow::bail!("scenario {name:?}: give at most one of scene, dataset and sdf"),
         };
-        planned.push(Planned {
+        out.push(BatchScenario {
             seed: vector(&name, "seed_conf", &s.seed_conf, n, &joints)?,
             scenario: Scenario { start, goal, via },
             obstacles,
+            epsilon: s.epsilon,
+            cost_sigma: s.cost_sigma,
+            name,
+        });
+    }
+    Ok(out)
+}
+
+fn plan_scenarios(job: &BatchJob, file: &Path) -> anyhow::Result<Vec<Planned>> {
+    let text = std::fs::read_to_string(file)
+        .with_context(|| format!("cannot read the scenarios file {}", file.display()))?;
+    let robot = &job.robot;
+    let parsed = parse_scenarios(
+        &text,
+        file,
+        robot.dof(),
+        robot.workspace_dim(),
+        robot.name(),
+    )?;
+    Ok(parsed
+        .into_iter()
+        .map(|s| Planned {
             settings: ReproductionSettings {
                 epsilon: s.epsilon.unwrap_or(job.settings.epsilon),
                 cost_sigma: s.cost_sigma.unwrap_or(job.settings.cost_sigma),
                 ..job.settings.clone()
             },
-            name,
-        });
-    }
-    Ok(planned)
+            name: s.name,
+            scenario: s.scenario,
+            seed: s.seed,
+            obstacles: s.obstacles,
+        })
+        .collect())
 }
 
 /// The field and, where it is known, the exact scene of every distinct obstacle source.

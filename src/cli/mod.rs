@@ -2,7 +2,7 @@
 //! library's settings structs.
 
 mod args;
-mod batch;
+pub mod batch;
 mod bench;
 mod check;
 mod demo;

@@ -221,6 +221,7 @@ pub fn parse_csv(
     name: &Path,
     settings: &LoadSettings,
 ) -> Result<Demonstration, DemonstrationError> {
+    check_delta_t(settings.delta_t)?;
     read_csv(text.as_bytes(), name, settings)
 }
 
@@ -427,7 +428,17 @@ fn load_json(
     settings: &LoadSettings,
 ) -> Result<Vec<Demonstration>, DemonstrationError> {
     let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
-    let file: JsonFile = serde_json::from_str(&text).map_err(|e| {
+    parse_json(&text, path, settings)
+}
+
+/// Parses demonstrations in the JSON format held in memory; `path` stands for the file in errors.
+pub fn parse_json(
+    text: &str,
+    path: &Path,
+    settings: &LoadSettings,
+) -> Result<Vec<Demonstration>, DemonstrationError> {
+    check_delta_t(settings.delta_t)?;
+    let file: JsonFile = serde_json::from_str(text).map_err(|e| {
         format_error(
             path,
             format!("line {}, column {}: {e}", e.line(), e.column()),
@@ -563,7 +574,17 @@ fn load_npy(
     settings: &LoadSettings,
 ) -> Result<Vec<Demonstration>, DemonstrationError> {
     let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
-    let (size, fortran, shape, offset) = npy_header(path, &bytes)?;
+    parse_npy(&bytes, path, settings)
+}
+
+/// Parses an NPY array of demonstrations held in memory; `path` stands for the file in errors.
+pub fn parse_npy(
+    bytes: &[u8],
+    path: &Path,
+    settings: &LoadSettings,
+) -> Result<Vec<Demonstration>, DemonstrationError> {
+    check_delta_t(settings.delta_t)?;
+    let (size, fortran, shape, offset) = npy_header(path, bytes)?;
     let (m, t, d) = match shape[..] {
         [m, t, d] => (m, t, d),
         [t, d] => (1, t, d),

@@ -131,7 +131,13 @@ pub fn load_robot(spec: &str, urdf_options: &UrdfChainOptions) -> Result<RobotMo
 pub fn load_robot_file(path: &Path) -> Result<RobotModel, RobotError> {
     let text =
         std::fs::read_to_string(path).map_err(|e| file_err(path, format!("cannot read: {e}")))?;
-    let file: RobotFile = serde_json::from_str(&text).map_err(|e| {
+    robot_from_json(&text, path)
+}
+
+/// Parses robot-file JSON held in memory; `path` names it in errors, gives the default name and
+/// anchors a referenced `"urdf"`.
+pub fn robot_from_json(text: &str, path: &Path) -> Result<RobotModel, RobotError> {
+    let file: RobotFile = serde_json::from_str(text).map_err(|e| {
         file_err(
             path,
             format!("line {}, column {}: {e}", e.line(), e.column()),

@@ -261,13 +261,19 @@ pub fn save_npy(field: &Field, path: &Path) -> Result<(), SceneError> {
 fn read_npy_sidecar(path: &Path) -> Result<(Vec<f64>, f64), SceneError> {
     let side = sidecar(path);
     let text = std::fs::read_to_string(&side).map_err(|e| SceneError::io(&side, e))?;
+    parse_npy_sidecar(&text, &side)
+}
+
+/// Parses the `<file>.npy.json` sidecar held in memory: (origin, cell size); `path` names it in
+/// errors.
+pub fn parse_npy_sidecar(text: &str, path: &Path) -> Result<(Vec<f64>, f64), SceneError> {
     #[derive(serde::Deserialize)]
     struct Meta {
         origin: Vec<f64>,
         cell_size: f64,
     }
-    let meta: Meta = serde_json::from_str(&text)
-        .map_err(|e| SceneError::file(&side, format!("not field metadata: {e}")))?;
+    let meta: Meta = serde_json::from_str(text)
+        .map_err(|e| SceneError::file(path, format!("not field metadata: {e}")))?;
     Ok((meta.origin, meta.cell_size))
 }
 
@@ -277,7 +283,8 @@ pub fn load_npy(path: &Path, origin: &[f64], cell_size: f64) -> Result<Field, Sc
     npy_from_bytes(&bytes, path, origin, cell_size)
 }
 
-fn npy_from_bytes(
+/// Parses an NPY field held in memory ([`load_npy`]); `path` is only used in messages.
+pub fn npy_from_bytes(
     bytes: &[u8],
     path: &Path,
     origin: &[f64],
@@ -368,10 +375,22 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
     let head_path = with_suffix(prefix, ".vol.head");
     let data_path = with_suffix(prefix, ".vol.data");
     let head = std::fs::read_to_string(&head_path).map_err(|e| SceneError::io(&head_path, e))?;
+    let data = std::fs::read_to_string(&data_path).map_err(|e| SceneError::io(&data_path, e))?;
+    parse_vol(&head, &head_path, &data, &data_path)
+}
+
+/// Parses GPMP2's `.vol` pair held in memory ([`import_vol`]); the paths are only used in
+/// messages.
+pub fn parse_vol(
+    head: &str,
+    head_path: &Path,
+    text: &str,
+    data_path: &Path,
+) -> Result<SignedDistanceField, SceneError> {
     let words: Vec<&str> = head.split_whitespace().collect();
     if words.len() < 7 {
         return Err(SceneError::file(
-            &head_path,
+            head_path,
             format!(
                 "expected nx ny nz, origin x y z and the cell size (7 numbers), found {}",
                 words.len()
@@ -386,7 +405,7 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
             .filter(|&n| (2..=1 << 20).contains(&n))
             .ok_or_else(|| {
                 SceneError::file(
-                    &head_path,
+                    head_path,
                     format!(
                         "node count {:?} is not a whole number from 2 to 2^20",
                         words[a]
@@ -397,11 +416,10 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
     let num = |i: usize| {
         words[i]
             .parse::<f64>()
-            .map_err(|_| SceneError::file(&head_path, format!("{:?} is not a number", words[i])))
+            .map_err(|_| SceneError::file(head_path, format!("{:?} is not a number", words[i])))
     };
     let origin = Vector3::new(num(3)?, num(4)?, num(5)?);
     let cell = num(6)?;
-    let text = std::fs::read_to_string(&data_path).map_err(|e| SceneError::io(&data_path, e))?;
     let [nx, ny, nz] = dims;
     let total = nx * ny * nz;
     let mut data = vec![0.0; total];
@@ -412,24 +430,24 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
                 let n = (x * ny + y) * nz + z + 1;
                 let word = values.next().ok_or_else(|| {
                     SceneError::file(
-                        &data_path,
+                        data_path,
                         format!("expected {total} values, found {}", n - 1),
                     )
                 })?;
                 data[x + nx * (y + ny * z)] = word.parse::<f64>().map_err(|_| {
-                    SceneError::file(&data_path, format!("value {n} ({word:?}) is not a number"))
+                    SceneError::file(data_path, format!("value {n} ({word:?}) is not a number"))
                 })?;
             }
         }
     }
     if values.next().is_some() {
         return Err(SceneError::file(
-            &data_path,
+            data_path,
             format!("more than the {total} values the head announces"),
         ));
     }
     SignedDistanceField::new(origin, cell, dims, data)
-        .map_err(|e| SceneError::file(&head_path, e.to_string()))
+        .map_err(|e| SceneError::file(head_path, e.to_string()))
 }
 
 /// Writes GPMP2's `<prefix>.vol.head` and `<prefix>.vol.data` (values with 17 significant

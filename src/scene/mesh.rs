@@ -42,14 +42,20 @@ impl std::fmt::Debug for MeshObstacle {
 /// Reads an STL (binary or ASCII, by content) or OBJ (by the `.obj` extension) file.
 pub fn load_mesh_file(path: &Path) -> Result<TriangleSoup, SceneError> {
     let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
+    mesh_from_bytes(&bytes, path)
+}
+
+/// [`load_mesh_file`] on bytes held in memory: OBJ when `path` ends in `.obj`, else STL; the
+/// soup must have a triangle and finite vertices. `path` is only used in messages.
+pub fn mesh_from_bytes(bytes: &[u8], path: &Path) -> Result<TriangleSoup, SceneError> {
     let is_obj = path
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
     let soup = if is_obj {
-        parse_obj(&bytes).map_err(|m| SceneError::file(path, m))?
+        parse_obj(bytes).map_err(|m| SceneError::file(path, m))?
     } else {
-        parse_stl(&bytes).map_err(|m| SceneError::file(path, m))?
+        parse_stl(bytes).map_err(|m| SceneError::file(path, m))?
     };
     if soup.triangles.is_empty() {
         return Err(SceneError::file(path, "the mesh has no triangles"));
