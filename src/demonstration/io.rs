@@ -5,8 +5,7 @@
 //! - a directory: every `*.csv` inside, one demonstration each, sorted by file name;
 //! - `*.json`: `{"dt"?: f, "demos": [{"t"?: [...], "pos": [[...], ...], "vel"?: [[...], ...]}]}`
 //!   (`t` may be left out when `dt` is given, in the file or in [`LoadSettings::delta_t`]);
-//! - `*.npy`: an M × T × D (or T × D, one demonstration) array of little-endian f64 or f32
-//!   positions, sampled every [`LoadSettings::delta_t`];
+//! - `*.npy`: an M × T × D (or T × D, one demonstration) array of f64 or f32 positions, sampled every [`LoadSettings::delta_t`];
 //! - anything else: one CSV file with a header row (see [`LoadSettings`] for the columns).
 
 use super::{Demonstration, DemonstrationError};
@@ -513,62 +512,6 @@ pub fn parse_json(
     Ok(demos)
 }
 
-/// Reads the NPY header: (dtype size in bytes, fortran order, shape, data offset).
-fn npy_header(
-    path: &Path,
-    bytes: &[u8],
-) -> Result<(usize, bool, Vec<usize>, usize), DemonstrationError> {
-    let fail = |reason: &str| format_error(path, format!("not a readable NPY file: {reason}"));
-    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-        return Err(fail("missing the \\x93NUMPY magic"));
-    }
-    let (len, start) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        2 | 3 if bytes.len() >= 12 => (
-            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-            12,
-        ),
-        v => return Err(fail(&format!("format version {v}"))),
-    };
-    let header = bytes
-        .get(start..start + len)
-        .and_then(|h| std::str::from_utf8(h).ok())
-        .ok_or_else(|| fail("truncated header"))?;
-    let field = |key: &str| -> Option<&str> {
-        let at = header.find(&format!("'{key}'"))? + key.len() + 2;
-        let rest = header[at..].trim_start().strip_prefix(':')?.trim_start();
-        Some(rest)
-    };
-    let descr = field("descr").ok_or_else(|| fail("no 'descr'"))?;
-    let size = if descr.starts_with("'<f8'") || descr.starts_with("'|f8'") {
-        8
-    } else if descr.starts_with("'<f4'") {
-        4
-    } else {
-        let d: String = descr.chars().take_while(|c| *c != ',').collect();
-        return Err(format_error(
-            path,
-            format!("dtype {d} is not supported; save little-endian float64 or float32"),
-        ));
-    };
-    let fortran = field("fortran_order")
-        .ok_or_else(|| fail("no 'fortran_order'"))?
-        .starts_with("True");
-    let shape_text = field("shape").ok_or_else(|| fail("no 'shape'"))?;
-    let inner = shape_text
-        .strip_prefix('(')
-        .and_then(|s| s.split(')').next())
-        .ok_or_else(|| fail("bad 'shape'"))?;
-    let shape = inner
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| s.parse::<usize>())
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|_| fail("bad 'shape'"))?;
-    Ok((size, fortran, shape, start + len))
-}
-
 fn load_npy(
     path: &Path,
     settings: &LoadSettings,
@@ -584,7 +527,8 @@ pub fn parse_npy(
     settings: &LoadSettings,
 ) -> Result<Vec<Demonstration>, DemonstrationError> {
     check_delta_t(settings.delta_t)?;
-    let (size, fortran, shape, offset) = npy_header(path, bytes)?;
+    let array = crate::npy::parse(bytes).map_err(|reason| format_error(path, reason))?;
+    let shape = array.shape.clone();
     let (m, t, d) = match shape[..] {
         [m, t, d] => (m, t, d),
         [t, d] => (1, t, d),
@@ -595,36 +539,27 @@ pub fn parse_npy(
             ))
         }
     };
+    // Before anything is sized by the shape: a count of zero on one axis would let the others
+    // claim any size without a byte of data behind them.
+    if m == 0 {
+        return Err(format_error(path, format!("shape {shape:?}: the array holds no demonstrations")));
+    }
+    if t < 2 {
+        return Err(format_error(
+            path,
+            format!("shape {shape:?}: {t} sample(s) per demonstration; a demonstration needs at least 2"),
+        ));
+    }
+    if d == 0 {
+        return Err(format_error(path, format!("shape {shape:?}: no position dimensions")));
+    }
     let dt = settings.delta_t.ok_or_else(|| {
         format_error(
             path,
             "an NPY array has no times: give the sample period with --dt",
         )
     })?;
-    let data = &bytes[offset..];
-    let count = m
-        .checked_mul(t)
-        .and_then(|c| c.checked_mul(d))
-        .filter(|c| c.checked_mul(size).is_some())
-        .ok_or_else(|| format_error(path, format!("shape {shape:?} is too large")))?;
-    if data.len() < count * size {
-        return Err(format_error(
-            path,
-            format!(
-                "{} data bytes, but shape {shape:?} needs {}",
-                data.len(),
-                count * size
-            ),
-        ));
-    }
-    let read = |flat: usize| -> f64 {
-        let b = &data[flat * size..(flat + 1) * size];
-        if size == 8 {
-            f64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]])
-        } else {
-            f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64
-        }
-    };
+    let fortran = array.fortran_order;
     let dims = if shape.len() == 3 {
         vec![m, t, d]
     } else {
@@ -654,7 +589,7 @@ pub fn parse_npy(
                 } else {
                     vec![j, c]
                 };
-                let v = read(flat_index(&idx));
+                let v = array.value(flat_index(&idx));
                 if !v.is_finite() {
                     return Err(DemonstrationError::Value {
                         file: path.to_path_buf(),

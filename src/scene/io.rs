@@ -21,7 +21,8 @@
 //!
 //! **NPY** (`.npy`): the values as an array of shape (nx, ny, nz) (or (nx, ny)) in Fortran order,
 //! so `a[i, j, k]` is node (i, j, k); the origin and cell size go to a sidecar `<file>.npy.json`
-//! (`{"origin": [...], "cell_size": c}`). Loading accepts either order and f64 or f32 values.
+//! (`{"origin": [...], "cell_size": c}`). Loading accepts either order and f64 or f32 values of
+//! either byte order, and at least 2 nodes on every axis.
 //!
 //! **GPMP2's `.vol`**: `<prefix>.vol.head` holds "nx ny nz", "origin x y z" and the cell size as
 //! text; `<prefix>.vol.data` the values as text with x outermost, then y, then z innermost
@@ -291,9 +292,8 @@ pub fn npy_from_bytes(
     cell: f64,
 ) -> Result<Field, SceneError> {
     let fail = |m: String| SceneError::file(path, m);
-    let npy =
-        npyz::NpyFile::new(bytes).map_err(|e| fail(format!("not a readable NPY file: {e}")))?;
-    let shape: Vec<usize> = npy.shape().iter().map(|&n| n as usize).collect();
+    let npy = crate::npy::parse(bytes).map_err(fail)?;
+    let shape = npy.shape.clone();
     if shape.len() != 2 && shape.len() != 3 {
         return Err(fail(format!(
             "an NPY field must have 2 or 3 axes, this one has shape {shape:?}"
@@ -305,27 +305,16 @@ pub fn npy_from_bytes(
             shape.len()
         )));
     }
-    let count = shape.iter().try_fold(1usize, |a, &n| a.checked_mul(n));
-    // Refuse headers that promise more values than the file can hold before allocating.
-    if count.is_none_or(|c| c.saturating_mul(4) > bytes.len()) {
+    // Before the reordering loops run over the axes: with one empty axis the others could be
+    // any size at no cost in data.
+    if let Some(n) = shape.iter().find(|&&n| n < 2) {
         return Err(fail(format!(
-            "shape {shape:?} does not fit in a {}-byte file",
-            bytes.len()
+            "shape {shape:?}: an axis of {n} node(s); a field needs at least 2 nodes on every axis"
         )));
     }
-    let order = npy.order();
-    let descr = npy.dtype().descr();
-    let values: Vec<f64> = if descr.contains("f8") {
-        npy.into_vec::<f64>()
-    } else if descr.contains("f4") {
-        npy.into_vec::<f32>()
-            .map(|v| v.into_iter().map(f64::from).collect())
-    } else {
-        return Err(fail(format!("values of type {descr} are not f64 or f32")));
-    }
-    .map_err(|e| fail(format!("truncated or malformed NPY data: {e}")))?;
+    let values = npy.values();
     // Node (i, j[, k]) is a[i, j[, k]]; bring C-ordered data to x fastest.
-    let data = if order == npyz::Order::Fortran {
+    let data = if npy.fortran_order {
         values
     } else {
         let mut out = vec![0.0; values.len()];
@@ -422,6 +411,18 @@ pub fn parse_vol(
     let cell = num(6)?;
     let [nx, ny, nz] = dims;
     let total = nx * ny * nz;
+    // Every value takes at least one character and a separator: refuse a head that announces more
+    // than the data could hold before allocating for it (2^20 per axis is 2^60 values).
+    if total > text.len() / 2 + 1 {
+        return Err(SceneError::file(
+            data_path,
+            format!(
+                "the head announces {nx} x {ny} x {nz} = {total} values, more than {} bytes of \
+                 data can hold",
+                text.len()
+            ),
+        ));
+    }
     let mut data = vec![0.0; total];
     let mut values = text.split_whitespace();
     for x in 0..nx {
