@@ -139,8 +139,11 @@ mod tests {
             "{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296, 0), }",
             &[],
         );
-        // Zero values: accepted here; the loaders refuse empty axes themselves.
-        assert_eq!(parse(&huge).unwrap().len(), 0);
+        // The product overflows before the empty axis is reached: too large, whatever follows.
+        assert!(parse(&huge).unwrap_err().contains("too large"));
+        // An empty array is well formed here; the loaders refuse empty axes themselves.
+        let empty = file("{'descr': '<f8', 'fortran_order': False, 'shape': (5, 0), }", &[]);
+        assert_eq!(parse(&empty).unwrap().len(), 0);
         let over = file(
             "{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296, 2), }",
             &[],
