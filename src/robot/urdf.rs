@@ -55,8 +55,16 @@ pub fn urdf_from_str(
     mesh_dir: &Path,
     options: &UrdfChainOptions,
 ) -> Result<RobotModel, RobotError> {
-    let urdf = urdf_rs::read_from_string(text)
-        .map_err(|e| err(source, format!("not a valid URDF: {e}")))?;
+    // urdf-rs's XML layer (RustyXML) panics on some malformed namespace uses instead of failing,
+    // e.g. an attribute `:name` under `xmlns="..."` (found by fuzzing, tests/fuzz_regressions/urdf/).
+    // The document is only read here, so nothing is left half-changed when it unwinds.
+    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text)).map_err(|_| {
+        err(
+            source,
+            "not a valid URDF: the XML reader gave up on it (malformed XML namespaces?)",
+        )
+    })?;
+    let urdf = parsed.map_err(|e| err(source, format!("not a valid URDF: {e}")))?;
     let links: BTreeSet<&str> = urdf.links.iter().map(|l| l.name.as_str()).collect();
     if links.is_empty() {
         return Err(err(source, "the URDF has no links"));
