@@ -142,14 +142,20 @@ mod tests {
         // The product overflows before the empty axis is reached: too large, whatever follows.
         assert!(parse(&huge).unwrap_err().contains("too large"));
         // An empty array is well formed here; the loaders refuse empty axes themselves.
-        let empty = file("{'descr': '<f8', 'fortran_order': False, 'shape': (5, 0), }", &[]);
+        let empty = file(
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (5, 0), }",
+            &[],
+        );
         assert_eq!(parse(&empty).unwrap().len(), 0);
         let over = file(
             "{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296, 2), }",
             &[],
         );
         assert!(parse(&over).unwrap_err().contains("too large"));
-        let short = file("{'descr': '<f4', 'fortran_order': True, 'shape': (3,), }", &[0; 8]);
+        let short = file(
+            "{'descr': '<f4', 'fortran_order': True, 'shape': (3,), }",
+            &[0; 8],
+        );
         assert!(parse(&short).unwrap_err().contains("needs 12 data bytes"));
         let big_endian = file(
             "{'descr': '>f8', 'fortran_order': False, 'shape': (1,), }",

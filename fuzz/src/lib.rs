@@ -148,7 +148,8 @@ pub fn scene_json(data: &[u8]) {
         return;
     };
     // Mesh paths resolve under a folder that does not exist, so no file is read.
-    let Ok(scene) = Scene::from_json(text, "fuzz.json", Path::new("/nonexistent-clamp-fuzz")) else {
+    let Ok(scene) = Scene::from_json(text, "fuzz.json", Path::new("/nonexistent-clamp-fuzz"))
+    else {
         return;
     };
     let _ = scene.bounds();
@@ -194,7 +195,11 @@ pub fn field_npy(data: &[u8]) {
         let Ok(field) = npy_from_bytes(data, Path::new("fuzz.npy"), origin, 0.1) else {
             continue;
         };
-        let centre: Vec<f64> = field.dims().iter().map(|&n| 0.05 * (n - 1) as f64).collect();
+        let centre: Vec<f64> = field
+            .dims()
+            .iter()
+            .map(|&n| 0.05 * (n - 1) as f64)
+            .collect();
         let _ = field.probe(&centre);
     }
 }
@@ -210,8 +215,12 @@ pub fn field_vol(data: &[u8]) {
     ) else {
         return;
     };
-    let Ok(sdf) = parse_vol(head, Path::new("fuzz.vol.head"), values, Path::new("fuzz.vol.data"))
-    else {
+    let Ok(sdf) = parse_vol(
+        head,
+        Path::new("fuzz.vol.head"),
+        values,
+        Path::new("fuzz.vol.data"),
+    ) else {
         return;
     };
     let field = Field::Spatial(sdf);

@@ -155,8 +155,8 @@ pub fn parse_scenarios(
     workspace_dim: usize,
     robot_name: &str,
 ) -> anyhow::Result<Vec<BatchScenario>> {
-    let parsed: BatchFile = serde_json::from_str(text)
-        .with_context(|| format!("scenarios file {}", file.display()))?;
+    let parsed: BatchFile =
+        serde_json::from_str(text).with_context(|| format!("scenarios file {}", file.display()))?;
     if parsed.scenarios.is_empty() {
         anyhow::bail!("scenarios file {}: `scenarios` is empty", file.display());
     }

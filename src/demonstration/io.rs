@@ -542,7 +542,10 @@ pub fn parse_npy(
     // Before anything is sized by the shape: a count of zero on one axis would let the others
     // claim any size without a byte of data behind them.
     if m == 0 {
-        return Err(format_error(path, format!("shape {shape:?}: the array holds no demonstrations")));
+        return Err(format_error(
+            path,
+            format!("shape {shape:?}: the array holds no demonstrations"),
+        ));
     }
     if t < 2 {
         return Err(format_error(
@@ -551,7 +554,10 @@ pub fn parse_npy(
         ));
     }
     if d == 0 {
-        return Err(format_error(path, format!("shape {shape:?}: no position dimensions")));
+        return Err(format_error(
+            path,
+            format!("shape {shape:?}: no position dimensions"),
+        ));
     }
     let dt = settings.delta_t.ok_or_else(|| {
         format_error(
