@@ -21,7 +21,8 @@
 //!
 //! **NPY** (`.npy`): the values as an array of shape (nx, ny, nz) (or (nx, ny)) in Fortran order,
 //! so `a[i, j, k]` is node (i, j, k); the origin and cell size go to a sidecar `<file>.npy.json`
-//! (`{"origin": [...], "cell_size": c}`). Loading accepts either order and f64 or f32 values.
+//! (`{"origin": [...], "cell_size": c}`). Loading accepts either order and f64 or f32 values of
+//! either byte order, and at least 2 nodes on every axis.
 //!
 //! **GPMP2's `.vol`**: `<prefix>.vol.head` holds "nx ny nz", "origin x y z" and the cell size as
 //! text; `<prefix>.vol.data` the values as text with x outermost, then y, then z innermost
@@ -270,13 +271,19 @@ fn read_npy_sidecar(path: &Path) -> Result<(Vec<f64>, f64), SceneError> {
             ),
         )
     })?;
+    parse_npy_sidecar(&text, &side)
+}
+
+/// Parses the `<file>.npy.json` sidecar held in memory: (origin, cell size); `path` names it in
+/// errors.
+pub fn parse_npy_sidecar(text: &str, path: &Path) -> Result<(Vec<f64>, f64), SceneError> {
     #[derive(serde::Deserialize)]
     struct Meta {
         origin: Vec<f64>,
         cell_size: f64,
     }
-    let meta: Meta = serde_json::from_str(&text)
-        .map_err(|e| SceneError::file(&side, format!("not field metadata: {e}")))?;
+    let meta: Meta = serde_json::from_str(text)
+        .map_err(|e| SceneError::file(path, format!("not field metadata: {e}")))?;
     Ok((meta.origin, meta.cell_size))
 }
 
@@ -286,16 +293,16 @@ pub fn load_npy(path: &Path, origin: &[f64], cell_size: f64) -> Result<Field, Sc
     npy_from_bytes(&bytes, path, origin, cell_size)
 }
 
-fn npy_from_bytes(
+/// Parses an NPY field held in memory ([`load_npy`]); `path` is only used in messages.
+pub fn npy_from_bytes(
     bytes: &[u8],
     path: &Path,
     origin: &[f64],
     cell: f64,
 ) -> Result<Field, SceneError> {
     let fail = |m: String| SceneError::file(path, m);
-    let npy =
-        npyz::NpyFile::new(bytes).map_err(|e| fail(format!("not a readable NPY file: {e}")))?;
-    let shape: Vec<usize> = npy.shape().iter().map(|&n| n as usize).collect();
+    let npy = crate::npy::parse(bytes).map_err(fail)?;
+    let shape = npy.shape.clone();
     if shape.len() != 2 && shape.len() != 3 {
         return Err(fail(format!(
             "an NPY field must have 2 or 3 axes, this one has shape {shape:?}"
@@ -307,27 +314,16 @@ fn npy_from_bytes(
             shape.len()
         )));
     }
-    let count = shape.iter().try_fold(1usize, |a, &n| a.checked_mul(n));
-    // Refuse headers that promise more values than the file can hold before allocating.
-    if count.is_none_or(|c| c.saturating_mul(4) > bytes.len()) {
+    // Before the reordering loops run over the axes: with one empty axis the others could be
+    // any size at no cost in data.
+    if let Some(n) = shape.iter().find(|&&n| n < 2) {
         return Err(fail(format!(
-            "shape {shape:?} does not fit in a {}-byte file",
-            bytes.len()
+            "shape {shape:?}: an axis of {n} node(s); a field needs at least 2 nodes on every axis"
         )));
     }
-    let order = npy.order();
-    let descr = npy.dtype().descr();
-    let values: Vec<f64> = if descr.contains("f8") {
-        npy.into_vec::<f64>()
-    } else if descr.contains("f4") {
-        npy.into_vec::<f32>()
-            .map(|v| v.into_iter().map(f64::from).collect())
-    } else {
-        return Err(fail(format!("values of type {descr} are not f64 or f32")));
-    }
-    .map_err(|e| fail(format!("truncated or malformed NPY data: {e}")))?;
+    let values = npy.values();
     // Node (i, j[, k]) is a[i, j[, k]]; bring C-ordered data to x fastest.
-    let data = if order == npyz::Order::Fortran {
+    let data = if npy.fortran_order {
         values
     } else {
         let mut out = vec![0.0; values.len()];
@@ -377,10 +373,22 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
     let head_path = with_suffix(prefix, ".vol.head");
     let data_path = with_suffix(prefix, ".vol.data");
     let head = std::fs::read_to_string(&head_path).map_err(|e| SceneError::io(&head_path, e))?;
+    let data = std::fs::read_to_string(&data_path).map_err(|e| SceneError::io(&data_path, e))?;
+    parse_vol(&head, &head_path, &data, &data_path)
+}
+
+/// Parses GPMP2's `.vol` pair held in memory ([`import_vol`]); the paths are only used in
+/// messages.
+pub fn parse_vol(
+    head: &str,
+    head_path: &Path,
+    text: &str,
+    data_path: &Path,
+) -> Result<SignedDistanceField, SceneError> {
     let words: Vec<&str> = head.split_whitespace().collect();
     if words.len() < 7 {
         return Err(SceneError::file(
-            &head_path,
+            head_path,
             format!(
                 "expected nx ny nz, origin x y z and the cell size (7 numbers), found {}",
                 words.len()
@@ -395,7 +403,7 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
             .filter(|&n| (2..=1 << 20).contains(&n))
             .ok_or_else(|| {
                 SceneError::file(
-                    &head_path,
+                    head_path,
                     format!(
                         "node count {:?} is not a whole number from 2 to 2^20",
                         words[a]
@@ -406,19 +414,30 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
     let num = |i: usize| {
         words[i]
             .parse::<f64>()
-            .map_err(|_| SceneError::file(&head_path, format!("{:?} is not a number", words[i])))
+            .map_err(|_| SceneError::file(head_path, format!("{:?} is not a number", words[i])))
     };
     let origin = Vector3::new(num(3)?, num(4)?, num(5)?);
     let cell = num(6)?;
-    let text = std::fs::read_to_string(&data_path).map_err(|e| SceneError::io(&data_path, e))?;
     let [nx, ny, nz] = dims;
     let total = nx * ny * nz;
     // The head alone must not make us allocate gigabytes: the same limit as a scene's grid.
     let limit = super::scene::SceneSettings::default().max_nodes;
     if total > limit {
         return Err(SceneError::file(
-            &head_path,
+            head_path,
             format!("a grid of {nx} x {ny} x {nz} nodes exceeds the limit of {limit} nodes"),
+        ));
+    }
+    // Every value takes at least one character and a separator: refuse a head that announces more
+    // than the data could hold before allocating for it.
+    if total > text.len() / 2 + 1 {
+        return Err(SceneError::file(
+            data_path,
+            format!(
+                "the head announces {nx} x {ny} x {nz} = {total} values, more than {} bytes of \
+                 data can hold",
+                text.len()
+            ),
         ));
     }
     let mut data = vec![0.0; total];
@@ -429,24 +448,24 @@ pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
                 let n = (x * ny + y) * nz + z + 1;
                 let word = values.next().ok_or_else(|| {
                     SceneError::file(
-                        &data_path,
+                        data_path,
                         format!("expected {total} values, found {}", n - 1),
                     )
                 })?;
                 data[x + nx * (y + ny * z)] = word.parse::<f64>().map_err(|_| {
-                    SceneError::file(&data_path, format!("value {n} ({word:?}) is not a number"))
+                    SceneError::file(data_path, format!("value {n} ({word:?}) is not a number"))
                 })?;
             }
         }
     }
     if values.next().is_some() {
         return Err(SceneError::file(
-            &data_path,
+            data_path,
             format!("more than the {total} values the head announces"),
         ));
     }
     SignedDistanceField::new(origin, cell, dims, data)
-        .map_err(|e| SceneError::file(&head_path, e.to_string()))
+        .map_err(|e| SceneError::file(head_path, e.to_string()))
 }
 
 /// Writes GPMP2's `<prefix>.vol.head` and `<prefix>.vol.data` (values with 17 significant
