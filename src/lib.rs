@@ -42,6 +42,7 @@ pub mod evaluation;
 pub mod examples;
 pub mod factors;
 pub mod gp;
+pub mod input_file;
 mod npy;
 pub mod problem;
 pub mod robot;

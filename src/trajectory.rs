@@ -140,7 +140,7 @@ impl Trajectory {
     /// as the end-effector position, are ignored) and one row per support state, equally spaced
     /// in time.
     pub fn load_csv(path: &Path) -> Result<Self, TrajectoryError> {
-        let text = std::fs::read_to_string(path).map_err(|e| TrajectoryError::Read {
+        let text = crate::input_file::read_to_string(path).map_err(|e| TrajectoryError::Read {
             path: path.display().to_string(),
             reason: e.to_string(),
         })?;

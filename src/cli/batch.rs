@@ -240,7 +240,7 @@ fn check_scenarios(
 }
 
 fn plan_scenarios(job: &BatchJob, file: &Path) -> anyhow::Result<Vec<Planned>> {
-    let text = std::fs::read_to_string(file)
+    let text = crate::input_file::read_to_string(file)
         .with_context(|| format!("cannot read the scenarios file {}", file.display()))?;
     let robot = &job.robot;
     let parsed = parse_scenarios(

@@ -210,7 +210,7 @@ fn find_columns(
 
 /// Loads one CSV demonstration: a header row, then one sample per line.
 pub fn load_csv(path: &Path, settings: &LoadSettings) -> Result<Demonstration, DemonstrationError> {
-    let file = std::fs::File::open(path).map_err(|e| io_error(path, e))?;
+    let file = crate::input_file::open(path).map_err(|e| io_error(path, e))?;
     read_csv(std::io::BufReader::new(file), path, settings)
 }
 
@@ -426,7 +426,7 @@ fn load_json(
     path: &Path,
     settings: &LoadSettings,
 ) -> Result<Vec<Demonstration>, DemonstrationError> {
-    let text = std::fs::read_to_string(path).map_err(|e| io_error(path, e))?;
+    let text = crate::input_file::read_to_string(path).map_err(|e| io_error(path, e))?;
     parse_json(&text, path, settings)
 }
 
@@ -516,7 +516,7 @@ fn load_npy(
     path: &Path,
     settings: &LoadSettings,
 ) -> Result<Vec<Demonstration>, DemonstrationError> {
-    let bytes = std::fs::read(path).map_err(|e| io_error(path, e))?;
+    let bytes = crate::input_file::read(path).map_err(|e| io_error(path, e))?;
     parse_npy(&bytes, path, settings)
 }
 

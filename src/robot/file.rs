@@ -129,8 +129,8 @@ pub fn load_robot(spec: &str, urdf_options: &UrdfChainOptions) -> Result<RobotMo
 
 /// Reads a robot file.
 pub fn load_robot_file(path: &Path) -> Result<RobotModel, RobotError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| file_err(path, format!("cannot read: {e}")))?;
+    let text = crate::input_file::read_to_string(path)
+        .map_err(|e| file_err(path, format!("cannot read: {e}")))?;
     robot_from_json(&text, path)
 }
 

@@ -39,7 +39,7 @@ fn err(source: &str, reason: impl Into<String>) -> RobotError {
 
 /// Reads a URDF file.
 pub fn load_urdf(path: &Path, options: &UrdfChainOptions) -> Result<RobotModel, RobotError> {
-    let text = std::fs::read_to_string(path)
+    let text = crate::input_file::read_to_string(path)
         .map_err(|e| err(&path.display().to_string(), format!("cannot read: {e}")))?;
     let dir = path
         .parent()

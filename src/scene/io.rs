@@ -87,7 +87,7 @@ pub fn load_field(path: &Path) -> Result<Field, SceneError> {
     if FieldFormat::for_path(path) == FieldFormat::Vol {
         return import_vol(&vol_prefix(path)).map(Field::Spatial);
     }
-    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
+    let bytes = crate::input_file::read(path).map_err(|e| SceneError::io(path, e))?;
     if bytes.starts_with(MAGIC) {
         read_binary(&bytes, path)
     } else if bytes.starts_with(b"\x93NUMPY") {
@@ -261,7 +261,7 @@ pub fn save_npy(field: &Field, path: &Path) -> Result<(), SceneError> {
 
 fn read_npy_sidecar(path: &Path) -> Result<(Vec<f64>, f64), SceneError> {
     let side = sidecar(path);
-    let text = std::fs::read_to_string(&side).map_err(|e| {
+    let text = crate::input_file::read_to_string(&side).map_err(|e| {
         SceneError::file(
             path,
             format!(
@@ -289,7 +289,7 @@ pub fn parse_npy_sidecar(text: &str, path: &Path) -> Result<(Vec<f64>, f64), Sce
 
 /// Loads an NPY array placed at `origin` with `cell_size` (2 or 3 axes, matching the array).
 pub fn load_npy(path: &Path, origin: &[f64], cell_size: f64) -> Result<Field, SceneError> {
-    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
+    let bytes = crate::input_file::read(path).map_err(|e| SceneError::io(path, e))?;
     npy_from_bytes(&bytes, path, origin, cell_size)
 }
 
@@ -372,8 +372,10 @@ fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
 pub fn import_vol(prefix: &Path) -> Result<SignedDistanceField, SceneError> {
     let head_path = with_suffix(prefix, ".vol.head");
     let data_path = with_suffix(prefix, ".vol.data");
-    let head = std::fs::read_to_string(&head_path).map_err(|e| SceneError::io(&head_path, e))?;
-    let data = std::fs::read_to_string(&data_path).map_err(|e| SceneError::io(&data_path, e))?;
+    let head =
+        crate::input_file::read_to_string(&head_path).map_err(|e| SceneError::io(&head_path, e))?;
+    let data =
+        crate::input_file::read_to_string(&data_path).map_err(|e| SceneError::io(&data_path, e))?;
     parse_vol(&head, &head_path, &data, &data_path)
 }
 

@@ -41,7 +41,7 @@ impl std::fmt::Debug for MeshObstacle {
 
 /// Reads an STL (binary or ASCII, by content) or OBJ (by the `.obj` extension) file.
 pub fn load_mesh_file(path: &Path) -> Result<TriangleSoup, SceneError> {
-    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
+    let bytes = crate::input_file::read(path).map_err(|e| SceneError::io(path, e))?;
     mesh_from_bytes(&bytes, path)
 }
 

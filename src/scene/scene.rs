@@ -251,7 +251,7 @@ fn v2(v: &[f64]) -> Vector2<f64> {
 impl Scene {
     /// Reads and validates a scene file; mesh paths are taken relative to its folder.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
+        let text = crate::input_file::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Scene::from_json(&text, &path.display().to_string(), &base)
     }

@@ -275,7 +275,7 @@ pub fn save(skill: &Skill, path: &Path) -> Result<(), SkillError> {
 
 /// Reads and validates a skill file; errors name the file and the field.
 pub fn load(path: &Path) -> Result<Skill, SkillError> {
-    let text = std::fs::read_to_string(path).map_err(|source| SkillError::Io {
+    let text = crate::input_file::read_to_string(path).map_err(|source| SkillError::Io {
         path: path.to_path_buf(),
         source,
     })?;
