@@ -478,6 +478,46 @@ impl FactorModel {
         Ok(())
     }
 
+    /// For a factor that sees its variables only through the GP-interpolated configuration
+    /// q(τ) = B x (an ObstacleSdfGp), the map B; see [`Self::evaluate_interpolated`].
+    pub fn interpolation(&self) -> Option<&Arc<obstacle::InterpolationBlocks>> {
+        match &self.model {
+            Model::ObstacleSdfGp(f) => Some(f.blocks()),
+            _ => None,
+        }
+    }
+
+    /// For a factor with an [`Self::interpolation`] B: the unwhitened error into `error` and,
+    /// if asked, ∂error/∂q(τ) into `h` (dim × n), so that the Jacobian with respect to
+    /// variable k is H B_k. An error for any other factor.
+    pub fn evaluate_interpolated(
+        &self,
+        x: &[&[f64]],
+        error: &mut DVector<f64>,
+        h: Option<&mut DMatrix<f64>>,
+        scratch: &mut Scratch,
+        memo: &mut Memo,
+    ) -> Result<(), FactorError> {
+        self.check_shapes(x, error, None)?;
+        let Model::ObstacleSdfGp(f) = &self.model else {
+            return Err(FactorError::Values(format!(
+                "{} is not evaluated at an interpolated configuration",
+                self.kind
+            )));
+        };
+        if let Some(h) = &h {
+            if h.shape() != (self.dim, f.dof()) {
+                return Err(FactorError::Values(format!(
+                    "{}: expected a {}x{} Jacobian buffer",
+                    self.kind,
+                    self.dim,
+                    f.dof()
+                )));
+            }
+        }
+        f.evaluate_interpolated([x[0], x[1], x[2], x[3]], error, h, scratch, memo)
+    }
+
     fn check_shapes(
         &self,
         x: &[&[f64]],

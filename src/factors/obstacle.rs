@@ -128,6 +128,92 @@ impl InterpolationBlocks {
             diagonals,
         }
     }
+
+    /// out ← Σ_k B_k x_k: q(τ) from x = [q1, q̇1, q2, q̇2], or its change from a step's.
+    pub fn combine(&self, x: [&[f64]; 4], out: &mut [f64]) {
+        out.fill(0.0);
+        match &self.diagonals {
+            Some(diagonals) => {
+                for (d, v) in diagonals.iter().zip(x) {
+                    for ((o, d), v) in out.iter_mut().zip(d).zip(v) {
+                        *o += d * v;
+                    }
+                }
+            }
+            None => {
+                for (block, v) in self.matrices.iter().zip(x) {
+                    multiply_into(out, block, v, true);
+                }
+            }
+        }
+    }
+
+    /// out += B_kᵀ v.
+    pub fn add_transposed(&self, k: usize, v: &[f64], out: &mut [f64]) {
+        match &self.diagonals {
+            Some(diagonals) => {
+                for ((o, d), v) in out.iter_mut().zip(&diagonals[k]).zip(v) {
+                    *o += d * v;
+                }
+            }
+            None => {
+                let n = v.len();
+                for (o, column) in out
+                    .iter_mut()
+                    .zip(self.matrices[k].as_slice().chunks_exact(n))
+                {
+                    *o += column.iter().zip(v).map(|(b, v)| b * v).sum::<f64>();
+                }
+            }
+        }
+    }
+
+    /// target += B_uᵀ G B_w, for a symmetric n × n `gram` G; `target` is column-major with
+    /// `stride` rows, and the block starts at `offset` (its row, its column). A matrix AᵀA with
+    /// A = H [B_1 … B_4] is made of these blocks with G = HᵀH. `work` is n × n scratch.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_congruence(
+        &self,
+        u: usize,
+        w: usize,
+        gram: &DMatrix<f64>,
+        target: &mut [f64],
+        stride: usize,
+        offset: (usize, usize),
+        work: &mut DMatrix<f64>,
+    ) {
+        let n = gram.nrows();
+        let (r0, c0) = offset;
+        let g = gram.as_slice();
+        match &self.diagonals {
+            Some(diagonals) => {
+                // (B_uᵀ G B_w)[a, b] = d_u[a] G[a, b] d_w[b].
+                let (du, dw) = (&diagonals[u], &diagonals[w]);
+                for (b, &wb) in dw.iter().enumerate() {
+                    let column = &mut target[(c0 + b) * stride + r0..][..n];
+                    for ((t, &ga), &ua) in column.iter_mut().zip(&g[b * n..(b + 1) * n]).zip(du) {
+                        *t += ua * ga * wb;
+                    }
+                }
+            }
+            None => {
+                // work ← G B_w, then column b of the block += B_uᵀ (column b of work).
+                multiply_into(
+                    work.as_mut_slice(),
+                    gram,
+                    self.matrices[w].as_slice(),
+                    false,
+                );
+                let bu = self.matrices[u].as_slice();
+                for (b, wc) in work.as_slice().chunks_exact(n).enumerate() {
+                    let column = &mut target[(c0 + b) * stride + r0..][..n];
+                    for (t, uc) in column.iter_mut().zip(bu.chunks_exact(n)) {
+                        *t += uc.iter().zip(wc).map(|(x, y)| x * y).sum::<f64>();
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂ of GP interpolation at `tau` in an interval of `delta_t` with PSD `qc`;
@@ -172,7 +258,12 @@ impl ObstacleSdfGp {
         self.obstacle.memo()
     }
 
-    /// x = [q1, q̇1, q2, q̇2].
+    /// The interpolation map B = [Λ₁₁ Λ₁₂ Ψ₁₁ Ψ₁₂]: q(τ) = B [q1; q̇1; q2; q̇2].
+    pub fn blocks(&self) -> &Arc<InterpolationBlocks> {
+        &self.blocks
+    }
+
+    /// x = [q1, q̇1, q2, q̇2]; the Jacobians J_k = H B_k with H = ∂e/∂q(τ).
     pub fn evaluate(
         &self,
         x: [&[f64]; 4],
@@ -182,33 +273,77 @@ impl ObstacleSdfGp {
         memo: &mut Memo,
     ) -> Result<(), FactorError> {
         let n = self.dof();
+        let Some(jac) = jacobians else {
+            return self.evaluate_interpolated(x, error, None, scratch, memo);
+        };
         let Scratch {
             kinematics,
             q_tau,
-            obstacle_jacobian,
+            obstacle_jacobian: h,
             ..
         } = scratch;
-        let kin = kinematics.as_mut().ok_or_else(|| {
-            FactorError::Values("scratch was made for a problem without a robot".into())
-        })?;
-        let q = q_tau.as_mut_slice();
-        q.fill(0.0);
-        match &self.blocks.diagonals {
-            Some(diagonals) => {
-                for (d, v) in diagonals.iter().zip(x) {
-                    for ((q, d), v) in q.iter_mut().zip(d).zip(v) {
-                        *q += d * v;
+        self.errors_at(x, error, Some(&mut *h), kinematics, q_tau, memo)?;
+        let h = &*h;
+        // J_k = H B_k, row by row over the spheres in contact only: the other rows of H
+        // are zero, and most spheres are out of contact.
+        for j in jac.iter_mut() {
+            j.as_mut_slice().fill(0.0);
+        }
+        for s in 0..h.nrows() {
+            if h.row(s).iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            match &self.blocks.diagonals {
+                Some(diagonals) => {
+                    for (j, d) in jac.iter_mut().zip(diagonals) {
+                        for (c, d) in d.iter().enumerate() {
+                            j[(s, c)] = h[(s, c)] * d;
+                        }
+                    }
+                }
+                None => {
+                    for (j, block) in jac.iter_mut().zip(&self.blocks.matrices) {
+                        for (c, column) in block.as_slice().chunks_exact(n).enumerate() {
+                            j[(s, c)] = (0..n).map(|i| h[(s, i)] * column[i]).sum();
+                        }
                     }
                 }
             }
-            None => {
-                for (block, v) in self.blocks.matrices.iter().zip(x) {
-                    multiply_into(q, block, v, true);
-                }
-            }
         }
+        Ok(())
+    }
+
+    /// The error at q(τ) and, if asked, H = ∂e/∂q(τ) (#spheres × n) instead of the Jacobians
+    /// with respect to x: a solver can form JᵀJ = Bᵀ(HᵀH)B from an n × n HᵀH rather than from
+    /// 4n-wide rows.
+    pub fn evaluate_interpolated(
+        &self,
+        x: [&[f64]; 4],
+        error: &mut DVector<f64>,
+        h: Option<&mut DMatrix<f64>>,
+        scratch: &mut Scratch,
+        memo: &mut Memo,
+    ) -> Result<(), FactorError> {
+        let Scratch {
+            kinematics, q_tau, ..
+        } = scratch;
+        self.errors_at(x, error, h, kinematics, q_tau, memo)
+    }
+
+    fn errors_at(
+        &self,
+        x: [&[f64]; 4],
+        error: &mut DVector<f64>,
+        h: Option<&mut DMatrix<f64>>,
+        kinematics: &mut Option<KinematicsScratch>,
+        q_tau: &mut DVector<f64>,
+        memo: &mut Memo,
+    ) -> Result<(), FactorError> {
+        let kin = kinematics.as_mut().ok_or_else(|| {
+            FactorError::Values("scratch was made for a problem without a robot".into())
+        })?;
+        self.blocks.combine(x, q_tau.as_mut_slice());
         let o = &self.obstacle;
-        let h = jacobians.is_some().then_some(&mut *obstacle_jacobian);
         sphere_errors(
             &o.robot,
             &o.field,
@@ -218,37 +353,7 @@ impl ObstacleSdfGp {
             h,
             kin,
             &mut memo.anchors,
-        )?;
-        if let Some(jac) = jacobians {
-            // J_k = H B_k, row by row over the spheres in contact only: the other rows of H are
-            // zero, and most spheres are out of contact.
-            let h = &*obstacle_jacobian;
-            for j in jac.iter_mut() {
-                j.as_mut_slice().fill(0.0);
-            }
-            for s in 0..h.nrows() {
-                if h.row(s).iter().all(|v| *v == 0.0) {
-                    continue;
-                }
-                match &self.blocks.diagonals {
-                    Some(diagonals) => {
-                        for (j, d) in jac.iter_mut().zip(diagonals) {
-                            for (c, d) in d.iter().enumerate() {
-                                j[(s, c)] = h[(s, c)] * d;
-                            }
-                        }
-                    }
-                    None => {
-                        for (j, block) in jac.iter_mut().zip(&self.blocks.matrices) {
-                            for (c, column) in block.as_slice().chunks_exact(n).enumerate() {
-                                j[(s, c)] = (0..n).map(|i| h[(s, i)] * column[i]).sum();
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        Ok(())
+        )
     }
 }
 
@@ -332,6 +437,71 @@ fn gradient(field: &Field, c: &Vector3<f64>) -> Vector3<f64> {
         Field::Planar(f) => {
             let g = f.query(&Vector2::new(c.x, c.y)).gradient;
             Vector3::new(g.x, g.y, 0.0)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Diagonal blocks (GPMP2's σ²I) and full ones (a general Qc) take different paths.
+    fn both_kinds() -> [InterpolationBlocks; 2] {
+        let qc = DMatrix::from_row_slice(3, 3, &[2.0, 0.3, 0.1, 0.3, 1.0, -0.2, 0.1, -0.2, 0.5]);
+        [
+            interpolation_blocks(&DMatrix::identity(3, 3), 0.4, 0.1).unwrap(),
+            interpolation_blocks(&qc, 0.4, 0.1).unwrap(),
+        ]
+    }
+
+    #[test]
+    fn interpolation_products_match_dense_matrix_products() {
+        let n = 3;
+        let x: Vec<DVector<f64>> = (0..4)
+            .map(|k| DVector::from_fn(n, |i, _| (k * n + i) as f64 * 0.37 - 1.0))
+            .collect();
+        let h = DMatrix::from_fn(5, n, |i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0);
+        let gram = h.transpose() * &h;
+        for blocks in both_kinds() {
+            let b = &blocks.matrices;
+            let mut q = vec![0.0; n];
+            blocks.combine(
+                [
+                    x[0].as_slice(),
+                    x[1].as_slice(),
+                    x[2].as_slice(),
+                    x[3].as_slice(),
+                ],
+                &mut q,
+            );
+            let expected: DVector<f64> = (0..4).map(|k| &b[k] * &x[k]).sum();
+            assert!((DVector::from_vec(q) - expected).amax() < 1e-12);
+            let mut work = DMatrix::zeros(n, n);
+            for u in 0..4 {
+                let mut g = vec![1.0; n];
+                blocks.add_transposed(u, x[3].as_slice(), &mut g);
+                let expected = b[u].transpose() * &x[3] + DVector::from_element(n, 1.0);
+                assert!((DVector::from_vec(g) - expected).amax() < 1e-12);
+                for w in 0..4 {
+                    // Into the block at (1, 2) of a 5 × 6 target that already holds ones.
+                    let mut target = DMatrix::from_element(5, 6, 1.0);
+                    let stride = target.nrows();
+                    blocks.add_congruence(
+                        u,
+                        w,
+                        &gram,
+                        target.as_mut_slice(),
+                        stride,
+                        (1, 2),
+                        &mut work,
+                    );
+                    let mut expected = DMatrix::from_element(5, 6, 1.0);
+                    let product = b[u].transpose() * &gram * &b[w];
+                    let mut block = expected.view_mut((1, 2), (n, n));
+                    block += &product;
+                    assert!((target - expected).amax() < 1e-12, "u = {u}, w = {w}");
+                }
+            }
         }
     }
 }

@@ -34,11 +34,13 @@
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
+use crate::factors::obstacle::InterpolationBlocks;
 use crate::factors::{add_into, negate_into, FactorModel, Memo, Scratch};
 use crate::problem::{Problem, StateVariable};
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// GTSAM's `LevenbergMarquardtParams::minModelFidelity`.
@@ -90,7 +92,13 @@ pub fn solve(
 #[derive(Clone, Debug)]
 struct Linearized {
     error: DVector<f64>,
+    /// One block A_k per variable; for an interpolated factor, one matrix only, the whitened
+    /// ∂e/∂q(τ) = H, with A_k = H B_k (see `interpolation`).
     jacobians: Vec<DMatrix<f64>>,
+    /// The map B of a factor that sees its variables only through q(τ) = B x (an
+    /// ObstacleSdfGp). AᵀA = Bᵀ(HᵀH)B then costs an n × n HᵀH per active row instead of a
+    /// 4n-wide outer product, and A δ = H (B δ) one n-wide product.
+    interpolation: Option<Arc<InterpolationBlocks>>,
     /// A δ + r for the linear model's error, or W e at a trial point (see `Graph::evaluate`).
     residual: DVector<f64>,
     /// Where each variable starts in the flat vector of values.
@@ -118,6 +126,9 @@ struct Stacked {
     /// Σ |a_ij| over each row i of [A_1 … A_k]: zero exactly when the row is (NaN counts as
     /// non-zero). Sums of magnitudes, unlike flags, vectorise.
     magnitudes: Vec<f64>,
+    /// An interpolated factor's HᵀH, and n × n scratch for Bᵀ(HᵀH)B.
+    gram: DMatrix<f64>,
+    work: DMatrix<f64>,
 }
 
 /// Each factor's error ½‖W e‖² at one point, so that the solution's per-factor errors need no
@@ -184,7 +195,15 @@ impl Graph {
             .iter()
             .map(|f| Linearized {
                 error: DVector::zeros(f.dim()),
-                jacobians: vec![DMatrix::zeros(f.dim(), n); f.variables().len()],
+                jacobians: vec![
+                    DMatrix::zeros(f.dim(), n);
+                    if f.interpolation().is_some() {
+                        1
+                    } else {
+                        f.variables().len()
+                    }
+                ],
+                interpolation: f.interpolation().cloned(),
                 residual: DVector::zeros(f.dim()),
                 offsets: f
                     .variables()
@@ -224,6 +243,8 @@ impl Graph {
                 outer: DMatrix::zeros(cols, cols),
                 projected: DVector::zeros(cols),
                 magnitudes: vec![0.0; rows],
+                gram: DMatrix::zeros(n, n),
+                work: DMatrix::zeros(n, n),
             },
             scratch: Scratch::new(problem),
             order,
@@ -297,13 +318,23 @@ impl Graph {
             model.noise().whiten(&mut buffer.error);
             return Ok(0.5 * buffer.error.norm_squared());
         }
-        model.evaluate_with_memo(
-            values,
-            &mut buffer.error,
-            Some(&mut buffer.jacobians),
-            &mut self.scratch,
-            &mut buffer.memo,
-        )?;
+        if buffer.interpolation.is_some() {
+            model.evaluate_interpolated(
+                values,
+                &mut buffer.error,
+                Some(&mut buffer.jacobians[0]),
+                &mut self.scratch,
+                &mut buffer.memo,
+            )?;
+        } else {
+            model.evaluate_with_memo(
+                values,
+                &mut buffer.error,
+                Some(&mut buffer.jacobians),
+                &mut self.scratch,
+                &mut buffer.memo,
+            )?;
+        }
         model.noise().whiten(&mut buffer.error);
         for j in &mut buffer.jacobians {
             model.noise().whiten_matrix(j);
@@ -373,6 +404,8 @@ impl Graph {
             outer,
             projected,
             magnitudes,
+            gram,
+            work,
         } = &mut self.stacked;
         // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each is a
         // run of contiguous multiply-adds, where AᵀA by dot products would be chains of tiny
@@ -393,6 +426,12 @@ impl Graph {
             .active
             .extend((0..m).filter(|&i| magnitudes[i] != 0.0));
         if buffer.active.is_empty() {
+            return;
+        }
+        if let Some(blocks) = &buffer.interpolation {
+            let row = &mut row.as_mut_slice()[..n];
+            let projected = &mut projected.as_mut_slice()[..n];
+            Self::add_interpolated(buffer, blocks, row, projected, gram, work, system, gradient);
             return;
         }
         if buffer.constant.is_none() {
@@ -544,13 +583,93 @@ impl Graph {
         }
     }
 
+    /// Adds AᵀA and Aᵀr of an interpolated factor, A = H [B_1 … B_4], into H's blocks and g as
+    /// B_uᵀ (HᵀH) B_w and B_uᵀ (Hᵀr), HᵀH summed over H's active rows (`row` holding one at a
+    /// time, `projected` Hᵀr). The blocks go where `add_rows` puts them.
+    #[allow(clippy::too_many_arguments)]
+    fn add_interpolated(
+        buffer: &Linearized,
+        blocks: &InterpolationBlocks,
+        row: &mut [f64],
+        projected: &mut [f64],
+        gram: &mut DMatrix<f64>,
+        work: &mut DMatrix<f64>,
+        system: &mut BlockTridiagonal,
+        gradient: &mut DVector<f64>,
+    ) {
+        let n = row.len();
+        let block = 2 * n;
+        let m = buffer.error.len();
+        let h = buffer.jacobians[0].as_slice();
+        let g = gram.as_mut_slice();
+        g.fill(0.0);
+        projected.fill(0.0);
+        for &i in &buffer.active {
+            for (c, value) in row.iter_mut().enumerate() {
+                *value = h[c * m + i];
+            }
+            // The upper triangle only (rows 0..=j of column j); mirrored below.
+            for (j, &aj) in row.iter().enumerate() {
+                if aj != 0.0 {
+                    for (o, &ak) in g[j * n..j * n + j + 1].iter_mut().zip(row.iter()) {
+                        *o += aj * ak;
+                    }
+                }
+            }
+            let ri = buffer.error[i];
+            for (p, &aj) in projected.iter_mut().zip(row.iter()) {
+                *p += aj * ri;
+            }
+        }
+        for j in 0..n {
+            for k in j + 1..n {
+                g[j * n + k] = g[k * n + j];
+            }
+        }
+        for (va, &oa) in buffer.offsets.iter().enumerate() {
+            blocks.add_transposed(va, projected, &mut gradient.as_mut_slice()[oa..oa + n]);
+            let (sa, ra) = (oa / block, oa % block);
+            for (vc, &oc) in buffer.offsets.iter().enumerate() {
+                if oc < oa {
+                    continue;
+                }
+                let (sc, rc) = (oc / block, oc % block);
+                let target = if sc == sa {
+                    system.diagonal_mut(sa)
+                } else if sc == sa + 1 {
+                    system.upper_mut(sa)
+                } else {
+                    continue;
+                };
+                blocks.add_congruence(va, vc, gram, target.as_mut_slice(), block, (ra, rc), work);
+            }
+        }
+    }
+
     /// The linear model's error ½ Σ ‖A δ + r‖² at step `delta`, from the last linearisation.
     fn linear_error(&mut self, delta: &DVector<f64>) -> f64 {
         let n = self.dof;
         let mut total = 0.0;
+        let delta_tau = &mut self.stacked.row.as_mut_slice()[..n];
         for buffer in &mut self.buffers {
             let residual = buffer.residual.as_mut_slice();
             residual.copy_from_slice(buffer.error.as_slice());
+            if let Some(blocks) = &buffer.interpolation {
+                // A δ = H (B δ): B δ is the step of q(τ).
+                let d = |k: usize| &delta.as_slice()[buffer.offsets[k]..buffer.offsets[k] + n];
+                blocks.combine([d(0), d(1), d(2), d(3)], delta_tau);
+                let m = residual.len();
+                let h = buffer.jacobians[0].as_slice();
+                for &i in &buffer.active {
+                    let mut r = residual[i];
+                    for (c, &dc) in delta_tau.iter().enumerate() {
+                        r += h[c * m + i] * dc;
+                    }
+                    residual[i] = r;
+                }
+                total += 0.5 * buffer.residual.norm_squared();
+                continue;
+            }
             // Row i of A δ, for the rows that are not all zero, in the order of a column-wise
             // product (variable by variable, column by column, skipping zeros of δ), so the
             // sum is the same to the last bit.
