@@ -181,6 +181,13 @@ struct Graph {
     /// that state's frames still cached. Errors are still summed, and the normal equations
     /// accumulated, in factor order.
     order: Vec<usize>,
+    /// `order` in runs of factors with the same first state, as ranges of it; the groups'
+    /// costs at the last evaluated point, the groups by decreasing cost, and which of them
+    /// [`Graph::error_unless_above`] evaluates first.
+    groups: Vec<(usize, usize)>,
+    group_costs: Vec<f64>,
+    by_cost: Vec<usize>,
+    first: Vec<bool>,
     /// The costs of the last [`Graph::error`] and of the last [`Graph::linearize`].
     evaluated: Costs,
     linearized: Costs,
@@ -225,7 +232,15 @@ impl Graph {
             })
             .collect();
         let mut order: Vec<usize> = (0..factors.len()).collect();
-        order.sort_by_key(|&f| factors[f].variables().iter().map(|v| v.state).min());
+        let first_state = |f: usize| factors[f].variables().iter().map(|v| v.state).min();
+        order.sort_by_key(|&f| first_state(f));
+        let mut groups: Vec<(usize, usize)> = Vec::new();
+        for (i, &f) in order.iter().enumerate() {
+            match groups.last_mut() {
+                Some((start, end)) if first_state(order[*start]) == first_state(f) => *end = i + 1,
+                _ => groups.push((i, i + 1)),
+            }
+        }
         let rows = factors.iter().map(|f| f.dim()).max().unwrap_or(0);
         let dim = 2 * n * problem.num_states();
         let cols = n * factors
@@ -248,6 +263,10 @@ impl Graph {
             },
             scratch: Scratch::new(problem),
             order,
+            group_costs: vec![0.0; groups.len()],
+            by_cost: (0..groups.len()).collect(),
+            first: vec![false; groups.len()],
+            groups,
             evaluated: Costs::new(factors_len, dim),
             linearized: Costs::new(factors_len, dim),
         })
@@ -344,13 +363,83 @@ impl Graph {
 
     /// GTSAM's graph error ½ Σ ‖W e‖² at `x`.
     fn error(&mut self, x: &DVector<f64>) -> Result<f64, SolverError> {
+        Ok(self
+            .error_unless_above(x, f64::INFINITY)?
+            .unwrap_or(f64::INFINITY))
+    }
+
+    /// The graph error at `x`, or `None` as soon as the costs evaluated so far add up to more
+    /// than `limit`: every cost is ≥ 0, so the error is above `limit` too, whatever the factors
+    /// not yet evaluated add.
+    ///
+    /// With a finite limit the groups of factors on one first state (runs of `order`) go in
+    /// decreasing order of their costs at the last evaluated point, as far as those costs
+    /// reach the limit, and the other groups follow in `order`: an optimiser's successive trial
+    /// points are close, a rejected one's error is mostly in a few factors (18 of the WAM
+    /// example's 115), and in `order` the sum passes the limit only near the end. A group
+    /// keeps its factors' shared kinematics. The order changes no cost: each factor's
+    /// evaluation depends on its values and its memo only.
+    fn error_unless_above(
+        &mut self,
+        x: &DVector<f64>,
+        limit: f64,
+    ) -> Result<Option<f64>, SolverError> {
         self.evaluated.valid = false;
-        for i in 0..self.order.len() {
-            let f = self.order[i];
-            self.evaluated.costs[f] = self.evaluate(f, x, false)?;
+        let mut first = 0;
+        if limit.is_finite() {
+            let costs = &self.evaluated.costs;
+            let order = &self.order;
+            let group_cost = |g: &(usize, usize)| order[g.0..g.1].iter().map(|&f| costs[f]).sum();
+            for (c, g) in self.group_costs.iter_mut().zip(&self.groups) {
+                *c = group_cost(g);
+            }
+            let group_costs = &self.group_costs;
+            self.by_cost
+                .sort_unstable_by(|&a, &b| group_costs[b].total_cmp(&group_costs[a]));
+            let mut predicted = 0.0;
+            while first < self.by_cost.len() && predicted <= limit {
+                predicted += group_costs[self.by_cost[first]];
+                first += 1;
+            }
+        }
+        self.first.fill(false);
+        let mut partial = 0.0;
+        for k in 0..first {
+            let g = self.by_cost[k];
+            self.first[g] = true;
+            if self.evaluate_group(g, x, limit, &mut partial)? {
+                return Ok(None);
+            }
+        }
+        for g in 0..self.groups.len() {
+            if !self.first[g] && self.evaluate_group(g, x, limit, &mut partial)? {
+                return Ok(None);
+            }
         }
         self.evaluated.set_point(x);
-        Ok(self.evaluated.total())
+        Ok(Some(self.evaluated.total()))
+    }
+
+    /// Evaluates the factors of group `g` at `x` into the costs, adding them to `partial`;
+    /// true as soon as `partial` passes `limit`.
+    fn evaluate_group(
+        &mut self,
+        g: usize,
+        x: &DVector<f64>,
+        limit: f64,
+        partial: &mut f64,
+    ) -> Result<bool, SolverError> {
+        let (start, end) = self.groups[g];
+        for i in start..end {
+            let f = self.order[i];
+            let cost = self.evaluate(f, x, false)?;
+            self.evaluated.costs[f] = cost;
+            *partial += cost;
+            if *partial > limit {
+                return Ok(true);
+            }
+        }
+        Ok(false)
     }
 
     /// Each factor's ½‖W e‖² at `x`.
@@ -797,13 +886,21 @@ fn levenberg_marquardt(
                 let linear_change = old_linear - new_linear;
                 if linear_change >= 0.0 {
                     add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.delta.as_slice());
-                    new_error = graph.error(&ws.trial)?;
-                    let change = error - new_error;
-                    if linear_change > f64::EPSILON * old_linear {
-                        success = change / linear_change > MIN_MODEL_FIDELITY;
-                    }
-                    if change.abs() < settings.relative_error_tol * error {
-                        stop = true;
+                    // A trial error above `limit` means a change below −tolerance × error: a
+                    // negative fidelity (failure) that does not stop the iteration. So once the
+                    // costs evaluated so far pass it, the try has failed, and the rest of the
+                    // graph need not be evaluated (most rejected tries raise the error a lot).
+                    // The margin covers summing in another order than the total's.
+                    let limit = error * (1.0 + settings.relative_error_tol.max(0.0)) * (1.0 + 1e-9);
+                    if let Some(trial_error) = graph.error_unless_above(&ws.trial, limit)? {
+                        new_error = trial_error;
+                        let change = error - new_error;
+                        if linear_change > f64::EPSILON * old_linear {
+                            success = change / linear_change > MIN_MODEL_FIDELITY;
+                        }
+                        if change.abs() < settings.relative_error_tol * error {
+                            stop = true;
+                        }
                     }
                 }
             }
