@@ -34,11 +34,13 @@
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
+use crate::factors::obstacle::InterpolationBlocks;
 use crate::factors::{add_into, negate_into, FactorModel, Memo, Scratch};
 use crate::problem::{Problem, StateVariable};
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
+use std::sync::Arc;
 use std::time::Instant;
 
 /// GTSAM's `LevenbergMarquardtParams::minModelFidelity`.
@@ -90,7 +92,13 @@ pub fn solve(
 #[derive(Clone, Debug)]
 struct Linearized {
     error: DVector<f64>,
+    /// One block A_k per variable; for an interpolated factor, one matrix only, the whitened
+    /// ∂e/∂q(τ) = H, with A_k = H B_k (see `interpolation`).
     jacobians: Vec<DMatrix<f64>>,
+    /// The map B of a factor that sees its variables only through q(τ) = B x (an
+    /// ObstacleSdfGp). AᵀA = Bᵀ(HᵀH)B then costs an n × n HᵀH per active row instead of a
+    /// 4n-wide outer product, and A δ = H (B δ) one n-wide product.
+    interpolation: Option<Arc<InterpolationBlocks>>,
     /// A δ + r for the linear model's error, or W e at a trial point (see `Graph::evaluate`).
     residual: DVector<f64>,
     /// Where each variable starts in the flat vector of values.
@@ -118,6 +126,9 @@ struct Stacked {
     /// Σ |a_ij| over each row i of [A_1 … A_k]: zero exactly when the row is (NaN counts as
     /// non-zero). Sums of magnitudes, unlike flags, vectorise.
     magnitudes: Vec<f64>,
+    /// An interpolated factor's HᵀH, and n × n scratch for Bᵀ(HᵀH)B.
+    gram: DMatrix<f64>,
+    work: DMatrix<f64>,
 }
 
 /// Each factor's error ½‖W e‖² at one point, so that the solution's per-factor errors need no
@@ -170,6 +181,13 @@ struct Graph {
     /// that state's frames still cached. Errors are still summed, and the normal equations
     /// accumulated, in factor order.
     order: Vec<usize>,
+    /// `order` in runs of factors with the same first state, as ranges of it; the groups'
+    /// costs at the last evaluated point, the groups by decreasing cost, and which of them
+    /// [`Graph::error_unless_above`] evaluates first.
+    groups: Vec<(usize, usize)>,
+    group_costs: Vec<f64>,
+    by_cost: Vec<usize>,
+    first: Vec<bool>,
     /// The costs of the last [`Graph::error`] and of the last [`Graph::linearize`].
     evaluated: Costs,
     linearized: Costs,
@@ -184,7 +202,15 @@ impl Graph {
             .iter()
             .map(|f| Linearized {
                 error: DVector::zeros(f.dim()),
-                jacobians: vec![DMatrix::zeros(f.dim(), n); f.variables().len()],
+                jacobians: vec![
+                    DMatrix::zeros(f.dim(), n);
+                    if f.interpolation().is_some() {
+                        1
+                    } else {
+                        f.variables().len()
+                    }
+                ],
+                interpolation: f.interpolation().cloned(),
                 residual: DVector::zeros(f.dim()),
                 offsets: f
                     .variables()
@@ -206,7 +232,15 @@ impl Graph {
             })
             .collect();
         let mut order: Vec<usize> = (0..factors.len()).collect();
-        order.sort_by_key(|&f| factors[f].variables().iter().map(|v| v.state).min());
+        let first_state = |f: usize| factors[f].variables().iter().map(|v| v.state).min();
+        order.sort_by_key(|&f| first_state(f));
+        let mut groups: Vec<(usize, usize)> = Vec::new();
+        for (i, &f) in order.iter().enumerate() {
+            match groups.last_mut() {
+                Some((start, end)) if first_state(order[*start]) == first_state(f) => *end = i + 1,
+                _ => groups.push((i, i + 1)),
+            }
+        }
         let rows = factors.iter().map(|f| f.dim()).max().unwrap_or(0);
         let dim = 2 * n * problem.num_states();
         let cols = n * factors
@@ -224,9 +258,15 @@ impl Graph {
                 outer: DMatrix::zeros(cols, cols),
                 projected: DVector::zeros(cols),
                 magnitudes: vec![0.0; rows],
+                gram: DMatrix::zeros(n, n),
+                work: DMatrix::zeros(n, n),
             },
             scratch: Scratch::new(problem),
             order,
+            group_costs: vec![0.0; groups.len()],
+            by_cost: (0..groups.len()).collect(),
+            first: vec![false; groups.len()],
+            groups,
             evaluated: Costs::new(factors_len, dim),
             linearized: Costs::new(factors_len, dim),
         })
@@ -297,13 +337,23 @@ impl Graph {
             model.noise().whiten(&mut buffer.error);
             return Ok(0.5 * buffer.error.norm_squared());
         }
-        model.evaluate_with_memo(
-            values,
-            &mut buffer.error,
-            Some(&mut buffer.jacobians),
-            &mut self.scratch,
-            &mut buffer.memo,
-        )?;
+        if buffer.interpolation.is_some() {
+            model.evaluate_interpolated(
+                values,
+                &mut buffer.error,
+                Some(&mut buffer.jacobians[0]),
+                &mut self.scratch,
+                &mut buffer.memo,
+            )?;
+        } else {
+            model.evaluate_with_memo(
+                values,
+                &mut buffer.error,
+                Some(&mut buffer.jacobians),
+                &mut self.scratch,
+                &mut buffer.memo,
+            )?;
+        }
         model.noise().whiten(&mut buffer.error);
         for j in &mut buffer.jacobians {
             model.noise().whiten_matrix(j);
@@ -313,13 +363,83 @@ impl Graph {
 
     /// GTSAM's graph error ½ Σ ‖W e‖² at `x`.
     fn error(&mut self, x: &DVector<f64>) -> Result<f64, SolverError> {
+        Ok(self
+            .error_unless_above(x, f64::INFINITY)?
+            .unwrap_or(f64::INFINITY))
+    }
+
+    /// The graph error at `x`, or `None` as soon as the costs evaluated so far add up to more
+    /// than `limit`: every cost is ≥ 0, so the error is above `limit` too, whatever the factors
+    /// not yet evaluated add.
+    ///
+    /// With a finite limit the groups of factors on one first state (runs of `order`) go in
+    /// decreasing order of their costs at the last evaluated point, as far as those costs
+    /// reach the limit, and the other groups follow in `order`: an optimiser's successive trial
+    /// points are close, a rejected one's error is mostly in a few factors (18 of the WAM
+    /// example's 115), and in `order` the sum passes the limit only near the end. A group
+    /// keeps its factors' shared kinematics. The order changes no cost: each factor's
+    /// evaluation depends on its values and its memo only.
+    fn error_unless_above(
+        &mut self,
+        x: &DVector<f64>,
+        limit: f64,
+    ) -> Result<Option<f64>, SolverError> {
         self.evaluated.valid = false;
-        for i in 0..self.order.len() {
-            let f = self.order[i];
-            self.evaluated.costs[f] = self.evaluate(f, x, false)?;
+        let mut first = 0;
+        if limit.is_finite() {
+            let costs = &self.evaluated.costs;
+            let order = &self.order;
+            let group_cost = |g: &(usize, usize)| order[g.0..g.1].iter().map(|&f| costs[f]).sum();
+            for (c, g) in self.group_costs.iter_mut().zip(&self.groups) {
+                *c = group_cost(g);
+            }
+            let group_costs = &self.group_costs;
+            self.by_cost
+                .sort_unstable_by(|&a, &b| group_costs[b].total_cmp(&group_costs[a]));
+            let mut predicted = 0.0;
+            while first < self.by_cost.len() && predicted <= limit {
+                predicted += group_costs[self.by_cost[first]];
+                first += 1;
+            }
+        }
+        self.first.fill(false);
+        let mut partial = 0.0;
+        for k in 0..first {
+            let g = self.by_cost[k];
+            self.first[g] = true;
+            if self.evaluate_group(g, x, limit, &mut partial)? {
+                return Ok(None);
+            }
+        }
+        for g in 0..self.groups.len() {
+            if !self.first[g] && self.evaluate_group(g, x, limit, &mut partial)? {
+                return Ok(None);
+            }
         }
         self.evaluated.set_point(x);
-        Ok(self.evaluated.total())
+        Ok(Some(self.evaluated.total()))
+    }
+
+    /// Evaluates the factors of group `g` at `x` into the costs, adding them to `partial`;
+    /// true as soon as `partial` passes `limit`.
+    fn evaluate_group(
+        &mut self,
+        g: usize,
+        x: &DVector<f64>,
+        limit: f64,
+        partial: &mut f64,
+    ) -> Result<bool, SolverError> {
+        let (start, end) = self.groups[g];
+        for i in start..end {
+            let f = self.order[i];
+            let cost = self.evaluate(f, x, false)?;
+            self.evaluated.costs[f] = cost;
+            *partial += cost;
+            if *partial > limit {
+                return Ok(true);
+            }
+        }
+        Ok(false)
     }
 
     /// Each factor's ½‖W e‖² at `x`.
@@ -373,6 +493,8 @@ impl Graph {
             outer,
             projected,
             magnitudes,
+            gram,
+            work,
         } = &mut self.stacked;
         // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each is a
         // run of contiguous multiply-adds, where AᵀA by dot products would be chains of tiny
@@ -393,6 +515,12 @@ impl Graph {
             .active
             .extend((0..m).filter(|&i| magnitudes[i] != 0.0));
         if buffer.active.is_empty() {
+            return;
+        }
+        if let Some(blocks) = &buffer.interpolation {
+            let row = &mut row.as_mut_slice()[..n];
+            let projected = &mut projected.as_mut_slice()[..n];
+            Self::add_interpolated(buffer, blocks, row, projected, gram, work, system, gradient);
             return;
         }
         if buffer.constant.is_none() {
@@ -544,13 +672,93 @@ impl Graph {
         }
     }
 
+    /// Adds AᵀA and Aᵀr of an interpolated factor, A = H [B_1 … B_4], into H's blocks and g as
+    /// B_uᵀ (HᵀH) B_w and B_uᵀ (Hᵀr), HᵀH summed over H's active rows (`row` holding one at a
+    /// time, `projected` Hᵀr). The blocks go where `add_rows` puts them.
+    #[allow(clippy::too_many_arguments)]
+    fn add_interpolated(
+        buffer: &Linearized,
+        blocks: &InterpolationBlocks,
+        row: &mut [f64],
+        projected: &mut [f64],
+        gram: &mut DMatrix<f64>,
+        work: &mut DMatrix<f64>,
+        system: &mut BlockTridiagonal,
+        gradient: &mut DVector<f64>,
+    ) {
+        let n = row.len();
+        let block = 2 * n;
+        let m = buffer.error.len();
+        let h = buffer.jacobians[0].as_slice();
+        let g = gram.as_mut_slice();
+        g.fill(0.0);
+        projected.fill(0.0);
+        for &i in &buffer.active {
+            for (c, value) in row.iter_mut().enumerate() {
+                *value = h[c * m + i];
+            }
+            // The upper triangle only (rows 0..=j of column j); mirrored below.
+            for (j, &aj) in row.iter().enumerate() {
+                if aj != 0.0 {
+                    for (o, &ak) in g[j * n..j * n + j + 1].iter_mut().zip(row.iter()) {
+                        *o += aj * ak;
+                    }
+                }
+            }
+            let ri = buffer.error[i];
+            for (p, &aj) in projected.iter_mut().zip(row.iter()) {
+                *p += aj * ri;
+            }
+        }
+        for j in 0..n {
+            for k in j + 1..n {
+                g[j * n + k] = g[k * n + j];
+            }
+        }
+        for (va, &oa) in buffer.offsets.iter().enumerate() {
+            blocks.add_transposed(va, projected, &mut gradient.as_mut_slice()[oa..oa + n]);
+            let (sa, ra) = (oa / block, oa % block);
+            for (vc, &oc) in buffer.offsets.iter().enumerate() {
+                if oc < oa {
+                    continue;
+                }
+                let (sc, rc) = (oc / block, oc % block);
+                let target = if sc == sa {
+                    system.diagonal_mut(sa)
+                } else if sc == sa + 1 {
+                    system.upper_mut(sa)
+                } else {
+                    continue;
+                };
+                blocks.add_congruence(va, vc, gram, target.as_mut_slice(), block, (ra, rc), work);
+            }
+        }
+    }
+
     /// The linear model's error ½ Σ ‖A δ + r‖² at step `delta`, from the last linearisation.
     fn linear_error(&mut self, delta: &DVector<f64>) -> f64 {
         let n = self.dof;
         let mut total = 0.0;
+        let delta_tau = &mut self.stacked.row.as_mut_slice()[..n];
         for buffer in &mut self.buffers {
             let residual = buffer.residual.as_mut_slice();
             residual.copy_from_slice(buffer.error.as_slice());
+            if let Some(blocks) = &buffer.interpolation {
+                // A δ = H (B δ): B δ is the step of q(τ).
+                let d = |k: usize| &delta.as_slice()[buffer.offsets[k]..buffer.offsets[k] + n];
+                blocks.combine([d(0), d(1), d(2), d(3)], delta_tau);
+                let m = residual.len();
+                let h = buffer.jacobians[0].as_slice();
+                for &i in &buffer.active {
+                    let mut r = residual[i];
+                    for (c, &dc) in delta_tau.iter().enumerate() {
+                        r += h[c * m + i] * dc;
+                    }
+                    residual[i] = r;
+                }
+                total += 0.5 * buffer.residual.norm_squared();
+                continue;
+            }
             // Row i of A δ, for the rows that are not all zero, in the order of a column-wise
             // product (variable by variable, column by column, skipping zeros of δ), so the
             // sum is the same to the last bit.
@@ -678,13 +886,21 @@ fn levenberg_marquardt(
                 let linear_change = old_linear - new_linear;
                 if linear_change >= 0.0 {
                     add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.delta.as_slice());
-                    new_error = graph.error(&ws.trial)?;
-                    let change = error - new_error;
-                    if linear_change > f64::EPSILON * old_linear {
-                        success = change / linear_change > MIN_MODEL_FIDELITY;
-                    }
-                    if change.abs() < settings.relative_error_tol * error {
-                        stop = true;
+                    // A trial error above `limit` means a change below −tolerance × error: a
+                    // negative fidelity (failure) that does not stop the iteration. So once the
+                    // costs evaluated so far pass it, the try has failed, and the rest of the
+                    // graph need not be evaluated (most rejected tries raise the error a lot).
+                    // The margin covers summing in another order than the total's.
+                    let limit = error * (1.0 + settings.relative_error_tol.max(0.0)) * (1.0 + 1e-9);
+                    if let Some(trial_error) = graph.error_unless_above(&ws.trial, limit)? {
+                        new_error = trial_error;
+                        let change = error - new_error;
+                        if linear_change > f64::EPSILON * old_linear {
+                            success = change / linear_change > MIN_MODEL_FIDELITY;
+                        }
+                        if change.abs() < settings.relative_error_tol * error {
+                            stop = true;
+                        }
                     }
                 }
             }
