@@ -433,9 +433,9 @@ fn bound_near(field: &Field, anchor: &Anchor, c: &Vector3<f64>) -> f64 {
 /// ∇d(c) as a 3-vector (a planar field's has no z component).
 fn gradient(field: &Field, c: &Vector3<f64>) -> Vector3<f64> {
     match field {
-        Field::Spatial(f) => f.query(c).gradient,
+        Field::Spatial(f) => f.query_gradient(c),
         Field::Planar(f) => {
-            let g = f.query(&Vector2::new(c.x, c.y)).gradient;
+            let g = f.query_gradient(&Vector2::new(c.x, c.y));
             Vector3::new(g.x, g.y, 0.0)
         }
     }

@@ -448,17 +448,34 @@ impl SignedDistanceField {
     /// Value, gradient and whether `p` was inside; never fails (see the module docs for points
     /// outside). Counts the out-of-range queries.
     pub fn query(&self, p: &Vector3<f64>) -> SdfQuery<3> {
-        let ((r, c, z), [cx, cy, cz]) = self.clamped_index(p);
-        let g = self.index_gradient(r, c, z);
+        let ((r, c, z), clamped) = self.clamped_index(p);
         SdfQuery {
             distance: self.interpolate(r, c, z),
-            gradient: Vector3::new(
-                if cx { 0.0 } else { g[1] / self.cell_size },
-                if cy { 0.0 } else { g[0] / self.cell_size },
-                if cz { 0.0 } else { g[2] / self.cell_size },
-            ),
-            in_range: !(cx || cy || cz),
+            gradient: self.clamped_gradient((r, c, z), clamped),
+            in_range: !clamped.contains(&true),
         }
+    }
+
+    /// The gradient of [`query`](Self::query) alone, for callers that already know the
+    /// distance (the obstacle factors, from their hinge).
+    pub fn query_gradient(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        let (index, clamped) = self.clamped_index(p);
+        self.clamped_gradient(index, clamped)
+    }
+
+    /// ∇d at fractional index (r, c, z), 0 along the axes that were clamped.
+    #[inline]
+    fn clamped_gradient(
+        &self,
+        (r, c, z): (f64, f64, f64),
+        [cx, cy, cz]: [bool; 3],
+    ) -> Vector3<f64> {
+        let g = self.index_gradient(r, c, z);
+        Vector3::new(
+            if cx { 0.0 } else { g[1] / self.cell_size },
+            if cy { 0.0 } else { g[0] / self.cell_size },
+            if cz { 0.0 } else { g[2] / self.cell_size },
+        )
     }
 
     /// The distance and `in_range` of [`query`](Self::query) without the gradient, for callers
@@ -735,16 +752,27 @@ impl PlanarSdf {
 
     /// As [`SignedDistanceField::query`], in 2D.
     pub fn query(&self, p: &Vector2<f64>) -> SdfQuery<2> {
-        let ((r, c), [cx, cy]) = self.clamped_index(p);
-        let g = self.index_gradient(r, c);
+        let ((r, c), clamped) = self.clamped_index(p);
         SdfQuery {
             distance: self.interpolate(r, c),
-            gradient: Vector2::new(
-                if cx { 0.0 } else { g[1] / self.cell_size },
-                if cy { 0.0 } else { g[0] / self.cell_size },
-            ),
-            in_range: !(cx || cy),
+            gradient: self.clamped_gradient((r, c), clamped),
+            in_range: !clamped.contains(&true),
         }
+    }
+
+    /// As [`SignedDistanceField::query_gradient`], in 2D.
+    pub fn query_gradient(&self, p: &Vector2<f64>) -> Vector2<f64> {
+        let (index, clamped) = self.clamped_index(p);
+        self.clamped_gradient(index, clamped)
+    }
+
+    #[inline]
+    fn clamped_gradient(&self, (r, c): (f64, f64), [cx, cy]: [bool; 2]) -> Vector2<f64> {
+        let g = self.index_gradient(r, c);
+        Vector2::new(
+            if cx { 0.0 } else { g[1] / self.cell_size },
+            if cy { 0.0 } else { g[0] / self.cell_size },
+        )
     }
 
     /// As [`SignedDistanceField::query_distance`], in 2D.
