@@ -232,6 +232,9 @@ enum Model {
 #[derive(Clone, Debug, Default)]
 pub struct Memo {
     anchors: Vec<obstacle::Anchor>,
+    /// A configuration at which every sphere was out of contact, inside the field and clear
+    /// of the hinge (d > ε_s), if the last evaluation found one.
+    clear: obstacle::ClearAt,
 }
 
 /// A factor ready to evaluate.

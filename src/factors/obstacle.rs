@@ -52,6 +52,10 @@ impl ObstacleSdf {
     pub fn memo(&self) -> Memo {
         Memo {
             anchors: vec![Anchor::NONE; self.dim()],
+            clear: ClearAt {
+                q: vec![0.0; self.dof()],
+                valid: false,
+            },
         }
     }
 
@@ -72,7 +76,7 @@ impl ObstacleSdf {
             error,
             jacobians.map(|h| &mut h[0]),
             kin,
-            &mut memo.anchors,
+            memo,
         )
     }
 }
@@ -352,13 +356,23 @@ impl ObstacleSdfGp {
             error,
             h,
             kin,
-            &mut memo.anchors,
+            memo,
         )
     }
 }
 
+/// A configuration where an obstacle factor's last evaluation found every sphere inside the
+/// field with d > ε_s: evaluated there again (a linearisation at the trial point just accepted),
+/// its errors and Jacobian are zero without kinematics or field. Recognised by its exact bits.
+#[derive(Clone, Debug, Default)]
+pub(super) struct ClearAt {
+    q: Vec<f64>,
+    valid: bool,
+}
+
 /// The hinge error of every sphere at `q` into `error` and, if asked, ∂e/∂q into `jacobian`;
-/// `anchors` holds one anchor per sphere, or none (then every sphere is queried).
+/// `memo` holds one anchor per sphere and a [`ClearAt`], or nothing (then every sphere is
+/// queried).
 #[allow(clippy::too_many_arguments)]
 fn sphere_errors(
     robot: &RobotModel,
@@ -368,13 +382,26 @@ fn sphere_errors(
     error: &mut DVector<f64>,
     mut jacobian: Option<&mut DMatrix<f64>>,
     kin: &mut KinematicsScratch,
-    anchors: &mut [Anchor],
+    memo: &mut Memo,
 ) -> Result<(), FactorError> {
-    let frames = kin.frames_at(robot, q)?;
+    let Memo { anchors, clear } = memo;
+    let remember = anchors.len() == robot.spheres().len() && clear.q.len() == q.len();
     if let Some(h) = jacobian.as_deref_mut() {
         h.as_mut_slice().fill(0.0);
     }
-    let remember = anchors.len() == robot.spheres().len();
+    if remember
+        && clear.valid
+        && clear
+            .q
+            .iter()
+            .zip(q)
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    {
+        error.as_mut_slice().fill(0.0);
+        return Ok(());
+    }
+    let frames = kin.frames_at(robot, q)?;
+    let mut all_clear = true;
     for (s, sphere) in robot.spheres().iter().enumerate() {
         let center = robot.sphere_center(frames, s);
         let safety = epsilon + sphere.radius;
@@ -389,6 +416,9 @@ fn sphere_errors(
                 lower_bound: found.lower_bound,
             };
         }
+        if !found.in_range {
+            all_clear = false;
+        }
         let distance = match found.distance {
             Some(d) if found.in_range && d <= safety => d,
             _ => {
@@ -396,6 +426,7 @@ fn sphere_errors(
                 continue;
             }
         };
+        all_clear = false;
         error[s] = safety - distance;
         // The gradient only where the sphere is in contact: most are not.
         if let Some(h) = jacobian.as_deref_mut() {
@@ -404,6 +435,10 @@ fn sphere_errors(
                 h[(s, i)] = -g.dot(&column);
             }
         }
+    }
+    if remember {
+        clear.q.copy_from_slice(q);
+        clear.valid = all_clear;
     }
     Ok(())
 }
