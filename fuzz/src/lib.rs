@@ -234,26 +234,20 @@ pub fn field_vol(data: &[u8]) {
     let _ = field.probe(&centre);
 }
 
-/// Mesh files (stl). A mesh that loads is placed as an obstacle and asked for the distance at
-/// its centre and far outside.
+/// Mesh files (stl).
 pub fn mesh_stl(data: &[u8]) {
-    let Ok(soup) = mesh_from_bytes(data, Path::new("fuzz.stl")) else {
-        return;
-    };
-    let Ok(mesh) = MeshObstacle::new(&soup, Vector3::zeros(), [0.0; 3], Vector3::repeat(1.0))
-    else {
-        return;
-    };
-    let (lo, hi) = mesh.bounds();
-    let _ = mesh.signed_distance(&((lo + hi) / 2.0));
-    let _ = mesh.signed_distance(&(hi + Vector3::repeat(1.0)));
-    let _ = mesh.signed_distance_below(&(hi + Vector3::repeat(1.0)), 0.5);
+    mesh(data, "fuzz.stl");
 }
 
-/// Mesh files (obj). A mesh that loads is placed as an obstacle and asked for the distance at
-/// its centre and far outside.
+/// Mesh files (obj).
 pub fn mesh_obj(data: &[u8]) {
-    let Ok(soup) = mesh_from_bytes(data, Path::new("fuzz.obj")) else {
+    mesh(data, "fuzz.obj");
+}
+
+/// A mesh file (its format by the extension of `name`): one that loads is placed as an obstacle
+/// and asked for the distance at its centre and far outside.
+fn mesh(data: &[u8], name: &str) {
+    let Ok(soup) = mesh_from_bytes(data, Path::new(name)) else {
         return;
     };
     let Ok(mesh) = MeshObstacle::new(&soup, Vector3::zeros(), [0.0; 3], Vector3::repeat(1.0))

@@ -83,6 +83,19 @@ impl BlockTridiagonal {
         self.factored = false;
         &mut self.upper[i]
     }
+
+    /// The stored block at block row `row` and block column `col` ≥ `row`: the diagonal block,
+    /// the block above it (`col = row + 1`), or `None` for blocks that are not stored (the
+    /// lower ones are the transposes of the upper, the rest are zero).
+    pub fn block_mut(&mut self, row: usize, col: usize) -> Option<&mut DMatrix<f64>> {
+        if col == row {
+            Some(self.diagonal_mut(row))
+        } else if col == row + 1 {
+            Some(self.upper_mut(row))
+        } else {
+            None
+        }
+    }
     pub fn diagonal(&self, i: usize) -> &DMatrix<f64> {
         &self.diagonal[i]
     }

@@ -590,11 +590,7 @@ impl Graph {
             for (vc, &oc) in buffer.offsets.iter().enumerate() {
                 let (sc, rc) = (oc / block, oc % block);
                 // Only the diagonal blocks and the blocks above them are stored.
-                let target = if sc == sa {
-                    system.diagonal_mut(sa)
-                } else if sc == sa + 1 {
-                    system.upper_mut(sa)
-                } else {
+                let Some(target) = system.block_mut(sa, sc) else {
                     continue;
                 };
                 // target[ra.., rc..] += outer[va·n.., vc·n..], column by column.
@@ -647,11 +643,7 @@ impl Graph {
                         continue;
                     }
                     let (sc, rc) = (oc / block, oc % block);
-                    let target = if sc == sa {
-                        system.diagonal_mut(sa)
-                    } else if sc == sa + 1 {
-                        system.upper_mut(sa)
-                    } else {
+                    let Some(target) = system.block_mut(sa, sc) else {
                         continue;
                     };
                     let aw = &row[vc * n..(vc + 1) * n];
@@ -723,11 +715,7 @@ impl Graph {
                     continue;
                 }
                 let (sc, rc) = (oc / block, oc % block);
-                let target = if sc == sa {
-                    system.diagonal_mut(sa)
-                } else if sc == sa + 1 {
-                    system.upper_mut(sa)
-                } else {
+                let Some(target) = system.block_mut(sa, sc) else {
                     continue;
                 };
                 blocks.add_congruence(va, vc, gram, target.as_mut_slice(), block, (ra, rc), work);
