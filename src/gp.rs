@@ -55,6 +55,23 @@ pub fn interpolation(
     Some((lambda, psi))
 }
 
+/// The top block row of GP interpolation at τ as four weights β: q(τ) = β₁ q1 + β₂ q̇1 + β₃ q2
+/// + β₄ q̇2, that is Λ₁₁ = β₁ I, Λ₁₂ = β₂ I, Ψ₁₁ = β₃ I, Ψ₁₂ = β₄ I for every Qc. Q(t) is
+/// Qc ⊗ [[t³/3, t²/2], [t²/2, t]], so in Ψ = Q(τ) Φ(Δt − τ)ᵀ Q(Δt)⁻¹ the Qc meets its inverse
+/// and cancels: Ψ and Λ = Φ(τ) − Ψ Φ(Δt) are the one-joint matrices ⊗ I. With s = Δt − τ,
+///   Ψ₁₁ = 12a/Δt³ − 6b/Δt²,  Ψ₁₂ = −6a/Δt² + 4b/Δt,  a = τ³/3 + sτ²/2, b = τ²/2,
+///   Λ₁₁ = 1 − Ψ₁₁,  Λ₁₂ = τ − Ψ₁₁ Δt − Ψ₁₂.
+pub fn interpolation_weights(delta_t: f64, tau: f64) -> [f64; 4] {
+    let s = delta_t - tau;
+    let a = tau.powi(3) / 3.0 + s * tau.powi(2) / 2.0;
+    let b = tau.powi(2) / 2.0;
+    let psi_11 = 12.0 * a / delta_t.powi(3) - 6.0 * b / delta_t.powi(2);
+    let psi_12 = -6.0 * a / delta_t.powi(2) + 4.0 * b / delta_t;
+    let lambda_11 = 1.0 - psi_11;
+    let lambda_12 = tau - psi_11 * delta_t - psi_12;
+    [lambda_11, lambda_12, psi_11, psi_12]
+}
+
 /// One state of a densely interpolated trajectory.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DenseState {
@@ -193,6 +210,42 @@ mod tests {
         }
         let numeric = sum * (h / 3.0);
         assert_relative_eq!(numeric, process_covariance(&qc, tau), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn interpolation_weights_are_the_top_rows_of_lambda_and_psi_for_any_qc() {
+        let n = 4;
+        for (seed, delta_t, tau) in [
+            (1, 0.4, 0.1),
+            (2, 0.2, 0.02),
+            (3, 1.5, 1.4),
+            (4, 0.05, 0.025),
+        ] {
+            let qc = random_spd(n, seed);
+            let (lambda, psi) = interpolation(&qc, delta_t, tau).unwrap();
+            let beta = interpolation_weights(delta_t, tau);
+            let blocks = [
+                lambda.view((0, 0), (n, n)),
+                lambda.view((0, n), (n, n)),
+                psi.view((0, 0), (n, n)),
+                psi.view((0, n), (n, n)),
+            ];
+            for (k, block) in blocks.iter().enumerate() {
+                let expected = DMatrix::<f64>::identity(n, n) * beta[k];
+                let scale = 1.0 + beta[k].abs();
+                assert!(
+                    (block - expected).amax() < 1e-11 * scale,
+                    "Δt {delta_t}, τ {tau}, block {k}: {block} vs β = {}",
+                    beta[k]
+                );
+            }
+        }
+        // The ends: q(0) = q1 and q(Δt) = q2.
+        let at = |tau| interpolation_weights(0.3, tau);
+        assert_eq!(at(0.0), [1.0, 0.0, 0.0, 0.0]);
+        let end = at(0.3);
+        assert!((end[0]).abs() < 1e-15 && (end[1]).abs() < 1e-15);
+        assert!((end[2] - 1.0).abs() < 1e-15 && end[3].abs() < 1e-15);
     }
 
     #[test]

@@ -197,7 +197,9 @@ fn every_rust_factor_s_jacobians_match_central_differences() {
 #[test]
 fn an_obstacle_factor_s_memo_changes_no_error_or_jacobian() {
     // A walk of small steps (where remembered bounds spare most queries) and occasional jumps
-    // (where they must not), each evaluated with one memo kept across the walk and without.
+    // (where they must not), each evaluated with one memo kept across the walk and without;
+    // every point is then evaluated again with Jacobians (as an optimiser linearises at the
+    // trial point it accepted), where the memo answers from its last evaluation.
     let mut rng = Lcg::new(21);
     for name in ROBOTS {
         let problem = every_factor(name, &mut rng);
@@ -220,8 +222,8 @@ fn an_obstacle_factor_s_memo_changes_no_error_or_jacobian() {
                     .collect();
                 let slices: Vec<&[f64]> = values.iter().map(|x| x.as_slice()).collect();
                 let n = problem.dof();
-                let with_jacobians = step % 3 == 0;
-                let mut evaluate = |memo: Option<&mut clamp::factors::Memo>| {
+                let mut evaluate = |memo: Option<&mut clamp::factors::Memo>,
+                                    with_jacobians: bool| {
                     let mut e = DVector::zeros(model.dim());
                     let mut j = vec![DMatrix::zeros(model.dim(), n); slices.len()];
                     let jac = with_jacobians.then_some(&mut j[..]);
@@ -233,9 +235,13 @@ fn an_obstacle_factor_s_memo_changes_no_error_or_jacobian() {
                     }
                     (e, j)
                 };
-                let remembered = evaluate(Some(memo));
-                let fresh = evaluate(None);
+                let with_jacobians = step % 3 == 0;
+                let remembered = evaluate(Some(&mut *memo), with_jacobians);
+                let fresh = evaluate(None, with_jacobians);
                 assert_eq!(remembered, fresh, "{name}, step {step}, {}", model.kind());
+                let again = evaluate(Some(&mut *memo), true);
+                let fresh = evaluate(None, true);
+                assert_eq!(again, fresh, "{name}, step {step} again, {}", model.kind());
             }
         }
     }

@@ -3,7 +3,7 @@
 //! a whitening matrix W, so that GTSAM's graph error is ½ Σ ‖W e‖².
 //!
 //! A [`FactorModel`] is a [`crate::problem::Factor`] made ready to evaluate: its noise and
-//! constants (the GP interpolation matrices, the whitening of a covariance) are computed once,
+//! constants (the GP interpolation weights, the whitening of a covariance) are computed once,
 //! and [`FactorModel::evaluate`] writes into buffers the caller owns, so a solver's iterations
 //! allocate nothing. Variables come in the C++ factor's key order (x1 v1 x2 v2, x v, x or v),
 //! and the Jacobians in the same order, one m × n block per variable.
@@ -232,9 +232,8 @@ enum Model {
 #[derive(Clone, Debug, Default)]
 pub struct Memo {
     anchors: Vec<obstacle::Anchor>,
-    /// A configuration at which every sphere was out of contact, inside the field and clear
-    /// of the hinge (d > ε_s), if the last evaluation found one.
-    clear: obstacle::ClearAt,
+    /// The configuration of the last evaluation and what it found.
+    last: obstacle::LastEvaluation,
 }
 
 /// A factor ready to evaluate.
@@ -247,13 +246,10 @@ pub struct FactorModel {
     model: Model,
 }
 
-/// Constants that many factors share, computed once per [`FactorModel::all`]: GPMP2 puts its
-/// interpolated obstacle factors at the same few τ on every interval, and every GP prior of a
-/// problem usually has the same Qc.
+/// Constants that many factors share, computed once per [`FactorModel::all`]: every GP prior of
+/// a problem usually has the same Qc.
 #[derive(Default)]
 struct Shared {
-    /// (τ, Qc) → the interpolation blocks of an ObstacleSdfGp.
-    interpolations: Vec<(f64, DMatrix<f64>, Arc<obstacle::InterpolationBlocks>)>,
     /// Qc → the noise of a GaussianProcessPriorLinear.
     gp_noises: Vec<(DMatrix<f64>, Noise)>,
 }
@@ -371,23 +367,7 @@ impl FactorModel {
                 )
             }
             Factor::ObstacleSdfGp(f) => {
-                let known = shared
-                    .interpolations
-                    .iter()
-                    .find(|(tau, qc, _)| *tau == f.tau && *qc == f.qc);
-                let blocks = match known {
-                    Some((_, _, blocks)) => blocks.clone(),
-                    None => {
-                        let blocks =
-                            obstacle::interpolation_blocks(&f.qc, problem.delta_t(), f.tau)
-                                .map(Arc::new)
-                                .ok_or_else(|| bad("Qc is singular".into()))?;
-                        shared
-                            .interpolations
-                            .push((f.tau, f.qc.clone(), blocks.clone()));
-                        blocks
-                    }
-                };
+                let blocks = obstacle::InterpolationBlocks::new(problem.delta_t(), f.tau);
                 let o = obstacle::ObstacleSdfGp::new(
                     robot()?,
                     field(problem, &bad)?,
@@ -483,7 +463,7 @@ impl FactorModel {
 
     /// For a factor that sees its variables only through the GP-interpolated configuration
     /// q(τ) = B x (an ObstacleSdfGp), the map B; see [`Self::evaluate_interpolated`].
-    pub fn interpolation(&self) -> Option<&Arc<obstacle::InterpolationBlocks>> {
+    pub fn interpolation(&self) -> Option<&obstacle::InterpolationBlocks> {
         match &self.model {
             Model::ObstacleSdfGp(f) => Some(f.blocks()),
             _ => None,

@@ -14,10 +14,11 @@
 //!
 //! ObstacleSdfGp applies the same error at the GP-interpolated configuration
 //! q(τ) = Λ₁₁ q1 + Λ₁₂ q̇1 + Ψ₁₁ q2 + Ψ₁₂ q̇2 (the top block rows of Λ(τ), Ψ(τ), `crate::gp`),
-//! so by the chain rule its Jacobians are ∂e/∂q(τ) times Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂.
+//! so by the chain rule its Jacobians are ∂e/∂q(τ) times Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂, each a multiple
+//! of the identity whatever Qc is ([`InterpolationBlocks`]).
 
-use super::{kinematics_buffer, multiply_into, FactorError, Memo, Robot, Scratch};
-use crate::robot::kinematics::KinematicsScratch;
+use super::{kinematics_buffer, FactorError, Memo, Robot, Scratch};
+use crate::robot::kinematics::{ChainFrames, KinematicsScratch};
 use crate::robot::RobotModel;
 use crate::scene::field::{DistanceBelow, Field};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
@@ -52,9 +53,12 @@ impl ObstacleSdf {
     pub fn memo(&self) -> Memo {
         Memo {
             anchors: vec![Anchor::NONE; self.dim()],
-            clear: ClearAt {
+            last: LastEvaluation {
                 q: vec![0.0; self.dof()],
                 valid: false,
+                errors: vec![0.0; self.dim()],
+                contacts: Vec::with_capacity(self.dim()),
+                frames: ChainFrames::with_capacity(self.dof()),
             },
         }
     }
@@ -100,82 +104,46 @@ impl Anchor {
 #[derive(Clone, Debug)]
 pub struct ObstacleSdfGp {
     obstacle: ObstacleSdf,
-    /// Shared by the factors at the same τ.
-    blocks: Arc<InterpolationBlocks>,
+    blocks: InterpolationBlocks,
 }
 
-/// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂: ∂q(τ)/∂(q1, q̇1, q2, q̇2).
-#[derive(Clone, Debug, PartialEq)]
+/// ∂q(τ)/∂(q1, q̇1, q2, q̇2) = [β₁ I, β₂ I, β₃ I, β₄ I]: GP interpolation's Λ₁₁, Λ₁₂, Ψ₁₁,
+/// Ψ₁₂ are scalar multiples of the identity whatever Qc is ([`crate::gp::interpolation_weights`]),
+/// so q(τ) costs n multiply-adds per variable and AᵀA = (ββᵀ) ⊗ HᵀH for A = H [β₁ I … β₄ I].
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InterpolationBlocks {
-    pub matrices: [DMatrix<f64>; 4],
-    /// The four diagonals when every block is diagonal, as they are for a diagonal Qc (GPMP2's
-    /// is σ²I): then q(τ) and each Jacobian row cost n multiply-adds per block instead of n².
-    /// The off-diagonal zeros would only add ±0 to the same sums, so both ways give the same
-    /// values.
-    diagonals: Option<[Vec<f64>; 4]>,
+    pub weights: [f64; 4],
 }
 
 impl InterpolationBlocks {
-    pub fn new(matrices: [DMatrix<f64>; 4]) -> Self {
-        let diagonal = |m: &DMatrix<f64>| {
-            m.is_square()
-                && m.iter()
-                    .enumerate()
-                    .all(|(k, v)| *v == 0.0 || k % m.nrows() == k / m.nrows())
-        };
-        let diagonals = matrices
-            .iter()
-            .all(diagonal)
-            .then(|| matrices.clone().map(|m| m.diagonal().as_slice().to_vec()));
+    /// The blocks at `tau` in an interval of `delta_t`.
+    pub fn new(delta_t: f64, tau: f64) -> Self {
         Self {
-            matrices,
-            diagonals,
+            weights: crate::gp::interpolation_weights(delta_t, tau),
         }
     }
 
-    /// out ← Σ_k B_k x_k: q(τ) from x = [q1, q̇1, q2, q̇2], or its change from a step's.
+    /// out ← Σ_k β_k x_k: q(τ) from x = [q1, q̇1, q2, q̇2], or its change from a step's.
     pub fn combine(&self, x: [&[f64]; 4], out: &mut [f64]) {
         out.fill(0.0);
-        match &self.diagonals {
-            Some(diagonals) => {
-                for (d, v) in diagonals.iter().zip(x) {
-                    for ((o, d), v) in out.iter_mut().zip(d).zip(v) {
-                        *o += d * v;
-                    }
-                }
-            }
-            None => {
-                for (block, v) in self.matrices.iter().zip(x) {
-                    multiply_into(out, block, v, true);
-                }
+        for (&beta, v) in self.weights.iter().zip(x) {
+            for (o, v) in out.iter_mut().zip(v) {
+                *o += beta * v;
             }
         }
     }
 
-    /// out += B_kᵀ v.
+    /// out += B_kᵀ v = β_k v.
     pub fn add_transposed(&self, k: usize, v: &[f64], out: &mut [f64]) {
-        match &self.diagonals {
-            Some(diagonals) => {
-                for ((o, d), v) in out.iter_mut().zip(&diagonals[k]).zip(v) {
-                    *o += d * v;
-                }
-            }
-            None => {
-                let n = v.len();
-                for (o, column) in out
-                    .iter_mut()
-                    .zip(self.matrices[k].as_slice().chunks_exact(n))
-                {
-                    *o += column.iter().zip(v).map(|(b, v)| b * v).sum::<f64>();
-                }
-            }
+        let beta = self.weights[k];
+        for (o, v) in out.iter_mut().zip(v) {
+            *o += beta * v;
         }
     }
 
-    /// target += B_uᵀ G B_w, for a symmetric n × n `gram` G; `target` is column-major with
+    /// target += B_uᵀ G B_w = β_u β_w G for an n × n `gram` G; `target` is column-major with
     /// `stride` rows, and the block starts at `offset` (its row, its column). A matrix AᵀA with
-    /// A = H [B_1 … B_4] is made of these blocks with G = HᵀH. `work` is n × n scratch.
-    #[allow(clippy::too_many_arguments)]
+    /// A = H [B_1 … B_4] is made of these blocks with G = HᵀH.
     pub fn add_congruence(
         &self,
         u: usize,
@@ -184,66 +152,21 @@ impl InterpolationBlocks {
         target: &mut [f64],
         stride: usize,
         offset: (usize, usize),
-        work: &mut DMatrix<f64>,
     ) {
         let n = gram.nrows();
         let (r0, c0) = offset;
-        let g = gram.as_slice();
-        match &self.diagonals {
-            Some(diagonals) => {
-                // (B_uᵀ G B_w)[a, b] = d_u[a] G[a, b] d_w[b].
-                let (du, dw) = (&diagonals[u], &diagonals[w]);
-                for (b, &wb) in dw.iter().enumerate() {
-                    let column = &mut target[(c0 + b) * stride + r0..][..n];
-                    for ((t, &ga), &ua) in column.iter_mut().zip(&g[b * n..(b + 1) * n]).zip(du) {
-                        *t += ua * ga * wb;
-                    }
-                }
-            }
-            None => {
-                // work ← G B_w, then column b of the block += B_uᵀ (column b of work).
-                multiply_into(
-                    work.as_mut_slice(),
-                    gram,
-                    self.matrices[w].as_slice(),
-                    false,
-                );
-                let bu = self.matrices[u].as_slice();
-                for (b, wc) in work.as_slice().chunks_exact(n).enumerate() {
-                    let column = &mut target[(c0 + b) * stride + r0..][..n];
-                    for (t, uc) in column.iter_mut().zip(bu.chunks_exact(n)) {
-                        *t += uc.iter().zip(wc).map(|(x, y)| x * y).sum::<f64>();
-                    }
-                }
+        let scale = self.weights[u] * self.weights[w];
+        for (b, g) in gram.as_slice().chunks_exact(n).enumerate() {
+            let column = &mut target[(c0 + b) * stride + r0..][..n];
+            for (t, &g) in column.iter_mut().zip(g) {
+                *t += scale * g;
             }
         }
     }
 }
 
-/// Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂ of GP interpolation at `tau` in an interval of `delta_t` with PSD `qc`;
-/// `None` if Qc is singular.
-pub fn interpolation_blocks(
-    qc: &DMatrix<f64>,
-    delta_t: f64,
-    tau: f64,
-) -> Option<InterpolationBlocks> {
-    let n = qc.nrows();
-    let (lambda, psi) = crate::gp::interpolation(qc, delta_t, tau)?;
-    Some(InterpolationBlocks::new([
-        lambda.view((0, 0), (n, n)).into_owned(),
-        lambda.view((0, n), (n, n)).into_owned(),
-        psi.view((0, 0), (n, n)).into_owned(),
-        psi.view((0, n), (n, n)).into_owned(),
-    ]))
-}
-
 impl ObstacleSdfGp {
-    pub fn new(
-        robot: Robot,
-        field: Arc<Field>,
-        epsilon: f64,
-        blocks: Arc<InterpolationBlocks>,
-    ) -> Self {
+    pub fn new(robot: Robot, field: Arc<Field>, epsilon: f64, blocks: InterpolationBlocks) -> Self {
         Self {
             obstacle: ObstacleSdf::new(robot, field, epsilon),
             blocks,
@@ -263,7 +186,7 @@ impl ObstacleSdfGp {
     }
 
     /// The interpolation map B = [Λ₁₁ Λ₁₂ Ψ₁₁ Ψ₁₂]: q(τ) = B [q1; q̇1; q2; q̇2].
-    pub fn blocks(&self) -> &Arc<InterpolationBlocks> {
+    pub fn blocks(&self) -> &InterpolationBlocks {
         &self.blocks
     }
 
@@ -288,8 +211,8 @@ impl ObstacleSdfGp {
         } = scratch;
         self.errors_at(x, error, Some(&mut *h), kinematics, q_tau, memo)?;
         let h = &*h;
-        // J_k = H B_k, row by row over the spheres in contact only: the other rows of H
-        // are zero, and most spheres are out of contact.
+        // J_k = β_k H, row by row over the spheres in contact only: the other rows of H are
+        // zero, and most spheres are out of contact.
         for j in jac.iter_mut() {
             j.as_mut_slice().fill(0.0);
         }
@@ -297,20 +220,9 @@ impl ObstacleSdfGp {
             if h.row(s).iter().all(|v| *v == 0.0) {
                 continue;
             }
-            match &self.blocks.diagonals {
-                Some(diagonals) => {
-                    for (j, d) in jac.iter_mut().zip(diagonals) {
-                        for (c, d) in d.iter().enumerate() {
-                            j[(s, c)] = h[(s, c)] * d;
-                        }
-                    }
-                }
-                None => {
-                    for (j, block) in jac.iter_mut().zip(&self.blocks.matrices) {
-                        for (c, column) in block.as_slice().chunks_exact(n).enumerate() {
-                            j[(s, c)] = (0..n).map(|i| h[(s, i)] * column[i]).sum();
-                        }
-                    }
+            for (j, &beta) in jac.iter_mut().zip(&self.blocks.weights) {
+                for c in 0..n {
+                    j[(s, c)] = h[(s, c)] * beta;
                 }
             }
         }
@@ -361,18 +273,26 @@ impl ObstacleSdfGp {
     }
 }
 
-/// A configuration where an obstacle factor's last evaluation found every sphere inside the
-/// field with d > ε_s: evaluated there again (a linearisation at the trial point just accepted),
-/// its errors and Jacobian are zero without kinematics or field. Recognised by its exact bits.
+/// An obstacle factor's last evaluation, recognised by its configuration's exact bits: evaluated
+/// there again (a linearisation at the trial point the optimiser just accepted), its errors are
+/// copied, and its Jacobian needs the field's gradient at the spheres in contact only, without
+/// kinematics or distance queries. Both give the same values as evaluating afresh.
 #[derive(Clone, Debug, Default)]
-pub(super) struct ClearAt {
+pub(super) struct LastEvaluation {
     q: Vec<f64>,
     valid: bool,
+    /// e_s of every sphere.
+    errors: Vec<f64>,
+    /// The spheres in contact (inside the grid with d ≤ ε_s, so with a Jacobian row), and their
+    /// centres.
+    contacts: Vec<(usize, Vector3<f64>)>,
+    /// The frames at `q`, kept only when some sphere is in contact.
+    frames: ChainFrames,
 }
 
 /// The hinge error of every sphere at `q` into `error` and, if asked, ∂e/∂q into `jacobian`;
-/// `memo` holds one anchor per sphere and a [`ClearAt`], or nothing (then every sphere is
-/// queried).
+/// `memo` holds one anchor per sphere and a [`LastEvaluation`], or nothing (then every sphere
+/// is queried).
 #[allow(clippy::too_many_arguments)]
 fn sphere_errors(
     robot: &RobotModel,
@@ -384,24 +304,34 @@ fn sphere_errors(
     kin: &mut KinematicsScratch,
     memo: &mut Memo,
 ) -> Result<(), FactorError> {
-    let Memo { anchors, clear } = memo;
-    let remember = anchors.len() == robot.spheres().len() && clear.q.len() == q.len();
+    let Memo { anchors, last } = memo;
+    let remember = anchors.len() == robot.spheres().len()
+        && last.q.len() == q.len()
+        && last.errors.len() == error.len();
     if let Some(h) = jacobian.as_deref_mut() {
         h.as_mut_slice().fill(0.0);
     }
     if remember
-        && clear.valid
-        && clear
+        && last.valid
+        && last
             .q
             .iter()
             .zip(q)
             .all(|(a, b)| a.to_bits() == b.to_bits())
     {
-        error.as_mut_slice().fill(0.0);
+        error.as_mut_slice().copy_from_slice(&last.errors);
+        if let Some(h) = jacobian.as_deref_mut() {
+            for (s, center) in &last.contacts {
+                contact_row(robot, field, &last.frames, *s, center, h);
+            }
+        }
         return Ok(());
     }
+    if remember {
+        last.valid = false;
+        last.contacts.clear();
+    }
     let frames = kin.frames_at(robot, q)?;
-    let mut all_clear = true;
     for (s, sphere) in robot.spheres().iter().enumerate() {
         let center = robot.sphere_center(frames, s);
         let safety = epsilon + sphere.radius;
@@ -416,9 +346,6 @@ fn sphere_errors(
                 lower_bound: found.lower_bound,
             };
         }
-        if !found.in_range {
-            all_clear = false;
-        }
         let distance = match found.distance {
             Some(d) if found.in_range && d <= safety => d,
             _ => {
@@ -426,21 +353,39 @@ fn sphere_errors(
                 continue;
             }
         };
-        all_clear = false;
         error[s] = safety - distance;
+        if remember {
+            last.contacts.push((s, center));
+        }
         // The gradient only where the sphere is in contact: most are not.
         if let Some(h) = jacobian.as_deref_mut() {
-            let g = gradient(field, &center);
-            for (i, column) in robot.point_jacobian_columns(frames, sphere.link, &center) {
-                h[(s, i)] = -g.dot(&column);
-            }
+            contact_row(robot, field, frames, s, &center, h);
         }
     }
     if remember {
-        clear.q.copy_from_slice(q);
-        clear.valid = all_clear;
+        last.q.copy_from_slice(q);
+        last.errors.copy_from_slice(error.as_slice());
+        if !last.contacts.is_empty() {
+            last.frames.copy_from(frames);
+        }
+        last.valid = true;
     }
     Ok(())
+}
+
+/// Row `s` of ∂e/∂q for a sphere in contact centred at `center`: −∇d(c)ᵀ ∂c/∂q.
+fn contact_row(
+    robot: &RobotModel,
+    field: &Field,
+    frames: &ChainFrames,
+    s: usize,
+    center: &Vector3<f64>,
+    h: &mut DMatrix<f64>,
+) {
+    let g = gradient(field, center);
+    for (i, column) in robot.point_jacobian_columns(frames, robot.spheres()[s].link, center) {
+        h[(s, i)] = -g.dot(&column);
+    }
 }
 
 /// d(c) unless the field can tell it is above `limit` without reading its grid, a lower bound
@@ -480,62 +425,47 @@ fn gradient(field: &Field, c: &Vector3<f64>) -> Vector3<f64> {
 mod tests {
     use super::*;
 
-    /// Diagonal blocks (GPMP2's σ²I) and full ones (a general Qc) take different paths.
-    fn both_kinds() -> [InterpolationBlocks; 2] {
-        let qc = DMatrix::from_row_slice(3, 3, &[2.0, 0.3, 0.1, 0.3, 1.0, -0.2, 0.1, -0.2, 0.5]);
-        [
-            interpolation_blocks(&DMatrix::identity(3, 3), 0.4, 0.1).unwrap(),
-            interpolation_blocks(&qc, 0.4, 0.1).unwrap(),
-        ]
-    }
-
     #[test]
     fn interpolation_products_match_dense_matrix_products() {
         let n = 3;
+        let blocks = InterpolationBlocks::new(0.4, 0.1);
+        let b: Vec<DMatrix<f64>> = blocks
+            .weights
+            .iter()
+            .map(|&beta| DMatrix::identity(n, n) * beta)
+            .collect();
         let x: Vec<DVector<f64>> = (0..4)
             .map(|k| DVector::from_fn(n, |i, _| (k * n + i) as f64 * 0.37 - 1.0))
             .collect();
         let h = DMatrix::from_fn(5, n, |i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0);
         let gram = h.transpose() * &h;
-        for blocks in both_kinds() {
-            let b = &blocks.matrices;
-            let mut q = vec![0.0; n];
-            blocks.combine(
-                [
-                    x[0].as_slice(),
-                    x[1].as_slice(),
-                    x[2].as_slice(),
-                    x[3].as_slice(),
-                ],
-                &mut q,
-            );
-            let expected: DVector<f64> = (0..4).map(|k| &b[k] * &x[k]).sum();
-            assert!((DVector::from_vec(q) - expected).amax() < 1e-12);
-            let mut work = DMatrix::zeros(n, n);
-            for u in 0..4 {
-                let mut g = vec![1.0; n];
-                blocks.add_transposed(u, x[3].as_slice(), &mut g);
-                let expected = b[u].transpose() * &x[3] + DVector::from_element(n, 1.0);
-                assert!((DVector::from_vec(g) - expected).amax() < 1e-12);
-                for w in 0..4 {
-                    // Into the block at (1, 2) of a 5 × 6 target that already holds ones.
-                    let mut target = DMatrix::from_element(5, 6, 1.0);
-                    let stride = target.nrows();
-                    blocks.add_congruence(
-                        u,
-                        w,
-                        &gram,
-                        target.as_mut_slice(),
-                        stride,
-                        (1, 2),
-                        &mut work,
-                    );
-                    let mut expected = DMatrix::from_element(5, 6, 1.0);
-                    let product = b[u].transpose() * &gram * &b[w];
-                    let mut block = expected.view_mut((1, 2), (n, n));
-                    block += &product;
-                    assert!((target - expected).amax() < 1e-12, "u = {u}, w = {w}");
-                }
+        let mut q = vec![0.0; n];
+        blocks.combine(
+            [
+                x[0].as_slice(),
+                x[1].as_slice(),
+                x[2].as_slice(),
+                x[3].as_slice(),
+            ],
+            &mut q,
+        );
+        let expected: DVector<f64> = (0..4).map(|k| &b[k] * &x[k]).sum();
+        assert!((DVector::from_vec(q) - expected).amax() < 1e-12);
+        for u in 0..4 {
+            let mut g = vec![1.0; n];
+            blocks.add_transposed(u, x[3].as_slice(), &mut g);
+            let expected = b[u].transpose() * &x[3] + DVector::from_element(n, 1.0);
+            assert!((DVector::from_vec(g) - expected).amax() < 1e-12);
+            for w in 0..4 {
+                // Into the block at (1, 2) of a 5 × 6 target that already holds ones.
+                let mut target = DMatrix::from_element(5, 6, 1.0);
+                let stride = target.nrows();
+                blocks.add_congruence(u, w, &gram, target.as_mut_slice(), stride, (1, 2));
+                let mut expected = DMatrix::from_element(5, 6, 1.0);
+                let product = b[u].transpose() * &gram * &b[w];
+                let mut block = expected.view_mut((1, 2), (n, n));
+                block += &product;
+                assert!((target - expected).amax() < 1e-12, "u = {u}, w = {w}");
             }
         }
     }

@@ -48,7 +48,16 @@ impl ChainFrames {
         self.origins.clear();
     }
 
-    fn with_capacity(n: usize) -> Self {
+    /// self ← other, without allocating once self has room for other's joints.
+    pub fn copy_from(&mut self, other: &ChainFrames) {
+        self.clear();
+        self.rotations.extend_from_slice(&other.rotations);
+        self.translations.extend_from_slice(&other.translations);
+        self.axes.extend_from_slice(&other.axes);
+        self.origins.extend_from_slice(&other.origins);
+    }
+
+    pub fn with_capacity(n: usize) -> Self {
         Self {
             rotations: Vec::with_capacity(n),
             translations: Vec::with_capacity(n),

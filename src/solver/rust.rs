@@ -40,7 +40,6 @@ use crate::problem::{Problem, StateVariable};
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
-use std::sync::Arc;
 use std::time::Instant;
 
 /// GTSAM's `LevenbergMarquardtParams::minModelFidelity`.
@@ -98,7 +97,7 @@ struct Linearized {
     /// The map B of a factor that sees its variables only through q(τ) = B x (an
     /// ObstacleSdfGp). AᵀA = Bᵀ(HᵀH)B then costs an n × n HᵀH per active row instead of a
     /// 4n-wide outer product, and A δ = H (B δ) one n-wide product.
-    interpolation: Option<Arc<InterpolationBlocks>>,
+    interpolation: Option<InterpolationBlocks>,
     /// A δ + r for the linear model's error, or W e at a trial point (see `Graph::evaluate`).
     residual: DVector<f64>,
     /// Where each variable starts in the flat vector of values.
@@ -126,9 +125,8 @@ struct Stacked {
     /// Σ |a_ij| over each row i of [A_1 … A_k]: zero exactly when the row is (NaN counts as
     /// non-zero). Sums of magnitudes, unlike flags, vectorise.
     magnitudes: Vec<f64>,
-    /// An interpolated factor's HᵀH, and n × n scratch for Bᵀ(HᵀH)B.
+    /// An interpolated factor's HᵀH.
     gram: DMatrix<f64>,
-    work: DMatrix<f64>,
 }
 
 /// Each factor's error ½‖W e‖² at one point, so that the solution's per-factor errors need no
@@ -210,7 +208,7 @@ impl Graph {
                         f.variables().len()
                     }
                 ],
-                interpolation: f.interpolation().cloned(),
+                interpolation: f.interpolation().copied(),
                 residual: DVector::zeros(f.dim()),
                 offsets: f
                     .variables()
@@ -259,7 +257,6 @@ impl Graph {
                 projected: DVector::zeros(cols),
                 magnitudes: vec![0.0; rows],
                 gram: DMatrix::zeros(n, n),
-                work: DMatrix::zeros(n, n),
             },
             scratch: Scratch::new(problem),
             order,
@@ -494,7 +491,6 @@ impl Graph {
             projected,
             magnitudes,
             gram,
-            work,
         } = &mut self.stacked;
         // AᵀA and Aᵀr of A = [A_1 … A_k] as sums over A's rows, a_i a_iᵀ and a_i r_i: each is a
         // run of contiguous multiply-adds, where AᵀA by dot products would be chains of tiny
@@ -520,7 +516,7 @@ impl Graph {
         if let Some(blocks) = &buffer.interpolation {
             let row = &mut row.as_mut_slice()[..n];
             let projected = &mut projected.as_mut_slice()[..n];
-            Self::add_interpolated(buffer, blocks, row, projected, gram, work, system, gradient);
+            Self::add_interpolated(buffer, blocks, row, projected, gram, system, gradient);
             return;
         }
         if buffer.constant.is_none() {
@@ -674,7 +670,6 @@ impl Graph {
         row: &mut [f64],
         projected: &mut [f64],
         gram: &mut DMatrix<f64>,
-        work: &mut DMatrix<f64>,
         system: &mut BlockTridiagonal,
         gradient: &mut DVector<f64>,
     ) {
@@ -718,7 +713,7 @@ impl Graph {
                 let Some(target) = system.block_mut(sa, sc) else {
                     continue;
                 };
-                blocks.add_congruence(va, vc, gram, target.as_mut_slice(), block, (ra, rc), work);
+                blocks.add_congruence(va, vc, gram, target.as_mut_slice(), block, (ra, rc));
             }
         }
     }
