@@ -9,6 +9,11 @@
 //!   z_0 = L_0⁻¹ r_0,  z_{i+1} = L_{i+1}⁻¹ (r_{i+1} − Y_iᵀ z_i),
 //!   x_N = L_N⁻ᵀ z_N,  x_i = L_i⁻ᵀ (z_i − Y_i x_{i+1}).
 //! That is O(N·(2n)³) work, and every buffer is allocated once, in [`BlockTridiagonal::new`].
+//!
+//! Y_i is stored transposed, so that every kernel works on whole columns: each builds one
+//! column at a time in a buffer of its own ([`Column`]), which for blocks up to
+//! [`STACK_COLUMN`] rows is a local array the compiler keeps in registers (a column updated in
+//! place would go to memory and back for every term).
 
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
@@ -33,10 +38,15 @@ pub struct BlockTridiagonal {
     /// 1 / diag(L_i): the substitutions multiply by these, as a division per row would leave
     /// them waiting on the divider.
     inv_diag: Vec<Vec<f64>>,
-    /// Y_i = L_i⁻¹ B_i after [`Self::factor`].
+    /// Y_iᵀ = (L_i⁻¹ B_i)ᵀ after [`Self::factor`].
     coupling: Vec<DMatrix<f64>>,
+    /// The column buffer of blocks larger than [`STACK_COLUMN`].
+    column: Vec<f64>,
     factored: bool,
 }
+
+/// The largest block whose column buffer is a local array (2n for robots of up to 8 joints).
+const STACK_COLUMN: usize = 16;
 
 impl BlockTridiagonal {
     /// A zero system of `blocks` diagonal blocks of `size` × `size` (`blocks` ≥ 1).
@@ -50,6 +60,7 @@ impl BlockTridiagonal {
             chol: zeros(blocks),
             inv_diag: vec![vec![0.0; size]; blocks],
             coupling: zeros(off),
+            column: vec![0.0; size],
             factored: false,
         }
     }
@@ -105,28 +116,46 @@ impl BlockTridiagonal {
 
     /// Factors H + damping·I, keeping H itself.
     pub fn factor(&mut self, damping: f64) -> Result<(), NotPositiveDefinite> {
+        // `factor_sized` and its kernels are inlined into every arm, so the block sizes of the
+        // common robots (2n for n = 2, 3, 6, 7 joints) get copies compiled for their size:
+        // loops unrolled, bounds checks gone. The same code runs for any other size.
+        match self.size {
+            4 => self.factor_sized(4, damping),
+            6 => self.factor_sized(6, damping),
+            12 => self.factor_sized(12, damping),
+            14 => self.factor_sized(14, damping),
+            n => self.factor_sized(n, damping),
+        }
+    }
+
+    #[inline(always)]
+    fn factor_sized(&mut self, n: usize, damping: f64) -> Result<(), NotPositiveDefinite> {
         self.factored = false;
-        let blocks = self.blocks();
+        let mut stack = [0.0; STACK_COLUMN];
+        let column = if n <= STACK_COLUMN {
+            &mut stack[..n]
+        } else {
+            &mut self.column[..n]
+        };
+        let blocks = self.diagonal.len();
         for i in 0..blocks {
-            let l = &mut self.chol[i];
-            l.as_mut_slice()
-                .copy_from_slice(self.diagonal[i].as_slice());
-            for j in 0..self.size {
-                l[(j, j)] += damping;
+            let l = &mut self.chol[i].as_mut_slice()[..n * n];
+            l.copy_from_slice(&self.diagonal[i].as_slice()[..n * n]);
+            for j in 0..n {
+                l[j * n + j] += damping;
             }
             if i > 0 {
-                subtract_gram(l, &self.coupling[i - 1]);
+                subtract_outer(n, l, self.coupling[i - 1].as_slice(), column);
             }
-            let inv = &mut self.inv_diag[i];
-            cholesky_in_place(l, inv).map_err(|(row, pivot)| NotPositiveDefinite {
+            let inv = &mut self.inv_diag[i][..n];
+            cholesky_in_place(n, l, inv, column).map_err(|(row, pivot)| NotPositiveDefinite {
                 block: i,
                 row,
                 pivot,
             })?;
             if i + 1 < blocks {
-                let y = &mut self.coupling[i];
-                y.as_mut_slice().copy_from_slice(self.upper[i].as_slice());
-                forward_substitute_columns(l, inv, y);
+                let z = self.coupling[i].as_mut_slice();
+                coupling_transposed(n, l, inv, self.upper[i].as_slice(), z, column);
             }
         }
         self.factored = true;
@@ -139,38 +168,48 @@ impl BlockTridiagonal {
         if !self.factored || x.len() != self.dim() {
             return false;
         }
-        let b = self.size;
-        let data = x.as_mut_slice();
+        // As in `factor`.
+        match self.size {
+            4 => self.solve_sized(4, x.as_mut_slice()),
+            6 => self.solve_sized(6, x.as_mut_slice()),
+            12 => self.solve_sized(12, x.as_mut_slice()),
+            14 => self.solve_sized(14, x.as_mut_slice()),
+            n => self.solve_sized(n, x.as_mut_slice()),
+        }
+        true
+    }
+
+    #[inline(always)]
+    fn solve_sized(&self, b: usize, data: &mut [f64]) {
         for i in 0..self.blocks() {
             let (done, rest) = data.split_at_mut(i * b);
             let zi = &mut rest[..b];
             if i > 0 {
-                // z_i −= Y_{i−1}ᵀ z_{i−1}: row j of Yᵀ is column j of Y.
-                let prev = &done[(i - 1) * b..];
-                for (z, column) in zi
-                    .iter_mut()
-                    .zip(self.coupling[i - 1].as_slice().chunks_exact(b))
-                {
-                    *z -= dot(column, prev);
+                // z_i −= Y_{i−1}ᵀ z_{i−1}, column by column of the stored Y_{i−1}ᵀ.
+                let prev = &done[(i - 1) * b..][..b];
+                for (column, &v) in self.coupling[i - 1].as_slice().chunks_exact(b).zip(prev) {
+                    for (z, y) in zi.iter_mut().zip(column) {
+                        *z -= y * v;
+                    }
                 }
             }
-            forward_substitute(&self.chol[i], &self.inv_diag[i], zi);
+            forward_substitute(self.chol[i].as_slice(), &self.inv_diag[i], zi);
         }
         for i in (0..self.blocks()).rev() {
             let (head, later) = data.split_at_mut((i + 1) * b);
             let xi = &mut head[i * b..];
             if i + 1 < self.blocks() {
-                // x_i −= Y_i x_{i+1}, column by column of Y_i.
+                // x_i −= Y_i x_{i+1}: row r of Y_i is column r of the stored Y_iᵀ.
                 let next = &later[..b];
-                for (column, &v) in self.coupling[i].as_slice().chunks_exact(b).zip(next) {
-                    for (x, y) in xi.iter_mut().zip(column) {
-                        *x -= y * v;
-                    }
+                for (x, column) in xi
+                    .iter_mut()
+                    .zip(self.coupling[i].as_slice().chunks_exact(b))
+                {
+                    *x -= dot(column, next);
                 }
             }
-            backward_substitute_transposed(&self.chol[i], &self.inv_diag[i], xi);
+            backward_substitute_transposed(self.chol[i].as_slice(), &self.inv_diag[i], xi);
         }
-        true
     }
 
     /// out ← H x (H without damping); `false` if a length is wrong.
@@ -194,24 +233,29 @@ impl BlockTridiagonal {
     }
 }
 
-/// A ← L with A = L Lᵀ (lower triangle; the strict upper triangle is zeroed), and `inv` ← 1 /
-/// diag(L). Fails with the row and value of the first pivot that is not positive and finite, as
-/// Eigen's LLT (which GTSAM's elimination uses) fails on a pivot ≤ 0.
-fn cholesky_in_place(a: &mut DMatrix<f64>, inv: &mut [f64]) -> Result<(), (usize, f64)> {
-    let n = a.nrows();
-    let data = a.as_mut_slice();
-    // Column by column (left-looking): column j −= L[j, k] · column k for k < j, each a run
-    // down contiguous memory.
+/// A ← L with A = L Lᵀ for the n × n column-major `a` (lower triangle; the strict upper
+/// triangle is zeroed), and `inv` ← 1 / diag(L); `column` is n scratch. Fails with the row and
+/// value of the first pivot that is not positive and finite, as Eigen's LLT (which GTSAM's
+/// elimination uses) fails on a pivot ≤ 0.
+#[inline(always)]
+fn cholesky_in_place(
+    n: usize,
+    a: &mut [f64],
+    inv: &mut [f64],
+    column: &mut [f64],
+) -> Result<(), (usize, f64)> {
+    let a = &mut a[..n * n];
+    let inv = &mut inv[..n];
+    // Left-looking: column j of L is column j of A less L[j, k] · column k of L for k < j,
+    // divided by the pivot. Whole columns are combined (the rows above j are discarded), so
+    // every column has the same length.
     for j in 0..n {
-        let (done, rest) = data.split_at_mut(j * n);
-        let column = &mut rest[..n];
-        for k in 0..j {
-            let lk = &done[k * n..(k + 1) * n];
+        let (done, rest) = a.split_at_mut(j * n);
+        column.copy_from_slice(&rest[..n]);
+        for lk in done.chunks_exact(n) {
             let ljk = lk[j];
-            if ljk != 0.0 {
-                for (c, l) in column[j..].iter_mut().zip(&lk[j..]) {
-                    *c -= l * ljk;
-                }
+            for (c, &l) in column.iter_mut().zip(lk) {
+                *c -= l * ljk;
             }
         }
         let pivot = column[j];
@@ -219,37 +263,40 @@ fn cholesky_in_place(a: &mut DMatrix<f64>, inv: &mut [f64]) -> Result<(), (usize
             return Err((j, pivot));
         }
         let ljj = pivot.sqrt();
-        column[j] = ljj;
         inv[j] = 1.0 / ljj;
-        for c in &mut column[j + 1..] {
-            *c *= inv[j];
+        let target = &mut rest[..n];
+        target[..j].fill(0.0);
+        target[j] = ljj;
+        for (t, &c) in target[j + 1..].iter_mut().zip(&column[j + 1..]) {
+            *t = c * inv[j];
         }
-        column[..j].fill(0.0);
     }
     Ok(())
 }
 
-/// A ← A − YᵀY for symmetric A (both triangles).
-fn subtract_gram(a: &mut DMatrix<f64>, y: &DMatrix<f64>) {
-    let n = a.nrows();
-    let yd = y.as_slice();
-    let ad = a.as_mut_slice();
-    for j in 0..n {
-        let yj = &yd[j * n..(j + 1) * n];
-        for k in j..n {
-            let g = dot(yj, &yd[k * n..(k + 1) * n]);
-            ad[j * n + k] -= g;
-            if k != j {
-                ad[k * n + j] -= g;
+/// A ← A − Z Zᵀ for n × n column-major A and Z (Z = Yᵀ, so this is A − YᵀY); `column` is n
+/// scratch. Column c of A gains −Z[c, r] · column r of Z for every r.
+#[inline(always)]
+fn subtract_outer(n: usize, a: &mut [f64], z: &[f64], column: &mut [f64]) {
+    let z = &z[..n * n];
+    for (c, target) in a[..n * n].chunks_exact_mut(n).enumerate() {
+        column.copy_from_slice(target);
+        for zr in z.chunks_exact(n) {
+            let s = zr[c];
+            for (t, &v) in column.iter_mut().zip(zr) {
+                *t -= s * v;
             }
         }
+        target.copy_from_slice(column);
     }
 }
 
-/// v ← L⁻¹ v for lower-triangular L, `inv` = 1 / diag(L), column-oriented.
-fn forward_substitute(l: &DMatrix<f64>, inv: &[f64], v: &mut [f64]) {
+/// v ← L⁻¹ v for lower-triangular L (column-major, v.len() square), `inv` = 1 / diag(L),
+/// column-oriented.
+#[inline(always)]
+fn forward_substitute(l: &[f64], inv: &[f64], v: &mut [f64]) {
     let n = v.len();
-    let data = l.as_slice();
+    let data = &l[..n * n];
     for k in 0..n {
         let column = &data[k * n..(k + 1) * n];
         v[k] *= inv[k];
@@ -262,30 +309,43 @@ fn forward_substitute(l: &DMatrix<f64>, inv: &[f64], v: &mut [f64]) {
     }
 }
 
-/// Y ← L⁻¹ Y, all columns at once: step k of every column's substitution is independent of
-/// the other columns', so interleaving them keeps the processor busy where one column alone
-/// would wait on each step.
-fn forward_substitute_columns(l: &DMatrix<f64>, inv: &[f64], y: &mut DMatrix<f64>) {
-    let n = l.nrows();
-    let data = l.as_slice();
+/// z ← (L⁻¹ B)ᵀ for n × n lower-triangular L (`inv` = 1 / diag(L)) and B, column-major;
+/// `column` is n scratch. Row k of L⁻¹ B is (row k of B − Σ_{j<k} L[k, j] · row j of L⁻¹ B) /
+/// L[k, k], so column k of z is row k of B less multiples of the columns of z before it.
+#[inline(always)]
+fn coupling_transposed(
+    n: usize,
+    l: &[f64],
+    inv: &[f64],
+    b: &[f64],
+    z: &mut [f64],
+    column: &mut [f64],
+) {
+    let l = &l[..n * n];
+    let b = &b[..n * n];
+    let z = &mut z[..n * n];
     for k in 0..n {
-        let lk = &data[k * n + k + 1..(k + 1) * n];
-        for column in y.as_mut_slice().chunks_exact_mut(n) {
-            let ykc = column[k] * inv[k];
-            column[k] = ykc;
-            if ykc != 0.0 {
-                for (x, l) in column[k + 1..].iter_mut().zip(lk) {
-                    *x -= l * ykc;
-                }
+        let (done, rest) = z.split_at_mut(k * n);
+        for (c, t) in column.iter_mut().enumerate() {
+            *t = b[c * n + k];
+        }
+        for (j, zj) in done.chunks_exact(n).enumerate() {
+            let lkj = l[j * n + k];
+            for (t, &v) in column.iter_mut().zip(zj) {
+                *t -= lkj * v;
             }
+        }
+        for (t, &c) in rest[..n].iter_mut().zip(column.iter()) {
+            *t = c * inv[k];
         }
     }
 }
 
 /// v ← L⁻ᵀ v for lower-triangular L, `inv` = 1 / diag(L): row k of Lᵀ is column k of L.
-fn backward_substitute_transposed(l: &DMatrix<f64>, inv: &[f64], v: &mut [f64]) {
+#[inline(always)]
+fn backward_substitute_transposed(l: &[f64], inv: &[f64], v: &mut [f64]) {
     let n = v.len();
-    let data = l.as_slice();
+    let data = &l[..n * n];
     for k in (0..n).rev() {
         let column = &data[k * n..(k + 1) * n];
         v[k] = (v[k] - dot(&column[k + 1..], &v[k + 1..])) * inv[k];
@@ -294,6 +354,7 @@ fn backward_substitute_transposed(l: &DMatrix<f64>, inv: &[f64], v: &mut [f64]) 
 
 /// aᵀb with four partial sums: a single running sum makes every add wait for the last, which
 /// for blocks this small is most of the time spent.
+#[inline(always)]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
     let tail: f64 = a4
@@ -353,7 +414,16 @@ mod tests {
 
     #[test]
     fn block_cholesky_solves_what_a_dense_solve_solves() {
-        for (blocks, size, damping) in [(1, 3, 0.0), (2, 2, 0.5), (7, 4, 0.0), (12, 6, 1e3)] {
+        // Sizes with a copy of their own (4, 6, 12, 14), others, and one past the local column.
+        for (blocks, size, damping) in [
+            (1, 3, 0.0),
+            (2, 2, 0.5),
+            (7, 4, 0.0),
+            (12, 6, 1e3),
+            (5, 12, 0.0),
+            (11, 14, 0.1),
+            (3, 18, 0.0),
+        ] {
             let (mut system, dense) = random_system(blocks, size, (blocks * size) as u64);
             let dim = blocks * size;
             let rhs = DVector::from_fn(dim, |i, _| (i as f64 * 0.37).sin());
