@@ -55,10 +55,11 @@ pub fn interpolation(
     Some((lambda, psi))
 }
 
-/// The top block row of GP interpolation at τ as four weights β: q(τ) = β₁ q1 + β₂ q̇1 + β₃ q2
-/// + β₄ q̇2, that is Λ₁₁ = β₁ I, Λ₁₂ = β₂ I, Ψ₁₁ = β₃ I, Ψ₁₂ = β₄ I for every Qc. Q(t) is
-/// Qc ⊗ [[t³/3, t²/2], [t²/2, t]], so in Ψ = Q(τ) Φ(Δt − τ)ᵀ Q(Δt)⁻¹ the Qc meets its inverse
-/// and cancels: Ψ and Λ = Φ(τ) − Ψ Φ(Δt) are the one-joint matrices ⊗ I. With s = Δt − τ,
+/// The top block row of GP interpolation at τ as four weights β, with
+/// q(τ) = β₁ q1 + β₂ q̇1 + β₃ q2 + β₄ q̇2: Λ₁₁ = β₁ I, Λ₁₂ = β₂ I, Ψ₁₁ = β₃ I and Ψ₁₂ = β₄ I
+/// for every Qc. Q(t) is Qc ⊗ [[t³/3, t²/2], [t²/2, t]], so in Ψ = Q(τ) Φ(Δt − τ)ᵀ Q(Δt)⁻¹
+/// the Qc meets its inverse and cancels: Ψ and Λ = Φ(τ) − Ψ Φ(Δt) are the one-joint matrices
+/// ⊗ I. With s = Δt − τ,
 ///   Ψ₁₁ = 12a/Δt³ − 6b/Δt²,  Ψ₁₂ = −6a/Δt² + 4b/Δt,  a = τ³/3 + sτ²/2, b = τ²/2,
 ///   Λ₁₁ = 1 − Ψ₁₁,  Λ₁₂ = τ − Ψ₁₁ Δt − Ψ₁₂.
 pub fn interpolation_weights(delta_t: f64, tau: f64) -> [f64; 4] {
