@@ -330,6 +330,7 @@ impl RobotModel {
         (0..=link).map(move |i| (i, self.joint_column(frames, i, x)))
     }
 
+    #[inline]
     fn joint_column(&self, frames: &ChainFrames, i: usize, x: &Vector3<f64>) -> Vector3<f64> {
         match self.joints()[i].kind {
             JointKind::Revolute => frames.axes[i].cross(&(x - frames.origins[i])),

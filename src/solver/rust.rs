@@ -742,21 +742,20 @@ impl Graph {
                 total += 0.5 * buffer.residual.norm_squared();
                 continue;
             }
-            // Row i of A δ, for the rows that are not all zero, in the order of a column-wise
-            // product (variable by variable, column by column, skipping zeros of δ), so the
-            // sum is the same to the last bit.
+            // A δ column by column (variable by variable, skipping zeros of δ), on the rows
+            // that are not all zero: each row's sum runs in the order of a column-wise
+            // product, so it is the same to the last bit, while the rows' sums, independent of
+            // each other, overlap instead of each add waiting on the one before.
             let m = residual.len();
-            for &i in &buffer.active {
-                let mut r = residual[i];
-                for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
-                    let a = a.as_slice();
-                    for (c, &d) in delta.as_slice()[offset..offset + n].iter().enumerate() {
-                        if d != 0.0 {
-                            r += a[c * m + i] * d;
+            for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
+                let a = a.as_slice();
+                for (column, &d) in a.chunks_exact(m).zip(&delta.as_slice()[offset..offset + n]) {
+                    if d != 0.0 {
+                        for &i in &buffer.active {
+                            residual[i] += column[i] * d;
                         }
                     }
                 }
-                residual[i] = r;
             }
             total += 0.5 * buffer.residual.norm_squared();
         }
