@@ -134,6 +134,7 @@ impl InterpolationBlocks {
     }
 
     /// out += B_kᵀ v = β_k v.
+    #[inline(always)]
     pub fn add_transposed(&self, k: usize, v: &[f64], out: &mut [f64]) {
         let beta = self.weights[k];
         for (o, v) in out.iter_mut().zip(v) {
@@ -141,22 +142,25 @@ impl InterpolationBlocks {
         }
     }
 
-    /// target += B_uᵀ G B_w = β_u β_w G for an n × n `gram` G; `target` is column-major with
-    /// `stride` rows, and the block starts at `offset` (its row, its column). A matrix AᵀA with
-    /// A = H [B_1 … B_4] is made of these blocks with G = HᵀH.
+    /// target += B_uᵀ G B_w = β_u β_w G for an n × n `gram` G (column-major); `target` is
+    /// column-major with `stride` rows, and the block starts at `offset` (its row, its column).
+    /// A matrix AᵀA with A = H [B_1 … B_4] is made of these blocks with G = HᵀH. Inlined, so a
+    /// caller that knows n gets a copy for it.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub fn add_congruence(
         &self,
         u: usize,
         w: usize,
-        gram: &DMatrix<f64>,
+        n: usize,
+        gram: &[f64],
         target: &mut [f64],
         stride: usize,
         offset: (usize, usize),
     ) {
-        let n = gram.nrows();
         let (r0, c0) = offset;
         let scale = self.weights[u] * self.weights[w];
-        for (b, g) in gram.as_slice().chunks_exact(n).enumerate() {
+        for (b, g) in gram[..n * n].chunks_exact(n).enumerate() {
             let column = &mut target[(c0 + b) * stride + r0..][..n];
             for (t, &g) in column.iter_mut().zip(g) {
                 *t += scale * g;
@@ -460,7 +464,8 @@ mod tests {
                 // Into the block at (1, 2) of a 5 × 6 target that already holds ones.
                 let mut target = DMatrix::from_element(5, 6, 1.0);
                 let stride = target.nrows();
-                blocks.add_congruence(u, w, &gram, target.as_mut_slice(), stride, (1, 2));
+                let g = gram.as_slice();
+                blocks.add_congruence(u, w, n, g, target.as_mut_slice(), stride, (1, 2));
                 let mut expected = DMatrix::from_element(5, 6, 1.0);
                 let product = b[u].transpose() * &gram * &b[w];
                 let mut block = expected.view_mut((1, 2), (n, n));

@@ -516,7 +516,16 @@ impl Graph {
         if let Some(blocks) = &buffer.interpolation {
             let row = &mut row.as_mut_slice()[..n];
             let projected = &mut projected.as_mut_slice()[..n];
-            Self::add_interpolated(buffer, blocks, row, projected, gram, system, gradient);
+            let g = gram.as_mut_slice();
+            // `add_interpolated` is inlined into every arm: a copy for the common numbers of
+            // joints, with its loops' lengths known (as in `BlockTridiagonal::factor`).
+            match n {
+                2 => Self::add_interpolated(2, buffer, blocks, row, projected, g, system, gradient),
+                3 => Self::add_interpolated(3, buffer, blocks, row, projected, g, system, gradient),
+                6 => Self::add_interpolated(6, buffer, blocks, row, projected, g, system, gradient),
+                7 => Self::add_interpolated(7, buffer, blocks, row, projected, g, system, gradient),
+                n => Self::add_interpolated(n, buffer, blocks, row, projected, g, system, gradient),
+            }
             return;
         }
         if buffer.constant.is_none() {
@@ -664,20 +673,23 @@ impl Graph {
     /// B_uᵀ (HᵀH) B_w and B_uᵀ (Hᵀr), HᵀH summed over H's active rows (`row` holding one at a
     /// time, `projected` Hᵀr). The blocks go where `add_rows` puts them.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn add_interpolated(
+        n: usize,
         buffer: &Linearized,
         blocks: &InterpolationBlocks,
         row: &mut [f64],
         projected: &mut [f64],
-        gram: &mut DMatrix<f64>,
+        gram: &mut [f64],
         system: &mut BlockTridiagonal,
         gradient: &mut DVector<f64>,
     ) {
-        let n = row.len();
+        let row = &mut row[..n];
+        let projected = &mut projected[..n];
         let block = 2 * n;
         let m = buffer.error.len();
         let h = buffer.jacobians[0].as_slice();
-        let g = gram.as_mut_slice();
+        let g = &mut gram[..n * n];
         g.fill(0.0);
         projected.fill(0.0);
         for &i in &buffer.active {
@@ -713,7 +725,7 @@ impl Graph {
                 let Some(target) = system.block_mut(sa, sc) else {
                     continue;
                 };
-                blocks.add_congruence(va, vc, gram, target.as_mut_slice(), block, (ra, rc));
+                blocks.add_congruence(va, vc, n, g, target.as_mut_slice(), block, (ra, rc));
             }
         }
     }
