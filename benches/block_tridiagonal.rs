@@ -2,25 +2,16 @@
 //! at the sizes of the `clamp bench` problems, with plain `std::time` (the figures go to
 //! BENCHMARKS.md). Run: `cargo bench --no-default-features --bench block_tridiagonal`.
 
+mod common;
+
 use clamp::solver::block_tridiagonal::BlockTridiagonal;
 use nalgebra::DVector;
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-/// Median and minimum over `runs` timed calls, after a warm-up.
-fn time(runs: usize, mut f: impl FnMut()) -> (Duration, Duration) {
-    for _ in 0..3 {
-        f();
-    }
-    let mut t: Vec<Duration> = (0..runs)
-        .map(|_| {
-            let s = Instant::now();
-            f();
-            s.elapsed()
-        })
-        .collect();
-    t.sort();
-    (t[runs / 2], t[0])
+/// Median and minimum over `runs` timed calls, after three warm-up calls.
+fn time(runs: usize, f: impl FnMut()) -> (Duration, Duration) {
+    common::time(3, runs, f)
 }
 
 /// A diagonally dominant SPD system of `blocks` blocks of `size` × `size`, deterministic.

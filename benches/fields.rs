@@ -3,24 +3,18 @@
 //! `cargo bench --no-default-features --bench fields` (uses every core rayon finds; pin with
 //! `taskset -c 0` for one core).
 
+mod common;
+
 use clamp::scene::edt::squared_distance_transform;
 use clamp::scene::{Dataset, Scene, SceneSettings};
 use indicatif::ProgressBar;
 use std::hint::black_box;
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-fn time(runs: usize, mut f: impl FnMut()) -> (Duration, Duration) {
-    f();
-    let mut t: Vec<Duration> = (0..runs)
-        .map(|_| {
-            let s = Instant::now();
-            f();
-            s.elapsed()
-        })
-        .collect();
-    t.sort();
-    (t[runs / 2], t[0])
+/// Median and minimum over `runs` timed calls, after one warm-up call.
+fn time(runs: usize, f: impl FnMut()) -> (Duration, Duration) {
+    common::time(1, runs, f)
 }
 
 fn report(name: &str, (median, min): (Duration, Duration)) {

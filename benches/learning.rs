@@ -1,27 +1,18 @@
 //! Learning speed, measured with plain `std::time` (no timing assertions anywhere: the figures
 //! go to BENCHMARKS.md). Run: `cargo bench --no-default-features --bench learning`.
 
+mod common;
+
 use clamp::demonstration::{self, Alignment, LoadSettings, PrepareSettings, TrainingSet};
 use clamp::skill::{self, LearnSettings};
 use nalgebra::DMatrix;
 use std::hint::black_box;
 use std::path::Path;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-/// Median and minimum over `runs` timed calls, after a warm-up.
-fn time(runs: usize, mut f: impl FnMut()) -> (Duration, Duration) {
-    for _ in 0..3 {
-        f();
-    }
-    let mut t: Vec<Duration> = (0..runs)
-        .map(|_| {
-            let s = Instant::now();
-            f();
-            s.elapsed()
-        })
-        .collect();
-    t.sort();
-    (t[runs / 2], t[0])
+/// Median and minimum over `runs` timed calls, after three warm-up calls.
+fn time(runs: usize, f: impl FnMut()) -> (Duration, Duration) {
+    common::time(3, runs, f)
 }
 
 fn report(name: &str, (median, min): (Duration, Duration)) {
