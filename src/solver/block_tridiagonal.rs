@@ -116,16 +116,8 @@ impl BlockTridiagonal {
 
     /// Factors H + damping·I, keeping H itself.
     pub fn factor(&mut self, damping: f64) -> Result<(), NotPositiveDefinite> {
-        // `factor_sized` and its kernels are inlined into every arm, so the block sizes of the
-        // common robots (2n for n = 2, 3, 6, 7 joints) get copies compiled for their size:
-        // loops unrolled, bounds checks gone. The same code runs for any other size.
-        match self.size {
-            4 => self.factor_sized(4, damping),
-            6 => self.factor_sized(6, damping),
-            12 => self.factor_sized(12, damping),
-            14 => self.factor_sized(14, damping),
-            n => self.factor_sized(n, damping),
-        }
+        // `factor_sized` and its kernels are compiled per common block size.
+        super::with_size_known!(self.size, |n| self.factor_sized(n, damping))
     }
 
     #[inline(always)]
@@ -168,14 +160,7 @@ impl BlockTridiagonal {
         if !self.factored || x.len() != self.dim() {
             return false;
         }
-        // As in `factor`.
-        match self.size {
-            4 => self.solve_sized(4, x.as_mut_slice()),
-            6 => self.solve_sized(6, x.as_mut_slice()),
-            12 => self.solve_sized(12, x.as_mut_slice()),
-            14 => self.solve_sized(14, x.as_mut_slice()),
-            n => self.solve_sized(n, x.as_mut_slice()),
-        }
+        super::with_size_known!(self.size, |n| self.solve_sized(n, x.as_mut_slice()));
         true
     }
 

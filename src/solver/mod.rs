@@ -11,8 +11,53 @@ pub mod gtsam;
 pub mod rust;
 
 use crate::problem::Problem;
+
+/// `$body` with `$n` bound to a size, written out in a match arm per size the solver's kernels
+/// meet most: 2, 3, 6 and 7 joints, and blocks of 2n = 4, 6, 12 and 14. In each arm the size is
+/// a constant, so an inlined kernel gets a copy whose loops have known lengths (unrolled, without
+/// bounds checks); any other size runs the same code with the size unknown. A macro, not a
+/// function taking a closure: the closure, called from eight arms, was not inlined into them.
+macro_rules! with_size_known {
+    ($size:expr, |$n:ident| $body:expr) => {
+        match $size {
+            2 => {
+                let $n = 2;
+                $body
+            }
+            3 => {
+                let $n = 3;
+                $body
+            }
+            4 => {
+                let $n = 4;
+                $body
+            }
+            6 => {
+                let $n = 6;
+                $body
+            }
+            7 => {
+                let $n = 7;
+                $body
+            }
+            12 => {
+                let $n = 12;
+                $body
+            }
+            14 => {
+                let $n = 14;
+                $body
+            }
+            size => {
+                let $n = size;
+                $body
+            }
+        }
+    };
+}
 use crate::trajectory::{Trajectory, TrajectoryError};
 use std::collections::BTreeMap;
+pub(crate) use with_size_known;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]

@@ -517,15 +517,10 @@ impl Graph {
             let row = &mut row.as_mut_slice()[..n];
             let projected = &mut projected.as_mut_slice()[..n];
             let g = gram.as_mut_slice();
-            // `add_interpolated` is inlined into every arm: a copy for the common numbers of
-            // joints, with its loops' lengths known (as in `BlockTridiagonal::factor`).
-            match n {
-                2 => Self::add_interpolated(2, buffer, blocks, row, projected, g, system, gradient),
-                3 => Self::add_interpolated(3, buffer, blocks, row, projected, g, system, gradient),
-                6 => Self::add_interpolated(6, buffer, blocks, row, projected, g, system, gradient),
-                7 => Self::add_interpolated(7, buffer, blocks, row, projected, g, system, gradient),
-                n => Self::add_interpolated(n, buffer, blocks, row, projected, g, system, gradient),
-            }
+            // Compiled per common number of joints.
+            super::with_size_known!(n, |n| {
+                Self::add_interpolated(n, buffer, blocks, row, projected, g, system, gradient)
+            });
             return;
         }
         if buffer.constant.is_none() {
@@ -591,22 +586,19 @@ impl Graph {
             for (g, p) in g.iter_mut().zip(&projected[va * n..(va + 1) * n]) {
                 *g += p;
             }
-            let (sa, ra) = (oa / block, oa % block);
-            for (vc, &oc) in buffer.offsets.iter().enumerate() {
-                let (sc, rc) = (oc / block, oc % block);
-                // Only the diagonal blocks and the blocks above them are stored.
-                let Some(target) = system.block_mut(sa, sc) else {
-                    continue;
-                };
-                // target[ra.., rc..] += outer[va·n.., vc·n..], column by column.
-                let tstride = target.nrows();
-                let td = target.as_mut_slice();
-                for c in 0..n {
-                    let dst = &mut td[(rc + c) * tstride + ra..][..n];
-                    let src = &od[(vc * n + c) * ostride + va * n..][..n];
-                    for (d, s) in dst.iter_mut().zip(src) {
-                        *d += s;
-                    }
+        }
+        for b in upper_blocks(&buffer.offsets, block) {
+            let Some(target) = system.block_mut(b.block.0, b.block.1) else {
+                continue;
+            };
+            let ((ra, rc), (va, vc)) = (b.at, (b.u, b.w));
+            // target[ra.., rc..] += outer[va·n.., vc·n..], column by column.
+            let td = target.as_mut_slice();
+            for c in 0..n {
+                let dst = &mut td[(rc + c) * block + ra..][..n];
+                let src = &od[(vc * n + c) * ostride + va * n..][..n];
+                for (d, s) in dst.iter_mut().zip(src) {
+                    *d += s;
                 }
             }
         }
@@ -642,27 +634,24 @@ impl Graph {
                 for (g, &a) in gradient.as_mut_slice()[oa..oa + n].iter_mut().zip(au) {
                     *g += a * ri;
                 }
-                let (sa, ra) = (oa / block, oa % block);
-                for (vc, &oc) in buffer.offsets.iter().enumerate() {
-                    if oc < oa {
+            }
+            for b in upper_blocks(&buffer.offsets, block) {
+                let Some(target) = system.block_mut(b.block.0, b.block.1) else {
+                    continue;
+                };
+                let (ra, rc) = b.at;
+                let au = &row[b.u * n..(b.u + 1) * n];
+                let aw = &row[b.w * n..(b.w + 1) * n];
+                let td = target.as_mut_slice();
+                for (q, &wq) in aw.iter().enumerate() {
+                    if wq == 0.0 {
                         continue;
                     }
-                    let (sc, rc) = (oc / block, oc % block);
-                    let Some(target) = system.block_mut(sa, sc) else {
-                        continue;
-                    };
-                    let aw = &row[vc * n..(vc + 1) * n];
-                    let td = target.as_mut_slice();
-                    for (q, &wq) in aw.iter().enumerate() {
-                        if wq == 0.0 {
-                            continue;
-                        }
-                        // Column rc + q, rows ra.. (up to the diagonal within one variable).
-                        let rows = if oc == oa { q + 1 } else { n };
-                        let column = &mut td[(rc + q) * block + ra..][..rows];
-                        for (t, &up) in column.iter_mut().zip(au) {
-                            *t += up * wq;
-                        }
+                    // Column rc + q, rows ra.. (up to the diagonal within one variable).
+                    let rows = if b.u == b.w { q + 1 } else { n };
+                    let column = &mut td[(rc + q) * block + ra..][..rows];
+                    for (t, &up) in column.iter_mut().zip(au) {
+                        *t += up * wq;
                     }
                 }
             }
@@ -716,17 +705,12 @@ impl Graph {
         }
         for (va, &oa) in buffer.offsets.iter().enumerate() {
             blocks.add_transposed(va, projected, &mut gradient.as_mut_slice()[oa..oa + n]);
-            let (sa, ra) = (oa / block, oa % block);
-            for (vc, &oc) in buffer.offsets.iter().enumerate() {
-                if oc < oa {
-                    continue;
-                }
-                let (sc, rc) = (oc / block, oc % block);
-                let Some(target) = system.block_mut(sa, sc) else {
-                    continue;
-                };
-                blocks.add_congruence(va, vc, n, g, target.as_mut_slice(), block, (ra, rc));
-            }
+        }
+        for b in upper_blocks(&buffer.offsets, block) {
+            let Some(target) = system.block_mut(b.block.0, b.block.1) else {
+                continue;
+            };
+            blocks.add_congruence(b.u, b.w, n, g, target.as_mut_slice(), block, b.at);
         }
     }
 
@@ -773,6 +757,35 @@ impl Graph {
         }
         total
     }
+}
+
+/// Where a factor's variables u and w (u's offset ≤ w's) meet in H: the block (row, column) of
+/// the chain's blocks that holds H[u, w], and where H[u, w] starts inside it (row, column).
+struct UpperBlock {
+    u: usize,
+    w: usize,
+    block: (usize, usize),
+    at: (usize, usize),
+}
+
+/// Every pair of a factor's variables (by their `offsets` in the flat values) whose H[u, w]
+/// lies on or above the diagonal, for blocks of `block` unknowns: each pair once, in that
+/// orientation. Only the diagonal blocks and the ones just above them are stored
+/// ([`BlockTridiagonal::block_mut`]); a diagonal block's lower triangle is mirrored from its
+/// upper one after accumulating.
+fn upper_blocks(offsets: &[usize], block: usize) -> impl Iterator<Item = UpperBlock> + '_ {
+    offsets.iter().enumerate().flat_map(move |(u, &ou)| {
+        offsets
+            .iter()
+            .enumerate()
+            .filter(move |&(_, &ow)| ow >= ou)
+            .map(move |(w, &ow)| UpperBlock {
+                u,
+                w,
+                block: (ou / block, ow / block),
+                at: (ou % block, ow % block),
+            })
+    })
 }
 
 /// The optimiser's buffers, allocated once per solve.
