@@ -8,6 +8,7 @@ use clamp::cli::batch::parse_scenarios;
 use clamp::demonstration::io::{parse_csv, parse_json, parse_npy, LoadSettings};
 use clamp::robot::file::robot_from_json;
 use clamp::robot::urdf::{urdf_from_str, UrdfChainOptions};
+use clamp::robot::RobotModel;
 use clamp::scene::io::{npy_from_bytes, parse_vol, read_binary};
 use clamp::scene::mesh::{mesh_from_bytes, MeshObstacle};
 use clamp::scene::{Field, Scene, SceneSettings};
@@ -104,6 +105,15 @@ pub fn skill_file(data: &[u8]) {
     let _ = skill.sample(&mut || draws.next().unwrap_or(0.0));
 }
 
+/// What a robot that parsed must give: its forward kinematics at q = 0 and its reach.
+fn use_robot(robot: &RobotModel) {
+    let q = vec![0.0; robot.dof()];
+    let _ = robot.link_poses(&q);
+    let _ = robot.sphere_centers(&q);
+    let _ = robot.end_effector_position(&q);
+    let _ = robot.reach_bound();
+}
+
 /// Robot files (JSON). A robot that parses must give its forward kinematics at q = 0.
 pub fn robot_json(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
@@ -113,11 +123,7 @@ pub fn robot_json(data: &[u8]) {
     let Ok(robot) = robot_from_json(text, Path::new("/nonexistent-clamp-fuzz/robot.json")) else {
         return;
     };
-    let q = vec![0.0; robot.dof()];
-    let _ = robot.link_poses(&q);
-    let _ = robot.sphere_centers(&q);
-    let _ = robot.end_effector_position(&q);
-    let _ = robot.reach_bound();
+    use_robot(&robot);
 }
 
 /// URDF documents. A chain that builds must give its forward kinematics at q = 0.
@@ -134,11 +140,7 @@ pub fn urdf(data: &[u8]) {
     ) else {
         return;
     };
-    let q = vec![0.0; robot.dof()];
-    let _ = robot.link_poses(&q);
-    let _ = robot.sphere_centers(&q);
-    let _ = robot.end_effector_position(&q);
-    let _ = robot.reach_bound();
+    use_robot(&robot);
 }
 
 /// Scene files (JSON). A scene that parses must give its bounds, its grid, distances at its
