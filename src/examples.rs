@@ -301,6 +301,215 @@ pub fn point2d_reproduction(skill: &Skill) -> anyhow::Result<Example> {
     })
 }
 
+/// The three boxes of the 7-DOF reaching skill: a tall box between the reach's start and goal,
+/// one beside the goal and one beside the start, on a 1 cm grid covering the arm's workspace.
+pub const REACHING_BOXES_SCENE: &str = include_str!("../data/scenes/reaching_boxes.json");
+/// Sample period of the reaching demonstrations.
+pub const REACHING_DT: f64 = 0.02;
+/// Where the demonstrations of the reaching skill start and end on average, metres.
+pub const REACHING_START: [f64; 3] = [0.45, -0.35, 0.25];
+pub const REACHING_GOAL: [f64; 3] = [0.40, 0.35, 0.20];
+/// The reproduction's new start: 7 cm off the demonstrations' mean start in x and y and 3 cm
+/// higher, outside their ±3 cm spread.
+pub const REACHING_NEW_START: [f64; 3] = [0.38, -0.42, 0.28];
+/// A JACO2 (7 dof) configuration from which IK reaches the new start with the hand above the
+/// boxes and the elbow out to the side.
+pub const JACO2_7_SEED: [f64; 7] = [-0.9, 4.0, 0.0, 2.0, 0.0, 4.0, 0.0];
+
+/// Nine synthetic demonstrations of a reach among [`REACHING_BOXES_SCENE`]'s boxes, 250 samples
+/// [`REACHING_DT`] apart: from around [`REACHING_START`] to around [`REACHING_GOAL`] along a
+/// minimum-jerk profile, arcing over the tall box, each with its own start and goal offsets (up
+/// to 3 cm), arc height and timing, plus small deterministic jitter; velocities are the exact
+/// derivative plus jitter.
+pub fn reaching_demonstrations() -> anyhow::Result<Vec<Demonstration>> {
+    let samples = 250;
+    let duration = REACHING_DT * (samples - 1) as f64;
+    let mut jitter = Jitter(0x9e37_79b9_7f4a_7c15);
+    (0..9)
+        .map(|m| {
+            // Offsets and shape vary independently across the demonstrations (the index
+            // permutations keep them from being collinear).
+            let centred = |k: usize| (k % 9) as f64 / 4.0 - 1.0; // in [−1, 1]
+            let start = [
+                REACHING_START[0] + 0.03 * centred(m),
+                REACHING_START[1] + 0.03 * centred(4 * m + 1),
+                REACHING_START[2] + 0.03 * centred(2 * m + 3),
+            ];
+            let goal = [
+                REACHING_GOAL[0] + 0.02 * centred(5 * m + 2),
+                REACHING_GOAL[1] + 0.02 * centred(7 * m + 4),
+                REACHING_GOAL[2] + 0.02 * centred(8 * m + 6),
+            ];
+            let height = 0.25 + 0.03 * centred(3 * m + 5);
+            let lead = 0.15 * centred(6 * m + 7);
+            let mut positions = DMatrix::zeros(3, samples);
+            let mut velocities = DMatrix::zeros(3, samples);
+            for j in 0..samples {
+                let s = j as f64 / (samples - 1) as f64;
+                // Time runs slightly early or late: σ(s) = s + lead·s(1 − s).
+                let sigma = s + lead * s * (1.0 - s);
+                let dsigma = (1.0 + lead * (1.0 - 2.0 * s)) / duration;
+                // Minimum-jerk progress h(σ) and its derivative.
+                let h = sigma.powi(3) * (10.0 - 15.0 * sigma + 6.0 * sigma * sigma);
+                let dh = 30.0 * sigma * sigma * (1.0 - sigma).powi(2) * dsigma;
+                let arc = std::f64::consts::PI * h;
+                for a in 0..3 {
+                    let (mut p, mut v) = (
+                        start[a] + (goal[a] - start[a]) * h,
+                        (goal[a] - start[a]) * dh,
+                    );
+                    if a == 2 {
+                        p += height * arc.sin();
+                        v += height * std::f64::consts::PI * arc.cos() * dh;
+                    }
+                    positions[(a, j)] = p + jitter.next() * 1e-4;
+                    velocities[(a, j)] = v + jitter.next() * 1e-3;
+                }
+            }
+            let times = (0..samples).map(|j| j as f64 * REACHING_DT).collect();
+            Ok(Demonstration::new(
+                format!("synthetic reaching demo {}", m + 1),
+                times,
+                positions,
+                Some(velocities),
+            )?)
+        })
+        .collect()
+}
+
+/// The reaching skill (no alignment, per-axis, CLAMP's λ).
+pub fn reaching_skill() -> anyhow::Result<Skill> {
+    learn_unaligned(&reaching_demonstrations()?, &LearnSettings::default())
+}
+
+/// The reaching skill reproduced by the 7-dof JACO2 from [`REACHING_NEW_START`] among the three
+/// boxes (`field`, from [`REACHING_BOXES_SCENE`]), with CLAMP's settings and the prior-tracking
+/// initialisation seeded at [`JACO2_7_SEED`].
+pub fn reaching_reproduction(skill: &Skill, field: Arc<Field>) -> anyhow::Result<Example> {
+    let robot = Arc::new(builtin("jaco2-7")?);
+    let scenario = Scenario {
+        start: Start::Position(DVector::from_row_slice(&REACHING_NEW_START)),
+        goal: None,
+        via: Vec::new(),
+    };
+    let problem = reproduction_problem(
+        skill,
+        robot.clone(),
+        Some(field),
+        &scenario,
+        &ReproductionSettings::default(),
+    )?;
+    let seed = DVector::from_row_slice(&JACO2_7_SEED);
+    let initial = init::track_skill(
+        skill,
+        &robot,
+        &scenario,
+        Some(&seed),
+        &TrackingSettings::default(),
+    )?;
+    Ok(Example {
+        name: "reaching among boxes (jaco2-7)".into(),
+        problem,
+        initial,
+        settings: SolverSettings::clamp(),
+        scenario: Some(scenario),
+    })
+}
+
+/// A circle on the 2D skill's path ([`point2d_demonstrations`] peak near x = 0.5).
+pub const POINT2D_OBSTACLE_SCENE: &str = include_str!("../data/scenes/point2d_obstacle.json");
+/// A circle on the path of the planar 3-link arm's 2D skill (shifted by [`PLANAR_ARM_OFFSET`]),
+/// near its peak.
+pub const PLANAR_ARM_OBSTACLE_SCENE: &str =
+    include_str!("../data/scenes/planar_arm_obstacle.json");
+/// Where the planar arm's 2D skill is demonstrated: [`point2d_demonstrations`] moved by this.
+pub const PLANAR_ARM_OFFSET: [f64; 2] = [0.2, 0.6];
+/// A planar 3-link configuration (elbow up) from which IK reaches the shifted skill's start.
+pub const PLANAR_ARM_SEED: [f64; 3] = [0.3, 1.6, -0.6];
+
+/// The 2D skill reproduced by the point robot from [`point2d_reproduction`]'s start around the
+/// circle of [`POINT2D_OBSTACLE_SCENE`].
+pub fn point2d_obstacle_reproduction(skill: &Skill, field: Arc<Field>) -> anyhow::Result<Example> {
+    let mut example = point2d_reproduction(skill)?;
+    let scenario = example.scenario.clone().expect("a reproduction");
+    let robot = Arc::new(builtin("point2d")?);
+    example.problem = reproduction_problem(
+        skill,
+        robot,
+        Some(field),
+        &scenario,
+        &ReproductionSettings::default(),
+    )?;
+    example.name = format!(
+        "2D point skill around a circle, N = {}",
+        skill.num_intervals()
+    );
+    Ok(example)
+}
+
+/// [`point2d_demonstrations`] moved by [`PLANAR_ARM_OFFSET`], learned as [`point2d_skill`].
+pub fn planar_arm_skill(num_states: usize) -> anyhow::Result<Skill> {
+    let offset = DVector::from_row_slice(&PLANAR_ARM_OFFSET);
+    let demos = point2d_demonstrations(num_states)?
+        .into_iter()
+        .map(|mut d| {
+            for mut column in d.positions.column_iter_mut() {
+                column += &offset;
+            }
+            Ok(Demonstration::new(
+                d.name,
+                d.times,
+                d.positions,
+                d.velocities,
+            )?)
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    learn_unaligned(
+        &demos,
+        &LearnSettings {
+            leave_one_out: false,
+            ..LearnSettings::default()
+        },
+    )
+}
+
+/// The planar 3-link arm (one redundant joint) reproducing [`planar_arm_skill`] from a start 5 cm
+/// off the demonstrations' mean start, around the circle of [`PLANAR_ARM_OBSTACLE_SCENE`].
+pub fn planar_arm_reproduction(skill: &Skill, field: Arc<Field>) -> anyhow::Result<Example> {
+    let robot = Arc::new(builtin("planar-3link")?);
+    let start = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
+    let scenario = Scenario {
+        start: Start::Position(start),
+        goal: None,
+        via: Vec::new(),
+    };
+    let problem = reproduction_problem(
+        skill,
+        robot.clone(),
+        Some(field),
+        &scenario,
+        &ReproductionSettings::default(),
+    )?;
+    let seed = DVector::from_row_slice(&PLANAR_ARM_SEED);
+    let initial = init::track_skill(
+        skill,
+        &robot,
+        &scenario,
+        Some(&seed),
+        &TrackingSettings::default(),
+    )?;
+    Ok(Example {
+        name: format!(
+            "2D skill on a planar 3-link arm around a circle, N = {}",
+            skill.num_intervals()
+        ),
+        problem,
+        initial,
+        settings: SolverSettings::clamp(),
+        scenario: Some(scenario),
+    })
+}
+
 /// A small xorshift generator in [−1, 1), so the synthetic data are the same everywhere.
 struct Jitter(u64);
 

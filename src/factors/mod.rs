@@ -124,6 +124,14 @@ impl Noise {
         }))
     }
 
+    /// σ of an isotropic noise model, `None` for a full covariance.
+    pub fn isotropic_sigma(&self) -> Option<f64> {
+        match self {
+            Noise::Isotropic { inv_sigma } => Some(1.0 / inv_sigma),
+            Noise::Gaussian(_) => None,
+        }
+    }
+
     /// v ← W v.
     pub fn whiten(&self, v: &mut DVector<f64>) {
         match self {
@@ -412,6 +420,21 @@ impl FactorModel {
             Model::ObstacleSdf(f) => f.memo(),
             Model::ObstacleSdfGp(f) => f.memo(),
             _ => Memo::default(),
+        }
+    }
+
+    /// For a GaussianPriorWorkspacePosition, moves its configuration `q` to where its
+    /// unwhitened error is `wanted` ([`workspace::WorkspacePositionPrior::restore`]) and returns
+    /// `true`; any other factor leaves `q` alone and returns `false`.
+    pub fn restore(
+        &self,
+        q: &mut [f64],
+        wanted: &[f64],
+        scratch: &mut Scratch,
+    ) -> Result<bool, FactorError> {
+        match &self.model {
+            Model::WorkspacePositionPrior(f) => f.restore(q, wanted, scratch).map(|()| true),
+            _ => Ok(false),
         }
     }
 

@@ -110,6 +110,9 @@ impl WorkspaceStatePrior {
     }
 }
 
+/// The most Newton steps [`WorkspacePositionPrior::restore`] takes.
+pub const RESTORE_STEPS: usize = 8;
+
 #[derive(Clone, Debug)]
 pub struct WorkspacePositionPrior {
     robot: Robot,
@@ -126,6 +129,40 @@ impl WorkspacePositionPrior {
 
     pub fn dof(&self) -> usize {
         self.robot.dof()
+    }
+
+    /// Moves `q` to where the error p(q) − p* is `wanted` (k values), by Newton steps of least
+    /// norm, Δq = Jᵀ(J Jᵀ)⁻¹ (p* + wanted − p(q)), until the miss stops shrinking or falls
+    /// below 1e-13 m (at most [`RESTORE_STEPS`] steps); a singular J J ᵀ stops it where it is.
+    pub fn restore(
+        &self,
+        q: &mut [f64],
+        wanted: &[f64],
+        scratch: &mut Scratch,
+    ) -> Result<(), FactorError> {
+        let kin = kinematics_buffer(scratch)?;
+        let k = self.target.len();
+        let mut p = DVector::zeros(k);
+        let mut jac = DMatrix::zeros(k, q.len());
+        let mut last = f64::INFINITY;
+        for _ in 0..RESTORE_STEPS {
+            self.robot
+                .end_effector_position_into(q, kin, &mut p, Some(&mut jac))?;
+            let miss = DVector::from_fn(k, |i, _| self.target[i] + wanted[i] - p[i]);
+            let norm = miss.norm();
+            if !(norm < last) || norm < 1e-13 {
+                return Ok(());
+            }
+            last = norm;
+            let Some(chol) = (&jac * jac.transpose()).cholesky() else {
+                return Ok(());
+            };
+            let step = jac.transpose() * chol.solve(&miss);
+            for (v, d) in q.iter_mut().zip(step.iter()) {
+                *v += d;
+            }
+        }
+        Ok(())
     }
 
     pub fn evaluate(

@@ -117,11 +117,27 @@ impl BlockTridiagonal {
     /// Factors H + damping·I, keeping H itself.
     pub fn factor(&mut self, damping: f64) -> Result<(), NotPositiveDefinite> {
         // `factor_sized` and its kernels are compiled per common block size.
-        super::with_size_known!(self.size, |n| self.factor_sized(n, damping))
+        super::with_size_known!(self.size, |n| self.factor_sized(n, damping, None))
+    }
+
+    /// Factors H + damping·diag(`scale`), keeping H itself: Marquardt's damping, `scale` one
+    /// value per unknown.
+    pub fn factor_scaled(
+        &mut self,
+        damping: f64,
+        scale: &[f64],
+    ) -> Result<(), NotPositiveDefinite> {
+        assert_eq!(scale.len(), self.dim(), "one damping scale per unknown");
+        super::with_size_known!(self.size, |n| self.factor_sized(n, damping, Some(scale)))
     }
 
     #[inline(always)]
-    fn factor_sized(&mut self, n: usize, damping: f64) -> Result<(), NotPositiveDefinite> {
+    fn factor_sized(
+        &mut self,
+        n: usize,
+        damping: f64,
+        scale: Option<&[f64]>,
+    ) -> Result<(), NotPositiveDefinite> {
         self.factored = false;
         let mut stack = [0.0; STACK_COLUMN];
         let column = if n <= STACK_COLUMN {
@@ -133,8 +149,17 @@ impl BlockTridiagonal {
         for i in 0..blocks {
             let l = &mut self.chol[i].as_mut_slice()[..n * n];
             l.copy_from_slice(&self.diagonal[i].as_slice()[..n * n]);
-            for j in 0..n {
-                l[j * n + j] += damping;
+            match scale {
+                None => {
+                    for j in 0..n {
+                        l[j * n + j] += damping;
+                    }
+                }
+                Some(scale) => {
+                    for (j, &d) in scale[i * n..(i + 1) * n].iter().enumerate() {
+                        l[j * n + j] += damping * d;
+                    }
+                }
             }
             if i > 0 {
                 subtract_outer(n, l, self.coupling[i - 1].as_slice(), column);
@@ -154,8 +179,9 @@ impl BlockTridiagonal {
         Ok(())
     }
 
-    /// x ← (H + damping·I)⁻¹ x with the last [`Self::factor`]; `false` (x untouched) if the
-    /// system has not been factored since it last changed or x has the wrong length.
+    /// x ← (H + damping·D)⁻¹ x with the last [`Self::factor`] or [`Self::factor_scaled`];
+    /// `false` (x untouched) if the system has not been factored since it last changed or x
+    /// has the wrong length.
     pub fn solve_in_place(&self, x: &mut DVector<f64>) -> bool {
         if !self.factored || x.len() != self.dim() {
             return false;

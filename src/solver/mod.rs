@@ -138,6 +138,33 @@ fn finite(solution: Solution) -> Result<Solution, SolverError> {
     Ok(solution)
 }
 
+/// What LM adds to the normal equations' matrix H, times λ
+/// (GTSAM's `LevenbergMarquardtParams::diagonalDamping`).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Damping {
+    /// λI (GTSAM's default).
+    Identity,
+    /// Marquardt's λ·D, D = diag(H) with each entry clamped to [min, max] (GTSAM's
+    /// `setDiagonalDamping(true)` with its `minDiagonal` and `maxDiagonal`, 1e-6 and 1e32 by
+    /// default there).
+    Diagonal { min: f64, max: f64 },
+}
+
+/// How LM moves λ after a try (GTSAM's `useFixedLambdaFactor` is the first).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LambdaPolicy {
+    /// λ ÷ `lambda_factor` after a success, λ × `lambda_factor` after a failure (GTSAM's
+    /// default).
+    Fixed,
+    /// Nielsen's rule: after a success with model fidelity ρ, λ × max(1/3, 1 − (2ρ − 1)³) and
+    /// the factor back to `lambda_factor`; after a failure λ × the factor, which then doubles.
+    /// (GTSAM's `useFixedLambdaFactor = false` differs: it also doubles the factor after every
+    /// success, so that late in a solve one failure multiplies λ by 2^iterations and ends it.)
+    Nielsen,
+}
+
 /// Optimiser settings with GTSAM's meaning; `Default` is GTSAM's `LevenbergMarquardtParams`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverSettings {
@@ -155,6 +182,23 @@ pub struct SolverSettings {
     pub relative_error_tol: f64,
     /// Stop when the absolute decrease of the error is below this.
     pub absolute_error_tol: f64,
+    /// LM: what λ multiplies.
+    pub damping: Damping,
+    /// LM: how λ moves.
+    pub lambda_policy: LambdaPolicy,
+    /// LM: how many second-order corrections a try may make after its step (0: none, as GTSAM).
+    /// A correction moves the trial point x + δ by c = −(H + λD)⁻¹ Σ Aᵀ(r(x + δ) − (r + A δ)),
+    /// back towards where the linear model said each whitened residual would be, with the
+    /// factorisation the step already made; corrections stop when one no longer halves the
+    /// trial's excess error, and the try keeps the best point it evaluated.
+    pub corrections: u32,
+    /// LM: only steps whose model fidelity is below this get corrections (a step the linear
+    /// model predicted well needs none).
+    pub correct_below_fidelity: f64,
+    /// LM: move every configuration a GaussianPriorWorkspacePosition pins (a reproduction's
+    /// start, goal and via-points) onto the position the linear model predicts for it, by
+    /// Newton steps of least norm, before a trial point is evaluated.
+    pub restore_position_priors: bool,
 }
 
 impl Default for SolverSettings {
@@ -168,6 +212,11 @@ impl Default for SolverSettings {
             max_iterations: 100,
             relative_error_tol: 1e-5,
             absolute_error_tol: 1e-5,
+            damping: Damping::Identity,
+            lambda_policy: LambdaPolicy::Fixed,
+            corrections: 0,
+            correct_below_fidelity: 0.75,
+            restore_position_priors: false,
         }
     }
 }
@@ -180,6 +229,32 @@ impl SolverSettings {
             lambda_upper_bound: 1e10,
             max_iterations: 500,
             ..Self::default()
+        }
+    }
+
+    /// The reproduction default (`docs/solver.md`): LM with Nielsen's λ rule from λ₀ = 0.01
+    /// (factor 2, λ ≤ 1e10), up to two second-order corrections for steps the linear model
+    /// predicted poorly, and the pinned end-effector positions restored after every step; at
+    /// most 200 iterations, stopping by GTSAM's relative-decrease test at 1e-5.
+    pub fn corrected() -> Self {
+        Self {
+            lambda_initial: 0.01,
+            lambda_factor: 2.0,
+            lambda_upper_bound: 1e10,
+            max_iterations: 200,
+            lambda_policy: LambdaPolicy::Nielsen,
+            corrections: 2,
+            correct_below_fidelity: 0.75,
+            restore_position_priors: true,
+            ..Self::default()
+        }
+    }
+
+    /// The settings of a named profile.
+    pub fn profile(profile: SolverProfile) -> Self {
+        match profile {
+            SolverProfile::Corrected => Self::corrected(),
+            SolverProfile::Clamp => Self::clamp(),
         }
     }
 
@@ -224,6 +299,24 @@ impl SolverSettings {
         if self.max_iterations == 0 {
             return bad("max_iterations", 0.0, "must be at least 1");
         }
+        if let Damping::Diagonal { min, max } = self.damping {
+            if !(min > 0.0 && min.is_finite()) {
+                return bad("damping.min", min, "must be finite and > 0");
+            }
+            if !(max >= min) {
+                return bad("damping.max", max, "must be at least damping.min");
+            }
+        }
+        if self.corrections > MAX_CORRECTIONS {
+            return bad(
+                "corrections",
+                self.corrections as f64,
+                &format!("must be at most {MAX_CORRECTIONS}"),
+            );
+        }
+        if self.correct_below_fidelity.is_nan() {
+            return bad("correct_below_fidelity", f64::NAN, "must be a number");
+        }
         for (field, v) in [
             ("relative_error_tol", self.relative_error_tol),
             ("absolute_error_tol", self.absolute_error_tol),
@@ -234,6 +327,46 @@ impl SolverSettings {
         }
         Ok(())
     }
+}
+
+/// The most second-order corrections one try may make.
+pub const MAX_CORRECTIONS: u32 = 16;
+
+/// The named optimiser settings of a reproduction (`clamp reproduce --solver`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolverProfile {
+    /// [`SolverSettings::corrected`], the default.
+    Corrected,
+    /// [`SolverSettings::clamp`]: CLAMP's own LM, for its exact numbers.
+    Clamp,
+}
+
+impl SolverProfile {
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverProfile::Corrected => "corrected",
+            SolverProfile::Clamp => "clamp",
+        }
+    }
+}
+
+/// One LM try, as the optimiser made it (see [`rust::solve_observed`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Attempt {
+    /// Successful iterations before this try.
+    pub iteration: usize,
+    /// The error at the current values.
+    pub error: f64,
+    pub lambda: f64,
+    /// The error at the trial point, after its corrections (∞ when the try failed before it
+    /// was evaluated, or passed the limit that already rejects it).
+    pub new_error: f64,
+    /// Nonlinear over linearised decrease (NaN when not computed).
+    pub fidelity: f64,
+    /// The second-order corrections evaluated.
+    pub corrections: u32,
+    pub accepted: bool,
 }
 
 /// What a solver returns.

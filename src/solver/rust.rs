@@ -33,7 +33,10 @@
 //!   Δ = 10⁻⁵ gives up with a zero step.
 
 use super::block_tridiagonal::BlockTridiagonal;
-use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
+use super::{
+    check_initial, Attempt, Damping, LambdaPolicy, Optimizer, Solution, SolverError,
+    SolverSettings,
+};
 use crate::factors::obstacle::InterpolationBlocks;
 use crate::factors::{add_into, negate_into, FactorModel, Memo, Scratch};
 use crate::problem::{Problem, StateVariable};
@@ -53,6 +56,17 @@ pub fn solve(
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> Result<Solution, SolverError> {
+    solve_observed(problem, initial, settings, &mut |_| {})
+}
+
+/// [`solve`], telling `observer` of every LM try as it is made (Gauss–Newton and dogleg make
+/// none).
+pub fn solve_observed(
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+    observer: &mut dyn FnMut(&Attempt),
+) -> Result<Solution, SolverError> {
     settings.validate()?;
     check_initial(problem, initial)?;
     let started = Instant::now();
@@ -61,9 +75,14 @@ pub fn solve(
     let initial_error = graph.error(&x)?;
     let mut optimizer = Workspace::new(&graph);
     let iterations = match settings.optimizer {
-        Optimizer::LevenbergMarquardt => {
-            levenberg_marquardt(&mut graph, &mut optimizer, &mut x, initial_error, settings)?
-        }
+        Optimizer::LevenbergMarquardt => levenberg_marquardt(
+            &mut graph,
+            &mut optimizer,
+            &mut x,
+            initial_error,
+            settings,
+            observer,
+        )?,
         Optimizer::GaussNewton => {
             gauss_newton(&mut graph, &mut optimizer, &mut x, initial_error, settings)?
         }
@@ -87,6 +106,22 @@ pub fn solve(
     })
 }
 
+/// The graph error ½ Σ ‖W e‖² of `problem` at `at`, by factor kind (as a solution's `errors`).
+pub fn errors_at(
+    problem: &Problem,
+    at: &Trajectory,
+) -> Result<BTreeMap<String, f64>, SolverError> {
+    check_initial(problem, at)?;
+    let mut graph = Graph::new(problem)?;
+    let x = graph.flatten(at);
+    let costs = graph.factor_errors(&x)?;
+    let mut errors = BTreeMap::new();
+    for (model, e) in graph.factors.iter().zip(&costs) {
+        *errors.entry(model.kind().to_string()).or_insert(0.0) += e;
+    }
+    Ok(errors)
+}
+
 /// One factor's linearisation: whitened error r = W e and whitened Jacobians A_k = W J_k.
 #[derive(Clone, Debug)]
 struct Linearized {
@@ -98,8 +133,10 @@ struct Linearized {
     /// ObstacleSdfGp). AᵀA = Bᵀ(HᵀH)B then costs an n × n HᵀH per active row instead of a
     /// 4n-wide outer product, and A δ = H (B δ) one n-wide product.
     interpolation: Option<InterpolationBlocks>,
-    /// A δ + r for the linear model's error, or W e at a trial point (see `Graph::evaluate`).
+    /// W e at a trial point (see `Graph::evaluate`).
     residual: DVector<f64>,
+    /// A δ + r, the linear model's whitened error at the last step δ (`Graph::linear_error`).
+    predicted: DVector<f64>,
     /// Where each variable starts in the flat vector of values.
     offsets: Vec<usize>,
     /// For a factor whose Jacobians do not depend on the values (the GP and joint priors):
@@ -189,6 +226,8 @@ struct Graph {
     /// The costs of the last [`Graph::error`] and of the last [`Graph::linearize`].
     evaluated: Costs,
     linearized: Costs,
+    /// The GaussianPriorWorkspacePosition factors.
+    position_priors: Vec<usize>,
 }
 
 impl Graph {
@@ -210,6 +249,7 @@ impl Graph {
                 ],
                 interpolation: f.interpolation().copied(),
                 residual: DVector::zeros(f.dim()),
+                predicted: DVector::zeros(f.dim()),
                 offsets: f
                     .variables()
                     .iter()
@@ -246,6 +286,12 @@ impl Graph {
             .map(|f| f.variables().len())
             .max()
             .unwrap_or(0);
+        let position_priors = factors
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| f.kind() == "GaussianPriorWorkspacePosition")
+            .map(|(i, _)| i)
+            .collect();
         Ok(Self {
             dof: n,
             num_states: problem.num_states(),
@@ -266,6 +312,7 @@ impl Graph {
             groups,
             evaluated: Costs::new(factors_len, dim),
             linearized: Costs::new(factors_len, dim),
+            position_priors,
         })
     }
 
@@ -720,7 +767,7 @@ impl Graph {
         let mut total = 0.0;
         let delta_tau = &mut self.stacked.row.as_mut_slice()[..n];
         for buffer in &mut self.buffers {
-            let residual = buffer.residual.as_mut_slice();
+            let residual = buffer.predicted.as_mut_slice();
             residual.copy_from_slice(buffer.error.as_slice());
             if let Some(blocks) = &buffer.interpolation {
                 // A δ = H (B δ): B δ is the step of q(τ).
@@ -735,7 +782,7 @@ impl Graph {
                     }
                     residual[i] = r;
                 }
-                total += 0.5 * buffer.residual.norm_squared();
+                total += 0.5 * buffer.predicted.norm_squared();
                 continue;
             }
             // A δ column by column (variable by variable, skipping zeros of δ), on the rows
@@ -753,9 +800,60 @@ impl Graph {
                     }
                 }
             }
-            total += 0.5 * buffer.residual.norm_squared();
+            total += 0.5 * buffer.predicted.norm_squared();
         }
         total
+    }
+
+    /// out ← Σ_f A_fᵀ (r_f(trial) − (r_f + A_f δ)): what the linear model missed at the last
+    /// evaluated point (each factor's `residual`) against its prediction for the last step
+    /// (`predicted`), projected by the last linearisation's Jacobians.
+    fn project_miss(&mut self, out: &mut DVector<f64>) {
+        let n = self.dof;
+        out.as_mut_slice().fill(0.0);
+        let t = &mut self.stacked.projected.as_mut_slice()[..n];
+        for buffer in &mut self.buffers {
+            let m = buffer.error.len();
+            let miss = &mut buffer.residual;
+            *miss -= &buffer.predicted;
+            let miss = miss.as_slice();
+            if let Some(blocks) = &buffer.interpolation {
+                // Aᵀ v = Bᵀ (Hᵀ v).
+                let h = buffer.jacobians[0].as_slice();
+                for (c, tc) in t.iter_mut().enumerate() {
+                    *tc = buffer.active.iter().map(|&i| h[c * m + i] * miss[i]).sum();
+                }
+                for (va, &oa) in buffer.offsets.iter().enumerate() {
+                    blocks.add_transposed(va, t, &mut out.as_mut_slice()[oa..oa + n]);
+                }
+                continue;
+            }
+            for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
+                let columns = a.as_slice().chunks_exact(m);
+                for (column, o) in columns.zip(&mut out.as_mut_slice()[offset..offset + n]) {
+                    *o += buffer.active.iter().map(|&i| column[i] * miss[i]).sum::<f64>();
+                }
+            }
+        }
+    }
+
+    /// Moves every configuration a GaussianPriorWorkspacePosition pins in `x` to where the
+    /// linear model predicted that factor's error for the last step (its `predicted`).
+    fn restore_position_priors(&mut self, x: &mut DVector<f64>) -> Result<(), SolverError> {
+        let n = self.dof;
+        for &f in &self.position_priors {
+            let buffer = &self.buffers[f];
+            let model = &self.factors[f];
+            let sigma = model.noise().isotropic_sigma().unwrap_or(1.0);
+            let wanted: Vec<f64> = buffer.predicted.iter().map(|r| r * sigma).collect();
+            let offset = buffer.offsets[0];
+            model.restore(
+                &mut x.as_mut_slice()[offset..offset + n],
+                &wanted,
+                &mut self.scratch,
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -799,6 +897,11 @@ struct Workspace {
     steepest: DVector<f64>,
     step: DVector<f64>,
     hessian_times: DVector<f64>,
+    /// LM's diagonal damping D ([`Damping::Diagonal`]).
+    scale: Vec<f64>,
+    /// Second-order corrections: Σ Aᵀ(miss), and the best point a try has evaluated.
+    miss: DVector<f64>,
+    best: DVector<f64>,
 }
 
 impl Workspace {
@@ -812,6 +915,9 @@ impl Workspace {
             steepest: DVector::zeros(dim),
             step: DVector::zeros(dim),
             hessian_times: DVector::zeros(dim),
+            scale: Vec::new(),
+            miss: DVector::zeros(dim),
+            best: DVector::zeros(dim),
         }
     }
 
@@ -823,6 +929,31 @@ impl Workspace {
         negate_into(self.delta.as_mut_slice(), self.gradient.as_slice());
         self.system.solve_in_place(&mut self.delta);
         Ok(())
+    }
+
+    /// delta ← −(H + λD)⁻¹ g, D = I or the scale of the last [`Self::set_diagonal_scale`].
+    fn damped_step(&mut self, lambda: f64, damping: Damping, dof: usize) -> Result<(), SolverError> {
+        if damping == Damping::Identity {
+            return self.newton_step(lambda, dof);
+        }
+        self.system
+            .factor_scaled(lambda, &self.scale)
+            .map_err(|e| indeterminant(e, dof))?;
+        negate_into(self.delta.as_mut_slice(), self.gradient.as_slice());
+        self.system.solve_in_place(&mut self.delta);
+        Ok(())
+    }
+
+    /// D ← diag(H) with each entry clamped to [min, max] (GTSAM's diagonal damping).
+    fn set_diagonal_scale(&mut self, min: f64, max: f64) {
+        let b = self.system.block_size();
+        self.scale.resize(self.system.dim(), 0.0);
+        for i in 0..self.system.blocks() {
+            let d = self.system.diagonal(i);
+            for j in 0..b {
+                self.scale[i * b + j] = d[(j, j)].max(min).min(max);
+            }
+        }
     }
 }
 
@@ -878,32 +1009,57 @@ fn levenberg_marquardt(
     x: &mut DVector<f64>,
     initial_error: f64,
     settings: &SolverSettings,
+    observer: &mut dyn FnMut(&Attempt),
 ) -> Result<usize, SolverError> {
     let mut lambda = settings.lambda_initial;
+    let mut factor = settings.lambda_factor;
     outer_loop(settings, initial_error, |iterations, error| {
         let old_linear = graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
+        if let Damping::Diagonal { min, max } = settings.damping {
+            ws.set_diagonal_scale(min, max);
+        }
         loop {
             let mut success = false;
             let mut stop = false;
             let mut new_error = f64::INFINITY;
+            let mut fidelity = f64::NAN;
+            let mut corrections = 0;
             // A damped system that cannot be factored is a failed try (GTSAM catches the
             // IndeterminantLinearSystemException and raises λ).
-            if ws.newton_step(lambda, graph.dof).is_ok() {
+            if ws.damped_step(lambda, settings.damping, graph.dof).is_ok() {
                 let new_linear = graph.linear_error(&ws.delta);
                 let linear_change = old_linear - new_linear;
                 if linear_change >= 0.0 {
                     add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.delta.as_slice());
+                    if settings.restore_position_priors {
+                        graph.restore_position_priors(&mut ws.trial)?;
+                    }
                     // A trial error above `limit` means a change below −tolerance × error: a
                     // negative fidelity (failure) that does not stop the iteration. So once the
                     // costs evaluated so far pass it, the try has failed, and the rest of the
                     // graph need not be evaluated (most rejected tries raise the error a lot).
-                    // The margin covers summing in another order than the total's.
-                    let limit = error * (1.0 + settings.relative_error_tol.max(0.0)) * (1.0 + 1e-9);
-                    if let Some(trial_error) = graph.error_unless_above(&ws.trial, limit)? {
+                    // The margin covers summing in another order than the total's. A try that
+                    // may correct its step needs every residual, so it evaluates them all.
+                    let limit = if settings.corrections > 0 {
+                        f64::INFINITY
+                    } else {
+                        error * (1.0 + settings.relative_error_tol.max(0.0)) * (1.0 + 1e-9)
+                    };
+                    if let Some(mut trial_error) = graph.error_unless_above(&ws.trial, limit)? {
+                        let measured = linear_change > f64::EPSILON * old_linear;
+                        let plain_fidelity = (error - trial_error) / linear_change;
+                        if settings.corrections > 0
+                            && trial_error.is_finite()
+                            && !(measured && plain_fidelity >= settings.correct_below_fidelity)
+                        {
+                            (trial_error, corrections) =
+                                correct(graph, ws, error, trial_error, settings)?;
+                        }
                         new_error = trial_error;
                         let change = error - new_error;
-                        if linear_change > f64::EPSILON * old_linear {
-                            success = change / linear_change > MIN_MODEL_FIDELITY;
+                        if measured {
+                            fidelity = change / linear_change;
+                            success = fidelity > MIN_MODEL_FIDELITY;
                         }
                         if change.abs() < settings.relative_error_tol * error {
                             stop = true;
@@ -911,8 +1067,24 @@ fn levenberg_marquardt(
                     }
                 }
             }
+            observer(&Attempt {
+                iteration: *iterations,
+                error,
+                lambda,
+                new_error,
+                fidelity,
+                corrections,
+                accepted: success,
+            });
             if success {
-                lambda = (lambda / settings.lambda_factor).max(settings.lambda_lower_bound);
+                lambda = match settings.lambda_policy {
+                    LambdaPolicy::Fixed => lambda / settings.lambda_factor,
+                    LambdaPolicy::Nielsen => {
+                        factor = settings.lambda_factor;
+                        lambda * (1.0f64 / 3.0).max(1.0 - (2.0 * fidelity - 1.0).powi(3))
+                    }
+                }
+                .max(settings.lambda_lower_bound);
                 std::mem::swap(x, &mut ws.trial);
                 *iterations += 1;
                 return Ok(new_error);
@@ -920,12 +1092,61 @@ fn levenberg_marquardt(
             if stop {
                 return Ok(error);
             }
-            lambda *= settings.lambda_factor;
+            lambda *= factor;
+            if settings.lambda_policy == LambdaPolicy::Nielsen {
+                factor *= 2.0;
+            }
             if lambda >= settings.lambda_upper_bound {
                 return Ok(error);
             }
         }
     })
+}
+
+/// How much of a trial point's excess error (over the current error) a second-order correction
+/// must remove for the next one to be tried.
+const CORRECTION_PROGRESS: f64 = 0.5;
+
+/// Second-order corrections of the trial point `ws.trial` (error `trial_error`, every residual
+/// evaluated), made with the step's factorisation: c = −(H + λD)⁻¹ Σ Aᵀ(r(trial) − (r + A δ)),
+/// each followed by the position priors' restoration when they are restored. Leaves the best
+/// point evaluated in `ws.trial` and returns its error and the number of corrections made.
+fn correct(
+    graph: &mut Graph,
+    ws: &mut Workspace,
+    error: f64,
+    trial_error: f64,
+    settings: &SolverSettings,
+) -> Result<(f64, u32), SolverError> {
+    let mut best = trial_error;
+    let mut best_at = None;
+    let mut previous = trial_error;
+    let mut made = 0;
+    ws.best.copy_from(&ws.trial);
+    while made < settings.corrections {
+        graph.project_miss(&mut ws.miss);
+        negate_into(ws.step.as_mut_slice(), ws.miss.as_slice());
+        ws.system.solve_in_place(&mut ws.step);
+        ws.trial += &ws.step;
+        if settings.restore_position_priors {
+            graph.restore_position_priors(&mut ws.trial)?;
+        }
+        let corrected = graph.error(&ws.trial)?;
+        made += 1;
+        if corrected < best {
+            best = corrected;
+            best_at = Some(made);
+            ws.best.copy_from(&ws.trial);
+        }
+        if !(corrected < previous - CORRECTION_PROGRESS * (previous - error).max(0.0)) {
+            break;
+        }
+        previous = corrected;
+    }
+    if best_at != Some(made) {
+        ws.trial.copy_from(&ws.best);
+    }
+    Ok((best, made))
 }
 
 fn gauss_newton(

@@ -1,0 +1,103 @@
+//! How the reproduction solvers behave on clamp's test tasks: iterations, tries, final errors,
+//! time and clearance for several LM variants, and the λ trace of one of them. The numbers in
+//! docs/solver.md come from this program:
+//!
+//!   cargo run --release --example solver_study                 # every task, every variant
+//!   cargo run --release --example solver_study -- 0 corrected  # task 0, one variant, its trace
+use clamp::examples::{self, Example};
+use clamp::solver::{rust, Attempt, Damping, LambdaPolicy, SolverSettings};
+use std::sync::Arc;
+
+/// The variants compared, by name.
+fn variants() -> Vec<(&'static str, SolverSettings)> {
+    let clamp = SolverSettings::clamp;
+    let corrected = SolverSettings::corrected;
+    vec![
+        ("clamp", clamp()),
+        ("clamp-2000", SolverSettings { max_iterations: 2000, ..clamp() }),
+        ("clamp-diagonal", SolverSettings { damping: Damping::Diagonal { min: 1e-6, max: 1e32 }, ..clamp() }),
+        ("clamp-nielsen", SolverSettings { lambda_policy: LambdaPolicy::Nielsen, lambda_factor: 2.0, ..clamp() }),
+        ("corrected", corrected()),
+        ("corrected-no-restore", SolverSettings { restore_position_priors: false, ..corrected() }),
+        ("corrected-no-corrections", SolverSettings { corrections: 0, ..corrected() }),
+        ("corrected-4", SolverSettings { corrections: 4, ..corrected() }),
+        ("corrected-diagonal", SolverSettings { damping: Damping::Diagonal { min: 1e-6, max: 1e32 }, ..corrected() }),
+        ("corrected-2000", SolverSettings { max_iterations: 2000, ..corrected() }),
+    ]
+}
+
+fn field(json: &str, name: &str) -> anyhow::Result<Arc<clamp::scene::field::Field>> {
+    Ok(Arc::new(examples::scene_field(&examples::scene(json, name)?)?))
+}
+
+/// The tasks: box closing with CLAMP's obstacle, without it, and blocked; the 7-dof reach among
+/// three boxes; the 2D skill around a circle on a point robot and on a planar 3-link arm.
+fn tasks() -> anyhow::Result<Vec<Example>> {
+    let skill = examples::box_closing_skill()?;
+    let blocked = field(examples::BOX_CLOSING_BLOCKED_SCENE, "box_closing_blocked.json")?;
+    let mut b = examples::box_closing_reproduction_with(
+        &skill,
+        Some(blocked),
+        &clamp::problem::reproduction::ReproductionSettings {
+            cost_sigma: examples::BOX_CLOSING_BLOCKED_COST_SIGMA,
+            ..Default::default()
+        },
+    )?;
+    b.name = "box closing (jaco2, blocked)".into();
+    Ok(vec![
+        examples::box_closing_reproduction(&skill, Some(Arc::new(examples::box_closing_obstacle_field()?)))?,
+        examples::box_closing_reproduction(&skill, None)?,
+        b,
+        examples::reaching_reproduction(&examples::reaching_skill()?, field(examples::REACHING_BOXES_SCENE, "reaching_boxes.json")?)?,
+        examples::point2d_obstacle_reproduction(&examples::point2d_skill(101)?, field(examples::POINT2D_OBSTACLE_SCENE, "point2d_obstacle.json")?)?,
+        examples::planar_arm_reproduction(&examples::planar_arm_skill(101)?, field(examples::PLANAR_ARM_OBSTACLE_SCENE, "planar_arm_obstacle.json")?)?,
+    ])
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let only_task: Option<usize> = args.first().map(|a| a.parse()).transpose()?;
+    let only_variants = &args[args.len().min(1)..];
+    let trace = only_task.is_some() && only_variants.len() == 1;
+    for (t, task) in tasks()?.iter().enumerate() {
+        if only_task.is_some_and(|o| o != t) {
+            continue;
+        }
+        let robot = task.problem.robot().expect("a reproduction").clone();
+        let qc = nalgebra::DMatrix::identity(robot.dof(), robot.dof());
+        println!("== task {t}: {} (initial error {:.4e})", task.name, rust::errors_at(&task.problem, &task.initial)?.values().sum::<f64>());
+        for (name, settings) in variants() {
+            if !only_variants.is_empty() && !only_variants.iter().any(|v| v == name) {
+                continue;
+            }
+            let mut tries: Vec<Attempt> = Vec::new();
+            let sol = match rust::solve_observed(&task.problem, &task.initial, &settings, &mut |a| tries.push(*a)) {
+                Ok(sol) => sol,
+                Err(e) => {
+                    println!("  {name:26} failed: {e}");
+                    continue;
+                }
+            };
+            let clearance = task
+                .problem
+                .field()
+                .map(|f| clamp::clearance::check(&robot, f, &sol.trajectory, &qc, 10))
+                .transpose()?
+                .map_or(String::from("   -   "), |c| format!("{:+.4}", c.min_clearance));
+            let rejected = tries.iter().filter(|a| !a.accepted).count();
+            let corrections: u32 = tries.iter().map(|a| a.corrections).sum();
+            println!(
+                "  {name:26} {} {:5} its {:5} tries ({:4} rejected, {:4} corrections) error {:12.6} {:8.1} ms  clearance {clearance} m",
+                if sol.converged(&settings) { "converged" } else { "at limit " },
+                sol.iterations, tries.len(), rejected, corrections, sol.final_error, sol.solve_ms
+            );
+            if trace {
+                println!("    {:>5} {:>13} {:>10} {:>13} {:>9} {:>4} ok", "it", "error", "lambda", "trial error", "fidelity", "corr");
+                for a in &tries {
+                    println!("    {:5} {:13.6e} {:10.3e} {:13.6e} {:9.3} {:4} {}", a.iteration, a.error, a.lambda, a.new_error, a.fidelity, a.corrections, if a.accepted { "yes" } else { "no" });
+                }
+            }
+        }
+    }
+    Ok(())
+}
