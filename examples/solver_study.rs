@@ -22,6 +22,8 @@ fn variants() -> Vec<(&'static str, SolverSettings)> {
         ("corrected-no-corrections", SolverSettings { corrections: 0, ..corrected() }),
         ("corrected-4", SolverSettings { corrections: 4, ..corrected() }),
         ("corrected-diagonal", SolverSettings { damping: Damping::Diagonal { min: 1e-6, max: 1e32 }, ..corrected() }),
+        ("nielsen-0.01", SolverSettings { corrections: 0, restore_position_priors: false, ..corrected() }),
+        ("nielsen-0.01-restore", SolverSettings { corrections: 0, ..corrected() }),
         ("corrected-2000", SolverSettings { max_iterations: 2000, ..corrected() }),
     ]
 }
@@ -54,8 +56,31 @@ fn tasks() -> anyhow::Result<Vec<Example>> {
     ])
 }
 
+/// Both backends on every task with the named variant: iterations, errors, and how far apart.
+fn backends(variant: &str) -> anyhow::Result<()> {
+    let (_, settings) = variants().into_iter().find(|(n, _)| *n == variant).ok_or_else(|| anyhow::anyhow!("no variant {variant}"))?;
+    let limits: Vec<u32> = std::env::var("LIMITS").ok().map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).unwrap_or_default();
+    for (t, task) in tasks()?.iter().enumerate() {
+        for &max in &limits {
+            let s = SolverSettings { max_iterations: max, ..settings.clone() };
+            let r = clamp::solver::solve(clamp::solver::Backend::Rust, &task.problem, &task.initial, &s)?;
+            let g = clamp::solver::solve(clamp::solver::Backend::Gtsam, &task.problem, &task.initial, &s)?;
+            let dq = r.trajectory.positions.iter().zip(&g.trajectory.positions).map(|(a, b)| (a - b).amax()).fold(0.0, f64::max);
+            println!("  task {t} limit {max}: rust {} its {:.12} | gtsam {} its {:.12} | max |dq| {dq:.2e}", r.iterations, r.final_error, g.iterations, g.final_error);
+        }
+        let r = clamp::solver::solve(clamp::solver::Backend::Rust, &task.problem, &task.initial, &settings)?;
+        let g = clamp::solver::solve(clamp::solver::Backend::Gtsam, &task.problem, &task.initial, &settings)?;
+        let dq = r.trajectory.positions.iter().zip(&g.trajectory.positions).map(|(a, b)| (a - b).amax()).fold(0.0, f64::max);
+        println!("task {t}: rust {:4} its {:.9} {:8.1} ms | gtsam {:4} its {:.9} {:8.1} ms | max |dq| {dq:.2e}", r.iterations, r.final_error, r.solve_ms, g.iterations, g.final_error, g.solve_ms);
+    }
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("backends") {
+        return backends(args.get(1).map_or("corrected", String::as_str));
+    }
     let only_task: Option<usize> = args.first().map(|a| a.parse()).transpose()?;
     let only_variants = &args[args.len().min(1)..];
     let trace = only_task.is_some() && only_variants.len() == 1;

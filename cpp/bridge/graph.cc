@@ -9,6 +9,7 @@
 #include <clamp/kinematics/VelocityLimitFactorVector.h>
 #include <clamp/obstacle/ObstacleSDFFactor.h>
 #include <clamp/obstacle/ObstacleSDFFactorGP.h>
+#include <clamp/optimizer/CorrectedLevenbergMarquardtOptimizer.h>
 
 #include <gtsam/inference/Symbol.h>
 #include <gtsam/nonlinear/DoglegOptimizer.h>
@@ -68,14 +69,36 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
     p.setAbsoluteErrorTol(s.absolute_error_tol);
     p.setVerbosity("SILENT");
   };
+  auto lm = [&](gtsam::LevenbergMarquardtParams& p) {
+    common(p);
+    p.setlambdaInitial(s.lambda_initial);
+    p.setlambdaFactor(s.lambda_factor);
+    p.setlambdaUpperBound(s.lambda_upper_bound);
+    p.setlambdaLowerBound(s.lambda_lower_bound);
+    if (s.diagonal_damping) {
+      p.setDiagonalDamping(true);
+      p.minDiagonal = s.damping_min;
+      p.maxDiagonal = s.damping_max;
+    }
+  };
   switch (s.optimizer) {
     case Optimizer::LevenbergMarquardt: {
+      if (s.nielsen || s.corrections > 0 || s.restore_position_priors) {
+        CorrectedLevenbergMarquardtParams p;
+        lm(p);
+
+        p.nielsen = s.nielsen;
+        p.corrections = s.corrections;
+        p.correctBelowFidelity = s.correct_below_fidelity;
+        p.restorePositionPriors = s.restore_position_priors;
+        CorrectedLevenbergMarquardtOptimizer opt(graph, initial, p);
+        gtsam::Values result = opt.optimize();
+        iterations = opt.iterations();
+        return result;
+      }
+      // GTSAM's own optimiser wherever it does what was asked.
       gtsam::LevenbergMarquardtParams p;
-      common(p);
-      p.setlambdaInitial(s.lambda_initial);
-      p.setlambdaFactor(s.lambda_factor);
-      p.setlambdaUpperBound(s.lambda_upper_bound);
-      p.setlambdaLowerBound(s.lambda_lower_bound);
+      lm(p);
       gtsam::LevenbergMarquardtOptimizer opt(graph, initial, p);
       gtsam::Values result = opt.optimize();
       iterations = opt.iterations();

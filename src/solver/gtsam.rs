@@ -3,7 +3,9 @@
 //! before the call and out of it after, so no reference into Rust memory outlives a call, and
 //! every C++ exception comes back as [`SolverError::Gtsam`] with its message.
 
-use super::{check_initial, Optimizer, Solution, SolverError, SolverSettings};
+use super::{
+    check_initial, Damping, LambdaPolicy, Optimizer, Solution, SolverError, SolverSettings,
+};
 use crate::problem::{Factor, Problem, StateVariable};
 use crate::robot::cpp::CppRobot;
 use crate::scene::field::Field;
@@ -29,6 +31,15 @@ mod ffi {
         max_iterations: u32,
         relative_error_tol: f64,
         absolute_error_tol: f64,
+        /// LM: λ·clamp(diag H, damping_min, damping_max) instead of λ·I.
+        diagonal_damping: bool,
+        damping_min: f64,
+        damping_max: f64,
+        /// LM: Nielsen's λ rule instead of GTSAM's fixed factor.
+        nielsen: bool,
+        corrections: u32,
+        correct_below_fidelity: f64,
+        restore_position_priors: bool,
     }
 
     struct SolveOutput {
@@ -163,6 +174,19 @@ fn ffi_settings(s: &SolverSettings) -> ffi::SolveSettings {
         max_iterations: s.max_iterations,
         relative_error_tol: s.relative_error_tol,
         absolute_error_tol: s.absolute_error_tol,
+        diagonal_damping: matches!(s.damping, Damping::Diagonal { .. }),
+        damping_min: match s.damping {
+            Damping::Diagonal { min, .. } => min,
+            Damping::Identity => 0.0,
+        },
+        damping_max: match s.damping {
+            Damping::Diagonal { max, .. } => max,
+            Damping::Identity => 0.0,
+        },
+        nielsen: s.lambda_policy == LambdaPolicy::Nielsen,
+        corrections: s.corrections,
+        correct_below_fidelity: s.correct_below_fidelity,
+        restore_position_priors: s.restore_position_priors,
     }
 }
 

@@ -10,6 +10,9 @@
 
 #include <gtsam/nonlinear/NonlinearFactor.h>
 
+#include <Eigen/Cholesky>
+
+#include <limits>
 #include <memory>
 #include <stdexcept>
 
@@ -32,6 +35,26 @@ class GaussianPriorWorkspacePosition : public gtsam::NoiseModelFactor1<gtsam::Ve
 
   gtsam::NonlinearFactor::shared_ptr clone() const override {
     return gtsam::NonlinearFactor::shared_ptr(new GaussianPriorWorkspacePosition(*this));
+  }
+
+  /// The configuration near `conf` where the error is `wanted` (the linear model's prediction,
+  /// say): Newton steps of least norm Δq = Jᵀ(J Jᵀ)⁻¹ (p* + wanted − p(q)) until the miss stops
+  /// shrinking or falls below 1e-13 m, at most 8 (Rust's WorkspacePositionPrior::restore).
+  gtsam::Vector restore(const gtsam::Vector& conf, const gtsam::Vector& wanted) const {
+    gtsam::Vector q = conf;
+    double last = std::numeric_limits<double>::infinity();
+    for (int step = 0; step < 8; ++step) {
+      gtsam::Matrix J;
+      const gtsam::Vector p = robot_->endEffectorPosition(q, &J);
+      const gtsam::Vector miss = target_ + wanted - p;
+      const double norm = miss.norm();
+      if (!(norm < last) || norm < 1e-13) break;
+      last = norm;
+      const Eigen::LLT<gtsam::Matrix> llt(J * J.transpose());
+      if (llt.info() != Eigen::Success) break;
+      q += J.transpose() * llt.solve(miss);
+    }
+    return q;
   }
 
   /// e = p(q) − p*; ∂e/∂q = J_p(q).
