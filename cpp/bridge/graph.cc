@@ -20,6 +20,8 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -61,13 +63,23 @@ void append(const Vector& v, rust::Vec<double>& out) {
   for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v(i));
 }
 
+// What steps an iteration, as ProgressSink::report takes it: 0 λ, 1 trust region, 2 nothing.
+constexpr uint8_t kLambda = 0, kRadius = 1, kUndamped = 2;
+
 gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam::Values& initial,
-                           const SolveSettings& s, size_t& iterations) {
+                           const SolveSettings& s, ProgressSink& progress, size_t& iterations) {
+  // The hook runs after every iteration of NonlinearOptimizer::defaultOptimize; `control` reads
+  // λ or the radius from the optimiser, which exists by then.
+  std::function<double()> control;
+  uint8_t kind = kUndamped;
   auto common = [&](gtsam::NonlinearOptimizerParams& p) {
     p.setMaxIterations(s.max_iterations);
     p.setRelativeErrorTol(s.relative_error_tol);
     p.setAbsoluteErrorTol(s.absolute_error_tol);
     p.setVerbosity("SILENT");
+    p.iterationHook = [&](size_t iteration, double, double newError) {
+      progress.report(iteration, newError, kind, control ? control() : 0.0);
+    };
   };
   auto lm = [&](gtsam::LevenbergMarquardtParams& p) {
     common(p);
@@ -92,6 +104,8 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
         p.correctBelowFidelity = s.correct_below_fidelity;
         p.restorePositionPriors = s.restore_position_priors;
         CorrectedLevenbergMarquardtOptimizer opt(graph, initial, p);
+        kind = kLambda;
+        control = [&] { return opt.lambda(); };
         gtsam::Values result = opt.optimize();
         iterations = opt.iterations();
         return result;
@@ -100,6 +114,8 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
       gtsam::LevenbergMarquardtParams p;
       lm(p);
       gtsam::LevenbergMarquardtOptimizer opt(graph, initial, p);
+      kind = kLambda;
+      control = [&] { return opt.lambda(); };
       gtsam::Values result = opt.optimize();
       iterations = opt.iterations();
       return result;
@@ -116,6 +132,8 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
       gtsam::DoglegParams p;
       common(p);
       gtsam::DoglegOptimizer opt(graph, initial, p);
+      kind = kRadius;
+      control = [&] { return opt.getDelta(); };
       gtsam::Values result = opt.optimize();
       iterations = opt.iterations();
       return result;
@@ -292,7 +310,7 @@ void GraphBuilder::set_initial(size_t state, rust::Slice<const double> q,
   initialised_[state] = true;
 }
 
-SolveOutput GraphBuilder::optimize(const SolveSettings& settings) const {
+SolveOutput GraphBuilder::optimize(const SolveSettings& settings, ProgressSink& progress) const {
   for (size_t i = 0; i < num_states_; ++i) {
     if (!initialised_[i]) {
       std::ostringstream msg;
@@ -307,7 +325,7 @@ SolveOutput GraphBuilder::optimize(const SolveSettings& settings) const {
   SolveOutput out;
   out.initial_error = graph_.error(initial_);
   size_t iterations = 0;
-  const gtsam::Values result = runOptimizer(graph_, initial_, settings, iterations);
+  const gtsam::Values result = runOptimizer(graph_, initial_, settings, progress, iterations);
   out.iterations = iterations;
   out.final_error = graph_.error(result);
   for (size_t i = 0; i < num_states_; ++i) {

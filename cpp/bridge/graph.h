@@ -22,6 +22,7 @@ namespace bridge {
 struct SolveSettings;
 struct SolveOutput;
 struct FactorEvaluation;
+struct ProgressSink;
 
 class GraphBuilder {
  public:
@@ -57,7 +58,8 @@ class GraphBuilder {
   void add_obstacle_gp(size_t from_state, double delta_t, double tau, double epsilon,
                        double cost_sigma, rust::Slice<const double> qc);
   void set_initial(size_t state, rust::Slice<const double> q, rust::Slice<const double> qd);
-  SolveOutput optimize(const SolveSettings& settings) const;
+  /// Optimises with `settings`, reporting to `progress` after every iteration.
+  SolveOutput optimize(const SolveSettings& settings, ProgressSink& progress) const;
   /// Factor `index` (in the order added) at the initial values: its unwhitened error, whitened
   /// error, Jacobians (one per key, in key order, column-major, concatenated) and cost, through
   /// GTSAM's generic NoiseModelFactor interface, so any factor can be compared with Rust's.

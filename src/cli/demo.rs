@@ -5,7 +5,8 @@
 
 use super::check::summary as check_summary;
 use super::figure::{plot_reproduction, ReproductionFigure};
-use super::solve::{solve, write_json, write_trajectory, BackendArg, Report};
+use super::solve::{solve, write_json, write_trajectory, BackendArg, Report, SolverArg};
+use crate::solver::SolverSettings;
 use crate::check::{check_trajectory, CheckReport, CheckSettings};
 use crate::examples;
 use crate::problem::reproduction::ReproductionSettings;
@@ -22,7 +23,7 @@ use std::sync::Arc;
 ///    (no time alignment, one support state per sample, as CLAMP does) and draws the learned
 ///    prior (the paper's Figure 4);
 /// 2. reproduces it on the JACO2 arm from CLAMP's new start (0.2054, -0.4722, 0.2625), with
-///    CLAMP's settings, in three scenes:
+///    CLAMP's reproduction settings and the --solver profile's optimiser, in three scenes:
 ///      free      no obstacle
 ///      obstacle  CLAMP's new obstacle beside the reaching motion
 ///      blocked   an obstacle in front of the box, where the lid is slid shut: the paper's
@@ -44,6 +45,9 @@ pub struct DemoArgs {
     /// Solver backend
     #[arg(long, value_enum, default_value = "rust")]
     backend: BackendArg,
+    /// Optimiser settings (see docs/solver.md)
+    #[arg(long, value_enum, default_value = "corrected")]
+    solver: SolverArg,
     /// Also solve with the other backend and report how far the two solutions are apart
     #[arg(long)]
     cross_check: bool,
@@ -103,7 +107,7 @@ struct Row {
     scene: &'static str,
     description: &'static str,
     iterations: usize,
-    /// False when the optimiser stopped at its iteration limit (CLAMP's 500).
+    /// False when the optimiser stopped at its iteration limit.
     converged: bool,
     final_error: f64,
     solve_ms: f64,
@@ -122,6 +126,7 @@ struct Row {
 #[derive(serde::Serialize)]
 struct Summary {
     backend: &'static str,
+    solver: &'static str,
     skill: String,
     prior_figure: String,
     scenes: Vec<Row>,
@@ -162,7 +167,8 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
             }
         };
         bar.set_message(format!("{}: reproducing {}", case.name, case.what));
-        let example = examples::box_closing_reproduction_with(&skill, field, &case.settings)?;
+        let mut example = examples::box_closing_reproduction_with(&skill, field, &case.settings)?;
+        example.settings = SolverSettings::profile(a.solver.into());
         let solution = solve(
             a.backend,
             &example.problem,
@@ -263,6 +269,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
     let all_as_expected = rows.iter().all(|r| r.verdict == r.expected);
     let summary = Summary {
         backend: a.backend.name(),
+        solver: crate::solver::SolverProfile::from(a.solver).name(),
         skill: skill_path.display().to_string(),
         prior_figure: prior_path.display().to_string(),
         scenes: rows,
@@ -287,8 +294,8 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
 fn print_table(summary: &Summary, checks: &[(String, CheckReport)], dir: &Path) {
     println!(
         "CLAMP box closing on the JACO2, learned from 6 demonstrations and reproduced from a new \
-         start ({} backend)\n",
-        summary.backend
+         start ({} backend, {} solver)\n",
+        summary.backend, summary.solver
     );
     println!(
         "{:<9} {:>6} {:>11} {:>10} {:>11} {:>16} {:>8} {:>9}",
@@ -318,7 +325,7 @@ fn print_table(summary: &Summary, checks: &[(String, CheckReport)], dir: &Path) 
     }
     if summary.scenes.iter().any(|r| !r.converged) {
         println!(
-            "* stopped at the iteration limit of CLAMP's settings, the error still falling slowly"
+            "* stopped at the iteration limit before the error settled (see docs/solver.md)"
         );
     }
     println!();

@@ -6,7 +6,7 @@ use super::batch::BatchJob;
 use super::field_args::FieldArgs;
 use super::figure::{plot_reproduction, ReproductionFigure};
 use super::fk::{robot_help, ChainArgs};
-use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
+use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report, SolverArg};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{
     reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
@@ -23,7 +23,9 @@ use std::sync::Arc;
 ///
 /// MAP inference on CLAMP's factor graph (the learned workspace prior on the robot's end effector, a joint-space GP smoothness
 /// prior, the skill's start prior, and tight likelihoods on the new start, the optional goal and
-/// via-points), optimised by Levenberg-Marquardt with CLAMP's settings.
+/// via-points), optimised by Levenberg-Marquardt: by default with second-order corrections and
+/// Nielsen's damping rule, which converge where CLAMP's own settings (--solver clamp) creep
+/// (docs/solver.md).
 ///
 /// The trajectory has the skill's support states and Δt. It starts, by default, from a
 /// prior-tracking initialisation: damped least-squares IK along the learned mean, shifted to the
@@ -127,20 +129,18 @@ pub struct ReproduceArgs {
         allow_negative_numbers = true
     )]
     fix_sigma: f64,
+    /// Optimiser settings (see docs/solver.md)
+    #[arg(long, value_enum, default_value = "corrected")]
+    solver: SolverArg,
     /// Optimiser
     #[arg(long, value_enum, default_value = "lm")]
     optimizer: OptimizerArg,
-    /// Maximum number of iterations
-    #[arg(long, default_value_t = 500, value_name = "K")]
-    max_iter: u32,
-    /// Initial LM damping λ₀
-    #[arg(
-        long,
-        default_value_t = 1000.0,
-        value_name = "L",
-        allow_negative_numbers = true
-    )]
-    lambda_initial: f64,
+    /// Maximum number of iterations [default: the --solver profile's, 200 corrected, 500 clamp]
+    #[arg(long, value_name = "K")]
+    max_iter: Option<u32>,
+    /// Initial LM damping λ₀ [default: the --solver profile's, 0.01 corrected, 1000 clamp]
+    #[arg(long, value_name = "L", allow_negative_numbers = true)]
+    lambda_initial: Option<f64>,
     /// Draw the reproduction (the paper's Figure 5) to FILE, .png or .svg: end-effector
     /// position per axis against time and the path, with the demonstrations (grey), the prior
     /// mean (blue), the reproduction (red, start marked) and the obstacles (yellow)
@@ -181,11 +181,12 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         cost_sigma: a.cost_sigma,
         obs_check_inter: a.obs_check_inter,
     };
+    let profile = SolverSettings::profile(a.solver.into());
     let solver = SolverSettings {
         optimizer: a.optimizer.into(),
-        max_iterations: a.max_iter,
-        lambda_initial: a.lambda_initial,
-        ..SolverSettings::clamp()
+        max_iterations: a.max_iter.unwrap_or(profile.max_iterations),
+        lambda_initial: a.lambda_initial.unwrap_or(profile.lambda_initial),
+        ..profile
     };
     if let (Some(file), Some(dir)) = (&a.batch, &a.out_dir) {
         let job = BatchJob {

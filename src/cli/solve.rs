@@ -29,6 +29,26 @@ impl From<OptimizerArg> for Optimizer {
     }
 }
 
+/// A reproduction's optimiser settings (docs/solver.md).
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum SolverArg {
+    /// The default: LM with Nielsen's λ rule from λ₀ = 0.01, second-order corrections of poorly
+    /// predicted steps and the pinned end-effector positions restored; at most 200 iterations
+    Corrected,
+    /// CLAMP's own settings, for its exact numbers: LM with λ₀ = 1000, λ ×/÷ 10, λ ≤ 1e10, at
+    /// most 500 iterations
+    Clamp,
+}
+
+impl From<SolverArg> for crate::solver::SolverProfile {
+    fn from(s: SolverArg) -> Self {
+        match s {
+            SolverArg::Corrected => crate::solver::SolverProfile::Corrected,
+            SolverArg::Clamp => crate::solver::SolverProfile::Clamp,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum BackendArg {
     /// GTSAM's optimisers on the C++ factors (needs the `gtsam` feature)
@@ -421,13 +441,70 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Solves `problem` with `backend`.
+/// Solves `problem` with `backend`. A solve still running after half a second shows a live line
+/// on stderr (iteration, error, λ or trust region) when stderr is a terminal, and nothing
+/// otherwise; the line is cleared when the solve ends.
 pub fn solve(
     backend: BackendArg,
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
-    crate::solver::solve(backend.into(), problem, initial, settings)
-        .with_context(|| format!("--backend {}", backend.name()))
+    let mut line = LiveLine::new(settings.max_iterations);
+    let solution = crate::solver::solve_with_progress(
+        backend.into(),
+        problem,
+        initial,
+        settings,
+        &mut |p| line.show(p),
+    )
+    .with_context(|| format!("--backend {}", backend.name()));
+    line.clear();
+    solution
+}
+
+/// The progress line of a long solve.
+struct LiveLine {
+    started: std::time::Instant,
+    max_iterations: u32,
+    /// Made on the first report after the delay; indicatif draws only on a terminal.
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl LiveLine {
+    /// How long a solve runs before its line appears.
+    const DELAY: std::time::Duration = std::time::Duration::from_millis(500);
+
+    fn new(max_iterations: u32) -> Self {
+        Self {
+            started: std::time::Instant::now(),
+            max_iterations,
+            bar: None,
+        }
+    }
+
+    fn show(&mut self, p: &crate::solver::Progress) {
+        if self.bar.is_none() && self.started.elapsed() < Self::DELAY {
+            return;
+        }
+        let bar = self.bar.get_or_insert_with(|| {
+            indicatif::ProgressBar::with_draw_target(None, indicatif::ProgressDrawTarget::stderr())
+        });
+        let control = match p.control {
+            crate::solver::StepControl::Lambda(l) => format!("  lambda {l:.3e}"),
+            crate::solver::StepControl::Radius(r) => format!("  radius {r:.3e}"),
+            crate::solver::StepControl::None => String::new(),
+        };
+        bar.set_message(format!(
+            "solving: iteration {}/{}  error {:.6e}{control}",
+            p.iteration, self.max_iterations, p.error
+        ));
+        bar.tick();
+    }
+
+    fn clear(&mut self) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+    }
 }

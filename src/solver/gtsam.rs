@@ -4,7 +4,8 @@
 //! every C++ exception comes back as [`SolverError::Gtsam`] with its message.
 
 use super::{
-    check_initial, Damping, LambdaPolicy, Optimizer, Solution, SolverError, SolverSettings,
+    check_initial, Damping, LambdaPolicy, Optimizer, Progress, Solution, SolverError,
+    SolverSettings, StepControl,
 };
 use crate::problem::{Factor, Problem, StateVariable};
 use crate::robot::cpp::CppRobot;
@@ -60,6 +61,13 @@ mod ffi {
         /// The Jacobian blocks, one per key in the factor's key order, each column-major.
         jacobians: Vec<f64>,
         cost: f64,
+    }
+
+    extern "Rust" {
+        /// Where the C++ optimiser reports after every iteration.
+        type ProgressSink<'a>;
+        /// `control` 0: λ (`value`), 1: trust region, 2: nothing.
+        fn report(self: &mut ProgressSink, iteration: usize, error: f64, control: u8, value: f64);
     }
 
     unsafe extern "C++" {
@@ -142,7 +150,11 @@ mod ffi {
             q: &[f64],
             qd: &[f64],
         ) -> Result<()>;
-        fn optimize(self: &GraphBuilder, settings: &SolveSettings) -> Result<SolveOutput>;
+        fn optimize<'a>(
+            self: &GraphBuilder,
+            settings: &SolveSettings,
+            progress: &mut ProgressSink<'a>,
+        ) -> Result<SolveOutput>;
 
         fn evaluate_gp_prior_linear(
             delta_t: f64,
@@ -190,11 +202,45 @@ fn ffi_settings(s: &SolverSettings) -> ffi::SolveSettings {
     }
 }
 
+/// The Rust end of the C++ optimiser's iteration hook.
+pub struct ProgressSink<'a> {
+    progress: &'a mut dyn FnMut(&Progress),
+}
+
+impl ProgressSink<'_> {
+    fn report(&mut self, iteration: usize, error: f64, control: u8, value: f64) {
+        let control = match control {
+            0 => StepControl::Lambda(value),
+            1 => StepControl::Radius(value),
+            _ => StepControl::None,
+        };
+        // A panic must not unwind into C++ (it would abort): a failing display is dropped.
+        let progress = &mut *self.progress;
+        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            progress(&Progress {
+                iteration,
+                error,
+                control,
+            })
+        }));
+    }
+}
+
 /// Optimises `problem` from `initial` with GTSAM.
 pub fn solve(
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
+) -> Result<Solution, SolverError> {
+    solve_with_progress(problem, initial, settings, &mut |_| {})
+}
+
+/// [`solve`], calling `progress` after every iteration (GTSAM's `iterationHook`).
+pub fn solve_with_progress(
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+    progress: &mut dyn FnMut(&Progress),
 ) -> Result<Solution, SolverError> {
     settings.validate()?;
     check_initial(problem, initial)?;
@@ -213,7 +259,10 @@ pub fn solve(
     }
     let started = Instant::now();
     let graph = build_graph(problem, initial)?;
-    let out = graph.optimize(&ffi_settings(settings)).map_err(gtsam_err)?;
+    let mut sink = ProgressSink { progress };
+    let out = graph
+        .optimize(&ffi_settings(settings), &mut sink)
+        .map_err(gtsam_err)?;
     let solve_ms = started.elapsed().as_secs_f64() * 1e3;
 
     let n = problem.dof();
@@ -469,7 +518,12 @@ mod tests {
             err.what()
         );
         let err = graph
-            .optimize(&ffi_settings(&SolverSettings::default()))
+            .optimize(
+                &ffi_settings(&SolverSettings::default()),
+                &mut ProgressSink {
+                    progress: &mut |_| {},
+                },
+            )
             .err()
             .expect("unset states must be rejected");
         assert!(err.what().contains("state 0 was not set"), "{}", err.what());

@@ -103,9 +103,40 @@ pub fn solve(
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> Result<Solution, SolverError> {
+    solve_with_progress(backend, problem, initial, settings, &mut |_| {})
+}
+
+/// What steps an optimiser's iteration: LM's damping, dogleg's trust region, or nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepControl {
+    Lambda(f64),
+    Radius(f64),
+    None,
+}
+
+/// Where a solve stands after an iteration, for a progress display.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Iterations done.
+    pub iteration: usize,
+    /// The error after them.
+    pub error: f64,
+    /// λ or the trust region after them.
+    pub control: StepControl,
+}
+
+/// [`solve`], calling `progress` after every iteration (from the optimiser's own loop on both
+/// backends; it must not panic).
+pub fn solve_with_progress(
+    backend: Backend,
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Solution, SolverError> {
     match backend {
         #[cfg(feature = "gtsam")]
-        Backend::Gtsam => gtsam::solve(problem, initial, settings),
+        Backend::Gtsam => gtsam::solve_with_progress(problem, initial, settings, progress),
         #[cfg(not(feature = "gtsam"))]
         Backend::Gtsam => Err(SolverError::Unavailable(
             "the GTSAM backend is not available: this clamp was built without the `gtsam` \
@@ -113,7 +144,7 @@ pub fn solve(
              scripts/install-deps.sh)"
                 .into(),
         )),
-        Backend::Rust => rust::solve(problem, initial, settings),
+        Backend::Rust => rust::solve_observed(problem, initial, settings, progress, &mut |_| {}),
     }
     .and_then(finite)
 }
@@ -351,7 +382,7 @@ impl SolverProfile {
     }
 }
 
-/// One LM try, as the optimiser made it (see [`rust::solve_observed`]).
+/// One LM try, as the Rust optimiser made it (see [`rust::solve_observed`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Attempt {
     /// Successful iterations before this try.

@@ -34,8 +34,8 @@
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{
-    check_initial, Attempt, Damping, LambdaPolicy, Optimizer, Solution, SolverError,
-    SolverSettings,
+    check_initial, Attempt, Damping, LambdaPolicy, Optimizer, Progress, Solution, SolverError,
+    SolverSettings, StepControl,
 };
 use crate::factors::obstacle::InterpolationBlocks;
 use crate::factors::{add_into, negate_into, FactorModel, Memo, Scratch};
@@ -56,15 +56,16 @@ pub fn solve(
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> Result<Solution, SolverError> {
-    solve_observed(problem, initial, settings, &mut |_| {})
+    solve_observed(problem, initial, settings, &mut |_| {}, &mut |_| {})
 }
 
-/// [`solve`], telling `observer` of every LM try as it is made (Gauss–Newton and dogleg make
-/// none).
+/// [`solve`], telling `progress` where the solve stands after every iteration and `observer`
+/// of every LM try as it is made (Gauss–Newton and dogleg make none).
 pub fn solve_observed(
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
+    progress: &mut dyn FnMut(&Progress),
     observer: &mut dyn FnMut(&Attempt),
 ) -> Result<Solution, SolverError> {
     settings.validate()?;
@@ -81,12 +82,25 @@ pub fn solve_observed(
             &mut x,
             initial_error,
             settings,
+            progress,
             observer,
         )?,
-        Optimizer::GaussNewton => {
-            gauss_newton(&mut graph, &mut optimizer, &mut x, initial_error, settings)?
-        }
-        Optimizer::Dogleg => dogleg(&mut graph, &mut optimizer, &mut x, initial_error, settings)?,
+        Optimizer::GaussNewton => gauss_newton(
+            &mut graph,
+            &mut optimizer,
+            &mut x,
+            initial_error,
+            settings,
+            progress,
+        )?,
+        Optimizer::Dogleg => dogleg(
+            &mut graph,
+            &mut optimizer,
+            &mut x,
+            initial_error,
+            settings,
+            progress,
+        )?,
     };
     let factor_errors = graph.factor_errors(&x)?;
     let final_error = factor_errors.iter().sum();
@@ -982,11 +996,13 @@ fn converged(settings: &SolverSettings, current: f64, new: f64) -> bool {
 }
 
 /// `NonlinearOptimizer::defaultOptimize`: runs `iterate` (which returns the new error and
-/// updates `iterations`) until GTSAM would stop; returns the iteration count.
+/// what steps the next iteration, and updates `iterations`) until GTSAM would stop, telling
+/// `progress` after each iteration (as GTSAM's `iterationHook`); returns the iteration count.
 fn outer_loop(
     settings: &SolverSettings,
     initial_error: f64,
-    mut iterate: impl FnMut(&mut usize, f64) -> Result<f64, SolverError>,
+    progress: &mut dyn FnMut(&Progress),
+    mut iterate: impl FnMut(&mut usize, f64) -> Result<(f64, StepControl), SolverError>,
 ) -> Result<usize, SolverError> {
     let mut iterations = 0;
     let max = settings.max_iterations as usize;
@@ -996,7 +1012,13 @@ fn outer_loop(
     let mut new_error = initial_error;
     loop {
         let current = new_error;
-        new_error = iterate(&mut iterations, current)?;
+        let control;
+        (new_error, control) = iterate(&mut iterations, current)?;
+        progress(&Progress {
+            iteration: iterations,
+            error: new_error,
+            control,
+        });
         if !(iterations < max && !converged(settings, current, new_error) && current.is_finite()) {
             return Ok(iterations);
         }
@@ -1009,11 +1031,12 @@ fn levenberg_marquardt(
     x: &mut DVector<f64>,
     initial_error: f64,
     settings: &SolverSettings,
+    progress: &mut dyn FnMut(&Progress),
     observer: &mut dyn FnMut(&Attempt),
 ) -> Result<usize, SolverError> {
     let mut lambda = settings.lambda_initial;
     let mut factor = settings.lambda_factor;
-    outer_loop(settings, initial_error, |iterations, error| {
+    outer_loop(settings, initial_error, progress, |iterations, error| {
         let old_linear = graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
         if let Damping::Diagonal { min, max } = settings.damping {
             ws.set_diagonal_scale(min, max);
@@ -1087,17 +1110,17 @@ fn levenberg_marquardt(
                 .max(settings.lambda_lower_bound);
                 std::mem::swap(x, &mut ws.trial);
                 *iterations += 1;
-                return Ok(new_error);
+                return Ok((new_error, StepControl::Lambda(lambda)));
             }
             if stop {
-                return Ok(error);
+                return Ok((error, StepControl::Lambda(lambda)));
             }
             lambda *= factor;
             if settings.lambda_policy == LambdaPolicy::Nielsen {
                 factor *= 2.0;
             }
             if lambda >= settings.lambda_upper_bound {
-                return Ok(error);
+                return Ok((error, StepControl::Lambda(lambda)));
             }
         }
     })
@@ -1155,13 +1178,14 @@ fn gauss_newton(
     x: &mut DVector<f64>,
     initial_error: f64,
     settings: &SolverSettings,
+    progress: &mut dyn FnMut(&Progress),
 ) -> Result<usize, SolverError> {
-    outer_loop(settings, initial_error, |iterations, _| {
+    outer_loop(settings, initial_error, progress, |iterations, _| {
         graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
         ws.newton_step(0.0, graph.dof)?;
         *x += &ws.delta;
         *iterations += 1;
-        graph.error(x)
+        Ok((graph.error(x)?, StepControl::None))
     })
 }
 
@@ -1171,9 +1195,10 @@ fn dogleg(
     x: &mut DVector<f64>,
     initial_error: f64,
     settings: &SolverSettings,
+    progress: &mut dyn FnMut(&Progress),
 ) -> Result<usize, SolverError> {
     let mut radius = DOGLEG_DELTA_INITIAL;
-    outer_loop(settings, initial_error, |iterations, error| {
+    outer_loop(settings, initial_error, progress, |iterations, error| {
         graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
         // The Gauss–Newton point, in ws.delta.
         ws.newton_step(0.0, graph.dof)?;
@@ -1213,7 +1238,7 @@ fn dogleg(
         };
         *x += &ws.step;
         *iterations += 1;
-        Ok(new_error)
+        Ok((new_error, StepControl::Radius(radius)))
     })
 }
 
