@@ -96,7 +96,7 @@ fn main() -> anyhow::Result<()> {
                 continue;
             }
             let mut tries: Vec<Attempt> = Vec::new();
-            let sol = match rust::solve_observed(&task.problem, &task.initial, &settings, &mut |a| tries.push(*a)) {
+            let sol = match rust::solve_observed(&task.problem, &task.initial, &settings, &mut |_| {}, &mut |a| tries.push(*a)) {
                 Ok(sol) => sol,
                 Err(e) => {
                     println!("  {name:26} failed: {e}");
