@@ -17,6 +17,8 @@ fn variants() -> Vec<(&'static str, SolverSettings)> {
         ("clamp-2000", SolverSettings { max_iterations: 2000, ..clamp() }),
         ("clamp-diagonal", SolverSettings { damping: Damping::Diagonal { min: 1e-6, max: 1e32 }, ..clamp() }),
         ("clamp-nielsen", SolverSettings { lambda_policy: LambdaPolicy::Nielsen, lambda_factor: 2.0, ..clamp() }),
+        ("gauss-newton", SolverSettings { optimizer: clamp::solver::Optimizer::GaussNewton, ..clamp() }),
+        ("dogleg", SolverSettings { optimizer: clamp::solver::Optimizer::Dogleg, ..clamp() }),
         ("corrected", corrected()),
         ("corrected-no-restore", SolverSettings { restore_position_priors: false, ..corrected() }),
         ("corrected-no-corrections", SolverSettings { corrections: 0, ..corrected() }),
@@ -25,6 +27,8 @@ fn variants() -> Vec<(&'static str, SolverSettings)> {
         ("nielsen-0.01", SolverSettings { corrections: 0, restore_position_priors: false, ..corrected() }),
         ("nielsen-0.01-restore", SolverSettings { corrections: 0, ..corrected() }),
         ("corrected-2000", SolverSettings { max_iterations: 2000, ..corrected() }),
+        ("corrected-tol0", SolverSettings { max_iterations: 3000, relative_error_tol: 0.0, absolute_error_tol: 0.0, ..corrected() }),
+        ("clamp-tol0", SolverSettings { max_iterations: 5000, relative_error_tol: 0.0, absolute_error_tol: 0.0, ..clamp() }),
     ]
 }
 
@@ -76,8 +80,49 @@ fn backends(variant: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The spectrum of the normal equations of task `t` at its initial trajectory and at the
+/// corrected solver's solution: extreme eigenvalues, condition numbers with λ added, and how
+/// many eigenvalues lie in each decade.
+fn conditioning(t: usize) -> anyhow::Result<()> {
+    let task = &tasks()?[t];
+    let solution = rust::solve(&task.problem, &task.initial, &SolverSettings::corrected())?;
+    for (what, at) in [("initial", &task.initial), ("solution", &solution.trajectory)] {
+        let (h, _) = rust::normal_equations(&task.problem, at)?;
+        let mut values: Vec<f64> = h.symmetric_eigenvalues().iter().copied().collect();
+        values.sort_by(f64::total_cmp);
+        let (lo, hi) = (values[0], values[values.len() - 1]);
+        println!("{}: {what}: {} unknowns, eigenvalues {lo:.3e} .. {hi:.3e}", task.name, values.len());
+        for lambda in [1e3, 1.0, 1e-2] {
+            println!("  cond(H + {lambda:e} I) = {:.3e}", (hi + lambda) / (lo.max(0.0) + lambda));
+        }
+        let mut decades = std::collections::BTreeMap::new();
+        for v in &values {
+            let d = if *v <= 0.0 { i32::MIN } else { v.log10().floor() as i32 };
+            *decades.entry(d).or_insert(0) += 1;
+        }
+        let parts: Vec<String> = decades.iter().map(|(d, n)| if *d == i32::MIN { format!("≤0: {n}") } else { format!("1e{d}: {n}") }).collect();
+        println!("  eigenvalues per decade: {}", parts.join(", "));
+    }
+    Ok(())
+}
+
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("time") {
+        // `time TASK VARIANT REPEATS`: the solve alone, repeated (for profilers).
+        let task = &tasks()?[args[1].parse::<usize>()?];
+        let (_, settings) = variants().into_iter().find(|(n, _)| *n == args[2]).ok_or_else(|| anyhow::anyhow!("no variant {}", args[2]))?;
+        let mut times = Vec::new();
+        for _ in 0..args[3].parse::<usize>()? {
+            times.push(rust::solve(&task.problem, &task.initial, &settings)?.solve_ms);
+        }
+        times.sort_by(f64::total_cmp);
+        println!("{}: median {:.1} ms over {} runs", task.name, times[times.len() / 2], times.len());
+        return Ok(());
+    }
+    if args.first().map(String::as_str) == Some("conditioning") {
+        return conditioning(args.get(1).map_or(Ok(0), |a| a.parse())?);
+    }
     if args.first().map(String::as_str) == Some("backends") {
         return backends(args.get(1).map_or("corrected", String::as_str));
     }

@@ -356,30 +356,51 @@ fn demo_final_positions() -> Vec<[f64; 3]> {
 #[test]
 fn box_closing_on_the_jaco2_ends_within_the_demonstrations_final_spread() {
     // CLAMP's scenario without the obstacle: a new start, the learned skill completes the task,
-    // so the box is closed where the demonstrations closed it.
-    let (rows, report) = reproduce(
-        &["--robot", "jaco2", "--start-pos", NEW_START, JACO2_SEED],
-        "jaco2-free",
-    );
-    assert!(report["start_residual"].as_f64().unwrap() < 1e-3);
-    assert_eq!(report["warnings"].as_array().unwrap().len(), 1, "{report}"); // only Q₀'s floor
-    let last = rows.last().unwrap();
-    let finals = demo_final_positions();
-    for axis in 0..3 {
-        let lo = finals.iter().map(|p| p[axis]).fold(f64::INFINITY, f64::min);
-        let hi = finals
-            .iter()
-            .map(|p| p[axis])
-            .fold(f64::NEG_INFINITY, f64::max);
-        let got = last[13 + axis];
-        assert!(
-            (lo..=hi).contains(&got),
-            "final position axis {axis}: {got} outside the demonstrations' [{lo}, {hi}]"
+    // so the box is closed where the demonstrations closed it, with either solver profile.
+    for solver in ["corrected", "clamp"] {
+        let (rows, report) = reproduce(
+            &[
+                "--robot",
+                "jaco2",
+                "--start-pos",
+                NEW_START,
+                JACO2_SEED,
+                "--solver",
+                solver,
+            ],
+            &format!("jaco2-free-{solver}"),
         );
+        assert!(report["start_residual"].as_f64().unwrap() < 1e-3);
+        assert_eq!(report["warnings"].as_array().unwrap().len(), 1, "{report}"); // Q₀'s floor
+        let last = rows.last().unwrap();
+        let finals = demo_final_positions();
+        for axis in 0..3 {
+            let lo = finals.iter().map(|p| p[axis]).fold(f64::INFINITY, f64::min);
+            let hi = finals
+                .iter()
+                .map(|p| p[axis])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let got = last[13 + axis];
+            assert!(
+                (lo..=hi).contains(&got),
+                "{solver}: final position axis {axis}: {got} outside the demonstrations' [{lo}, {hi}]"
+            );
+        }
+        // The demonstrations end at rest; so does the reproduction's end effector.
+        let before = &rows[rows.len() - 2];
+        let ee_speed = (0..3)
+            .map(|a| ((last[13 + a] - before[13 + a]) / (last[0] - before[0])).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(ee_speed < 1e-3, "{solver}: final end-effector speed {ee_speed} m/s");
+        // The joints too, to within what the model leaves free: the skill holds the end
+        // effector only, and the GP prior charges accelerations, not a steady self-motion, so
+        // the corrected optimum may end turning the wrist slowly about the resting end effector
+        // (0.02 rad/s here); CLAMP's settings stop before they move the null space.
+        let speed = last[7..13].iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let bound = if solver == "clamp" { 1e-2 } else { 3e-2 };
+        assert!(speed < bound, "{solver}: final joint speed {speed} rad/s");
     }
-    // The demonstrations end at rest; so does the reproduction (joint velocities).
-    let speed = last[7..13].iter().map(|v| v.abs()).fold(0.0, f64::max);
-    assert!(speed < 1e-2, "final joint speed {speed} rad/s");
 }
 
 #[test]
@@ -484,8 +505,9 @@ fn plot_draws_the_reproduction_figure() {
 #[test]
 fn the_rust_and_gtsam_backends_reproduce_box_closing_alike() {
     // CLAMP's JACO2 reproduction without and with the new obstacle, solved by both backends
-    // (--cross-check). With the obstacle LM runs to its 500-iteration limit, too slow for a
-    // debug build; 150 iterations still walk both backends through the obstacle's push.
+    // (--cross-check) with CLAMP's settings, which walk the same path on both. With the
+    // obstacle LM runs to its 500-iteration limit, too slow for a debug build; 150 iterations
+    // still walk both backends through the obstacle's push.
     let scene = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("data/scenes/box_closing_obstacle.json")
         .display()
@@ -499,6 +521,8 @@ fn the_rust_and_gtsam_backends_reproduce_box_closing_alike() {
         "--backend",
         "rust",
         "--cross-check",
+        "--solver",
+        "clamp",
     ];
     let obstacle = ["--scene", scene.as_str(), "--max-iter", "150"];
     for (name, extra) in [

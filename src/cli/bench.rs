@@ -13,7 +13,10 @@ use std::time::Instant;
 #[command(
     about = "Time the fixed benchmark set on both backends and print medians and GTSAM/Rust ratios",
     long_about = "Times, in one run and on this machine: learning the box-closing skill; its \
-                  reproduction on the JACO2 with CLAMP's obstacle; GPMP2's WAM example in the \
+                  reproduction on the JACO2 with CLAMP's obstacle, with CLAMP's LM settings (which \
+                  stop at their 500-iteration limit) and with the default corrected solver; \
+                  a 7-dof JACO2 reaching skill among three boxes (corrected solver); GPMP2's WAM \
+                  example in the \
                   WAMDeskDataset; and a synthetic 2D point-robot skill reproduced at N = 100, \
                   1 000 and 10 000 support states. Each problem is solved on each backend up to \
                   --repeats times (fewer when --max-seconds is used up) and the median wall time \
@@ -56,6 +59,8 @@ struct Timing {
     median_ms: Option<f64>,
     runs: usize,
     iterations: Option<usize>,
+    /// Whether the optimiser stopped by its own test rather than at its iteration limit.
+    converged: Option<bool>,
     ms_per_iteration: Option<f64>,
     final_error: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -128,6 +133,7 @@ fn time_solve(example: &Example, backend: Backend, limits: &Limits) -> Timing {
             median_ms: Some(ms),
             runs,
             iterations: Some(s.iterations),
+            converged: Some(s.converged(&example.settings)),
             ms_per_iteration: Some(ms / s.iterations.max(1) as f64),
             final_error: Some(s.final_error),
             error: None,
@@ -138,10 +144,20 @@ fn time_solve(example: &Example, backend: Backend, limits: &Limits) -> Timing {
             median_ms: None,
             runs: 0,
             iterations: None,
+            converged: None,
             ms_per_iteration: None,
             final_error: None,
             error: Some(super::error_message(&e)),
         },
+    }
+}
+
+/// `example` solved with the default reproduction settings instead of its own (CLAMP's).
+fn corrected(example: &Example) -> Example {
+    Example {
+        name: format!("{}, corrected solver", example.name),
+        settings: crate::solver::SolverSettings::corrected(),
+        ..example.clone()
     }
 }
 
@@ -162,6 +178,7 @@ fn time_learning(limits: &Limits) -> anyhow::Result<Timing> {
         median_ms: Some(ms),
         runs,
         iterations: None,
+        converged: None,
         ms_per_iteration: None,
         final_error: None,
         error: None,
@@ -207,7 +224,16 @@ pub fn run(a: BenchArgs) -> anyhow::Result<()> {
     if wanted("box closing (jaco2, obstacle)") {
         bar.set_message("sampling CLAMP's obstacle field");
         let field = Arc::new(examples::box_closing_obstacle_field()?);
-        set.push(examples::box_closing_reproduction(&skill, Some(field))?);
+        let clamp = examples::box_closing_reproduction(&skill, Some(field))?;
+        set.push(corrected(&clamp));
+        set.push(clamp);
+    }
+    if wanted("reaching among boxes (jaco2-7), corrected solver") {
+        bar.set_message("learning the reaching skill, sampling its boxes' field");
+        let scene = examples::scene(examples::REACHING_BOXES_SCENE, "reaching_boxes.json")?;
+        let field = Arc::new(examples::scene_field(&scene)?);
+        let reach = examples::reaching_reproduction(&examples::reaching_skill()?, field)?;
+        set.push(corrected(&reach));
     }
     if wanted("GPMP2 WAM example") {
         bar.set_message("building the WAMDeskDataset field");
@@ -274,7 +300,7 @@ fn print_table(report: &BenchReport) {
         .max()
         .unwrap_or(0);
     println!(
-        "{:<width$}  {:<7} {:>11} {:>5} {:>6} {:>10} {:>14}",
+        "{:<width$}  {:<7} {:>11} {:>5} {:>7} {:>10} {:>14}",
         "problem", "backend", "median ms", "runs", "iters", "ms/iter", "final error"
     );
     let opt = |v: Option<f64>, digits: usize| v.map_or("-".into(), |v| format!("{v:.digits$}"));
@@ -283,13 +309,19 @@ fn print_table(report: &BenchReport) {
             println!("{:<width$}  {:<7} unavailable: {e}", t.name, t.backend);
             continue;
         }
+        // An asterisk: stopped at the iteration limit, not converged.
+        let iterations = match (t.iterations, t.converged) {
+            (Some(i), Some(false)) => format!("{i}*"),
+            (Some(i), _) => i.to_string(),
+            (None, _) => "-".into(),
+        };
         println!(
-            "{:<width$}  {:<7} {:>11} {:>5} {:>6} {:>10} {:>14}",
+            "{:<width$}  {:<7} {:>11} {:>5} {:>7} {:>10} {:>14}",
             t.name,
             t.backend,
             opt(t.median_ms, 3),
             t.runs,
-            t.iterations.map_or("-".into(), |i| i.to_string()),
+            iterations,
             opt(t.ms_per_iteration, 4),
             t.final_error.map_or("-".into(), |e| format!("{e:.6e}")),
         );
@@ -298,7 +330,8 @@ fn print_table(report: &BenchReport) {
         println!("{name}: GTSAM / Rust = {ratio:.1}x");
     }
     println!(
-        "{} build, {} cpus; medians of the solve's wall time (graph building and optimisation)",
+        "{} build, {} cpus; medians of the solve's wall time (graph building and optimisation); \
+         * stopped at the iteration limit",
         report.machine.build, report.machine.cpus
     );
 }

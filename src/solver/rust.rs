@@ -136,6 +136,33 @@ pub fn errors_at(
     Ok(errors)
 }
 
+/// The Gauss–Newton normal equations of `problem` at `at`, dense: H = Σ AᵀA and g = Σ Aᵀr
+/// over the whitened factors, variables ordered (q_0, q̇_0, q_1, q̇_1, …). For diagnostics
+/// (conditioning, spectra) and tests; the solver itself never forms H densely.
+pub fn normal_equations(
+    problem: &Problem,
+    at: &Trajectory,
+) -> Result<(DMatrix<f64>, DVector<f64>), SolverError> {
+    check_initial(problem, at)?;
+    let mut graph = Graph::new(problem)?;
+    let x = graph.flatten(at);
+    let mut system = BlockTridiagonal::new(graph.num_states, 2 * graph.dof);
+    let mut gradient = DVector::zeros(graph.dim());
+    graph.linearize(&x, &mut system, &mut gradient)?;
+    let b = system.block_size();
+    let mut h = DMatrix::zeros(graph.dim(), graph.dim());
+    for i in 0..system.blocks() {
+        h.view_mut((i * b, i * b), (b, b)).copy_from(system.diagonal(i));
+        if i + 1 < system.blocks() {
+            h.view_mut((i * b, (i + 1) * b), (b, b))
+                .copy_from(system.upper(i));
+            h.view_mut(((i + 1) * b, i * b), (b, b))
+                .copy_from(&system.upper(i).transpose());
+        }
+    }
+    Ok((h, gradient))
+}
+
 /// One factor's linearisation: whitened error r = W e and whitened Jacobians A_k = W J_k.
 #[derive(Clone, Debug)]
 struct Linearized {
