@@ -14,33 +14,134 @@ fn variants() -> Vec<(&'static str, SolverSettings)> {
     let corrected = SolverSettings::corrected;
     vec![
         ("clamp", clamp()),
-        ("clamp-2000", SolverSettings { max_iterations: 2000, ..clamp() }),
-        ("clamp-diagonal", SolverSettings { damping: Damping::Diagonal { min: 1e-6, max: 1e32 }, ..clamp() }),
-        ("clamp-nielsen", SolverSettings { lambda_policy: LambdaPolicy::Nielsen, lambda_factor: 2.0, ..clamp() }),
-        ("gauss-newton", SolverSettings { optimizer: clamp::solver::Optimizer::GaussNewton, ..clamp() }),
-        ("dogleg", SolverSettings { optimizer: clamp::solver::Optimizer::Dogleg, ..clamp() }),
+        (
+            "clamp-2000",
+            SolverSettings {
+                max_iterations: 2000,
+                ..clamp()
+            },
+        ),
+        (
+            "clamp-diagonal",
+            SolverSettings {
+                damping: Damping::Diagonal {
+                    min: 1e-6,
+                    max: 1e32,
+                },
+                ..clamp()
+            },
+        ),
+        (
+            "clamp-nielsen",
+            SolverSettings {
+                lambda_policy: LambdaPolicy::Nielsen,
+                lambda_factor: 2.0,
+                ..clamp()
+            },
+        ),
+        (
+            "gauss-newton",
+            SolverSettings {
+                optimizer: clamp::solver::Optimizer::GaussNewton,
+                ..clamp()
+            },
+        ),
+        (
+            "dogleg",
+            SolverSettings {
+                optimizer: clamp::solver::Optimizer::Dogleg,
+                ..clamp()
+            },
+        ),
         ("corrected", corrected()),
-        ("corrected-no-restore", SolverSettings { restore_position_priors: false, ..corrected() }),
-        ("corrected-no-corrections", SolverSettings { corrections: 0, ..corrected() }),
-        ("corrected-4", SolverSettings { corrections: 4, ..corrected() }),
-        ("corrected-diagonal", SolverSettings { damping: Damping::Diagonal { min: 1e-6, max: 1e32 }, ..corrected() }),
-        ("nielsen-0.01", SolverSettings { corrections: 0, restore_position_priors: false, ..corrected() }),
-        ("nielsen-0.01-restore", SolverSettings { corrections: 0, ..corrected() }),
-        ("corrected-2000", SolverSettings { max_iterations: 2000, ..corrected() }),
-        ("corrected-tol0", SolverSettings { max_iterations: 3000, relative_error_tol: 0.0, absolute_error_tol: 0.0, ..corrected() }),
-        ("clamp-tol0", SolverSettings { max_iterations: 5000, relative_error_tol: 0.0, absolute_error_tol: 0.0, ..clamp() }),
+        (
+            "corrected-no-restore",
+            SolverSettings {
+                restore_position_priors: false,
+                ..corrected()
+            },
+        ),
+        (
+            "corrected-no-corrections",
+            SolverSettings {
+                corrections: 0,
+                ..corrected()
+            },
+        ),
+        (
+            "corrected-4",
+            SolverSettings {
+                corrections: 4,
+                ..corrected()
+            },
+        ),
+        (
+            "corrected-diagonal",
+            SolverSettings {
+                damping: Damping::Diagonal {
+                    min: 1e-6,
+                    max: 1e32,
+                },
+                ..corrected()
+            },
+        ),
+        (
+            "nielsen-0.01",
+            SolverSettings {
+                corrections: 0,
+                restore_position_priors: false,
+                ..corrected()
+            },
+        ),
+        (
+            "nielsen-0.01-restore",
+            SolverSettings {
+                corrections: 0,
+                ..corrected()
+            },
+        ),
+        (
+            "corrected-2000",
+            SolverSettings {
+                max_iterations: 2000,
+                ..corrected()
+            },
+        ),
+        (
+            "corrected-tol0",
+            SolverSettings {
+                max_iterations: 3000,
+                relative_error_tol: 0.0,
+                absolute_error_tol: 0.0,
+                ..corrected()
+            },
+        ),
+        (
+            "clamp-tol0",
+            SolverSettings {
+                max_iterations: 5000,
+                relative_error_tol: 0.0,
+                absolute_error_tol: 0.0,
+                ..clamp()
+            },
+        ),
     ]
 }
 
 fn field(json: &str, name: &str) -> anyhow::Result<Arc<clamp::scene::field::Field>> {
-    Ok(Arc::new(examples::scene_field(&examples::scene(json, name)?)?))
+    Ok(Arc::new(examples::scene_field(&examples::scene(
+        json, name,
+    )?)?))
 }
 
 /// The tasks: box closing with CLAMP's obstacle, without it, and blocked; the 7-dof reach among
 /// three boxes; the 2D skill around a circle on a point robot and on a planar 3-link arm.
 fn tasks() -> anyhow::Result<Vec<Example>> {
     let skill = examples::box_closing_skill()?;
-    let blocked = field(examples::BOX_CLOSING_BLOCKED_SCENE, "box_closing_blocked.json")?;
+    let blocked = field(
+        examples::BOX_CLOSING_BLOCKED_SCENE,
+        "box_closing_blocked.json",
+    )?;
     let mut b = examples::box_closing_reproduction_with(
         &skill,
         Some(blocked),
@@ -51,30 +152,86 @@ fn tasks() -> anyhow::Result<Vec<Example>> {
     )?;
     b.name = "box closing (jaco2, blocked)".into();
     Ok(vec![
-        examples::box_closing_reproduction(&skill, Some(Arc::new(examples::box_closing_obstacle_field()?)))?,
+        examples::box_closing_reproduction(
+            &skill,
+            Some(Arc::new(examples::box_closing_obstacle_field()?)),
+        )?,
         examples::box_closing_reproduction(&skill, None)?,
         b,
-        examples::reaching_reproduction(&examples::reaching_skill()?, field(examples::REACHING_BOXES_SCENE, "reaching_boxes.json")?)?,
-        examples::point2d_obstacle_reproduction(&examples::point2d_skill(101)?, field(examples::POINT2D_OBSTACLE_SCENE, "point2d_obstacle.json")?)?,
-        examples::planar_arm_reproduction(&examples::planar_arm_skill(101)?, field(examples::PLANAR_ARM_OBSTACLE_SCENE, "planar_arm_obstacle.json")?)?,
+        examples::reaching_reproduction(
+            &examples::reaching_skill()?,
+            field(examples::REACHING_BOXES_SCENE, "reaching_boxes.json")?,
+        )?,
+        examples::point2d_obstacle_reproduction(
+            &examples::point2d_skill(101)?,
+            field(examples::POINT2D_OBSTACLE_SCENE, "point2d_obstacle.json")?,
+        )?,
+        examples::planar_arm_reproduction(
+            &examples::planar_arm_skill(101)?,
+            field(
+                examples::PLANAR_ARM_OBSTACLE_SCENE,
+                "planar_arm_obstacle.json",
+            )?,
+        )?,
     ])
 }
 
 /// Both backends on every task with the named variant: iterations, errors, and how far apart.
 fn backends(variant: &str) -> anyhow::Result<()> {
-    let (_, settings) = variants().into_iter().find(|(n, _)| *n == variant).ok_or_else(|| anyhow::anyhow!("no variant {variant}"))?;
-    let limits: Vec<u32> = std::env::var("LIMITS").ok().map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).unwrap_or_default();
+    let (_, settings) = variants()
+        .into_iter()
+        .find(|(n, _)| *n == variant)
+        .ok_or_else(|| anyhow::anyhow!("no variant {variant}"))?;
+    let limits: Vec<u32> = std::env::var("LIMITS")
+        .ok()
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .unwrap_or_default();
     for (t, task) in tasks()?.iter().enumerate() {
         for &max in &limits {
-            let s = SolverSettings { max_iterations: max, ..settings.clone() };
-            let r = clamp::solver::solve(clamp::solver::Backend::Rust, &task.problem, &task.initial, &s)?;
-            let g = clamp::solver::solve(clamp::solver::Backend::Gtsam, &task.problem, &task.initial, &s)?;
-            let dq = r.trajectory.positions.iter().zip(&g.trajectory.positions).map(|(a, b)| (a - b).amax()).fold(0.0, f64::max);
+            let s = SolverSettings {
+                max_iterations: max,
+                ..settings.clone()
+            };
+            let r = clamp::solver::solve(
+                clamp::solver::Backend::Rust,
+                &task.problem,
+                &task.initial,
+                &s,
+            )?;
+            let g = clamp::solver::solve(
+                clamp::solver::Backend::Gtsam,
+                &task.problem,
+                &task.initial,
+                &s,
+            )?;
+            let dq = r
+                .trajectory
+                .positions
+                .iter()
+                .zip(&g.trajectory.positions)
+                .map(|(a, b)| (a - b).amax())
+                .fold(0.0, f64::max);
             println!("  task {t} limit {max}: rust {} its {:.12} | gtsam {} its {:.12} | max |dq| {dq:.2e}", r.iterations, r.final_error, g.iterations, g.final_error);
         }
-        let r = clamp::solver::solve(clamp::solver::Backend::Rust, &task.problem, &task.initial, &settings)?;
-        let g = clamp::solver::solve(clamp::solver::Backend::Gtsam, &task.problem, &task.initial, &settings)?;
-        let dq = r.trajectory.positions.iter().zip(&g.trajectory.positions).map(|(a, b)| (a - b).amax()).fold(0.0, f64::max);
+        let r = clamp::solver::solve(
+            clamp::solver::Backend::Rust,
+            &task.problem,
+            &task.initial,
+            &settings,
+        )?;
+        let g = clamp::solver::solve(
+            clamp::solver::Backend::Gtsam,
+            &task.problem,
+            &task.initial,
+            &settings,
+        )?;
+        let dq = r
+            .trajectory
+            .positions
+            .iter()
+            .zip(&g.trajectory.positions)
+            .map(|(a, b)| (a - b).amax())
+            .fold(0.0, f64::max);
         println!("task {t}: rust {:4} its {:.9} {:8.1} ms | gtsam {:4} its {:.9} {:8.1} ms | max |dq| {dq:.2e}", r.iterations, r.final_error, r.solve_ms, g.iterations, g.final_error, g.solve_ms);
     }
     Ok(())
@@ -86,21 +243,44 @@ fn backends(variant: &str) -> anyhow::Result<()> {
 fn conditioning(t: usize) -> anyhow::Result<()> {
     let task = &tasks()?[t];
     let solution = rust::solve(&task.problem, &task.initial, &SolverSettings::corrected())?;
-    for (what, at) in [("initial", &task.initial), ("solution", &solution.trajectory)] {
+    for (what, at) in [
+        ("initial", &task.initial),
+        ("solution", &solution.trajectory),
+    ] {
         let (h, _) = rust::normal_equations(&task.problem, at)?;
         let mut values: Vec<f64> = h.symmetric_eigenvalues().iter().copied().collect();
         values.sort_by(f64::total_cmp);
         let (lo, hi) = (values[0], values[values.len() - 1]);
-        println!("{}: {what}: {} unknowns, eigenvalues {lo:.3e} .. {hi:.3e}", task.name, values.len());
+        println!(
+            "{}: {what}: {} unknowns, eigenvalues {lo:.3e} .. {hi:.3e}",
+            task.name,
+            values.len()
+        );
         for lambda in [1e3, 1.0, 1e-2] {
-            println!("  cond(H + {lambda:e} I) = {:.3e}", (hi + lambda) / (lo.max(0.0) + lambda));
+            println!(
+                "  cond(H + {lambda:e} I) = {:.3e}",
+                (hi + lambda) / (lo.max(0.0) + lambda)
+            );
         }
         let mut decades = std::collections::BTreeMap::new();
         for v in &values {
-            let d = if *v <= 0.0 { i32::MIN } else { v.log10().floor() as i32 };
+            let d = if *v <= 0.0 {
+                i32::MIN
+            } else {
+                v.log10().floor() as i32
+            };
             *decades.entry(d).or_insert(0) += 1;
         }
-        let parts: Vec<String> = decades.iter().map(|(d, n)| if *d == i32::MIN { format!("≤0: {n}") } else { format!("1e{d}: {n}") }).collect();
+        let parts: Vec<String> = decades
+            .iter()
+            .map(|(d, n)| {
+                if *d == i32::MIN {
+                    format!("≤0: {n}")
+                } else {
+                    format!("1e{d}: {n}")
+                }
+            })
+            .collect();
         println!("  eigenvalues per decade: {}", parts.join(", "));
     }
     Ok(())
@@ -111,13 +291,33 @@ fn main() -> anyhow::Result<()> {
     if args.first().map(String::as_str) == Some("time") {
         // `time TASK VARIANT REPEATS`: the solve alone, repeated (for profilers).
         let task = &tasks()?[args[1].parse::<usize>()?];
-        let (_, settings) = variants().into_iter().find(|(n, _)| *n == args[2]).ok_or_else(|| anyhow::anyhow!("no variant {}", args[2]))?;
-        let mut times = Vec::new();
+        let (_, settings) = variants()
+            .into_iter()
+            .find(|(n, _)| *n == args[2])
+            .ok_or_else(|| anyhow::anyhow!("no variant {}", args[2]))?;
+        // Alternately on every thread of the global pool and on one, so that both see the same
+        // machine (a virtual machine's speed drifts by tens of percent over minutes).
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+        let (mut all, mut single) = (Vec::new(), Vec::new());
         for _ in 0..args[3].parse::<usize>()? {
-            times.push(rust::solve(&task.problem, &task.initial, &settings)?.solve_ms);
+            all.push(rust::solve(&task.problem, &task.initial, &settings)?.solve_ms);
+            single.push(
+                one.install(|| rust::solve(&task.problem, &task.initial, &settings))?
+                    .solve_ms,
+            );
         }
-        times.sort_by(f64::total_cmp);
-        println!("{}: median {:.1} ms over {} runs", task.name, times[times.len() / 2], times.len());
+        let median = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        println!(
+            "{}: median {:.1} ms on {} threads, {:.1} ms on one, over {} runs",
+            task.name,
+            median(all),
+            rayon::current_num_threads(),
+            median(single.clone()),
+            single.len()
+        );
         return Ok(());
     }
     if args.first().map(String::as_str) == Some("conditioning") {
@@ -135,13 +335,25 @@ fn main() -> anyhow::Result<()> {
         }
         let robot = task.problem.robot().expect("a reproduction").clone();
         let qc = nalgebra::DMatrix::identity(robot.dof(), robot.dof());
-        println!("== task {t}: {} (initial error {:.4e})", task.name, rust::errors_at(&task.problem, &task.initial)?.values().sum::<f64>());
+        println!(
+            "== task {t}: {} (initial error {:.4e})",
+            task.name,
+            rust::errors_at(&task.problem, &task.initial)?
+                .values()
+                .sum::<f64>()
+        );
         for (name, settings) in variants() {
             if !only_variants.is_empty() && !only_variants.iter().any(|v| v == name) {
                 continue;
             }
             let mut tries: Vec<Attempt> = Vec::new();
-            let sol = match rust::solve_observed(&task.problem, &task.initial, &settings, &mut |_| {}, &mut |a| tries.push(*a)) {
+            let sol = match rust::solve_observed(
+                &task.problem,
+                &task.initial,
+                &settings,
+                &mut |_| {},
+                &mut |a| tries.push(*a),
+            ) {
                 Ok(sol) => sol,
                 Err(e) => {
                     println!("  {name:26} failed: {e}");
@@ -153,7 +365,9 @@ fn main() -> anyhow::Result<()> {
                 .field()
                 .map(|f| clamp::clearance::check(&robot, f, &sol.trajectory, &qc, 10))
                 .transpose()?
-                .map_or(String::from("   -   "), |c| format!("{:+.4}", c.min_clearance));
+                .map_or(String::from("   -   "), |c| {
+                    format!("{:+.4}", c.min_clearance)
+                });
             let rejected = tries.iter().filter(|a| !a.accepted).count();
             let corrections: u32 = tries.iter().map(|a| a.corrections).sum();
             println!(
@@ -162,9 +376,21 @@ fn main() -> anyhow::Result<()> {
                 sol.iterations, tries.len(), rejected, corrections, sol.final_error, sol.solve_ms
             );
             if trace {
-                println!("    {:>5} {:>13} {:>10} {:>13} {:>9} {:>4} ok", "it", "error", "lambda", "trial error", "fidelity", "corr");
+                println!(
+                    "    {:>5} {:>13} {:>10} {:>13} {:>9} {:>4} ok",
+                    "it", "error", "lambda", "trial error", "fidelity", "corr"
+                );
                 for a in &tries {
-                    println!("    {:5} {:13.6e} {:10.3e} {:13.6e} {:9.3} {:4} {}", a.iteration, a.error, a.lambda, a.new_error, a.fidelity, a.corrections, if a.accepted { "yes" } else { "no" });
+                    println!(
+                        "    {:5} {:13.6e} {:10.3e} {:13.6e} {:9.3} {:4} {}",
+                        a.iteration,
+                        a.error,
+                        a.lambda,
+                        a.new_error,
+                        a.fidelity,
+                        a.corrections,
+                        if a.accepted { "yes" } else { "no" }
+                    );
                 }
             }
         }

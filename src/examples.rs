@@ -420,8 +420,7 @@ pub fn reaching_reproduction(skill: &Skill, field: Arc<Field>) -> anyhow::Result
 pub const POINT2D_OBSTACLE_SCENE: &str = include_str!("../data/scenes/point2d_obstacle.json");
 /// A circle on the path of the planar 3-link arm's 2D skill (shifted by [`PLANAR_ARM_OFFSET`]),
 /// near its peak.
-pub const PLANAR_ARM_OBSTACLE_SCENE: &str =
-    include_str!("../data/scenes/planar_arm_obstacle.json");
+pub const PLANAR_ARM_OBSTACLE_SCENE: &str = include_str!("../data/scenes/planar_arm_obstacle.json");
 /// Where the planar arm's 2D skill is demonstrated: [`point2d_demonstrations`] moved by this.
 pub const PLANAR_ARM_OFFSET: [f64; 2] = [0.2, 0.6];
 /// A planar 3-link configuration (elbow up) from which IK reaches the shifted skill's start.

@@ -392,7 +392,10 @@ fn box_closing_on_the_jaco2_ends_within_the_demonstrations_final_spread() {
             .map(|a| ((last[13 + a] - before[13 + a]) / (last[0] - before[0])).powi(2))
             .sum::<f64>()
             .sqrt();
-        assert!(ee_speed < 1e-3, "{solver}: final end-effector speed {ee_speed} m/s");
+        assert!(
+            ee_speed < 1e-3,
+            "{solver}: final end-effector speed {ee_speed} m/s"
+        );
         // The joints too, to within what the model leaves free: the skill holds the end
         // effector only, and the GP prior charges accelerations, not a steady self-motion, so
         // the corrected optimum may end turning the wrist slowly about the resting end effector

@@ -38,11 +38,19 @@ fn converges(example: &Example, backend: Backend, lowest: f64, max_iterations: u
     );
     // Nothing a solver finds may be below what long runs of every method found (a test of the
     // reference as much as of the solver: a lower error would mean the reference is stale).
-    assert!(s.final_error >= lowest * 0.999, "{name}: {} < {lowest}", s.final_error);
+    assert!(
+        s.final_error >= lowest * 0.999,
+        "{name}: {} < {lowest}",
+        s.final_error
+    );
     if let (Some(robot), Some(f)) = (example.problem.robot(), example.problem.field()) {
         let qc = nalgebra::DMatrix::identity(robot.dof(), robot.dof());
         let c = clamp::clearance::check(robot, f, &s.trajectory, &qc, 10).unwrap();
-        assert!(c.min_clearance >= 0.0, "{name}: clearance {}", c.min_clearance);
+        assert!(
+            c.min_clearance >= 0.0,
+            "{name}: clearance {}",
+            c.min_clearance
+        );
     }
     s
 }
@@ -57,7 +65,12 @@ fn box_closing_converges_around_clamp_s_obstacle_on_both_backends() {
         let gtsam = converges(&example, Backend::Gtsam, BOX_CLOSING_OBSTACLE_LOWEST, 50);
         // The paths differ in the flat null space (docs/solver.md); the optima agree.
         let relative = (gtsam.final_error - rust.final_error).abs() / rust.final_error;
-        assert!(relative < 5e-3, "{} vs {}", gtsam.final_error, rust.final_error);
+        assert!(
+            relative < 5e-3,
+            "{} vs {}",
+            gtsam.final_error,
+            rust.final_error
+        );
     }
 }
 
@@ -100,7 +113,10 @@ fn two_d_skills_converge_around_a_circle_on_a_point_robot_and_a_planar_arm() {
     converges(&point, Backend::Rust, POINT2D_CIRCLE_LOWEST, 50);
     let arm = examples::planar_arm_reproduction(
         &examples::planar_arm_skill(101).unwrap(),
-        field(examples::PLANAR_ARM_OBSTACLE_SCENE, "planar_arm_obstacle.json"),
+        field(
+            examples::PLANAR_ARM_OBSTACLE_SCENE,
+            "planar_arm_obstacle.json",
+        ),
     )
     .unwrap();
     converges(&arm, Backend::Rust, PLANAR_ARM_CIRCLE_LOWEST, 50);

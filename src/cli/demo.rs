@@ -6,11 +6,11 @@
 use super::check::summary as check_summary;
 use super::figure::{plot_reproduction, ReproductionFigure};
 use super::solve::{solve, write_json, write_trajectory, BackendArg, Report, SolverArg};
-use crate::solver::SolverSettings;
 use crate::check::{check_trajectory, CheckReport, CheckSettings};
 use crate::examples;
 use crate::problem::reproduction::ReproductionSettings;
 use crate::scene::scene::Scene;
+use crate::solver::SolverSettings;
 use anyhow::Context;
 use clap::Args;
 use nalgebra::DMatrix;
@@ -324,9 +324,7 @@ fn print_table(summary: &Summary, checks: &[(String, CheckReport)], dir: &Path) 
         );
     }
     if summary.scenes.iter().any(|r| !r.converged) {
-        println!(
-            "* stopped at the iteration limit before the error settled (see docs/solver.md)"
-        );
+        println!("* stopped at the iteration limit before the error settled (see docs/solver.md)");
     }
     println!();
     for (stem, check) in checks {

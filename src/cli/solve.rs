@@ -451,14 +451,11 @@ pub fn solve(
     settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
     let mut line = LiveLine::new(settings.max_iterations);
-    let solution = crate::solver::solve_with_progress(
-        backend.into(),
-        problem,
-        initial,
-        settings,
-        &mut |p| line.show(p),
-    )
-    .with_context(|| format!("--backend {}", backend.name()));
+    let solution =
+        crate::solver::solve_with_progress(backend.into(), problem, initial, settings, &mut |p| {
+            line.show(p)
+        })
+        .with_context(|| format!("--backend {}", backend.name()));
     line.clear();
     solution
 }

@@ -121,10 +121,7 @@ pub fn solve_observed(
 }
 
 /// The graph error ½ Σ ‖W e‖² of `problem` at `at`, by factor kind (as a solution's `errors`).
-pub fn errors_at(
-    problem: &Problem,
-    at: &Trajectory,
-) -> Result<BTreeMap<String, f64>, SolverError> {
+pub fn errors_at(problem: &Problem, at: &Trajectory) -> Result<BTreeMap<String, f64>, SolverError> {
     check_initial(problem, at)?;
     let mut graph = Graph::new(problem)?;
     let x = graph.flatten(at);
@@ -152,7 +149,8 @@ pub fn normal_equations(
     let b = system.block_size();
     let mut h = DMatrix::zeros(graph.dim(), graph.dim());
     for i in 0..system.blocks() {
-        h.view_mut((i * b, i * b), (b, b)).copy_from(system.diagonal(i));
+        h.view_mut((i * b, i * b), (b, b))
+            .copy_from(system.diagonal(i));
         if i + 1 < system.blocks() {
             h.view_mut((i * b, (i + 1) * b), (b, b))
                 .copy_from(system.upper(i));
@@ -872,7 +870,11 @@ impl Graph {
             for (a, &offset) in buffer.jacobians.iter().zip(&buffer.offsets) {
                 let columns = a.as_slice().chunks_exact(m);
                 for (column, o) in columns.zip(&mut out.as_mut_slice()[offset..offset + n]) {
-                    *o += buffer.active.iter().map(|&i| column[i] * miss[i]).sum::<f64>();
+                    *o += buffer
+                        .active
+                        .iter()
+                        .map(|&i| column[i] * miss[i])
+                        .sum::<f64>();
                 }
             }
         }
@@ -973,7 +975,12 @@ impl Workspace {
     }
 
     /// delta ← −(H + λD)⁻¹ g, D = I or the scale of the last [`Self::set_diagonal_scale`].
-    fn damped_step(&mut self, lambda: f64, damping: Damping, dof: usize) -> Result<(), SolverError> {
+    fn damped_step(
+        &mut self,
+        lambda: f64,
+        damping: Damping,
+        dof: usize,
+    ) -> Result<(), SolverError> {
         if damping == Damping::Identity {
             return self.newton_step(lambda, dof);
         }
