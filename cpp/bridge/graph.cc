@@ -98,6 +98,14 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
       if (s.nielsen || s.corrections > 0 || s.restore_position_priors) {
         CorrectedLevenbergMarquardtParams p;
         lm(p);
+        // The chain's own order (x0, v0, x1, v1, …): no fill, and the elimination a block
+        // tridiagonal Cholesky makes.
+        gtsam::Ordering chain;
+        for (size_t i = 0; i < initial.size() / 2; ++i) {
+          chain.push_back(poseKey(i));
+          chain.push_back(velKey(i));
+        }
+        p.setOrdering(chain);
 
         p.nielsen = s.nielsen;
         p.corrections = s.corrections;

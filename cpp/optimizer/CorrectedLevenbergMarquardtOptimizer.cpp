@@ -113,15 +113,26 @@ gtsam::GaussianFactorGraph::shared_ptr CorrectedLevenbergMarquardtOptimizer::ite
     unsigned made = 0;
     Values trial;
     try {
-      // Sequential elimination keeps R, so corrections reuse it with other right-hand sides.
-      const auto factored = damped(*linear, sqrtDiagonal, lambda).eliminateSequential(*params_.ordering);
-      const VectorValues delta = factored->optimize();
+      // GTSAM's own linear solve, as its LM makes it (multifrontal Cholesky by default); with
+      // corrections, a sequential elimination whose R the corrections reuse with other
+      // right-hand sides, and the multifrontal solve again if that elimination fails.
+      const GaussianFactorGraph system = damped(*linear, sqrtDiagonal, lambda);
+      gtsam::GaussianBayesNet::shared_ptr factored;
+      if (params_.corrections > 0) {
+        try {
+          factored = system.eliminateSequential(*params_.ordering);
+        } catch (const gtsam::IndeterminantLinearSystemException&) {
+          factored.reset();
+        }
+      }
+      const VectorValues delta = factored ? factored->optimize() : solve(system, params_);
       const double linearChange = oldLinear - linear->error(delta);
       if (linearChange >= 0) {
         trial = current.values.retract(delta);
         if (params_.restorePositionPriors) restore(*linear, delta, trial);
+        // Corrections need every whitened residual; without them the error is GTSAM's own sum.
         std::vector<Vector> whitened;
-        newError = evaluate(trial, whitened);
+        newError = params_.corrections > 0 ? evaluate(trial, whitened) : graph_.error(trial);
         const bool measured = linearChange > std::numeric_limits<double>::epsilon() * oldLinear;
         const double plainFidelity = (error - newError) / linearChange;
         if (params_.corrections > 0 && std::isfinite(newError) &&
@@ -129,15 +140,28 @@ gtsam::GaussianFactorGraph::shared_ptr CorrectedLevenbergMarquardtOptimizer::ite
           Values best = trial;
           double bestError = newError, previous = newError;
           while (made < params_.corrections) {
-            // −Σ Aᵢᵀ (rᵢ(trial) − (Aᵢ δ − bᵢ)), then (RᵀR) c = that through R's two triangles.
-            VectorValues rhs = current.values.zeroVectors();
-            for (size_t i = 0; i < graph_.size(); ++i) {
-              const auto& jacobian = static_cast<const JacobianFactor&>(*linear->at(i));
-              const Vector miss = whitened[i] - jacobian.unweighted_error(delta);
-              for (auto key = jacobian.begin(); key != jacobian.end(); ++key)
-                rhs.at(*key) -= jacobian.getA(key).transpose() * miss;
+            // c = −(H + λD)⁻¹ Σ Aᵢᵀ missᵢ, missᵢ = rᵢ(trial) − (Aᵢ δ − bᵢ): through R's two
+            // triangles, (RᵀR) c = −Σ Aᵢᵀ missᵢ, or by solving the damped system again with the
+            // misses as right-hand sides.
+            VectorValues correction;
+            if (factored) {
+              VectorValues rhs = current.values.zeroVectors();
+              for (size_t i = 0; i < graph_.size(); ++i) {
+                const auto& jacobian = static_cast<const JacobianFactor&>(*linear->at(i));
+                const Vector miss = whitened[i] - jacobian.unweighted_error(delta);
+                for (auto key = jacobian.begin(); key != jacobian.end(); ++key)
+                  rhs.at(*key) -= jacobian.getA(key).transpose() * miss;
+              }
+              correction = factored->backSubstitute(factored->backSubstituteTranspose(rhs));
+            } else {
+              GaussianFactorGraph missed = system;
+              for (size_t i = 0; i < graph_.size(); ++i) {
+                auto copy = boost::make_shared<JacobianFactor>(static_cast<const JacobianFactor&>(*linear->at(i)));
+                copy->getb() = -(whitened[i] - copy->unweighted_error(delta));
+                missed.replace(i, copy);
+              }
+              correction = solve(missed, params_);
             }
-            const VectorValues correction = factored->backSubstitute(factored->backSubstituteTranspose(rhs));
             trial = trial.retract(correction);
             if (params_.restorePositionPriors) restore(*linear, delta, trial);
             const double corrected = evaluate(trial, whitened);

@@ -14,7 +14,9 @@
  * corrections c = −(H + λD)⁻¹ Σ Aᵢᵀ (rᵢ(trial) − (Aᵢ δ − bᵢ)), each moving the trial towards
  * where the linearisation predicted every whitened residual; they stop when one fails to halve
  * the trial's excess over the current error, and the try keeps the best point it evaluated.
- * The Rust backend (src/solver/rust.rs) implements the same steps.
+ * The Rust backend (src/solver/rust.rs) implements the same steps. Every solve is GTSAM's own
+ * (`NonlinearOptimizer::solve`, multifrontal Cholesky by default), a correction's included: it
+ * eliminates the damped system again with the misses as right-hand sides.
  */
 #pragma once
 
