@@ -9,12 +9,12 @@ use std::sync::Arc;
 
 /// The lowest final errors found by long runs of every variant of `examples/solver_study.rs`
 /// from each task's initial trajectory (docs/solver.md, "Results").
-const BOX_CLOSING_OBSTACLE_LOWEST: f64 = 14.9203;
-const BOX_CLOSING_FREE_LOWEST: f64 = 0.23023;
-const BOX_CLOSING_BLOCKED_LOWEST: f64 = 244.43;
-const REACHING_LOWEST: f64 = 23.457;
+const BOX_CLOSING_OBSTACLE_LOWEST: f64 = 14.9037;
+const BOX_CLOSING_FREE_LOWEST: f64 = 0.229992;
+const BOX_CLOSING_BLOCKED_LOWEST: f64 = 244.185;
+const REACHING_LOWEST: f64 = 23.4564;
 const POINT2D_CIRCLE_LOWEST: f64 = 6.99617;
-const PLANAR_ARM_CIRCLE_LOWEST: f64 = 5.4198;
+const PLANAR_ARM_CIRCLE_LOWEST: f64 = 5.40709;
 
 fn field(json: &str, name: &str) -> Arc<clamp::scene::field::Field> {
     Arc::new(examples::scene_field(&examples::scene(json, name).unwrap()).unwrap())

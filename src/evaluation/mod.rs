@@ -134,7 +134,8 @@ pub struct EvaluationSettings {
 }
 
 impl EvaluationSettings {
-    /// clamp's defaults on `robot`: CLAMP's reproduction and LM settings, ProMP with 30 bases.
+    /// clamp's defaults on `robot`: CLAMP's reproduction settings solved with the default
+    /// (corrected) LM, ProMP with 30 bases.
     pub fn new(robot: Arc<RobotModel>) -> Self {
         EvaluationSettings {
             learn: LearnSettings::default(),
@@ -142,7 +143,7 @@ impl EvaluationSettings {
             seed: None,
             goal: false,
             reproduction: ReproductionSettings::default(),
-            solver: SolverSettings::clamp(),
+            solver: SolverSettings::corrected(),
             promp: PrompSettings::default(),
         }
     }
