@@ -69,6 +69,27 @@ fn variants() -> Vec<(&'static str, SolverSettings)> {
             },
         ),
         (
+            "corrected-1",
+            SolverSettings {
+                corrections: 1,
+                ..corrected()
+            },
+        ),
+        (
+            "corrected-fid0.5",
+            SolverSettings {
+                correct_below_fidelity: 0.5,
+                ..corrected()
+            },
+        ),
+        (
+            "corrected-fid0.25",
+            SolverSettings {
+                correct_below_fidelity: 0.25,
+                ..corrected()
+            },
+        ),
+        (
             "corrected-4",
             SolverSettings {
                 corrections: 4,
