@@ -283,10 +283,10 @@ fn malformed_urdfs_are_clear_errors() {
     let two_links =
         |joint: &str| format!(r#"<robot name="r"><link name="a"/><link name="b"/>{joint}</robot>"#);
     let cases = [
-        (two_links(""), "no movable joint".to_string(), UrdfChainOptions { base_link: Some("a".into()), tip_link: Some("a".into()) }),
+        (two_links(""), "no movable joint".to_string(), UrdfChainOptions { base_link: Some("a".into()), tip_link: Some("a".into()), ..Default::default() }),
         (two_links(r#"<joint name="j" type="revolute"><parent link="a"/><child link="c"/><axis xyz="0 0 1"/></joint>"#), "names link \"c\"".into(), opts.clone()),
         (two_links(r#"<joint name="j" type="floating"><parent link="a"/><child link="b"/></joint>"#), "is Floating".into(), opts.clone()),
-        (two_links(r#"<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>"#), "tip link \"x\" does not exist".into(), UrdfChainOptions { base_link: None, tip_link: Some("x".into()) }),
+        (two_links(r#"<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint>"#), "tip link \"x\" does not exist".into(), UrdfChainOptions { base_link: None, tip_link: Some("x".into()), ..Default::default() }),
         (two_links(r#"<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/></joint><joint name="k" type="revolute"><parent link="b"/><child link="a"/><axis xyz="0 0 1"/></joint>"#), "loop".into(), opts.clone()),
         (two_links(r#"<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/></joint>"#), "zero axis".into(), opts.clone()),
         ("<robot name=\"r\"><link name=\"a\"><collision><geometry><box size=\"0 1 1\"/></geometry></collision></link></robot>".into(), "".into(), opts.clone()),

@@ -8,7 +8,7 @@ mod common;
 use clamp::factors::{evaluate_all, FactorModel, Scratch};
 use clamp::problem::{
     Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior, ObstacleSdf,
-    ObstacleSdfGp, Problem, StateVariable, VelocityLimit, WorkspacePositionPrior,
+    ObstacleSdfGp, Problem, SelfCollision, StateVariable, VelocityLimit, WorkspacePositionPrior,
     WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
@@ -24,6 +24,7 @@ const DT: f64 = 0.2;
 fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
     let robot = Arc::new(builtin(name).unwrap());
     let (n, k) = (robot.dof(), robot.workspace_dim());
+    let robot_spheres = robot.spheres().to_vec();
     // Grids that cover only part of the robots' reach, so that some spheres fall outside.
     let field = if k == 3 {
         balls_field(
@@ -110,6 +111,23 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
             cost_sigma: 0.05,
         }));
     }
+    // Every pair of spheres on links two or more apart, with an ε large enough for random
+    // configurations to bring some into contact (robots with no such pair get no factor).
+    let spheres = robot_spheres.len();
+    let pairs: Vec<(usize, usize)> = (0..spheres)
+        .flat_map(|a| (a + 1..spheres).map(move |b| (a, b)))
+        .filter(|&(a, b)| robot_spheres[a].link.abs_diff(robot_spheres[b].link) >= 2)
+        .collect();
+    if !pairs.is_empty() {
+        for state in [0, INTERVALS] {
+            add(Factor::SelfCollision(SelfCollision {
+                state,
+                pairs: pairs.clone().into(),
+                epsilon: 0.3,
+                cost_sigma: 0.05,
+            }));
+        }
+    }
     p
 }
 
@@ -146,6 +164,7 @@ fn variable(t: &Trajectory, model: &FactorModel, v: usize) -> DVector<f64> {
 fn every_rust_factor_s_jacobians_match_central_differences() {
     let mut rng = Lcg::new(11);
     let mut active_obstacles = 0;
+    let mut active_self = 0;
     for name in ROBOTS {
         let problem = every_factor(name, &mut rng);
         let scratch = std::cell::RefCell::new(Scratch::new(&problem));
@@ -156,6 +175,9 @@ fn every_rust_factor_s_jacobians_match_central_differences() {
                 let model = FactorModel::new(&problem, index).unwrap();
                 if model.kind().starts_with("Obstacle") {
                     active_obstacles += eval.error.iter().filter(|e| **e > 0.0).count();
+                }
+                if model.kind() == "SelfCollisionArm" {
+                    active_self += eval.error.iter().filter(|e| **e > 0.0).count();
                 }
                 let values: Vec<DVector<f64>> = (0..model.variables().len())
                     .map(|v| variable(&t, &model, v))
@@ -191,6 +213,10 @@ fn every_rust_factor_s_jacobians_match_central_differences() {
     assert!(
         active_obstacles > 20,
         "{active_obstacles} active obstacle errors"
+    );
+    assert!(
+        active_self > 20,
+        "{active_self} active self-collision errors"
     );
 }
 
@@ -348,5 +374,5 @@ fn every_rust_factor_equals_the_cpp_factor() {
             }
         }
     }
-    assert_eq!(compared.len(), 10, "{compared:?}");
+    assert_eq!(compared.len(), 11, "{compared:?}");
 }

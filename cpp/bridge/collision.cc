@@ -68,6 +68,11 @@ double Collision::distance(size_t shape, rust::Slice<const double> pose, size_t 
   return world_.distance(shape, pose_from(pose), obstacle);
 }
 
+double Collision::self_distance(size_t a, rust::Slice<const double> pose_a, size_t b,
+                               rust::Slice<const double> pose_b) const {
+  return world_.robotDistance(a, pose_from(pose_a), b, pose_from(pose_b));
+}
+
 std::unique_ptr<Collision> new_collision() { return std::make_unique<Collision>(); }
 
 }  // namespace bridge

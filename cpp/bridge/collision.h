@@ -27,6 +27,9 @@ class Collision {
                            rust::Slice<const uint32_t> triangles);
   /// pose as above.
   double distance(size_t shape, rust::Slice<const double> pose, size_t obstacle) const;
+  /// Robot shape a at pose_a against robot shape b at pose_b (self-collision).
+  double self_distance(size_t a, rust::Slice<const double> pose_a, size_t b,
+                       rust::Slice<const double> pose_b) const;
 
  private:
   FclWorld world_;

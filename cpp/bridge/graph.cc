@@ -9,6 +9,7 @@
 #include <clamp/kinematics/VelocityLimitFactorVector.h>
 #include <clamp/obstacle/ObstacleSDFFactor.h>
 #include <clamp/obstacle/ObstacleSDFFactorGP.h>
+#include <clamp/obstacle/SelfCollisionArm.h>
 #include <clamp/optimizer/CorrectedLevenbergMarquardtOptimizer.h>
 
 #include <gtsam/inference/Symbol.h>
@@ -288,6 +289,19 @@ void GraphBuilder::add_obstacle(size_t state, double epsilon, double cost_sigma)
   } else {
     throw std::invalid_argument("ObstacleSDFFactor: the graph has no field (set_field first)");
   }
+}
+
+void GraphBuilder::add_self_collision(size_t state, rust::Slice<const size_t> sphere_a,
+                                      rust::Slice<const size_t> sphere_b, double epsilon,
+                                      double cost_sigma) {
+  checkState(state, "SelfCollisionArm");
+  if (sphere_a.size() != sphere_b.size())
+    throw std::invalid_argument("SelfCollisionArm: sphere_a and sphere_b differ in length");
+  std::vector<std::pair<size_t, size_t>> pairs;
+  pairs.reserve(sphere_a.size());
+  for (size_t i = 0; i < sphere_a.size(); ++i) pairs.emplace_back(sphere_a[i], sphere_b[i]);
+  graph_.emplace_shared<SelfCollisionArm>(poseKey(state), robot("SelfCollisionArm"), pairs,
+                                          epsilon, cost_sigma);
 }
 
 void GraphBuilder::add_obstacle_gp(size_t from_state, double delta_t, double tau, double epsilon,

@@ -54,6 +54,9 @@ class GraphBuilder {
   void set_field2(const Sdf2& field);
   /// GPMP2's ObstacleSDFFactor (or its planar form) on q_state.
   void add_obstacle(size_t state, double epsilon, double cost_sigma);
+  /// GPMP2's SelfCollisionArm on q_state: pairs (sphere_a[i], sphere_b[i]) of body spheres.
+  void add_self_collision(size_t state, rust::Slice<const size_t> sphere_a,
+                          rust::Slice<const size_t> sphere_b, double epsilon, double cost_sigma);
   /// GPMP2's ObstacleSDFFactorGP at tau inside interval from_state (Qc column-major).
   void add_obstacle_gp(size_t from_state, double delta_t, double tau, double epsilon,
                        double cost_sigma, rust::Slice<const double> qc);

@@ -55,6 +55,38 @@ Geometry mesh(const std::vector<double>& vertices, const std::vector<unsigned>& 
 
 bool isMesh(const Geometry& g) { return g->getObjectType() == fcl::OT_BVH; }
 
+fcl::Transform3d transform(const Eigen::Isometry3d& pose) {
+  if (!pose.matrix().allFinite()) throw std::invalid_argument("FclWorld: non-finite pose");
+  fcl::Transform3d tf = fcl::Transform3d::Identity();
+  tf.linear() = pose.linear();
+  tf.translation() = pose.translation();
+  return tf;
+}
+
+// The separation of two placed geometries; when they overlap, minus the depth if `exact_depth`
+// (FCL's closed-form narrow phase), else 0.
+double signedDistance(const Geometry& g1, const fcl::Transform3d& t1, const Geometry& g2,
+                      const fcl::Transform3d& t2, bool exact_depth) {
+  fcl::CollisionObjectd a(g1, t1);
+  fcl::CollisionObjectd b(g2, t2);
+  fcl::CollisionRequestd creq(1, true);
+  fcl::CollisionResultd cres;
+  fcl::collide(&a, &b, creq, cres);
+  if (!cres.isCollision()) {
+    // FCL's defaults stop GJK at 1e-6 relative, which leaves curved pairs (cylinders,
+    // capsules) off by up to 1e-4 m; ask for far tighter convergence. Spheres against anything
+    // are solved in closed form either way.
+    fcl::DistanceRequestd dreq(false, false, 0.0, 0.0, 1e-12, fcl::GST_LIBCCD);
+    fcl::DistanceResultd dres;
+    fcl::distance(&a, &b, dreq, dres);
+    return dres.min_distance;
+  }
+  if (!exact_depth || cres.numContacts() == 0) return 0.0;
+  return -cres.getContact(0).penetration_depth;
+}
+
+bool isSphere(const Geometry& g) { return g->getNodeType() == fcl::GEOM_SPHERE; }
+
 }  // namespace
 
 struct FclWorld::Impl {
@@ -154,33 +186,25 @@ double FclWorld::distance(size_t shape, const Eigen::Isometry3d& pose, size_t ob
   if (obstacle >= impl_->obstacles.size())
     throw std::out_of_range("FclWorld: obstacle " + std::to_string(obstacle) + " of " +
                             std::to_string(impl_->obstacles.size()));
-  if (!pose.matrix().allFinite()) throw std::invalid_argument("FclWorld: non-finite pose");
   const Geometry& g = impl_->robot[shape];
   const Impl::Obstacle& o = impl_->obstacles[obstacle];
-  fcl::Transform3d tf = fcl::Transform3d::Identity();
-  tf.linear() = pose.linear();
-  tf.translation() = pose.translation();
-  fcl::CollisionObjectd a(g, tf);
-  fcl::CollisionObjectd b(o.geometry, o.pose);
-
-  fcl::CollisionRequestd creq(1, true);
-  fcl::CollisionResultd cres;
-  fcl::collide(&a, &b, creq, cres);
-  if (!cres.isCollision()) {
-    // FCL's defaults stop GJK at 1e-6 relative, which leaves curved pairs (cylinders,
-    // capsules) off by up to 1e-4 m; ask for far tighter convergence. Spheres against anything
-    // are solved in closed form either way.
-    fcl::DistanceRequestd dreq(false, false, 0.0, 0.0, 1e-12, fcl::GST_LIBCCD);
-    fcl::DistanceResultd dres;
-    fcl::distance(&a, &b, dreq, dres);
-    return dres.min_distance;
-  }
   // FCL's depth is exact for a sphere against a primitive (closed-form narrow phase); for other
   // pairs it comes from MPR/EPA and can be off by a factor of two, and inside meshes it is not
   // defined: report an overlap of unknown depth.
-  const bool exact_depth = g->getNodeType() == fcl::GEOM_SPHERE && !isMesh(o.geometry);
-  if (!exact_depth || cres.numContacts() == 0) return 0.0;
-  return -cres.getContact(0).penetration_depth;
+  return signedDistance(g, transform(pose), o.geometry, o.pose, isSphere(g) && !isMesh(o.geometry));
+}
+
+double FclWorld::robotDistance(size_t a, const Eigen::Isometry3d& pose_a, size_t b,
+                               const Eigen::Isometry3d& pose_b) const {
+  for (size_t s : {a, b})
+    if (s >= impl_->robot.size())
+      throw std::out_of_range("FclWorld: robot shape " + std::to_string(s) + " of " +
+                              std::to_string(impl_->robot.size()));
+  const Geometry& ga = impl_->robot[a];
+  const Geometry& gb = impl_->robot[b];
+  // Two spheres (the body spheres of a robot without exact shapes) overlap by a depth FCL
+  // computes in closed form; any other pair's depth is an estimate.
+  return signedDistance(ga, transform(pose_a), gb, transform(pose_b), isSphere(ga) && isSphere(gb));
 }
 
 }  // namespace clamp

@@ -50,6 +50,15 @@ int main() {
   CHECK(world.distance(ball, at(0.05, 0.05, 0.05), mesh) == 0.0);
   CHECK(world.distance(rod, at(1.5, 0.0, 0.0), box) == 0.0);
 
+  // Self-collision: robot shapes against each other. Two balls 0.15 apart overlap by 0.05,
+  // exactly; a ball and the capsule apart are separated, overlapping they report 0.
+  CHECK(near(world.robotDistance(ball, at(0.0, 0.0, 0.0), ball, at(0.15, 0.0, 0.0)), -0.05, 1e-12));
+  CHECK(near(world.robotDistance(ball, at(0.0, 0.0, 0.0), ball, at(0.0, 0.5, 0.0)), 0.3, 1e-12));
+  CHECK(near(world.robotDistance(rod, at(1.0, 0.0, 0.0), ball, at(0.0, 0.0, 0.0)), 0.85, 1e-6));
+  CHECK(world.robotDistance(rod, at(0.1, 0.0, 0.0), ball, at(0.0, 0.0, 0.0)) == 0.0);
+  CHECK(clamp_test::throwsWith([&] { world.robotDistance(ball, at(0, 0, 0), 5, at(0, 0, 0)); },
+                               "robot shape 5"));
+
   // Planar: circles against a rectangle turned by 30° and a circle, as 2D distances.
   FclWorld planar;
   const size_t disc = planar.addRobotCircle(0.1);

@@ -74,6 +74,15 @@ pub trait DistanceEngine {
         pose: &Isometry3<f64>,
         obstacle: usize,
     ) -> Result<f64, CheckError>;
+    /// Robot shape `a` at `pose_a` against robot shape `b` at `pose_b` (self-collision), with the
+    /// same sign convention; the depth is exact for two spheres.
+    fn self_distance(
+        &self,
+        a: usize,
+        pose_a: &Isometry3<f64>,
+        b: usize,
+        pose_b: &Isometry3<f64>,
+    ) -> Result<f64, CheckError>;
 }
 
 /// The closest approach of the whole trajectory.
@@ -306,6 +315,40 @@ impl DistanceEngine for RustEngine {
             .distance;
         // Overlapping: parry's depths for these pairs are iterative estimates; by the contract,
         // report an overlap of unknown depth.
+        Ok(d.max(0.0))
+    }
+
+    fn self_distance(
+        &self,
+        a: usize,
+        pose_a: &Isometry3<f64>,
+        b: usize,
+        pose_b: &Isometry3<f64>,
+    ) -> Result<f64, CheckError> {
+        let (sa, sb) = (&self.shapes[a], &self.shapes[b]);
+        if let (Geometry::Sphere { radius: ra }, Geometry::Sphere { radius: rb }) =
+            (&sa.geometry, &sb.geometry)
+        {
+            let d = (pose_a.translation.vector - pose_b.translation.vector).norm();
+            return Ok(d - ra - rb);
+        }
+        let ((ga, la), (gb, lb)) = (&self.parry_shapes[a], &self.parry_shapes[b]);
+        let d = query::distance(
+            &to_pose(&(pose_a * la)),
+            ga.as_ref(),
+            &to_pose(&(pose_b * lb)),
+            gb.as_ref(),
+        )
+        .map_err(|_| {
+            CheckError::Geometry(format!(
+                "no distance query between {} ({}) and {} ({})",
+                sa.label,
+                sa.geometry.kind(),
+                sb.label,
+                sb.geometry.kind()
+            ))
+        })?
+        .distance;
         Ok(d.max(0.0))
     }
 }

@@ -44,6 +44,13 @@ mod ffi {
             triangles: &[u32],
         ) -> Result<usize>;
         fn distance(self: &Collision, shape: usize, pose: &[f64], obstacle: usize) -> Result<f64>;
+        fn self_distance(
+            self: &Collision,
+            a: usize,
+            pose_a: &[f64],
+            b: usize,
+            pose_b: &[f64],
+        ) -> Result<f64>;
     }
 }
 
@@ -205,6 +212,18 @@ impl DistanceEngine for FclEngine {
         };
         self.world
             .distance(shape, &pose7(&pose), obstacle)
+            .map_err(cpp_err)
+    }
+
+    fn self_distance(
+        &self,
+        a: usize,
+        pose_a: &Isometry3<f64>,
+        b: usize,
+        pose_b: &Isometry3<f64>,
+    ) -> Result<f64, CheckError> {
+        self.world
+            .self_distance(a, &pose7(pose_a), b, &pose7(pose_b))
             .map_err(cpp_err)
     }
 }

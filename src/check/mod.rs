@@ -5,15 +5,19 @@
 //! - [`collision`]: exact distances between the robot's collision shapes and the scene's
 //!   obstacles along a dense GP interpolation, with FCL ([`fcl`], feature `gtsam`) or the Rust
 //!   engine.
+//! - [`self_collision`]: the robot's shapes against each other, on links that are not
+//!   neighbours and pairs the robot's allowed list does not name.
 //! - [`success`]: the demonstration-based success score (the paper's Section 6).
 //! - Limits are checked here, on the same dense states.
 
 pub mod collision;
 #[cfg(feature = "gtsam")]
 pub mod fcl;
+pub mod self_collision;
 pub mod success;
 
 use crate::gp;
+use crate::robot::self_collision::SelfCollisionMode;
 use crate::robot::RobotModel;
 use crate::scene::scene::Scene;
 use crate::skill::Skill;
@@ -75,6 +79,9 @@ pub struct CheckSettings {
     pub engine: Engine,
     /// Allowed excess over a joint or velocity limit (numerical slack), in the joint's units.
     pub limit_tolerance: f64,
+    /// Whether the robot's shapes are checked against each other; by default for robots that
+    /// declare a collision model of their own ([`crate::robot::self_collision`]).
+    pub self_collision: SelfCollisionMode,
 }
 
 impl Default for CheckSettings {
@@ -85,22 +92,12 @@ impl Default for CheckSettings {
             min_clearance: 0.0,
             engine: Engine::default_available(),
             limit_tolerance: 1e-9,
+            self_collision: SelfCollisionMode::Auto,
         }
     }
 }
 
-/// A joint that leaves its position or velocity range; the worst excess along the trajectory.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct LimitViolation {
-    pub joint: usize,
-    pub name: String,
-    /// "position" or "velocity".
-    pub kind: &'static str,
-    pub value: f64,
-    /// The bound it crosses (for velocity, the limit on |q̇|).
-    pub limit: f64,
-    pub time: f64,
-}
+pub use crate::problem::limits::LimitViolation;
 
 /// The verdict and everything it rests on.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -114,6 +111,8 @@ pub struct CheckReport {
     pub duration: f64,
     /// `None` when no scene was given.
     pub collision: Option<CollisionReport>,
+    /// `None` when self-collision was not checked ([`CheckSettings::self_collision`]).
+    pub self_collision: Option<self_collision::SelfCollisionReport>,
     pub min_clearance: f64,
     pub limit_violations: Vec<LimitViolation>,
     /// `None` when no skill was given.
@@ -205,6 +204,8 @@ pub fn check_trajectory(
     let states = gp::interpolate_dense(traj, &qc, settings.states_per_interval)
         .expect("a positive multiple of the identity is a valid Qc");
     let mut reasons = Vec::new();
+    // The engine loaded for the scene has the robot's shapes, so the self-collision sweep reuses it.
+    let mut loaded: Option<Box<dyn DistanceEngine>> = None;
 
     let collision = match scene {
         None => None,
@@ -251,8 +252,44 @@ pub fn check_trajectory(
                     ));
                 }
             }
+            loaded = Some(engine);
             Some(report)
         }
+    };
+
+    let self_collision = if settings.self_collision.enabled_for(robot) {
+        let shapes = robot.collision_shapes();
+        let engine = match loaded {
+            Some(engine) => engine,
+            None => make_engine(settings.engine, &shapes, &[], robot.workspace_dim() == 2)?,
+        };
+        let report = self_collision::sweep_self(robot, &shapes, &states, engine.as_ref())?;
+        if let Some(c) = report.closest.as_ref().filter(|c| c.distance <= 0.0) {
+            let depth = if c.distance < 0.0 {
+                format!("is {:.4} m inside", -c.distance)
+            } else {
+                "touches or enters".to_string()
+            };
+            let at = if c.fraction == 0.0 {
+                format!("support state {}", c.state)
+            } else {
+                format!("between support states {} and {}", c.state, c.state + 1)
+            };
+            reasons.push(format!(
+                "self-collision: {} of link {} {depth} {} of link {} at t = {:.3} s ({at}; {} of \
+                 {} checked states collide)",
+                c.shape_a,
+                c.link_a,
+                c.shape_b,
+                c.link_b,
+                c.time,
+                report.colliding_states,
+                report.checked_states
+            ));
+        }
+        Some(report)
+    } else {
+        None
     };
 
     let limit_violations = limits(robot, &states, settings.limit_tolerance);
@@ -308,6 +345,7 @@ pub fn check_trajectory(
         support_states: traj.num_states(),
         duration: traj.time(traj.num_states() - 1),
         collision,
+        self_collision,
         min_clearance: settings.min_clearance,
         limit_violations,
         success,
@@ -316,34 +354,5 @@ pub fn check_trajectory(
 
 /// The worst excess of every joint over its position and velocity limits.
 fn limits(robot: &RobotModel, states: &[gp::DenseState], tolerance: f64) -> Vec<LimitViolation> {
-    let l = robot.limits();
-    let names = robot.joints();
-    let mut out: Vec<LimitViolation> = Vec::new();
-    for j in 0..robot.dof() {
-        // The worst position and the worst velocity excess, each with where it happens.
-        let mut worst: [Option<(f64, LimitViolation)>; 2] = [None, None];
-        for s in states {
-            let (q, qd) = (s.position[j], s.velocity[j]);
-            let candidates = [
-                (0, l.lower[j] - q, "position", q, l.lower[j]),
-                (0, q - l.upper[j], "position", q, l.upper[j]),
-                (1, qd.abs() - l.velocity[j], "velocity", qd, l.velocity[j]),
-            ];
-            for (slot, excess, kind, value, limit) in candidates {
-                if excess > tolerance && worst[slot].as_ref().is_none_or(|(e, _)| excess > *e) {
-                    let v = LimitViolation {
-                        joint: j,
-                        name: names[j].name.clone(),
-                        kind,
-                        value,
-                        limit,
-                        time: s.time,
-                    };
-                    worst[slot] = Some((excess, v));
-                }
-            }
-        }
-        out.extend(worst.into_iter().flatten().map(|(_, v)| v));
-    }
-    out
+    crate::problem::limits::violations(robot, states, tolerance)
 }

@@ -2,6 +2,7 @@
 //! joint and velocity limits, and the demonstration-based success score — with a verdict.
 
 use super::fk::{robot_help, ChainArgs};
+use super::self_collision_args::SelfCollisionCheckArgs;
 use crate::check::{check_trajectory, CheckReport, CheckSettings, Engine};
 use crate::scene::datasets::Dataset;
 use crate::scene::scene::Scene;
@@ -18,6 +19,10 @@ use std::path::PathBuf;
 ///               collision meshes and primitives) against the scene's obstacles as they are,
 ///               boxes, spheres, cylinders and meshes, at every support state and at
 ///               GP-interpolated states between them; the closest approach and where it occurs
+///   self        the robot's collision shapes against each other on the same states, on links
+///               that are not neighbours, minus pairs its allowed list (robot file, SRDF) names
+///               and pairs already touching with every joint at zero; by default for robots
+///               with a collision model of their own (URDF), not the built-in sphere arms
 ///   limits      joint position and velocity limits on the same states
 ///   success     with --skill: how closely the end effector's path follows what the
 ///               demonstrations do from the trajectory's own start (the mean log-density of its
@@ -60,6 +65,8 @@ pub struct CheckArgs {
     /// Distance engine [default: fcl when built with the C++ side, else rust]
     #[arg(long, value_enum, value_name = "E")]
     engine: Option<EngineArg>,
+    #[command(flatten)]
+    self_collision: SelfCollisionCheckArgs,
     /// Print the report as JSON on stdout instead of the summary
     #[arg(long)]
     json: bool,
@@ -107,6 +114,7 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
             Some(EngineArg::Rust) => Engine::Rust,
             None => Engine::default_available(),
         },
+        self_collision: a.self_collision.mode(),
         ..CheckSettings::default()
     };
     let report = check_trajectory(&robot, &traj, scene.as_ref(), skill.as_ref(), &settings)
@@ -151,6 +159,25 @@ pub fn summary(r: &CheckReport, name: &str) -> String {
                         );
                     }
                 }
+            }
+        }
+    }
+    match &r.self_collision {
+        None => {
+            s += "  self        not checked (--self-collision off, or auto on a robot of body \
+                  spheres alone)\n"
+        }
+        Some(c) => {
+            s += &format!(
+                "  self        {} engine, {} shape pair(s) on links that are not neighbours ({} \
+                 touching at the reference configuration left out)\n",
+                c.engine, c.pairs, c.touching_at_reference
+            );
+            if let Some(cl) = &c.closest {
+                s += &format!(
+                    "              closest {:+.4} m: {} of link {} to {} of link {} at t = {:.3} s\n",
+                    cl.distance, cl.shape_a, cl.link_a, cl.shape_b, cl.link_b, cl.time
+                );
             }
         }
     }

@@ -8,9 +8,10 @@ use clap::Args;
 
 /// Forward kinematics at one configuration.
 ///
-/// Every link frame's origin, every body sphere's
-/// centre and radius, and the end-effector point's position (and velocity with --vel), in the
-/// world frame, metres.
+/// Every link frame's origin (by its URDF or robot-file name), the joints held off the chain,
+/// every body sphere's centre and radius, the tool frame's position and orientation (quaternion
+/// and roll, pitch, yaw), and the end-effector point's position (and velocity with --vel), in
+/// the world frame, metres. Robot descriptions: docs/robots.md.
 #[derive(Args, Debug)]
 #[command(after_help = robot_help())]
 pub struct FkArgs {
@@ -48,6 +49,24 @@ pub struct ChainArgs {
     /// URDF only: the chain's tip link, the end effector [default: the only leaf]
     #[arg(long, value_name = "LINK")]
     pub tip_link: Option<String>,
+    /// URDF only: hold a joint off the chain (a finger, a side branch) at VALUE (rad or m);
+    /// repeatable [default: the joint it mimics, else zero clamped into its limits]
+    #[arg(long, value_name = "JOINT=VALUE", value_parser = parse_hold)]
+    pub hold: Vec<(String, f64)>,
+}
+
+fn parse_hold(text: &str) -> Result<(String, f64), String> {
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("{text:?} is not JOINT=VALUE"))?;
+    let value: f64 = value
+        .trim()
+        .parse()
+        .map_err(|e| format!("{text:?}: value {value:?} is not a number ({e})"))?;
+    if !value.is_finite() {
+        return Err(format!("{text:?}: value must be finite"));
+    }
+    Ok((name.trim().to_string(), value))
 }
 
 impl ChainArgs {
@@ -56,24 +75,57 @@ impl ChainArgs {
         let options = UrdfChainOptions {
             base_link: self.base_link.clone(),
             tip_link: self.tip_link.clone(),
+            hold: self.hold.iter().cloned().collect(),
+            ..Default::default()
         };
-        Ok(load_robot(robot, &options)?)
+        let model = load_robot(robot, &options)?;
+        for w in model.warnings() {
+            eprintln!("clamp: warning: robot {}: {w}", model.name());
+        }
+        Ok(model)
     }
 }
 
 #[derive(serde::Serialize)]
 struct SphereOut {
     link: usize,
+    link_name: String,
     center: [f64; 3],
     radius: f64,
+}
+
+#[derive(serde::Serialize)]
+struct LinkOut {
+    name: String,
+    joint: String,
+    origin: [f64; 3],
+}
+
+#[derive(serde::Serialize)]
+struct HeldOut {
+    joint: String,
+    value: f64,
+}
+
+/// The tool frame (the end-effector point with the tip link's orientation) in the world.
+#[derive(serde::Serialize)]
+struct ToolOut {
+    link: String,
+    position: [f64; 3],
+    /// Unit quaternion, scalar last: [x, y, z, w].
+    quaternion_xyzw: [f64; 4],
+    /// URDF roll, pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)), rad.
+    rpy: [f64; 3],
 }
 
 #[derive(serde::Serialize)]
 struct FkOut {
     robot: String,
     dof: usize,
-    link_origins: Vec<[f64; 3]>,
+    links: Vec<LinkOut>,
+    held_joints: Vec<HeldOut>,
     spheres: Vec<SphereOut>,
+    tool: ToolOut,
     end_effector_position: Vec<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     end_effector_velocity: Option<Vec<f64>>,
@@ -107,20 +159,49 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
         ),
         None => None,
     };
+    let names = robot.link_names();
+    let ee = robot.end_effector();
+    let tool = poses[ee.link]
+        * nalgebra::Isometry3::from_parts(ee.point.into(), ee.orientation);
+    let (roll, pitch, yaw) = tool.rotation.euler_angles();
+    let qt = tool.rotation.coords;
     let out = FkOut {
         robot: robot.name().to_string(),
         dof: robot.dof(),
-        link_origins: poses.iter().map(|t| t.translation.vector.into()).collect(),
+        links: poses
+            .iter()
+            .zip(robot.joints())
+            .map(|(t, j)| LinkOut {
+                name: j.link_name.clone(),
+                joint: j.name.clone(),
+                origin: t.translation.vector.into(),
+            })
+            .collect(),
+        held_joints: robot
+            .held_joints()
+            .iter()
+            .map(|h| HeldOut {
+                joint: h.name.clone(),
+                value: h.value,
+            })
+            .collect(),
         spheres: robot
             .spheres()
             .iter()
             .zip(&centers)
             .map(|(s, c)| SphereOut {
                 link: s.link,
+                link_name: names[s.link].clone(),
                 center: (*c).into(),
                 radius: s.radius,
             })
             .collect(),
+        tool: ToolOut {
+            link: ee.frame.clone().unwrap_or_else(|| names[ee.link].clone()),
+            position: tool.translation.vector.into(),
+            quaternion_xyzw: [qt.x, qt.y, qt.z, qt.w],
+            rpy: [roll, pitch, yaw],
+        },
         end_effector_position: p.iter().copied().collect(),
         end_effector_velocity: velocity,
     };
@@ -130,19 +211,39 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
     }
     let v3 = |v: &[f64; 3]| format!("{:>10.6} {:>10.6} {:>10.6}", v[0], v[1], v[2]);
     println!("robot {} ({} dof)", out.robot, out.dof);
-    println!("link origins (m):");
-    for (i, o) in out.link_origins.iter().enumerate() {
-        println!("  link {i:<3} {}", v3(o));
+    let width = out.links.iter().map(|l| l.name.len()).max().unwrap_or(4);
+    println!("link origins (m): index, link (moved by joint), origin");
+    for (i, l) in out.links.iter().enumerate() {
+        println!(
+            "  {i:<3} {:<width$}  {}   ({})",
+            l.name,
+            v3(&l.origin),
+            l.joint
+        );
     }
-    println!("body spheres (m): link, centre, radius");
+    if !out.held_joints.is_empty() {
+        println!("held joints (not planned):");
+        for h in &out.held_joints {
+            println!("  {:<width$}  {}", h.joint, h.value);
+        }
+    }
+    println!("body spheres (m): index, link, centre, radius");
     for (i, s) in out.spheres.iter().enumerate() {
         println!(
-            "  {i:<4} {:<3} {}  r {:.4}",
-            s.link,
+            "  {i:<4} {:<width$} {}  r {:.4}",
+            s.link_name,
             v3(&s.center),
             s.radius
         );
     }
+    let t = &out.tool;
+    println!("tool frame ({}):", t.link);
+    println!("  position (m)                 {}", v3(&t.position));
+    println!(
+        "  quaternion (x, y, z, w)      {:>10.6} {:>10.6} {:>10.6} {:>10.6}",
+        t.quaternion_xyzw[0], t.quaternion_xyzw[1], t.quaternion_xyzw[2], t.quaternion_xyzw[3]
+    );
+    println!("  roll, pitch, yaw (rad)       {}", v3(&t.rpy));
     let row = |v: &[f64]| {
         v.iter()
             .map(|x| format!("{x:>10.6}"))

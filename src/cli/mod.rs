@@ -11,10 +11,12 @@ mod field_args;
 mod figure;
 mod fk;
 mod learn;
+mod limit_args;
 mod plan;
 mod prior;
 mod reproduce;
 mod sdf;
+mod self_collision_args;
 mod solve;
 
 use clap::{Parser, Subcommand};
@@ -77,6 +79,10 @@ pub fn main() -> ExitCode {
         Err(err) if err.is::<check::CheckFailed>() => ExitCode::from(3),
         // The outputs are written and the warnings printed; the status tells a script.
         Err(err) if err.is::<solve::InCollision>() => {
+            eprintln!("clamp: {err}; the outputs were written");
+            ExitCode::from(3)
+        }
+        Err(err) if err.is::<solve::OutsideLimits>() => {
             eprintln!("clamp: {err}; the outputs were written");
             ExitCode::from(3)
         }

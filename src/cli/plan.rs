@@ -3,6 +3,8 @@
 use super::args;
 use super::field_args::FieldArgs;
 use super::fk::ChainArgs;
+use super::limit_args::LimitArgs;
+use super::self_collision_args::SelfCollisionArgs;
 use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
 use crate::problem::{init, planning};
 use crate::solver::SolverSettings;
@@ -49,6 +51,10 @@ pub struct PlanArgs {
     /// GP-interpolated obstacle checks per interval (GPMP2 obs_check_inter)
     #[arg(long, default_value_t = 5, value_name = "K")]
     obs_check_inter: usize,
+    #[command(flatten)]
+    self_collision: SelfCollisionArgs,
+    #[command(flatten)]
+    limits: LimitArgs,
     /// Goal configuration, same length as --start-conf
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     goal_conf: String,
@@ -177,6 +183,8 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         epsilon: a.epsilon,
         cost_sigma: a.cost_sigma,
         obs_check_inter: a.obs_check_inter,
+        self_collision: a.self_collision.settings(),
+        limits: a.limits.settings(),
     };
     let field = a.obstacles.field()?;
     if a.robot.is_none() && (a.chain.base_link.is_some() || a.chain.tip_link.is_some()) {

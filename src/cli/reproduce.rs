@@ -6,6 +6,8 @@ use super::batch::BatchJob;
 use super::field_args::FieldArgs;
 use super::figure::{plot_reproduction, ReproductionFigure};
 use super::fk::{robot_help, ChainArgs};
+use super::limit_args::LimitArgs;
+use super::self_collision_args::SelfCollisionArgs;
 use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report, SolverArg};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{
@@ -102,6 +104,10 @@ pub struct ReproduceArgs {
     /// GP-interpolated obstacle checks per interval
     #[arg(long, default_value_t = 0, value_name = "K")]
     obs_check_inter: usize,
+    #[command(flatten)]
+    self_collision: SelfCollisionArgs,
+    #[command(flatten)]
+    limits: LimitArgs,
     /// Via-point "t:x,y[,z]": the end effector at that position at time t (s); repeatable
     #[arg(long, value_name = "T:P", allow_hyphen_values = true)]
     via: Vec<String>,
@@ -180,6 +186,8 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         epsilon: a.epsilon,
         cost_sigma: a.cost_sigma,
         obs_check_inter: a.obs_check_inter,
+        self_collision: a.self_collision.settings(),
+        limits: a.limits.settings(),
     };
     let profile = SolverSettings::profile(a.solver.into());
     let solver = SolverSettings {

@@ -151,6 +151,16 @@ pub struct InCollision {
     pub how: String,
 }
 
+/// The solution leaves the robot's joint or velocity limits: the outputs are written, and
+/// `clamp` exits with status 3, as `clamp check` does for such a trajectory.
+#[derive(Debug, thiserror::Error)]
+#[error("{what}: the trajectory leaves the robot's limits ({how}{})", if *more > 0 { format!("; {more} more") } else { String::new() })]
+pub struct OutsideLimits {
+    pub what: String,
+    pub how: String,
+    pub more: usize,
+}
+
 /// A warning when the optimiser stopped at its iteration limit rather than by its tolerances.
 fn not_converged(settings: &SolverSettings, solution: &Solution) -> Option<String> {
     (!solution.converged(settings)).then(|| {
@@ -194,6 +204,12 @@ pub struct Report {
     /// With obstacles: the whole check (where the minimum occurs, states checked).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clearance: Option<crate::clearance::Clearance>,
+    /// Joints that leave their position or velocity limits (worst excess each, checked over
+    /// the same GP interpolation); a non-empty list makes the command exit with status 3.
+    pub limit_violations: Vec<crate::problem::limits::LimitViolation>,
+    /// The shortest duration that keeps this path's velocities within the robot's limits when
+    /// traversed at a uniformly scaled speed; absent for robots without velocity limits.
+    pub shortest_duration: Option<f64>,
     /// What the user should know before trusting the result (also printed on stderr).
     pub warnings: Vec<String>,
     /// With `--cross-check`: the GTSAM and Rust solutions compared.
@@ -269,6 +285,8 @@ impl Report {
             min_clearance: None,
             out_of_grid: None,
             clearance: None,
+            limit_violations: Vec::new(),
+            shortest_duration: None,
             warnings: not_converged(settings, solution).into_iter().collect(),
             cross_check: None,
         }
@@ -329,13 +347,15 @@ impl Report {
         Ok(())
     }
 
-    /// Fills the obstacle fields: the solution checked at 10 GP-interpolated states per interval.
+    /// Fills the obstacle and limit fields: the solution checked at 10 GP-interpolated states
+    /// per interval.
     pub fn check_clearance(
         &mut self,
         problem: &Problem,
         solution: &Solution,
         qc: &nalgebra::DMatrix<f64>,
     ) -> anyhow::Result<()> {
+        self.check_limits(problem, solution, qc);
         if let (Some(robot), Some(field)) = (problem.robot(), problem.field()) {
             let c = crate::clearance::check(robot, field, &solution.trajectory, qc, 10)?;
             self.collision_cost = Some(c.collision_cost);
@@ -362,6 +382,30 @@ impl Report {
             self.clearance = Some(c);
         }
         Ok(())
+    }
+
+    /// The robot's limits along the solution (as `clamp check` tests them, to 1e-9).
+    fn check_limits(&mut self, problem: &Problem, solution: &Solution, qc: &nalgebra::DMatrix<f64>) {
+        let Some(robot) = problem.robot() else { return };
+        let Some(states) = crate::gp::interpolate_dense(&solution.trajectory, qc, 10) else {
+            return;
+        };
+        let duration = solution.trajectory.delta_t * (solution.trajectory.num_states() - 1) as f64;
+        self.limit_violations = crate::problem::limits::violations(robot, &states, 1e-9);
+        self.shortest_duration =
+            crate::problem::limits::shortest_duration(robot, &states, duration);
+        for v in &self.limit_violations {
+            self.warnings
+                .push(format!("the trajectory leaves the robot's limits: {v}; do not run it"));
+        }
+        if let Some(t) = self.shortest_duration {
+            if t > duration * (1.0 + 1e-9) {
+                self.warnings.push(format!(
+                    "at {duration} s the motion needs more speed than the robot's velocity limits \
+                     allow; the same path within them takes at least {t:.3} s (--total-time)"
+                ));
+            }
+        }
     }
 
     /// Writes the report file if asked, then prints JSON or a two-line summary.
@@ -408,8 +452,9 @@ impl Report {
     }
 
     /// After the outputs are written: `Err(InCollision)` when the solution passes through an
-    /// obstacle (exit status 3), else `Err(NotConverged)` when the optimiser stopped at its
-    /// iteration limit (exit status 4).
+    /// obstacle (exit status 3), else `Err(OutsideLimits)` when it leaves the robot's joint or
+    /// velocity limits (exit status 3), else `Err(NotConverged)` when the optimiser stopped at
+    /// its iteration limit (exit status 4).
     pub fn outcome(&self, what: &str, settings: &SolverSettings) -> anyhow::Result<()> {
         if let (Some(clearance), Some(c)) = (self.min_clearance, &self.clearance) {
             if clearance < 0.0 {
@@ -422,6 +467,14 @@ impl Report {
                 }
                 .into());
             }
+        }
+        if let Some(v) = self.limit_violations.first() {
+            return Err(OutsideLimits {
+                what: what.to_string(),
+                how: v.to_string(),
+                more: self.limit_violations.len() - 1,
+            }
+            .into());
         }
         if !self.converged {
             return Err(NotConverged {

@@ -11,11 +11,13 @@
 //! - [`gp_prior`] holds GaussianProcessPriorLinear;
 //! - [`workspace`] LearnedWorkspacePrior, WorkspaceStatePrior and WorkspacePositionPrior;
 //! - [`joint`] the joint priors, JointLimit and VelocityLimit;
-//! - [`obstacle`] ObstacleSdf and ObstacleSdfGp, for spatial and planar fields.
+//! - [`obstacle`] ObstacleSdf and ObstacleSdfGp, for spatial and planar fields;
+//! - [`self_collision`] SelfCollisionArm.
 
 pub mod gp_prior;
 pub mod joint;
 pub mod obstacle;
+pub mod self_collision;
 pub mod workspace;
 
 use crate::problem::{Factor, Problem, StateVariable};
@@ -231,6 +233,7 @@ enum Model {
     VelocityLimit(joint::Hinge),
     ObstacleSdf(obstacle::ObstacleSdf),
     ObstacleSdfGp(obstacle::ObstacleSdfGp),
+    SelfCollision(self_collision::SelfCollision),
 }
 
 /// What a factor may remember between evaluations to skip work, never to change a result (see
@@ -389,6 +392,15 @@ impl FactorModel {
                     Model::ObstacleSdfGp(o),
                 )
             }
+            Factor::SelfCollision(f) => {
+                let s = self_collision::SelfCollision::new(robot()?, f);
+                (
+                    vec![Variable::position(f.state)],
+                    s.dim(),
+                    Noise::isotropic(f.cost_sigma),
+                    Model::SelfCollision(s),
+                )
+            }
         };
         Ok(Self {
             kind,
@@ -480,6 +492,7 @@ impl FactorModel {
             Model::ObstacleSdfGp(f) => {
                 f.evaluate([x[0], x[1], x[2], x[3]], error, jacobians, scratch, memo)?
             }
+            Model::SelfCollision(f) => f.evaluate(x[0], error, jacobians, scratch)?,
         }
         Ok(())
     }
@@ -539,6 +552,7 @@ impl FactorModel {
             Model::WorkspacePositionPrior(f) => f.dof(),
             Model::ObstacleSdf(f) => f.dof(),
             Model::ObstacleSdfGp(f) => f.dof(),
+            Model::SelfCollision(f) => f.dof(),
         };
         let bad = |what: String| Err(FactorError::Values(format!("{}: {what}", self.kind)));
         if x.len() != self.variables.len() {

@@ -74,7 +74,8 @@ impl Default for TrackingSettings {
 
 /// A prior-tracking initial trajectory: from `start_conf`, follow `path` (k × (N + 1) end-effector
 /// positions, e.g. the learned mean shifted to the new start) by damped least-squares IK, each
-/// state seeded with the previous one; velocities by finite differences of the configurations.
+/// state seeded with the previous one and every step projected into the joint limits;
+/// velocities by finite differences of the configurations.
 pub fn track_prior(
     robot: &crate::robot::RobotModel,
     start_conf: &DVector<f64>,
@@ -100,6 +101,7 @@ pub fn track_prior(
     let lambda2 = settings.damping * settings.damping;
     let mut positions = Vec::with_capacity(path.ncols());
     let mut q = start_conf.clone();
+    robot.clamp_into_limits(&mut q);
     for i in 0..path.ncols() {
         let target = path.column(i).into_owned();
         for _ in 0..settings.iterations {
@@ -115,6 +117,9 @@ pub fn track_prior(
                 break;
             };
             q += jac.transpose() * step;
+            // A projected step: the tracked configurations stay within the joint limits (a
+            // no-op for joints without limits).
+            robot.clamp_into_limits(&mut q);
         }
         positions.push(q.clone());
     }
@@ -131,7 +136,8 @@ pub fn track_prior(
 /// CLAMP reproduction's default initial trajectory: the skill's mean path, shifted to begin at
 /// the scenario's start (and, with a goal position, to end at it; the shift blends linearly in
 /// between), tracked by [`track_prior`] from `seed` — the start configuration when the scenario
-/// gives one, else `seed` (zeros when `None`).
+/// gives one, else `seed` (when `None`, [`RobotModel::default_seed`](crate::robot::RobotModel::default_seed):
+/// zeros moved inside the joint limits).
 pub fn track_skill(
     skill: &crate::skill::Skill,
     robot: &crate::robot::RobotModel,
@@ -144,7 +150,7 @@ pub fn track_skill(
     let seed = match (&scenario.start, seed) {
         (Start::Configuration(q), _) => q.clone(),
         (Start::Position(_), Some(s)) => s.clone(),
-        (Start::Position(_), None) => DVector::zeros(robot.dof()),
+        (Start::Position(_), None) => robot.default_seed(),
     };
     let start = match &scenario.start {
         Start::Position(p) => p.clone(),

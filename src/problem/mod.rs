@@ -5,12 +5,15 @@
 //! C++ sides (`include/clamp/`) can be read side by side.
 
 pub mod init;
+pub mod limits;
 pub mod planning;
 pub mod reproduction;
+pub mod self_collision;
 
 use crate::robot::RobotModel;
 use crate::scene::field::Field;
 use nalgebra::{DMatrix, DVector};
+pub use self_collision::{SelfCollision, SelfCollisionSettings};
 use std::sync::Arc;
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -198,6 +201,7 @@ pub enum Factor {
     VelocityLimit(VelocityLimit),
     ObstacleSdf(ObstacleSdf),
     ObstacleSdfGp(ObstacleSdfGp),
+    SelfCollision(SelfCollision),
 }
 
 impl Factor {
@@ -216,6 +220,7 @@ impl Factor {
             Factor::VelocityLimit(_) => "VelocityLimitFactorVector",
             Factor::ObstacleSdf(_) => "ObstacleSDFFactor",
             Factor::ObstacleSdfGp(_) => "ObstacleSDFFactorGP",
+            Factor::SelfCollision(_) => "SelfCollisionArm",
         }
     }
 }
@@ -502,6 +507,7 @@ impl Problem {
                 }
                 check_covariance("Qc", &f.qc, self.dof, &bad)?;
             }
+            Factor::SelfCollision(f) => self.check_self_collision(f, &bad)?,
             Factor::VelocityLimit(f) => {
                 self.check_state(f.state, &bad)?;
                 check_vector("limit", &f.limit, self.dof, &bad)?;

@@ -26,6 +26,11 @@ pub struct PlanningSettings {
     pub cost_sigma: f64,
     /// GP-interpolated obstacle factors per interval (GPMP2 `obs_check_inter`).
     pub obs_check_inter: usize,
+    /// Self-collision factors on every support state (GPMP2's SelfCollisionArm).
+    pub self_collision: super::SelfCollisionSettings,
+    /// The robot's joint and velocity limits as GPMP2's limit factors on every support state
+    /// (a robot without finite limits gets none).
+    pub limits: super::limits::LimitSettings,
 }
 
 impl Default for PlanningSettings {
@@ -39,6 +44,8 @@ impl Default for PlanningSettings {
             epsilon: 0.2,
             cost_sigma: 0.1,
             obs_check_inter: 5,
+            self_collision: Default::default(),
+            limits: Default::default(),
         }
     }
 }
@@ -178,7 +185,8 @@ mod tests {
 
 /// GPMP2's `BatchTrajOptimize` graph for `robot`: the planning graph above, plus with a field an
 /// obstacle factor on every support state 0..=N and `obs_check_inter` GP-interpolated ones per
-/// interval, at τ = j·Δt/(obs_check_inter + 1), j = 1..=obs_check_inter.
+/// interval, at τ = j·Δt/(obs_check_inter + 1), j = 1..=obs_check_inter, and, when
+/// `settings.self_collision` turns it on for the robot, a SelfCollisionArm on every support state.
 pub fn robot_planning_problem(
     robot: std::sync::Arc<crate::robot::RobotModel>,
     field: Option<std::sync::Arc<crate::scene::field::Field>>,
@@ -199,6 +207,10 @@ pub fn robot_planning_problem(
     for factor in free.factors() {
         problem.add(factor.clone())?;
     }
+    problem.add_self_collision_factors(0..=settings.total_step, &settings.self_collision)?;
+    super::limits::refuse_configuration_outside_limits("start configuration", &robot, &start.conf)?;
+    super::limits::refuse_configuration_outside_limits("goal configuration", &robot, &goal.conf)?;
+    super::limits::add_limit_factors(&mut problem, &robot, settings.total_step, &settings.limits)?;
     let Some(field) = field else {
         return Ok(problem);
     };

@@ -2,7 +2,8 @@
 //! a new scenario. For every interval a constant-velocity GP prior in joint space (Qc) and the
 //! learned workspace prior (Φ_i, u_i, Q_i); at state 0 the skill's start prior (μ₀, Q₀) and the
 //! start likelihood (a joint prior or a workspace position prior, σ_fix); at state N the optional
-//! goal; via-points as workspace position priors at the support state nearest their time.
+//! goal; via-points as workspace position priors at the support state nearest their time;
+//! obstacle factors with a field, and self-collision factors when the settings turn them on.
 
 use super::{
     Factor, GaussianProcessPriorLinear, JointPrior, LearnedWorkspacePrior, Problem, ProblemError,
@@ -55,6 +56,11 @@ pub struct ReproductionSettings {
     pub cost_sigma: f64,
     /// GP-interpolated obstacle factors per interval (0: support states only, as CLAMP).
     pub obs_check_inter: usize,
+    /// Self-collision factors on every support state (GPMP2's SelfCollisionArm).
+    pub self_collision: super::SelfCollisionSettings,
+    /// The robot's joint and velocity limits as GPMP2's limit factors on every support state
+    /// (a robot without finite limits gets none).
+    pub limits: super::limits::LimitSettings,
 }
 
 impl Default for ReproductionSettings {
@@ -65,6 +71,8 @@ impl Default for ReproductionSettings {
             epsilon: 0.05,
             cost_sigma: 0.05,
             obs_check_inter: 0,
+            self_collision: Default::default(),
+            limits: Default::default(),
         }
     }
 }
@@ -143,6 +151,12 @@ pub fn reproduction_problem(
             }
         }
     }
+    if let Start::Configuration(q) = &scenario.start {
+        super::limits::refuse_configuration_outside_limits("start configuration", &robot, q)?;
+    }
+    if let Some(Goal::Configuration(q)) = &scenario.goal {
+        super::limits::refuse_configuration_outside_limits("goal configuration", &robot, q)?;
+    }
     let n = skill.num_intervals();
     let dof = robot.dof();
     let mut problem = Problem::for_robot(robot, n, skill.delta_t())?;
@@ -214,6 +228,11 @@ pub fn reproduction_problem(
             settings.cost_sigma,
         );
         problem.add_obstacle_factors(1..=n, inter, epsilon, cost_sigma, &qc)?;
+    }
+    // Self-collision on every state: with a start position the start configuration is free too.
+    problem.add_self_collision_factors(0..=n, &settings.self_collision)?;
+    if let Some(robot) = problem.robot().cloned() {
+        super::limits::add_limit_factors(&mut problem, &robot, n, &settings.limits)?;
     }
     Ok(problem)
 }

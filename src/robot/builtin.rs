@@ -127,6 +127,8 @@ fn arm(cli_name: &str, model_name: &str) -> Result<RobotModel, RobotError> {
     let end_effector = EndEffector {
         link: ee.link,
         point: Vector3::from(ee.center),
+        orientation: nalgebra::UnitQuaternion::identity(),
+        frame: None,
     };
     let planar = cli_name.starts_with("planar");
     RobotModel::new(
@@ -165,6 +167,8 @@ pub fn point_robot(dim: usize) -> RobotModel {
     let ee = EndEffector {
         link: last,
         point: Vector3::zeros(),
+        orientation: nalgebra::UnitQuaternion::identity(),
+        frame: None,
     };
     RobotModel::new(
         format!("point{dim}d"),

@@ -125,6 +125,7 @@ impl RobotModel {
             }
         }
         self.collision = shapes;
+        self.self_collision.clear_shape_bodies();
         Ok(self)
     }
 }

@@ -14,15 +14,20 @@
 //! ```
 //! Exactly one of `dh` and `joints`. A sphere's (and the end effector's) `link` is a 0-based
 //! index or a joint name. Or a URDF by reference: `{"urdf": "arm.urdf", "base_link": "base",
-//! "tip_link": "tool0", "spheres": [...]}` (paths relative to the robot file); `spheres` then
+//! "tip_link": "tool0", "hold": {"finger_joint1": 0.02}, "spheres": [...]}` (paths relative to
+//! the robot file); `hold` sets the values of joints off the chain (docs/robots.md), `spheres`
 //! replaces the spheres generated from the URDF's collision geometry.
+//!
+//! Either kind may list link pairs that never need a self-collision check,
+//! `"allowed_collisions": [["link_a", "link_b"], ...]`, and name an SRDF whose
+//! `<disable_collisions>` join them, `"srdf": "arm.srdf"` (see [`super::self_collision`]).
 
 use super::urdf::{self, UrdfChainOptions};
 use super::{
     builtin, dh_joints, pose_xyz_rpy, BodySphere, EndEffector, Joint, JointKind, JointLimits,
     RobotError, RobotModel,
 };
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 use std::path::Path;
 
@@ -36,7 +41,13 @@ struct RobotFile {
     urdf: Option<String>,
     base_link: Option<String>,
     tip_link: Option<String>,
+    /// Joints off the URDF chain held at these values (see `UrdfChainOptions::hold`).
+    hold: Option<std::collections::BTreeMap<String, f64>>,
     spheres: Option<Vec<SphereEntry>>,
+    /// Link-name pairs never checked for self-collision (robot::self_collision).
+    allowed_collisions: Option<Vec<[String; 2]>>,
+    /// An SRDF whose `<disable_collisions>` pairs join `allowed_collisions`.
+    srdf: Option<String>,
     end_effector: Option<EndEffectorEntry>,
     limits: Option<LimitsEntry>,
     workspace_dim: Option<usize>,
@@ -122,31 +133,48 @@ pub fn load_robot(spec: &str, urdf_options: &UrdfChainOptions) -> Result<RobotMo
         return urdf::load_urdf(path, urdf_options);
     }
     if lower.ends_with(".json") || path.exists() {
-        return load_robot_file(path);
+        return load_robot_file_with(path, urdf_options);
     }
     builtin::builtin(spec)
 }
 
 /// Reads a robot file.
 pub fn load_robot_file(path: &Path) -> Result<RobotModel, RobotError> {
+    load_robot_file_with(path, &UrdfChainOptions::default())
+}
+
+/// Reads a robot file; for one that references a URDF, `overrides`' held joints (the CLI's
+/// `--hold`) take precedence over the file's.
+pub fn load_robot_file_with(
+    path: &Path,
+    overrides: &UrdfChainOptions,
+) -> Result<RobotModel, RobotError> {
     let text = crate::input_file::read_to_string(path)
         .map_err(|e| file_err(path, format!("cannot read: {e}")))?;
-    robot_from_json(&text, path)
+    let file: RobotFile = parse(&text, path)?;
+    robot_from_file(path, file, overrides)
+}
+
+fn parse(text: &str, path: &Path) -> Result<RobotFile, RobotError> {
+    serde_json::from_str(text).map_err(|e| {
+        file_err(
+            path,
+            format!("line {}, column {}: {e}", e.line(), e.column()),
+        )
+    })
 }
 
 /// Parses robot-file JSON held in memory; `path` names it in errors, gives the default name and
 /// anchors a referenced `"urdf"`.
 pub fn robot_from_json(text: &str, path: &Path) -> Result<RobotModel, RobotError> {
-    let file: RobotFile = serde_json::from_str(text).map_err(|e| {
-        file_err(
-            path,
-            format!("line {}, column {}: {e}", e.line(), e.column()),
-        )
-    })?;
-    robot_from_file(path, file)
+    robot_from_file(path, parse(text, path)?, &UrdfChainOptions::default())
 }
 
-fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> {
+fn robot_from_file(
+    path: &Path,
+    f: RobotFile,
+    overrides: &UrdfChainOptions,
+) -> Result<RobotModel, RobotError> {
     let name = f.name.clone().unwrap_or_else(|| {
         path.file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -160,9 +188,13 @@ fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> 
             ));
         }
         let full = path.parent().unwrap_or(Path::new(".")).join(urdf_path);
+        let mut hold = f.hold.clone().unwrap_or_default();
+        hold.extend(overrides.hold.iter().map(|(k, v)| (k.clone(), *v)));
         let options = UrdfChainOptions {
             base_link: f.base_link.clone(),
             tip_link: f.tip_link.clone(),
+            hold,
+            ..overrides.clone()
         };
         let mut robot = urdf::load_urdf(&full, &options)?;
         if let Some(base) = &f.base {
@@ -175,7 +207,7 @@ fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> 
             let spheres = convert_spheres(path, spheres, &names, Some(&links))?;
             robot = robot.with_spheres(spheres)?;
         }
-        return Ok(robot);
+        return with_allowed_collisions(path, &f, robot);
     }
     let joints: Vec<Joint> = match (&f.dh, &f.joints) {
         (Some(dh), None) => {
@@ -215,10 +247,10 @@ fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> 
             ))
         }
     };
-    if f.base_link.is_some() || f.tip_link.is_some() {
+    if f.base_link.is_some() || f.tip_link.is_some() || f.hold.is_some() {
         return Err(file_err(
             path,
-            "\"base_link\"/\"tip_link\" only apply with \"urdf\"",
+            "\"base_link\", \"tip_link\" and \"hold\" only apply with \"urdf\"",
         ));
     }
     let n = joints.len();
@@ -228,10 +260,14 @@ fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> 
         Some(e) => EndEffector {
             link: resolve_link(path, &e.link, &names, None)?,
             point: Vector3::from(e.point),
+            orientation: UnitQuaternion::identity(),
+            frame: None,
         },
         None => EndEffector {
             link: n.saturating_sub(1),
             point: Vector3::zeros(),
+            orientation: UnitQuaternion::identity(),
+            frame: None,
         },
     };
     let limits = f.limits.as_ref().map(|l| JointLimits {
@@ -256,6 +292,42 @@ fn robot_from_file(path: &Path, f: RobotFile) -> Result<RobotModel, RobotError> 
         f.workspace_dim.unwrap_or(3),
     )
     .map_err(|e| file_err(path, e.to_string()))
+    .and_then(|robot| with_allowed_collisions(path, &f, robot))
+}
+
+/// `robot` with the file's allowed self-collision pairs, its own and its SRDF's (a path relative
+/// to the file). The file's pairs must name the robot's links; an SRDF describes a whole robot,
+/// so its pairs naming links the model does not have (the base, other branches) are kept but
+/// never match.
+fn with_allowed_collisions(
+    path: &Path,
+    f: &RobotFile,
+    robot: RobotModel,
+) -> Result<RobotModel, RobotError> {
+    if f.allowed_collisions.is_none() && f.srdf.is_none() {
+        return Ok(robot);
+    }
+    let known = robot.body_names();
+    let mut pairs = Vec::new();
+    for [a, b] in f.allowed_collisions.iter().flatten() {
+        if let Some(name) = [a, b].into_iter().find(|n| !known.contains(n.as_str())) {
+            let known: Vec<&str> = known.iter().copied().collect();
+            return Err(file_err(
+                path,
+                format!(
+                    "allowed_collisions: {name:?} is not a link of robot {} (its links: {})",
+                    robot.name(),
+                    known.join(", ")
+                ),
+            ));
+        }
+        pairs.push((a.clone(), b.clone()));
+    }
+    if let Some(srdf) = &f.srdf {
+        let full = path.parent().unwrap_or(Path::new(".")).join(srdf);
+        pairs.extend(super::self_collision::load_srdf(&full)?);
+    }
+    Ok(robot.with_allowed_collisions(pairs))
 }
 
 fn resolve_link(

@@ -19,6 +19,8 @@ pub mod collision;
 pub mod cpp;
 pub mod file;
 pub mod kinematics;
+pub mod package;
+pub mod self_collision;
 pub mod spheres;
 pub mod urdf;
 
@@ -83,6 +85,19 @@ pub struct BodySphere {
 pub struct EndEffector {
     pub link: usize,
     pub point: Vector3<f64>,
+    /// The tool frame's orientation in link frame `link` (a URDF tip link's, through the fixed
+    /// joints after the last movable one); reported by `fk`, not used by the skill.
+    pub orientation: UnitQuaternion<f64>,
+    /// The tool frame's name (a URDF's tip link); `None`: the link frame's own name.
+    pub frame: Option<String>,
+}
+
+/// A movable joint that is not planned (a finger, a side branch off the chain), held at `value`
+/// (rad or m): the links below it ride rigidly on the chain link it branches from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeldJoint {
+    pub name: String,
+    pub value: f64,
 }
 
 /// Per-joint position and velocity limits; ±∞ where a joint has none.
@@ -104,6 +119,12 @@ pub struct RobotModel {
     workspace_dim: usize,
     /// Exact collision shapes (from a URDF); empty when the spheres are the geometry.
     collision: Vec<collision::CollisionShape>,
+    /// Allowed self-collision pairs and the bodies of spheres and shapes ([`self_collision`]).
+    self_collision: self_collision::SelfCollisionModel,
+    /// Joints of the description that are not planned, and the values they are held at.
+    held: Vec<HeldJoint>,
+    /// What of the description the model leaves out or could not honour, for the user.
+    warnings: Vec<String>,
     /// The base and joints as matrices, for the forward kinematics (derived from the above).
     chain: kinematics::Chain,
 }
@@ -234,6 +255,9 @@ impl RobotModel {
             limits,
             workspace_dim,
             collision: Vec::new(),
+            self_collision: Default::default(),
+            held: Vec::new(),
+            warnings: Vec::new(),
             chain,
         })
     }
@@ -258,6 +282,25 @@ impl RobotModel {
     }
     pub fn limits(&self) -> &JointLimits {
         &self.limits
+    }
+    /// The joints of the description that are not planned, at the values they are held at.
+    pub fn held_joints(&self) -> &[HeldJoint] {
+        &self.held
+    }
+    /// What of the robot's description this model leaves out (collision geometry that does not
+    /// move with the chain, joints it cannot hold); the CLI prints these as warnings.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    /// The same robot with the joints it holds recorded.
+    pub fn with_held_joints(mut self, held: Vec<HeldJoint>) -> Self {
+        self.held = held;
+        self
+    }
+    /// The same robot with `warnings` added to its own.
+    pub fn with_warnings(mut self, warnings: Vec<String>) -> Self {
+        self.warnings.extend(warnings);
+        self
     }
     /// The name of every link frame, in joint order.
     pub fn link_names(&self) -> Vec<String> {
@@ -307,6 +350,8 @@ impl RobotModel {
     pub fn with_spheres(self, spheres: Vec<BodySphere>) -> Result<Self, RobotError> {
         let limits = Some(self.limits.clone());
         let collision = self.collision;
+        let self_collision = self.self_collision.without_sphere_bodies();
+        let (held, warnings) = (self.held, self.warnings);
         let mut model = Self::new(
             self.name,
             self.base,
@@ -317,7 +362,33 @@ impl RobotModel {
             self.workspace_dim,
         )?;
         model.collision = collision;
+        model.self_collision = self_collision;
+        model.held = held;
+        model.warnings = warnings;
         Ok(model)
+    }
+
+    /// Moves each joint value into its position limits (a no-op for joints without).
+    pub fn clamp_into_limits(&self, q: &mut nalgebra::DVector<f64>) {
+        for (j, v) in q.iter_mut().enumerate().take(self.dof()) {
+            *v = v.clamp(self.limits.lower[j], self.limits.upper[j]);
+        }
+    }
+
+    /// The IK seed when the user gives none: every joint at zero, or, where zero is not at least
+    /// 5 % of the joint's range inside its limits, at that distance inside the nearer limit
+    /// (a seed on a limit would make the first IK steps push against it).
+    pub fn default_seed(&self) -> nalgebra::DVector<f64> {
+        let l = &self.limits;
+        nalgebra::DVector::from_iterator(
+            self.dof(),
+            (0..self.dof()).map(|j| {
+                let (lo, hi) = (l.lower[j], l.upper[j]);
+                let inset = if (hi - lo).is_finite() { 0.05 * (hi - lo) } else { 0.0 };
+                let (lo, hi) = (lo + inset, hi - inset);
+                if lo <= hi { 0.0_f64.clamp(lo, hi) } else { 0.5 * (l.lower[j] + l.upper[j]) }
+            }),
+        )
     }
 
     /// Fails unless `values` has one entry per joint.

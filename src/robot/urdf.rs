@@ -1,21 +1,26 @@
-//! URDF robots: the serial chain from a base link to a tip link, its joint limits, and body
-//! spheres covering the collision geometry of every link that moves with the chain.
+//! URDF robots: the serial chain from a base link to a tip link, its joint limits, and the
+//! collision geometry of every link that moves with the chain (docs/robots.md).
 //!
-//! - Revolute, continuous and prismatic joints become chain joints; fixed joints fold into the
-//!   next joint's origin (or, past the last movable joint, into the end-effector point). Floating,
-//!   planar and spherical joints are refused.
-//! - The base link defaults to the tree's root, the tip link to its only leaf below the base.
-//! - Spheres come from `<collision>` shapes via [`super::spheres`] on every link of the chain
-//!   and every link rigidly attached to one (through fixed joints only). Links fixed to the base
-//!   never move, so their geometry is not part of the robot's spheres. Meshes (binary/ASCII STL
-//!   or OBJ) are covered by their scaled bounding box; `package://NAME/rest` is looked up as
-//!   `<urdf dir>/../NAME/rest`, `<urdf dir>/NAME/rest`, then `<urdf dir>/rest`.
-//! - The end effector is the tip link's origin.
+//! - Revolute, continuous and prismatic joints between the base and the tip are planned; fixed
+//!   joints fold into the next joint's origin (or, past the last movable joint, into the tool
+//!   frame). Floating, planar and spherical joints on the chain are refused.
+//! - The base link defaults to the tree's root; the tip link to the only leaf below the base, or
+//!   of several leaves the only bare frame (a TCP without geometry).
+//! - Every other link below the base rides on the chain link it branches from: links behind
+//!   fixed joints, and side branches (fingers) whose movable joints are *held* at a value (the
+//!   user's `hold`, the mimicked joint's, else zero clamped into the limits). Their collision
+//!   geometry becomes body spheres and exact shapes on that chain link. Geometry that does not
+//!   move with the chain (links fixed to the base, links not below it, links below a joint that
+//!   cannot be held) is left out with a warning naming it ([`RobotModel::warnings`]).
+//! - Spheres come from `<collision>` shapes via [`super::spheres`]; meshes are read by
+//!   [`crate::scene::mesh`], their `package://` paths resolved by [`super::package`].
+//! - The end effector is the tip link's origin; its orientation is the tool frame's.
 
 use super::collision::{CollisionShape, Geometry};
 use super::spheres::{self, Sphere};
 use super::{
-    pose_xyz_rpy, BodySphere, EndEffector, Joint, JointKind, JointLimits, RobotError, RobotModel,
+    pose_xyz_rpy, BodySphere, EndEffector, HeldJoint, Joint, JointKind, JointLimits, RobotError,
+    RobotModel,
 };
 use nalgebra::{Isometry3, Vector3};
 use std::collections::{BTreeMap, BTreeSet};
@@ -26,8 +31,13 @@ use std::path::{Path, PathBuf};
 pub struct UrdfChainOptions {
     /// The link the chain starts at (its frame is the robot's base); default: the tree's root.
     pub base_link: Option<String>,
-    /// The link the chain ends at (the end effector); default: the only leaf below the base.
+    /// The link the chain ends at (the end effector); default: the only leaf below the base, or
+    /// of several, the only one that is a bare frame (no visual or collision geometry: a TCP).
     pub tip_link: Option<String>,
+    /// Values (rad or m) at which movable joints off the chain (fingers, side branches) are
+    /// held, by joint name; a joint not named is held at its mimicked joint's value when it
+    /// mimics one, else at zero clamped into its limits.
+    pub hold: BTreeMap<String, f64>,
 }
 
 fn err(source: &str, reason: impl Into<String>) -> RobotError {
@@ -163,8 +173,19 @@ pub fn urdf_from_str(
                     leaves.push(l);
                 }
             }
-            match leaves.as_slice() {
-                [one] => *one,
+            // Several leaves (a hand with fingers and a tool frame): the tool frame, a leaf
+            // that is only a frame (no visual, no collision geometry), if exactly one is.
+            let frames: Vec<&str> = leaves
+                .iter()
+                .copied()
+                .filter(|l| {
+                    urdf.links
+                        .iter()
+                        .any(|k| k.name == *l && k.visual.is_empty() && k.collision.is_empty())
+                })
+                .collect();
+            match (leaves.as_slice(), frames.as_slice()) {
+                ([one], _) | (_, [one]) => *one,
                 _ => {
                     return Err(err(
                         source,
@@ -270,32 +291,138 @@ pub fn urdf_from_str(
         }
     };
 
-    // Links hanging off the chain through fixed joints move with it too.
+    // Everything else the tree hangs off the chain moves with it: links behind fixed joints, and
+    // side branches (fingers, a second tool) whose movable joints are not planned and are held at
+    // a fixed value. Their collision geometry rides on the chain link they branch from.
+    let planned: BTreeSet<&str> = chain
+        .iter()
+        .filter(|j| !matches!(j.joint_type, urdf_rs::JointType::Fixed))
+        .map(|j| j.name.as_str())
+        .collect();
+    let by_name: BTreeMap<&str, &urdf_rs::Joint> =
+        urdf.joints.iter().map(|j| (j.name.as_str(), j)).collect();
+    for name in options.hold.keys() {
+        match by_name.get(name.as_str()) {
+            None => {
+                return Err(err(
+                    source,
+                    format!("--hold names joint {name:?}, which the URDF does not have"),
+                ))
+            }
+            Some(_) if planned.contains(name.as_str()) => {
+                return Err(err(
+                    source,
+                    format!(
+                        "--hold names joint {name:?}, which is planned (it lies between {base:?} \
+                         and {tip:?}); only joints off the chain are held"
+                    ),
+                ))
+            }
+            Some(j) if matches!(j.joint_type, urdf_rs::JointType::Fixed) => {
+                return Err(err(
+                    source,
+                    format!("--hold names joint {name:?}, which is fixed"),
+                ))
+            }
+            Some(_) => {}
+        }
+    }
+    let mut held: Vec<HeldJoint> = Vec::new();
+    let mut warnings: Vec<String> = Vec::new();
     loop {
         let mut grew = false;
         for j in &urdf.joints {
-            if matches!(j.joint_type, urdf_rs::JointType::Fixed)
-                && !attached.contains_key(j.child.link.as_str())
-            {
-                if let Some(&(frame, t)) = attached.get(j.parent.link.as_str()) {
-                    attached.insert(
-                        j.child.link.as_str(),
-                        (frame, t * pose_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0)),
-                    );
-                    grew = true;
-                }
+            if attached.contains_key(j.child.link.as_str()) {
+                continue;
             }
+            let Some(&(frame, t)) = attached.get(j.parent.link.as_str()) else {
+                continue;
+            };
+            let origin = pose_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
+            let motion = match j.joint_type {
+                urdf_rs::JointType::Fixed => Isometry3::identity(),
+                urdf_rs::JointType::Revolute
+                | urdf_rs::JointType::Continuous
+                | urdf_rs::JointType::Prismatic => {
+                    let value = match held_value(j, options, &held, &planned, source)? {
+                        Some(v) => v,
+                        // Its mimicked joint is not held yet: try again on the next pass.
+                        None => continue,
+                    };
+                    held.push(HeldJoint {
+                        name: j.name.clone(),
+                        value,
+                    });
+                    joint_motion(j, value)
+                        .ok_or_else(|| err(source, format!("joint {:?} has a zero axis", j.name)))?
+                }
+                ref other => {
+                    // The subtree stays out (warned about below with every other link left out).
+                    warnings.push(format!(
+                        "joint {:?} is {other:?}: clamp cannot hold it, so link {:?} and what \
+                         hangs below it are left out of the collision model",
+                        j.name, j.child.link
+                    ));
+                    continue;
+                }
+            };
+            attached.insert(j.child.link.as_str(), (frame, t * origin * motion));
+            grew = true;
         }
         if !grew {
             break;
+        }
+    }
+    // A mimic chain that never resolves (a joint mimicking a planned one, or a loop of mimics).
+    for j in &urdf.joints {
+        let holdable = matches!(
+            j.joint_type,
+            urdf_rs::JointType::Revolute
+                | urdf_rs::JointType::Continuous
+                | urdf_rs::JointType::Prismatic
+        );
+        if holdable
+            && !attached.contains_key(j.child.link.as_str())
+            && attached.contains_key(j.parent.link.as_str())
+        {
+            return Err(err(
+                source,
+                format!(
+                    "joint {:?} mimics {:?}, which is neither held nor a joint off the chain; \
+                     hold it explicitly with --hold {}=VALUE",
+                    j.name,
+                    j.mimic.as_ref().map_or("", |m| m.joint.as_str()),
+                    j.name
+                ),
+            ));
         }
     }
 
     let mut body = Vec::new();
     let mut shapes = Vec::new();
     for link in &urdf.links {
-        let Some(&(Some(frame), to_frame)) = attached.get(link.name.as_str()) else {
-            continue;
+        let (frame, to_frame) = match attached.get(link.name.as_str()) {
+            Some(&(Some(frame), to_frame)) => (frame, to_frame),
+            _ if link.collision.is_empty() => continue,
+            Some((None, _)) => {
+                warnings.push(format!(
+                    "link {:?} does not move with the chain (it is fixed to the base link \
+                     {base:?}): its {} collision shape(s) are not part of the robot's collision \
+                     model; put what the robot stands on in the scene instead",
+                    link.name,
+                    link.collision.len()
+                ));
+                continue;
+            }
+            _ => {
+                warnings.push(format!(
+                    "link {:?} is not below the base link {base:?} (or hangs below a joint \
+                     clamp cannot hold): its {} collision shape(s) are left out",
+                    link.name,
+                    link.collision.len()
+                ));
+                continue;
+            }
         };
         for (c, collision) in link.collision.iter().enumerate() {
             let pose = to_frame * pose_xyz_rpy(collision.origin.xyz.0, collision.origin.rpy.0);
@@ -317,6 +444,8 @@ pub fn urdf_from_str(
     let end_effector = EndEffector {
         link: ee_link,
         point: ee_frame.translation.vector,
+        orientation: ee_frame.rotation,
+        frame: Some(tip.to_string()),
     };
     let limits = JointLimits {
         lower,
@@ -333,7 +462,76 @@ pub fn urdf_from_str(
         3,
     )
     .and_then(|model| model.with_collision_shapes(shapes))
+    .map(|model| model.with_held_joints(held).with_warnings(warnings))
     .map_err(|e| err(source, e.to_string()))
+}
+
+/// The value a joint off the chain is held at: the user's (`hold`), else its mimicked joint's
+/// (multiplier · value + offset) once that one is held (`None` until then), else zero clamped
+/// into its limits. Values outside the joint's limits are refused.
+fn held_value(
+    j: &urdf_rs::Joint,
+    options: &UrdfChainOptions,
+    held: &[HeldJoint],
+    planned: &BTreeSet<&str>,
+    source: &str,
+) -> Result<Option<f64>, RobotError> {
+    let continuous = matches!(j.joint_type, urdf_rs::JointType::Continuous);
+    let limited = !continuous && j.limit.lower < j.limit.upper;
+    let value = if let Some(v) = options.hold.get(&j.name) {
+        *v
+    } else if let Some(m) = &j.mimic {
+        if planned.contains(m.joint.as_str()) {
+            return Err(err(
+                source,
+                format!(
+                    "joint {:?} mimics the planned joint {:?}: its links would move with the \
+                     plan, which a serial chain cannot express; hold it with --hold {}=VALUE",
+                    j.name, m.joint, j.name
+                ),
+            ));
+        }
+        match held.iter().find(|h| h.name == m.joint) {
+            Some(h) => m.multiplier.unwrap_or(1.0) * h.value + m.offset.unwrap_or(0.0),
+            None => return Ok(None),
+        }
+    } else if limited {
+        0.0_f64.clamp(j.limit.lower, j.limit.upper)
+    } else {
+        0.0
+    };
+    if !value.is_finite() {
+        return Err(err(
+            source,
+            format!("joint {:?}: held value {value} is not finite", j.name),
+        ));
+    }
+    if limited && !(j.limit.lower..=j.limit.upper).contains(&value) {
+        return Err(err(
+            source,
+            format!(
+                "joint {:?}: held value {value} is outside its limits [{}, {}]",
+                j.name, j.limit.lower, j.limit.upper
+            ),
+        ));
+    }
+    Ok(Some(value))
+}
+
+/// The motion of a movable joint at `value`: a rotation about (revolute, continuous) or a
+/// translation along (prismatic) its axis; `None` for a zero axis.
+fn joint_motion(j: &urdf_rs::Joint, value: f64) -> Option<Isometry3<f64>> {
+    let axis = Vector3::from(j.axis.xyz.0);
+    let unit = nalgebra::Unit::try_new(axis, 1e-12)?;
+    Some(match j.joint_type {
+        urdf_rs::JointType::Prismatic => {
+            Isometry3::translation(unit.x * value, unit.y * value, unit.z * value)
+        }
+        _ => Isometry3::from_parts(
+            nalgebra::Translation3::identity(),
+            nalgebra::UnitQuaternion::from_axis_angle(&unit, value),
+        ),
+    })
 }
 
 fn join(links: &BTreeSet<&str>) -> String {

@@ -1,11 +1,18 @@
-//! Triangle-mesh obstacles: STL (binary or ASCII) and Wavefront OBJ files, placed by xyz, rpy and
-//! a per-axis scale, with signed distances from parry3d-f64.
+//! Triangle meshes: STL (binary or ASCII), Wavefront OBJ and COLLADA (.dae) files, read through
+//! the `mesh-loader` crate, for scene obstacles (placed by xyz, rpy and a per-axis scale, with
+//! signed distances from parry3d-f64) and URDF collision geometry.
 //!
 //! The sign comes from parry's angle-weighted pseudo-normals (`TriMeshFlags::ORIENTED`), which
 //! need a closed, consistently oriented surface; duplicate vertices (every STL repeats them) are
 //! merged first, and a mesh whose triangles face inwards (negative enclosed volume) is flipped.
 //! An open or non-manifold mesh still gets exact unsigned distances, but its sign is only as
 //! good as its orientation.
+//!
+//! COLLADA: `mesh-loader` applies the document's `<unit meter="...">` (vertices come out in
+//! metres) and each node's transform in the visual scene; it does not apply `<up_axis>`, and
+//! neither does clamp: ROS tools (RViz, MoveIt's geometric_shapes, Gazebo) ignore `<up_axis>` for
+//! robot meshes, so descriptions are authored for that, and honouring it would rotate a Z_UP
+//! mesh away from where every ROS tool shows it.
 
 use super::SceneError;
 use nalgebra::Vector3;
@@ -39,24 +46,64 @@ impl std::fmt::Debug for MeshObstacle {
     }
 }
 
-/// Reads an STL (binary or ASCII, by content) or OBJ (by the `.obj` extension) file.
+/// The mesh file formats clamp reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshFormat {
+    /// `.stl`: binary or ASCII, told apart by content.
+    Stl,
+    /// `.obj`: Wavefront OBJ (geometry only; `mtllib` material files are not read).
+    Obj,
+    /// `.dae`: COLLADA.
+    Collada,
+}
+
+/// What [`mesh_format`] says of a file name that names no format clamp reads.
+pub const SUPPORTED_MESH_FORMATS: &str = "STL (.stl), Wavefront OBJ (.obj) and COLLADA (.dae)";
+
+/// The format of a mesh file by its extension (any case): `Ok(None)` when the name has no
+/// extension (its content then decides: COLLADA if it says `<COLLADA`, else STL), `Err` with a
+/// one-line reason for any other extension.
+pub fn mesh_format(path: &Path) -> Result<Option<MeshFormat>, String> {
+    let Some(ext) = path.extension() else {
+        return Ok(None);
+    };
+    let ext = ext.to_string_lossy();
+    match ext.to_ascii_lowercase().as_str() {
+        "stl" => Ok(Some(MeshFormat::Stl)),
+        "obj" => Ok(Some(MeshFormat::Obj)),
+        "dae" => Ok(Some(MeshFormat::Collada)),
+        _ => Err(format!(
+            "mesh format \".{ext}\" is not supported; clamp reads {SUPPORTED_MESH_FORMATS}"
+        )),
+    }
+}
+
+/// Reads a mesh file: STL, OBJ or COLLADA by its extension (see [`mesh_format`]). A file of an
+/// unsupported format is refused before it is read.
 pub fn load_mesh_file(path: &Path) -> Result<TriangleSoup, SceneError> {
+    mesh_format(path).map_err(|m| SceneError::file(path, m))?;
     let bytes = crate::input_file::read(path).map_err(|e| SceneError::io(path, e))?;
     mesh_from_bytes(&bytes, path)
 }
 
-/// [`load_mesh_file`] on bytes held in memory: OBJ when `path` ends in `.obj`, else STL; the
-/// soup must have a triangle and finite vertices. `path` is only used in messages.
+/// [`load_mesh_file`] on bytes held in memory, the format from `path`'s extension; the soup must
+/// have a triangle and finite vertices. `path` is only used for the format and in messages.
 pub fn mesh_from_bytes(bytes: &[u8], path: &Path) -> Result<TriangleSoup, SceneError> {
-    let is_obj = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
-    let soup = if is_obj {
-        parse_obj(bytes).map_err(|m| SceneError::file(path, m))?
-    } else {
-        parse_stl(bytes).map_err(|m| SceneError::file(path, m))?
-    };
+    let format = mesh_format(path).map_err(|m| SceneError::file(path, m))?;
+    let format = format.unwrap_or_else(|| {
+        let head = &bytes[..bytes.len().min(1024)];
+        if head.windows(8).any(|w| w == b"<COLLADA") {
+            MeshFormat::Collada
+        } else {
+            MeshFormat::Stl
+        }
+    });
+    let soup = match format {
+        MeshFormat::Stl => parse_stl(bytes),
+        MeshFormat::Obj => parse_obj(bytes),
+        MeshFormat::Collada => parse_collada(bytes),
+    }
+    .map_err(|m| SceneError::file(path, m))?;
     if soup.triangles.is_empty() {
         return Err(SceneError::file(path, "the mesh has no triangles"));
     }
@@ -73,123 +120,59 @@ pub fn mesh_from_bytes(bytes: &[u8], path: &Path) -> Result<TriangleSoup, SceneE
     Ok(soup)
 }
 
-/// Binary STL when the size matches 84 + 50·n bytes for the declared n triangles, else ASCII.
-pub fn parse_stl(bytes: &[u8]) -> Result<TriangleSoup, String> {
-    if bytes.len() >= 84 {
-        let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
-        if n.checked_mul(50).and_then(|b| b.checked_add(84)) == Some(bytes.len()) {
-            let mut soup = TriangleSoup::default();
-            for t in 0..n {
-                let rec = &bytes[84 + 50 * t..84 + 50 * (t + 1)];
-                let f = |o: usize| {
-                    f32::from_le_bytes([rec[o], rec[o + 1], rec[o + 2], rec[o + 3]]) as f64
-                };
-                let base = soup.vertices.len() as u32;
-                for v in 0..3 {
-                    let o = 12 + 12 * v;
-                    soup.vertices.push(Vector3::new(f(o), f(o + 4), f(o + 8)));
-                }
-                soup.triangles.push([base, base + 1, base + 2]);
-            }
-            return Ok(soup);
-        }
-    }
-    let text = std::str::from_utf8(bytes).map_err(|_| {
-        "neither a binary STL (size does not match its triangle count) nor ASCII text".to_string()
-    })?;
-    if !text.trim_start().starts_with("solid") {
-        return Err("neither a binary STL (size does not match its triangle count) nor an ASCII STL (no `solid`)".into());
-    }
+/// The triangles of every mesh of a `mesh-loader` scene, in one soup. Parsing runs under
+/// `catch_unwind`: the crate's COLLADA reader panics on some inconsistent index streams instead of
+/// failing, and a malformed file must be an error, not a crash. Its messages name no path
+/// (none is passed in), so callers add the path once.
+fn soup_from_scene(
+    format: &str,
+    parse: impl FnOnce() -> std::io::Result<mesh_loader::Scene> + std::panic::UnwindSafe,
+) -> Result<TriangleSoup, String> {
+    let scene = std::panic::catch_unwind(parse)
+        .map_err(|_| format!("not a readable {format} file (the reader gave up on it)"))?
+        .map_err(|e| format!("not a valid {format} file: {e}"))?;
     let mut soup = TriangleSoup::default();
-    let mut facet: Vec<Vector3<f64>> = Vec::new();
-    for (line_no, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("vertex") => {
-                let c: Vec<f64> = words
-                    .map(|w| w.parse::<f64>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| format!("line {}: malformed vertex {line:?}", line_no + 1))?;
-                if c.len() != 3 {
-                    return Err(format!(
-                        "line {}: a vertex needs 3 coordinates",
-                        line_no + 1
-                    ));
-                }
-                facet.push(Vector3::new(c[0], c[1], c[2]));
+    for mesh in &scene.meshes {
+        let base = soup.vertices.len();
+        let n = mesh.vertices.len();
+        soup.vertices.extend(
+            mesh.vertices
+                .iter()
+                .map(|v| Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64)),
+        );
+        for face in &mesh.faces {
+            if let Some(i) = face.iter().find(|&&i| i as usize >= n) {
+                return Err(format!(
+                    "mesh {:?}: a face refers to vertex {i}, beyond its {n} vertices",
+                    mesh.name
+                ));
             }
-            Some("endfacet") => {
-                if facet.len() != 3 {
-                    return Err(format!(
-                        "line {}: a facet has {} vertices, expected 3",
-                        line_no + 1,
-                        facet.len()
-                    ));
-                }
-                let base = soup.vertices.len() as u32;
-                soup.vertices.append(&mut facet);
-                soup.triangles.push([base, base + 1, base + 2]);
-            }
-            _ => {}
+            let at = |k: usize| (base + face[k] as usize) as u32;
+            soup.triangles.push([at(0), at(1), at(2)]);
         }
     }
     Ok(soup)
 }
 
-/// `v x y z` and `f a b c ...` lines (1-based or negative indices, `a/t/n` forms; polygons are
-/// fanned into triangles); everything else is ignored.
+/// Binary or ASCII STL (by content), through `mesh-loader`.
+pub fn parse_stl(bytes: &[u8]) -> Result<TriangleSoup, String> {
+    soup_from_scene("STL", || mesh_loader::stl::from_slice(bytes))
+}
+
+/// Wavefront OBJ through `mesh-loader`: `v` and `f` lines (1-based or negative indices, `a/t/n`
+/// forms, polygons triangulated); material libraries are not read.
 pub fn parse_obj(bytes: &[u8]) -> Result<TriangleSoup, String> {
-    let text = std::str::from_utf8(bytes).map_err(|_| "not a text OBJ file".to_string())?;
-    let mut soup = TriangleSoup::default();
-    for (line_no, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("v") => {
-                let c: Vec<f64> = words
-                    .take(3)
-                    .map(|w| w.parse::<f64>())
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| format!("line {}: malformed vertex {line:?}", line_no + 1))?;
-                if c.len() != 3 {
-                    return Err(format!(
-                        "line {}: a vertex needs 3 coordinates",
-                        line_no + 1
-                    ));
-                }
-                soup.vertices.push(Vector3::new(c[0], c[1], c[2]));
-            }
-            Some("f") => {
-                let n = soup.vertices.len() as i64;
-                let idx: Vec<u32> = words
-                    .map(|w| {
-                        let first = w.split('/').next().unwrap_or("");
-                        let i: i64 = first.parse().map_err(|_| {
-                            format!("line {}: malformed face index {w:?}", line_no + 1)
-                        })?;
-                        let zero_based = if i > 0 { i - 1 } else { n + i };
-                        if i == 0 || zero_based < 0 || zero_based >= n {
-                            return Err(format!(
-                                "line {}: face index {i} refers to no vertex ({n} so far)",
-                                line_no + 1
-                            ));
-                        }
-                        Ok(zero_based as u32)
-                    })
-                    .collect::<Result<_, _>>()?;
-                if idx.len() < 3 {
-                    return Err(format!(
-                        "line {}: a face needs at least 3 vertices",
-                        line_no + 1
-                    ));
-                }
-                for k in 1..idx.len() - 1 {
-                    soup.triangles.push([idx[0], idx[k], idx[k + 1]]);
-                }
-            }
-            _ => {}
-        }
-    }
-    Ok(soup)
+    soup_from_scene("OBJ", || {
+        mesh_loader::obj::from_slice(bytes, None, |_: &Path| -> std::io::Result<Vec<u8>> {
+            Err(std::io::ErrorKind::Unsupported.into())
+        })
+    })
+}
+
+/// COLLADA through `mesh-loader`, in metres (`<unit>` applied), node transforms applied and
+/// `<up_axis>` ignored (see the module notes).
+pub fn parse_collada(bytes: &[u8]) -> Result<TriangleSoup, String> {
+    soup_from_scene("COLLADA", || mesh_loader::collada::from_slice(bytes))
 }
 
 impl MeshObstacle {
@@ -409,10 +392,79 @@ mod tests {
         let a = parse_stl(ascii.as_bytes()).unwrap();
         let o = parse_obj(obj.as_bytes()).unwrap();
         assert_eq!(a, bin);
-        assert_eq!(o.triangles, soup.triangles);
+        // The reader gives every face corner a vertex of its own: compare the corners.
+        let corners = |s: &TriangleSoup| -> Vec<[Vector3<f64>; 3]> {
+            s.triangles
+                .iter()
+                .map(|t| t.map(|i| s.vertices[i as usize]))
+                .collect()
+        };
+        assert_eq!(corners(&o), corners(&soup));
+        assert_eq!(corners(&bin), corners(&soup));
         assert!(parse_stl(b"garbage that is not an stl").is_err());
-        assert!(parse_obj(b"v 0 0 0\nf 1 2 3\n")
+        let bad = parse_obj(b"v 0 0 0\nf 1 2 3\n").unwrap_err();
+        assert!(bad.contains("not a valid OBJ"), "{bad}");
+    }
+
+    /// One triangle in millimetres, under a node translated by 100 mm, in a Y_UP document.
+    pub(crate) const COLLADA_MM: &str = r##"<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="millimeter" meter="0.001"/><up_axis>Y_UP</up_axis></asset>
+  <library_geometries>
+    <geometry id="tri" name="tri"><mesh>
+      <source id="tri-positions">
+        <float_array id="tri-positions-array" count="9">0 0 0 1000 0 0 0 2000 500</float_array>
+        <technique_common><accessor source="#tri-positions-array" count="3" stride="3">
+          <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+        </accessor></technique_common>
+      </source>
+      <vertices id="tri-vertices"><input semantic="POSITION" source="#tri-positions"/></vertices>
+      <triangles count="1"><input semantic="VERTEX" source="#tri-vertices" offset="0"/><p>0 1 2</p></triangles>
+    </mesh></geometry>
+  </library_geometries>
+  <library_visual_scenes>
+    <visual_scene id="Scene" name="Scene">
+      <node id="part" name="part"><translate>100 0 0</translate><instance_geometry url="#tri"/></node>
+    </visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#Scene"/></scene>
+</COLLADA>
+"##;
+
+    #[test]
+    fn collada_comes_in_metres_with_node_transforms_and_its_up_axis_ignored() {
+        let soup = mesh_from_bytes(COLLADA_MM.as_bytes(), Path::new("part.DAE")).unwrap();
+        assert_eq!(soup.triangles.len(), 1);
+        let want = [
+            Vector3::new(0.1, 0.0, 0.0),
+            Vector3::new(1.1, 0.0, 0.0),
+            Vector3::new(0.1, 2.0, 0.5),
+        ];
+        for (v, w) in soup.vertices.iter().zip(want) {
+            assert!((v - w).norm() < 1e-6, "{v:?} != {w:?}");
+        }
+        // No extension: the content says COLLADA.
+        let same = mesh_from_bytes(COLLADA_MM.as_bytes(), Path::new("part")).unwrap();
+        assert_eq!(same, soup);
+        let broken = COLLADA_MM.replace("</COLLADA>", "");
+        let err = mesh_from_bytes(broken.as_bytes(), Path::new("p.dae"))
             .unwrap_err()
-            .contains("refers to no vertex"));
+            .to_string();
+        assert!(err.starts_with("p.dae: not a valid COLLADA file"), "{err}");
+        assert_eq!(err.matches("p.dae").count(), 1, "{err}");
+    }
+
+    #[test]
+    fn other_formats_are_one_line_naming_the_format_and_the_path_once() {
+        let path = Path::new("/no/such/dir/part.ply");
+        let err = load_mesh_file(path).unwrap_err().to_string();
+        assert_eq!(
+            err,
+            "/no/such/dir/part.ply: mesh format \".ply\" is not supported; clamp reads STL \
+             (.stl), Wavefront OBJ (.obj) and COLLADA (.dae)"
+        );
+        assert_eq!(mesh_format(Path::new("a.Stl")), Ok(Some(MeshFormat::Stl)));
+        assert_eq!(mesh_format(Path::new("a.OBJ")), Ok(Some(MeshFormat::Obj)));
+        assert_eq!(mesh_format(Path::new("a")), Ok(None));
     }
 }

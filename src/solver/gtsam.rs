@@ -135,6 +135,14 @@ mod ffi {
             epsilon: f64,
             cost_sigma: f64,
         ) -> Result<()>;
+        fn add_self_collision(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            sphere_a: &[usize],
+            sphere_b: &[usize],
+            epsilon: f64,
+            cost_sigma: f64,
+        ) -> Result<()>;
         fn add_obstacle_gp(
             self: Pin<&mut GraphBuilder>,
             from_state: usize,
@@ -372,6 +380,12 @@ fn build_graph(
                 f.threshold.as_slice(),
                 f.sigma,
             ),
+            Factor::SelfCollision(f) => {
+                let (a, b): (Vec<usize>, Vec<usize>) = f.pairs.iter().copied().unzip();
+                graph
+                    .pin_mut()
+                    .add_self_collision(f.state, &a, &b, f.epsilon, f.cost_sigma)
+            }
         }
         .map_err(gtsam_err)?;
     }

@@ -62,6 +62,11 @@ class FclWorld {
   /// std::out_of_range for a bad index.
   double distance(size_t shape, const Eigen::Isometry3d& pose, size_t obstacle) const;
 
+  /// Robot shape `a` at `pose_a` against robot shape `b` at `pose_b`, for self-collision, with
+  /// the sign of distance(): minus the exact depth when both are spheres, 0 for other overlaps.
+  double robotDistance(size_t a, const Eigen::Isometry3d& pose_a, size_t b,
+                       const Eigen::Isometry3d& pose_b) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

@@ -1,0 +1,231 @@
+//! The robot's joint and velocity limits in a problem: GPMP2's `JointLimitFactorVector` and
+//! `VelocityLimitFactorVector` on every support state, the refusal of a start or goal outside
+//! the limits, and what a solved trajectory does with them (its worst excess, and the shortest
+//! duration that keeps its velocities within the limits).
+//!
+//! The limit factors are hinges: zero while a joint stays `margin` inside its range, growing
+//! linearly past that, weighed by 1/σ². They are soft, like every factor, so a solution can still
+//! leave a limit where other factors pull harder; [`violations`] finds that, and `plan` and
+//! `reproduce` then exit with status 3, as `clamp check` does, instead of reporting success.
+
+use super::{Factor, JointLimit, Problem, ProblemError, VelocityLimit};
+use crate::gp::DenseState;
+use crate::robot::RobotModel;
+use nalgebra::DVector;
+
+/// Which limits enter a problem, and how hard they push.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitSettings {
+    /// Add a JointLimitFactorVector on every support state (when the robot has finite position
+    /// limits).
+    pub position: bool,
+    /// Add a VelocityLimitFactorVector on every support state (when the robot has finite
+    /// velocity limits).
+    pub velocity: bool,
+    /// The hinge starts this far inside each position limit (rad, or m for prismatic joints).
+    pub position_margin: f64,
+    /// The hinge starts this far inside each velocity limit (rad/s or m/s).
+    pub velocity_margin: f64,
+    /// σ of both factors (GPMP2's default `pos_limit_model` and `vel_limit_model`: 1e-3).
+    pub sigma: f64,
+}
+
+impl Default for LimitSettings {
+    fn default() -> Self {
+        Self {
+            position: true,
+            velocity: true,
+            position_margin: 0.01,
+            velocity_margin: 0.01,
+            sigma: 1e-3,
+        }
+    }
+}
+
+impl LimitSettings {
+    /// No limit factors at all (the robot's limits are still checked afterwards).
+    pub fn off() -> Self {
+        Self {
+            position: false,
+            velocity: false,
+            ..Self::default()
+        }
+    }
+
+    fn validate(&self) -> Result<(), ProblemError> {
+        for (field, v) in [
+            ("limits.position_margin", self.position_margin),
+            ("limits.velocity_margin", self.velocity_margin),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(ProblemError::InvalidSetting {
+                    field,
+                    value: v.to_string(),
+                    reason: "must be finite and >= 0".into(),
+                });
+            }
+        }
+        if !(self.sigma > 0.0 && self.sigma.is_finite()) {
+            return Err(ProblemError::InvalidSetting {
+                field: "limits.sigma",
+                value: self.sigma.to_string(),
+                reason: "must be finite and > 0".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Adds the limit factors `settings` asks for on support states `0..=last`. A robot without
+/// finite limits (every built-in robot) gets none, so its problems are unchanged.
+pub fn add_limit_factors(
+    problem: &mut Problem,
+    robot: &RobotModel,
+    last: usize,
+    settings: &LimitSettings,
+) -> Result<(), ProblemError> {
+    settings.validate()?;
+    let l = robot.limits();
+    let n = robot.dof();
+    let position = settings.position
+        && l.lower
+            .iter()
+            .chain(&l.upper)
+            .any(|v| v.is_finite());
+    let velocity = settings.velocity && l.velocity.iter().any(|v| v.is_finite());
+    // A joint whose range is narrower than twice the margin would always be inside a hinge;
+    // its margin shrinks to a quarter of its range.
+    let thresholds = DVector::from_iterator(
+        n,
+        (0..n).map(|j| {
+            settings
+                .position_margin
+                .min(0.25 * (l.upper[j] - l.lower[j]))
+        }),
+    );
+    for state in 0..=last {
+        if position {
+            problem.add(Factor::JointLimit(JointLimit {
+                state,
+                lower: DVector::from_column_slice(&l.lower),
+                upper: DVector::from_column_slice(&l.upper),
+                threshold: thresholds.clone(),
+                sigma: settings.sigma,
+            }))?;
+        }
+        if velocity {
+            problem.add(Factor::VelocityLimit(VelocityLimit {
+                state,
+                limit: DVector::from_column_slice(&l.velocity),
+                threshold: DVector::from_iterator(
+                    n,
+                    l.velocity
+                        .iter()
+                        .map(|v| settings.velocity_margin.min(0.25 * v)),
+                ),
+                sigma: settings.sigma,
+            }))?;
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a configuration the trajectory is pinned to (a start or a goal) outside the robot's
+/// position limits, naming the joint, its value and the limit.
+pub fn refuse_configuration_outside_limits(
+    what: &'static str,
+    robot: &RobotModel,
+    q: &DVector<f64>,
+) -> Result<(), ProblemError> {
+    let l = robot.limits();
+    for (j, joint) in robot.joints().iter().enumerate() {
+        let Some(&v) = q.get(j) else { break };
+        if v < l.lower[j] || v > l.upper[j] {
+            return Err(ProblemError::InvalidSetting {
+                field: what,
+                value: format!("{:?}", q.as_slice()),
+                reason: format!(
+                    "joint {j} ({}) is {v} there, outside its limits [{}, {}]",
+                    joint.name, l.lower[j], l.upper[j]
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// A joint that leaves its position or velocity range; the worst excess along the trajectory.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LimitViolation {
+    pub joint: usize,
+    pub name: String,
+    /// "position" or "velocity".
+    pub kind: &'static str,
+    pub value: f64,
+    /// The bound it crosses (for velocity, the limit on |q̇|).
+    pub limit: f64,
+    pub time: f64,
+}
+
+impl std::fmt::Display for LimitViolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} limit: joint {} ({}) reaches {:.4} at t = {:.3} s, beyond {:.4}",
+            self.kind, self.joint, self.name, self.value, self.time, self.limit
+        )
+    }
+}
+
+/// Every joint's worst excess over its position and velocity limits among `states`, where it
+/// exceeds `tolerance` (in the joint's units).
+pub fn violations(robot: &RobotModel, states: &[DenseState], tolerance: f64) -> Vec<LimitViolation> {
+    let l = robot.limits();
+    let joints = robot.joints();
+    let mut out: Vec<LimitViolation> = Vec::new();
+    for j in 0..robot.dof() {
+        // The worst position and the worst velocity excess, each with where it happens.
+        let mut worst: [Option<(f64, LimitViolation)>; 2] = [None, None];
+        for s in states {
+            let (q, qd) = (s.position[j], s.velocity[j]);
+            let candidates = [
+                (0, l.lower[j] - q, "position", q, l.lower[j]),
+                (0, q - l.upper[j], "position", q, l.upper[j]),
+                (1, qd.abs() - l.velocity[j], "velocity", qd, l.velocity[j]),
+            ];
+            for (slot, excess, kind, value, limit) in candidates {
+                if excess > tolerance && worst[slot].as_ref().is_none_or(|(e, _)| excess > *e) {
+                    let v = LimitViolation {
+                        joint: j,
+                        name: joints[j].name.clone(),
+                        kind,
+                        value,
+                        limit,
+                        time: s.time,
+                    };
+                    worst[slot] = Some((excess, v));
+                }
+            }
+        }
+        out.extend(worst.into_iter().flatten().map(|(_, v)| v));
+    }
+    out
+}
+
+/// The shortest duration within which the same path, traversed at a uniformly scaled speed,
+/// keeps every joint's velocity within its limit: the duration times the largest |q̇| / limit
+/// among `states` (velocities scale as 1/duration). `None` when no joint has a finite limit.
+pub fn shortest_duration(robot: &RobotModel, states: &[DenseState], duration: f64) -> Option<f64> {
+    let l = robot.limits();
+    let ratio = states
+        .iter()
+        .flat_map(|s| {
+            s.velocity
+                .iter()
+                .zip(&l.velocity)
+                .filter(|(_, limit)| limit.is_finite())
+                .map(|(v, limit)| v.abs() / limit)
+        })
+        .fold(None, |m: Option<f64>, r| Some(m.map_or(r, |m| m.max(r))))?;
+    Some(duration * ratio)
+}

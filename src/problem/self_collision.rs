@@ -1,0 +1,128 @@
+//! Self-collision in the problems: GPMP2's SelfCollisionArm on support states, over the body-sphere
+//! pairs the robot derives ([`crate::robot::RobotModel::self_collision_pairs`]), with a safety
+//! distance ε and a σ of its own.
+
+use super::{Factor, Problem, ProblemError};
+use crate::robot::self_collision::SelfCollisionMode;
+use std::sync::Arc;
+
+/// GPMP2's SelfCollisionArm on q_state: per pair (a, b) of body spheres,
+/// max(0, ε + r_a + r_b − ‖c_a(q) − c_b(q)‖), isotropic σ (`cost_sigma`). GPMP2 gives each pair
+/// its own ε and σ (rows of its data matrix); the problems use one of each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SelfCollision {
+    pub state: usize,
+    /// Body-sphere indices; shared by the factors of one problem.
+    pub pairs: Arc<[(usize, usize)]>,
+    pub epsilon: f64,
+    pub cost_sigma: f64,
+}
+
+/// Whether and how `plan` and `reproduce` add self-collision factors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SelfCollisionSettings {
+    /// [`SelfCollisionMode::Auto`]: on for robots that declare a collision model of their own
+    /// (URDF collision shapes, a robot file's allowed list or SRDF), off for the built-in
+    /// GPMP2/CLAMP arms, whose problems stay exactly GPMP2's and CLAMP's.
+    pub mode: SelfCollisionMode,
+    /// Safety distance ε_self between two spheres' surfaces, metres.
+    pub epsilon: f64,
+    /// σ of the self-collision errors.
+    pub cost_sigma: f64,
+}
+
+impl Default for SelfCollisionSettings {
+    fn default() -> Self {
+        Self {
+            mode: SelfCollisionMode::Auto,
+            epsilon: 0.02,
+            cost_sigma: 0.05,
+        }
+    }
+}
+
+impl Problem {
+    /// A SelfCollisionArm on every state in `states` over the robot's derived pairs, if
+    /// `settings` turn self-collision on for the robot and it has pairs; returns the number of
+    /// pairs each factor holds (0 when none was added).
+    pub fn add_self_collision_factors(
+        &mut self,
+        states: std::ops::RangeInclusive<usize>,
+        settings: &SelfCollisionSettings,
+    ) -> Result<usize, ProblemError> {
+        let Some(robot) = self.robot() else {
+            return Ok(0);
+        };
+        if !settings.mode.enabled_for(robot) {
+            return Ok(0);
+        }
+        if !settings.epsilon.is_finite() {
+            return Err(ProblemError::InvalidSetting {
+                field: "self_collision.epsilon",
+                value: settings.epsilon.to_string(),
+                reason: "the self-collision safety distance must be finite (metres)".into(),
+            });
+        }
+        if !(settings.cost_sigma.is_finite() && settings.cost_sigma > 0.0) {
+            return Err(ProblemError::InvalidSetting {
+                field: "self_collision.cost_sigma",
+                value: settings.cost_sigma.to_string(),
+                reason: "σ of the self-collision factors must be finite and > 0".into(),
+            });
+        }
+        let pairs: Arc<[(usize, usize)]> = robot.self_collision_pairs().into();
+        if pairs.is_empty() {
+            return Ok(0);
+        }
+        for state in states {
+            self.add(Factor::SelfCollision(SelfCollision {
+                state,
+                pairs: pairs.clone(),
+                epsilon: settings.epsilon,
+                cost_sigma: settings.cost_sigma,
+            }))?;
+        }
+        Ok(pairs.len())
+    }
+
+    /// The checks of [`Problem::add`] for a SelfCollisionArm.
+    pub(super) fn check_self_collision(
+        &self,
+        f: &SelfCollision,
+        bad: &dyn Fn(String) -> ProblemError,
+    ) -> Result<(), ProblemError> {
+        let robot = self.robot().ok_or_else(|| {
+            bad("a self-collision factor needs a problem made with Problem::for_robot".into())
+        })?;
+        if f.state >= self.num_states() {
+            return Err(bad(format!(
+                "state {} out of range 0..={}",
+                f.state,
+                self.num_intervals()
+            )));
+        }
+        if f.pairs.is_empty() {
+            return Err(bad("no sphere pairs".into()));
+        }
+        let spheres = robot.spheres().len();
+        if let Some((a, b)) = f
+            .pairs
+            .iter()
+            .find(|(a, b)| a == b || *a >= spheres || *b >= spheres)
+        {
+            return Err(bad(format!(
+                "pair ({a}, {b}): needs two different spheres of the robot's {spheres}"
+            )));
+        }
+        if !f.epsilon.is_finite() {
+            return Err(bad(format!("epsilon must be finite, got {}", f.epsilon)));
+        }
+        if !(f.cost_sigma > 0.0 && f.cost_sigma.is_finite()) {
+            return Err(bad(format!(
+                "sigma must be finite and > 0, got {}",
+                f.cost_sigma
+            )));
+        }
+        Ok(())
+    }
+}
