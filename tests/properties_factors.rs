@@ -14,7 +14,7 @@ mod common;
 use clamp::factors::{evaluate_all, Evaluation, FactorModel};
 use clamp::problem::{
     Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior, ObstacleSdf,
-    ObstacleSdfGp, Problem, StateVariable, VelocityLimit, WorkspacePositionPrior,
+    ObstacleSdfGp, Problem, SelfCollision, StateVariable, VelocityLimit, WorkspacePositionPrior,
     WorkspaceStatePrior,
 };
 use clamp::robot::builtin::{builtin, BUILTIN_ROBOTS};
@@ -213,6 +213,13 @@ fn problem(case: &Case) -> Problem {
     let mut p = Problem::for_robot(robot, intervals, case.delta_t).unwrap();
     p.set_field(Arc::new(field)).unwrap();
     let qc = rng.spd(n);
+    // Self-collision on every pair of spheres two or more links apart (none on the point robots
+    // and the 2-link arm).
+    let spheres = p.robot().unwrap().spheres().to_vec();
+    let pairs: Arc<[(usize, usize)]> = (0..spheres.len())
+        .flat_map(|a| (a + 1..spheres.len()).map(move |b| (a, b)))
+        .filter(|&(a, b)| spheres[a].link.abs_diff(spheres[b].link) >= 2)
+        .collect();
     let mut add = |f: Factor| p.add(f).unwrap();
     for state in 0..=intervals {
         for variable in [StateVariable::Position, StateVariable::Velocity] {
@@ -252,6 +259,14 @@ fn problem(case: &Case) -> Problem {
             epsilon: case.epsilon,
             cost_sigma: 0.05,
         }));
+        if !pairs.is_empty() {
+            add(Factor::SelfCollision(SelfCollision {
+                state,
+                pairs: pairs.clone(),
+                epsilon: 0.3,
+                cost_sigma: 0.05,
+            }));
+        }
     }
     for (from_state, fraction) in case.tau_fractions.iter().enumerate() {
         add(Factor::GaussianProcessPriorLinear(
@@ -357,6 +372,8 @@ struct Coverage {
     obstacle_contacts: Cell<usize>,
     /// Entries compared in rows of a limit hinge in its active branch.
     limit_contacts: Cell<usize>,
+    /// Entries compared in rows of a self-collision pair in contact.
+    self_contacts: Cell<usize>,
     /// Entries skipped because their stencil straddles a non-differentiable point.
     straddling: Cell<usize>,
 }
@@ -370,9 +387,11 @@ impl Coverage {
         let (compared, straddling) = (self.compared.get(), self.straddling.get());
         eprintln!(
             "{what}: {compared} Jacobian entries compared ({} in obstacle contact, {} on active \
-             limit hinges), {straddling} straddling a non-differentiable point",
+             limit hinges, {} in self-collision), {straddling} straddling a non-differentiable \
+             point",
             self.obstacle_contacts.get(),
-            self.limit_contacts.get()
+            self.limit_contacts.get(),
+            self.self_contacts.get()
         );
         // The steering must not hollow the property out.
         assert!(
@@ -386,6 +405,10 @@ impl Coverage {
         assert!(
             self.limit_contacts.get() > 0,
             "{what}: no active limit hinge"
+        );
+        assert!(
+            self.self_contacts.get() > 0,
+            "{what}: no self-collision pair in contact"
         );
     }
 }
@@ -418,6 +441,7 @@ fn check_jacobians(
                 | Factor::VelocityLimit(_)
                 | Factor::ObstacleSdf(_)
                 | Factor::ObstacleSdfGp(_)
+                | Factor::SelfCollision(_)
         )
     };
     for state in 0..problem.num_states() {
@@ -463,6 +487,9 @@ fn check_jacobians(
                                 match factor {
                                     Factor::ObstacleSdf(_) | Factor::ObstacleSdfGp(_) => {
                                         Coverage::add(&coverage.obstacle_contacts, 1)
+                                    }
+                                    Factor::SelfCollision(_) => {
+                                        Coverage::add(&coverage.self_contacts, 1)
                                     }
                                     _ => Coverage::add(&coverage.limit_contacts, 1),
                                 }

@@ -594,3 +594,91 @@ fn check_fails_a_motion_through_the_robot_itself_and_names_the_pair_and_the_stat
         "{closest:?}"
     );
 }
+
+#[cfg(feature = "gtsam")]
+#[test]
+fn the_fcl_and_rust_engines_agree_on_distances_between_robot_shapes() {
+    use clamp::check::collision::{DistanceEngine, RustEngine};
+    use clamp::check::fcl::FclEngine;
+    use clamp::robot::collision::{CollisionShape, Geometry};
+    use nalgebra::{Translation3, UnitQuaternion};
+    let tetra = clamp::scene::mesh::TriangleSoup {
+        vertices: vec![
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(0.1, 0.0, 0.0),
+            Vector3::new(0.0, 0.12, 0.0),
+            Vector3::new(0.0, 0.0, 0.08),
+        ],
+        triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+    };
+    let shape = |geometry: Geometry, label: &str| CollisionShape {
+        link: 0,
+        pose: nalgebra::Isometry3::identity(),
+        geometry,
+        label: label.into(),
+    };
+    let shapes = vec![
+        shape(Geometry::Sphere { radius: 0.05 }, "sphere a"),
+        shape(Geometry::Sphere { radius: 0.08 }, "sphere b"),
+        shape(
+            Geometry::Box {
+                size: [0.1, 0.05, 0.2],
+            },
+            "box",
+        ),
+        shape(
+            Geometry::Capsule {
+                radius: 0.03,
+                length: 0.15,
+            },
+            "capsule",
+        ),
+        shape(Geometry::Mesh(Arc::new(tetra)), "mesh"),
+    ];
+    let fcl = FclEngine::new(&shapes, &[], false).unwrap();
+    let rust = RustEngine::new(&shapes, &[]).unwrap();
+    let mut rng = common::Lcg::new(17);
+    let mut pose = || {
+        nalgebra::Isometry3::from_parts(
+            Translation3::new(
+                rng.uniform(-0.2, 0.2),
+                rng.uniform(-0.2, 0.2),
+                rng.uniform(-0.2, 0.2),
+            ),
+            UnitQuaternion::from_euler_angles(
+                rng.uniform(-3.0, 3.0),
+                rng.uniform(-1.5, 1.5),
+                rng.uniform(-3.0, 3.0),
+            ),
+        )
+    };
+    let (mut apart, mut overlapping) = (0, 0);
+    for _ in 0..200 {
+        for a in 0..shapes.len() {
+            for b in a + 1..shapes.len() {
+                let (pa, pb) = (pose(), pose());
+                let f = fcl.self_distance(a, &pa, b, &pb).unwrap();
+                let r = rust.self_distance(a, &pa, b, &pb).unwrap();
+                let what = format!("{} vs {}", shapes[a].label, shapes[b].label);
+                if a < 2 && b < 2 {
+                    // Two spheres: exact, overlapping or not.
+                    assert!((f - r).abs() < 1e-9, "{what}: fcl {f}, rust {r}");
+                } else if f > 1e-4 && r > 1e-4 {
+                    // Iterative GJK in both libraries (see tests/check_engines.rs).
+                    assert!((f - r).abs() < 5e-5, "{what}: fcl {f}, rust {r}");
+                } else {
+                    assert!(f <= 1e-4 && r <= 1e-4, "{what}: fcl {f}, rust {r}");
+                }
+                if f > 0.0 {
+                    apart += 1;
+                } else {
+                    overlapping += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        apart > 500 && overlapping > 100,
+        "{apart} apart, {overlapping} overlapping"
+    );
+}
