@@ -28,7 +28,7 @@ pub struct SdfArgs {
     /// A GPMP2 dataset by name
     #[arg(long, value_name = "NAME", conflicts_with_all = ["scene", "field"])]
     dataset: Option<String>,
-    /// A JSON scene file (SPEC §7)
+    /// A JSON scene file (docs/scenes.md)
     #[arg(long, value_name = "FILE", conflicts_with = "field")]
     scene: Option<PathBuf>,
     /// An existing field file to probe or plot (clamp binary, .npy, or .vol)

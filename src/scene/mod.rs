@@ -10,8 +10,8 @@
 //!   ones, times the cell size).
 //! - [`primitives`] and [`mesh`] give exact signed distances to boxes (rotatable), spheres,
 //!   cylinders, 2D boxes and circles, and to triangle meshes (STL, OBJ; signed with parry3d-f64).
-//! - [`scene`] reads the JSON scene file (SPEC §7) and samples it on a grid; [`datasets`] builds
-//!   GPMP2's named environments exactly as GPMP2 does.
+//! - [`scene`] reads the JSON scene file (docs/scenes.md) and samples it on a grid;
+//!   [`datasets`] builds GPMP2's named environments exactly as GPMP2 does.
 //! - [`io`] saves and loads fields (clamp's binary format, NPY) and imports GPMP2's `.vol` files;
 //!   [`plot`] draws a slice.
 //! - `cpp` (feature `gtsam`) is the bridge to the C++ fields, used by the tests that hold both

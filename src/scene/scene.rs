@@ -1,4 +1,4 @@
-//! The JSON scene file (SPEC §7) and its signed distance field.
+//! The JSON scene file (docs/scenes.md) and its signed distance field.
 //!
 //! ```json
 //! {"grid": {"origin": [-1, -1, -1], "cell_size": 0.01, "dims": [200, 200, 200]},
