@@ -207,6 +207,8 @@ pub struct Scratch {
     q_tau: DVector<f64>,
     /// ∂(obstacle error)/∂q at the interpolated configuration, #spheres × n.
     obstacle_jacobian: DMatrix<f64>,
+    /// World centres of the body spheres (a SelfCollisionArm's).
+    sphere_centers: Vec<nalgebra::Vector3<f64>>,
 }
 
 impl Scratch {
@@ -218,6 +220,10 @@ impl Scratch {
             workspace: robot.map(|r| [WorkspaceState::zeros(r), WorkspaceState::zeros(r)]),
             q_tau: DVector::zeros(n),
             obstacle_jacobian: DMatrix::zeros(robot.map_or(0, |r| r.spheres().len()), n),
+            sphere_centers: vec![
+                nalgebra::Vector3::zeros();
+                robot.map_or(0, |r| r.spheres().len())
+            ],
         }
     }
 }

@@ -7,7 +7,7 @@
 //! Two coincident centres (d = 0) have no direction to separate along: GPMP2's distance
 //! Jacobian divides by zero there; here the row is 0 (the error is still ε_ab).
 
-use super::{kinematics_buffer, FactorError, Robot, Scratch};
+use super::{FactorError, Robot, Scratch};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
@@ -44,17 +44,33 @@ impl SelfCollision {
         scratch: &mut Scratch,
     ) -> Result<(), FactorError> {
         let robot = &*self.robot;
-        let frames = kinematics_buffer(scratch)?.frames_at(robot, q)?;
+        let Scratch {
+            kinematics,
+            sphere_centers: centers,
+            ..
+        } = scratch;
+        let frames = kinematics
+            .as_mut()
+            .ok_or_else(|| {
+                FactorError::Values("scratch was made for a problem without a robot".into())
+            })?
+            .frames_at(robot, q)?;
+        let spheres = robot.spheres();
+        if centers.len() != spheres.len() {
+            return Err(FactorError::Values(
+                "scratch was made for a problem with another robot".into(),
+            ));
+        }
+        // Every centre once: a sphere takes part in many pairs.
+        for (s, c) in centers.iter_mut().enumerate() {
+            *c = robot.sphere_center(frames, s);
+        }
         let mut h = jacobians.map(|j| &mut j[0]);
         if let Some(h) = h.as_deref_mut() {
             h.as_mut_slice().fill(0.0);
         }
-        let spheres = robot.spheres();
         for (row, &(a, b)) in self.pairs.iter().enumerate() {
-            let (ca, cb) = (
-                robot.sphere_center(frames, a),
-                robot.sphere_center(frames, b),
-            );
+            let (ca, cb) = (&centers[a], &centers[b]);
             let safety = self.epsilon + spheres[a].radius + spheres[b].radius;
             let diff = ca - cb;
             let d = diff.norm();
@@ -70,10 +86,10 @@ impl SelfCollision {
                 continue;
             }
             let u = diff / d;
-            for (i, column) in robot.point_jacobian_columns(frames, spheres[a].link, &ca) {
+            for (i, column) in robot.point_jacobian_columns(frames, spheres[a].link, ca) {
                 h[(row, i)] -= u.dot(&column);
             }
-            for (i, column) in robot.point_jacobian_columns(frames, spheres[b].link, &cb) {
+            for (i, column) in robot.point_jacobian_columns(frames, spheres[b].link, cb) {
                 h[(row, i)] += u.dot(&column);
             }
         }
