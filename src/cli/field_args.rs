@@ -16,7 +16,8 @@ pub struct FieldArgs {
     /// Obstacles: a GPMP2 dataset by name (e.g. WAMDeskDataset, OneObstacleDataset)
     #[arg(long, value_name = "NAME", conflicts_with_all = ["scene", "sdf"])]
     pub dataset: Option<String>,
-    /// Obstacles: a scene file (JSON; boxes, spheres, cylinders, meshes, clamp_boxes)
+    /// Obstacles: a JSON scene file of boxes, spheres, cylinders, meshes and clamp_boxes
+    /// (docs/scenes.md)
     #[arg(long, value_name = "FILE", conflicts_with = "sdf")]
     pub scene: Option<PathBuf>,
     /// Obstacles: a field saved by `clamp sdf --out` (binary or NPY)
