@@ -186,12 +186,18 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         self_collision: a.self_collision.settings(),
         limits: a.limits.settings(),
     };
-    let field = a.obstacles.field()?;
     if a.robot.is_none() && (a.chain.base_link.is_some() || a.chain.tip_link.is_some()) {
         anyhow::bail!("--base-link and --tip-link choose a URDF robot's chain: give --robot too");
     }
-    let robot = match &a.robot {
-        Some(r) => Some(Arc::new(a.chain.robot(r)?)),
+    let robot = a
+        .robot
+        .as_ref()
+        .map(|r| a.chain.robot(r))
+        .transpose()?
+        .map(Arc::new);
+    let field = a.obstacles.field(robot.as_deref())?;
+    let robot = match robot {
+        Some(r) => Some(r),
         None if field.is_some() => {
             anyhow::bail!("obstacles need --robot: its body spheres are what avoids them")
         }

@@ -241,7 +241,7 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         goal: goal.clone(),
         via,
     };
-    let field = a.obstacles.field()?;
+    let field = a.obstacles.field(Some(&robot))?;
     let problem = reproduction_problem(&skill, robot.clone(), field, &scenario, &settings)?;
     let dt = skill.delta_t();
     let intervals = skill.num_intervals();

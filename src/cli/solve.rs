@@ -374,7 +374,9 @@ impl Report {
                 self.warnings.push(format!(
                     "{} of the {} body-sphere queries of the clearance check fell outside the \
                      field's grid ({lo:?} to {hi:?}): obstacles there are unknown and were \
-                     treated as free space; enlarge the grid if the robot goes there",
+                     treated as free space; enlarge the scene's \"grid\", or let the automatic grid \
+                     cover the robot with --grid-covers-reach or a wider --grid-margin \
+                     (docs/scenes.md)",
                     c.out_of_grid,
                     c.checked_states * robot.spheres().len()
                 ));
@@ -385,7 +387,12 @@ impl Report {
     }
 
     /// The robot's limits along the solution (as `clamp check` tests them, to 1e-9).
-    fn check_limits(&mut self, problem: &Problem, solution: &Solution, qc: &nalgebra::DMatrix<f64>) {
+    fn check_limits(
+        &mut self,
+        problem: &Problem,
+        solution: &Solution,
+        qc: &nalgebra::DMatrix<f64>,
+    ) {
         let Some(robot) = problem.robot() else { return };
         let Some(states) = crate::gp::interpolate_dense(&solution.trajectory, qc, 10) else {
             return;
@@ -395,8 +402,9 @@ impl Report {
         self.shortest_duration =
             crate::problem::limits::shortest_duration(robot, &states, duration);
         for v in &self.limit_violations {
-            self.warnings
-                .push(format!("the trajectory leaves the robot's limits: {v}; do not run it"));
+            self.warnings.push(format!(
+                "the trajectory leaves the robot's limits: {v}; do not run it"
+            ));
         }
         if let Some(t) = self.shortest_duration {
             if t > duration * (1.0 + 1e-9) {

@@ -87,11 +87,7 @@ pub fn add_limit_factors(
     settings.validate()?;
     let l = robot.limits();
     let n = robot.dof();
-    let position = settings.position
-        && l.lower
-            .iter()
-            .chain(&l.upper)
-            .any(|v| v.is_finite());
+    let position = settings.position && l.lower.iter().chain(&l.upper).any(|v| v.is_finite());
     let velocity = settings.velocity && l.velocity.iter().any(|v| v.is_finite());
     // A joint whose range is narrower than twice the margin would always be inside a hinge;
     // its margin shrinks to a quarter of its range.
@@ -179,7 +175,11 @@ impl std::fmt::Display for LimitViolation {
 
 /// Every joint's worst excess over its position and velocity limits among `states`, where it
 /// exceeds `tolerance` (in the joint's units).
-pub fn violations(robot: &RobotModel, states: &[DenseState], tolerance: f64) -> Vec<LimitViolation> {
+pub fn violations(
+    robot: &RobotModel,
+    states: &[DenseState],
+    tolerance: f64,
+) -> Vec<LimitViolation> {
     let l = robot.limits();
     let joints = robot.joints();
     let mut out: Vec<LimitViolation> = Vec::new();
