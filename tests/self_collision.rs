@@ -269,14 +269,22 @@ fn robot_files_name_allowed_pairs_directly_or_through_an_srdf() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A robot of example-robot-data (`robots/<package>/urdf/<urdf>`, chain to `tip`, with
-/// `srdf/<srdf>` if given), from a robot file: in the package's own layout, or, where
-/// `package://` does not resolve there, from a copy of the URDF beside a link to the package
-/// (`<urdf dir>/example-robot-data/...`).
-fn described(package: &str, urdf: &str, tip: &str, srdf: Option<&str>) -> RobotModel {
+/// A robot file for a robot of example-robot-data (`robots/<package>/urdf/<urdf>`, chain to
+/// `tip`, with `srdf/<srdf>` if given), written into `dir`, and the robot it loads: the URDF in
+/// the package's own layout, or, where `package://` does not resolve there, a copy of it beside
+/// a link to the package (`<dir>/example-robot-data/...`).
+fn described_file(
+    dir: &Path,
+    package: &str,
+    urdf: &str,
+    tip: &str,
+    srdf: Option<&str>,
+) -> (std::path::PathBuf, RobotModel) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/robots");
     let description = root.join("example-robot-data/robots").join(package);
-    let file = |urdf: &Path| {
+    std::fs::create_dir_all(dir).unwrap();
+    let file = dir.join(format!("{package}.json"));
+    let write = |urdf: &Path| {
         let srdf = match srdf {
             Some(name) => format!(
                 r#", "srdf": "{}""#,
@@ -284,27 +292,34 @@ fn described(package: &str, urdf: &str, tip: &str, srdf: Option<&str>) -> RobotM
             ),
             None => String::new(),
         };
-        format!(
+        let json = format!(
             r#"{{"urdf": "{}", "tip_link": "{tip}"{srdf}}}"#,
             urdf.display()
-        )
+        );
+        std::fs::write(&file, json).unwrap();
+        clamp::robot::file::load_robot_file(&file)
     };
     let urdf = description.join("urdf").join(urdf);
-    match robot_from_json(&file(&urdf), &root.join("robot.json")) {
+    let robot = match write(&urdf) {
         Ok(robot) => robot,
         Err(e) if e.to_string().contains("not found") => {
-            let dir = std::env::temp_dir().join(format!("clamp-erd-{}", std::process::id()));
-            std::fs::create_dir_all(&dir).unwrap();
             let link = dir.join("example-robot-data");
             if !link.exists() {
                 std::os::unix::fs::symlink(root.join("example-robot-data"), &link).unwrap();
             }
             let copy = dir.join(urdf.file_name().unwrap());
             std::fs::copy(&urdf, &copy).unwrap();
-            robot_from_json(&file(&copy), &dir.join("robot.json")).unwrap()
+            write(&copy).unwrap()
         }
         Err(e) => panic!("{e}"),
-    }
+    };
+    (file, robot)
+}
+
+fn described(package: &str, urdf: &str, tip: &str, srdf: Option<&str>) -> RobotModel {
+    let dir = std::env::temp_dir().join(format!("clamp-erd-{}-{package}", std::process::id()));
+    let name = srdf.unwrap_or("none");
+    described_file(&dir.join(name), package, urdf, tip, srdf).1
 }
 
 fn panda(srdf: bool) -> RobotModel {
@@ -436,6 +451,35 @@ fn plan_and_reproduce_add_self_collision_for_robots_that_declare_it() {
     assert!(
         err.to_string().contains("self_collision.cost_sigma"),
         "{err}"
+    );
+
+    // Reproduction: on every state, the start's too (a start position leaves it free).
+    use clamp::problem::reproduction::{
+        reproduction_problem, ReproductionSettings, Scenario, Start,
+    };
+    let skill = clamp::examples::planar_arm_skill(6).unwrap();
+    let scenario = Scenario {
+        start: Start::Position(skill.initial_mean().rows(0, 2).into_owned()),
+        goal: None,
+        via: Vec::new(),
+    };
+    let reproduce = |robot: RobotModel| {
+        let p = reproduction_problem(
+            &skill,
+            Arc::new(robot),
+            None,
+            &scenario,
+            &ReproductionSettings::default(),
+        )
+        .unwrap();
+        count(&p)
+    };
+    let arm = builtin("planar-3link").unwrap();
+    assert!(!arm.self_collision_pairs().is_empty());
+    assert_eq!(reproduce(arm.clone()), 0);
+    assert_eq!(
+        reproduce(arm.with_allowed_collisions(Vec::new())),
+        skill.num_states()
     );
 }
 
@@ -681,4 +725,70 @@ fn the_fcl_and_rust_engines_agree_on_distances_between_robot_shapes() {
         apart > 500 && overlapping > 100,
         "{apart} apart, {overlapping} overlapping"
     );
+}
+
+#[test]
+fn plan_keeps_the_panda_s_hand_off_its_own_base_and_check_tells_the_two_apart() {
+    // A motion whose straight line drives the hand into link 1 (the sphere covers of the two
+    // overlap by 4 cm halfway); both ends are clear.
+    let dir = std::env::temp_dir().join(format!("clamp-panda-plan-{}", std::process::id()));
+    let (robot_file, _) = described_file(
+        &dir,
+        "panda_description",
+        "panda.urdf",
+        "panda_hand_tcp",
+        Some("panda.srdf"),
+    );
+    let clamp = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_clamp"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let robot = robot_file.to_str().unwrap();
+    let mut verdicts = Vec::new();
+    for mode in ["off", "auto"] {
+        let out = dir.join(format!("fold-{mode}.csv"));
+        let out = out.to_str().unwrap();
+        let plan = clamp(&[
+            "plan",
+            "--robot",
+            robot,
+            "--start-conf=0.97,1.34,-1.02,-2.68,1.68,0.51,0.36",
+            "--goal-conf=-0.50,1.60,1.33,-2.55,-0.98,1.78,1.99",
+            "--total-time",
+            "4",
+            "--self-collision",
+            mode,
+            "--out",
+            out,
+        ]);
+        assert!(
+            plan.status.success(),
+            "{}",
+            String::from_utf8_lossy(&plan.stderr)
+        );
+        for engine in ["fcl", "rust"] {
+            if engine == "fcl" && !cfg!(feature = "gtsam") {
+                continue;
+            }
+            let check = clamp(&["check", "--robot", robot, "--engine", engine, out]);
+            let stdout = String::from_utf8_lossy(&check.stdout).to_string();
+            verdicts.push((mode, engine, check.status.code(), stdout));
+        }
+    }
+    for (mode, engine, code, stdout) in &verdicts {
+        if *mode == "off" {
+            assert_eq!(*code, Some(3), "{engine}: {stdout}");
+            assert!(
+                stdout.contains("- self-collision: link panda_link1, collision 0")
+                    && stdout.contains("link panda_hand"),
+                "{engine}: {stdout}"
+            );
+        } else {
+            assert_eq!(*code, Some(0), "{engine}: {stdout}");
+            assert!(stdout.contains("verdict     PASS"), "{engine}: {stdout}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

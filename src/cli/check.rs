@@ -103,7 +103,8 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
     };
     if scene.is_none() && skill.is_none() {
         eprintln!(
-            "clamp check: no --scene, --dataset or --skill: only the joint limits are checked"
+            "clamp check: no --scene, --dataset or --skill: neither obstacles nor the success \
+             score are checked"
         );
     }
     let settings = CheckSettings {
