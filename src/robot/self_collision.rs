@@ -260,8 +260,7 @@ pub fn srdf_disabled_pairs(text: &str, source: &str) -> Result<Vec<(String, Stri
                     (Some(a), Some(b)) => pairs.push((a, b)),
                     _ => {
                         return Err(bad(format!(
-                            "a <disable_collisions> element (pair {} of the file) needs link1 \
-                             and link2",
+                            "<disable_collisions> element {} needs link1 and link2",
                             pairs.len() + 1
                         )))
                     }
