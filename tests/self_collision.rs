@@ -760,6 +760,8 @@ fn plan_keeps_the_panda_s_hand_off_its_own_base_and_check_tells_the_two_apart() 
             "4",
             "--self-collision",
             mode,
+            "--backend",
+            "rust",
             "--out",
             out,
         ]);
