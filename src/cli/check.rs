@@ -37,12 +37,13 @@ pub struct CheckArgs {
     /// The trajectory CSV (t, q1..qn, qd1..qdn; other columns are ignored)
     #[arg(value_name = "TRAJ.csv")]
     trajectory: PathBuf,
-    /// A built-in robot name, a robot file (.json) or a URDF (.urdf)
+    /// A built-in robot name, a robot file (.json) or a URDF (.urdf); docs/robots.md
     #[arg(long, value_name = "R")]
     robot: String,
     #[command(flatten)]
     chain: ChainArgs,
-    /// Obstacles: a scene file (JSON; boxes, spheres, cylinders, meshes, clamp_boxes)
+    /// Obstacles: a scene file (JSON; boxes, spheres, cylinders, meshes, clamp_boxes;
+    /// docs/scenes.md)
     #[arg(long, value_name = "FILE", conflicts_with = "dataset")]
     scene: Option<PathBuf>,
     /// Obstacles: a GPMP2 dataset by name, as boxes (each block of occupied cells)

@@ -26,11 +26,16 @@ pub struct FieldArgs {
     pub sdf: Option<PathBuf>,
     /// A scene without "grid": the automatic grid's margin around what it covers, metres
     /// (docs/scenes.md)
-    #[arg(long, value_name = "M", default_value_t = SceneSettings::default().margin)]
+    #[arg(
+        long,
+        value_name = "M",
+        default_value_t = SceneSettings::default().margin,
+        conflicts_with_all = ["sdf", "dataset"]
+    )]
     pub grid_margin: f64,
     /// A scene without "grid": the automatic grid also covers the robot's reach (a box around
-    /// the first joint, as wide as the arm is long), so that no body sphere leaves it
-    #[arg(long)]
+    /// the first joint as far as any body sphere can get), so that no body sphere leaves it
+    #[arg(long, conflicts_with_all = ["sdf", "dataset"])]
     pub grid_covers_reach: bool,
 }
 
@@ -57,7 +62,7 @@ impl FieldArgs {
                         "--grid-covers-reach needs --robot: its reach is what is covered"
                     )
                 })?;
-                let (origin, reach) = robot.reach_bound().ok_or_else(|| {
+                let (origin, reach) = robot.body_reach_bound().ok_or_else(|| {
                     anyhow::anyhow!(
                         "--grid-covers-reach: robot {} has a prismatic joint, so its reach is not \
                          bounded; give the scene a \"grid\" instead",

@@ -15,7 +15,7 @@ use clap::Args;
 #[derive(Args, Debug)]
 #[command(after_help = robot_help())]
 pub struct FkArgs {
-    /// A built-in robot name, a robot file (.json) or a URDF (.urdf)
+    /// A built-in robot name, a robot file (.json) or a URDF (.urdf); docs/robots.md
     #[arg(long, value_name = "R")]
     robot: String,
     #[command(flatten)]
@@ -33,7 +33,7 @@ pub struct FkArgs {
 
 /// The list of built-in robots, for `--help`.
 pub fn robot_help() -> String {
-    let mut text = String::from("Built-in robots:\n");
+    let mut text = String::from("Built-in robots (robot files and URDFs: docs/robots.md):\n");
     for (name, _, description) in crate::robot::builtin::BUILTIN_ROBOTS {
         text += &format!("  {name:<14} {description}\n");
     }
@@ -53,6 +53,25 @@ pub struct ChainArgs {
     /// repeatable [default: the joint it mimics, else zero clamped into its limits]
     #[arg(long, value_name = "JOINT=VALUE", value_parser = parse_hold)]
     pub hold: Vec<(String, f64)>,
+    /// URDF meshes: find ROS package NAME (`package://NAME/...`) in folder DIR; repeatable.
+    /// Tried before ROS_PACKAGE_PATH, AMENT_PREFIX_PATH and the URDF's parent folders
+    /// (docs/robots.md)
+    #[arg(long = "package", value_name = "NAME=DIR", value_parser = parse_package)]
+    pub packages: Vec<(String, std::path::PathBuf)>,
+}
+
+fn parse_package(text: &str) -> Result<(String, std::path::PathBuf), String> {
+    let (name, dir) = text
+        .split_once('=')
+        .ok_or_else(|| format!("{text:?} is not NAME=DIR"))?;
+    let name = name.trim();
+    if name.is_empty() || name.contains('/') {
+        return Err(format!("{text:?}: {name:?} is not a package name"));
+    }
+    if dir.is_empty() {
+        return Err(format!("{text:?}: the folder is empty"));
+    }
+    Ok((name.to_string(), std::path::PathBuf::from(dir)))
 }
 
 fn parse_hold(text: &str) -> Result<(String, f64), String> {
@@ -76,6 +95,9 @@ impl ChainArgs {
             base_link: self.base_link.clone(),
             tip_link: self.tip_link.clone(),
             hold: self.hold.iter().cloned().collect(),
+            packages: self.packages.iter().cloned().collect(),
+            // The one place the CLI reads ROS_PACKAGE_PATH and AMENT_PREFIX_PATH.
+            package_env: Some(crate::robot::package::PackageEnv::from_process()),
             ..Default::default()
         };
         let model = load_robot(robot, &options)?;

@@ -25,7 +25,8 @@ pub struct PlanArgs {
     /// Start configuration, comma-separated joint values (rad or m), e.g. "0,0.5,-1"
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     start_conf: String,
-    /// Plan for this robot (built-in name, robot file or URDF); needed for obstacles
+    /// Plan for this robot (built-in name, robot file or URDF; docs/robots.md); needed for
+    /// obstacles
     #[arg(long, value_name = "R")]
     robot: Option<String>,
     #[command(flatten)]

@@ -53,7 +53,7 @@ pub struct ReproduceArgs {
     /// Skill file from `clamp learn`
     #[arg(long, value_name = "FILE")]
     skill: PathBuf,
-    /// A built-in robot name, a robot file (.json) or a URDF (.urdf)
+    /// A built-in robot name, a robot file (.json) or a URDF (.urdf); docs/robots.md
     #[arg(long, value_name = "R")]
     robot: String,
     #[command(flatten)]

@@ -334,6 +334,33 @@ impl RobotModel {
         Some((origin, segments + self.end_effector.point.norm()))
     }
 
+    /// An upper bound on how far any part of the robot (every body sphere, whole, and the end
+    /// effector) gets from the first joint's origin, with that origin in the world: for each,
+    /// the chain's segment lengths up to its link plus its offset from that link (and radius).
+    /// `None` when a prismatic joint makes it depend on the joint's travel.
+    pub fn body_reach_bound(&self) -> Option<(Vector3<f64>, f64)> {
+        let (origin, ee_reach) = self.reach_bound()?;
+        if self.joints.iter().any(|j| j.kind == JointKind::Prismatic) {
+            return None;
+        }
+        // to_link[i]: the segment lengths from the first joint's origin to link frame i.
+        let mut to_link = Vec::with_capacity(self.joints.len());
+        let mut sum = 0.0;
+        for (i, j) in self.joints.iter().enumerate() {
+            if i > 0 {
+                sum += j.origin.translation.vector.norm();
+            }
+            sum += j.post.translation.vector.norm();
+            to_link.push(sum);
+        }
+        let spheres = self
+            .spheres
+            .iter()
+            .map(|s| to_link[s.link] + s.center.norm() + s.radius)
+            .fold(0.0, f64::max);
+        Some((origin, ee_reach.max(spheres)))
+    }
+
     /// k: 2 for planar robots, 3 otherwise.
     pub fn workspace_dim(&self) -> usize {
         self.workspace_dim
