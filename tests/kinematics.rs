@@ -366,7 +366,7 @@ mod cpp_twin {
 }
 
 #[test]
-fn urdf_mesh_collisions_are_covered_by_their_scaled_bounding_box() {
+fn urdf_mesh_collisions_are_covered_on_their_scaled_surface() {
     let dir = std::env::temp_dir().join(format!("clamp-urdf-mesh-{}", std::process::id()));
     std::fs::create_dir_all(dir.join("meshes")).unwrap();
     // One triangle spanning x ∈ [0, 0.1], y ∈ [0, 0.2], z ∈ [0, 0.05] before scaling.
@@ -389,11 +389,26 @@ fn urdf_mesh_collisions_are_covered_by_their_scaled_bounding_box() {
             "{c}"
         );
     }
-    let corner = Vector3::new(0.2, 0.2, 0.05);
-    assert!(centers
-        .iter()
-        .zip(robot.spheres())
-        .any(|(c, s)| (c - corner).norm() <= s.radius + 1e-12));
+    // The scaled triangle (0,0,0), (0.2,0,0.05), (0,0.2,0) is covered, corners and inside; the
+    // spheres hug it (robot::spheres::cover_mesh), so the far corner of its bounding box is not.
+    let (a, b, c) = (
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.2, 0.0, 0.05),
+        Vector3::new(0.0, 0.2, 0.0),
+    );
+    let covered = |p: Vector3<f64>| {
+        centers
+            .iter()
+            .zip(robot.spheres())
+            .any(|(q, s)| (q - p).norm() <= s.radius + 1e-12)
+    };
+    for i in 0..=10 {
+        for j in 0..=10 - i {
+            let p = a + (b - a) * (i as f64 / 10.0) + (c - a) * (j as f64 / 10.0);
+            assert!(covered(p), "{p}");
+        }
+    }
+    assert!(!covered(Vector3::new(0.2, 0.2, 0.05)));
     let missing = urdf.replace("part.stl", "absent.stl");
     let err = urdf_from_str(&missing, "m.urdf", &dir, &UrdfChainOptions::default())
         .unwrap_err()

@@ -16,7 +16,9 @@
 //! index or a joint name. Or a URDF by reference: `{"urdf": "arm.urdf", "base_link": "base",
 //! "tip_link": "tool0", "hold": {"finger_joint1": 0.02}, "spheres": [...]}` (paths relative to
 //! the robot file); `hold` sets the values of joints off the chain (docs/robots.md), `spheres`
-//! replaces the spheres generated from the URDF's collision geometry.
+//! replaces the spheres generated from the URDF's collision geometry, and
+//! `"packages": {"my_robot_description": "../my_robot_description"}` says where the URDF's
+//! `package://NAME/...` meshes are (folders relative to the robot file; `--package` overrides).
 //!
 //! Either kind may list link pairs that never need a self-collision check,
 //! `"allowed_collisions": [["link_a", "link_b"], ...]`, and name an SRDF whose
@@ -43,6 +45,9 @@ struct RobotFile {
     tip_link: Option<String>,
     /// Joints off the URDF chain held at these values (see `UrdfChainOptions::hold`).
     hold: Option<std::collections::BTreeMap<String, f64>>,
+    /// `package://NAME/...` lookups of the URDF's meshes: NAME → folder, relative to the robot
+    /// file (see `UrdfChainOptions::packages`).
+    packages: Option<std::collections::BTreeMap<String, String>>,
     spheres: Option<Vec<SphereEntry>>,
     /// Link-name pairs never checked for self-collision (robot::self_collision).
     allowed_collisions: Option<Vec<[String; 2]>>,
@@ -190,10 +195,20 @@ fn robot_from_file(
         let full = path.parent().unwrap_or(Path::new(".")).join(urdf_path);
         let mut hold = f.hold.clone().unwrap_or_default();
         hold.extend(overrides.hold.iter().map(|(k, v)| (k.clone(), *v)));
+        // The file's package folders (relative to it), then the CLI's `--package`, which win.
+        let here = path.parent().unwrap_or(Path::new("."));
+        let mut packages: std::collections::BTreeMap<String, std::path::PathBuf> = f
+            .packages
+            .iter()
+            .flatten()
+            .map(|(name, dir)| (name.clone(), here.join(dir)))
+            .collect();
+        packages.extend(overrides.packages.clone());
         let options = UrdfChainOptions {
             base_link: f.base_link.clone(),
             tip_link: f.tip_link.clone(),
             hold,
+            packages,
             ..overrides.clone()
         };
         let mut robot = urdf::load_urdf(&full, &options)?;
@@ -247,10 +262,10 @@ fn robot_from_file(
             ))
         }
     };
-    if f.base_link.is_some() || f.tip_link.is_some() || f.hold.is_some() {
+    if f.base_link.is_some() || f.tip_link.is_some() || f.hold.is_some() || f.packages.is_some() {
         return Err(file_err(
             path,
-            "\"base_link\", \"tip_link\" and \"hold\" only apply with \"urdf\"",
+            "\"base_link\", \"tip_link\", \"hold\" and \"packages\" only apply with \"urdf\"",
         ));
     }
     let n = joints.len();

@@ -100,7 +100,7 @@ pub fn cover_mesh_bounds(
 }
 
 /// How far at most (m) a sphere of [`cover_mesh`] reaches beyond the mesh's solid.
-pub const MESH_COVER_EXCESS: f64 = 0.015;
+pub const MESH_COVER_EXCESS: f64 = 0.0175;
 
 /// The solid a triangle mesh bounds, for clearances and excesses: the mesh itself when it is
 /// closed (after merging equal vertices, every edge is shared by exactly two triangles), else
@@ -231,32 +231,32 @@ struct Candidate {
 /// `soup` already scaled), each reaching at most `max_excess` beyond the mesh's solid (the mesh
 /// when closed, else its convex hull; see [`mesh_cover_excess`]).
 ///
-/// Method: the triangles are cut into pieces with edges ≤ ¾·`max_excess`. Candidate centres
-/// are the points of a grid (about 24 cells along the mesh's longest side) that lie inside the
-/// solid, at depth d, which may take radius d + `max_excess`, and every piece's centroid (depth
-/// 0, radius `max_excess`). A greedy set cover then picks, again and again, the candidate whose
-/// ball holds the most pieces not yet covered (a piece counts only when all three corners are
-/// in the ball), until every piece is covered; each chosen sphere finally shrinks to the
+/// Method: the triangles are cut into pieces (halved across their longest edge) until no edge
+/// is longer than `max_excess`. Candidate centres are the points of a grid (24 cells along the
+/// mesh's longest side) that lie inside the solid, at depth d, each of which may take radius
+/// d + `max_excess`; a piece that none of them holds gets its centroid as a candidate too
+/// (depth 0, radius `max_excess`). A greedy set cover then picks, again and again, the
+/// candidate whose ball holds the most pieces not yet covered (a piece counts only when all
+/// three corners are in the ball; ties go to the deeper centre) until every piece is covered,
+/// drops the chosen spheres whose pieces others hold too, and shrinks each sphere to the
 /// farthest corner of the pieces assigned to it.
 ///
 /// Why it is conservative: a ball is convex, so a ball holding a piece's three corners holds
-/// the whole piece; the pieces tile every triangle, and every piece is assigned to a chosen
-/// ball that holds it, so every point of the mesh's surface lies inside some sphere. (An
+/// the whole piece; the pieces tile every triangle, and every piece is assigned to a kept
+/// sphere that holds it, so every point of the mesh's surface lies inside some sphere. (An
 /// obstacle can meet the link only by crossing its surface first, unless it lies wholly inside
 /// the link; the deep, medial spheres the greedy cover prefers fill most of the inside too.)
 /// Why the excess is bounded: a centre at depth d inside the solid has the open ball of radius
 /// d inside the solid, so no point of a sphere of radius ≤ d + `max_excess` about it is farther
-/// than `max_excess` from the solid. Feasibility: a piece's centroid is within ⅔ of its
-/// longest edge (≤ ½·`max_excess`) of its corners, so every piece has a candidate that holds it.
+/// than `max_excess` from the solid. Feasibility: a piece's centroid lies within ⅔ of its
+/// longest edge of each corner, so every piece has a candidate that holds it.
 pub fn cover_mesh_local(soup: &TriangleSoup, max_excess: f64) -> Vec<Sphere> {
     use rayon::prelude::*;
     let max_excess = max_excess.max(1e-6);
     if soup.triangles.is_empty() {
         return Vec::new();
     }
-    let t0 = std::time::Instant::now();
     let solid = mesh_solid(soup);
-    let ts = t0.elapsed();
     let pieces = pieces(soup, PIECE_EDGE * max_excess);
     // Each piece's centroid and the distance from it to its farthest corner.
     let hubs: Vec<(Vector3<f64>, f64)> = pieces
@@ -292,7 +292,6 @@ pub fn cover_mesh_local(soup: &TriangleSoup, max_excess: f64) -> Vec<Sphere> {
             .collect();
     }
 
-    let tg = t0.elapsed();
     // Pieces by cell of a dense grid over the mesh's bounds (by their centroids), for range
     // queries.
     let cell = max_excess.max(extent / 64.0);
@@ -336,7 +335,6 @@ pub fn cover_mesh_local(soup: &TriangleSoup, max_excess: f64) -> Vec<Sphere> {
         list
     };
     let mut covers: Vec<Vec<u32>> = candidates.par_iter().map(holds_of).collect();
-    let tc = t0.elapsed();
     // Shallow candidates, for the pieces no deep one holds: the piece's centroid, depth 0.
     let mut held = vec![false; pieces.len()];
     for list in &covers {
@@ -348,7 +346,8 @@ pub fn cover_mesh_local(soup: &TriangleSoup, max_excess: f64) -> Vec<Sphere> {
         if !held[p] {
             let c = Candidate {
                 center: *hub,
-                reach: max_excess,
+                // `spread` ≤ ⅔·`max_excess` (see above); the max only guards the cover.
+                reach: max_excess.max(hubs[p].1 + 1e-12),
                 clearance: 0.0,
             };
             covers.push(holds_of(&c));
@@ -391,7 +390,10 @@ pub fn cover_mesh_local(soup: &TriangleSoup, max_excess: f64) -> Vec<Sphere> {
         if gain == 0 {
             continue;
         }
-        if heap.peek().is_some_and(|next| next > &Entry(gain, depth, i)) {
+        if heap
+            .peek()
+            .is_some_and(|next| next > &Entry(gain, depth, i))
+        {
             heap.push(Entry(gain, depth, i));
             continue;
         }
@@ -403,9 +405,7 @@ pub fn cover_mesh_local(soup: &TriangleSoup, max_excess: f64) -> Vec<Sphere> {
         }
         chosen.push(i);
     }
-    debug_assert_eq!(left, 0, "every piece has a candidate that holds it");
 
-    if std::env::var("TIMING").is_ok() { eprintln!("solid {ts:?} grid {tg:?} covers {tc:?} greedy {:?} cands {} pieces {}", t0.elapsed(), candidates.len(), pieces.len()); }
     // Drop spheres whose every piece another chosen sphere also holds (latest first).
     let mut holders = vec![0u32; pieces.len()];
     for &i in &chosen {
@@ -584,5 +584,86 @@ mod tests {
             let q = pose * Point3::new(x, y, cap_z);
             assert!(covered(&cap, q.coords), "capsule cap misses {q}");
         }
+    }
+    /// Points spread over every triangle of a soup (corners, edge midpoints and a grid of
+    /// barycentric points).
+    fn surface_points(soup: &TriangleSoup, n: usize) -> Vec<Vector3<f64>> {
+        let mut out = Vec::new();
+        for t in &soup.triangles {
+            let [a, b, c] = t.map(|i| soup.vertices[i as usize]);
+            for i in 0..=n {
+                for j in 0..=n - i {
+                    let (u, v) = (i as f64 / n as f64, j as f64 / n as f64);
+                    out.push(a + (b - a) * u + (c - a) * v);
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn mesh_cover_holds_the_surface_and_keeps_within_its_excess() {
+        let pose = crate::robot::pose_xyz_rpy([0.1, 0.0, -0.2], [0.4, 0.1, -0.3]);
+        let boxy = crate::scene::mesh::box_soup(Vector3::new(0.3, 0.1, 0.06));
+        let local = cover_mesh_local(&boxy, MESH_COVER_EXCESS);
+        let placed = cover_mesh(&pose, &boxy);
+        assert_eq!(local.len(), placed.len());
+        for p in surface_points(&boxy, 40) {
+            assert!(covered(&local, p), "{p}");
+            assert!(covered(&placed, (pose * Point3::from(p)).coords), "{p}");
+        }
+        let excess = mesh_cover_excess(&local, &boxy);
+        assert!(excess <= MESH_COVER_EXCESS + 1e-9, "{excess}");
+        assert!(
+            excess > 0.0 && local.len() <= 40,
+            "{excess}, {}",
+            local.len()
+        );
+        // The bounding-box cover of the same box reaches farther (its spheres span the
+        // box's thickness and more), and the measure sees it.
+        let old = cover_mesh_bounds(
+            &Isometry3::identity(),
+            Vector3::new(-0.15, -0.05, -0.03),
+            Vector3::new(0.15, 0.05, 0.03),
+        );
+        assert!(mesh_cover_excess(&old, &boxy) > excess);
+        // The cover is tight: with every sphere 3 mm smaller, part of the surface is left out.
+        let smaller: Vec<Sphere> = local
+            .iter()
+            .map(|s| Sphere {
+                center: s.center,
+                radius: s.radius - 0.003,
+            })
+            .collect();
+        assert!(surface_points(&boxy, 40)
+            .iter()
+            .any(|p| !covered(&smaller, *p)));
+    }
+
+    #[test]
+    fn an_open_or_flat_mesh_is_still_covered() {
+        // One triangle: no solid at all, so only shallow spheres of radius ≤ the excess.
+        let flat = TriangleSoup {
+            vertices: vec![
+                Vector3::zeros(),
+                Vector3::new(0.2, 0.0, 0.05),
+                Vector3::new(0.0, 0.2, 0.0),
+            ],
+            triangles: vec![[0, 1, 2]],
+        };
+        let cover = cover_mesh_local(&flat, MESH_COVER_EXCESS);
+        for p in surface_points(&flat, 60) {
+            assert!(covered(&cover, p), "{p}");
+        }
+        assert!(cover.iter().all(|s| s.radius <= MESH_COVER_EXCESS + 1e-9));
+        assert!(mesh_cover_excess(&cover, &flat) <= MESH_COVER_EXCESS + 1e-9);
+        // An open box (one face missing) is measured against its convex hull.
+        let mut open = crate::scene::mesh::box_soup(Vector3::new(0.2, 0.2, 0.2));
+        open.triangles.truncate(10);
+        let cover = cover_mesh_local(&open, MESH_COVER_EXCESS);
+        for p in surface_points(&open, 30) {
+            assert!(covered(&cover, p), "{p}");
+        }
+        assert!(mesh_cover_excess(&cover, &open) <= MESH_COVER_EXCESS + 1e-9);
     }
 }

@@ -17,6 +17,7 @@
 //! - The end effector is the tip link's origin; its orientation is the tool frame's.
 
 use super::collision::{CollisionShape, Geometry};
+use super::package::{self, PackageEnv, PackageSearch};
 use super::spheres::{self, Sphere};
 use super::{
     pose_xyz_rpy, BodySphere, EndEffector, HeldJoint, Joint, JointKind, JointLimits, RobotError,
@@ -38,6 +39,13 @@ pub struct UrdfChainOptions {
     /// held, by joint name; a joint not named is held at its mimicked joint's value when it
     /// mimics one, else at zero clamped into its limits.
     pub hold: BTreeMap<String, f64>,
+    /// `package://NAME/...` lookups: NAME → the package's folder (`--package NAME=DIR`, a robot
+    /// file's `"packages"`), tried before the environment and the URDF's parent folders
+    /// ([`super::package`]).
+    pub packages: BTreeMap<String, PathBuf>,
+    /// `ROS_PACKAGE_PATH` and `AMENT_PREFIX_PATH` for `package://` lookups; `None` reads this
+    /// process's environment ([`PackageEnv::from_process`]) when a mesh is looked up.
+    pub package_env: Option<PackageEnv>,
 }
 
 fn err(source: &str, reason: impl Into<String>) -> RobotError {
@@ -426,8 +434,14 @@ pub fn urdf_from_str(
         };
         for (c, collision) in link.collision.iter().enumerate() {
             let pose = to_frame * pose_xyz_rpy(collision.origin.xyz.0, collision.origin.rpy.0);
-            let (covered, geometry) =
-                cover_geometry(&collision.geometry, &pose, mesh_dir, source, &link.name)?;
+            let (covered, geometry) = cover_geometry(
+                &collision.geometry,
+                &pose,
+                mesh_dir,
+                source,
+                &link.name,
+                options,
+            )?;
             body.extend(covered.into_iter().map(|s: Sphere| BodySphere {
                 link: frame,
                 center: s.center,
@@ -544,6 +558,7 @@ fn cover_geometry(
     mesh_dir: &Path,
     source: &str,
     link: &str,
+    options: &UrdfChainOptions,
 ) -> Result<(Vec<Sphere>, Geometry), RobotError> {
     let positive = |what: &str, v: f64| {
         if v > 0.0 && v.is_finite() {
@@ -589,58 +604,48 @@ fn cover_geometry(
             )
         }
         urdf_rs::Geometry::Mesh { filename, scale } => {
-            let file = resolve_mesh(filename, mesh_dir).map_err(|tried| {
-                let tried: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
+            let file = resolve_mesh(filename, mesh_dir, options).map_err(|tried| {
                 err(
                     source,
                     format!(
-                        "link {link:?}: mesh {filename:?} not found (looked for {})",
-                        tried.join(", ")
+                        "link {link:?}: mesh {filename:?} not found; looked at: {}",
+                        tried.join("; ")
                     ),
                 )
             })?;
             let scale = Vector3::from(scale.as_ref().map_or([1.0; 3], |s| s.0));
+            // The mesh's error names its file (once) and the format; this adds the link.
             let mut soup = crate::scene::mesh::load_mesh_file(&file)
-                .map_err(|e| err(&file.display().to_string(), e.to_string()))?;
+                .map_err(|e| err(source, format!("link {link:?}: {e}")))?;
             for v in &mut soup.vertices {
                 *v = v.component_mul(&scale);
             }
-            let (min, max) = soup_bounds(&soup);
             (
-                spheres::cover_mesh_bounds(pose, min, max),
+                spheres::cover_mesh(pose, &soup),
                 Geometry::Mesh(std::sync::Arc::new(soup)),
             )
         }
     })
 }
 
-/// The mesh file a URDF names, or the paths tried.
-fn resolve_mesh(filename: &str, dir: &Path) -> Result<PathBuf, Vec<PathBuf>> {
-    let candidates: Vec<PathBuf> = if let Some(rest) = filename.strip_prefix("package://") {
-        let (package, inner) = rest.split_once('/').unwrap_or((rest, ""));
-        vec![
-            dir.join("..").join(package).join(inner),
-            dir.join(package).join(inner),
-            dir.join(inner),
-        ]
-    } else if let Some(p) = filename.strip_prefix("file://") {
-        vec![PathBuf::from(p)]
-    } else {
-        vec![dir.join(filename)]
+/// The mesh file a URDF names (`package://`, `file://` or relative to the URDF's folder), or
+/// every place looked at ([`super::package`]).
+fn resolve_mesh(
+    filename: &str,
+    urdf_dir: &Path,
+    options: &UrdfChainOptions,
+) -> Result<PathBuf, Vec<String>> {
+    let from_process;
+    let env = match &options.package_env {
+        Some(env) => env,
+        None => {
+            from_process = PackageEnv::from_process();
+            &from_process
+        }
     };
-    match candidates.iter().find(|p| p.is_file()) {
-        Some(p) => Ok(p.clone()),
-        None => Err(candidates),
-    }
-}
-
-/// Vertex bounds of a triangle soup.
-fn soup_bounds(soup: &crate::scene::mesh::TriangleSoup) -> (Vector3<f64>, Vector3<f64>) {
-    let init = (
-        Vector3::repeat(f64::INFINITY),
-        Vector3::repeat(f64::NEG_INFINITY),
-    );
-    soup.vertices
-        .iter()
-        .fold(init, |(lo, hi), v| (lo.inf(v), hi.sup(v)))
+    let search = PackageSearch {
+        mapping: &options.packages,
+        env,
+    };
+    package::resolve_mesh_path(filename, urdf_dir, search)
 }

@@ -8,11 +8,11 @@
 //! An open or non-manifold mesh still gets exact unsigned distances, but its sign is only as
 //! good as its orientation.
 //!
-//! COLLADA: `mesh-loader` applies the document's `<unit meter="...">` (vertices come out in
-//! metres) and each node's transform in the visual scene; it does not apply `<up_axis>`, and
-//! neither does clamp: ROS tools (RViz, MoveIt's geometric_shapes, Gazebo) ignore `<up_axis>` for
-//! robot meshes, so descriptions are authored for that, and honouring it would rotate a Z_UP
-//! mesh away from where every ROS tool shows it.
+//! COLLADA: vertices come out in metres (the document's `<unit meter="...">` applied, by clamp:
+//! see [`parse_collada`]) with each visual-scene node's transform applied (by `mesh-loader`).
+//! `<up_axis>` is not applied, by the crate nor by clamp, on purpose: ROS tools (RViz, MoveIt's
+//! geometric_shapes, Gazebo) ignore it for robot meshes, descriptions are authored for that, and
+//! honouring it would turn a Z_UP mesh away from where every ROS tool shows it.
 
 use super::SceneError;
 use nalgebra::Vector3;
@@ -171,8 +171,58 @@ pub fn parse_obj(bytes: &[u8]) -> Result<TriangleSoup, String> {
 
 /// COLLADA through `mesh-loader`, in metres (`<unit>` applied), node transforms applied and
 /// `<up_axis>` ignored (see the module notes).
+///
+/// mesh-loader 0.1 scales the vertices by `<unit meter>` but composes that scale after the
+/// scene nodes' transforms, so their translations stay in the document's units (a millimetre
+/// file with a node moved by 100 mm comes out 100 m off). clamp therefore reads the unit itself,
+/// has the crate read the document as if it were in metres (`meter="1"`), and scales the result.
 pub fn parse_collada(bytes: &[u8]) -> Result<TriangleSoup, String> {
-    soup_from_scene("COLLADA", || mesh_loader::collada::from_slice(bytes))
+    let Ok(text) = std::str::from_utf8(bytes) else {
+        // UTF-16 and the like: the crate decodes those itself (and applies its own unit).
+        return soup_from_scene("COLLADA", || mesh_loader::collada::from_slice(bytes));
+    };
+    let (text, unit) = match collada_unit(text)? {
+        Some((range, unit)) => (
+            std::borrow::Cow::Owned(format!("{}1{}", &text[..range.start], &text[range.end..])),
+            unit,
+        ),
+        None => (std::borrow::Cow::Borrowed(text), 1.0),
+    };
+    let mut soup = soup_from_scene("COLLADA", || mesh_loader::collada::from_str(&text))?;
+    for v in &mut soup.vertices {
+        *v *= unit;
+    }
+    Ok(soup)
+}
+
+/// The document's `<asset><unit meter="...">`: the byte range of the attribute's value and the
+/// metres it stands for; `None` when the document gives no unit (metres).
+fn collada_unit(text: &str) -> Result<Option<(std::ops::Range<usize>, f64)>, String> {
+    let doc =
+        roxmltree::Document::parse(text).map_err(|e| format!("not a valid COLLADA file: {e}"))?;
+    let named =
+        |n: &roxmltree::Node<'_, '_>, name: &str| n.is_element() && n.tag_name().name() == name;
+    let root = doc.root_element();
+    if !named(&root, "COLLADA") {
+        return Err("not a valid COLLADA file: the root element is not <COLLADA>".into());
+    }
+    let Some(asset) = root.children().find(|n| named(n, "asset")) else {
+        return Ok(None);
+    };
+    let Some(unit) = asset.children().find(|n| named(n, "unit")) else {
+        return Ok(None);
+    };
+    let Some(meter) = unit.attribute_node("meter") else {
+        return Ok(None);
+    };
+    let value = meter.value().trim().replace(',', ".");
+    match value.parse::<f64>() {
+        Ok(m) if m.is_finite() && m > 0.0 => Ok(Some((meter.range_value(), m))),
+        _ => Err(format!(
+            "not a valid COLLADA file: <unit meter=\"{}\"> is not a positive length",
+            meter.value()
+        )),
+    }
 }
 
 impl MeshObstacle {
