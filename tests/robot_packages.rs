@@ -478,3 +478,50 @@ fn the_panda_model_spheres_cover_its_meshes_in_every_pose_they_ride_on() {
         }
     }
 }
+
+#[test]
+fn the_cli_takes_package_flags_and_reads_the_environment() {
+    let dir = scratch("cli");
+    let urdf = lone_panda_urdf(&dir);
+    let prefix = dir.join("install");
+    copy_panda_meshes(&prefix.join("share").join(PACKAGE));
+    let run = |args: &[String], env: &[(&str, PathBuf)]| {
+        let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_clamp"));
+        command
+            .args(["fk", "--robot"])
+            .arg(&urdf)
+            .args(["--conf", "0,0,0,-1.5,0,1.5,0.7"])
+            .args(args)
+            .env_remove("ROS_PACKAGE_PATH")
+            .env_remove("AMENT_PREFIX_PATH");
+        for (name, value) in env {
+            command.env(name, value);
+        }
+        let out = command.output().unwrap();
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (ok, stderr) = run(&[], &[]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("not found") && stderr.contains("ROS_PACKAGE_PATH is not set"),
+        "{stderr}"
+    );
+    let flag = format!("{PACKAGE}={}", package_root().display());
+    let (ok, stderr) = run(&["--package".into(), flag], &[]);
+    assert!(ok, "{stderr}");
+    let (ok, stderr) = run(&[], &[("ROS_PACKAGE_PATH", package_root().join(".."))]);
+    assert!(ok, "{stderr}");
+    let (ok, stderr) = run(&[], &[("AMENT_PREFIX_PATH", prefix)]);
+    assert!(ok, "{stderr}");
+    let (ok, stderr) = run(&["--package".into(), "no-equals-sign".into()], &[]);
+    assert!(!ok && stderr.contains("is not NAME=DIR"), "{stderr}");
+    let help = std::process::Command::new(env!("CARGO_BIN_EXE_clamp"))
+        .args(["fk", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&help.stdout);
+    assert!(help.contains("--package <NAME=DIR>"), "{help}");
+}
