@@ -139,7 +139,9 @@ fn mesh_solid(soup: &TriangleSoup) -> Option<MeshObstacle> {
         .sum();
     let (lo, hi) = bounds(&soup.vertices);
     let extent = (hi - lo).max();
-    if hull.triangles.len() < 4 || !(volume.abs() > 1e-9 * extent.powi(3)) {
+    // False for a NaN volume too.
+    let encloses = volume.abs() > 1e-9 * extent.powi(3);
+    if hull.triangles.len() < 4 || !encloses {
         return None;
     }
     MeshObstacle::new(&hull, Vector3::zeros(), [0.0; 3], unit).ok()
