@@ -123,18 +123,15 @@ fn the_panda_s_tool_frame_matches_franka_s_dh_parameters_and_ready_pose() {
         let dr = tool.rotation.angle_to(&expected.rotation);
         assert!(dp < 1e-6 && dr < 1e-6, "q {q:?}: {dp} m, {dr} rad");
     }
-    // Franka's documented ready pose: the TCP 0.307 m in front of the base at 0.487 m height,
-    // pointing down (a half turn about x).
+    // Franka's documented ready pose (to the millimetre): the TCP 0.307 m in front of the base
+    // at 0.487 m height, pointing down (a half turn about x).
     let tool = {
         let poses = robot.link_poses(&READY).unwrap();
         let ee = robot.end_effector();
         poses[ee.link] * Isometry3::from_parts(ee.point.into(), ee.orientation)
     };
     let p = tool.translation.vector;
-    assert!(
-        (p - Vector3::new(0.30702, 0.0, 0.48687)).norm() < 1e-4,
-        "{p}"
-    );
+    assert!((p - Vector3::new(0.307, 0.0, 0.487)).norm() < 1e-3, "{p}");
     let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
     assert!(tool.rotation.angle_to(&down) < 1e-6);
 }

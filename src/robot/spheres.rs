@@ -6,8 +6,9 @@
 //!   on the axis from −L/2 to L/2 at most s = r apart, radius √(r² + (s/2)²): a point at distance
 //!   r from the axis halfway between two centres is just covered, and the end spheres (radius ≥ r)
 //!   cover the capsule's caps.
-//! - box: centres on a grid in the plane of its two longest sides, at most s apart with
-//!   s = max(t, longest/12) for thickness t, radius √((t/2)² + 2(s/2)²).
+//! - box: the centres of a grid of equal cells, each sphere the cell's half diagonal, the
+//!   cells fine enough that no sphere reaches more than [`MESH_COVER_EXCESS`] beyond the box;
+//!   cells that touch no face are left out (the surface is covered).
 //! - mesh: [`cover_mesh`], spheres fitted to the mesh's own surface (see
 //!   [`cover_mesh_local`]), each reaching at most [`MESH_COVER_EXCESS`] beyond the mesh;
 //!   [`mesh_cover_excess`] measures how far they do. ([`cover_mesh_bounds`], the older cover of
@@ -64,30 +65,50 @@ pub fn cover_capsule(pose: &Isometry3<f64>, radius: f64, length: f64) -> Vec<Sph
 }
 
 pub fn cover_box(pose: &Isometry3<f64>, size: [f64; 3]) -> Vec<Sphere> {
-    let mut order = [0usize, 1, 2];
-    order.sort_by(|&a, &b| size[a].total_cmp(&size[b]));
-    let (thin, mid, long) = (order[0], order[1], order[2]);
-    let t = size[thin];
-    let spacing = t.max(size[long] / 12.0).max(1e-6);
-    let us = axis_points(size[long], spacing);
-    let vs = axis_points(size[mid], spacing);
-    let du = if us.len() > 1 { us[1] - us[0] } else { 0.0 };
-    let dv = if vs.len() > 1 { vs[1] - vs[0] } else { 0.0 };
-    let r = (t * t / 4.0 + du * du / 4.0 + dv * dv / 4.0).sqrt();
-    let mut out = Vec::with_capacity(us.len() * vs.len());
-    for &u in &us {
-        for &v in &vs {
-            let mut local = Vector3::zeros();
-            local[long] = u;
-            local[mid] = v;
-            out.push(placed(pose, local, r));
+    // Cells: the box split into n_a equal slices along each axis. A ball of the cell's half
+    // diagonal around its centre holds the cell, so the balls hold the box; one reaches beyond
+    // the box by at most its half diagonal less the cell's smallest half side. Slices are added
+    // along the longest cell side until that excess is at most MESH_COVER_EXCESS (a 22 mm
+    // finger pad is one sphere, a 30 cm cube 7 × 7 × 7 cells).
+    let mut counts = [1usize; 3];
+    let cell = |counts: &[usize; 3]| -> [f64; 3] { [0, 1, 2].map(|a| size[a] / counts[a] as f64) };
+    let excess = |c: &[f64; 3]| {
+        let half_diagonal = 0.5 * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        half_diagonal - 0.5 * c.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    while excess(&cell(&counts)) > MESH_COVER_EXCESS {
+        let c = cell(&counts);
+        let longest = (0..3).max_by(|&a, &b| c[a].total_cmp(&c[b])).unwrap_or(0);
+        counts[longest] += 1;
+    }
+    let c = cell(&counts);
+    let radius = 0.5 * (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+    let mut out = Vec::new();
+    for i in 0..counts[0] {
+        for j in 0..counts[1] {
+            for k in 0..counts[2] {
+                // Cells inside the box, touching none of its faces, add nothing to the cover of
+                // its surface (an obstacle reaches the box through its surface first).
+                let inner = [(i, 0), (j, 1), (k, 2)]
+                    .iter()
+                    .all(|&(n, a)| n > 0 && n + 1 < counts[a]);
+                if inner {
+                    continue;
+                }
+                let local = Vector3::new(
+                    -0.5 * size[0] + (i as f64 + 0.5) * c[0],
+                    -0.5 * size[1] + (j as f64 + 0.5) * c[1],
+                    -0.5 * size[2] + (k as f64 + 0.5) * c[2],
+                );
+                out.push(placed(pose, local, radius));
+            }
         }
     }
     out
 }
 
 /// Bounds of a mesh's vertices, scaled: the mesh's axis-aligned bounding box, as a box. Coarse
-/// (on the Panda's links its spheres stick out 8–11 cm); [`cover_mesh`] is what URDFs use.
+/// (a mesh that does not fill its box leaves spheres far from it); [`cover_mesh`] is what URDFs use.
 pub fn cover_mesh_bounds(
     pose: &Isometry3<f64>,
     min: Vector3<f64>,
@@ -555,15 +576,41 @@ mod tests {
     }
 
     #[test]
-    fn box_cover_contains_every_point_of_the_box() {
+    fn box_cover_contains_the_box_s_surface_and_reaches_little_beyond_it() {
         let pose = crate::robot::pose_xyz_rpy([0.1, -0.2, 0.3], [0.3, -0.2, 1.0]);
-        for size in [[0.4, 0.1, 0.2], [1.0, 1.0, 0.02], [0.05, 0.05, 0.05]] {
+        for (size, most) in [
+            ([0.4, 0.1, 0.2], 200),
+            ([0.3, 0.3, 0.02], 100),
+            ([0.05, 0.05, 0.05], 8),
+            // The Panda's finger pads.
+            ([0.022, 0.015, 0.020], 1),
+            ([0.022, 0.0088, 0.0038], 1),
+        ] {
             let spheres = cover_box(&pose, size);
             for (a, b, c) in grid(10) {
+                // Points on the faces (one coordinate at ±½), where obstacles arrive.
+                if ![a, b, c].iter().any(|v| (v.abs() - 0.5).abs() < 1e-12) {
+                    continue;
+                }
                 let p = pose * Point3::new(a * size[0], b * size[1], c * size[2]);
                 assert!(covered(&spheres, p.coords), "{size:?}: {p}");
             }
-            assert!(spheres.len() <= 13 * 13, "{} spheres", spheres.len());
+            assert!(spheres.len() <= most, "{size:?}: {} spheres", spheres.len());
+            let inverse = pose.inverse();
+            for sphere in &spheres {
+                // How far the sphere gets past the box: its radius less the distance from its
+                // centre to the nearest face, along that face's normal.
+                let local = inverse * Point3::from(sphere.center);
+                let inset = (0..3)
+                    .map(|a| 0.5 * size[a] - local[a].abs())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(inset >= -1e-12, "{size:?}: a centre outside the box");
+                assert!(
+                    sphere.radius - inset <= MESH_COVER_EXCESS + 1e-12,
+                    "{size:?}: reaches {} beyond",
+                    sphere.radius - inset
+                );
+            }
         }
     }
 
@@ -621,14 +668,14 @@ mod tests {
             "{excess}, {}",
             local.len()
         );
-        // The bounding-box cover of the same box reaches farther (its spheres span the
-        // box's thickness and more), and the measure sees it.
-        let old = cover_mesh_bounds(
+        // The bounding-box cover of a box-shaped mesh is the box's own cover, as tight, and the
+        // measure agrees with the box cover's bound.
+        let bounds = cover_mesh_bounds(
             &Isometry3::identity(),
             Vector3::new(-0.15, -0.05, -0.03),
             Vector3::new(0.15, 0.05, 0.03),
         );
-        assert!(mesh_cover_excess(&old, &boxy) > excess);
+        assert!(mesh_cover_excess(&bounds, &boxy) <= MESH_COVER_EXCESS + 1e-9);
         // The cover is tight: with every sphere 3 mm smaller, part of the surface is left out.
         let smaller: Vec<Sphere> = local
             .iter()

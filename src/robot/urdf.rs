@@ -408,6 +408,10 @@ pub fn urdf_from_str(
 
     let mut body = Vec::new();
     let mut shapes = Vec::new();
+    // The URDF link each sphere and shape comes from (it may ride on another chain link), so
+    // that allowed self-collision pairs can name hands and fingers.
+    let mut sphere_bodies = Vec::new();
+    let mut shape_bodies = Vec::new();
     for link in &urdf.links {
         let (frame, to_frame) = match attached.get(link.name.as_str()) {
             Some(&(Some(frame), to_frame)) => (frame, to_frame),
@@ -442,11 +446,13 @@ pub fn urdf_from_str(
                 &link.name,
                 options,
             )?;
+            sphere_bodies.extend(std::iter::repeat_n(link.name.clone(), covered.len()));
             body.extend(covered.into_iter().map(|s: Sphere| BodySphere {
                 link: frame,
                 center: s.center,
                 radius: s.radius,
             }));
+            shape_bodies.push(link.name.clone());
             shapes.push(CollisionShape {
                 link: frame,
                 pose,
@@ -476,6 +482,7 @@ pub fn urdf_from_str(
         3,
     )
     .and_then(|model| model.with_collision_shapes(shapes))
+    .and_then(|model| model.with_body_names(sphere_bodies, shape_bodies))
     .map(|model| model.with_held_joints(held).with_warnings(warnings))
     .map_err(|e| err(source, e.to_string()))
 }
