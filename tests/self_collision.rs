@@ -765,11 +765,18 @@ fn plan_keeps_the_panda_s_hand_off_its_own_base_and_check_tells_the_two_apart() 
             "--out",
             out,
         ]);
-        assert!(
-            plan.status.success(),
-            "{}",
-            String::from_utf8_lossy(&plan.stderr)
-        );
+        // With the factors off the plan goes through the base, and plan itself says so: the
+        // outputs are written, the exit status is 3, as check's.
+        let stderr = String::from_utf8_lossy(&plan.stderr).to_string();
+        if mode == "off" {
+            assert_eq!(plan.status.code(), Some(3), "{stderr}");
+            assert!(
+                stderr.contains("self-collision") && stderr.contains("panda_hand"),
+                "{stderr}"
+            );
+        } else {
+            assert!(plan.status.success(), "{stderr}");
+        }
         for engine in ["fcl", "rust"] {
             if engine == "fcl" && !cfg!(feature = "gtsam") {
                 continue;

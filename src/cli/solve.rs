@@ -204,6 +204,10 @@ pub struct Report {
     /// With obstacles: the whole check (where the minimum occurs, states checked).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub clearance: Option<crate::clearance::Clearance>,
+    /// For robots with their own collision model: their exact shapes tested against each other along the
+    /// solution, as `clamp check` tests them; a touching pair makes the command exit with 3.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub self_collision: Option<crate::check::self_collision::SelfCollisionReport>,
     /// Joints that leave their position or velocity limits (worst excess each, checked over
     /// the same GP interpolation); a non-empty list makes the command exit with status 3.
     pub limit_violations: Vec<crate::problem::limits::LimitViolation>,
@@ -285,6 +289,7 @@ impl Report {
             min_clearance: None,
             out_of_grid: None,
             clearance: None,
+            self_collision: None,
             limit_violations: Vec::new(),
             shortest_duration: None,
             warnings: not_converged(settings, solution).into_iter().collect(),
@@ -356,6 +361,7 @@ impl Report {
         qc: &nalgebra::DMatrix<f64>,
     ) -> anyhow::Result<()> {
         self.check_limits(problem, solution, qc);
+        self.check_self_collision(problem, solution, qc)?;
         if let (Some(robot), Some(field)) = (problem.robot(), problem.field()) {
             let c = crate::clearance::check(robot, field, &solution.trajectory, qc, 10)?;
             self.collision_cost = Some(c.collision_cost);
@@ -383,6 +389,55 @@ impl Report {
             }
             self.clearance = Some(c);
         }
+        Ok(())
+    }
+
+    /// For a robot with a collision model of its own: its exact collision shapes against
+    /// each other along the solution (the Rust engine, `clamp check`'s pairs), at the support
+    /// states and GP-interpolated states between them (up to 10 per interval, fewer on long
+    /// trajectories, at least one; `clamp check` tests 10 everywhere).
+    fn check_self_collision(
+        &mut self,
+        problem: &Problem,
+        solution: &Solution,
+        qc: &nalgebra::DMatrix<f64>,
+    ) -> anyhow::Result<()> {
+        let Some(robot) = problem.robot() else {
+            return Ok(());
+        };
+        let asked = problem
+            .factors()
+            .iter()
+            .any(|f| matches!(f, crate::problem::Factor::SelfCollision(_)));
+        // Tested whenever the robot declares a collision model of its own, even with the factors
+        // switched off: the command must not report success for a motion check would fail.
+        if !(asked || robot.declares_self_collision()) || !robot.has_exact_collision_shapes() {
+            return Ok(());
+        }
+        let intervals = solution.trajectory.num_states().saturating_sub(1).max(1);
+        let per_interval = (250 / intervals).clamp(1, 10);
+        let Some(states) = crate::gp::interpolate_dense(&solution.trajectory, qc, per_interval)
+        else {
+            return Ok(());
+        };
+        let shapes = robot.collision_shapes();
+        let engine = crate::check::collision::RustEngine::new(&shapes, &[])?;
+        let report = crate::check::self_collision::sweep_self(robot, &shapes, &states, &engine)?;
+        if let Some(c) = report.closest.as_ref().filter(|c| c.distance <= 0.0) {
+            self.warnings.push(format!(
+                "the trajectory is in self-collision: {} of link {} touches {} of link {} at \
+                 t = {:.3} s ({} of {} tested states); do not run it (a larger --self-epsilon \
+                 or a smaller --self-cost-sigma pushes harder)",
+                c.shape_a,
+                c.link_a,
+                c.shape_b,
+                c.link_b,
+                c.time,
+                report.colliding_states,
+                report.checked_states
+            ));
+        }
+        self.self_collision = Some(report);
         Ok(())
     }
 
@@ -475,6 +530,21 @@ impl Report {
                 }
                 .into());
             }
+        }
+        if let Some(c) = self
+            .self_collision
+            .as_ref()
+            .and_then(|r| r.closest.as_ref())
+            .filter(|c| c.distance <= 0.0)
+        {
+            return Err(InCollision {
+                what: what.to_string(),
+                how: format!(
+                    "self-collision: {} of link {} touches {} of link {} at t = {:.3} s",
+                    c.shape_a, c.link_a, c.shape_b, c.link_b, c.time
+                ),
+            }
+            .into());
         }
         if let Some(v) = self.limit_violations.first() {
             return Err(OutsideLimits {
