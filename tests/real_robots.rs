@@ -430,3 +430,54 @@ fn reproduction_on_the_panda_starts_inside_the_limits_and_stays_there() {
         }
     }
 }
+
+#[test]
+fn plan_refuses_a_start_in_self_collision_by_the_links_that_touch() {
+    // Joint 4 folded to −3.0 rad with the rest at zero puts the wrist into the base link.
+    let dir = scratch("self");
+    let out = clamp()
+        .args([
+            "plan",
+            "--backend",
+            "rust",
+            "--robot",
+            &repo(PANDA).display().to_string(),
+        ])
+        .arg("--start-conf=0,0,0,-3.0,0,0,0")
+        .arg(format!("--goal-conf={}", conf(&READY)))
+        .arg("--out")
+        .arg(dir.join("never.csv"))
+        .output()
+        .unwrap();
+    let t = text(&out);
+    assert_eq!(out.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains("start configuration")
+            && t.contains("in self-collision")
+            && t.contains("panda_link1"),
+        "{t}"
+    );
+    // With the self-collision factors switched off the start is not refused, but the result
+    // still is not passed: it is written, and plan exits 3 because it starts in self-collision.
+    let out = clamp()
+        .args([
+            "plan",
+            "--backend",
+            "rust",
+            "--robot",
+            &repo(PANDA).display().to_string(),
+        ])
+        .args(["--self-collision", "off"])
+        .arg("--start-conf=0,0,0,-3.0,0,0,0")
+        .arg(format!("--goal-conf={}", conf(&READY)))
+        .arg("--out")
+        .arg(dir.join("off.csv"))
+        .output()
+        .unwrap();
+    let t = text(&out);
+    assert_eq!(out.status.code(), Some(3), "{t}");
+    assert!(
+        !t.contains("pinned there") && t.contains("self-collision"),
+        "{t}"
+    );
+}

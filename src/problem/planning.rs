@@ -208,6 +208,14 @@ pub fn robot_planning_problem(
         problem.add(factor.clone())?;
     }
     problem.add_self_collision_factors(0..=settings.total_step, &settings.self_collision)?;
+    if settings.self_collision.mode.enabled_for(&robot) {
+        for (what, q) in [
+            ("start configuration", &start.conf),
+            ("goal configuration", &goal.conf),
+        ] {
+            super::self_collision::refuse_configuration_in_self_collision(what, &robot, q)?;
+        }
+    }
     super::limits::refuse_configuration_outside_limits("start configuration", &robot, &start.conf)?;
     super::limits::refuse_configuration_outside_limits("goal configuration", &robot, &goal.conf)?;
     super::limits::add_limit_factors(&mut problem, &robot, settings.total_step, &settings.limits)?;

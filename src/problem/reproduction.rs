@@ -151,11 +151,26 @@ pub fn reproduction_problem(
             }
         }
     }
+    let self_collision = settings.self_collision.mode.enabled_for(&robot);
     if let Start::Configuration(q) = &scenario.start {
         super::limits::refuse_configuration_outside_limits("start configuration", &robot, q)?;
+        if self_collision {
+            super::self_collision::refuse_configuration_in_self_collision(
+                "start configuration",
+                &robot,
+                q,
+            )?;
+        }
     }
     if let Some(Goal::Configuration(q)) = &scenario.goal {
         super::limits::refuse_configuration_outside_limits("goal configuration", &robot, q)?;
+        if self_collision {
+            super::self_collision::refuse_configuration_in_self_collision(
+                "goal configuration",
+                &robot,
+                q,
+            )?;
+        }
     }
     let n = skill.num_intervals();
     let dof = robot.dof();

@@ -126,3 +126,41 @@ impl Problem {
         Ok(())
     }
 }
+
+/// Refuses a configuration the trajectory is pinned to (a start or a goal) in which the robot's
+/// exact collision shapes touch each other, on the pairs `clamp check` tests: no trajectory from
+/// there can be free. Robots without exact shapes (the built-in sphere arms) are not tested.
+pub fn refuse_configuration_in_self_collision(
+    what: &'static str,
+    robot: &crate::robot::RobotModel,
+    q: &nalgebra::DVector<f64>,
+) -> Result<(), ProblemError> {
+    if !robot.has_exact_collision_shapes() {
+        return Ok(());
+    }
+    let bad = |reason: String| ProblemError::InvalidSetting {
+        field: what,
+        value: format!("{:?}", q.as_slice()),
+        reason,
+    };
+    let state = crate::gp::DenseState {
+        time: 0.0,
+        interval: 0,
+        fraction: 0.0,
+        position: q.clone(),
+        velocity: nalgebra::DVector::zeros(q.len()),
+    };
+    let shapes = robot.collision_shapes();
+    let engine =
+        crate::check::collision::RustEngine::new(&shapes, &[]).map_err(|e| bad(e.to_string()))?;
+    let report = crate::check::self_collision::sweep_self(robot, &shapes, &[state], &engine)
+        .map_err(|e| bad(e.to_string()))?;
+    if let Some(c) = report.closest.filter(|c| c.distance <= 0.0) {
+        return Err(bad(format!(
+            "in self-collision: {} of link {} touches {} of link {}; the trajectory is pinned \
+             there, so choose a configuration where the robot is clear of itself",
+            c.shape_a, c.link_a, c.shape_b, c.link_b
+        )));
+    }
+    Ok(())
+}
