@@ -481,3 +481,20 @@ fn plan_refuses_a_start_in_self_collision_by_the_links_that_touch() {
         "{t}"
     );
 }
+
+#[test]
+fn the_obstacle_factors_of_plan_and_reproduce_see_the_fingers() {
+    // The body spheres the obstacle factors push out of obstacles (plan's and reproduce's alike)
+    // include the fingers': in the slab above, the deepest sphere at the ready pose is a
+    // finger's, more than a centimetre deep.
+    let robot = panda(&UrdfChainOptions::default());
+    let field =
+        clamp::examples::scene_field(&clamp::examples::scene(SLAB, "slab.json").unwrap()).unwrap();
+    let c = clamp::clearance::check_configuration(&robot, &field, &READY).unwrap();
+    assert!(c.min_clearance < -0.01, "{}", c.min_clearance);
+    assert!(
+        robot.sphere_body(c.min_sphere).contains("finger"),
+        "{}",
+        robot.sphere_body(c.min_sphere)
+    );
+}
