@@ -183,8 +183,7 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
     };
     let names = robot.link_names();
     let ee = robot.end_effector();
-    let tool = poses[ee.link]
-        * nalgebra::Isometry3::from_parts(ee.point.into(), ee.orientation);
+    let tool = poses[ee.link] * nalgebra::Isometry3::from_parts(ee.point.into(), ee.orientation);
     let (roll, pitch, yaw) = tool.rotation.euler_angles();
     let qt = tool.rotation.coords;
     let out = FkOut {

@@ -411,9 +411,17 @@ impl RobotModel {
             self.dof(),
             (0..self.dof()).map(|j| {
                 let (lo, hi) = (l.lower[j], l.upper[j]);
-                let inset = if (hi - lo).is_finite() { 0.05 * (hi - lo) } else { 0.0 };
+                let inset = if (hi - lo).is_finite() {
+                    0.05 * (hi - lo)
+                } else {
+                    0.0
+                };
                 let (lo, hi) = (lo + inset, hi - inset);
-                if lo <= hi { 0.0_f64.clamp(lo, hi) } else { 0.5 * (l.lower[j] + l.upper[j]) }
+                if lo <= hi {
+                    0.0_f64.clamp(lo, hi)
+                } else {
+                    0.5 * (l.lower[j] + l.upper[j])
+                }
             }),
         )
     }
