@@ -150,3 +150,27 @@ fn plan_without_the_gtsam_feature_says_how_to_get_it() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("without the `gtsam` feature"));
 }
+
+/// Output into a pipe nobody reads (`clamp fk ... | head -1` once head has gone) ends the
+/// process quietly, by SIGPIPE as other Unix tools do, never with a panic.
+#[cfg(unix)]
+#[test]
+fn printing_into_a_closed_pipe_is_not_a_panic() {
+    use std::os::unix::process::ExitStatusExt;
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader); // every write now fails with EPIPE
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_clamp"))
+        .args(["fk", "--robot", "wam", "--conf", "0,0,0,0,0,0,0"])
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(
+        out.status.signal(),
+        Some(libc::SIGPIPE),
+        "{:?}: {stderr}",
+        out.status
+    );
+}
