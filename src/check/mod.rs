@@ -292,12 +292,10 @@ pub fn check_trajectory(
         None
     };
 
-    let limit_violations = limits(robot, &states, settings.limit_tolerance);
+    let limit_violations =
+        crate::problem::limits::violations(robot, &states, settings.limit_tolerance);
     for v in &limit_violations {
-        reasons.push(format!(
-            "{} limit: joint {} ({}) reaches {:.4} at t = {:.3} s, beyond {:.4}",
-            v.kind, v.joint, v.name, v.value, v.time, v.limit
-        ));
+        reasons.push(v.to_string());
     }
 
     let success = match skill {
@@ -350,9 +348,4 @@ pub fn check_trajectory(
         limit_violations,
         success,
     })
-}
-
-/// The worst excess of every joint over its position and velocity limits.
-fn limits(robot: &RobotModel, states: &[gp::DenseState], tolerance: f64) -> Vec<LimitViolation> {
-    crate::problem::limits::violations(robot, states, tolerance)
 }

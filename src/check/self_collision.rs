@@ -105,6 +105,17 @@ impl Shapes<'_> {
     }
 }
 
+/// Sweeps `states` of `robot` for self-collisions among all its exact collision shapes with the
+/// Rust engine: what `plan` and `reproduce` test their results and pinned configurations with.
+pub fn sweep_self_exact(
+    robot: &RobotModel,
+    states: &[DenseState],
+) -> Result<SelfCollisionReport, CheckError> {
+    let shapes = robot.collision_shapes();
+    let engine = super::collision::RustEngine::new(&shapes, &[])?;
+    sweep_self(robot, &shapes, states, &engine)
+}
+
 /// Sweeps `states` of `robot` for self-collisions among `shapes` (the robot's
 /// [`RobotModel::collision_shapes`]) with `engine`.
 pub fn sweep_self(

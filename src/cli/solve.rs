@@ -420,9 +420,7 @@ impl Report {
         else {
             return Ok(());
         };
-        let shapes = robot.collision_shapes();
-        let engine = crate::check::collision::RustEngine::new(&shapes, &[])?;
-        let report = crate::check::self_collision::sweep_self(robot, &shapes, &states, &engine)?;
+        let report = crate::check::self_collision::sweep_self_exact(robot, &states)?;
         if let Some(c) = report.closest.as_ref().filter(|c| c.distance <= 0.0) {
             self.warnings.push(format!(
                 "the trajectory is in self-collision: {} of link {} touches {} of link {} at \

@@ -150,10 +150,7 @@ pub fn refuse_configuration_in_self_collision(
         position: q.clone(),
         velocity: nalgebra::DVector::zeros(q.len()),
     };
-    let shapes = robot.collision_shapes();
-    let engine =
-        crate::check::collision::RustEngine::new(&shapes, &[]).map_err(|e| bad(e.to_string()))?;
-    let report = crate::check::self_collision::sweep_self(robot, &shapes, &[state], &engine)
+    let report = crate::check::self_collision::sweep_self_exact(robot, &[state])
         .map_err(|e| bad(e.to_string()))?;
     if let Some(c) = report.closest.filter(|c| c.distance <= 0.0) {
         return Err(bad(format!(
