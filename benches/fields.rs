@@ -7,7 +7,7 @@ mod common;
 
 use clamp::scene::edt::squared_distance_transform;
 use clamp::scene::{Dataset, Scene, SceneSettings};
-use indicatif::ProgressBar;
+
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Duration;
@@ -26,7 +26,7 @@ fn report(name: &str, (median, min): (Duration, Duration)) {
 }
 
 fn main() {
-    let hidden = ProgressBar::hidden();
+    let hidden = clamp::progress::Silent;
     println!("rayon threads: {}", rayon::current_num_threads());
     let desk = Dataset::WAMDeskDataset.map();
     report(

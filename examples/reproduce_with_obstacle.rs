@@ -14,7 +14,7 @@ use clamp::robot::builtin::builtin;
 use clamp::scene::{Scene, SceneSettings};
 use clamp::skill::{self, LearnSettings};
 use clamp::solver::{self, Backend, SolverSettings};
-use indicatif::ProgressBar;
+
 use nalgebra::DVector;
 use std::path::Path;
 use std::sync::Arc;
@@ -46,7 +46,7 @@ fn main() -> anyhow::Result<()> {
     // 2. The new situation: the JACO2, CLAMP's new start and new obstacle.
     let robot = Arc::new(builtin("jaco2")?);
     let scene = Scene::load(&root.join("data/scenes/box_closing_obstacle.json"))?;
-    let field = Arc::new(scene.field(&SceneSettings::default(), &ProgressBar::hidden())?);
+    let field = Arc::new(scene.field(&SceneSettings::default(), &clamp::progress::Silent)?);
     let scenario = Scenario {
         start: Start::Position(DVector::from_row_slice(&[0.2054, -0.4722, 0.2625])),
         goal: None,

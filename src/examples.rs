@@ -17,7 +17,7 @@ use crate::scene::scene::{Scene, SceneSettings};
 use crate::skill::{self, LearnSettings, Skill};
 use crate::solver::{Optimizer, SolverSettings};
 use crate::trajectory::Trajectory;
-use indicatif::ProgressBar;
+
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 use std::sync::Arc;
@@ -133,7 +133,7 @@ pub fn scene(json: &str, name: &str) -> anyhow::Result<Scene> {
 
 /// A scene's field, sampled on its grid with the default settings.
 pub fn scene_field(scene: &Scene) -> anyhow::Result<Field> {
-    Ok(scene.field(&SceneSettings::default(), &ProgressBar::hidden())?)
+    Ok(scene.field(&SceneSettings::default(), &crate::progress::Silent)?)
 }
 
 /// CLAMP's box-closing reproduction on the JACO2 from its new start, with CLAMP's settings and

@@ -26,6 +26,8 @@
 //! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form.
 //! - [`clearance`] checks a solved trajectory against the obstacles along a dense GP
 //!   interpolation (the report's `min_clearance`, `collision_cost`, `out_of_grid`).
+//! - [`progress`] is how long computations report how far they have got (a callback trait; the
+//!   command line draws it as a bar).
 //! - [`examples`] holds the built-in examples (CLAMP's box closing, GPMP2's WAM example,
 //!   synthetic 2D skills) that benchmarks, tests and the demo share.
 //! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
@@ -45,6 +47,7 @@ pub mod gp;
 pub mod input_file;
 mod npy;
 pub mod problem;
+pub mod progress;
 pub mod robot;
 pub mod scene;
 pub mod skill;

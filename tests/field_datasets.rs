@@ -2,14 +2,14 @@
 //! gpmp2_datasets.md, and the extents of the others.
 
 use clamp::scene::{Dataset, Field};
-use indicatif::ProgressBar;
+
 use nalgebra::Vector3;
 
 #[test]
 fn wam_desk_dataset_reproduces_gpmp2_probe_values_and_occupancy() {
     let ds = Dataset::WAMDeskDataset;
     assert_eq!(ds.map().map.occupied_count(), 325_160);
-    let field = ds.field(&ProgressBar::hidden()).unwrap();
+    let field = ds.field(&clamp::progress::Silent).unwrap();
     let Field::Spatial(f) = field else {
         panic!("WAMDeskDataset is 3D")
     };
@@ -67,7 +67,7 @@ fn every_dataset_builds_with_gpmp2_extents() {
         ),
     ];
     for (ds, dims, cell, origin) in expect {
-        let f = ds.field(&ProgressBar::hidden()).unwrap();
+        let f = ds.field(&clamp::progress::Silent).unwrap();
         assert_eq!(f.dims(), dims, "{}", ds.name());
         assert_eq!(f.cell_size(), cell, "{}", ds.name());
         assert_eq!(f.origin(), origin, "{}", ds.name());
@@ -78,7 +78,7 @@ fn every_dataset_builds_with_gpmp2_extents() {
         );
     }
     // SmallDemo: a 19-cell cube centred on 1-based index 150 (world 0.49).
-    let f = Dataset::SmallDemo.field(&ProgressBar::hidden()).unwrap();
+    let f = Dataset::SmallDemo.field(&clamp::progress::Silent).unwrap();
     let f = f.as_spatial().unwrap();
     assert!((f.signed_distance(&Vector3::new(0.49, 0.49, 0.49)).unwrap() + 0.1).abs() < 1e-12);
     assert!(

@@ -5,7 +5,7 @@ mod common;
 
 use clamp::scene::{Dataset, PlanarSdf, SignedDistanceField};
 use common::Lcg;
-use indicatif::ProgressBar;
+
 use nalgebra::{Vector2, Vector3};
 
 fn away_from_faces(t: f64) -> bool {
@@ -109,7 +109,7 @@ fn out_of_range_gradient_is_the_derivative_of_the_extended_field() {
 fn dataset_field_gradients_point_away_from_obstacles() {
     // On GPMP2's 2D dataset the gradient matches central differences too.
     let field = Dataset::OneObstacleDataset
-        .field(&ProgressBar::hidden())
+        .field(&clamp::progress::Silent)
         .unwrap();
     let f = field.as_planar().unwrap();
     let mut rng = Lcg::new(8);

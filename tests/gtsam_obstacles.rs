@@ -7,7 +7,7 @@ use clamp::robot::builtin::builtin;
 use clamp::scene::datasets::Dataset;
 use clamp::solver::gtsam::solve;
 use clamp::solver::{Optimizer, SolverSettings};
-use indicatif::ProgressBar;
+
 use nalgebra::DVector;
 use std::sync::Arc;
 
@@ -16,7 +16,7 @@ fn gpmp2_s_wam_example_starts_from_gpmp2_s_initial_error() {
     // reference/gpmp2_datasets.md: GPMP2's BatchTrajOptimize3DArm reports 12,697,459.09.
     let field = Dataset::from_name("WAMDeskDataset")
         .unwrap()
-        .field(&ProgressBar::hidden())
+        .field(&clamp::progress::Silent)
         .unwrap();
     let robot = Arc::new(builtin("wam").unwrap());
     let start = Boundary::at_rest(DVector::from_vec(vec![

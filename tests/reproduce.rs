@@ -275,7 +275,7 @@ fn the_new_obstacle_pushes_the_reproduction_away() {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/box_closing_obstacle.json");
     let field = Scene::load(&scene_path)
         .unwrap()
-        .field(&SceneSettings::default(), &indicatif::ProgressBar::hidden())
+        .field(&SceneSettings::default(), &clamp::progress::Silent)
         .unwrap();
     let Field::Spatial(sdf) = &field else {
         panic!("a 3D scene gives a spatial field")

@@ -285,7 +285,7 @@ fn gpmp2_s_wam_example_takes_the_same_path_in_both_backends() {
     use clamp::scene::datasets::Dataset;
     let field = Dataset::from_name("WAMDeskDataset")
         .unwrap()
-        .field(&indicatif::ProgressBar::hidden())
+        .field(&clamp::progress::Silent)
         .unwrap();
     let example = clamp::examples::wam_planning(Some(Arc::new(field))).unwrap();
     for optimizer in OPTIMIZERS {

@@ -14,7 +14,7 @@ use clamp::scene::mesh::{mesh_from_bytes, MeshObstacle};
 use clamp::scene::{Field, Scene, SceneSettings};
 use clamp::skill::file::from_json;
 use clamp::trajectory::Trajectory;
-use indicatif::ProgressBar;
+
 use nalgebra::Vector3;
 use std::path::Path;
 
@@ -169,7 +169,7 @@ pub fn scene_json(data: &[u8]) {
         max_nodes: 4096,
         ..SceneSettings::default()
     };
-    let _ = scene.field(&small, &ProgressBar::hidden());
+    let _ = scene.field(&small, &clamp::progress::Silent);
 }
 
 /// clamp's binary field format. A field that loads must answer a query at its centre and far

@@ -119,3 +119,16 @@ fn progress_spinner() -> indicatif::ProgressBar {
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
     bar
 }
+
+/// The library's progress reports drawn by indicatif (which draws nothing off a terminal).
+impl crate::progress::Progress for indicatif::ProgressBar {
+    fn set_message(&self, text: &str) {
+        indicatif::ProgressBar::set_message(self, text.to_string());
+    }
+    fn set_length(&self, units: u64) {
+        indicatif::ProgressBar::set_length(self, units);
+    }
+    fn inc(&self, units: u64) {
+        indicatif::ProgressBar::inc(self, units);
+    }
+}

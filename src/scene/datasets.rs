@@ -21,7 +21,7 @@ use super::field::{Field, PlanarSdf, SignedDistanceField};
 use super::primitives::{Primitive, Primitive2};
 use super::scene::{FieldMethod, Grid, Obstacle, Scene};
 use super::SceneError;
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 use nalgebra::{Vector2, Vector3};
 
 /// A named environment.
@@ -311,7 +311,7 @@ impl Dataset {
     }
 
     /// The signed distance field GPMP2 makes from the map.
-    pub fn field(&self, progress: &ProgressBar) -> Result<Field, SceneError> {
+    pub fn field(&self, progress: &dyn Progress) -> Result<Field, SceneError> {
         self.map().field(progress)
     }
 }
@@ -353,7 +353,7 @@ impl DatasetMap {
     }
 
     /// The signed distance field of this map by GPMP2's rule, placed at its origin.
-    pub fn field(&self, progress: &ProgressBar) -> Result<Field, SceneError> {
+    pub fn field(&self, progress: &dyn Progress) -> Result<Field, SceneError> {
         let data = self.map.signed_distance(self.cell_size, progress);
         let (d, o) = (self.map.dims(), &self.origin);
         Ok(if self.dim == 2 {

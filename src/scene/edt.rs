@@ -11,7 +11,7 @@
 //! is the constant 1000 (as GPMP2); a map with no free cell is the constant −1000 (GPMP2's
 //! MATLAB gives +1000 there, which would call a solid block free).
 
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 use rayon::prelude::*;
 
 /// The value GPMP2 gives every node of a map without obstacles.
@@ -90,7 +90,7 @@ impl OccupancyGrid {
     /// only in the occupied cells' bounding box grown by one cell: any free cell outside that
     /// box is at least as far from an occupied cell as its projection onto the box's free
     /// boundary layer, so the restriction is exact.
-    pub fn signed_distance(&self, cell_size: f64, progress: &ProgressBar) -> Vec<f64> {
+    pub fn signed_distance(&self, cell_size: f64, progress: &dyn Progress) -> Vec<f64> {
         let occupied = self.occupied_count();
         if occupied == 0 {
             return vec![EMPTY_MAP_DISTANCE; self.cells.len()];
@@ -173,7 +173,7 @@ pub fn squared_distance_transform(
     cells: &[bool],
     dims: [usize; 3],
     site: bool,
-    progress: &ProgressBar,
+    progress: &dyn Progress,
 ) -> Vec<f64> {
     let [nx, ny, nz] = dims;
     assert_eq!(
@@ -349,7 +349,7 @@ mod tests {
     #[test]
     fn squared_edt_equals_brute_force_on_random_grids() {
         let mut rng = Lcg(42);
-        let hidden = ProgressBar::hidden();
+        let hidden = crate::progress::Silent;
         for trial in 0..60 {
             let dims = [
                 1 + (rng.next() % 9) as usize,
@@ -377,7 +377,7 @@ mod tests {
         // The free-cell transform runs on the obstacles' bounding box only; that must not
         // change a single bit of GPMP2's (EDT(occupied) − EDT(free)) · cell.
         let mut rng = Lcg(7);
-        let hidden = ProgressBar::hidden();
+        let hidden = crate::progress::Silent;
         for trial in 0..80 {
             let dims = [
                 2 + (rng.next() % 12) as usize,
@@ -413,7 +413,7 @@ mod tests {
 
     #[test]
     fn signed_field_follows_gpmp2_rule_and_constant_cases() {
-        let hidden = ProgressBar::hidden();
+        let hidden = crate::progress::Silent;
         let mut g = OccupancyGrid::new([5, 4, 3]);
         assert!(g.signed_distance(0.1, &hidden).iter().all(|&v| v == 1000.0));
         g.fill_box([1, 1, 1], [2, 2, 1]);

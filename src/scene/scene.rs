@@ -32,7 +32,7 @@ use super::field::{Field, PlanarSdf, SignedDistanceField};
 use super::mesh::{load_mesh_file, MeshObstacle};
 use super::primitives::{Primitive, Primitive2};
 use super::SceneError;
-use indicatif::ProgressBar;
+use crate::progress::Progress;
 use nalgebra::{Vector2, Vector3};
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -525,7 +525,7 @@ impl Scene {
     pub fn field(
         &self,
         settings: &SceneSettings,
-        progress: &ProgressBar,
+        progress: &dyn Progress,
     ) -> Result<Field, SceneError> {
         let grid = self.grid(settings)?;
         let c = grid.cell_size;
@@ -560,7 +560,7 @@ impl Scene {
         origin: Vector3<f64>,
         c: f64,
         dims: [usize; 3],
-        progress: &ProgressBar,
+        progress: &dyn Progress,
     ) -> Vec<f64> {
         let [nx, ny, nz] = dims;
         progress.set_length(nz as u64);
@@ -624,7 +624,7 @@ impl Scene {
 }
 
 /// GPMP2's field of the map whose occupied nodes are strictly inside (by 10⁻⁶ cell).
-fn occupancy_field(values: &[f64], dims: [usize; 3], c: f64, progress: &ProgressBar) -> Vec<f64> {
+fn occupancy_field(values: &[f64], dims: [usize; 3], c: f64, progress: &dyn Progress) -> Vec<f64> {
     let cells: Vec<bool> = values.iter().map(|&d| d < -1e-6 * c).collect();
     match OccupancyGrid::from_cells(dims, cells) {
         Some(map) => map.signed_distance(c, progress),
@@ -731,7 +731,7 @@ mod tests {
         let g = scene.grid(&SceneSettings::default()).unwrap();
         let origin = v3(&g.origin);
         let dims = [g.dims[0], g.dims[1], g.dims[2]];
-        let values = scene.sample_3d(origin, g.cell_size, dims, &ProgressBar::hidden());
+        let values = scene.sample_3d(origin, g.cell_size, dims, &crate::progress::Silent);
         let occupied = values.iter().filter(|&&d| d < -1e-6 * g.cell_size).count();
         assert_eq!(occupied, 9 * 5 * 27);
     }
