@@ -145,6 +145,15 @@ pub fn box_closing_reproduction(
     box_closing_reproduction_with(skill, obstacle, &ReproductionSettings::default())
 }
 
+/// CLAMP's new situation for the box-closing skill: its new start position, no goal.
+pub fn box_closing_scenario() -> Scenario {
+    Scenario {
+        start: Start::Position(DVector::from_row_slice(&BOX_CLOSING_START)),
+        goal: None,
+        via: Vec::new(),
+    }
+}
+
 /// [`box_closing_reproduction`] with other reproduction settings.
 pub fn box_closing_reproduction_with(
     skill: &Skill,
@@ -152,11 +161,7 @@ pub fn box_closing_reproduction_with(
     settings: &ReproductionSettings,
 ) -> anyhow::Result<Example> {
     let robot = Arc::new(builtin("jaco2")?);
-    let scenario = Scenario {
-        start: Start::Position(DVector::from_row_slice(&BOX_CLOSING_START)),
-        goal: None,
-        via: Vec::new(),
-    };
+    let scenario = box_closing_scenario();
     let name = if obstacle.is_some() {
         "box closing (jaco2, obstacle)"
     } else {

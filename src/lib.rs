@@ -36,18 +36,23 @@
 //! GTSAM keys `Symbol('x', i)` and `Symbol('v', i)`; SI units, radians; matrices cross the FFI
 //! column-major.
 
+pub mod batch;
 pub mod check;
 pub mod clearance;
 pub mod cli;
 pub mod demonstration;
+pub mod error;
 pub mod evaluation;
 pub mod examples;
 pub mod factors;
 pub mod gp;
 pub mod input_file;
 mod npy;
+pub mod plan;
 pub mod problem;
 pub mod progress;
+pub mod report;
+pub mod reproduce;
 pub mod robot;
 pub mod scene;
 pub mod skill;

@@ -4,7 +4,7 @@
 //! `tests/fuzz_regressions.rs` replays the saved crashing inputs through the same functions
 //! (it includes this file), so both always drive the parsers alike.
 
-use clamp::cli::batch::parse_scenarios;
+use clamp::batch::parse_scenarios;
 use clamp::demonstration::io::{parse_csv, parse_json, parse_npy, LoadSettings};
 use clamp::robot::file::robot_from_json;
 use clamp::robot::urdf::{urdf_from_str, UrdfChainOptions};

@@ -99,11 +99,37 @@ impl Default for CheckSettings {
 
 pub use crate::problem::limits::LimitViolation;
 
+/// Whether a trajectory may be run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// Every test passed.
+    Pass,
+    /// At least one test failed; the report's reasons say which.
+    Fail,
+}
+
+impl Verdict {
+    /// "pass" or "fail", as the reports write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "fail",
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The verdict and everything it rests on.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CheckReport {
-    /// "pass" or "fail".
-    pub verdict: &'static str,
+    /// Pass only if every test passed.
+    pub verdict: Verdict,
     /// Why it failed; empty on a pass.
     pub reasons: Vec<String>,
     pub robot: String,
@@ -337,7 +363,11 @@ pub fn check_trajectory(
     };
 
     Ok(CheckReport {
-        verdict: if reasons.is_empty() { "pass" } else { "fail" },
+        verdict: if reasons.is_empty() {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        },
         reasons,
         robot: robot.name().to_string(),
         support_states: traj.num_states(),

@@ -212,7 +212,7 @@ pub fn summary(r: &CheckReport, name: &str) -> String {
             );
         }
     }
-    s += &format!("  verdict     {}\n", r.verdict.to_uppercase());
+    s += &format!("  verdict     {}\n", r.verdict.name().to_uppercase());
     for reason in &r.reasons {
         s += &format!("    - {reason}\n");
     }

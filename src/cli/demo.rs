@@ -5,10 +5,11 @@
 
 use super::check::summary as check_summary;
 use super::figure::{plot_reproduction, ReproductionFigure};
-use super::solve::{solve, write_json, write_trajectory, BackendArg, Report, SolverArg};
+use super::solve::{solve, BackendArg, SolverArg};
 use crate::check::{check_trajectory, CheckReport, CheckSettings};
 use crate::examples;
 use crate::problem::reproduction::ReproductionSettings;
+use crate::report::{write_json, Report};
 use crate::scene::scene::Scene;
 use crate::solver::SolverSettings;
 use anyhow::Context;
@@ -184,13 +185,13 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
             .clone();
 
         let csv = file(&format!("{stem}.csv"));
-        let ee = write_trajectory(traj, Some(&robot), &csv)?;
+        let ee = traj.save_csv_for_robot(Some(&robot), &csv)?;
         let scenario = example
             .scenario
             .as_ref()
             .expect("a reproduction has a scenario");
         let mut report = Report::reproduction(
-            a.backend,
+            a.backend.into(),
             &example.settings,
             &example.problem,
             scenario,
@@ -203,11 +204,12 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
                 case.name
             ));
             report.cross_check(
-                a.backend,
+                a.backend.into(),
                 &example.problem,
                 &example.initial,
                 &example.settings,
                 &solution,
+                &mut |_| {},
             )?;
         }
         let report_path = file(&format!("{stem}.report.json"));
@@ -254,7 +256,7 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
                 .and_then(|c| c.closest.as_ref().map(|cl| cl.distance)),
             success_score: check.success.as_ref().map(|s| s.trajectory.score),
             success_threshold: check.success.as_ref().map(|s| s.threshold),
-            verdict: check.verdict,
+            verdict: check.verdict.name(),
             expected: if case.expect_pass { "pass" } else { "fail" },
             reasons: check.reasons.clone(),
             files: [&csv, &report_path, &check_path, &figure_path]

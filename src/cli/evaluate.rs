@@ -4,12 +4,9 @@
 use super::args;
 use super::fk::ChainArgs;
 use super::learn::{DemoArgs, FitArgs};
-use crate::demonstration::{self, TrainingSet};
-use crate::evaluation::{
-    learn_settings, leave_one_out, Candidate, Evaluation, EvaluationSettings, Metrics,
-};
-use crate::robot::builtin;
-use crate::skill::{Coupling, LearnSettings};
+use crate::evaluation::grid::{evaluate_grid, point_robot, GridAxes, GridSearch};
+use crate::evaluation::{Evaluation, EvaluationSettings, Metrics};
+use crate::skill::Coupling;
 use clap::Args;
 use std::sync::Arc;
 
@@ -61,92 +58,11 @@ pub struct EvaluateArgs {
     json: bool,
 }
 
-/// The grid's results and the best candidate (lowest clamp mean position error).
-#[derive(serde::Serialize)]
-pub struct GridSearch {
-    pub results: Vec<(Candidate, Metrics)>,
-    pub best: Candidate,
-}
-
-impl GridSearch {
-    pub fn best_coupling(&self) -> Coupling {
-        if self.best.coupling == "full" {
-            Coupling::Full
-        } else {
-            Coupling::PerAxis
-        }
-    }
-
-    pub fn describe(&self) -> String {
-        let mut s = String::from("leave-one-out mean position error per setting:\n");
-        for (c, m) in &self.results {
-            s += &format!(
-                "  lambda {:e}, {}{}: {:.2} mm\n",
-                c.lambda,
-                c.coupling,
-                c.states.map_or(String::new(), |n| format!(", {n} states")),
-                m.mean_position_error * 1e3
-            );
-        }
-        s += &format!(
-            "best: lambda {:e}, {}{}",
-            self.best.lambda,
-            self.best.coupling,
-            self.best
-                .states
-                .map_or(String::new(), |n| format!(", {n} states"))
-        );
-        s
-    }
-}
-
-/// The point robot of the demonstrations' dimension, which reproduces them in the workspace.
-fn point_robot(dims: usize) -> anyhow::Result<Arc<crate::robot::RobotModel>> {
-    if !(dims == 2 || dims == 3) {
-        anyhow::bail!(
-            "the demonstrations are {dims}-D; the point robots are 2-D or 3-D: give --robot"
-        );
-    }
-    Ok(Arc::new(builtin::point_robot(dims)))
-}
-
-/// `clamp learn --auto`: λ ∈ {1e-10, 1e-6, 1e-3} × coupling ∈ {per-axis, full} by leave-one-out
-/// on a point robot.
-pub fn auto_settings(set: &TrainingSet, base: &LearnSettings) -> anyhow::Result<GridSearch> {
-    let mut settings = EvaluationSettings::new(point_robot(set.dims())?);
-    settings.learn = base.clone();
-    let mut results = Vec::new();
-    for lambda in [1e-10, 1e-6, 1e-3] {
-        for coupling in ["per-axis", "full"] {
-            let c = Candidate {
-                lambda,
-                coupling,
-                states: None,
-            };
-            let mut s = settings.clone();
-            s.learn = learn_settings(&settings.learn, &c);
-            let e = leave_one_out(set, &s)?;
-            results.push((c, e.clamp));
-        }
-    }
-    Ok(search(results))
-}
-
-fn search(results: Vec<(Candidate, Metrics)>) -> GridSearch {
-    let best = results
-        .iter()
-        .min_by(|a, b| a.1.mean_position_error.total_cmp(&b.1.mean_position_error))
-        .expect("a grid has a candidate")
-        .0
-        .clone();
-    GridSearch { results, best }
-}
-
-/// The grid's candidates: the Cartesian product of its axes, each defaulting to the flags.
-fn candidates(a: &EvaluateArgs) -> anyhow::Result<Vec<Candidate>> {
+/// The grid's axes, each defaulting to the flags.
+fn grid_axes(a: &EvaluateArgs) -> anyhow::Result<GridAxes> {
     let base = a.fit.settings()?;
     let mut lambdas = vec![base.lambda];
-    let mut couplings = vec![base.coupling.name()];
+    let mut couplings = vec![base.coupling];
     let mut states = vec![a.demos.states];
     for axis in &a.grid {
         let (key, values) = axis
@@ -169,8 +85,8 @@ fn candidates(a: &EvaluateArgs) -> anyhow::Result<Vec<Candidate>> {
                 couplings = values
                     .iter()
                     .map(|v| match *v {
-                        "per-axis" => Ok("per-axis"),
-                        "full" => Ok("full"),
+                        "per-axis" => Ok(Coupling::PerAxis),
+                        "full" => Ok(Coupling::Full),
                         _ => Err(anyhow::anyhow!(
                             "--grid coupling: {v:?} is not per-axis or full"
                         )),
@@ -191,19 +107,11 @@ fn candidates(a: &EvaluateArgs) -> anyhow::Result<Vec<Candidate>> {
             ),
         }
     }
-    let mut out = Vec::new();
-    for &n in &states {
-        for &lambda in &lambdas {
-            for &coupling in &couplings {
-                out.push(Candidate {
-                    lambda,
-                    coupling,
-                    states: n,
-                });
-            }
-        }
-    }
-    Ok(out)
+    Ok(GridAxes {
+        lambdas,
+        couplings,
+        states,
+    })
 }
 
 pub fn run(a: EvaluateArgs) -> anyhow::Result<()> {
@@ -211,7 +119,7 @@ pub fn run(a: EvaluateArgs) -> anyhow::Result<()> {
     let dims = demos.first().map_or(0, |d| d.dims());
     let robot = match &a.robot {
         Some(r) => Arc::new(a.chain.robot(r)?),
-        None => point_robot(dims)?,
+        None => Arc::new(point_robot(dims)?),
     };
     let mut settings = EvaluationSettings::new(robot.clone());
     settings.goal = a.goal;
@@ -225,32 +133,17 @@ pub fn run(a: EvaluateArgs) -> anyhow::Result<()> {
         settings.seed = Some(q);
     }
     let base = a.fit.settings()?;
-    let candidates = candidates(&a)?;
+    let prepare = a.demos.prepare_settings(None)?;
+    let candidates = grid_axes(&a)?.candidates();
     let bar = super::progress_spinner();
-    let mut evaluations: Vec<(Candidate, Evaluation)> = Vec::new();
-    // Candidates come grouped by their number of states: prepare once per group.
-    let mut prepared: Option<(Option<usize>, TrainingSet)> = None;
-    for (i, c) in candidates.iter().enumerate() {
-        bar.set_message(format!("setting {} of {}", i + 1, candidates.len()));
-        if prepared
-            .as_ref()
-            .is_none_or(|(states, _)| *states != c.states)
-        {
-            let set = demonstration::prepare(&demos, &a.demos.prepare_settings(c.states)?)?;
-            prepared = Some((c.states, set));
-        }
-        let set = &prepared.as_ref().expect("prepared above").1;
-        let mut s = settings.clone();
-        s.learn = learn_settings(&base, c);
-        evaluations.push((c.clone(), leave_one_out(set, &s)?));
-    }
+    let evaluations = evaluate_grid(&demos, &prepare, &base, &settings, &candidates, &bar)?;
     bar.finish_and_clear();
-    let grid = search(
+    let grid = GridSearch::new(
         evaluations
             .iter()
             .map(|(c, e)| (c.clone(), e.clamp.clone()))
             .collect(),
-    );
+    )?;
     let best = &evaluations
         .iter()
         .find(|(c, _)| *c == grid.best)

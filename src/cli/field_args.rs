@@ -2,15 +2,10 @@
 //! or a saved field.
 
 use crate::robot::RobotModel;
-use crate::scene::datasets::Dataset;
-use crate::scene::field::Field;
-use crate::scene::io::load_field;
-use crate::scene::scene::{Scene, SceneSettings};
-use anyhow::Context;
+use crate::scene::environment::{Environment, GridSettings, ObstacleSource};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget};
 use std::path::PathBuf;
-use std::sync::Arc;
 
 #[derive(Args, Debug)]
 pub struct FieldArgs {
@@ -29,7 +24,7 @@ pub struct FieldArgs {
     #[arg(
         long,
         value_name = "M",
-        default_value_t = SceneSettings::default().margin,
+        default_value_t = GridSettings::default().margin,
         conflicts_with_all = ["sdf", "dataset"]
     )]
     pub grid_margin: f64,
@@ -40,50 +35,34 @@ pub struct FieldArgs {
 }
 
 impl FieldArgs {
-    /// The field, if any flag names one, its automatic grid covering `robot`'s reach with
-    /// `--grid-covers-reach`. Generation shows progress on a terminal only.
-    pub fn field(&self, robot: Option<&RobotModel>) -> anyhow::Result<Option<Arc<Field>>> {
-        let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
-        let field = if let Some(name) = &self.dataset {
-            let dataset = Dataset::from_name(name)?;
-            bar.set_message(dataset.name());
-            dataset
-                .field(&bar)
-                .with_context(|| format!("building dataset {name}"))?
+    /// The obstacle source the flags name, if any.
+    pub fn source(&self) -> Option<ObstacleSource> {
+        if let Some(name) = &self.dataset {
+            Some(ObstacleSource::Dataset(name.clone()))
         } else if let Some(path) = &self.scene {
-            bar.set_message(path.display().to_string());
-            let mut settings = SceneSettings {
-                margin: self.grid_margin,
-                ..SceneSettings::default()
-            };
-            if self.grid_covers_reach {
-                let robot = robot.ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "--grid-covers-reach needs --robot: its reach is what is covered"
-                    )
-                })?;
-                let (origin, reach) = robot.body_reach_bound().ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "--grid-covers-reach: robot {} has a prismatic joint, so its reach is not \
-                         bounded; give the scene a \"grid\" instead",
-                        robot.name()
-                    )
-                })?;
-                let k = robot.workspace_dim();
-                settings.include = Some((
-                    (0..k).map(|i| origin[i] - reach).collect(),
-                    (0..k).map(|i| origin[i] + reach).collect(),
-                ));
-            }
-            Scene::load(path)?
-                .field(&settings, &bar)
-                .with_context(|| format!("building the field of {}", path.display()))?
-        } else if let Some(path) = &self.sdf {
-            load_field(path)?
+            Some(ObstacleSource::Scene(path.clone()))
         } else {
+            self.sdf.clone().map(ObstacleSource::Sdf)
+        }
+    }
+
+    /// How a scene without a grid is sampled.
+    pub fn grid(&self) -> GridSettings {
+        GridSettings {
+            margin: self.grid_margin,
+            covers_reach: self.grid_covers_reach,
+        }
+    }
+
+    /// The environment, if any flag names one, its automatic grid covering `robot`'s reach with
+    /// `--grid-covers-reach`. Generation shows progress on a terminal only.
+    pub fn environment(&self, robot: Option<&RobotModel>) -> anyhow::Result<Option<Environment>> {
+        let Some(source) = self.source() else {
             return Ok(None);
         };
+        let bar = ProgressBar::with_draw_target(Some(0), ProgressDrawTarget::stderr());
+        let environment = Environment::load(&source, &self.grid(), robot, &bar)?;
         bar.finish_and_clear();
-        Ok(Some(Arc::new(field)))
+        Ok(Some(environment))
     }
 }

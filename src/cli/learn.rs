@@ -185,9 +185,9 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
     };
     let mut auto = None;
     if a.auto {
-        let search = super::evaluate::auto_settings(&set, &settings)?;
+        let search = crate::evaluation::grid::auto_settings(&set, &settings)?;
         settings.lambda = search.best.lambda;
-        settings.coupling = search.best_coupling();
+        settings.coupling = search.best.coupling;
         auto = Some(search);
     }
     let start = std::time::Instant::now();

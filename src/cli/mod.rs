@@ -2,7 +2,7 @@
 //! library's settings structs.
 
 mod args;
-pub mod batch;
+mod batch;
 mod bench;
 mod check;
 mod demo;
@@ -78,17 +78,20 @@ pub fn main() -> ExitCode {
         // The verdict and its reasons are already printed.
         Err(err) if err.is::<check::CheckFailed>() => ExitCode::from(3),
         // The outputs are written and the warnings printed; the status tells a script.
-        Err(err) if err.is::<solve::InCollision>() => {
-            eprintln!("clamp: {err}; the outputs were written");
-            ExitCode::from(3)
-        }
-        Err(err) if err.is::<solve::OutsideLimits>() => {
-            eprintln!("clamp: {err}; the outputs were written");
-            ExitCode::from(3)
-        }
-        Err(err) if err.is::<solve::NotConverged>() => {
-            eprintln!("clamp: {err}; the outputs were written (see the report's \"converged\")");
-            ExitCode::from(4)
+        Err(err) if err.is::<crate::report::Failure>() => {
+            let status = match err.downcast_ref::<crate::report::Failure>() {
+                Some(crate::report::Failure::NotConverged { .. }) => {
+                    eprintln!(
+                        "clamp: {err}; the outputs were written (see the report's \"converged\")"
+                    );
+                    4
+                }
+                _ => {
+                    eprintln!("clamp: {err}; the outputs were written");
+                    3
+                }
+            };
+            ExitCode::from(status)
         }
         Err(err) => {
             eprintln!("clamp: error: {}", error_message(&err));
@@ -101,15 +104,7 @@ pub fn main() -> ExitCode {
 /// end with their source's text (a file error says why the file could not be read), so a cause
 /// whose text the line already holds is not repeated.
 pub fn error_message(err: &anyhow::Error) -> String {
-    let mut line = err.to_string();
-    for cause in err.chain().skip(1) {
-        let text = cause.to_string();
-        if !line.contains(&text) {
-            line.push_str(": ");
-            line.push_str(&text);
-        }
-    }
-    line
+    crate::error::one_line(err.as_ref())
 }
 
 /// A spinner with a message on stderr; indicatif draws nothing when stderr is not a terminal.

@@ -5,8 +5,9 @@ use super::field_args::FieldArgs;
 use super::fk::ChainArgs;
 use super::limit_args::LimitArgs;
 use super::self_collision_args::SelfCollisionArgs;
-use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report};
-use crate::problem::{init, planning};
+use super::solve::{emit, outcome, with_live_line, OptimizerArg, OutputArgs};
+use crate::plan::Planner;
+use crate::problem::planning::{self, PlanningSettings};
 use crate::solver::SolverSettings;
 use clap::Args;
 use nalgebra::{DMatrix, DVector};
@@ -36,7 +37,7 @@ pub struct PlanArgs {
     /// Obstacle safety distance ε, metres (GPMP2 epsilon)
     #[arg(
         long,
-        default_value_t = 0.2,
+        default_value_t = PlanningSettings::default().epsilon,
         value_name = "E",
         allow_negative_numbers = true
     )]
@@ -44,13 +45,13 @@ pub struct PlanArgs {
     /// σ_obs of the obstacle factors (GPMP2 cost_sigma)
     #[arg(
         long,
-        default_value_t = 0.1,
+        default_value_t = PlanningSettings::default().cost_sigma,
         value_name = "S",
         allow_negative_numbers = true
     )]
     cost_sigma: f64,
     /// GP-interpolated obstacle checks per interval (GPMP2 obs_check_inter)
-    #[arg(long, default_value_t = 5, value_name = "K")]
+    #[arg(long, default_value_t = PlanningSettings::default().obs_check_inter, value_name = "K")]
     obs_check_inter: usize,
     #[command(flatten)]
     self_collision: SelfCollisionArgs,
@@ -68,13 +69,13 @@ pub struct PlanArgs {
     /// Duration of the trajectory, seconds (GPMP2 total_time)
     #[arg(
         long,
-        default_value_t = 1.0,
+        default_value_t = PlanningSettings::default().total_time,
         value_name = "T",
         allow_negative_numbers = true
     )]
     total_time: f64,
     /// Number of intervals N; the trajectory has N + 1 support states (GPMP2 total_step)
-    #[arg(long, default_value_t = 10, value_name = "N")]
+    #[arg(long, default_value_t = PlanningSettings::default().total_step, value_name = "N")]
     steps: usize,
     /// GP acceleration PSD: one value for Qc = q·I, or one value per joint for a diagonal Qc
     #[arg(
@@ -87,21 +88,21 @@ pub struct PlanArgs {
     /// σ of the start/goal configuration and velocity priors (GPMP2 conf/vel_prior_model)
     #[arg(
         long,
-        default_value_t = 1e-4,
+        default_value_t = PlanningSettings::default().conf_prior_sigma,
         value_name = "S",
         allow_negative_numbers = true
     )]
     prior_sigma: f64,
     /// Optimiser
-    #[arg(long, value_enum, default_value = "dogleg")]
+    #[arg(long, value_enum, default_value_t = OptimizerArg::from(SolverSettings::gpmp2_planning().optimizer))]
     optimizer: OptimizerArg,
     /// Maximum number of iterations (GPMP2 max_iter)
-    #[arg(long, default_value_t = 50, value_name = "K")]
+    #[arg(long, default_value_t = SolverSettings::gpmp2_planning().max_iterations, value_name = "K")]
     max_iter: u32,
     /// Relative error decrease that stops the optimiser (GPMP2 rel_thresh)
     #[arg(
         long,
-        default_value_t = 1e-2,
+        default_value_t = SolverSettings::gpmp2_planning().relative_error_tol,
         value_name = "R",
         allow_negative_numbers = true
     )]
@@ -109,7 +110,7 @@ pub struct PlanArgs {
     /// Initial LM damping (GTSAM lambdaInitial)
     #[arg(
         long,
-        default_value_t = 1e-5,
+        default_value_t = SolverSettings::gpmp2_planning().lambda_initial,
         value_name = "L",
         allow_negative_numbers = true
     )]
@@ -129,10 +130,6 @@ fn qc_matrix(text: &str, dof: usize) -> anyhow::Result<DMatrix<f64>> {
         anyhow::bail!("--qc: every value must be > 0, got {text:?}");
     }
     Ok(DMatrix::from_diagonal(&diag))
-}
-
-fn residual(q: &DVector<f64>, qd: &DVector<f64>, b: &planning::Boundary) -> f64 {
-    (q - &b.conf).amax().max((qd - &b.vel).amax())
 }
 
 pub fn run(a: PlanArgs) -> anyhow::Result<()> {
@@ -166,15 +163,6 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         conf: goal_conf,
         vel: velocity("--goal-vel", &a.goal_vel)?,
     };
-    if a.steps == 0 {
-        anyhow::bail!("--steps must be at least 1");
-    }
-    if !(a.prior_sigma > 0.0 && a.prior_sigma.is_finite()) {
-        anyhow::bail!(
-            "--prior-sigma must be finite and > 0, got {}",
-            a.prior_sigma
-        );
-    }
     let settings = planning::PlanningSettings {
         total_step: a.steps,
         total_time: a.total_time,
@@ -196,58 +184,37 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         .map(|r| a.chain.robot(r))
         .transpose()?
         .map(Arc::new);
-    let field = a.obstacles.field(robot.as_deref())?;
-    let robot = match robot {
-        Some(r) => Some(r),
-        None if field.is_some() => {
-            anyhow::bail!("obstacles need --robot: its body spheres are what avoids them")
-        }
-        None => None,
+    let environment = a.obstacles.environment(robot.as_deref())?;
+    let planner = Planner {
+        robot: robot.clone(),
+        environment: environment.as_ref(),
+        settings,
+        solver: SolverSettings {
+            optimizer: a.optimizer.into(),
+            max_iterations: a.max_iter,
+            relative_error_tol: a.rel_thresh,
+            lambda_initial: a.lambda_initial,
+            ..SolverSettings::gpmp2_planning()
+        },
     };
-    let problem = match &robot {
-        Some(robot) => {
-            planning::robot_planning_problem(robot.clone(), field, &start, &goal, &settings)?
-        }
-        None => planning::planning_problem(&start, &goal, &settings)?,
-    };
-    let initial = init::straight_line(&start.conf, &goal.conf, a.steps, problem.delta_t())?;
-    let solver = SolverSettings {
-        optimizer: a.optimizer.into(),
-        max_iterations: a.max_iter,
-        relative_error_tol: a.rel_thresh,
-        lambda_initial: a.lambda_initial,
-        ..SolverSettings::default()
-    };
-    let solution = solve(a.output.backend, &problem, &initial, &solver)?;
-
-    let traj = &solution.trajectory;
-    write_trajectory(traj, robot.as_deref(), a.output.out_path()?)?;
-    let last = traj.num_states() - 1;
-    let mut report = Report::new(
-        a.output.backend,
-        &solver,
-        robot.as_ref().map(|r| r.name()),
-        &solution,
-    );
-    let qc = settings
-        .qc
-        .clone()
-        .unwrap_or_else(|| DMatrix::identity(dof, dof));
-    report.check_clearance(&problem, &solution, &qc)?;
-    if a.output.cross_check {
-        report.cross_check(a.output.backend, &problem, &initial, &solver, &solution)?;
-    }
-    report.start_residual = residual(&traj.positions[0], &traj.velocities[0], &start);
-    report.goal_residual = Some(residual(
-        &traj.positions[last],
-        &traj.velocities[last],
-        &goal,
-    ));
-    report.emit(
+    let plan = with_live_line(&planner.solver, |on_iteration| {
+        planner.run_observed(
+            &start,
+            &goal,
+            a.output.backend.into(),
+            a.output.cross_check,
+            on_iteration,
+        )
+    })?;
+    plan.solution
+        .trajectory
+        .save_csv_for_robot(robot.as_deref(), a.output.out_path()?)?;
+    emit(
+        &plan.report,
         "planned trajectory",
         a.output.report.as_deref(),
         a.output.out_path()?,
         a.output.json,
     )?;
-    report.outcome("plan", &solver)
+    outcome(&plan.report, "plan", &planner.solver)
 }

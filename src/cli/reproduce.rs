@@ -2,17 +2,15 @@
 //! inference.
 
 use super::args;
-use super::batch::BatchJob;
 use super::field_args::FieldArgs;
 use super::figure::{plot_reproduction, ReproductionFigure};
 use super::fk::{robot_help, ChainArgs};
 use super::limit_args::LimitArgs;
 use super::self_collision_args::SelfCollisionArgs;
-use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report, SolverArg};
-use crate::problem::init::{self, TrackingSettings};
-use crate::problem::reproduction::{
-    reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
-};
+use super::solve::{emit, outcome, with_live_line, OptimizerArg, OutputArgs, SolverArg};
+use crate::batch::BatchJob;
+use crate::problem::reproduction::{Goal, ReproductionSettings, Scenario, Start, ViaPoint};
+use crate::reproduce::{Initialization, Reproducer, RunOptions};
 use crate::skill::Skill;
 use crate::solver::SolverSettings;
 use anyhow::Context;
@@ -88,7 +86,7 @@ pub struct ReproduceArgs {
     /// Obstacle safety distance ε, metres
     #[arg(
         long,
-        default_value_t = 0.05,
+        default_value_t = ReproductionSettings::default().epsilon,
         value_name = "E",
         allow_negative_numbers = true
     )]
@@ -96,13 +94,13 @@ pub struct ReproduceArgs {
     /// σ_obs of the obstacle factors
     #[arg(
         long,
-        default_value_t = 0.05,
+        default_value_t = ReproductionSettings::default().cost_sigma,
         value_name = "S",
         allow_negative_numbers = true
     )]
     cost_sigma: f64,
     /// GP-interpolated obstacle checks per interval
-    #[arg(long, default_value_t = 0, value_name = "K")]
+    #[arg(long, default_value_t = ReproductionSettings::default().obs_check_inter, value_name = "K")]
     obs_check_inter: usize,
     #[command(flatten)]
     self_collision: SelfCollisionArgs,
@@ -122,7 +120,7 @@ pub struct ReproduceArgs {
     /// Joint-space GP smoothness: acceleration PSD Qc = q·I
     #[arg(
         long,
-        default_value_t = 1.0,
+        default_value_t = ReproductionSettings::default().qc,
         value_name = "Q",
         allow_negative_numbers = true
     )]
@@ -130,7 +128,7 @@ pub struct ReproduceArgs {
     /// σ of the start, goal and via-point likelihoods (CLAMP's fix_sigma)
     #[arg(
         long,
-        default_value_t = 1e-6,
+        default_value_t = ReproductionSettings::default().fix_sigma,
         value_name = "S",
         allow_negative_numbers = true
     )]
@@ -202,12 +200,13 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
             robot,
             settings,
             solver,
-            backend: a.output.backend,
+            backend: a.output.backend.into(),
             cross_check: a.output.cross_check,
+            grid: a.obstacles.grid(),
         };
-        return super::batch::run(job, file, dir, a.output.json);
+        return super::batch::run(&job, file, dir, a.output.json);
     }
-    a.output.out_path()?; // before any work
+    let out = a.output.out_path()?; // before any work
     let (n, k) = (robot.dof(), robot.workspace_dim());
     let joints = format!("robot {}", robot.name());
     let workspace = format!("the {k}-D workspace of robot {}", robot.name());
@@ -236,74 +235,58 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
             position: sized("--via", p, k, &workspace)?,
         });
     }
-    let scenario = Scenario {
-        start: start.clone(),
-        goal: goal.clone(),
-        via,
-    };
-    let field = a.obstacles.field(Some(&robot))?;
-    let problem = reproduction_problem(&skill, robot.clone(), field, &scenario, &settings)?;
-    let dt = skill.delta_t();
-    let intervals = skill.num_intervals();
-
-    let initial = if let Some(rest) = a.init.strip_prefix("straight:") {
+    let scenario = Scenario { start, goal, via };
+    let initialization = if let Some(rest) = a.init.strip_prefix("straight:") {
         let (qa, qb) = rest
             .split_once(':')
             .ok_or_else(|| anyhow::anyhow!("--init straight:QA:QB needs two configurations"))?;
-        init::straight_line(
-            &sized("--init", qa, n, &joints)?,
-            &sized("--init", qb, n, &joints)?,
-            intervals,
-            dt,
-        )?
+        Initialization::Straight {
+            from: sized("--init", qa, n, &joints)?,
+            to: sized("--init", qb, n, &joints)?,
+        }
     } else if a.init == "track" {
-        let seed = match &a.seed_conf {
-            Some(text) => Some(sized("--seed-conf", text, n, &joints)?),
-            None => None,
-        };
-        init::track_skill(
-            &skill,
-            &robot,
-            &scenario,
-            seed.as_ref(),
-            &TrackingSettings::default(),
-        )?
+        match &a.seed_conf {
+            Some(text) => Initialization::TrackFrom(sized("--seed-conf", text, n, &joints)?),
+            None => Initialization::Track,
+        }
     } else {
         anyhow::bail!(
             "--init {:?}: expected \"track\" or \"straight:QA:QB\"",
             a.init
         );
     };
-
-    let solution = solve(a.output.backend, &problem, &initial, &solver)?;
-    let traj = &solution.trajectory;
-    let ee = write_trajectory(traj, Some(&robot), a.output.out_path()?)?;
-
-    let mut report = Report::reproduction(
-        a.output.backend,
-        &solver,
-        &problem,
-        &scenario,
-        &solution,
-        a.qc,
-    )?;
-    if a.output.cross_check {
-        report.cross_check(a.output.backend, &problem, &initial, &solver, &solution)?;
-    }
-    report
-        .warnings
-        .extend(skill.warnings().iter().map(|w| format!("skill: {w}")));
+    let environment = a.obstacles.environment(Some(&robot))?;
+    let reproducer = Reproducer {
+        skill: &skill,
+        robot: robot.clone(),
+        environment: environment.as_ref(),
+        settings,
+        solver,
+    };
+    let options = RunOptions {
+        backend: a.output.backend.into(),
+        initialization,
+        cross_check: a.output.cross_check,
+        check: None,
+    };
+    let r = with_live_line(&reproducer.solver, |on_iteration| {
+        reproducer.run_observed(&scenario, &options, on_iteration)
+    })?;
+    let ee = r
+        .solution
+        .trajectory
+        .save_csv_for_robot(Some(&robot), out)?;
     if let Some(path) = &a.plot {
         let ee_path = DMatrix::from_fn(k, ee.len(), |r, c| ee[c][r]);
         let figure = ReproductionFigure {
             skill: &skill,
             path: &ee_path,
-            field: problem.field().map(|f| f.as_ref()),
+            field: r.problem.field().map(|f| f.as_ref()),
             title: format!(
                 "{} reproduced by {} from a new start{}",
                 a.skill.display(),
                 robot.name(),
-                if problem.field().is_some() {
+                if r.problem.field().is_some() {
                     ", with obstacles"
                 } else {
                     ""
@@ -313,11 +296,12 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         plot_reproduction(&figure, path)
             .with_context(|| format!("cannot plot to {}", path.display()))?;
     }
-    report.emit(
+    emit(
+        &r.report,
         "reproduced skill",
         a.output.report.as_deref(),
-        a.output.out_path()?,
+        out,
         a.output.json,
     )?;
-    report.outcome("reproduce", &solver)
+    outcome(&r.report, "reproduce", &reproducer.solver)
 }

@@ -1,12 +1,12 @@
-//! What `clamp plan` and `clamp reproduce` share: the optimiser and backend flags, the solve,
-//! and the report they write.
+//! What `clamp plan` and `clamp reproduce` share: the optimiser and backend flags, the solve's
+//! live progress line, and the report's printing.
 
 use crate::problem::Problem;
+use crate::report::Report;
 use crate::solver::{Backend, Optimizer, Solution, SolverSettings};
 use crate::trajectory::Trajectory;
 use anyhow::Context;
 use clap::ValueEnum;
-use std::collections::BTreeMap;
 use std::path::Path;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -17,6 +17,16 @@ pub enum OptimizerArg {
     Gn,
     /// Powell's dogleg (GPMP2's default)
     Dogleg,
+}
+
+impl From<Optimizer> for OptimizerArg {
+    fn from(o: Optimizer) -> Self {
+        match o {
+            Optimizer::LevenbergMarquardt => OptimizerArg::Lm,
+            Optimizer::GaussNewton => OptimizerArg::Gn,
+            Optimizer::Dogleg => OptimizerArg::Dogleg,
+        }
+    }
 }
 
 impl From<OptimizerArg> for Optimizer {
@@ -102,472 +112,59 @@ impl OutputArgs {
     }
 }
 
-/// Writes the trajectory CSV, with the end-effector columns when there is a robot; returns the
-/// end-effector position of every state (empty without a robot).
-pub fn write_trajectory(
-    traj: &Trajectory,
-    robot: Option<&crate::robot::RobotModel>,
-    path: &Path,
-) -> anyhow::Result<Vec<Vec<f64>>> {
-    let Some(robot) = robot else {
-        traj.save_csv(path)?;
-        return Ok(Vec::new());
-    };
-    let k = robot.workspace_dim();
-    let names: Vec<String> = ["px", "py", "pz"][..k]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let mut ee = Vec::with_capacity(traj.num_states());
-    for q in &traj.positions {
-        ee.push(
-            robot
-                .end_effector_position(q.as_slice())?
-                .0
-                .iter()
-                .copied()
-                .collect::<Vec<f64>>(),
-        );
+/// Prints the report's warnings on stderr, writes it to `report_path` if asked, then prints it
+/// as JSON (`json`) or a two-line summary naming `what` was solved and the trajectory file `out`.
+pub fn emit(
+    report: &Report,
+    what: &str,
+    report_path: Option<&Path>,
+    out: &Path,
+    json: bool,
+) -> anyhow::Result<()> {
+    for warning in &report.warnings {
+        eprintln!("clamp: warning: {warning}");
     }
-    traj.save_csv_with(path, &names, &ee)?;
-    Ok(ee)
-}
-
-/// The optimiser stopped at its iteration limit: the outputs are written, and `clamp` exits with
-/// status 4 so that a script does not take the result for an optimum.
-#[derive(Debug, thiserror::Error)]
-#[error("{what}: the optimiser did not converge within {max_iterations} iterations")]
-pub struct NotConverged {
-    pub what: String,
-    pub max_iterations: u32,
-}
-
-/// The solution passes through an obstacle: the outputs are written, and `clamp` exits with
-/// status 3, as `clamp check` does for a trajectory that fails it.
-#[derive(Debug, thiserror::Error)]
-#[error("{what}: the trajectory is in collision ({how})")]
-pub struct InCollision {
-    pub what: String,
-    pub how: String,
-}
-
-/// The solution leaves the robot's joint or velocity limits: the outputs are written, and
-/// `clamp` exits with status 3, as `clamp check` does for such a trajectory.
-#[derive(Debug, thiserror::Error)]
-#[error("{what}: the trajectory leaves the robot's limits ({how}{})", if *more > 0 { format!("; {more} more") } else { String::new() })]
-pub struct OutsideLimits {
-    pub what: String,
-    pub how: String,
-    pub more: usize,
-}
-
-/// A warning when the optimiser stopped at its iteration limit rather than by its tolerances.
-fn not_converged(settings: &SolverSettings, solution: &Solution) -> Option<String> {
-    (!solution.converged(settings)).then(|| {
-        format!(
-            "the optimiser stopped at its limit of {} iterations before the error settled \
-             (relative tolerance {:e}); the result may not be the optimum (raise --max-iter)",
-            settings.max_iterations, settings.relative_error_tol
-        )
-    })
-}
-
-/// The report of one solve, written by `--report` and printed by `--json`.
-#[derive(serde::Serialize)]
-pub struct Report {
-    pub backend: &'static str,
-    pub optimizer: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub robot: Option<String>,
-    pub dof: usize,
-    pub support_states: usize,
-    pub delta_t: f64,
-    pub iterations: usize,
-    /// False when the optimiser stopped at its iteration limit: the command then exits with
-    /// status 4 after writing its outputs.
-    pub converged: bool,
-    pub initial_error: f64,
-    pub final_error: f64,
-    /// The final error by factor kind.
-    pub errors: BTreeMap<String, f64>,
-    pub solve_ms: f64,
-    /// How far the solution's first state is from the requested start (max abs, m or rad).
-    pub start_residual: f64,
-    /// The same at the last state for the requested goal; absent without a goal.
-    pub goal_residual: Option<f64>,
-    /// With obstacles: Σ penetration depth of the spheres over a dense GP interpolation (m).
-    pub collision_cost: Option<f64>,
-    /// With obstacles: the smallest sphere-surface-to-obstacle distance over it (m).
-    pub min_clearance: Option<f64>,
-    /// With obstacles: sphere queries outside the field's grid in that check.
-    pub out_of_grid: Option<usize>,
-    /// With obstacles: the whole check (where the minimum occurs, states checked).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub clearance: Option<crate::clearance::Clearance>,
-    /// For robots with their own collision model: their exact shapes tested against each other along the
-    /// solution, as `clamp check` tests them; a touching pair makes the command exit with 3.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub self_collision: Option<crate::check::self_collision::SelfCollisionReport>,
-    /// Joints that leave their position or velocity limits (worst excess each, checked over
-    /// the same GP interpolation); a non-empty list makes the command exit with status 3.
-    pub limit_violations: Vec<crate::problem::limits::LimitViolation>,
-    /// The shortest duration that keeps this path's velocities within the robot's limits when
-    /// traversed at a uniformly scaled speed; absent for robots without velocity limits.
-    pub shortest_duration: Option<f64>,
-    /// What the user should know before trusting the result (also printed on stderr).
-    pub warnings: Vec<String>,
-    /// With `--cross-check`: the GTSAM and Rust solutions compared.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub cross_check: Option<CrossCheck>,
-}
-
-/// How far the two backends' answers to one problem are apart.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct CrossCheck {
-    /// max |q_gtsam − q_rust| over every state and joint.
-    pub max_abs_dq: f64,
-    /// max |q̇_gtsam − q̇_rust|.
-    pub max_abs_dqd: f64,
-    /// |e_gtsam − e_rust| / max(e_gtsam, e_rust) of the final errors (0 when both are 0).
-    pub final_error_relative_difference: f64,
-    pub gtsam_iterations: usize,
-    pub rust_iterations: usize,
-    pub gtsam_solve_ms: f64,
-    pub rust_solve_ms: f64,
-}
-
-impl CrossCheck {
-    pub fn new(gtsam: &Solution, rust: &Solution) -> Self {
-        let max_diff = |a: &[nalgebra::DVector<f64>], b: &[nalgebra::DVector<f64>]| {
-            a.iter()
-                .zip(b)
-                .map(|(x, y)| (x - y).amax())
-                .fold(0.0, f64::max)
-        };
-        let (g, r) = (&gtsam.trajectory, &rust.trajectory);
-        let scale = gtsam.final_error.abs().max(rust.final_error.abs());
-        Self {
-            max_abs_dq: max_diff(&g.positions, &r.positions),
-            max_abs_dqd: max_diff(&g.velocities, &r.velocities),
-            final_error_relative_difference: if scale > 0.0 {
-                (gtsam.final_error - rust.final_error).abs() / scale
-            } else {
-                0.0
-            },
-            gtsam_iterations: gtsam.iterations,
-            rust_iterations: rust.iterations,
-            gtsam_solve_ms: gtsam.solve_ms,
-            rust_solve_ms: rust.solve_ms,
-        }
+    let text = serde_json::to_string_pretty(report)?;
+    if let Some(path) = report_path {
+        std::fs::write(path, format!("{text}\n"))
+            .with_context(|| format!("cannot write report to {}", path.display()))?;
     }
-}
-
-impl Report {
-    pub fn new(
-        backend: BackendArg,
-        settings: &SolverSettings,
-        robot: Option<&str>,
-        solution: &Solution,
-    ) -> Self {
-        let traj = &solution.trajectory;
-        Self {
-            backend: backend.name(),
-            optimizer: settings.optimizer.name(),
-            robot: robot.map(str::to_string),
-            dof: traj.dof(),
-            support_states: traj.num_states(),
-            delta_t: traj.delta_t,
-            iterations: solution.iterations,
-            converged: solution.converged(settings),
-            initial_error: solution.initial_error,
-            final_error: solution.final_error,
-            errors: solution.errors.clone(),
-            solve_ms: solution.solve_ms,
-            start_residual: 0.0,
-            goal_residual: None,
-            collision_cost: None,
-            min_clearance: None,
-            out_of_grid: None,
-            clearance: None,
-            self_collision: None,
-            limit_violations: Vec::new(),
-            shortest_duration: None,
-            warnings: not_converged(settings, solution).into_iter().collect(),
-            cross_check: None,
-        }
+    if json {
+        println!("{text}");
+        return Ok(());
     }
-
-    /// The report of a reproduction of `scenario`: the solve, the clearance along the field (GP
-    /// interpolation with Qc = qc·I) and the start and goal residuals with their warnings.
-    pub fn reproduction(
-        backend: BackendArg,
-        settings: &SolverSettings,
-        problem: &Problem,
-        scenario: &crate::problem::reproduction::Scenario,
-        solution: &Solution,
-        qc: f64,
-    ) -> anyhow::Result<Self> {
-        let robot = problem
-            .robot()
-            .expect("a reproduction problem always has a robot");
-        let mut report = Self::new(backend, settings, Some(robot.name()), solution);
-        let n = robot.dof();
-        report.check_clearance(problem, solution, &(nalgebra::DMatrix::identity(n, n) * qc))?;
-        let residuals = crate::problem::reproduction::check_reproduction(
-            problem,
-            scenario,
-            &solution.trajectory,
-        )?;
-        report.start_residual = residuals.start_residual;
-        report.goal_residual = residuals.goal_residual;
-        report.warnings.extend(residuals.warnings);
-        Ok(report)
-    }
-
-    /// Fills `cross_check` with `solution` (from `backend`) against the other backend's answer.
-    pub fn cross_check(
-        &mut self,
-        backend: BackendArg,
-        problem: &Problem,
-        initial: &Trajectory,
-        settings: &SolverSettings,
-        solution: &Solution,
-    ) -> anyhow::Result<()> {
-        let other = match backend {
-            BackendArg::Gtsam => BackendArg::Rust,
-            BackendArg::Rust => BackendArg::Gtsam,
-        };
-        if cfg!(not(feature = "gtsam")) {
-            anyhow::bail!(
-                "--cross-check compares the Rust and GTSAM backends, and this clamp was built \
-                 without the `gtsam` feature; rebuild with default features to use it"
-            );
-        }
-        let second = solve(other, problem, initial, settings)
-            .with_context(|| format!("--cross-check: the {} backend", other.name()))?;
-        self.cross_check = Some(match backend {
-            BackendArg::Gtsam => CrossCheck::new(solution, &second),
-            BackendArg::Rust => CrossCheck::new(&second, solution),
-        });
-        Ok(())
-    }
-
-    /// Fills the obstacle and limit fields: the solution checked at 10 GP-interpolated states
-    /// per interval.
-    pub fn check_clearance(
-        &mut self,
-        problem: &Problem,
-        solution: &Solution,
-        qc: &nalgebra::DMatrix<f64>,
-    ) -> anyhow::Result<()> {
-        self.check_limits(problem, solution, qc);
-        self.check_self_collision(problem, solution, qc)?;
-        if let (Some(robot), Some(field)) = (problem.robot(), problem.field()) {
-            let c = crate::clearance::check(robot, field, &solution.trajectory, qc, 10)?;
-            self.collision_cost = Some(c.collision_cost);
-            self.min_clearance = Some(c.min_clearance);
-            self.out_of_grid = Some(c.out_of_grid);
-            if c.min_clearance < 0.0 {
-                self.warnings.push(format!(
-                    "the trajectory is in collision: body sphere {} is {:.4} m inside an obstacle \
-                     at t = {:.3} s (penetration summed over the check: {:.4} m); do not run it \
-                     (a larger --epsilon or a smaller --cost-sigma pushes harder)",
-                    c.min_sphere, -c.min_clearance, c.min_time, c.collision_cost
-                ));
-            }
-            if c.out_of_grid > 0 {
-                let (lo, hi) = (field.origin(), field.upper());
-                self.warnings.push(format!(
-                    "{} of the {} body-sphere queries of the clearance check fell outside the \
-                     field's grid ({lo:?} to {hi:?}): obstacles there are unknown and were \
-                     treated as free space; enlarge the scene's \"grid\", or let the automatic grid \
-                     cover the robot with --grid-covers-reach or a wider --grid-margin \
-                     (docs/scenes.md)",
-                    c.out_of_grid,
-                    c.checked_states * robot.spheres().len()
-                ));
-            }
-            self.clearance = Some(c);
-        }
-        Ok(())
-    }
-
-    /// For a robot with a collision model of its own: its exact collision shapes against
-    /// each other along the solution (the Rust engine, `clamp check`'s pairs), at the support
-    /// states and GP-interpolated states between them (up to 10 per interval, fewer on long
-    /// trajectories, at least one; `clamp check` tests 10 everywhere).
-    fn check_self_collision(
-        &mut self,
-        problem: &Problem,
-        solution: &Solution,
-        qc: &nalgebra::DMatrix<f64>,
-    ) -> anyhow::Result<()> {
-        let Some(robot) = problem.robot() else {
-            return Ok(());
-        };
-        let asked = problem
-            .factors()
-            .iter()
-            .any(|f| matches!(f, crate::problem::Factor::SelfCollision(_)));
-        // Tested whenever the robot declares a collision model of its own, even with the factors
-        // switched off: the command must not report success for a motion check would fail.
-        if !(asked || robot.declares_self_collision()) || !robot.has_exact_collision_shapes() {
-            return Ok(());
-        }
-        let intervals = solution.trajectory.num_states().saturating_sub(1).max(1);
-        let per_interval = (250 / intervals).clamp(1, 10);
-        let Some(states) = crate::gp::interpolate_dense(&solution.trajectory, qc, per_interval)
-        else {
-            return Ok(());
-        };
-        let report = crate::check::self_collision::sweep_self_exact(robot, &states)?;
-        if let Some(c) = report.closest.as_ref().filter(|c| c.distance <= 0.0) {
-            self.warnings.push(format!(
-                "the trajectory is in self-collision: {} of link {} touches {} of link {} at \
-                 t = {:.3} s ({} of {} tested states); do not run it (a larger --self-epsilon \
-                 or a smaller --self-cost-sigma pushes harder)",
-                c.shape_a,
-                c.link_a,
-                c.shape_b,
-                c.link_b,
-                c.time,
-                report.colliding_states,
-                report.checked_states
-            ));
-        }
-        self.self_collision = Some(report);
-        Ok(())
-    }
-
-    /// The robot's limits along the solution (as `clamp check` tests them, to 1e-9).
-    fn check_limits(
-        &mut self,
-        problem: &Problem,
-        solution: &Solution,
-        qc: &nalgebra::DMatrix<f64>,
+    println!(
+        "{what}: {} dof, {} support states, dt {:.4} s, {} {} iterations, error {:.6e} -> {:.6e}, {:.2} ms",
+        report.dof, report.support_states, report.delta_t, report.iterations, report.optimizer, report.initial_error,
+        report.final_error, report.solve_ms
+    );
+    if let (Some(clear), Some(cost), Some(out)) = (
+        report.min_clearance,
+        report.collision_cost,
+        report.out_of_grid,
     ) {
-        let Some(robot) = problem.robot() else { return };
-        let Some(states) = crate::gp::interpolate_dense(&solution.trajectory, qc, 10) else {
-            return;
-        };
-        let duration = solution.trajectory.delta_t * (solution.trajectory.num_states() - 1) as f64;
-        self.limit_violations = crate::problem::limits::violations(robot, &states, 1e-9);
-        self.shortest_duration =
-            crate::problem::limits::shortest_duration(robot, &states, duration);
-        for v in &self.limit_violations {
-            self.warnings.push(format!(
-                "the trajectory leaves the robot's limits: {v}; do not run it"
-            ));
-        }
-        if let Some(t) = self.shortest_duration {
-            if t > duration * (1.0 + 1e-9) {
-                self.warnings.push(format!(
-                    "at {duration} s the motion needs more speed than the robot's velocity limits \
-                     allow; the same path within them takes at least {t:.3} s (--total-time)"
-                ));
-            }
-        }
-    }
-
-    /// Writes the report file if asked, then prints JSON or a two-line summary.
-    pub fn emit(
-        &self,
-        what: &str,
-        report_path: Option<&Path>,
-        out: &Path,
-        json: bool,
-    ) -> anyhow::Result<()> {
-        for warning in &self.warnings {
-            eprintln!("clamp: warning: {warning}");
-        }
-        let text = serde_json::to_string_pretty(self)?;
-        if let Some(path) = report_path {
-            std::fs::write(path, format!("{text}\n"))
-                .with_context(|| format!("cannot write report to {}", path.display()))?;
-        }
-        if json {
-            println!("{text}");
-            return Ok(());
-        }
         println!(
-            "{what}: {} dof, {} support states, dt {:.4} s, {} {} iterations, error {:.6e} -> {:.6e}, {:.2} ms",
-            self.dof, self.support_states, self.delta_t, self.iterations, self.optimizer, self.initial_error,
-            self.final_error, self.solve_ms
+            "obstacles: min clearance {clear:.4} m, penetration sum {cost:.4} m, {out} queries outside the grid"
         );
-        if let (Some(clear), Some(cost), Some(out)) =
-            (self.min_clearance, self.collision_cost, self.out_of_grid)
-        {
-            println!(
-                "obstacles: min clearance {clear:.4} m, penetration sum {cost:.4} m, {out} queries outside the grid"
-            );
-        }
-        let goal = self
-            .goal_residual
-            .map_or("no goal".to_string(), |g| format!("goal residual {g:.3e}"));
-        println!(
-            "start residual {:.3e}, {goal}; wrote {}",
-            self.start_residual,
-            out.display()
-        );
-        Ok(())
     }
-
-    /// After the outputs are written: `Err(InCollision)` when the solution passes through an
-    /// obstacle (exit status 3), else `Err(OutsideLimits)` when it leaves the robot's joint or
-    /// velocity limits (exit status 3), else `Err(NotConverged)` when the optimiser stopped at
-    /// its iteration limit (exit status 4).
-    pub fn outcome(&self, what: &str, settings: &SolverSettings) -> anyhow::Result<()> {
-        if let (Some(clearance), Some(c)) = (self.min_clearance, &self.clearance) {
-            if clearance < 0.0 {
-                return Err(InCollision {
-                    what: what.to_string(),
-                    how: format!(
-                        "body sphere {} is {:.4} m inside an obstacle at t = {:.3} s",
-                        c.min_sphere, -clearance, c.min_time
-                    ),
-                }
-                .into());
-            }
-        }
-        if let Some(c) = self
-            .self_collision
-            .as_ref()
-            .and_then(|r| r.closest.as_ref())
-            .filter(|c| c.distance <= 0.0)
-        {
-            return Err(InCollision {
-                what: what.to_string(),
-                how: format!(
-                    "self-collision: {} of link {} touches {} of link {} at t = {:.3} s",
-                    c.shape_a, c.link_a, c.shape_b, c.link_b, c.time
-                ),
-            }
-            .into());
-        }
-        if let Some(v) = self.limit_violations.first() {
-            return Err(OutsideLimits {
-                what: what.to_string(),
-                how: v.to_string(),
-                more: self.limit_violations.len() - 1,
-            }
-            .into());
-        }
-        if !self.converged {
-            return Err(NotConverged {
-                what: what.to_string(),
-                max_iterations: settings.max_iterations,
-            }
-            .into());
-        }
-        Ok(())
-    }
+    let goal = report
+        .goal_residual
+        .map_or("no goal".to_string(), |g| format!("goal residual {g:.3e}"));
+    println!(
+        "start residual {:.3e}, {goal}; wrote {}",
+        report.start_residual,
+        out.display()
+    );
+    Ok(())
 }
 
-/// Writes `value` as pretty JSON, with a final newline, to `path`.
-pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
-    let text = serde_json::to_string_pretty(value)?;
-    std::fs::write(path, format!("{text}\n"))
-        .with_context(|| format!("cannot write {}", path.display()))
+/// The outcome of job `what` once its outputs are written: the report's [`crate::report::Failure`] as the
+/// command's error (exit status 3 or 4), or success.
+pub fn outcome(report: &Report, what: &str, settings: &SolverSettings) -> anyhow::Result<()> {
+    match report.failure(what, settings) {
+        Some(failure) => Err(failure.into()),
+        None => Ok(()),
+    }
 }
 
 /// Solves `problem` with `backend`. A solve still running after half a second shows a live line
@@ -579,14 +176,20 @@ pub fn solve(
     initial: &Trajectory,
     settings: &SolverSettings,
 ) -> anyhow::Result<Solution> {
+    with_live_line(settings, |on_iteration| {
+        crate::report::solve(backend.into(), problem, initial, settings, on_iteration)
+    })
+}
+
+/// Runs `work` with a [`LiveLine`] as its iteration callback, clearing the line afterwards.
+pub fn with_live_line<T>(
+    settings: &SolverSettings,
+    work: impl FnOnce(&mut dyn FnMut(&crate::solver::Progress)) -> crate::error::Result<T>,
+) -> anyhow::Result<T> {
     let mut line = LiveLine::new(settings.max_iterations);
-    let solution =
-        crate::solver::solve_with_progress(backend.into(), problem, initial, settings, &mut |p| {
-            line.show(p)
-        })
-        .with_context(|| format!("--backend {}", backend.name()));
+    let result = work(&mut |p| line.show(p));
     line.clear();
-    solution
+    Ok(result?)
 }
 
 /// The progress line of a long solve.

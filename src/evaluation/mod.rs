@@ -8,7 +8,10 @@
 //! The held-out demonstration is compared as prepared for learning (aligned and resampled with
 //! all the others), so every method sees the same time grid.
 
+pub mod grid;
 pub mod promp;
+
+pub use grid::{Candidate, GridSearch};
 
 use crate::check::workspace_states;
 use crate::demonstration::{align::dtw_path, TrainingSet};
@@ -17,7 +20,7 @@ use crate::problem::reproduction::{
     reproduction_problem, Goal, ReproductionSettings, Scenario, Start,
 };
 use crate::robot::RobotModel;
-use crate::skill::{self, Coupling, LearnSettings};
+use crate::skill::{self, LearnSettings};
 use crate::solver::{self, Backend, SolverSettings};
 use nalgebra::{DMatrix, DVector};
 use promp::{Promp, PrompSettings};
@@ -264,26 +267,4 @@ fn evaluate_fold(
         promp: Metrics::compare(&promp.mean_trajectory(), held_out),
         iterations: solution.iterations,
     })
-}
-
-/// One combination of learning settings in a grid.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Candidate {
-    pub lambda: f64,
-    pub coupling: &'static str,
-    /// Support states N + 1 (`None`: as prepared).
-    pub states: Option<usize>,
-}
-
-/// The settings of a candidate applied to `base`.
-pub fn learn_settings(base: &LearnSettings, c: &Candidate) -> LearnSettings {
-    LearnSettings {
-        lambda: c.lambda,
-        coupling: if c.coupling == "full" {
-            Coupling::Full
-        } else {
-            Coupling::PerAxis
-        },
-        ..base.clone()
-    }
 }

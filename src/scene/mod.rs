@@ -19,6 +19,7 @@
 
 pub mod datasets;
 pub mod edt;
+pub mod environment;
 pub mod field;
 pub mod io;
 pub mod mesh;

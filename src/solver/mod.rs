@@ -281,6 +281,18 @@ impl SolverSettings {
         }
     }
 
+    /// GPMP2's planning settings (`TrajOptimizerSetting`): Powell's dogleg, at most 50
+    /// iterations, stopping when the error decreases by less than 1 % (`rel_thresh` 1e-2);
+    /// λ₀ = 1e-5 should LM be chosen instead.
+    pub fn gpmp2_planning() -> Self {
+        Self {
+            optimizer: Optimizer::Dogleg,
+            max_iterations: 50,
+            relative_error_tol: 1e-2,
+            ..Self::default()
+        }
+    }
+
     /// The settings of a named profile.
     pub fn profile(profile: SolverProfile) -> Self {
         match profile {

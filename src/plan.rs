@@ -1,0 +1,146 @@
+//! A trajectory planned between two joint states, as GPMP2's `BatchTrajOptimize` plans it, end to
+//! end: the planning problem ([`crate::problem::planning`]), the straight-line initial
+//! trajectory, the solve, and the [`Report`] with its checks — what `clamp plan` runs.
+
+use crate::error::{Error, Result};
+use crate::problem::planning::{self, Boundary, PlanningSettings};
+use crate::problem::{init, Problem};
+use crate::report::{solve, Report};
+use crate::robot::RobotModel;
+use crate::scene::environment::Environment;
+use crate::solver::{Backend, Solution, SolverSettings};
+use crate::trajectory::Trajectory;
+use nalgebra::{DMatrix, DVector};
+use std::sync::Arc;
+
+/// A robot (or bare joint space), its obstacles and GPMP2's settings, ready to plan.
+#[derive(Clone, Debug)]
+pub struct Planner<'a> {
+    /// The robot; without one the plan is in a bare joint space and cannot avoid obstacles.
+    pub robot: Option<Arc<RobotModel>>,
+    /// The obstacles, if any (they need a robot).
+    pub environment: Option<&'a Environment>,
+    /// GPMP2's planning settings.
+    pub settings: PlanningSettings,
+    /// The optimiser's settings.
+    pub solver: SolverSettings,
+}
+
+/// One plan and everything known about it.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The factor graph that was solved.
+    pub problem: Problem,
+    /// The straight line the optimiser started from.
+    pub initial: Trajectory,
+    /// The optimiser's answer.
+    pub solution: Solution,
+    /// The report: optimiser numbers, checks, start and goal residuals, warnings.
+    pub report: Report,
+}
+
+/// Largest absolute difference of a state (q, q̇) from a boundary.
+fn residual(q: &DVector<f64>, qd: &DVector<f64>, b: &Boundary) -> f64 {
+    (q - &b.conf).amax().max((qd - &b.vel).amax())
+}
+
+impl<'a> Planner<'a> {
+    /// GPMP2's defaults (`TrajOptimizerSetting`, [`SolverSettings::gpmp2_planning`]) for
+    /// `robot`, without obstacles.
+    pub fn new(robot: Option<Arc<RobotModel>>) -> Self {
+        Self {
+            robot,
+            environment: None,
+            settings: PlanningSettings::default(),
+            solver: SolverSettings::gpmp2_planning(),
+        }
+    }
+
+    /// Plans from `start` to `goal` with `backend`; with `cross_check`, also with the other
+    /// backend. Every optimiser iteration is reported to `on_iteration`.
+    pub fn run_observed(
+        &self,
+        start: &Boundary,
+        goal: &Boundary,
+        backend: Backend,
+        cross_check: bool,
+        on_iteration: &mut dyn FnMut(&crate::solver::Progress),
+    ) -> Result<Plan> {
+        let dof = start.conf.len();
+        if self.settings.total_step == 0 {
+            return Err(Error::invalid("--steps must be at least 1"));
+        }
+        let sigma = self.settings.conf_prior_sigma;
+        if !(sigma > 0.0 && sigma.is_finite()) {
+            return Err(Error::invalid(format!(
+                "--prior-sigma must be finite and > 0, got {sigma}"
+            )));
+        }
+        let field = self.environment.map(|e| e.field.clone());
+        let problem = match &self.robot {
+            Some(robot) => {
+                planning::robot_planning_problem(robot.clone(), field, start, goal, &self.settings)?
+            }
+            None if field.is_some() => {
+                return Err(Error::invalid(
+                    "obstacles need --robot: its body spheres are what avoids them",
+                ))
+            }
+            None => planning::planning_problem(start, goal, &self.settings)?,
+        };
+        let initial = init::straight_line(
+            &start.conf,
+            &goal.conf,
+            self.settings.total_step,
+            problem.delta_t(),
+        )?;
+        let solution = solve(backend, &problem, &initial, &self.solver, on_iteration)?;
+        let traj = &solution.trajectory;
+        let last = traj.num_states() - 1;
+        let mut report = Report::new(
+            backend,
+            &self.solver,
+            self.robot.as_ref().map(|r| r.name()),
+            &solution,
+        );
+        let qc = self
+            .settings
+            .qc
+            .clone()
+            .unwrap_or_else(|| DMatrix::identity(dof, dof));
+        report.check_solution(&problem, &solution, &qc)?;
+        if cross_check {
+            report.cross_check(
+                backend,
+                &problem,
+                &initial,
+                &self.solver,
+                &solution,
+                on_iteration,
+            )?;
+        }
+        report.start_residual = residual(&traj.positions[0], &traj.velocities[0], start);
+        report.goal_residual = Some(residual(
+            &traj.positions[last],
+            &traj.velocities[last],
+            goal,
+        ));
+        Ok(Plan {
+            problem,
+            initial,
+            solution,
+            report,
+        })
+    }
+
+    /// [`Planner::run_observed`] without watching the iterations.
+    pub fn run(
+        &self,
+        start: &Boundary,
+        goal: &Boundary,
+        backend: Backend,
+        cross_check: bool,
+    ) -> Result<Plan> {
+        self.run_observed(start, goal, backend, cross_check, &mut |_| {})
+    }
+}
