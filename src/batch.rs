@@ -335,7 +335,7 @@ pub struct ScenarioOutcome {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BatchSummary {
     /// The backend every scenario was solved with.
-    pub backend: &'static str,
+    pub backend: Backend,
     /// Scenarios that could not be solved.
     pub errors: usize,
     /// Scenarios that failed the check.
@@ -472,7 +472,7 @@ pub fn run(
     let wall_ms = started.elapsed().as_secs_f64() * 1e3;
     let count = |v: ScenarioVerdict| outcomes.iter().filter(|o| o.verdict == v).count();
     let summary = BatchSummary {
-        backend: job.backend.name(),
+        backend: job.backend,
         errors: count(ScenarioVerdict::Error),
         failed: count(ScenarioVerdict::Fail),
         not_converged: outcomes

@@ -85,7 +85,7 @@ pub struct Example {
 }
 
 /// The six box-closing demonstrations (t, p, ṗ; samples every [`BOX_CLOSING_DT`]).
-pub fn box_closing_demonstrations() -> anyhow::Result<Vec<Demonstration>> {
+pub fn box_closing_demonstrations() -> crate::error::Result<Vec<Demonstration>> {
     let load = LoadSettings {
         delta_t: Some(BOX_CLOSING_DT),
         ..LoadSettings::default()
@@ -101,13 +101,16 @@ pub fn box_closing_demonstrations() -> anyhow::Result<Vec<Demonstration>> {
 
 /// The box-closing skill as CLAMP learns it: no time alignment (the demonstrations are equally
 /// long), one support state per sample, per-axis models, λ = 1e-10.
-pub fn box_closing_skill() -> anyhow::Result<Skill> {
+pub fn box_closing_skill() -> crate::error::Result<Skill> {
     learn_unaligned(&box_closing_demonstrations()?, &LearnSettings::default())
 }
 
 /// Learns from demonstrations that are already aligned and equally long: one support state per
 /// sample, no time warping.
-pub fn learn_unaligned(demos: &[Demonstration], settings: &LearnSettings) -> anyhow::Result<Skill> {
+pub fn learn_unaligned(
+    demos: &[Demonstration],
+    settings: &LearnSettings,
+) -> crate::error::Result<Skill> {
     let set = demonstration::prepare(
         demos,
         &PrepareSettings {
@@ -119,7 +122,7 @@ pub fn learn_unaligned(demos: &[Demonstration], settings: &LearnSettings) -> any
 }
 
 /// CLAMP's new obstacle as a field (200³ nodes; about a second to sample).
-pub fn box_closing_obstacle_field() -> anyhow::Result<Field> {
+pub fn box_closing_obstacle_field() -> crate::error::Result<Field> {
     scene_field(&scene(
         BOX_CLOSING_OBSTACLE_SCENE,
         "box_closing_obstacle.json",
@@ -127,12 +130,12 @@ pub fn box_closing_obstacle_field() -> anyhow::Result<Field> {
 }
 
 /// A built-in scene (JSON text) read as if from the file `name`.
-pub fn scene(json: &str, name: &str) -> anyhow::Result<Scene> {
+pub fn scene(json: &str, name: &str) -> crate::error::Result<Scene> {
     Ok(Scene::from_json(json, name, Path::new("."))?)
 }
 
 /// A scene's field, sampled on its grid with the default settings.
-pub fn scene_field(scene: &Scene) -> anyhow::Result<Field> {
+pub fn scene_field(scene: &Scene) -> crate::error::Result<Field> {
     Ok(scene.field(&SceneSettings::default(), &crate::progress::Silent)?)
 }
 
@@ -141,7 +144,7 @@ pub fn scene_field(scene: &Scene) -> anyhow::Result<Field> {
 pub fn box_closing_reproduction(
     skill: &Skill,
     obstacle: Option<Arc<Field>>,
-) -> anyhow::Result<Example> {
+) -> crate::error::Result<Example> {
     box_closing_reproduction_with(skill, obstacle, &ReproductionSettings::default())
 }
 
@@ -159,7 +162,7 @@ pub fn box_closing_reproduction_with(
     skill: &Skill,
     obstacle: Option<Arc<Field>>,
     settings: &ReproductionSettings,
-) -> anyhow::Result<Example> {
+) -> crate::error::Result<Example> {
     let robot = Arc::new(builtin("jaco2")?);
     let scenario = box_closing_scenario();
     let name = if obstacle.is_some() {
@@ -188,7 +191,7 @@ pub fn box_closing_reproduction_with(
 /// GPMP2's WAM example (`BatchTrajOptimize3DArm` with its settings: 10 intervals over 2 s,
 /// obs_check_inter 9, cost_sigma 0.02, ε 0.2) in `field` — the WAMDeskDataset for the published
 /// numbers — with LM and GPMP2's iteration limit and relative threshold.
-pub fn wam_planning(field: Option<Arc<Field>>) -> anyhow::Result<Example> {
+pub fn wam_planning(field: Option<Arc<Field>>) -> crate::error::Result<Example> {
     let robot = Arc::new(builtin("wam")?);
     let start = Boundary::at_rest(DVector::from_row_slice(&WAM_START));
     let goal = Boundary::at_rest(DVector::from_row_slice(&WAM_GOAL));
@@ -225,8 +228,12 @@ pub fn wam_planning(field: Option<Arc<Field>>) -> anyhow::Result<Example> {
 /// a sideways arc, each with its own start offset, arc height and timing, plus small
 /// deterministic jitter so that no covariance is degenerate (velocities: the exact derivative
 /// plus jitter).
-pub fn point2d_demonstrations(num_states: usize) -> anyhow::Result<Vec<Demonstration>> {
-    anyhow::ensure!(num_states >= 2, "a demonstration needs at least 2 samples");
+pub fn point2d_demonstrations(num_states: usize) -> crate::error::Result<Vec<Demonstration>> {
+    if num_states < 2 {
+        return Err(crate::error::Error::invalid(
+            "a demonstration needs at least 2 samples",
+        ));
+    }
     let dt = 0.05;
     let duration = dt * (num_states - 1) as f64;
     let mut jitter = Jitter(0x2545_f491_4f6c_dd1d);
@@ -269,7 +276,7 @@ pub fn point2d_demonstrations(num_states: usize) -> anyhow::Result<Vec<Demonstra
 }
 
 /// The skill of [`point2d_demonstrations`] (no alignment; per-axis; CLAMP's λ).
-pub fn point2d_skill(num_states: usize) -> anyhow::Result<Skill> {
+pub fn point2d_skill(num_states: usize) -> crate::error::Result<Skill> {
     learn_unaligned(
         &point2d_demonstrations(num_states)?,
         &LearnSettings {
@@ -281,7 +288,7 @@ pub fn point2d_skill(num_states: usize) -> anyhow::Result<Skill> {
 
 /// The 2D skill reproduced by the point robot from a start 5 cm off the demonstrations' mean
 /// start, no obstacle: a linear-Gaussian problem.
-pub fn point2d_reproduction(skill: &Skill) -> anyhow::Result<Example> {
+pub fn point2d_reproduction(skill: &Skill) -> crate::error::Result<Example> {
     let robot = Arc::new(builtin("point2d")?);
     let start = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
     let scenario = Scenario {
@@ -326,7 +333,7 @@ pub const JACO2_7_SEED: [f64; 7] = [-0.9, 4.0, 0.0, 2.0, 0.0, 4.0, 0.0];
 /// minimum-jerk profile, arcing over the tall box, each with its own start and goal offsets (up
 /// to 3 cm), arc height and timing, plus small deterministic jitter; velocities are the exact
 /// derivative plus jitter.
-pub fn reaching_demonstrations() -> anyhow::Result<Vec<Demonstration>> {
+pub fn reaching_demonstrations() -> crate::error::Result<Vec<Demonstration>> {
     let samples = 250;
     let duration = REACHING_DT * (samples - 1) as f64;
     let mut jitter = Jitter(0x9e37_79b9_7f4a_7c15);
@@ -383,14 +390,14 @@ pub fn reaching_demonstrations() -> anyhow::Result<Vec<Demonstration>> {
 }
 
 /// The reaching skill (no alignment, per-axis, CLAMP's λ).
-pub fn reaching_skill() -> anyhow::Result<Skill> {
+pub fn reaching_skill() -> crate::error::Result<Skill> {
     learn_unaligned(&reaching_demonstrations()?, &LearnSettings::default())
 }
 
 /// The reaching skill reproduced by the 7-dof JACO2 from [`REACHING_NEW_START`] among the three
 /// boxes (`field`, from [`REACHING_BOXES_SCENE`]), with CLAMP's settings and the prior-tracking
 /// initialisation seeded at [`JACO2_7_SEED`].
-pub fn reaching_reproduction(skill: &Skill, field: Arc<Field>) -> anyhow::Result<Example> {
+pub fn reaching_reproduction(skill: &Skill, field: Arc<Field>) -> crate::error::Result<Example> {
     let robot = Arc::new(builtin("jaco2-7")?);
     let scenario = Scenario {
         start: Start::Position(DVector::from_row_slice(&REACHING_NEW_START)),
@@ -433,7 +440,10 @@ pub const PLANAR_ARM_SEED: [f64; 3] = [0.3, 1.6, -0.6];
 
 /// The 2D skill reproduced by the point robot from [`point2d_reproduction`]'s start around the
 /// circle of [`POINT2D_OBSTACLE_SCENE`].
-pub fn point2d_obstacle_reproduction(skill: &Skill, field: Arc<Field>) -> anyhow::Result<Example> {
+pub fn point2d_obstacle_reproduction(
+    skill: &Skill,
+    field: Arc<Field>,
+) -> crate::error::Result<Example> {
     let mut example = point2d_reproduction(skill)?;
     let scenario = example.scenario.clone().expect("a reproduction");
     let robot = Arc::new(builtin("point2d")?);
@@ -452,7 +462,7 @@ pub fn point2d_obstacle_reproduction(skill: &Skill, field: Arc<Field>) -> anyhow
 }
 
 /// [`point2d_demonstrations`] moved by [`PLANAR_ARM_OFFSET`], learned as [`point2d_skill`].
-pub fn planar_arm_skill(num_states: usize) -> anyhow::Result<Skill> {
+pub fn planar_arm_skill(num_states: usize) -> crate::error::Result<Skill> {
     let offset = DVector::from_row_slice(&PLANAR_ARM_OFFSET);
     let demos = point2d_demonstrations(num_states)?
         .into_iter()
@@ -467,7 +477,7 @@ pub fn planar_arm_skill(num_states: usize) -> anyhow::Result<Skill> {
                 d.velocities,
             )?)
         })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<crate::error::Result<Vec<_>>>()?;
     learn_unaligned(
         &demos,
         &LearnSettings {
@@ -479,7 +489,7 @@ pub fn planar_arm_skill(num_states: usize) -> anyhow::Result<Skill> {
 
 /// The planar 3-link arm (one redundant joint) reproducing [`planar_arm_skill`] from a start 5 cm
 /// off the demonstrations' mean start, around the circle of [`PLANAR_ARM_OBSTACLE_SCENE`].
-pub fn planar_arm_reproduction(skill: &Skill, field: Arc<Field>) -> anyhow::Result<Example> {
+pub fn planar_arm_reproduction(skill: &Skill, field: Arc<Field>) -> crate::error::Result<Example> {
     let robot = Arc::new(builtin("planar-3link")?);
     let start = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
     let scenario = Scenario {

@@ -49,6 +49,7 @@ pub mod gp;
 pub mod input_file;
 mod npy;
 pub mod plan;
+pub mod prelude;
 pub mod problem;
 pub mod progress;
 pub mod report;
@@ -58,3 +59,10 @@ pub mod scene;
 pub mod skill;
 pub mod solver;
 pub mod trajectory;
+
+pub use error::{Error, Result};
+
+// The README's Rust example runs as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

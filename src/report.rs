@@ -25,8 +25,8 @@ pub const CHECK_STATES_PER_INTERVAL: usize = 10;
 /// The report of one solve.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Report {
-    /// The backend that solved ("gtsam" or "rust").
-    pub backend: &'static str,
+    /// The backend that solved.
+    pub backend: Backend,
     /// The optimiser's name.
     pub optimizer: &'static str,
     /// The robot's name, when the problem has one.
@@ -194,7 +194,7 @@ impl Report {
     ) -> Self {
         let traj = &solution.trajectory;
         Self {
-            backend: backend.name(),
+            backend,
             optimizer: settings.optimizer.name(),
             robot: robot.map(str::to_string),
             dof: traj.dof(),

@@ -66,15 +66,11 @@ pub struct RunOptions {
 }
 
 impl Default for RunOptions {
-    /// The GTSAM backend when it is built in (the Rust one otherwise), prior tracking, no
-    /// cross-check, no pre-execution check.
+    /// The default backend (GTSAM), prior tracking, no cross-check, no pre-execution
+    /// check.
     fn default() -> Self {
         Self {
-            backend: if cfg!(feature = "gtsam") {
-                Backend::Gtsam
-            } else {
-                Backend::Rust
-            },
+            backend: Backend::default(),
             initialization: Initialization::Track,
             cross_check: false,
             check: None,

@@ -53,12 +53,12 @@ pub struct CheckArgs {
     #[arg(long, value_name = "FILE")]
     skill: Option<PathBuf>,
     /// Interpolated states checked between two support states
-    #[arg(long, default_value_t = 10, value_name = "K")]
+    #[arg(long, default_value_t = CheckSettings::default().states_per_interval, value_name = "K")]
     states_per_interval: usize,
     /// Required clearance: fail if any shape comes closer to an obstacle than this, metres
     #[arg(
         long,
-        default_value_t = 0.0,
+        default_value_t = CheckSettings::default().min_clearance,
         value_name = "M",
         allow_negative_numbers = true
     )]

@@ -48,7 +48,7 @@ pub struct EvaluateArgs {
     #[arg(long)]
     loo: bool,
     /// ProMP basis functions per dimension
-    #[arg(long, default_value_t = 30, value_name = "K")]
+    #[arg(long, default_value_t = crate::evaluation::promp::PrompSettings::default().basis, value_name = "K")]
     basis: usize,
     /// A grid axis KEY=V1,V2,..: lambda, coupling (per-axis, full) or states; repeatable
     #[arg(long, value_name = "KEY=VALUES")]

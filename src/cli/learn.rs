@@ -14,6 +14,24 @@ pub enum AlignArg {
     None,
 }
 
+impl From<Alignment> for AlignArg {
+    fn from(a: Alignment) -> Self {
+        match a {
+            Alignment::Dtw => AlignArg::Dtw,
+            Alignment::None => AlignArg::None,
+        }
+    }
+}
+
+impl From<Coupling> for CouplingArg {
+    fn from(c: Coupling) -> Self {
+        match c {
+            Coupling::PerAxis => CouplingArg::PerAxis,
+            Coupling::Full => CouplingArg::Full,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum CouplingArg {
     /// One regression per axis on [1, p, ṗ] (CLAMP's code)
@@ -30,7 +48,7 @@ pub struct DemoArgs {
     #[arg(required = true, value_name = "DEMOS")]
     pub demos: Vec<PathBuf>,
     /// Time alignment
-    #[arg(long, value_enum, default_value = "dtw")]
+    #[arg(long, value_enum, default_value_t = PrepareSettings::default().alignment.into())]
     pub align: AlignArg,
     /// Reference demonstration for alignment and duration, by index in input order
     /// [default: the one of median length]
@@ -96,18 +114,18 @@ pub struct FitArgs {
     /// Ridge regularisation λ on the transition matrices
     #[arg(
         long,
-        default_value_t = 1e-10,
+        default_value_t = LearnSettings::default().lambda,
         value_name = "F",
         allow_negative_numbers = true
     )]
     pub lambda: f64,
     /// How the coordinates are coupled in the regression
-    #[arg(long, value_enum, default_value = "per-axis")]
+    #[arg(long, value_enum, default_value_t = LearnSettings::default().coupling.into())]
     pub coupling: CouplingArg,
     /// Relative variance floor for covariances the demonstrations cannot determine (0: off)
     #[arg(
         long,
-        default_value_t = 1e-6,
+        default_value_t = LearnSettings::default().variance_floor,
         value_name = "F",
         allow_negative_numbers = true
     )]

@@ -14,7 +14,7 @@ pub struct LimitArgs {
     /// The robot's position and velocity limits (URDF <limit>, robot file "limits") as GPMP2's
     /// JointLimitFactorVector and VelocityLimitFactorVector on every support state. Off or on,
     /// a result that leaves the limits is reported and exits with status 3
-    #[arg(long, value_enum, default_value = "on", value_name = "ON|OFF")]
+    #[arg(long, value_enum, default_value_t = if LimitSettings::default().position { OnOff::On } else { OnOff::Off }, value_name = "ON|OFF")]
     joint_limits: OnOff,
     /// How far inside each position limit the limit factor starts pushing (rad, or m)
     #[arg(

@@ -12,7 +12,7 @@ use crate::batch::BatchJob;
 use crate::problem::reproduction::{Goal, ReproductionSettings, Scenario, Start, ViaPoint};
 use crate::reproduce::{Initialization, Reproducer, RunOptions};
 use crate::skill::Skill;
-use crate::solver::SolverSettings;
+use crate::solver::{SolverProfile, SolverSettings};
 use anyhow::Context;
 use clap::Args;
 use nalgebra::{DMatrix, DVector};
@@ -134,10 +134,10 @@ pub struct ReproduceArgs {
     )]
     fix_sigma: f64,
     /// Optimiser settings (see docs/solver.md)
-    #[arg(long, value_enum, default_value = "corrected")]
+    #[arg(long, value_enum, default_value_t = SolverProfile::default().into())]
     solver: SolverArg,
     /// Optimiser
-    #[arg(long, value_enum, default_value = "lm")]
+    #[arg(long, value_enum, default_value_t = SolverSettings::profile(SolverProfile::default()).optimizer.into())]
     optimizer: OptimizerArg,
     /// Maximum number of iterations [default: the --solver profile's, 200 corrected, 500 clamp]
     #[arg(long, value_name = "K")]

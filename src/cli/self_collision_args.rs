@@ -13,6 +13,16 @@ pub enum ModeArg {
     Off,
 }
 
+impl From<SelfCollisionMode> for ModeArg {
+    fn from(m: SelfCollisionMode) -> Self {
+        match m {
+            SelfCollisionMode::Auto => ModeArg::Auto,
+            SelfCollisionMode::On => ModeArg::On,
+            SelfCollisionMode::Off => ModeArg::Off,
+        }
+    }
+}
+
 impl From<ModeArg> for SelfCollisionMode {
     fn from(m: ModeArg) -> Self {
         match m {
@@ -27,7 +37,7 @@ impl From<ModeArg> for SelfCollisionMode {
 pub struct SelfCollisionArgs {
     /// Self-collision factors (GPMP2's SelfCollisionArm) on the robot's body spheres, on links
     /// that are not neighbours, minus pairs the robot's allowed list names
-    #[arg(long, value_enum, default_value = "auto", value_name = "MODE")]
+    #[arg(long, value_enum, default_value_t = SelfCollisionSettings::default().mode.into(), value_name = "MODE")]
     self_collision: ModeArg,
     /// Self-collision safety distance ε between two body spheres, metres
     #[arg(
@@ -62,7 +72,7 @@ impl SelfCollisionArgs {
 pub struct SelfCollisionCheckArgs {
     /// Check the robot's collision shapes against each other (links that are not neighbours,
     /// minus pairs the robot's allowed list names)
-    #[arg(long, value_enum, default_value = "auto", value_name = "MODE")]
+    #[arg(long, value_enum, default_value_t = crate::check::CheckSettings::default().self_collision.into(), value_name = "MODE")]
     self_collision: ModeArg,
 }
 

@@ -67,6 +67,24 @@ pub enum BackendArg {
     Rust,
 }
 
+impl From<Backend> for BackendArg {
+    fn from(b: Backend) -> Self {
+        match b {
+            Backend::Gtsam => BackendArg::Gtsam,
+            Backend::Rust => BackendArg::Rust,
+        }
+    }
+}
+
+impl From<crate::solver::SolverProfile> for SolverArg {
+    fn from(s: crate::solver::SolverProfile) -> Self {
+        match s {
+            crate::solver::SolverProfile::Corrected => SolverArg::Corrected,
+            crate::solver::SolverProfile::Clamp => SolverArg::Clamp,
+        }
+    }
+}
+
 impl From<BackendArg> for Backend {
     fn from(b: BackendArg) -> Self {
         match b {
@@ -86,7 +104,7 @@ impl BackendArg {
 #[derive(clap::Args, Debug)]
 pub struct OutputArgs {
     /// Solver backend
-    #[arg(long, value_enum, default_value = "gtsam")]
+    #[arg(long, value_enum, default_value_t = Backend::default().into())]
     pub backend: BackendArg,
     /// Output trajectory CSV: t, q1..qn, qd1..qdn, and with a robot its end effector px, py[, pz]
     #[arg(long, value_name = "FILE")]

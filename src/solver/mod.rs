@@ -78,10 +78,12 @@ impl Optimizer {
 }
 
 /// Which implementation answers a problem.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Backend {
-    /// GTSAM's optimisers on the C++ factors of `include/clamp/` (feature `gtsam`).
+    /// GTSAM's optimisers on the C++ factors of `include/clamp/` (feature `gtsam`): the
+    /// default, as GPMP2 solves; a build without the feature says how to get it.
+    #[default]
     Gtsam,
     /// The pure-Rust solver.
     Rust,
@@ -376,10 +378,11 @@ impl SolverSettings {
 pub const MAX_CORRECTIONS: u32 = 16;
 
 /// The named optimiser settings of a reproduction (`clamp reproduce --solver`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SolverProfile {
     /// [`SolverSettings::corrected`], the default.
+    #[default]
     Corrected,
     /// [`SolverSettings::clamp`]: CLAMP's own LM, for its exact numbers.
     Clamp,
