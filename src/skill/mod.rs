@@ -12,7 +12,7 @@ pub mod learn;
 mod prior;
 
 pub use learn::{learn, learn_weighted, Coupling, LearnSettings};
-pub use prior::{BlockTridiagonal, StandardNormal};
+pub use prior::{StandardNormal, SymmetricBlockTridiagonal};
 
 use crate::demonstration::{DemonstrationError, TrainingSet};
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};

@@ -2,7 +2,7 @@
 //! mean μ = A u, covariance K = A Q Aᵀ with A the lower block-triangular transition matrix and
 //! Q = diag(Q₀, Q_0, …, Q_{N−1}), and precision K⁻¹ = A⁻ᵀ Q⁻¹ A⁻¹, which is block tridiagonal
 //! because A⁻¹ is block bidiagonal (identity, −Φ_i). Nothing here forms an (N+1)·2k square
-//! matrix, except [`BlockTridiagonal::to_dense`] for tests and small cases.
+//! matrix, except [`SymmetricBlockTridiagonal::to_dense`] for tests and small cases.
 
 use super::{Skill, SkillError};
 use nalgebra::{Cholesky, DMatrix, DVector, DVectorView, Dyn};
@@ -10,12 +10,12 @@ use nalgebra::{Cholesky, DMatrix, DVector, DVectorView, Dyn};
 /// A symmetric block-tridiagonal matrix: `diagonal[i]` is block (i, i), `lower[i]` is block
 /// (i + 1, i) (so block (i, i + 1) is `lower[i]ᵀ`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct BlockTridiagonal {
+pub struct SymmetricBlockTridiagonal {
     pub diagonal: Vec<DMatrix<f64>>,
     pub lower: Vec<DMatrix<f64>>,
 }
 
-impl BlockTridiagonal {
+impl SymmetricBlockTridiagonal {
     /// The dense matrix; for tests and small problems only.
     pub fn to_dense(&self) -> DMatrix<f64> {
         let b = self.diagonal[0].nrows();
@@ -154,7 +154,7 @@ impl Skill {
 
     /// The precision K⁻¹ = A⁻ᵀ Q⁻¹ A⁻¹ as its blocks: (i, i) = [i = 0] Q₀⁻¹ + [i > 0] Q_{i−1}⁻¹
     /// + [i < N] Φ_iᵀ Q_i⁻¹ Φ_i and (i + 1, i) = −Q_i⁻¹ Φ_i.
-    pub fn precision(&self) -> BlockTridiagonal {
+    pub fn precision(&self) -> SymmetricBlockTridiagonal {
         let (q0_inv, q_inv) = self.noise_inverses();
         let mut diagonal = vec![q0_inv];
         let mut lower = Vec::with_capacity(self.num_intervals());
@@ -166,7 +166,7 @@ impl Skill {
             diagonal.push(qi.clone());
             lower.push(-qi_phi);
         }
-        BlockTridiagonal { diagonal, lower }
+        SymmetricBlockTridiagonal { diagonal, lower }
     }
 
     /// The dense covariance K = A Q Aᵀ; for tests and small cases only, O((N·2k)²) memory.
