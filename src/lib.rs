@@ -8,8 +8,9 @@
 //!   time by dynamic time warping, resamples them onto N + 1 support states and estimates
 //!   velocities by cubic splines: a [`demonstration::TrainingSet`].
 //! - [`skill`] learns the workspace trajectory prior from a training set (per-interval ridge
-//!   regression, SPEC §4) and is that prior: Φ_i, u_i, Q_i, μ₀, Q₀, mean, marginal covariances,
-//!   block-tridiagonal precision, sampling, log-likelihoods; saved as a versioned JSON skill file.
+//!   regression, docs/math.md §3) and is that prior: Φ_i, u_i, Q_i, μ₀, Q₀, mean, marginal
+//!   covariances, block-tridiagonal precision, sampling, log-likelihoods; saved as a versioned JSON
+//!   skill file.
 //! - [`problem`] describes a trajectory-optimisation problem as plain data: the number of support
 //!   states, Δt, and a list of factor specifications; it also builds GPMP2-style planning problems
 //!   and initial trajectories.
@@ -32,9 +33,9 @@
 //!   synthetic 2D skills) that benchmarks, tests and the demo share.
 //! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
 //!
-//! Conventions (SPEC §3): support states i = 0..=N at t_i = i·Δt; state i is the pair (q_i, q̇_i),
-//! GTSAM keys `Symbol('x', i)` and `Symbol('v', i)`; SI units, radians; matrices cross the FFI
-//! column-major.
+//! Conventions (docs/math.md §1): support states i = 0..=N at t_i = i·Δt; state i is the pair
+//! (q_i, q̇_i), GTSAM keys `Symbol('x', i)` and `Symbol('v', i)`; SI units, radians; matrices cross
+//! the FFI column-major.
 
 pub mod batch;
 pub mod check;

@@ -341,8 +341,8 @@ fn samples_have_the_prior_mean_and_marginal_covariances() {
     }
 }
 
-/// SPEC §4 written out densely for one interval and axis: A = (Y Zᵀ)(Z Zᵀ + λ diag(0, 1, 1))⁻¹,
-/// V = (Y − A Z)(Y − A Z)ᵀ / (M − 1) + 1e-12·I.
+/// docs/math.md §3 written out densely for one interval and axis:
+/// A = (Y Zᵀ)(Z Zᵀ + λ diag(0, 1, 1))⁻¹, V = (Y − A Z)(Y − A Z)ᵀ / (M − 1) + 1e-12·I.
 fn dense_per_axis(
     set: &TrainingSet,
     i: usize,

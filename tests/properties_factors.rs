@@ -1,5 +1,5 @@
-//! Property tests of the factors of SPEC §5: on random built-in robots, support states, Δt, GP
-//! interpolation times, obstacle placements and fields, every factor's analytic Jacobian equals
+//! Property tests of the factors of docs/math.md §4: on random built-in robots, support states, Δt,
+//! GP interpolation times, obstacle placements and fields, every factor's analytic Jacobian equals
 //! the central difference of its own error — the Rust factors (`clamp::factors`) and, with the
 //! `gtsam` feature, the C++ factors through the bridge (`clamp::solver::gtsam::evaluate_factors`).
 //! `tests/rust_factors.rs` holds the fixed-input versions and the Rust-vs-C++ comparison.
@@ -203,7 +203,7 @@ fn field(case: &Case, robot: &RobotModel) -> Field {
     }
 }
 
-/// A problem with every factor kind of SPEC §5 on every state or interval it can sit on.
+/// A problem with every factor kind of docs/math.md §4 on every state or interval it can sit on.
 fn problem(case: &Case) -> Problem {
     let robot = Arc::new(builtin(case.robot).unwrap());
     let (n, k) = (robot.dof(), robot.workspace_dim());

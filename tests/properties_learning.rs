@@ -1,6 +1,6 @@
-//! Property tests of skill learning (SPEC §4) on small random synthetic demonstrations: what the
-//! learned prior must not depend on (the order of the demonstrations) and how it must follow a
-//! change of time unit. `tests/learning.rs` holds the fixed-input versions.
+//! Property tests of skill learning (docs/math.md §3) on small random synthetic demonstrations:
+//! what the learned prior must not depend on (the order of the demonstrations) and how it must
+//! follow a change of time unit. `tests/learning.rs` holds the fixed-input versions.
 //!
 //! What proptest draws (and shrinks) is the structure of a case: k, N, M, the coupling, the
 //! permutation, the time scale c. The demonstrations' numbers come from one drawn seed through

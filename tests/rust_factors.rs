@@ -20,7 +20,7 @@ use std::sync::Arc;
 const INTERVALS: usize = 3;
 const DT: f64 = 0.2;
 
-/// A problem with every factor kind of SPEC §5 for built-in robot `name`.
+/// A problem with every factor kind of docs/math.md §4 for built-in robot `name`.
 fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
     let robot = Arc::new(builtin(name).unwrap());
     let (n, k) = (robot.dof(), robot.workspace_dim());

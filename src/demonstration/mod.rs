@@ -3,8 +3,8 @@
 //! cubic spline's derivative. The result, a [`TrainingSet`], is what [`crate::skill`] learns from.
 //!
 //! Positions are k-dimensional (k = 2 or 3 for a workspace point, any k ≥ 1 is accepted); a
-//! state is x = [p; ṗ] (SPEC §3). Samples are stored as the columns of k × T matrices so that one
-//! sample is contiguous.
+//! state is x = [p; ṗ] (docs/math.md §1). Samples are stored as the columns of k × T matrices so
+//! that one sample is contiguous.
 
 pub mod align;
 pub mod io;

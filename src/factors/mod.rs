@@ -1,6 +1,6 @@
-//! The factors of SPEC §5 for the pure-Rust solver, each written from its math: the unwhitened
-//! error, its Jacobian with respect to every variable the factor touches, and the noise model as
-//! a whitening matrix W, so that GTSAM's graph error is ½ Σ ‖W e‖².
+//! The factors of docs/math.md §4 for the pure-Rust solver, each written from its math: the
+//! unwhitened error, its Jacobian with respect to every variable the factor touches, and the noise
+//! model as a whitening matrix W, so that GTSAM's graph error is ½ Σ ‖W e‖².
 //!
 //! A [`FactorModel`] is a [`crate::problem::Factor`] made ready to evaluate: its noise and
 //! constants (the GP interpolation weights, the whitening of a covariance) are computed once,

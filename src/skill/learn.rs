@@ -1,4 +1,4 @@
-//! Learning a skill from aligned demonstrations (paper §4.3, SPEC §4, CLAMP's
+//! Learning a skill from aligned demonstrations (paper §4.3, docs/math.md §3, CLAMP's
 //! `updateParamsMLE`): per interval i, the ridge regression of x_{i+1} on [1; x_i] over the
 //! demonstrations, with an unregularised bias, and the residual covariance.
 //!
