@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs the system packages clamp builds against (SPEC §8): cmake, pkg-config, a C++ compiler,
+# Installs the system packages clamp builds against (README.md, "Building"): cmake, pkg-config, a C++ compiler,
 # Eigen 3.4, FCL 0.7, GTSAM 4.2 and the Boost/TBB headers GTSAM's headers include.
 #
 # - Debian 13 (trixie) and newer, Ubuntu 24.04 and newer: everything from the distribution's archive.
@@ -12,6 +12,21 @@ set -euo pipefail
 
 say() { printf 'install-deps: %s\n' "$*"; }
 die() { printf 'install-deps: error: %s\n' "$*" >&2; exit 1; }
+
+# `make test` lints with clippy and rustfmt; a rustup toolchain installed with the minimal
+# profile has neither. (A toolchain without rustup is left as it is.)
+if command -v rustup >/dev/null 2>&1; then
+  for component in clippy rustfmt; do
+    if ! rustup component list --installed 2>/dev/null | grep -q "^$component"; then
+      if [ -n "${CLAMP_DEPS_DRY_RUN:-}" ]; then
+        say "would add the Rust component $component"
+      else
+        say "adding the Rust component $component"
+        rustup component add "$component" || die "rustup component add $component failed"
+      fi
+    fi
+  done
+fi
 
 if [ "$(id -u)" -eq 0 ]; then
   SUDO=()
