@@ -26,6 +26,8 @@
 //! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form.
 //! - [`clearance`] checks a solved trajectory against the obstacles along a dense GP
 //!   interpolation (the report's `min_clearance`, `collision_cost`, `out_of_grid`).
+//! - [`plot`] draws the figures as PNG or SVG: the learned prior, a reproduction (3D paths
+//!   with equal axes, the obstacles' shapes, the arm at a few instants) and a field slice.
 //! - [`examples`] holds the built-in examples (CLAMP's box closing, GPMP2's WAM example,
 //!   synthetic 2D skills) that benchmarks, tests and the demo share.
 //! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
@@ -44,6 +46,7 @@ pub mod factors;
 pub mod gp;
 pub mod input_file;
 mod npy;
+pub mod plot;
 pub mod problem;
 pub mod robot;
 pub mod scene;

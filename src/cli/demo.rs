@@ -4,10 +4,10 @@
 //! check each reproduction before execution, and write the trajectories, reports and figures.
 
 use super::check::summary as check_summary;
-use super::figure::{plot_reproduction, ReproductionFigure};
 use super::solve::{solve, write_json, write_trajectory, BackendArg, Report, SolverArg};
 use crate::check::{check_trajectory, CheckReport, CheckSettings};
 use crate::examples;
+use crate::plot::{plot_prior, plot_reproduction, ArmMotion, ReproductionFigure};
 use crate::problem::reproduction::ReproductionSettings;
 use crate::scene::scene::Scene;
 use crate::solver::SolverSettings;
@@ -145,11 +145,11 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
     skill.save(&skill_path)?;
     let prior_path = file("box_closing-prior.png");
     bar.set_message("drawing the learned prior");
-    super::prior::plot(
+    plot_prior(
         &skill,
         &[],
         &prior_path,
-        (1800, 330 * skill.dims() as u32 + 60),
+        crate::plot::figure_size(skill.dims()),
     )
     .with_context(|| format!("cannot plot to {}", prior_path.display()))?;
 
@@ -234,6 +234,10 @@ pub fn run(a: DemoArgs) -> anyhow::Result<()> {
                 skill: &skill,
                 path: &ee_path,
                 field: example.problem.field().map(|f| f.as_ref()),
+                arm: Some(ArmMotion {
+                    robot: &robot,
+                    trajectory: traj,
+                }),
                 title: format!("box closing on the JACO2 {}: {}", case.what, check.verdict),
             },
             &figure_path,

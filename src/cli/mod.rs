@@ -8,7 +8,6 @@ mod check;
 mod demo;
 mod evaluate;
 mod field_args;
-mod figure;
 mod fk;
 mod learn;
 mod limit_args;

@@ -4,11 +4,11 @@
 use super::args;
 use super::batch::BatchJob;
 use super::field_args::FieldArgs;
-use super::figure::{plot_reproduction, ReproductionFigure};
 use super::fk::{robot_help, ChainArgs};
 use super::limit_args::LimitArgs;
 use super::self_collision_args::SelfCollisionArgs;
 use super::solve::{solve, write_trajectory, OptimizerArg, OutputArgs, Report, SolverArg};
+use crate::plot::{plot_reproduction, ArmMotion, ReproductionFigure};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{
     reproduction_problem, Goal, ReproductionSettings, Scenario, Start, ViaPoint,
@@ -299,6 +299,10 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
             skill: &skill,
             path: &ee_path,
             field: problem.field().map(|f| f.as_ref()),
+            arm: Some(ArmMotion {
+                robot: &robot,
+                trajectory: traj,
+            }),
             title: format!(
                 "{} reproduced by {} from a new start{}",
                 a.skill.display(),

@@ -2,9 +2,9 @@
 //! plot a slice, and probe values and gradients.
 
 use super::args;
+use crate::plot::{plot_slice, Axis};
 use crate::scene::field::{Field, Probe};
 use crate::scene::io::{load_field, save_field};
-use crate::scene::plot::{plot_slice, Axis};
 use crate::scene::{Dataset, Scene, SceneSettings};
 use anyhow::Context;
 use clap::Args;

@@ -12,8 +12,8 @@
 //!   cylinders, 2D boxes and circles, and to triangle meshes (STL, OBJ; signed with parry3d-f64).
 //! - [`scene`] reads the JSON scene file (docs/scenes.md) and samples it on a grid;
 //!   [`datasets`] builds GPMP2's named environments exactly as GPMP2 does.
-//! - [`io`] saves and loads fields (clamp's binary format, NPY) and imports GPMP2's `.vol` files;
-//!   [`plot`] draws a slice.
+//! - [`io`] saves and loads fields (clamp's binary format, NPY) and imports GPMP2's `.vol` files
+//!   (a slice is drawn by [`crate::plot::plot_slice`]).
 //! - `cpp` (feature `gtsam`) is the bridge to the C++ fields, used by the tests that hold both
 //!   implementations to one contract.
 
@@ -22,7 +22,6 @@ pub mod edt;
 pub mod field;
 pub mod io;
 pub mod mesh;
-pub mod plot;
 pub mod primitives;
 #[allow(clippy::module_inception)]
 pub mod scene;
@@ -64,8 +63,6 @@ pub enum SceneError {
     /// A query or operation needs a field of the other dimension.
     #[error("dimension mismatch: {0}")]
     Dimension(String),
-    #[error("plot: {0}")]
-    Plot(String),
     /// The C++ field refused its input or a query (through the bridge).
     #[error("C++ field: {0}")]
     Cpp(String),

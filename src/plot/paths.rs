@@ -1,0 +1,445 @@
+//! The path panels the prior and reproduction figures share: curves in the workspace (or the
+//! phase plane) with equal axes, the obstacles as their shapes, the arm at a few instants, and
+//! the start marked.
+
+use super::canvas::{box_key, chart, err, legend, line_key, range, ranges, Axes, Chart};
+use super::style::{blend, ARM_GOAL, ARM_START, OBSTACLE, OBSTACLE_EDGE};
+use crate::robot::{JointKind, RobotError, RobotModel};
+use crate::scene::field::Field;
+use nalgebra::{DMatrix, Vector3};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::ops::Range;
+
+/// The arm as a polyline at configuration `q`, world frame: the base frame's origin, every link
+/// frame's origin in chain order, and the end-effector point (`dof + 2` points).
+pub fn arm_points(robot: &RobotModel, q: &[f64]) -> Result<Vec<Vector3<f64>>, RobotError> {
+    let poses = robot.link_poses(q)?;
+    let ee = robot.end_effector();
+    let mut points = Vec::with_capacity(poses.len() + 2);
+    points.push(robot.base().translation.vector);
+    points.extend(poses.iter().map(|t| t.translation.vector));
+    points.push(poses[ee.link].transform_point(&ee.point.into()).coords);
+    Ok(points)
+}
+
+/// `count` support-state indices spread evenly over `n` states, the first and the last
+/// included (fewer when `n < count`).
+pub fn arm_instants(n: usize, count: usize) -> Vec<usize> {
+    match (n, count) {
+        (0, _) | (_, 0) => Vec::new(),
+        (_, 1) => vec![0],
+        _ => {
+            let mut at: Vec<usize> = (0..count)
+                .map(|j| (j * (n - 1) + (count - 1) / 2) / (count - 1))
+                .collect();
+            at.dedup();
+            at
+        }
+    }
+}
+
+/// Whether drawing `robot`'s links shows anything: not for a point robot (prismatic joints
+/// only, whose links are the path itself).
+pub(crate) fn has_links(robot: &RobotModel) -> bool {
+    robot
+        .joints()
+        .iter()
+        .any(|j| j.kind != JointKind::Prismatic)
+}
+
+/// A curve through the columns of a matrix of states (rows: coordinates).
+pub(crate) struct Curve<'a> {
+    pub states: &'a DMatrix<f64>,
+    pub style: ShapeStyle,
+}
+
+/// One panel: the plane of rows `u` (across) and `v` (up).
+pub(crate) struct View {
+    pub u: usize,
+    pub v: usize,
+    pub caption: String,
+    pub u_desc: String,
+    pub v_desc: String,
+    /// Workspace coordinates in metres: equal axes, obstacles and the arm; otherwise (the phase
+    /// plane) the ranges fit the curves.
+    pub workspace: bool,
+}
+
+impl View {
+    /// The views of a `k`-dimensional workspace path: a top view (x, y) and a side view
+    /// (x, z) in 3D, the plane in 2D, none in 1D.
+    pub fn workspace(k: usize) -> Vec<View> {
+        let view = |u: usize, v: usize, caption: &str| View {
+            u,
+            v,
+            caption: caption.to_string(),
+            u_desc: format!("p_{} [m]", ["x", "y", "z"][u]),
+            v_desc: format!("p_{} [m]", ["x", "y", "z"][v]),
+            workspace: true,
+        };
+        match k {
+            0 | 1 => Vec::new(),
+            2 => vec![view(0, 1, "path (x, y) [m]")],
+            _ => vec![
+                view(0, 1, "path from above (x, y) [m]"),
+                view(0, 2, "path from the side (x, z) [m], z up"),
+            ],
+        }
+    }
+
+    /// The phase plane of a one-dimensional skill: position against velocity.
+    pub fn phase() -> View {
+        View {
+            u: 0,
+            v: 1,
+            caption: "phase (p, v)".into(),
+            u_desc: "p [m]".into(),
+            v_desc: "v [m/s]".into(),
+            workspace: false,
+        }
+    }
+}
+
+/// What the path panel shows.
+pub(crate) struct PathPanel<'a> {
+    /// Workspace dimension k; the field is drawn when its dimension is k.
+    pub dims: usize,
+    pub views: Vec<View>,
+    /// Drawn in order, the last on top.
+    pub curves: Vec<Curve<'a>>,
+    /// The curve whose first state is marked, and the marker's colour.
+    pub start: (&'a DMatrix<f64>, RGBColor),
+    pub field: Option<&'a Field>,
+    /// Arm polylines ([`arm_points`]) from the start to the goal, world frame.
+    pub arms: &'a [Vec<Vector3<f64>>],
+}
+
+/// The share of the view box added on each side of the curves, so obstacles near them show.
+const MARGIN: f64 = 0.1;
+
+fn widen(r: Range<f64>, by: f64) -> Range<f64> {
+    let pad = by * (r.end - r.start);
+    (r.start - pad)..(r.end + pad)
+}
+
+/// Draws the panel's views stacked on `area`.
+pub(crate) fn draw_panel<DB: DrawingBackend>(
+    panel: &PathPanel,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    if panel.views.is_empty() {
+        return Ok(());
+    }
+    let areas = area.split_evenly((panel.views.len(), 1));
+    for (index, (view, area)) in panel.views.iter().zip(&areas).enumerate() {
+        draw_view(panel, view, area, index == 0)?;
+    }
+    Ok(())
+}
+
+fn draw_view<DB: DrawingBackend>(
+    panel: &PathPanel,
+    view: &View,
+    area: &DrawingArea<DB, Shift>,
+    first: bool,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let arms: &[Vec<Vector3<f64>>] = if view.workspace { panel.arms } else { &[] };
+    let values = |a: usize| {
+        let curves = panel.curves.iter().flat_map(move |c| c.states.row(a));
+        let arms = arms.iter().flatten().filter_map(move |p| p.get(a));
+        curves.chain(arms).copied()
+    };
+    let margin = if view.workspace { MARGIN } else { 0.0 };
+    let mut chart = chart(
+        area,
+        Axes {
+            caption: view.caption.clone(),
+            x: widen(range(values(view.u)), margin),
+            y: widen(range(values(view.v)), margin),
+            x_desc: view.u_desc.clone(),
+            y_desc: view.v_desc.clone(),
+            equal: view.workspace,
+            grid: true,
+        },
+    )?;
+    let (x, y) = ranges(&chart);
+    let mut labelled = false;
+    if let Some(field) = panel
+        .field
+        .filter(|f| view.workspace && f.dim() == panel.dims)
+    {
+        // In 3D, the obstacles within the curves' range along the axis the view looks down.
+        let depth = (field.dim() == 3).then(|| {
+            let w = 3 - view.u - view.v;
+            (w, widen(range(values(w)), MARGIN))
+        });
+        let occupied = Occupancy::of(field, [view.u, view.v], [&x, &y], depth);
+        labelled |= draw_occupancy(&mut chart, &occupied, &x, &y)?;
+    }
+    for (j, arm) in arms.iter().enumerate() {
+        let t = if arms.len() > 1 {
+            j as f64 / (arms.len() - 1) as f64
+        } else {
+            1.0
+        };
+        let colour = blend(ARM_START, ARM_GOAL, t);
+        let points: Vec<(f64, f64)> = arm.iter().map(|p| (p[view.u], p[view.v])).collect();
+        let series = chart
+            .draw_series(LineSeries::new(points.clone(), colour.stroke_width(3)))
+            .map_err(err)?;
+        if j + 1 == arms.len() {
+            series
+                .label(format!("arm at {} instants, start to goal", arms.len()))
+                .legend(line_key(colour.stroke_width(3)));
+            labelled = true;
+        }
+        chart
+            .draw_series(points.iter().map(|p| Circle::new(*p, 3, colour.filled())))
+            .map_err(err)?;
+    }
+    for c in &panel.curves {
+        let m = c.states;
+        chart
+            .draw_series(LineSeries::new(
+                (0..m.ncols()).map(|i| (m[(view.u, i)], m[(view.v, i)])),
+                c.style,
+            ))
+            .map_err(err)?;
+    }
+    let (start, colour) = panel.start;
+    if start.ncols() > 0 {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (start[(view.u, 0)], start[(view.v, 0)]),
+                6,
+                colour.filled(),
+            )))
+            .map_err(err)?;
+    }
+    if first && labelled {
+        legend(&mut chart)?;
+    }
+    Ok(())
+}
+
+/// Which cells of a field, seen along one axis, hold an obstacle: node (i, j) of the view's
+/// lattice stands for the square of one cell around it.
+struct Occupancy {
+    /// The first node's position across and up.
+    first: [f64; 2],
+    cell: f64,
+    n: [usize; 2],
+    inside: Vec<bool>,
+}
+
+impl Occupancy {
+    /// The cells whose square meets the view `ranges` of field axes `axes` and that have a
+    /// negative node: in 2D the field itself; in 3D (`depth`: the third axis and its range) any
+    /// node along the third axis within its range.
+    fn of(
+        field: &Field,
+        axes: [usize; 2],
+        ranges: [&Range<f64>; 2],
+        depth: Option<(usize, Range<f64>)>,
+    ) -> Occupancy {
+        let (dims, origin, cell, data) = (
+            field.dims(),
+            field.origin(),
+            field.cell_size(),
+            field.data(),
+        );
+        let meets = |a: usize, r: &Range<f64>| {
+            let index = |x: f64| x.clamp(0.0, dims[a] as f64) as usize;
+            index(((r.start - origin[a]) / cell - 0.5).floor() + 1.0)
+                ..index(((r.end - origin[a]) / cell + 0.5).ceil())
+        };
+        let mut nodes: Vec<Range<usize>> = dims.iter().map(|&n| 0..n).collect();
+        nodes.push(0..1); // a 2D field's third axis
+        for (a, r) in axes.iter().zip(ranges) {
+            nodes[*a] = meets(*a, r);
+        }
+        if let Some((w, r)) = &depth {
+            nodes[*w] = meets(*w, r);
+        }
+        let n = [nodes[axes[0]].len(), nodes[axes[1]].len()];
+        let mut inside = vec![false; n[0] * n[1]];
+        let (nx, ny) = (dims[0], dims.get(1).copied().unwrap_or(1));
+        for k in nodes[2].clone() {
+            for j in nodes[1].clone() {
+                for i in nodes[0].clone() {
+                    if data[i + nx * (j + ny * k)] < 0.0 {
+                        let at = [i, j, k];
+                        let (iu, iv) = (
+                            at[axes[0]] - nodes[axes[0]].start,
+                            at[axes[1]] - nodes[axes[1]].start,
+                        );
+                        inside[iu + n[0] * iv] = true;
+                    }
+                }
+            }
+        }
+        Occupancy {
+            first: [0, 1].map(|s| origin[axes[s]] + nodes[axes[s]].start as f64 * cell),
+            cell,
+            n,
+            inside,
+        }
+    }
+
+    fn at(&self, iu: usize, iv: usize) -> bool {
+        self.inside[iu + self.n[0] * iv]
+    }
+
+    /// Where cell boundary `b` (between cells b − 1 and b) lies along side `s`.
+    fn boundary(&self, s: usize, b: usize) -> f64 {
+        self.first[s] + (b as f64 - 0.5) * self.cell
+    }
+}
+
+/// Maximal runs of consecutive indices in 0..n where `f` holds, as start..end.
+fn runs(n: usize, f: impl Fn(usize) -> bool) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < n {
+        if f(i) {
+            let s = i;
+            while i < n && f(i) {
+                i += 1;
+            }
+            out.push(s..i);
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+/// Fills the occupied cells (one rectangle per run along a row) and outlines them (one segment
+/// per run of boundary between an occupied and a free cell), clipped to the view. Returns
+/// whether a legend entry was added.
+fn draw_occupancy<DB: DrawingBackend>(
+    chart: &mut Chart<DB>,
+    o: &Occupancy,
+    x: &Range<f64>,
+    y: &Range<f64>,
+) -> Result<bool, String>
+where
+    DB::ErrorType: 'static,
+{
+    let clip = |r: &Range<f64>, a: f64, b: f64| (a.max(r.start), b.min(r.end));
+    let fill = OBSTACLE.mix(0.55).filled();
+    let mut cells = Vec::new();
+    for iv in 0..o.n[1] {
+        let (y0, y1) = clip(y, o.boundary(1, iv), o.boundary(1, iv + 1));
+        for r in runs(o.n[0], |iu| o.at(iu, iv)) {
+            let (x0, x1) = clip(x, o.boundary(0, r.start), o.boundary(0, r.end));
+            if x0 < x1 && y0 < y1 {
+                cells.push(Rectangle::new([(x0, y0), (x1, y1)], fill));
+            }
+        }
+    }
+    if cells.is_empty() {
+        return Ok(false);
+    }
+    chart
+        .draw_series(cells)
+        .map_err(err)?
+        .label("obstacles")
+        .legend(box_key(fill));
+    let mut edges = Vec::new();
+    for iv in 1..o.n[1] {
+        let at = o.boundary(1, iv);
+        for r in runs(o.n[0], |iu| o.at(iu, iv - 1) != o.at(iu, iv)) {
+            let (x0, x1) = clip(x, o.boundary(0, r.start), o.boundary(0, r.end));
+            edges.push(vec![(x0, at), (x1, at)]);
+        }
+    }
+    for iu in 1..o.n[0] {
+        let at = o.boundary(0, iu);
+        for r in runs(o.n[1], |iv| o.at(iu - 1, iv) != o.at(iu, iv)) {
+            let (y0, y1) = clip(y, o.boundary(1, r.start), o.boundary(1, r.end));
+            edges.push(vec![(at, y0), (at, y1)]);
+        }
+    }
+    let edge = OBSTACLE_EDGE.stroke_width(1);
+    chart
+        .draw_series(edges.into_iter().map(|e| PathElement::new(e, edge)))
+        .map_err(err)?;
+    Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::builtin::{builtin, point_robot};
+
+    #[test]
+    fn the_arm_polyline_runs_from_the_base_through_every_link_to_the_end_effector() {
+        for (name, dof) in [("jaco2", 6), ("wam", 7)] {
+            let robot = builtin(name).unwrap();
+            assert_eq!(robot.dof(), dof);
+            let q = vec![0.3; dof];
+            let points = arm_points(&robot, &q).unwrap();
+            assert_eq!(points.len(), dof + 2, "{name}");
+            assert_eq!(points[0], robot.base().translation.vector);
+            let (ee, _) = robot.end_effector_position(&q).unwrap();
+            let last = points[dof + 1];
+            assert!(
+                (last - Vector3::new(ee[0], ee[1], ee[2])).norm() < 1e-12,
+                "{name}"
+            );
+            assert!(has_links(&robot));
+        }
+        assert!(!has_links(&point_robot(3)));
+        assert!(arm_points(&builtin("wam").unwrap(), &[0.0; 3]).is_err());
+    }
+
+    #[test]
+    fn arm_instants_spread_from_start_to_goal() {
+        assert_eq!(arm_instants(101, 5), vec![0, 25, 50, 75, 100]);
+        assert_eq!(arm_instants(11, 5), vec![0, 3, 5, 8, 10]);
+        assert_eq!(arm_instants(3, 5), vec![0, 1, 2]);
+        assert_eq!(arm_instants(1, 5), vec![0]);
+        assert!(arm_instants(0, 5).is_empty());
+    }
+
+    #[test]
+    fn occupancy_projects_the_inside_of_a_3d_field_onto_the_view() {
+        use crate::scene::field::SignedDistanceField;
+        use nalgebra::Vector3;
+        // A 10 × 10 × 10 grid, 0.1 m cells, negative in the box x ∈ [0.3, 0.5], z ∈ [0.6, 0.8].
+        let n = 10;
+        let mut data = vec![1.0; n * n * n];
+        for k in 6..=8 {
+            for j in 0..n {
+                for i in 3..=5 {
+                    data[i + n * (j + n * k)] = -0.05;
+                }
+            }
+        }
+        let f = SignedDistanceField::new(Vector3::zeros(), 0.1, [n, n, n], data).unwrap();
+        let field = Field::Spatial(f);
+        let all = -0.05..0.95;
+        // Seen from above across the whole depth: columns 3..=5 for every y.
+        let top = Occupancy::of(&field, [0, 1], [&all, &all], Some((2, all.clone())));
+        assert_eq!(top.n, [n, n]);
+        let count = top.inside.iter().filter(|b| **b).count();
+        assert_eq!(count, 3 * n);
+        assert!(top.at(3, 0) && top.at(5, 9) && !top.at(2, 4) && !top.at(6, 4));
+        // Seen from above but only z ≤ 0.45: nothing.
+        let low = Occupancy::of(&field, [0, 1], [&all, &all], Some((2, -0.05..0.45)));
+        assert!(low.inside.iter().all(|b| !b));
+        // A view that shows x ∈ [0.42, 0.7] keeps the cells meeting it: nodes 4..=7.
+        let part = Occupancy::of(&field, [0, 2], [&(0.42..0.7), &all], Some((1, all.clone())));
+        assert_eq!(part.n, [4, n]);
+        assert!((part.first[0] - 0.4).abs() < 1e-12);
+        assert!(part.at(0, 6) && part.at(1, 8) && !part.at(2, 6) && !part.at(0, 5));
+    }
+}
