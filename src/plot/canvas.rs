@@ -188,7 +188,8 @@ where
         .y_desc(axes.y_desc)
         .axis_desc_style((FAMILY, DESC_SIZE))
         .label_style((FAMILY, LABEL_SIZE))
-        .light_line_style(GRID);
+        .light_line_style(GRID)
+        .max_light_lines(4);
     if !axes.grid {
         mesh.disable_mesh();
     }

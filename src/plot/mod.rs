@@ -6,12 +6,13 @@
 //! accepted ([`PlotError::UnknownFormat`]). Text is drawn from the DejaVu Sans font compiled in
 //! from `assets/fonts`, so plotting needs no fontconfig or system font. Paths in the workspace
 //! are drawn with equal axes (the same metres per pixel across and up a panel); 3D paths as a
-//! top view (x, y) and a side view (x, z). Obstacles are drawn as their shapes: the cells of the
-//! field with negative distance, filled and outlined (in 3D, those within the panel's depth
-//! range projected onto its plane). Figures are deterministic: the same input draws the same
+//! top view (x, y) and a side view (x, z). Obstacles are drawn as their shapes: the field's
+//! negative region filled and its zero level set outlined (marching squares); in 3D the
+//! silhouette of the region within the panel's depth range. Figures are deterministic: the same input draws the same
 //! bytes.
 
 mod canvas;
+mod obstacles;
 mod paths;
 mod prior;
 mod reproduction;

@@ -3,7 +3,8 @@
 //! the start marked.
 
 use super::canvas::{box_key, chart, err, legend, line_key, range, ranges, Axes, Chart};
-use super::style::{blend, ARM_GOAL, ARM_START, OBSTACLE, OBSTACLE_EDGE};
+use super::obstacles::{shapes, Projection, Shapes};
+use super::style::{blend, ARM_GOAL, ARM_START, OBSTACLE};
 use crate::robot::{JointKind, RobotError, RobotModel};
 use crate::scene::field::Field;
 use nalgebra::{DMatrix, Vector3};
@@ -180,8 +181,8 @@ where
             let w = 3 - view.u - view.v;
             (w, widen(range(values(w)), MARGIN))
         });
-        let occupied = Occupancy::of(field, [view.u, view.v], [&x, &y], depth);
-        labelled |= draw_occupancy(&mut chart, &occupied, &x, &y)?;
+        let seen = Projection::of(field, [view.u, view.v], [&x, &y], depth);
+        labelled |= draw_obstacles(&mut chart, shapes(&seen, &x, &y))?;
     }
     for (j, arm) in arms.iter().enumerate() {
         let t = if arms.len() > 1 {
@@ -229,148 +230,30 @@ where
     Ok(())
 }
 
-/// Which cells of a field, seen along one axis, hold an obstacle: node (i, j) of the view's
-/// lattice stands for the square of one cell around it.
-struct Occupancy {
-    /// The first node's position across and up.
-    first: [f64; 2],
-    cell: f64,
-    n: [usize; 2],
-    inside: Vec<bool>,
-}
-
-impl Occupancy {
-    /// The cells whose square meets the view `ranges` of field axes `axes` and that have a
-    /// negative node: in 2D the field itself; in 3D (`depth`: the third axis and its range) any
-    /// node along the third axis within its range.
-    fn of(
-        field: &Field,
-        axes: [usize; 2],
-        ranges: [&Range<f64>; 2],
-        depth: Option<(usize, Range<f64>)>,
-    ) -> Occupancy {
-        let (dims, origin, cell, data) = (
-            field.dims(),
-            field.origin(),
-            field.cell_size(),
-            field.data(),
-        );
-        let meets = |a: usize, r: &Range<f64>| {
-            let index = |x: f64| x.clamp(0.0, dims[a] as f64) as usize;
-            index(((r.start - origin[a]) / cell - 0.5).floor() + 1.0)
-                ..index(((r.end - origin[a]) / cell + 0.5).ceil())
-        };
-        let mut nodes: Vec<Range<usize>> = dims.iter().map(|&n| 0..n).collect();
-        nodes.push(0..1); // a 2D field's third axis
-        for (a, r) in axes.iter().zip(ranges) {
-            nodes[*a] = meets(*a, r);
-        }
-        if let Some((w, r)) = &depth {
-            nodes[*w] = meets(*w, r);
-        }
-        let n = [nodes[axes[0]].len(), nodes[axes[1]].len()];
-        let mut inside = vec![false; n[0] * n[1]];
-        let (nx, ny) = (dims[0], dims.get(1).copied().unwrap_or(1));
-        for k in nodes[2].clone() {
-            for j in nodes[1].clone() {
-                for i in nodes[0].clone() {
-                    if data[i + nx * (j + ny * k)] < 0.0 {
-                        let at = [i, j, k];
-                        let (iu, iv) = (
-                            at[axes[0]] - nodes[axes[0]].start,
-                            at[axes[1]] - nodes[axes[1]].start,
-                        );
-                        inside[iu + n[0] * iv] = true;
-                    }
-                }
-            }
-        }
-        Occupancy {
-            first: [0, 1].map(|s| origin[axes[s]] + nodes[axes[s]].start as f64 * cell),
-            cell,
-            n,
-            inside,
-        }
-    }
-
-    fn at(&self, iu: usize, iv: usize) -> bool {
-        self.inside[iu + self.n[0] * iv]
-    }
-
-    /// Where cell boundary `b` (between cells b − 1 and b) lies along side `s`.
-    fn boundary(&self, s: usize, b: usize) -> f64 {
-        self.first[s] + (b as f64 - 0.5) * self.cell
-    }
-}
-
-/// Maximal runs of consecutive indices in 0..n where `f` holds, as start..end.
-fn runs(n: usize, f: impl Fn(usize) -> bool) -> Vec<Range<usize>> {
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < n {
-        if f(i) {
-            let s = i;
-            while i < n && f(i) {
-                i += 1;
-            }
-            out.push(s..i);
-        } else {
-            i += 1;
-        }
-    }
-    out
-}
-
-/// Fills the occupied cells (one rectangle per run along a row) and outlines them (one segment
-/// per run of boundary between an occupied and a free cell), clipped to the view. Returns
-/// whether a legend entry was added.
-fn draw_occupancy<DB: DrawingBackend>(
-    chart: &mut Chart<DB>,
-    o: &Occupancy,
-    x: &Range<f64>,
-    y: &Range<f64>,
-) -> Result<bool, String>
+/// Fills the obstacles' inside and outlines their surface ([`shapes`]). Returns whether a legend
+/// entry was added.
+fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<DB>, shapes: Shapes) -> Result<bool, String>
 where
     DB::ErrorType: 'static,
 {
-    let clip = |r: &Range<f64>, a: f64, b: f64| (a.max(r.start), b.min(r.end));
-    let fill = OBSTACLE.mix(0.55).filled();
-    let mut cells = Vec::new();
-    for iv in 0..o.n[1] {
-        let (y0, y1) = clip(y, o.boundary(1, iv), o.boundary(1, iv + 1));
-        for r in runs(o.n[0], |iu| o.at(iu, iv)) {
-            let (x0, x1) = clip(x, o.boundary(0, r.start), o.boundary(0, r.end));
-            if x0 < x1 && y0 < y1 {
-                cells.push(Rectangle::new([(x0, y0), (x1, y1)], fill));
-            }
-        }
-    }
-    if cells.is_empty() {
+    if shapes.fills.is_empty() {
         return Ok(false);
     }
+    // Opaque, so that the pieces do not darken where they meet.
+    let fill = blend(WHITE, OBSTACLE, 0.45).filled();
     chart
-        .draw_series(cells)
+        .draw_series(shapes.fills.into_iter().map(|p| Polygon::new(p, fill)))
         .map_err(err)?
         .label("obstacles")
         .legend(box_key(fill));
-    let mut edges = Vec::new();
-    for iv in 1..o.n[1] {
-        let at = o.boundary(1, iv);
-        for r in runs(o.n[0], |iu| o.at(iu, iv - 1) != o.at(iu, iv)) {
-            let (x0, x1) = clip(x, o.boundary(0, r.start), o.boundary(0, r.end));
-            edges.push(vec![(x0, at), (x1, at)]);
-        }
-    }
-    for iu in 1..o.n[0] {
-        let at = o.boundary(0, iu);
-        for r in runs(o.n[1], |iv| o.at(iu - 1, iv) != o.at(iu, iv)) {
-            let (y0, y1) = clip(y, o.boundary(1, r.start), o.boundary(1, r.end));
-            edges.push(vec![(at, y0), (at, y1)]);
-        }
-    }
-    let edge = OBSTACLE_EDGE.stroke_width(1);
+    let edge = OBSTACLE.stroke_width(2);
     chart
-        .draw_series(edges.into_iter().map(|e| PathElement::new(e, edge)))
+        .draw_series(
+            shapes
+                .edges
+                .into_iter()
+                .map(|[a, b]| PathElement::new(vec![a, b], edge)),
+        )
         .map_err(err)?;
     Ok(true)
 }
@@ -408,38 +291,5 @@ mod tests {
         assert_eq!(arm_instants(3, 5), vec![0, 1, 2]);
         assert_eq!(arm_instants(1, 5), vec![0]);
         assert!(arm_instants(0, 5).is_empty());
-    }
-
-    #[test]
-    fn occupancy_projects_the_inside_of_a_3d_field_onto_the_view() {
-        use crate::scene::field::SignedDistanceField;
-        use nalgebra::Vector3;
-        // A 10 × 10 × 10 grid, 0.1 m cells, negative in the box x ∈ [0.3, 0.5], z ∈ [0.6, 0.8].
-        let n = 10;
-        let mut data = vec![1.0; n * n * n];
-        for k in 6..=8 {
-            for j in 0..n {
-                for i in 3..=5 {
-                    data[i + n * (j + n * k)] = -0.05;
-                }
-            }
-        }
-        let f = SignedDistanceField::new(Vector3::zeros(), 0.1, [n, n, n], data).unwrap();
-        let field = Field::Spatial(f);
-        let all = -0.05..0.95;
-        // Seen from above across the whole depth: columns 3..=5 for every y.
-        let top = Occupancy::of(&field, [0, 1], [&all, &all], Some((2, all.clone())));
-        assert_eq!(top.n, [n, n]);
-        let count = top.inside.iter().filter(|b| **b).count();
-        assert_eq!(count, 3 * n);
-        assert!(top.at(3, 0) && top.at(5, 9) && !top.at(2, 4) && !top.at(6, 4));
-        // Seen from above but only z ≤ 0.45: nothing.
-        let low = Occupancy::of(&field, [0, 1], [&all, &all], Some((2, -0.05..0.45)));
-        assert!(low.inside.iter().all(|b| !b));
-        // A view that shows x ∈ [0.42, 0.7] keeps the cells meeting it: nodes 4..=7.
-        let part = Occupancy::of(&field, [0, 2], [&(0.42..0.7), &all], Some((1, all.clone())));
-        assert_eq!(part.n, [4, n]);
-        assert!((part.first[0] - 0.4).abs() < 1e-12);
-        assert!(part.at(0, 6) && part.at(1, 8) && !part.at(2, 6) && !part.at(0, 5));
     }
 }

@@ -78,8 +78,9 @@ impl Draw for PriorFigure<'_> {
                     .zip(sd)
                     .map(|(m, s)| (m + 1.96 * s, m - 1.96 * s))
                     .unzip();
-                let demo_values = demos
+                let others = demos
                     .iter()
+                    .chain(samples)
                     .flat_map(|m| m.row(row).iter().copied().collect::<Vec<_>>());
                 let name = axis_name(a, k);
                 let mut chart = chart(
@@ -87,7 +88,7 @@ impl Draw for PriorFigure<'_> {
                     Axes {
                         caption: format!("{what} {name}"),
                         x: 0.0..t_end,
-                        y: range(upper.iter().chain(&lower).copied().chain(demo_values)),
+                        y: range(upper.iter().chain(&lower).copied().chain(others)),
                         x_desc: "time [s]".into(),
                         y_desc: format!("{symbol}_{name} [{unit}]"),
                         equal: false,

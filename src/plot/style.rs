@@ -23,10 +23,8 @@ pub const BAND: RGBColor = RGBColor(120, 160, 230);
 pub const SAMPLE: RGBColor = RGBColor(214, 96, 40);
 /// The reproduction.
 pub const REPRODUCTION: RGBColor = RGBColor(205, 30, 40);
-/// The inside of obstacles (drawn translucent).
+/// Obstacles: their outline, and (blended with white) their inside.
 pub const OBSTACLE: RGBColor = RGBColor(230, 180, 20);
-/// The outline of obstacles.
-pub const OBSTACLE_EDGE: RGBColor = RGBColor(150, 105, 0);
 /// The arm at the start; later instants fade towards [`ARM_GOAL`].
 pub const ARM_START: RGBColor = RGBColor(175, 185, 200);
 /// The arm at the goal.
