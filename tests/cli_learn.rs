@@ -79,7 +79,14 @@ fn learn_box_closing_writes_a_skill_and_prior_plots_it() {
     assert_eq!(&bytes[1..4], b"PNG");
     assert!(bytes.len() > 50_000, "a real figure, not an empty canvas");
     let svg_text = std::fs::read_to_string(&svg).unwrap();
-    for label in ["time [s]", "p_x [m]", "v_z [m/s]", "path (x, y, z)"] {
+    // The 3D path is drawn from above and from the side.
+    for label in [
+        "time [s]",
+        "p_x [m]",
+        "v_z [m/s]",
+        "path from above (x, y)",
+        "path from the side (x, z)",
+    ] {
         assert!(svg_text.contains(label), "SVG lacks the label {label:?}");
     }
     let out = clamp(&["prior", s(&skill), "--plot", s(&dir.join("prior.gif"))]);
