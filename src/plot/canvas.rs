@@ -3,6 +3,7 @@
 
 use super::style::{DESC_SIZE, FAMILY, GRID, LABEL_SIZE, LEGEND_BORDER};
 use super::PlotError;
+use nalgebra::DMatrix;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -96,6 +97,29 @@ pub(crate) fn render(figure: &impl Draw, path: &Path, size: (u32, u32)) -> Resul
         path: path.to_path_buf(),
         message,
     })
+}
+
+/// The page of the prior and reproduction figures: white, `title` on top, then on the left
+/// `left_share` of the width in a grid of `cells` (rows, columns) and the rest on the right.
+pub(crate) type Page<DB> = (Vec<DrawingArea<DB, Shift>>, DrawingArea<DB, Shift>);
+
+/// Lays out a [`Page`] on `root`.
+pub(crate) fn page<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    left_share: f64,
+    cells: (usize, usize),
+) -> Result<Page<DB>, String>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(err)?;
+    let (w, _) = root.dim_in_pixel();
+    let root = root
+        .titled(title, (FAMILY, super::style::TITLE_SIZE).into_font())
+        .map_err(err)?;
+    let (left, right) = root.split_horizontally((w as f64 * left_share) as u32);
+    Ok((left.split_evenly(cells), right))
 }
 
 /// A backend's error as the message [`PlotError::Draw`] carries.
@@ -227,6 +251,59 @@ pub(crate) fn line_key(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<
 /// A legend key: a small filled square in `style`.
 pub(crate) fn box_key(style: ShapeStyle) -> impl Fn((i32, i32)) -> Rectangle<(i32, i32)> {
     move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], style)
+}
+
+/// A curve through the columns of a matrix of states (rows: coordinates), with its legend
+/// entry if it has one.
+pub(crate) struct Curve<'a> {
+    pub states: &'a DMatrix<f64>,
+    pub style: ShapeStyle,
+    pub label: Option<&'static str>,
+}
+
+/// A curve per matrix of `states` in `style`, the first labelled `label` for the group.
+pub(crate) fn group<'a>(
+    states: impl IntoIterator<Item = &'a DMatrix<f64>>,
+    style: ShapeStyle,
+    label: &'static str,
+) -> impl Iterator<Item = Curve<'a>> {
+    states.into_iter().enumerate().map(move |(j, m)| Curve {
+        states: m,
+        style,
+        label: (j == 0).then_some(label),
+    })
+}
+
+/// Every value of row `row` of `curves`.
+pub(crate) fn row_values<'a>(curves: &'a [Curve], row: usize) -> impl Iterator<Item = f64> + 'a {
+    curves
+        .iter()
+        .flat_map(move |c| c.states.row(row).iter().copied().collect::<Vec<_>>())
+}
+
+/// Draws row `row` of each curve against `times`, in order, with the labelled ones in the
+/// legend.
+pub(crate) fn draw_timelines<DB: DrawingBackend>(
+    chart: &mut Chart<DB>,
+    times: &[f64],
+    curves: &[Curve],
+    row: usize,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    for c in curves {
+        let series = chart
+            .draw_series(LineSeries::new(
+                timeline(times, c.states.row(row).iter()),
+                c.style,
+            ))
+            .map_err(err)?;
+        if let Some(label) = c.label {
+            series.label(label).legend(line_key(c.style));
+        }
+    }
+    Ok(())
 }
 
 /// A row of states against time: (t_i, row_i).

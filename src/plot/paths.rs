@@ -2,7 +2,7 @@
 //! phase plane) with equal axes, the obstacles as their shapes, the arm at a few instants, and
 //! the start marked.
 
-use super::canvas::{box_key, chart, err, legend, line_key, range, ranges, Axes, Chart};
+use super::canvas::{box_key, chart, err, legend, line_key, range, ranges, Axes, Chart, Curve};
 use super::obstacles::{shapes, Projection, Shapes};
 use super::style::{blend, ARM_GOAL, ARM_START, OBSTACLE};
 use crate::robot::{JointKind, RobotError, RobotModel};
@@ -47,12 +47,6 @@ pub(crate) fn has_links(robot: &RobotModel) -> bool {
         .joints()
         .iter()
         .any(|j| j.kind != JointKind::Prismatic)
-}
-
-/// A curve through the columns of a matrix of states (rows: coordinates).
-pub(crate) struct Curve<'a> {
-    pub states: &'a DMatrix<f64>,
-    pub style: ShapeStyle,
 }
 
 /// One panel: the plane of rows `u` (across) and `v` (up).

@@ -3,10 +3,11 @@
 //! any sampled trajectories, plus the path in 2D or 3D (the phase plane for one axis).
 
 use super::canvas::{
-    axis_name, box_key, chart, err, legend, line_key, range, render, timeline, Axes, Draw,
+    axis_name, box_key, chart, draw_timelines, err, group, legend, page, range, render, row_values,
+    timeline, Axes, Curve, Draw,
 };
-use super::paths::{draw_panel, Curve, PathPanel, View};
-use super::style::{BAND, DEMO, FAMILY, MEAN, SAMPLE, TITLE_SIZE};
+use super::paths::{draw_panel, PathPanel, View};
+use super::style::{BAND, DEMO, MEAN, SAMPLE};
 use super::PlotError;
 use crate::skill::Skill;
 use nalgebra::DMatrix;
@@ -48,29 +49,29 @@ impl Draw for PriorFigure<'_> {
         DB::ErrorType: 'static,
     {
         let (skill, samples) = (self.skill, self.samples);
-        root.fill(&WHITE).map_err(err)?;
         let k = skill.dims();
-        let (w, _) = root.dim_in_pixel();
         let title = format!(
             "Learned trajectory prior: mean, 95 % envelope and {} demonstrations",
             skill.num_demos()
         );
-        let root = root
-            .titled(&title, (FAMILY, TITLE_SIZE).into_font())
-            .map_err(err)?;
-        let (left, right) = root.split_horizontally((w as f64 * 0.64) as u32);
-        let cells = left.split_evenly((k, 2));
+        let (cells, right) = page(root, &title, 0.64, (k, 2))?;
         let times = skill.times();
         let t_end = times[times.len() - 1];
         let mean = skill.mean();
         let cov = skill.marginal_covariances();
         let demos: &[DMatrix<f64>] = skill.demonstrations().map_or(&[], |d| d.demos());
+        let curves: Vec<Curve> = group(demos, DEMO.mix(0.7).stroke_width(1), "demonstrations")
+            .chain(group(
+                samples,
+                SAMPLE.mix(0.6).stroke_width(1),
+                "prior samples",
+            ))
+            .chain(group([&mean], MEAN.stroke_width(2), "prior mean"))
+            .collect();
         for a in 0..k {
-            for (col, (row, unit, what, symbol)) in
-                [(a, "m", "position", "p"), (k + a, "m/s", "velocity", "v")]
-                    .into_iter()
-                    .enumerate()
-            {
+            let name = axis_name(a, k);
+            let rows = [(a, "m", "position", "p"), (k + a, "m/s", "velocity", "v")];
+            for (col, (row, unit, what, symbol)) in rows.into_iter().enumerate() {
                 let sd = cov.iter().map(|p| p[(row, row)].max(0.0).sqrt());
                 let (upper, lower): (Vec<f64>, Vec<f64>) = mean
                     .row(row)
@@ -78,17 +79,13 @@ impl Draw for PriorFigure<'_> {
                     .zip(sd)
                     .map(|(m, s)| (m + 1.96 * s, m - 1.96 * s))
                     .unzip();
-                let others = demos
-                    .iter()
-                    .chain(samples)
-                    .flat_map(|m| m.row(row).iter().copied().collect::<Vec<_>>());
-                let name = axis_name(a, k);
+                let envelope = upper.iter().chain(&lower).copied();
                 let mut chart = chart(
                     &cells[a * 2 + col],
                     Axes {
                         caption: format!("{what} {name}"),
                         x: 0.0..t_end,
-                        y: range(upper.iter().chain(&lower).copied().chain(others)),
+                        y: range(envelope.chain(row_values(&curves, row))),
                         x_desc: "time [s]".into(),
                         y_desc: format!("{symbol}_{name} [{unit}]"),
                         equal: false,
@@ -109,60 +106,12 @@ impl Draw for PriorFigure<'_> {
                     .map_err(err)?
                     .label("95 % envelope")
                     .legend(box_key(band_style));
-                let demo_style = DEMO.mix(0.7).stroke_width(1);
-                for (m, states) in demos.iter().enumerate() {
-                    let s = chart
-                        .draw_series(LineSeries::new(
-                            timeline(&times, states.row(row).iter()),
-                            demo_style,
-                        ))
-                        .map_err(err)?;
-                    if m == 0 {
-                        s.label("demonstrations")
-                            .legend(line_key(DEMO.stroke_width(1)));
-                    }
-                }
-                for (j, smp) in samples.iter().enumerate() {
-                    let s = chart
-                        .draw_series(LineSeries::new(
-                            timeline(&times, smp.row(row).iter()),
-                            SAMPLE.mix(0.6).stroke_width(1),
-                        ))
-                        .map_err(err)?;
-                    if j == 0 {
-                        s.label("prior samples")
-                            .legend(line_key(SAMPLE.stroke_width(1)));
-                    }
-                }
-                chart
-                    .draw_series(LineSeries::new(
-                        timeline(&times, mean.row(row).iter()),
-                        MEAN.stroke_width(2),
-                    ))
-                    .map_err(err)?
-                    .label("prior mean")
-                    .legend(line_key(MEAN.stroke_width(2)));
+                draw_timelines(&mut chart, &times, &curves, row)?;
                 if a == 0 && col == 0 {
                     legend(&mut chart)?;
                 }
             }
         }
-
-        let mut curves: Vec<Curve> = demos
-            .iter()
-            .map(|m| Curve {
-                states: m,
-                style: DEMO.mix(0.7).stroke_width(1),
-            })
-            .collect();
-        curves.extend(samples.iter().map(|s| Curve {
-            states: s,
-            style: SAMPLE.mix(0.6).stroke_width(1),
-        }));
-        curves.push(Curve {
-            states: &mean,
-            style: MEAN.stroke_width(3),
-        });
         let views = if k == 1 {
             vec![View::phase()]
         } else {

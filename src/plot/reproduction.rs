@@ -3,9 +3,12 @@
 //! reproduction in red with its start marked, the obstacles' inside in yellow, and the arm at a
 //! few instants from the start (light) to the goal (dark).
 
-use super::canvas::{axis_name, chart, err, legend, line_key, range, render, timeline, Axes, Draw};
-use super::paths::{arm_instants, arm_points, draw_panel, has_links, Curve, PathPanel, View};
-use super::style::{DEMO, FAMILY, MEAN, REPRODUCTION, TITLE_SIZE};
+use super::canvas::{
+    axis_name, chart, draw_timelines, err, group, legend, page, range, render, row_values, Axes,
+    Curve, Draw,
+};
+use super::paths::{arm_instants, arm_points, draw_panel, has_links, PathPanel, View};
+use super::style::{DEMO, MEAN, REPRODUCTION};
 use super::PlotError;
 use crate::robot::RobotModel;
 use crate::scene::field::Field;
@@ -77,95 +80,39 @@ impl Draw for Drawing<'_> {
         DB::ErrorType: 'static,
     {
         let figure = self.figure;
-        root.fill(&WHITE).map_err(err)?;
         let skill = figure.skill;
         let k = skill.dims();
-        let (w, _) = root.dim_in_pixel();
-        let root = root
-            .titled(&figure.title, (FAMILY, TITLE_SIZE).into_font())
-            .map_err(err)?;
-        let (left, right) = root.split_horizontally((w as f64 * 0.5) as u32);
-        let cells = left.split_evenly((k, 1));
+        let (cells, right) = page(root, &figure.title, 0.5, (k, 1))?;
         let times = skill.times();
         let t_end = times[times.len() - 1];
         let mean = skill.mean();
         let demos: &[DMatrix<f64>] = skill.demonstrations().map_or(&[], |d| d.demos());
         let repro = figure.path;
-        let demo_style = DEMO.mix(0.6).stroke_width(1);
+        let curves: Vec<Curve> = group(demos, DEMO.mix(0.6).stroke_width(1), "demonstrations")
+            .chain(group([&mean], MEAN.stroke_width(2), "prior mean"))
+            .chain(group([repro], REPRODUCTION.stroke_width(3), "reproduction"))
+            .collect();
         for a in 0..k {
             let name = axis_name(a, k);
-            let all: Vec<f64> = demos
-                .iter()
-                .chain([&mean, repro])
-                .flat_map(|m| m.row(a).iter().copied().collect::<Vec<_>>())
-                .collect();
             let mut chart = chart(
                 &cells[a],
                 Axes {
                     caption: format!("position {name}"),
                     x: 0.0..t_end,
-                    y: range(all),
+                    y: range(row_values(&curves, a)),
                     x_desc: "time [s]".into(),
                     y_desc: format!("p_{name} [m]"),
                     equal: false,
                     grid: true,
                 },
             )?;
-            for (j, m) in demos.iter().enumerate() {
-                let s = chart
-                    .draw_series(LineSeries::new(
-                        timeline(&times, m.row(a).iter()),
-                        demo_style,
-                    ))
-                    .map_err(err)?;
-                if j == 0 {
-                    s.label("demonstrations")
-                        .legend(line_key(DEMO.stroke_width(1)));
-                }
-            }
-            chart
-                .draw_series(LineSeries::new(
-                    timeline(&times, mean.row(a).iter()),
-                    MEAN.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label("prior mean")
-                .legend(line_key(MEAN.stroke_width(2)));
-            chart
-                .draw_series(LineSeries::new(
-                    timeline(&times, repro.row(a).iter()),
-                    REPRODUCTION.stroke_width(3),
-                ))
-                .map_err(err)?
-                .label("reproduction")
-                .legend(line_key(REPRODUCTION.stroke_width(3)));
-            chart
-                .draw_series(std::iter::once(Circle::new(
-                    (0.0, repro[(a, 0)]),
-                    5,
-                    REPRODUCTION.filled(),
-                )))
-                .map_err(err)?;
+            draw_timelines(&mut chart, &times, &curves, a)?;
+            let start = Circle::new((0.0, repro[(a, 0)]), 5, REPRODUCTION.filled());
+            chart.draw_series(std::iter::once(start)).map_err(err)?;
             if a == 0 {
                 legend(&mut chart)?;
             }
         }
-
-        let mut curves: Vec<Curve> = demos
-            .iter()
-            .map(|m| Curve {
-                states: m,
-                style: demo_style,
-            })
-            .collect();
-        curves.push(Curve {
-            states: &mean,
-            style: MEAN.stroke_width(2),
-        });
-        curves.push(Curve {
-            states: repro,
-            style: REPRODUCTION.stroke_width(3),
-        });
         let panel = PathPanel {
             dims: k,
             views: View::workspace(k),
