@@ -3,7 +3,6 @@
 
 use crate::plot::{figure_size, plot_prior};
 use crate::skill::{Skill, StandardNormal};
-use anyhow::Context;
 use clap::Args;
 use nalgebra::DMatrix;
 use std::path::{Path, PathBuf};
@@ -90,8 +89,8 @@ pub fn run(a: PriorArgs) -> anyhow::Result<()> {
             .map(|_| skill.sample(&mut || normal.draw()))
             .collect();
         let height = a.height.unwrap_or(figure_size(skill.dims()).1);
-        plot_prior(&skill, &samples, path, (a.width, height))
-            .with_context(|| format!("cannot plot to {}", path.display()))?;
+        // The error names the file.
+        plot_prior(&skill, &samples, path, (a.width, height))?;
         if !a.json {
             println!("wrote {}", path.display());
         }
