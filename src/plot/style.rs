@@ -8,7 +8,7 @@ pub const FAMILY: &str = "sans-serif";
 pub const TITLE_SIZE: u32 = 26;
 /// Panel captions, pixels.
 pub const CAPTION_SIZE: u32 = 18;
-/// Axis descriptions ("time [s]"), pixels.
+/// Axis descriptions (such as `time [s]`), pixels.
 pub const DESC_SIZE: u32 = 16;
 /// Tick labels and legends, pixels.
 pub const LABEL_SIZE: u32 = 13;
