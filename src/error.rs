@@ -43,6 +43,9 @@ pub enum Error {
     /// Leave-one-out evaluation.
     #[error(transparent)]
     Evaluation(#[from] crate::evaluation::EvaluationError),
+    /// A figure.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
     /// A file could not be read or written.
     #[error("{what} {}: {source}", path.display())]
     Io {

@@ -29,6 +29,8 @@
 //!   interpolation (the report's `min_clearance`, `collision_cost`, `out_of_grid`).
 //! - [`progress`] is how long computations report how far they have got (a callback trait; the
 //!   command line draws it as a bar).
+//! - [`plot`] draws the figures as PNG or SVG: the learned prior, a reproduction (3D paths
+//!   with equal axes, the obstacles' shapes, the arm at a few instants) and a field slice.
 //! - [`examples`] holds the built-in examples (CLAMP's box closing, GPMP2's WAM example,
 //!   synthetic 2D skills) that benchmarks, tests and the demo share.
 //! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
@@ -41,6 +43,7 @@ pub mod batch;
 pub mod check;
 pub mod clearance;
 pub mod cli;
+pub mod demo;
 pub mod demonstration;
 pub mod error;
 pub mod evaluation;
@@ -50,6 +53,7 @@ pub mod gp;
 pub mod input_file;
 mod npy;
 pub mod plan;
+pub mod plot;
 pub mod prelude;
 pub mod problem;
 pub mod progress;

@@ -4,19 +4,11 @@
 //! check each reproduction before execution, and write the trajectories, reports and figures.
 
 use super::check::summary as check_summary;
-use super::figure::{plot_reproduction, ReproductionFigure};
-use super::solve::{solve, BackendArg, SolverArg};
-use crate::check::{check_trajectory, CheckReport, CheckSettings};
-use crate::examples;
-use crate::problem::reproduction::ReproductionSettings;
-use crate::report::{write_json, Report};
-use crate::scene::scene::Scene;
-use crate::solver::SolverSettings;
-use anyhow::Context;
+use super::solve::{BackendArg, SolverArg};
+use crate::check::CheckReport;
+use crate::demo::{DemoSettings, DemoSummary};
 use clap::Args;
-use nalgebra::DMatrix;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 /// Run the built-in example: CLAMP's box-closing skill, learned and reproduced.
 ///
@@ -44,10 +36,10 @@ pub struct DemoArgs {
     #[arg(long, value_name = "DIR", default_value = "clamp-demo")]
     out: PathBuf,
     /// Solver backend
-    #[arg(long, value_enum, default_value = "rust")]
+    #[arg(long, value_enum, default_value_t = DemoSettings::default().backend.into())]
     backend: BackendArg,
     /// Optimiser settings (see docs/solver.md)
-    #[arg(long, value_enum, default_value = "corrected")]
+    #[arg(long, value_enum, default_value_t = DemoSettings::default().solver.into())]
     solver: SolverArg,
     /// Also solve with the other backend and report how far the two solutions are apart
     #[arg(long)]
@@ -57,247 +49,36 @@ pub struct DemoArgs {
     json: bool,
 }
 
-/// One scene of the demo.
-struct Case {
-    name: &'static str,
-    what: &'static str,
-    /// A built-in scene (JSON text) and its file name.
-    scene: Option<(&'static str, &'static str)>,
-    settings: ReproductionSettings,
-    expect_pass: bool,
-}
-
-fn cases() -> Vec<Case> {
-    vec![
-        Case {
-            name: "free",
-            what: "from CLAMP's new start",
-            scene: None,
-            settings: ReproductionSettings::default(),
-            expect_pass: true,
-        },
-        Case {
-            name: "obstacle",
-            what: "from CLAMP's new start, around CLAMP's new obstacle",
-            scene: Some((
-                examples::BOX_CLOSING_OBSTACLE_SCENE,
-                "box_closing_obstacle.json",
-            )),
-            settings: ReproductionSettings::default(),
-            expect_pass: true,
-        },
-        Case {
-            name: "blocked",
-            what: "from CLAMP's new start, with an obstacle in front of the box",
-            scene: Some((
-                examples::BOX_CLOSING_BLOCKED_SCENE,
-                "box_closing_blocked.json",
-            )),
-            settings: ReproductionSettings {
-                cost_sigma: examples::BOX_CLOSING_BLOCKED_COST_SIGMA,
-                ..ReproductionSettings::default()
-            },
-            expect_pass: false,
-        },
-    ]
-}
-
-/// One row of the summary.
-#[derive(serde::Serialize)]
-struct Row {
-    scene: &'static str,
-    description: &'static str,
-    iterations: usize,
-    /// False when the optimiser stopped at its iteration limit.
-    converged: bool,
-    final_error: f64,
-    solve_ms: f64,
-    start_residual: f64,
-    /// The closest approach to an obstacle (exact check), metres; `None` without obstacles.
-    closest_distance: Option<f64>,
-    success_score: Option<f64>,
-    /// The worst demonstration's score: the success threshold.
-    success_threshold: Option<f64>,
-    verdict: &'static str,
-    expected: &'static str,
-    reasons: Vec<String>,
-    files: Vec<String>,
-}
-
-#[derive(serde::Serialize)]
-struct Summary {
-    backend: &'static str,
-    solver: &'static str,
-    skill: String,
-    prior_figure: String,
-    scenes: Vec<Row>,
-    all_as_expected: bool,
-}
-
 pub fn run(a: DemoArgs) -> anyhow::Result<()> {
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create the output directory {}", a.out.display()))?;
-    let file = |name: &str| a.out.join(name);
-    let bar = super::progress_spinner();
-
-    bar.set_message("learning the box-closing skill from 6 demonstrations");
-    let skill = examples::box_closing_skill()?;
-    let skill_path = file("box_closing.skill.json");
-    skill.save(&skill_path)?;
-    let prior_path = file("box_closing-prior.png");
-    bar.set_message("drawing the learned prior");
-    super::prior::plot(
-        &skill,
-        &[],
-        &prior_path,
-        (1800, 330 * skill.dims() as u32 + 60),
-    )
-    .with_context(|| format!("cannot plot to {}", prior_path.display()))?;
-
-    let mut rows = Vec::new();
-    let mut checks: Vec<(String, CheckReport)> = Vec::new();
-    for case in cases() {
-        let stem = format!("box_closing-{}", case.name);
-        let (scene, field) = match case.scene {
-            None => (None, None),
-            Some((json, name)) => {
-                bar.set_message(format!("{}: sampling the field of {name}", case.name));
-                let scene: Scene = examples::scene(json, name)?;
-                let field = examples::scene_field(&scene)?;
-                (Some(scene), Some(Arc::new(field)))
-            }
-        };
-        bar.set_message(format!("{}: reproducing {}", case.name, case.what));
-        let mut example = examples::box_closing_reproduction_with(&skill, field, &case.settings)?;
-        example.settings = SolverSettings::profile(a.solver.into());
-        let solution = solve(
-            a.backend,
-            &example.problem,
-            &example.initial,
-            &example.settings,
-        )
-        .with_context(|| format!("reproducing scene {}", case.name))?;
-        let traj = &solution.trajectory;
-        let robot = example
-            .problem
-            .robot()
-            .expect("a reproduction has a robot")
-            .clone();
-
-        let csv = file(&format!("{stem}.csv"));
-        let ee = traj.save_csv_for_robot(Some(&robot), &csv)?;
-        let scenario = example
-            .scenario
-            .as_ref()
-            .expect("a reproduction has a scenario");
-        let mut report = Report::reproduction(
-            a.backend.into(),
-            &example.settings,
-            &example.problem,
-            scenario,
-            &solution,
-            case.settings.qc,
-        )?;
-        if a.cross_check {
-            bar.set_message(format!(
-                "{}: solving again with the other backend",
-                case.name
-            ));
-            report.cross_check(
-                a.backend.into(),
-                &example.problem,
-                &example.initial,
-                &example.settings,
-                &solution,
-                &mut |_| {},
-            )?;
-        }
-        let report_path = file(&format!("{stem}.report.json"));
-        write_json(&report_path, &report)?;
-
-        bar.set_message(format!("{}: checking before execution", case.name));
-        let check = check_trajectory(
-            &robot,
-            traj,
-            scene.as_ref(),
-            Some(&skill),
-            &CheckSettings::default(),
-        )
-        .with_context(|| format!("checking scene {}", case.name))?;
-        let check_path = file(&format!("{stem}.check.json"));
-        write_json(&check_path, &check)?;
-
-        bar.set_message(format!("{}: drawing", case.name));
-        let figure_path = file(&format!("{stem}.png"));
-        let k = robot.workspace_dim();
-        let ee_path = DMatrix::from_fn(k, ee.len(), |r, c| ee[c][r]);
-        plot_reproduction(
-            &ReproductionFigure {
-                skill: &skill,
-                path: &ee_path,
-                field: example.problem.field().map(|f| f.as_ref()),
-                title: format!("box closing on the JACO2 {}: {}", case.what, check.verdict),
-            },
-            &figure_path,
-        )
-        .with_context(|| format!("cannot plot to {}", figure_path.display()))?;
-
-        rows.push(Row {
-            scene: case.name,
-            description: case.what,
-            iterations: solution.iterations,
-            converged: report.converged,
-            final_error: solution.final_error,
-            solve_ms: solution.solve_ms,
-            start_residual: report.start_residual,
-            closest_distance: check
-                .collision
-                .as_ref()
-                .and_then(|c| c.closest.as_ref().map(|cl| cl.distance)),
-            success_score: check.success.as_ref().map(|s| s.trajectory.score),
-            success_threshold: check.success.as_ref().map(|s| s.threshold),
-            verdict: check.verdict.name(),
-            expected: if case.expect_pass { "pass" } else { "fail" },
-            reasons: check.reasons.clone(),
-            files: [&csv, &report_path, &check_path, &figure_path]
-                .iter()
-                .map(|p| p.display().to_string())
-                .collect(),
-        });
-        checks.push((stem, check));
-    }
-    bar.finish_and_clear();
-
-    let all_as_expected = rows.iter().all(|r| r.verdict == r.expected);
-    let summary = Summary {
-        backend: a.backend.name(),
-        solver: crate::solver::SolverProfile::from(a.solver).name(),
-        skill: skill_path.display().to_string(),
-        prior_figure: prior_path.display().to_string(),
-        scenes: rows,
-        all_as_expected,
+    let settings = DemoSettings {
+        backend: a.backend.into(),
+        solver: a.solver.into(),
+        cross_check: a.cross_check,
     };
-    write_json(&file("summary.json"), &summary)?;
+    let bar = super::progress_spinner();
+    let run = crate::demo::run(&settings, &a.out, &bar)?;
+    bar.finish_and_clear();
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        println!("{}", serde_json::to_string_pretty(&run.summary)?);
     } else {
-        print_table(&summary, &checks, &a.out);
+        print_table(&run.summary, &run.checks, &a.out);
     }
-    if !all_as_expected {
+    if !run.summary.all_as_expected {
         anyhow::bail!(
             "the demo's checks did not come out as expected (free and obstacle pass, blocked \
              fails); see {}",
-            file("summary.json").display()
+            a.out.join("summary.json").display()
         );
     }
     Ok(())
 }
 
-fn print_table(summary: &Summary, checks: &[(String, CheckReport)], dir: &Path) {
+fn print_table(summary: &DemoSummary, checks: &[(String, CheckReport)], dir: &Path) {
     println!(
         "CLAMP box closing on the JACO2, learned from 6 demonstrations and reproduced from a new \
          start ({} backend, {} solver)\n",
-        summary.backend, summary.solver
+        summary.backend.name(),
+        summary.solver.name()
     );
     println!(
         "{:<9} {:>6} {:>11} {:>10} {:>11} {:>16} {:>8} {:>9}",
@@ -322,7 +103,14 @@ fn print_table(summary: &Summary, checks: &[(String, CheckReport)], dir: &Path) 
         let iterations = format!("{}{}", r.iterations, if r.converged { "" } else { "*" });
         println!(
             "{:<9} {:>6} {:>11.4e} {:>10.1} {:>11} {:>16} {:>8} {:>9}",
-            r.scene, iterations, r.final_error, r.solve_ms, closest, success, r.verdict, r.expected
+            r.scene,
+            iterations,
+            r.final_error,
+            r.solve_ms,
+            closest,
+            success,
+            r.verdict.name(),
+            r.expected.name()
         );
     }
     if summary.scenes.iter().any(|r| !r.converged) {

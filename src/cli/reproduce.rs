@@ -3,17 +3,16 @@
 
 use super::args;
 use super::field_args::FieldArgs;
-use super::figure::{plot_reproduction, ReproductionFigure};
 use super::fk::{robot_help, ChainArgs};
 use super::limit_args::LimitArgs;
 use super::self_collision_args::SelfCollisionArgs;
 use super::solve::{emit, outcome, with_live_line, OptimizerArg, OutputArgs, SolverArg};
 use crate::batch::BatchJob;
+use crate::plot::{plot_reproduction, ArmMotion, ReproductionFigure};
 use crate::problem::reproduction::{Goal, ReproductionSettings, Scenario, Start, ViaPoint};
 use crate::reproduce::{Initialization, Reproducer, RunOptions};
 use crate::skill::Skill;
 use crate::solver::{SolverProfile, SolverSettings};
-use anyhow::Context;
 use clap::Args;
 use nalgebra::{DMatrix, DVector};
 use std::path::PathBuf;
@@ -282,6 +281,10 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
             skill: &skill,
             path: &ee_path,
             field: r.problem.field().map(|f| f.as_ref()),
+            arm: Some(ArmMotion {
+                robot: &robot,
+                trajectory: &r.solution.trajectory,
+            }),
             title: format!(
                 "{} reproduced by {} from a new start{}",
                 a.skill.display(),
@@ -293,8 +296,7 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
                 }
             ),
         };
-        plot_reproduction(&figure, path)
-            .with_context(|| format!("cannot plot to {}", path.display()))?;
+        plot_reproduction(&figure, path)?;
     }
     emit(
         &r.report,

@@ -1,10 +1,8 @@
 //! What `clamp plan` and `clamp reproduce` share: the optimiser and backend flags, the solve's
 //! live progress line, and the report's printing.
 
-use crate::problem::Problem;
 use crate::report::Report;
-use crate::solver::{Backend, Optimizer, Solution, SolverSettings};
-use crate::trajectory::Trajectory;
+use crate::solver::{Backend, Optimizer, SolverSettings};
 use anyhow::Context;
 use clap::ValueEnum;
 use std::path::Path;
@@ -185,21 +183,9 @@ pub fn outcome(report: &Report, what: &str, settings: &SolverSettings) -> anyhow
     }
 }
 
-/// Solves `problem` with `backend`. A solve still running after half a second shows a live line
-/// on stderr (iteration, error, λ or trust region) when stderr is a terminal, and nothing
-/// otherwise; the line is cleared when the solve ends.
-pub fn solve(
-    backend: BackendArg,
-    problem: &Problem,
-    initial: &Trajectory,
-    settings: &SolverSettings,
-) -> anyhow::Result<Solution> {
-    with_live_line(settings, |on_iteration| {
-        crate::report::solve(backend.into(), problem, initial, settings, on_iteration)
-    })
-}
-
-/// Runs `work` with a [`LiveLine`] as its iteration callback, clearing the line afterwards.
+/// Runs `work` with a [`LiveLine`] as its iteration callback, clearing the line afterwards: a
+/// solve still running after half a second shows a live line on stderr (iteration, error, λ or
+/// trust region) when stderr is a terminal, and nothing otherwise.
 pub fn with_live_line<T>(
     settings: &SolverSettings,
     work: impl FnOnce(&mut dyn FnMut(&crate::solver::Progress)) -> crate::error::Result<T>,
