@@ -50,8 +50,10 @@ fn check(args: &[&str]) -> Output {
     clamp().arg("check").args(args).output().unwrap()
 }
 
+/// The demo's files and verdicts are tested through the library (tests/pipeline.rs); here, that
+/// the command writes them and prints its table.
 #[test]
-fn the_demo_writes_every_file_and_a_summary_in_which_both_reproductions_pass() {
+fn the_demo_command_writes_its_files_and_prints_its_table() {
     let (dir, stdout) = demo();
     for scene in ["free", "obstacle", "blocked"] {
         for ext in ["csv", "report.json", "check.json", "png"] {
@@ -59,40 +61,9 @@ fn the_demo_writes_every_file_and_a_summary_in_which_both_reproductions_pass() {
             assert!(f.is_file(), "missing {}", f.display());
         }
     }
-    for figure in [
-        "box_closing-prior.png",
-        "box_closing-free.png",
-        "box_closing-obstacle.png",
-        "box_closing-blocked.png",
-    ] {
-        let bytes = std::fs::read(dir.join(figure)).unwrap();
-        assert_eq!(&bytes[1..4], b"PNG", "{figure}");
-        // A blank 1800 × 1050 canvas compresses to a few kB; a figure with curves does not.
-        assert!(bytes.len() > 50_000, "{figure}: {} bytes", bytes.len());
-    }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["all_as_expected"], true);
-    let verdict = |i: usize| {
-        summary["scenes"][i]["verdict"]
-            .as_str()
-            .unwrap()
-            .to_string()
-    };
-    assert_eq!(
-        [verdict(0), verdict(1), verdict(2)],
-        ["pass", "pass", "fail"],
-        "{summary}"
-    );
-    // The obstacle scene is collision-free by the exact check, the blocked one too: its failure
-    // is the skill's, which only the success score sees.
-    for i in [1, 2] {
-        assert!(summary["scenes"][i]["closest_distance"].as_f64().unwrap() > 0.0);
-    }
-    let blocked = &summary["scenes"][2];
-    assert!(
-        blocked["success_score"].as_f64().unwrap() < blocked["success_threshold"].as_f64().unwrap()
-    );
     for word in [
         "scene", "verdict", "free", "obstacle", "blocked", "success:",
     ] {
@@ -320,7 +291,9 @@ fn bad_input_is_named() {
 }
 
 #[test]
-fn a_batch_solves_every_scenario_checks_it_and_summarises() {
+/// What the batch writes is tested through the library (tests/pipeline.rs); here, the command's
+/// table and exit status.
+fn the_batch_command_prints_its_table_and_fails_on_an_unsolvable_scenario() {
     let dir = scratch().join("batch");
     std::fs::create_dir_all(&dir).unwrap();
     let file = dir.join("scenarios.json");
@@ -395,34 +368,4 @@ fn a_batch_solves_every_scenario_checks_it_and_summarises() {
     .unwrap();
     assert_eq!(scenarios[0]["iterations"], single["iterations"]);
     assert_eq!(scenarios[0]["final_error"], single["final_error"]);
-
-    // Bad scenario files are named.
-    for (body, want) in [
-        (
-            r#"{"scenarios": [{"name": "a"}]}"#,
-            "give exactly one of start_conf and start_pos",
-        ),
-        (
-            r#"{"scenarios": [{"name": "a", "start_pos": [0, 0]}]}"#,
-            "start_pos has 2 values",
-        ),
-        (
-            r#"{"scenarios": [{"name": "a", "start_pos": [0.2, -0.4, 0.2], "speed": 1}]}"#,
-            "unknown field `speed`",
-        ),
-        (
-            r#"{"scenarios": [{"name": "a b", "start_pos": [0.2, -0.4, 0.2]}]}"#,
-            "scenario name \"a b\"",
-        ),
-        (r#"{"scenarios": []}"#, "`scenarios` is empty"),
-    ] {
-        std::fs::write(&file, body).unwrap();
-        let out = batch();
-        assert_eq!(out.status.code(), Some(1), "{body}: {}", text(&out));
-        assert!(
-            text(&out).contains(want),
-            "{body}: expected {want:?} in {}",
-            text(&out)
-        );
-    }
 }
