@@ -432,7 +432,7 @@ fn check_jacobians(
 ) -> Result<(), TestCaseError> {
     let base = evaluate(t);
     let base_places = sphere_places(problem, t);
-    let models = FactorModel::all(problem).unwrap();
+    let models = FactorModel::all(&problem.context()).unwrap();
     prop_assert_eq!(base.len(), models.len());
     let hinge = |f: &Factor| {
         matches!(
@@ -521,7 +521,7 @@ fn every_rust_factor_s_jacobian_matches_central_differences_on_random_inputs() {
         case(),
         |case| {
             let problem = problem(&case);
-            let evaluate = |t: &Trajectory| evaluate_all(&problem, t).unwrap();
+            let evaluate = |t: &Trajectory| evaluate_all(&problem.context(), t).unwrap();
             check_jacobians(&problem, &trajectory(&case), &evaluate, &coverage)
         },
     );

@@ -167,12 +167,12 @@ fn every_rust_factor_s_jacobians_match_central_differences() {
     let mut active_self = 0;
     for name in ROBOTS {
         let problem = every_factor(name, &mut rng);
-        let scratch = std::cell::RefCell::new(Scratch::new(&problem));
+        let scratch = std::cell::RefCell::new(Scratch::new(&problem.context()));
         for _ in 0..3 {
             let t = random_trajectory(&problem, &mut rng);
-            let evaluations = evaluate_all(&problem, &t).unwrap();
+            let evaluations = evaluate_all(&problem.context(), &t).unwrap();
             for (index, eval) in evaluations.iter().enumerate() {
-                let model = FactorModel::new(&problem, index).unwrap();
+                let model = FactorModel::new(&problem.context(), index).unwrap();
                 if model.kind().starts_with("Obstacle") {
                     active_obstacles += eval.error.iter().filter(|e| **e > 0.0).count();
                 }
@@ -229,9 +229,9 @@ fn an_obstacle_factor_s_memo_changes_no_error_or_jacobian() {
     let mut rng = Lcg::new(21);
     for name in ROBOTS {
         let problem = every_factor(name, &mut rng);
-        let mut scratch = Scratch::new(&problem);
+        let mut scratch = Scratch::new(&problem.context());
         let mut t = random_trajectory(&problem, &mut rng);
-        let models: Vec<FactorModel> = FactorModel::all(&problem)
+        let models: Vec<FactorModel> = FactorModel::all(&problem.context())
             .unwrap()
             .into_iter()
             .filter(|m| m.kind().starts_with("Obstacle"))
@@ -297,7 +297,7 @@ fn obstacle_spheres_outside_the_grid_cost_nothing() {
             moved.add(f.clone()).unwrap();
         }
     }
-    for eval in evaluate_all(&moved, &t).unwrap() {
+    for eval in evaluate_all(&moved.context(), &t).unwrap() {
         assert_eq!(eval.cost, 0.0);
         assert!(eval.jacobians.iter().all(|j| j.amax() == 0.0));
     }
@@ -307,8 +307,8 @@ fn obstacle_spheres_outside_the_grid_cost_nothing() {
 fn mismatched_buffers_are_errors_not_panics() {
     let mut rng = Lcg::new(5);
     let problem = every_factor("point2d", &mut rng);
-    let model = FactorModel::new(&problem, 2).unwrap();
-    let mut scratch = Scratch::new(&problem);
+    let model = FactorModel::new(&problem.context(), 2).unwrap();
+    let mut scratch = Scratch::new(&problem.context());
     let q = [0.0, 0.0];
     let mut e = DVector::zeros(model.dim());
     let err = model
@@ -328,7 +328,7 @@ fn mismatched_buffers_are_errors_not_panics() {
         )
         .unwrap_err();
     assert!(err.to_string().contains("expected 2"), "{err}");
-    assert!(FactorModel::new(&problem, 999).is_err());
+    assert!(FactorModel::new(&problem.context(), 999).is_err());
 }
 
 #[cfg(feature = "gtsam")]
@@ -341,7 +341,7 @@ fn every_rust_factor_equals_the_cpp_factor() {
         let problem = every_factor(name, &mut rng);
         for _ in 0..3 {
             let t = random_trajectory(&problem, &mut rng);
-            let rust = evaluate_all(&problem, &t).unwrap();
+            let rust = evaluate_all(&problem.context(), &t).unwrap();
             let cpp = clamp::solver::gtsam::evaluate_factors(&problem, &t).unwrap();
             assert_eq!(rust.len(), cpp.len());
             for (index, (r, c)) in rust.iter().zip(&cpp).enumerate() {

@@ -89,7 +89,7 @@ fn gpmp2_s_self_collision_test_values_hold_with_jacobians_matching_central_diffe
     problem.add(self_collision(0, &[(2, 3)], 5.0, 0.1)).unwrap();
     let q = [0.0, PI / 2.0, 0.0];
     let t = at_rest(&q);
-    let evals = evaluate_all(&problem, &t).unwrap();
+    let evals = evaluate_all(&problem.context(), &t).unwrap();
     assert_eq!(problem.factors()[0].kind(), "SelfCollisionArm");
     assert!((evals[0].error[0] - 1.4928932188134527).abs() < 1e-12);
     assert!((evals[1].error[0] - 4.2).abs() < 1e-12);
@@ -97,7 +97,7 @@ fn gpmp2_s_self_collision_test_values_hold_with_jacobians_matching_central_diffe
     for (index, eval) in evals.iter().enumerate() {
         let numeric = central_difference(
             |x| {
-                let e = evaluate_all(&problem, &at_rest(x.as_slice())).unwrap();
+                let e = evaluate_all(&problem.context(), &at_rest(x.as_slice())).unwrap();
                 e[index].error.clone()
             },
             &DVector::from_row_slice(&q),

@@ -4,32 +4,92 @@
 //! The error is linear, so its Jacobians are constant:
 //! ∂e/∂q1 = [I; 0], ∂e/∂q̇1 = [Δt I; I], ∂e/∂q2 = [−I; 0], ∂e/∂q̇2 = [0; −I].
 
+#[cfg(feature = "gtsam")]
+use super::Graph;
+use super::{
+    gaussian, Context, Evaluate, FactorError, FactorSpec, Memo, Model, Noise, Scratch, Shared,
+    Variable,
+};
 use nalgebra::{DMatrix, DVector};
 
+/// GPMP2's constant-velocity GP prior between states `from_state` and `from_state + 1`:
+/// error = Φ(Δt)[q1; q̇1] − [q2; q̇2], covariance Q(Δt) built from the acceleration PSD `qc`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaussianProcessPriorLinear {
+    pub from_state: usize,
+    pub qc: DMatrix<f64>,
+}
+
+impl FactorSpec for GaussianProcessPriorLinear {
+    fn kind(&self) -> &'static str {
+        "GaussianProcessPriorLinear"
+    }
+
+    fn variables(&self) -> Vec<Variable> {
+        Variable::interval(self.from_state)
+    }
+
+    fn dim(&self, problem: &Context) -> usize {
+        2 * problem.dof
+    }
+
+    /// Q(Δt) is the same for every prior with the same Qc: its whitening is computed once.
+    fn noise(&self, problem: &Context, shared: &mut Shared) -> Result<Noise, String> {
+        shared.noise(&self.qc, || {
+            gaussian(&crate::gp::process_covariance(&self.qc, problem.delta_t))
+        })
+    }
+
+    fn validate(&self, problem: &Context) -> Result<(), String> {
+        problem.check_interval(self.from_state)?;
+        let n = problem.dof;
+        if self.qc.nrows() != n || self.qc.ncols() != n {
+            return Err(format!(
+                "Qc is {}x{}, expected {n}x{n}",
+                self.qc.nrows(),
+                self.qc.ncols(),
+            ));
+        }
+        if !crate::gp::is_symmetric_positive_definite(&self.qc) {
+            return Err("Qc must be finite, symmetric and positive definite".into());
+        }
+        Ok(())
+    }
+
+    fn model(&self, problem: &Context) -> Result<Model, String> {
+        Ok(Model::GaussianProcessPriorLinear(GpPrior {
+            dof: problem.dof,
+            delta_t: problem.delta_t,
+        }))
+    }
+
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, problem: &Context) -> Result<(), cxx::Exception> {
+        graph
+            .builder()
+            .add_gp_prior_linear(self.from_state, problem.delta_t, self.qc.as_slice())
+    }
+}
+
+/// The Rust model of a GaussianProcessPriorLinear.
 #[derive(Clone, Debug)]
 pub struct GpPrior {
     dof: usize,
     delta_t: f64,
 }
 
-impl GpPrior {
-    pub fn new(dof: usize, delta_t: f64) -> Self {
-        Self { dof, delta_t }
-    }
-
-    pub fn dof(&self) -> usize {
-        self.dof
-    }
-
+impl Evaluate for GpPrior {
     /// x = [q1, q̇1, q2, q̇2].
-    pub fn evaluate(
+    fn evaluate(
         &self,
-        x: [&[f64]; 4],
+        x: &[&[f64]],
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
-    ) {
+        _: &mut Scratch,
+        _: &mut Memo,
+    ) -> Result<(), FactorError> {
         let n = self.dof;
-        let [q1, qd1, q2, qd2] = x;
+        let [q1, qd1, q2, qd2] = [x[0], x[1], x[2], x[3]];
         for j in 0..n {
             error[j] = q1[j] + self.delta_t * qd1[j] - q2[j];
             error[n + j] = qd1[j] - qd2[j];
@@ -46,5 +106,10 @@ impl GpPrior {
                 h[3][(n + j, j)] = -1.0;
             }
         }
+        Ok(())
+    }
+
+    fn has_constant_jacobians(&self) -> bool {
+        true
     }
 }

@@ -1,12 +1,16 @@
-//! The factors of SPEC §5 for the pure-Rust solver, each written from its math: the unwhitened
-//! error, its Jacobian with respect to every variable the factor touches, and the noise model as
-//! a whitening matrix W, so that GTSAM's graph error is ½ Σ ‖W e‖².
+//! The factors, one file each: a factor's spec (the plain data a [`crate::problem::Problem`]
+//! holds), the variables it touches, the length of its error, its noise, its validation, its Rust
+//! model (the unwhitened error and its Jacobians, for the pure-Rust solver) and, with the `gtsam`
+//! feature, how its C++ twin enters the GTSAM graph are one [`FactorSpec`] implementation in that
+//! file. The closed set of factors is the [`Factor`] enum, declared by the one list at the
+//! `factors!` call below: a new factor is a file and a line there.
 //!
-//! A [`FactorModel`] is a [`crate::problem::Factor`] made ready to evaluate: its noise and
-//! constants (the GP interpolation weights, the whitening of a covariance) are computed once,
-//! and [`FactorModel::evaluate`] writes into buffers the caller owns, so a solver's iterations
+//! A [`FactorModel`] is a factor made ready to evaluate: its noise and constants (the GP
+//! interpolation weights, the whitening of a covariance) are computed once, and
+//! [`FactorModel::evaluate`] writes into buffers the caller owns, so a solver's iterations
 //! allocate nothing. Variables come in the C++ factor's key order (x1 v1 x2 v2, x v, x or v),
-//! and the Jacobians in the same order, one m × n block per variable.
+//! and the Jacobians in the same order, one m × n block per variable. The noise model is a
+//! whitening matrix W, so that GTSAM's graph error is ½ Σ ‖W e‖².
 //!
 //! - [`gp_prior`] holds GaussianProcessPriorLinear;
 //! - [`workspace`] LearnedWorkspacePrior, WorkspaceStatePrior and WorkspacePositionPrior;
@@ -14,18 +18,252 @@
 //! - [`obstacle`] ObstacleSdf and ObstacleSdfGp, for spatial and planar fields;
 //! - [`self_collision`] SelfCollisionArm.
 
+mod checks;
 pub mod gp_prior;
 pub mod joint;
 pub mod obstacle;
 pub mod self_collision;
 pub mod workspace;
 
-use crate::problem::{Factor, Problem, StateVariable};
 use crate::robot::kinematics::{KinematicsScratch, WorkspaceState};
 use crate::robot::{RobotError, RobotModel};
+use crate::scene::field::Field;
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
+
+pub use obstacle::Memo;
+
+#[cfg(feature = "gtsam")]
+pub use crate::solver::gtsam::Graph;
+
+/// Declares the closed set of factors: the [`Factor`] enum of their specs, the [`Model`] enum
+/// of their Rust models, and the one `match` of each that forwards to the trait every variant
+/// implements ([`FactorSpec`], [`Evaluate`]).
+macro_rules! factors {
+    ($($(#[$doc:meta])* $variant:ident($spec:ty) => $model:ty,)*) => {
+        /// One factor of a problem, as plain data; everything about it is asked through
+        /// [`Factor::spec`].
+        #[derive(Clone, Debug, PartialEq)]
+        pub enum Factor {
+            $($(#[$doc])* $variant($spec),)*
+        }
+
+        impl Factor {
+            /// The factor's definition: its variables, dimension, noise, validation, model and
+            /// GTSAM insertion.
+            pub fn spec(&self) -> &dyn FactorSpec {
+                match self {
+                    $(Factor::$variant(f) => f,)*
+                }
+            }
+        }
+
+        /// A factor's Rust model, the variant of its [`Factor`]'s.
+        #[derive(Clone, Debug)]
+        pub enum Model {
+            $(#[doc = concat!("The model of [`Factor::", stringify!($variant), "`].")]
+            $variant($model),)*
+        }
+
+        impl Model {
+            fn as_dyn(&self) -> &dyn Evaluate {
+                match self {
+                    $(Model::$variant(m) => m,)*
+                }
+            }
+
+            /// [`Evaluate::evaluate`] without dynamic dispatch: the solver's innermost call.
+            #[inline]
+            fn evaluate(
+                &self,
+                x: &[&[f64]],
+                error: &mut DVector<f64>,
+                jacobians: Option<&mut [DMatrix<f64>]>,
+                scratch: &mut Scratch,
+                memo: &mut Memo,
+            ) -> Result<(), FactorError> {
+                match self {
+                    $(Model::$variant(m) => m.evaluate(x, error, jacobians, scratch, memo),)*
+                }
+            }
+
+            /// [`Evaluate::evaluate_interpolated`] without dynamic dispatch.
+            #[inline]
+            fn evaluate_interpolated(
+                &self,
+                x: &[&[f64]],
+                error: &mut DVector<f64>,
+                h: Option<&mut DMatrix<f64>>,
+                scratch: &mut Scratch,
+                memo: &mut Memo,
+            ) -> Result<(), FactorError> {
+                match self {
+                    $(Model::$variant(m) => m.evaluate_interpolated(x, error, h, scratch, memo),)*
+                }
+            }
+        }
+    };
+}
+factors! {
+    /// GTSAM's PriorFactor on q or q̇ of one state (GPMP2's PriorFactorConf, PriorFactorVel).
+    JointPrior(joint::JointPrior) => joint::JointPrior,
+    /// GPMP2's constant-velocity GP prior between two consecutive states.
+    GaussianProcessPriorLinear(gp_prior::GaussianProcessPriorLinear) => gp_prior::GpPrior,
+    /// CLAMP's learned prior on the end effector's workspace states of an interval.
+    LearnedWorkspacePrior(workspace::LearnedWorkspacePrior)
+        => OnRobot<workspace::LearnedWorkspacePrior>,
+    /// CLAMP's prior on one state's end-effector workspace state.
+    WorkspaceStatePrior(workspace::WorkspaceStatePrior) => OnRobot<workspace::WorkspaceStatePrior>,
+    /// GPMP2's GaussianPriorWorkspacePosition on the end effector's position.
+    WorkspacePositionPrior(workspace::WorkspacePositionPrior)
+        => OnRobot<workspace::WorkspacePositionPrior>,
+    /// GPMP2's JointLimitFactorVector.
+    JointLimit(joint::JointLimit) => joint::Hinge,
+    /// GPMP2's VelocityLimitFactorVector.
+    VelocityLimit(joint::VelocityLimit) => joint::Hinge,
+    /// GPMP2's ObstacleSDFFactor on one state.
+    ObstacleSdf(obstacle::ObstacleSdf) => obstacle::ObstacleModel,
+    /// GPMP2's ObstacleSDFFactorGP between two support states.
+    ObstacleSdfGp(obstacle::ObstacleSdfGp) => obstacle::ObstacleGpModel,
+    /// GPMP2's SelfCollisionArm on one state.
+    SelfCollision(self_collision::SelfCollision) => OnRobot<self_collision::SelfCollision>,
+}
+
+impl Factor {
+    /// [`FactorSpec::kind`]: the name reports group errors by.
+    pub fn kind(&self) -> &'static str {
+        self.spec().kind()
+    }
+
+    /// [`FactorSpec::variables`]: the variables it touches, in its key order.
+    pub fn variables(&self) -> Vec<Variable> {
+        self.spec().variables()
+    }
+}
+
+/// One kind of factor, implemented in the factor's own file: everything the problem, the Rust
+/// solver and the GTSAM backend need to know about it.
+pub trait FactorSpec {
+    /// The name reports group errors by: the C++ class's name (GTSAM's or `include/clamp/`'s).
+    fn kind(&self) -> &'static str;
+
+    /// The variables it touches, in the C++ factor's key order; their number is its arity.
+    fn variables(&self) -> Vec<Variable>;
+
+    /// The length of its error in `problem`, which it was validated for.
+    fn dim(&self, problem: &Context) -> usize;
+
+    /// Its noise model in `problem`; `shared` keeps what many factors of one problem share.
+    fn noise(&self, problem: &Context, shared: &mut Shared) -> Result<Noise, String>;
+
+    /// Why it does not fit `problem`, if it does not. Runs once, when the factor is added to a
+    /// problem ([`crate::problem::Problem::add`]); every later stage trusts it.
+    fn validate(&self, problem: &Context) -> Result<(), String>;
+
+    /// Its Rust model in `problem`, which it was validated for.
+    fn model(&self, problem: &Context) -> Result<Model, String>;
+
+    /// Adds its C++ twin (`include/clamp/`, through `cpp/bridge/graph.cc`) to `graph`, after
+    /// the factors added before it.
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, problem: &Context) -> Result<(), cxx::Exception>;
+}
+
+/// A factor's Rust model: its unwhitened error and Jacobians at given values.
+pub trait Evaluate {
+    /// The unwhitened error at `x` (one slice of n values per variable, in key order, of the
+    /// shapes [`FactorModel`] checked) into `error` and, if asked, ∂error/∂(each variable) into
+    /// `jacobians`; `memo` is what this factor kept from its last evaluation.
+    fn evaluate(
+        &self,
+        x: &[&[f64]],
+        error: &mut DVector<f64>,
+        jacobians: Option<&mut [DMatrix<f64>]>,
+        scratch: &mut Scratch,
+        memo: &mut Memo,
+    ) -> Result<(), FactorError>;
+
+    /// An empty memo of the right shape; only obstacle factors remember anything.
+    fn memo(&self) -> Memo {
+        Memo::default()
+    }
+
+    /// Whether the Jacobians are the same at every value (the error is linear in the values).
+    fn has_constant_jacobians(&self) -> bool {
+        false
+    }
+
+    /// For a factor that sees its variables only through a GP-interpolated configuration
+    /// q(τ) = B x, the map B.
+    fn interpolation(&self) -> Option<&obstacle::InterpolationBlocks> {
+        None
+    }
+
+    /// For a factor with an [`Self::interpolation`]: the error and ∂error/∂q(τ) into `h`.
+    fn evaluate_interpolated(
+        &self,
+        _x: &[&[f64]],
+        _error: &mut DVector<f64>,
+        _h: Option<&mut DMatrix<f64>>,
+        _scratch: &mut Scratch,
+        _memo: &mut Memo,
+    ) -> Result<(), FactorError> {
+        Err(FactorError::Values(
+            "not evaluated at an interpolated configuration".into(),
+        ))
+    }
+
+    /// Moves configuration `q` to where the unwhitened error is `wanted` and returns `true`, for
+    /// a factor that can; any other leaves `q` alone and returns `false`.
+    fn restore(
+        &self,
+        _q: &mut [f64],
+        _wanted: &[f64],
+        _scratch: &mut Scratch,
+    ) -> Result<bool, FactorError> {
+        Ok(false)
+    }
+}
+
+/// A problem as its factors see it: its sizes, its robot and field, and the factors it holds
+/// ([`crate::problem::Problem::context`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Context<'a> {
+    /// The robot's degrees of freedom n.
+    pub dof: usize,
+    /// N: the problem has N + 1 support states.
+    pub num_intervals: usize,
+    /// Δt between consecutive support states.
+    pub delta_t: f64,
+    /// The robot whose kinematics the workspace, obstacle and self-collision factors use.
+    pub robot: Option<&'a Arc<RobotModel>>,
+    /// The signed distance field the obstacle factors query.
+    pub field: Option<&'a Arc<Field>>,
+    /// The problem's factors, in the order they were added.
+    pub factors: &'a [Factor],
+}
+
+impl Context<'_> {
+    /// N + 1.
+    pub fn num_states(&self) -> usize {
+        self.num_intervals + 1
+    }
+
+    /// The robot, for a model of a factor validated to need one.
+    fn robot_arc(&self) -> Result<Robot, String> {
+        self.robot
+            .cloned()
+            .ok_or_else(|| "the problem has no robot".into())
+    }
+
+    /// The field, for a model of a factor validated to need one.
+    fn field_arc(&self) -> Result<Arc<Field>, String> {
+        self.field
+            .cloned()
+            .ok_or_else(|| "the problem has no field".into())
+    }
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum FactorError {
@@ -39,6 +277,15 @@ pub enum FactorError {
     Robot(#[from] RobotError),
     #[error("evaluating factors: {0}")]
     Values(String),
+}
+
+/// Which half of a support state a variable is: q (GTSAM key 'x') or q̇ (key 'v').
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StateVariable {
+    /// q.
+    Position,
+    /// q̇.
+    Velocity,
 }
 
 /// One variable of the trajectory: q or q̇ of a support state (GTSAM's key x_i or v_i).
@@ -60,6 +307,62 @@ impl Variable {
             state,
             kind: StateVariable::Velocity,
         }
+    }
+
+    /// The variables of interval `from` → `from + 1` in key order: x1 v1 x2 v2.
+    pub fn interval(from: usize) -> Vec<Self> {
+        vec![
+            Self::position(from),
+            Self::velocity(from),
+            Self::position(from + 1),
+            Self::velocity(from + 1),
+        ]
+    }
+}
+
+/// What the factors of one problem share, computed once per [`FactorModel::all`]: every GP
+/// prior of a problem usually has the same Qc, so the same noise.
+#[derive(Default)]
+pub struct Shared {
+    noises: Vec<(DMatrix<f64>, Noise)>,
+}
+
+impl Shared {
+    /// The noise made by `make` for `key`, made once per distinct key.
+    pub fn noise(
+        &mut self,
+        key: &DMatrix<f64>,
+        make: impl FnOnce() -> Result<Noise, String>,
+    ) -> Result<Noise, String> {
+        if let Some((_, noise)) = self.noises.iter().find(|(k, _)| k == key) {
+            return Ok(noise.clone());
+        }
+        let noise = make()?;
+        self.noises.push((key.clone(), noise.clone()));
+        Ok(noise)
+    }
+}
+
+/// The Gaussian noise of covariance `cov`, or why there is none.
+fn gaussian(cov: &DMatrix<f64>) -> Result<Noise, String> {
+    Noise::from_covariance(cov).ok_or_else(|| "the covariance is not positive definite".into())
+}
+
+/// A factor's spec with the robot whose kinematics its error goes through: the Rust model of
+/// the workspace and self-collision factors.
+#[derive(Clone, Debug)]
+pub struct OnRobot<S> {
+    robot: Robot,
+    spec: S,
+}
+
+impl<S: Clone> OnRobot<S> {
+    /// `spec` on the robot of `problem`.
+    fn new(problem: &Context, spec: &S) -> Result<Self, String> {
+        Ok(Self {
+            robot: problem.robot_arc()?,
+            spec: spec.clone(),
+        })
     }
 }
 
@@ -212,9 +515,10 @@ pub struct Scratch {
 }
 
 impl Scratch {
-    pub fn new(problem: &Problem) -> Self {
-        let n = problem.dof();
-        let robot = problem.robot();
+    /// Buffers for the factors of `problem`.
+    pub fn new(problem: &Context) -> Self {
+        let n = problem.dof;
+        let robot = problem.robot;
         Self {
             kinematics: robot.map(|r| KinematicsScratch::new(r)),
             workspace: robot.map(|r| [WorkspaceState::zeros(r), WorkspaceState::zeros(r)]),
@@ -228,196 +532,56 @@ impl Scratch {
     }
 }
 
-#[derive(Clone, Debug)]
-enum Model {
-    JointPrior(joint::JointPrior),
-    GpPrior(gp_prior::GpPrior),
-    LearnedWorkspacePrior(workspace::LearnedWorkspacePrior),
-    WorkspaceStatePrior(workspace::WorkspaceStatePrior),
-    WorkspacePositionPrior(workspace::WorkspacePositionPrior),
-    JointLimit(joint::Hinge),
-    VelocityLimit(joint::Hinge),
-    ObstacleSdf(obstacle::ObstacleSdf),
-    ObstacleSdfGp(obstacle::ObstacleSdfGp),
-    SelfCollision(self_collision::SelfCollision),
-}
-
-/// What a factor may remember between evaluations to skip work, never to change a result (see
-/// [`obstacle`]: per sphere, where the field was last queried and a lower bound of the distance
-/// there). Only obstacle factors keep anything; [`FactorModel::memo`] makes one of the right
-/// shape, and `Memo::default()` remembers nothing.
-#[derive(Clone, Debug, Default)]
-pub struct Memo {
-    anchors: Vec<obstacle::Anchor>,
-    /// The configuration of the last evaluation and what it found.
-    last: obstacle::LastEvaluation,
-}
-
 /// A factor ready to evaluate.
 #[derive(Clone, Debug)]
 pub struct FactorModel {
     kind: &'static str,
     variables: Vec<Variable>,
+    dof: usize,
     dim: usize,
     noise: Noise,
     model: Model,
 }
 
-/// Constants that many factors share, computed once per [`FactorModel::all`]: every GP prior of
-/// a problem usually has the same Qc.
-#[derive(Default)]
-struct Shared {
-    /// Qc → the noise of a GaussianProcessPriorLinear.
-    gp_noises: Vec<(DMatrix<f64>, Noise)>,
-}
-
 impl FactorModel {
     /// The evaluable form of factor `index` of `problem`.
-    pub fn new(problem: &Problem, index: usize) -> Result<Self, FactorError> {
+    pub fn new(problem: &Context, index: usize) -> Result<Self, FactorError> {
         Self::build(problem, index, &mut Shared::default())
     }
 
     /// Every factor of `problem`, in order.
-    pub fn all(problem: &Problem) -> Result<Vec<Self>, FactorError> {
+    pub fn all(problem: &Context) -> Result<Vec<Self>, FactorError> {
         let mut shared = Shared::default();
-        (0..problem.factors().len())
+        (0..problem.factors.len())
             .map(|i| Self::build(problem, i, &mut shared))
             .collect()
     }
 
-    fn build(problem: &Problem, index: usize, shared: &mut Shared) -> Result<Self, FactorError> {
-        let factor = problem.factors().get(index).ok_or_else(|| {
+    fn build(problem: &Context, index: usize, shared: &mut Shared) -> Result<Self, FactorError> {
+        let factor = problem.factors.get(index).ok_or_else(|| {
             FactorError::Values(format!(
                 "factor {index} does not exist; the problem has {}",
-                problem.factors().len()
+                problem.factors.len()
             ))
         })?;
-        let kind = factor.kind();
+        let spec = factor.spec();
+        let kind = spec.kind();
         let bad = |reason: String| FactorError::Invalid {
             index,
             kind,
             reason,
         };
-        let robot = || {
-            problem
-                .robot()
-                .cloned()
-                .ok_or_else(|| bad("the problem has no robot".into()))
-        };
-        let n = problem.dof();
-        let interval = |from: usize| {
-            vec![
-                Variable::position(from),
-                Variable::velocity(from),
-                Variable::position(from + 1),
-                Variable::velocity(from + 1),
-            ]
-        };
-        let gaussian = |cov: &DMatrix<f64>| {
-            Noise::from_covariance(cov)
-                .ok_or_else(|| bad("the covariance is not positive definite".into()))
-        };
-        let (variables, dim, noise, model) = match factor {
-            Factor::JointPrior(p) => (
-                vec![Variable {
-                    state: p.state,
-                    kind: p.variable,
-                }],
-                n,
-                Noise::isotropic(p.sigma),
-                Model::JointPrior(joint::JointPrior::new(p)),
-            ),
-            Factor::GaussianProcessPriorLinear(g) => {
-                let noise = match shared.gp_noises.iter().find(|(qc, _)| *qc == g.qc) {
-                    Some((_, noise)) => noise.clone(),
-                    None => {
-                        let q = crate::gp::process_covariance(&g.qc, problem.delta_t());
-                        let noise = gaussian(&q)?;
-                        shared.gp_noises.push((g.qc.clone(), noise.clone()));
-                        noise
-                    }
-                };
-                (
-                    interval(g.from_state),
-                    2 * n,
-                    noise,
-                    Model::GpPrior(gp_prior::GpPrior::new(n, problem.delta_t())),
-                )
-            }
-            Factor::LearnedWorkspacePrior(f) => (
-                interval(f.from_state),
-                f.u.len(),
-                gaussian(&f.q)?,
-                Model::LearnedWorkspacePrior(workspace::LearnedWorkspacePrior::new(robot()?, f)),
-            ),
-            Factor::WorkspaceStatePrior(f) => (
-                vec![Variable::position(f.state), Variable::velocity(f.state)],
-                f.mean.len(),
-                gaussian(&f.covariance)?,
-                Model::WorkspaceStatePrior(workspace::WorkspaceStatePrior::new(robot()?, f)),
-            ),
-            Factor::WorkspacePositionPrior(f) => (
-                vec![Variable::position(f.state)],
-                f.target.len(),
-                Noise::isotropic(f.sigma),
-                Model::WorkspacePositionPrior(workspace::WorkspacePositionPrior::new(robot()?, f)),
-            ),
-            Factor::JointLimit(f) => (
-                vec![Variable::position(f.state)],
-                n,
-                Noise::isotropic(f.sigma),
-                Model::JointLimit(joint::Hinge::joint_limit(f)),
-            ),
-            Factor::VelocityLimit(f) => (
-                vec![Variable::velocity(f.state)],
-                n,
-                Noise::isotropic(f.sigma),
-                Model::VelocityLimit(joint::Hinge::velocity_limit(f)),
-            ),
-            Factor::ObstacleSdf(f) => {
-                let o = obstacle::ObstacleSdf::new(robot()?, field(problem, &bad)?, f.epsilon);
-                (
-                    vec![Variable::position(f.state)],
-                    o.dim(),
-                    Noise::isotropic(f.cost_sigma),
-                    Model::ObstacleSdf(o),
-                )
-            }
-            Factor::ObstacleSdfGp(f) => {
-                let blocks = obstacle::InterpolationBlocks::new(problem.delta_t(), f.tau);
-                let o = obstacle::ObstacleSdfGp::new(
-                    robot()?,
-                    field(problem, &bad)?,
-                    f.epsilon,
-                    blocks,
-                );
-                (
-                    interval(f.from_state),
-                    o.dim(),
-                    Noise::isotropic(f.cost_sigma),
-                    Model::ObstacleSdfGp(o),
-                )
-            }
-            Factor::SelfCollision(f) => {
-                let s = self_collision::SelfCollision::new(robot()?, f);
-                (
-                    vec![Variable::position(f.state)],
-                    s.dim(),
-                    Noise::isotropic(f.cost_sigma),
-                    Model::SelfCollision(s),
-                )
-            }
-        };
         Ok(Self {
             kind,
-            variables,
-            dim,
-            noise,
-            model,
+            variables: spec.variables(),
+            dof: problem.dof,
+            dim: spec.dim(problem),
+            noise: spec.noise(problem, shared).map_err(bad)?,
+            model: spec.model(problem).map_err(bad)?,
         })
     }
 
-    /// [`crate::problem::Factor::kind`].
+    /// [`Factor::kind`].
     pub fn kind(&self) -> &'static str {
         self.kind
     }
@@ -434,31 +598,24 @@ impl FactorModel {
     }
     /// An empty memo for [`Self::evaluate_with_memo`].
     pub fn memo(&self) -> Memo {
-        match &self.model {
-            Model::ObstacleSdf(f) => f.memo(),
-            Model::ObstacleSdfGp(f) => f.memo(),
-            _ => Memo::default(),
-        }
+        self.model.as_dyn().memo()
     }
 
     /// For a GaussianPriorWorkspacePosition, moves its configuration `q` to where its
-    /// unwhitened error is `wanted` ([`workspace::WorkspacePositionPrior::restore`]) and returns
-    /// `true`; any other factor leaves `q` alone and returns `false`.
+    /// unwhitened error is `wanted` ([`workspace::WorkspacePositionPrior`]'s restore) and
+    /// returns `true`; any other factor leaves `q` alone and returns `false`.
     pub fn restore(
         &self,
         q: &mut [f64],
         wanted: &[f64],
         scratch: &mut Scratch,
     ) -> Result<bool, FactorError> {
-        match &self.model {
-            Model::WorkspacePositionPrior(f) => f.restore(q, wanted, scratch).map(|()| true),
-            _ => Ok(false),
-        }
+        self.model.as_dyn().restore(q, wanted, scratch)
     }
 
     /// Whether the Jacobians are the same at every value (the error is linear in the values).
     pub fn has_constant_jacobians(&self) -> bool {
-        matches!(self.model, Model::JointPrior(_) | Model::GpPrior(_))
+        self.model.as_dyn().has_constant_jacobians()
     }
 
     /// The unwhitened error at `x` (one slice of n values per variable, in key order) into
@@ -485,31 +642,13 @@ impl FactorModel {
         memo: &mut Memo,
     ) -> Result<(), FactorError> {
         self.check_shapes(x, error, jacobians.as_deref())?;
-        match &self.model {
-            Model::JointPrior(f) => f.evaluate(x[0], error, jacobians),
-            Model::GpPrior(f) => f.evaluate([x[0], x[1], x[2], x[3]], error, jacobians),
-            Model::LearnedWorkspacePrior(f) => {
-                f.evaluate([x[0], x[1], x[2], x[3]], error, jacobians, scratch)?
-            }
-            Model::WorkspaceStatePrior(f) => f.evaluate([x[0], x[1]], error, jacobians, scratch)?,
-            Model::WorkspacePositionPrior(f) => f.evaluate(x[0], error, jacobians, scratch)?,
-            Model::JointLimit(f) | Model::VelocityLimit(f) => f.evaluate(x[0], error, jacobians),
-            Model::ObstacleSdf(f) => f.evaluate(x[0], error, jacobians, scratch, memo)?,
-            Model::ObstacleSdfGp(f) => {
-                f.evaluate([x[0], x[1], x[2], x[3]], error, jacobians, scratch, memo)?
-            }
-            Model::SelfCollision(f) => f.evaluate(x[0], error, jacobians, scratch)?,
-        }
-        Ok(())
+        self.model.evaluate(x, error, jacobians, scratch, memo)
     }
 
     /// For a factor that sees its variables only through the GP-interpolated configuration
     /// q(τ) = B x (an ObstacleSdfGp), the map B; see [`Self::evaluate_interpolated`].
     pub fn interpolation(&self) -> Option<&obstacle::InterpolationBlocks> {
-        match &self.model {
-            Model::ObstacleSdfGp(f) => Some(f.blocks()),
-            _ => None,
-        }
+        self.model.as_dyn().interpolation()
     }
 
     /// For a factor with an [`Self::interpolation`] B: the unwhitened error into `error` and,
@@ -524,23 +663,21 @@ impl FactorModel {
         memo: &mut Memo,
     ) -> Result<(), FactorError> {
         self.check_shapes(x, error, None)?;
-        let Model::ObstacleSdfGp(f) = &self.model else {
+        if self.interpolation().is_none() {
             return Err(FactorError::Values(format!(
                 "{} is not evaluated at an interpolated configuration",
                 self.kind
             )));
-        };
+        }
         if let Some(h) = &h {
-            if h.shape() != (self.dim, f.dof()) {
+            if h.shape() != (self.dim, self.dof) {
                 return Err(FactorError::Values(format!(
                     "{}: expected a {}x{} Jacobian buffer",
-                    self.kind,
-                    self.dim,
-                    f.dof()
+                    self.kind, self.dim, self.dof
                 )));
             }
         }
-        f.evaluate_interpolated([x[0], x[1], x[2], x[3]], error, h, scratch, memo)
+        self.model.evaluate_interpolated(x, error, h, scratch, memo)
     }
 
     fn check_shapes(
@@ -549,17 +686,7 @@ impl FactorModel {
         error: &DVector<f64>,
         jacobians: Option<&[DMatrix<f64>]>,
     ) -> Result<(), FactorError> {
-        let n = match &self.model {
-            Model::JointPrior(f) => f.dof(),
-            Model::GpPrior(f) => f.dof(),
-            Model::JointLimit(f) | Model::VelocityLimit(f) => f.dof(),
-            Model::LearnedWorkspacePrior(f) => f.dof(),
-            Model::WorkspaceStatePrior(f) => f.dof(),
-            Model::WorkspacePositionPrior(f) => f.dof(),
-            Model::ObstacleSdf(f) => f.dof(),
-            Model::ObstacleSdfGp(f) => f.dof(),
-            Model::SelfCollision(f) => f.dof(),
-        };
+        let n = self.dof;
         let bad = |what: String| Err(FactorError::Values(format!("{}: {what}", self.kind)));
         if x.len() != self.variables.len() {
             return bad(format!(
@@ -593,16 +720,6 @@ impl FactorModel {
     }
 }
 
-fn field(
-    problem: &Problem,
-    bad: &dyn Fn(String) -> FactorError,
-) -> Result<Arc<crate::scene::field::Field>, FactorError> {
-    problem
-        .field()
-        .cloned()
-        .ok_or_else(|| bad("the problem has no field".into()))
-}
-
 /// One factor evaluated at a trajectory, as [`evaluate_all`] returns it.
 #[derive(Clone, Debug)]
 pub struct Evaluation {
@@ -617,18 +734,18 @@ pub struct Evaluation {
 }
 
 /// Every factor of `problem` evaluated at `at` (for tests and diagnostics; it allocates).
-pub fn evaluate_all(problem: &Problem, at: &Trajectory) -> Result<Vec<Evaluation>, FactorError> {
-    if at.num_states() != problem.num_states() || at.dof() != problem.dof() {
+pub fn evaluate_all(problem: &Context, at: &Trajectory) -> Result<Vec<Evaluation>, FactorError> {
+    if at.num_states() != problem.num_states() || at.dof() != problem.dof {
         return Err(FactorError::Values(format!(
             "trajectory of {} states of {} dofs for a problem of {} states of {} dofs",
             at.num_states(),
             at.dof(),
             problem.num_states(),
-            problem.dof()
+            problem.dof
         )));
     }
     let mut scratch = Scratch::new(problem);
-    let mut out = Vec::with_capacity(problem.factors().len());
+    let mut out = Vec::with_capacity(problem.factors.len());
     for model in FactorModel::all(problem)? {
         let x: Vec<&[f64]> = model
             .variables()
@@ -639,7 +756,7 @@ pub fn evaluate_all(problem: &Problem, at: &Trajectory) -> Result<Vec<Evaluation
             })
             .collect();
         let mut error = DVector::zeros(model.dim());
-        let mut jacobians = vec![DMatrix::zeros(model.dim(), problem.dof()); x.len()];
+        let mut jacobians = vec![DMatrix::zeros(model.dim(), problem.dof); x.len()];
         model.evaluate(&x, &mut error, Some(&mut jacobians), &mut scratch)?;
         let mut whitened_error = error.clone();
         model.noise().whiten(&mut whitened_error);

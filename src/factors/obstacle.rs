@@ -17,55 +17,201 @@
 //! so by the chain rule its Jacobians are ∂e/∂q(τ) times Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂, each a multiple
 //! of the identity whatever Qc is ([`InterpolationBlocks`]).
 
-use super::{kinematics_buffer, FactorError, Memo, Robot, Scratch};
+use super::checks::{check_covariance, check_sigma};
+#[cfg(feature = "gtsam")]
+use super::Graph;
+use super::{
+    kinematics_buffer, Context, Evaluate, FactorError, FactorSpec, Model, Noise, Robot, Scratch,
+    Shared, Variable,
+};
 use crate::robot::kinematics::{ChainFrames, KinematicsScratch};
 use crate::robot::RobotModel;
 use crate::scene::field::{DistanceBelow, Field};
 use nalgebra::{DMatrix, DVector, Vector2, Vector3};
 use std::sync::Arc;
 
-#[derive(Clone, Debug)]
+/// GPMP2's ObstacleSDFFactor on q_state: per body sphere s, max(0, ε + r_s − d(c_s(q))) in the
+/// problem's field, isotropic σ_obs (`cost_sigma`).
+#[derive(Clone, Debug, PartialEq)]
 pub struct ObstacleSdf {
+    pub state: usize,
+    pub epsilon: f64,
+    pub cost_sigma: f64,
+}
+
+impl FactorSpec for ObstacleSdf {
+    fn kind(&self) -> &'static str {
+        "ObstacleSDFFactor"
+    }
+
+    fn variables(&self) -> Vec<Variable> {
+        vec![Variable::position(self.state)]
+    }
+
+    fn dim(&self, problem: &Context) -> usize {
+        sphere_count(problem)
+    }
+
+    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
+        Ok(Noise::isotropic(self.cost_sigma))
+    }
+
+    fn validate(&self, problem: &Context) -> Result<(), String> {
+        check_obstacle(problem, self.epsilon, self.cost_sigma)?;
+        problem.check_state(self.state)
+    }
+
+    fn model(&self, problem: &Context) -> Result<Model, String> {
+        Ok(Model::ObstacleSdf(ObstacleModel::new(
+            problem,
+            self.epsilon,
+        )?))
+    }
+
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
+        graph
+            .builder()
+            .add_obstacle(self.state, self.epsilon, self.cost_sigma)
+    }
+}
+
+/// GPMP2's ObstacleSDFFactorGP: the same cost at the GP-interpolated configuration at `tau`
+/// (0 < τ < Δt) of interval `from_state` → `from_state + 1`, interpolated with PSD `qc`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleSdfGp {
+    pub from_state: usize,
+    pub tau: f64,
+    pub epsilon: f64,
+    pub cost_sigma: f64,
+    pub qc: DMatrix<f64>,
+}
+
+impl FactorSpec for ObstacleSdfGp {
+    fn kind(&self) -> &'static str {
+        "ObstacleSDFFactorGP"
+    }
+
+    fn variables(&self) -> Vec<Variable> {
+        Variable::interval(self.from_state)
+    }
+
+    fn dim(&self, problem: &Context) -> usize {
+        sphere_count(problem)
+    }
+
+    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
+        Ok(Noise::isotropic(self.cost_sigma))
+    }
+
+    fn validate(&self, problem: &Context) -> Result<(), String> {
+        check_obstacle(problem, self.epsilon, self.cost_sigma)?;
+        problem.check_interval(self.from_state)?;
+        if !(self.tau > 0.0 && self.tau < problem.delta_t) {
+            return Err(format!(
+                "tau {} must lie strictly inside (0, {})",
+                self.tau, problem.delta_t
+            ));
+        }
+        check_covariance("Qc", &self.qc, problem.dof)
+    }
+
+    /// The interpolation weights depend on Δt and τ only, not on Qc.
+    fn model(&self, problem: &Context) -> Result<Model, String> {
+        Ok(Model::ObstacleSdfGp(ObstacleGpModel {
+            obstacle: ObstacleModel::new(problem, self.epsilon)?,
+            blocks: InterpolationBlocks::new(problem.delta_t, self.tau),
+        }))
+    }
+
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, problem: &Context) -> Result<(), cxx::Exception> {
+        graph.builder().add_obstacle_gp(
+            self.from_state,
+            problem.delta_t,
+            self.tau,
+            self.epsilon,
+            self.cost_sigma,
+            self.qc.as_slice(),
+        )
+    }
+}
+
+/// One error per body sphere of the problem's robot.
+fn sphere_count(problem: &Context) -> usize {
+    problem.robot.map_or(0, |r| r.spheres().len())
+}
+
+/// The checks both obstacle factors make: a robot with body spheres, a field, ε and σ.
+fn check_obstacle(problem: &Context, epsilon: f64, cost_sigma: f64) -> Result<(), String> {
+    let robot = problem
+        .robot
+        .ok_or("an obstacle factor needs a problem made with Problem::for_robot")?;
+    if robot.spheres().is_empty() {
+        return Err(format!("robot {} has no body spheres", robot.name()));
+    }
+    if problem.field.is_none() {
+        return Err("an obstacle factor needs a field (Problem::set_field)".into());
+    }
+    if !epsilon.is_finite() {
+        return Err(format!("epsilon must be finite, got {epsilon}"));
+    }
+    check_sigma(cost_sigma)
+}
+
+/// What a factor may remember between evaluations to skip work, never to change a result (see
+/// the module's documentation: per sphere, where the field was last queried and a lower bound
+/// of the distance there). Only obstacle factors keep anything; [`super::FactorModel::memo`]
+/// makes one of the right shape, and `Memo::default()` remembers nothing.
+#[derive(Clone, Debug, Default)]
+pub struct Memo {
+    anchors: Vec<Anchor>,
+    /// The configuration of the last evaluation and what it found.
+    last: LastEvaluation,
+}
+
+/// The Rust model of an ObstacleSdf.
+#[derive(Clone, Debug)]
+pub struct ObstacleModel {
     robot: Robot,
     field: Arc<Field>,
     epsilon: f64,
 }
 
-impl ObstacleSdf {
-    pub fn new(robot: Robot, field: Arc<Field>, epsilon: f64) -> Self {
-        Self {
-            robot,
-            field,
+impl ObstacleModel {
+    fn new(problem: &Context, epsilon: f64) -> Result<Self, String> {
+        Ok(Self {
+            robot: problem.robot_arc()?,
+            field: problem.field_arc()?,
             epsilon,
-        }
-    }
-
-    pub fn dof(&self) -> usize {
-        self.robot.dof()
+        })
     }
 
     /// One error per body sphere.
-    pub fn dim(&self) -> usize {
+    fn dim(&self) -> usize {
         self.robot.spheres().len()
     }
+}
 
-    /// A memo with no anchors yet, for [`Self::evaluate`].
-    pub fn memo(&self) -> Memo {
+impl Evaluate for ObstacleModel {
+    /// A memo with no anchors yet.
+    fn memo(&self) -> Memo {
+        let dof = self.robot.dof();
         Memo {
             anchors: vec![Anchor::NONE; self.dim()],
             last: LastEvaluation {
-                q: vec![0.0; self.dof()],
+                q: vec![0.0; dof],
                 valid: false,
                 errors: vec![0.0; self.dim()],
                 contacts: Vec::with_capacity(self.dim()),
-                frames: ChainFrames::with_capacity(self.dof()),
+                frames: ChainFrames::with_capacity(dof),
             },
         }
     }
 
-    pub fn evaluate(
+    fn evaluate(
         &self,
-        q: &[f64],
+        x: &[&[f64]],
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
@@ -76,7 +222,7 @@ impl ObstacleSdf {
             &self.robot,
             &self.field,
             self.epsilon,
-            q,
+            x[0],
             error,
             jacobians.map(|h| &mut h[0]),
             kin,
@@ -101,9 +247,10 @@ impl Anchor {
     };
 }
 
+/// The Rust model of an ObstacleSdfGp.
 #[derive(Clone, Debug)]
-pub struct ObstacleSdfGp {
-    obstacle: ObstacleSdf,
+pub struct ObstacleGpModel {
+    obstacle: ObstacleModel,
     blocks: InterpolationBlocks,
 }
 
@@ -169,41 +316,26 @@ impl InterpolationBlocks {
     }
 }
 
-impl ObstacleSdfGp {
-    pub fn new(robot: Robot, field: Arc<Field>, epsilon: f64, blocks: InterpolationBlocks) -> Self {
-        Self {
-            obstacle: ObstacleSdf::new(robot, field, epsilon),
-            blocks,
-        }
-    }
-
-    pub fn dof(&self) -> usize {
-        self.obstacle.dof()
-    }
-
-    pub fn dim(&self) -> usize {
-        self.obstacle.dim()
-    }
-
-    pub fn memo(&self) -> Memo {
+impl Evaluate for ObstacleGpModel {
+    fn memo(&self) -> Memo {
         self.obstacle.memo()
     }
 
     /// The interpolation map B = [Λ₁₁ Λ₁₂ Ψ₁₁ Ψ₁₂]: q(τ) = B [q1; q̇1; q2; q̇2].
-    pub fn blocks(&self) -> &InterpolationBlocks {
-        &self.blocks
+    fn interpolation(&self) -> Option<&InterpolationBlocks> {
+        Some(&self.blocks)
     }
 
     /// x = [q1, q̇1, q2, q̇2]; the Jacobians J_k = H B_k with H = ∂e/∂q(τ).
-    pub fn evaluate(
+    fn evaluate(
         &self,
-        x: [&[f64]; 4],
+        x: &[&[f64]],
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
         memo: &mut Memo,
     ) -> Result<(), FactorError> {
-        let n = self.dof();
+        let n = self.obstacle.robot.dof();
         let Some(jac) = jacobians else {
             return self.evaluate_interpolated(x, error, None, scratch, memo);
         };
@@ -236,9 +368,9 @@ impl ObstacleSdfGp {
     /// The error at q(τ) and, if asked, H = ∂e/∂q(τ) (#spheres × n) instead of the Jacobians
     /// with respect to x: a solver can form JᵀJ = Bᵀ(HᵀH)B from an n × n HᵀH rather than from
     /// 4n-wide rows.
-    pub fn evaluate_interpolated(
+    fn evaluate_interpolated(
         &self,
-        x: [&[f64]; 4],
+        x: &[&[f64]],
         error: &mut DVector<f64>,
         h: Option<&mut DMatrix<f64>>,
         scratch: &mut Scratch,
@@ -249,10 +381,13 @@ impl ObstacleSdfGp {
         } = scratch;
         self.errors_at(x, error, h, kinematics, q_tau, memo)
     }
+}
 
+impl ObstacleGpModel {
+    /// The errors at q(τ) = B x and, if asked, ∂e/∂q(τ) into `h`.
     fn errors_at(
         &self,
-        x: [&[f64]; 4],
+        x: &[&[f64]],
         error: &mut DVector<f64>,
         h: Option<&mut DMatrix<f64>>,
         kinematics: &mut Option<KinematicsScratch>,
@@ -262,7 +397,8 @@ impl ObstacleSdfGp {
         let kin = kinematics.as_mut().ok_or_else(|| {
             FactorError::Values("scratch was made for a problem without a robot".into())
         })?;
-        self.blocks.combine(x, q_tau.as_mut_slice());
+        self.blocks
+            .combine([x[0], x[1], x[2], x[3]], q_tau.as_mut_slice());
         let o = &self.obstacle;
         sphere_errors(
             &o.robot,

@@ -7,42 +7,93 @@
 //! Two coincident centres (d = 0) have no direction to separate along: GPMP2's distance
 //! Jacobian divides by zero there; here the row is 0 (the error is still ε_ab).
 
-use super::{FactorError, Robot, Scratch};
+use super::checks::check_sigma;
+#[cfg(feature = "gtsam")]
+use super::Graph;
+use super::{
+    Context, Evaluate, FactorError, FactorSpec, Memo, Model, Noise, OnRobot, Scratch, Shared,
+    Variable,
+};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
-#[derive(Clone, Debug)]
+/// GPMP2's SelfCollisionArm on q_state: per pair (a, b) of body spheres,
+/// max(0, ε + r_a + r_b − ‖c_a(q) − c_b(q)‖), isotropic σ (`cost_sigma`). GPMP2 gives each pair
+/// its own ε and σ (rows of its data matrix); the problems use one of each.
+#[derive(Clone, Debug, PartialEq)]
 pub struct SelfCollision {
-    robot: Robot,
-    pairs: Arc<[(usize, usize)]>,
-    epsilon: f64,
+    pub state: usize,
+    /// Body-sphere indices; shared by the factors of one problem.
+    pub pairs: Arc<[(usize, usize)]>,
+    pub epsilon: f64,
+    pub cost_sigma: f64,
 }
 
-impl SelfCollision {
-    pub fn new(robot: Robot, spec: &crate::problem::SelfCollision) -> Self {
-        Self {
-            robot,
-            pairs: spec.pairs.clone(),
-            epsilon: spec.epsilon,
-        }
+impl FactorSpec for SelfCollision {
+    fn kind(&self) -> &'static str {
+        "SelfCollisionArm"
     }
 
-    pub fn dof(&self) -> usize {
-        self.robot.dof()
+    fn variables(&self) -> Vec<Variable> {
+        vec![Variable::position(self.state)]
     }
 
     /// One error per pair.
-    pub fn dim(&self) -> usize {
+    fn dim(&self, _: &Context) -> usize {
         self.pairs.len()
     }
 
-    pub fn evaluate(
+    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
+        Ok(Noise::isotropic(self.cost_sigma))
+    }
+
+    fn validate(&self, problem: &Context) -> Result<(), String> {
+        let robot = problem
+            .robot
+            .ok_or("a self-collision factor needs a problem made with Problem::for_robot")?;
+        problem.check_state(self.state)?;
+        if self.pairs.is_empty() {
+            return Err("no sphere pairs".into());
+        }
+        let spheres = robot.spheres().len();
+        if let Some((a, b)) = self
+            .pairs
+            .iter()
+            .find(|(a, b)| a == b || *a >= spheres || *b >= spheres)
+        {
+            return Err(format!(
+                "pair ({a}, {b}): needs two different spheres of the robot's {spheres}"
+            ));
+        }
+        if !self.epsilon.is_finite() {
+            return Err(format!("epsilon must be finite, got {}", self.epsilon));
+        }
+        check_sigma(self.cost_sigma)
+    }
+
+    fn model(&self, problem: &Context) -> Result<Model, String> {
+        Ok(Model::SelfCollision(OnRobot::new(problem, self)?))
+    }
+
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
+        let (a, b): (Vec<usize>, Vec<usize>) = self.pairs.iter().copied().unzip();
+        graph
+            .builder()
+            .add_self_collision(self.state, &a, &b, self.epsilon, self.cost_sigma)
+    }
+}
+
+impl Evaluate for OnRobot<SelfCollision> {
+    fn evaluate(
         &self,
-        q: &[f64],
+        x: &[&[f64]],
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
+        _: &mut Memo,
     ) -> Result<(), FactorError> {
+        let q = x[0];
         let robot = &*self.robot;
         let Scratch {
             kinematics,
@@ -69,9 +120,9 @@ impl SelfCollision {
         if let Some(h) = h.as_deref_mut() {
             h.as_mut_slice().fill(0.0);
         }
-        for (row, &(a, b)) in self.pairs.iter().enumerate() {
+        for (row, &(a, b)) in self.spec.pairs.iter().enumerate() {
             let (ca, cb) = (&centers[a], &centers[b]);
-            let safety = self.epsilon + spheres[a].radius + spheres[b].radius;
+            let safety = self.spec.epsilon + spheres[a].radius + spheres[b].radius;
             let diff = ca - cb;
             let d = diff.norm();
             if d > safety {

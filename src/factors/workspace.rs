@@ -7,38 +7,75 @@
 //! - WorkspaceStatePrior: e = C(θ) − μ₀, covariance Q₀; ∂e/∂q = ∂C/∂q, ∂e/∂q̇ = ∂C/∂q̇.
 //! - WorkspacePositionPrior (GPMP2): e = p(q) − p*, isotropic σ; ∂e/∂q = J_p(q).
 
+use super::checks::{check_covariance, check_sigma, check_square, check_vector};
+#[cfg(feature = "gtsam")]
+use super::Graph;
 use super::{
-    kinematics_buffer, multiply_into, negate_into, workspace_buffers, FactorError, Robot, Scratch,
+    gaussian, kinematics_buffer, multiply_into, negate_into, workspace_buffers, Context, Evaluate,
+    FactorError, FactorSpec, Memo, Model, Noise, OnRobot, Scratch, Shared, Variable,
 };
 use nalgebra::{DMatrix, DVector};
 
-#[derive(Clone, Debug)]
+/// CLAMP's learned skill prior on interval `from_state` → `from_state + 1` (paper eq. 16):
+/// error = Φ C(θ1) + u − C(θ2), covariance Q, with C(θ) = [p(q); J_p(q) q̇] the robot's
+/// end-effector workspace state (2k values).
+#[derive(Clone, Debug, PartialEq)]
 pub struct LearnedWorkspacePrior {
-    robot: Robot,
-    phi: DMatrix<f64>,
-    u: DVector<f64>,
+    pub from_state: usize,
+    pub phi: DMatrix<f64>,
+    pub u: DVector<f64>,
+    pub q: DMatrix<f64>,
 }
 
-impl LearnedWorkspacePrior {
-    pub fn new(robot: Robot, spec: &crate::problem::LearnedWorkspacePrior) -> Self {
-        Self {
-            robot,
-            phi: spec.phi.clone(),
-            u: spec.u.clone(),
-        }
+impl FactorSpec for LearnedWorkspacePrior {
+    fn kind(&self) -> &'static str {
+        "LearnedWorkspacePrior"
     }
 
-    pub fn dof(&self) -> usize {
-        self.robot.dof()
+    fn variables(&self) -> Vec<Variable> {
+        Variable::interval(self.from_state)
     }
 
+    fn dim(&self, _: &Context) -> usize {
+        self.u.len()
+    }
+
+    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
+        gaussian(&self.q)
+    }
+
+    fn validate(&self, problem: &Context) -> Result<(), String> {
+        let d = problem.workspace_state_dim()?;
+        problem.check_interval(self.from_state)?;
+        check_square("Phi", &self.phi, d)?;
+        check_vector("u", &self.u, d)?;
+        check_covariance("Q", &self.q, d)
+    }
+
+    fn model(&self, problem: &Context) -> Result<Model, String> {
+        Ok(Model::LearnedWorkspacePrior(OnRobot::new(problem, self)?))
+    }
+
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
+        graph.builder().add_learned_workspace_prior(
+            self.from_state,
+            self.phi.as_slice(),
+            self.u.as_slice(),
+            self.q.as_slice(),
+        )
+    }
+}
+
+impl Evaluate for OnRobot<LearnedWorkspacePrior> {
     /// x = [q1, q̇1, q2, q̇2].
-    pub fn evaluate(
+    fn evaluate(
         &self,
-        x: [&[f64]; 4],
+        x: &[&[f64]],
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
+        _: &mut Memo,
     ) -> Result<(), FactorError> {
         let (kin, [c1, c2]) = workspace_buffers(scratch)?;
         if jacobians.is_some() {
@@ -52,13 +89,14 @@ impl LearnedWorkspacePrior {
                 .workspace_state_value_into(x[2], x[3], kin, &mut c2.state)?;
         }
         let e = error.as_mut_slice();
-        multiply_into(e, &self.phi, c1.state.as_slice(), false);
-        for ((e, u), c) in e.iter_mut().zip(self.u.iter()).zip(c2.state.iter()) {
+        let phi = &self.spec.phi;
+        multiply_into(e, phi, c1.state.as_slice(), false);
+        for ((e, u), c) in e.iter_mut().zip(self.spec.u.iter()).zip(c2.state.iter()) {
             *e = *e + u - c;
         }
         if let Some(h) = jacobians {
-            multiply_into(h[0].as_mut_slice(), &self.phi, c1.d_q.as_slice(), false);
-            multiply_into(h[1].as_mut_slice(), &self.phi, c1.d_qd.as_slice(), false);
+            multiply_into(h[0].as_mut_slice(), phi, c1.d_q.as_slice(), false);
+            multiply_into(h[1].as_mut_slice(), phi, c1.d_qd.as_slice(), false);
             negate_into(h[2].as_mut_slice(), c2.d_q.as_slice());
             negate_into(h[3].as_mut_slice(), c2.d_qd.as_slice());
         }
@@ -66,31 +104,64 @@ impl LearnedWorkspacePrior {
     }
 }
 
-#[derive(Clone, Debug)]
+/// CLAMP's prior on one state's workspace state: error = C(θ) − mean, covariance `covariance`.
+#[derive(Clone, Debug, PartialEq)]
 pub struct WorkspaceStatePrior {
-    robot: Robot,
-    mean: DVector<f64>,
+    pub state: usize,
+    pub mean: DVector<f64>,
+    pub covariance: DMatrix<f64>,
 }
 
-impl WorkspaceStatePrior {
-    pub fn new(robot: Robot, spec: &crate::problem::WorkspaceStatePrior) -> Self {
-        Self {
-            robot,
-            mean: spec.mean.clone(),
-        }
+impl FactorSpec for WorkspaceStatePrior {
+    fn kind(&self) -> &'static str {
+        "WorkspaceStatePrior"
     }
 
-    pub fn dof(&self) -> usize {
-        self.robot.dof()
+    fn variables(&self) -> Vec<Variable> {
+        vec![
+            Variable::position(self.state),
+            Variable::velocity(self.state),
+        ]
     }
 
+    fn dim(&self, _: &Context) -> usize {
+        self.mean.len()
+    }
+
+    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
+        gaussian(&self.covariance)
+    }
+
+    fn validate(&self, problem: &Context) -> Result<(), String> {
+        let d = problem.workspace_state_dim()?;
+        problem.check_state(self.state)?;
+        check_vector("mean", &self.mean, d)?;
+        check_covariance("covariance", &self.covariance, d)
+    }
+
+    fn model(&self, problem: &Context) -> Result<Model, String> {
+        Ok(Model::WorkspaceStatePrior(OnRobot::new(problem, self)?))
+    }
+
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
+        graph.builder().add_workspace_state_prior(
+            self.state,
+            self.mean.as_slice(),
+            self.covariance.as_slice(),
+        )
+    }
+}
+
+impl Evaluate for OnRobot<WorkspaceStatePrior> {
     /// x = [q, q̇].
-    pub fn evaluate(
+    fn evaluate(
         &self,
-        x: [&[f64]; 2],
+        x: &[&[f64]],
         error: &mut DVector<f64>,
         jacobians: Option<&mut [DMatrix<f64>]>,
         scratch: &mut Scratch,
+        _: &mut Memo,
     ) -> Result<(), FactorError> {
         let (kin, [c, _]) = workspace_buffers(scratch)?;
         if jacobians.is_some() {
@@ -99,7 +170,11 @@ impl WorkspaceStatePrior {
             self.robot
                 .workspace_state_value_into(x[0], x[1], kin, &mut c.state)?;
         }
-        for ((e, c), m) in error.iter_mut().zip(c.state.iter()).zip(self.mean.iter()) {
+        for ((e, c), m) in error
+            .iter_mut()
+            .zip(c.state.iter())
+            .zip(self.spec.mean.iter())
+        {
             *e = c - m;
         }
         if let Some(h) = jacobians {
@@ -110,73 +185,104 @@ impl WorkspaceStatePrior {
     }
 }
 
-/// The most Newton steps [`WorkspacePositionPrior::restore`] takes.
-pub const RESTORE_STEPS: usize = 8;
-
-#[derive(Clone, Debug)]
+/// GPMP2's GaussianPriorWorkspacePosition on the end effector: error = p(q) − target (k values),
+/// isotropic σ.
+#[derive(Clone, Debug, PartialEq)]
 pub struct WorkspacePositionPrior {
-    robot: Robot,
-    target: DVector<f64>,
+    pub state: usize,
+    pub target: DVector<f64>,
+    pub sigma: f64,
 }
 
-impl WorkspacePositionPrior {
-    pub fn new(robot: Robot, spec: &crate::problem::WorkspacePositionPrior) -> Self {
-        Self {
-            robot,
-            target: spec.target.clone(),
-        }
+impl FactorSpec for WorkspacePositionPrior {
+    fn kind(&self) -> &'static str {
+        "GaussianPriorWorkspacePosition"
     }
 
-    pub fn dof(&self) -> usize {
-        self.robot.dof()
+    fn variables(&self) -> Vec<Variable> {
+        vec![Variable::position(self.state)]
+    }
+
+    fn dim(&self, _: &Context) -> usize {
+        self.target.len()
+    }
+
+    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
+        Ok(Noise::isotropic(self.sigma))
+    }
+
+    fn validate(&self, problem: &Context) -> Result<(), String> {
+        let k = problem.workspace_state_dim()? / 2;
+        problem.check_state(self.state)?;
+        check_vector("target", &self.target, k)?;
+        check_sigma(self.sigma)
+    }
+
+    fn model(&self, problem: &Context) -> Result<Model, String> {
+        Ok(Model::WorkspacePositionPrior(OnRobot::new(problem, self)?))
+    }
+
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
+        graph
+            .builder()
+            .add_workspace_position_prior(self.state, self.target.as_slice(), self.sigma)
+    }
+}
+
+/// The most Newton steps a WorkspacePositionPrior's restore takes
+/// ([`crate::factors::FactorModel::restore`]).
+pub const RESTORE_STEPS: usize = 8;
+
+impl Evaluate for OnRobot<WorkspacePositionPrior> {
+    fn evaluate(
+        &self,
+        x: &[&[f64]],
+        error: &mut DVector<f64>,
+        jacobians: Option<&mut [DMatrix<f64>]>,
+        scratch: &mut Scratch,
+        _: &mut Memo,
+    ) -> Result<(), FactorError> {
+        let kin = kinematics_buffer(scratch)?;
+        let jacobian = jacobians.map(|h| &mut h[0]);
+        self.robot
+            .end_effector_position_into(x[0], kin, error, jacobian)?;
+        *error -= &self.spec.target;
+        Ok(())
     }
 
     /// Moves `q` to where the error p(q) − p* is `wanted` (k values), by Newton steps of least
     /// norm, Δq = Jᵀ(J Jᵀ)⁻¹ (p* + wanted − p(q)), until the miss stops shrinking or falls
     /// below 1e-13 m (at most [`RESTORE_STEPS`] steps); a singular J J ᵀ stops it where it is.
-    pub fn restore(
+    fn restore(
         &self,
         q: &mut [f64],
         wanted: &[f64],
         scratch: &mut Scratch,
-    ) -> Result<(), FactorError> {
+    ) -> Result<bool, FactorError> {
         let kin = kinematics_buffer(scratch)?;
-        let k = self.target.len();
+        let target = &self.spec.target;
+        let k = target.len();
         let mut p = DVector::zeros(k);
         let mut jac = DMatrix::zeros(k, q.len());
         let mut last = f64::INFINITY;
         for _ in 0..RESTORE_STEPS {
             self.robot
                 .end_effector_position_into(q, kin, &mut p, Some(&mut jac))?;
-            let miss = DVector::from_fn(k, |i, _| self.target[i] + wanted[i] - p[i]);
+            let miss = DVector::from_fn(k, |i, _| target[i] + wanted[i] - p[i]);
             let norm = miss.norm();
             if !(norm < last) || norm < 1e-13 {
-                return Ok(());
+                return Ok(true);
             }
             last = norm;
             let Some(chol) = (&jac * jac.transpose()).cholesky() else {
-                return Ok(());
+                return Ok(true);
             };
             let step = jac.transpose() * chol.solve(&miss);
             for (v, d) in q.iter_mut().zip(step.iter()) {
                 *v += d;
             }
         }
-        Ok(())
-    }
-
-    pub fn evaluate(
-        &self,
-        q: &[f64],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        scratch: &mut Scratch,
-    ) -> Result<(), FactorError> {
-        let kin = kinematics_buffer(scratch)?;
-        let jacobian = jacobians.map(|h| &mut h[0]);
-        self.robot
-            .end_effector_position_into(q, kin, error, jacobian)?;
-        *error -= &self.target;
-        Ok(())
+        Ok(true)
     }
 }

@@ -1,8 +1,8 @@
 //! A trajectory-optimisation problem as plain data: N + 1 support states Δt apart and the factors
 //! that score them. Both solvers take the same `Problem`; nothing here knows how it is solved.
 //!
-//! The factor specs carry GPMP2's names; each is documented with its error so that the Rust and
-//! C++ sides (`include/clamp/`) can be read side by side.
+//! The factor specs carry GPMP2's names; each is defined, with its error, validation and models,
+//! in its file under [`crate::factors`] and re-exported here, where problems are built from them.
 
 pub mod init;
 pub mod limits;
@@ -10,10 +10,18 @@ pub mod planning;
 pub mod reproduction;
 pub mod self_collision;
 
+pub use crate::factors::gp_prior::GaussianProcessPriorLinear;
+pub use crate::factors::joint::{JointLimit, JointPrior, VelocityLimit};
+pub use crate::factors::obstacle::{ObstacleSdf, ObstacleSdfGp};
+pub use crate::factors::self_collision::SelfCollision;
+pub use crate::factors::workspace::{
+    LearnedWorkspacePrior, WorkspacePositionPrior, WorkspaceStatePrior,
+};
+pub use crate::factors::{Context, Factor, StateVariable};
 use crate::robot::RobotModel;
 use crate::scene::field::Field;
 use nalgebra::{DMatrix, DVector};
-pub use self_collision::{SelfCollision, SelfCollisionSettings};
+pub use self_collision::SelfCollisionSettings;
 use std::sync::Arc;
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -96,133 +104,6 @@ pub fn refuse_position_in_obstacle(
         });
     }
     Ok(())
-}
-
-/// Which half of a support state a factor touches: q (GTSAM key 'x') or q̇ (key 'v').
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum StateVariable {
-    Position,
-    Velocity,
-}
-
-/// Isotropic Gaussian prior on q_state or q̇_state: error = value − mean, noise σ·I.
-#[derive(Clone, Debug, PartialEq)]
-pub struct JointPrior {
-    pub state: usize,
-    pub variable: StateVariable,
-    pub mean: DVector<f64>,
-    pub sigma: f64,
-}
-
-/// GPMP2's constant-velocity GP prior between states `from_state` and `from_state + 1`:
-/// error = Φ(Δt)[q1; q̇1] − [q2; q̇2], covariance Q(Δt) built from the acceleration PSD `qc`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GaussianProcessPriorLinear {
-    pub from_state: usize,
-    pub qc: DMatrix<f64>,
-}
-
-/// CLAMP's learned skill prior on interval `from_state` → `from_state + 1` (paper eq. 16):
-/// error = Φ C(θ1) + u − C(θ2), covariance Q, with C(θ) = [p(q); J_p(q) q̇] the robot's
-/// end-effector workspace state (2k values).
-#[derive(Clone, Debug, PartialEq)]
-pub struct LearnedWorkspacePrior {
-    pub from_state: usize,
-    pub phi: DMatrix<f64>,
-    pub u: DVector<f64>,
-    pub q: DMatrix<f64>,
-}
-
-/// CLAMP's prior on one state's workspace state: error = C(θ) − mean, covariance `covariance`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WorkspaceStatePrior {
-    pub state: usize,
-    pub mean: DVector<f64>,
-    pub covariance: DMatrix<f64>,
-}
-
-/// GPMP2's GaussianPriorWorkspacePosition on the end effector: error = p(q) − target (k values),
-/// isotropic σ.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WorkspacePositionPrior {
-    pub state: usize,
-    pub target: DVector<f64>,
-    pub sigma: f64,
-}
-
-/// GPMP2's JointLimitFactorVector on q_state: per joint max(0, lower + threshold − q) or
-/// max(0, q − upper + threshold), isotropic σ.
-#[derive(Clone, Debug, PartialEq)]
-pub struct JointLimit {
-    pub state: usize,
-    pub lower: DVector<f64>,
-    pub upper: DVector<f64>,
-    pub threshold: DVector<f64>,
-    pub sigma: f64,
-}
-
-/// GPMP2's VelocityLimitFactorVector on q̇_state: the same hinge with limits ±limit.
-#[derive(Clone, Debug, PartialEq)]
-pub struct VelocityLimit {
-    pub state: usize,
-    pub limit: DVector<f64>,
-    pub threshold: DVector<f64>,
-    pub sigma: f64,
-}
-
-/// GPMP2's ObstacleSDFFactor on q_state: per body sphere s, max(0, ε + r_s − d(c_s(q))) in the
-/// problem's field, isotropic σ_obs (`cost_sigma`).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ObstacleSdf {
-    pub state: usize,
-    pub epsilon: f64,
-    pub cost_sigma: f64,
-}
-
-/// GPMP2's ObstacleSDFFactorGP: the same cost at the GP-interpolated configuration at `tau`
-/// (0 < τ < Δt) of interval `from_state` → `from_state + 1`, interpolated with PSD `qc`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ObstacleSdfGp {
-    pub from_state: usize,
-    pub tau: f64,
-    pub epsilon: f64,
-    pub cost_sigma: f64,
-    pub qc: DMatrix<f64>,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub enum Factor {
-    JointPrior(JointPrior),
-    GaussianProcessPriorLinear(GaussianProcessPriorLinear),
-    LearnedWorkspacePrior(LearnedWorkspacePrior),
-    WorkspaceStatePrior(WorkspaceStatePrior),
-    WorkspacePositionPrior(WorkspacePositionPrior),
-    JointLimit(JointLimit),
-    VelocityLimit(VelocityLimit),
-    ObstacleSdf(ObstacleSdf),
-    ObstacleSdfGp(ObstacleSdfGp),
-    SelfCollision(SelfCollision),
-}
-
-impl Factor {
-    /// The name reports group errors by; a factor's C++ class name where it has one.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Factor::JointPrior(p) => match p.variable {
-                StateVariable::Position => "PriorFactorConf",
-                StateVariable::Velocity => "PriorFactorVel",
-            },
-            Factor::GaussianProcessPriorLinear(_) => "GaussianProcessPriorLinear",
-            Factor::LearnedWorkspacePrior(_) => "LearnedWorkspacePrior",
-            Factor::WorkspaceStatePrior(_) => "WorkspaceStatePrior",
-            Factor::WorkspacePositionPrior(_) => "GaussianPriorWorkspacePosition",
-            Factor::JointLimit(_) => "JointLimitFactorVector",
-            Factor::VelocityLimit(_) => "VelocityLimitFactorVector",
-            Factor::ObstacleSdf(_) => "ObstacleSDFFactor",
-            Factor::ObstacleSdfGp(_) => "ObstacleSDFFactorGP",
-            Factor::SelfCollision(_) => "SelfCollisionArm",
-        }
-    }
 }
 
 #[derive(Clone, Debug)]
@@ -390,246 +271,31 @@ impl Problem {
         &self.factors
     }
 
-    /// Adds a factor after checking it against the problem's dimensions.
+    /// The problem as its factors see it, to validate, model and evaluate them.
+    pub fn context(&self) -> Context<'_> {
+        Context {
+            dof: self.dof,
+            num_intervals: self.num_intervals,
+            delta_t: self.delta_t,
+            robot: self.robot.as_ref(),
+            field: self.field.as_ref(),
+            factors: &self.factors,
+        }
+    }
+
+    /// Adds a factor after checking it against the problem's dimensions
+    /// ([`crate::factors::FactorSpec::validate`]; the only time it is checked).
     pub fn add(&mut self, factor: Factor) -> Result<(), ProblemError> {
-        let index = self.factors.len();
-        let kind = factor.kind();
-        let bad = |reason: String| ProblemError::InvalidFactor {
-            index,
-            kind,
-            reason,
-        };
-        match &factor {
-            Factor::JointPrior(p) => {
-                if p.state >= self.num_states() {
-                    return Err(bad(format!(
-                        "state {} out of range 0..={}",
-                        p.state, self.num_intervals
-                    )));
-                }
-                if p.mean.len() != self.dof {
-                    return Err(bad(format!(
-                        "mean has {} values, the robot has {} dofs",
-                        p.mean.len(),
-                        self.dof
-                    )));
-                }
-                if p.mean.iter().any(|v| !v.is_finite()) {
-                    return Err(bad("mean has a non-finite value".into()));
-                }
-                if !(p.sigma > 0.0 && p.sigma.is_finite()) {
-                    return Err(bad(format!(
-                        "sigma must be finite and > 0, got {}",
-                        p.sigma
-                    )));
-                }
-            }
-            Factor::GaussianProcessPriorLinear(g) => {
-                if g.from_state >= self.num_intervals {
-                    return Err(bad(format!(
-                        "interval {} out of range 0..{}",
-                        g.from_state, self.num_intervals
-                    )));
-                }
-                if g.qc.nrows() != self.dof || g.qc.ncols() != self.dof {
-                    return Err(bad(format!(
-                        "Qc is {}x{}, expected {}x{}",
-                        g.qc.nrows(),
-                        g.qc.ncols(),
-                        self.dof,
-                        self.dof
-                    )));
-                }
-                if !crate::gp::is_symmetric_positive_definite(&g.qc) {
-                    return Err(bad(
-                        "Qc must be finite, symmetric and positive definite".into()
-                    ));
-                }
-            }
-            Factor::LearnedWorkspacePrior(f) => {
-                let d = self.workspace_state_dim(&bad)?;
-                if f.from_state >= self.num_intervals {
-                    return Err(bad(format!(
-                        "interval {} out of range 0..{}",
-                        f.from_state, self.num_intervals
-                    )));
-                }
-                check_square("Phi", &f.phi, d, &bad)?;
-                check_vector("u", &f.u, d, &bad)?;
-                check_covariance("Q", &f.q, d, &bad)?;
-            }
-            Factor::WorkspaceStatePrior(f) => {
-                let d = self.workspace_state_dim(&bad)?;
-                self.check_state(f.state, &bad)?;
-                check_vector("mean", &f.mean, d, &bad)?;
-                check_covariance("covariance", &f.covariance, d, &bad)?;
-            }
-            Factor::WorkspacePositionPrior(f) => {
-                let k = self.workspace_state_dim(&bad)? / 2;
-                self.check_state(f.state, &bad)?;
-                check_vector("target", &f.target, k, &bad)?;
-                check_sigma(f.sigma, &bad)?;
-            }
-            Factor::JointLimit(f) => {
-                self.check_state(f.state, &bad)?;
-                for (name, v) in [
-                    ("lower", &f.lower),
-                    ("upper", &f.upper),
-                    ("threshold", &f.threshold),
-                ] {
-                    check_vector(name, v, self.dof, &bad)?;
-                }
-                if let Some(j) = (0..self.dof).find(|&j| f.lower[j] > f.upper[j]) {
-                    return Err(bad(format!(
-                        "joint {j}: lower {} > upper {}",
-                        f.lower[j], f.upper[j]
-                    )));
-                }
-                check_sigma(f.sigma, &bad)?;
-            }
-            Factor::ObstacleSdf(f) => {
-                self.check_obstacle(f.epsilon, f.cost_sigma, &bad)?;
-                self.check_state(f.state, &bad)?;
-            }
-            Factor::ObstacleSdfGp(f) => {
-                self.check_obstacle(f.epsilon, f.cost_sigma, &bad)?;
-                if f.from_state >= self.num_intervals {
-                    return Err(bad(format!(
-                        "interval {} out of range 0..{}",
-                        f.from_state, self.num_intervals
-                    )));
-                }
-                if !(f.tau > 0.0 && f.tau < self.delta_t) {
-                    return Err(bad(format!(
-                        "tau {} must lie strictly inside (0, {})",
-                        f.tau, self.delta_t
-                    )));
-                }
-                check_covariance("Qc", &f.qc, self.dof, &bad)?;
-            }
-            Factor::SelfCollision(f) => self.check_self_collision(f, &bad)?,
-            Factor::VelocityLimit(f) => {
-                self.check_state(f.state, &bad)?;
-                check_vector("limit", &f.limit, self.dof, &bad)?;
-                check_vector("threshold", &f.threshold, self.dof, &bad)?;
-                if f.limit.iter().any(|v| *v <= 0.0) {
-                    return Err(bad("every velocity limit must be > 0".into()));
-                }
-                check_sigma(f.sigma, &bad)?;
-            }
+        if let Err(reason) = factor.spec().validate(&self.context()) {
+            return Err(ProblemError::InvalidFactor {
+                index: self.factors.len(),
+                kind: factor.kind(),
+                reason,
+            });
         }
         self.factors.push(factor);
         Ok(())
     }
-}
-
-impl Problem {
-    fn check_state(
-        &self,
-        state: usize,
-        bad: &dyn Fn(String) -> ProblemError,
-    ) -> Result<(), ProblemError> {
-        if state >= self.num_states() {
-            return Err(bad(format!(
-                "state {state} out of range 0..={}",
-                self.num_intervals
-            )));
-        }
-        Ok(())
-    }
-
-    fn check_obstacle(
-        &self,
-        epsilon: f64,
-        cost_sigma: f64,
-        bad: &dyn Fn(String) -> ProblemError,
-    ) -> Result<(), ProblemError> {
-        let robot = self.robot.as_ref().ok_or_else(|| {
-            bad("an obstacle factor needs a problem made with Problem::for_robot".into())
-        })?;
-        if robot.spheres().is_empty() {
-            return Err(bad(format!("robot {} has no body spheres", robot.name())));
-        }
-        if self.field.is_none() {
-            return Err(bad(
-                "an obstacle factor needs a field (Problem::set_field)".into()
-            ));
-        }
-        if !epsilon.is_finite() {
-            return Err(bad(format!("epsilon must be finite, got {epsilon}")));
-        }
-        check_sigma(cost_sigma, bad)
-    }
-
-    /// 2k for the problem's robot; an error when the problem has none.
-    fn workspace_state_dim(
-        &self,
-        bad: &dyn Fn(String) -> ProblemError,
-    ) -> Result<usize, ProblemError> {
-        match &self.robot {
-            Some(robot) => Ok(2 * robot.workspace_dim()),
-            None => Err(bad(
-                "a workspace factor needs a problem made with Problem::for_robot".into(),
-            )),
-        }
-    }
-}
-
-fn check_vector(
-    name: &str,
-    v: &DVector<f64>,
-    len: usize,
-    bad: &dyn Fn(String) -> ProblemError,
-) -> Result<(), ProblemError> {
-    if v.len() != len {
-        return Err(bad(format!(
-            "{name} has {} values, expected {len}",
-            v.len()
-        )));
-    }
-    if v.iter().any(|x| x.is_nan()) {
-        return Err(bad(format!("{name} has a NaN")));
-    }
-    Ok(())
-}
-
-fn check_square(
-    name: &str,
-    m: &DMatrix<f64>,
-    d: usize,
-    bad: &dyn Fn(String) -> ProblemError,
-) -> Result<(), ProblemError> {
-    if m.nrows() != d || m.ncols() != d {
-        return Err(bad(format!(
-            "{name} is {}x{}, expected {d}x{d}",
-            m.nrows(),
-            m.ncols()
-        )));
-    }
-    if m.iter().any(|x| !x.is_finite()) {
-        return Err(bad(format!("{name} has a non-finite entry")));
-    }
-    Ok(())
-}
-
-fn check_covariance(
-    name: &str,
-    m: &DMatrix<f64>,
-    d: usize,
-    bad: &dyn Fn(String) -> ProblemError,
-) -> Result<(), ProblemError> {
-    check_square(name, m, d, bad)?;
-    if !crate::gp::is_symmetric_positive_definite(m) {
-        return Err(bad(format!("{name} must be symmetric positive definite")));
-    }
-    Ok(())
-}
-
-fn check_sigma(sigma: f64, bad: &dyn Fn(String) -> ProblemError) -> Result<(), ProblemError> {
-    if !(sigma > 0.0 && sigma.is_finite()) {
-        return Err(bad(format!("sigma must be finite and > 0, got {sigma}")));
-    }
-    Ok(())
 }
 
 fn invalid(field: &'static str, value: impl std::fmt::Display, reason: &str) -> ProblemError {

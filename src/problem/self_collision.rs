@@ -2,21 +2,9 @@
 //! pairs the robot derives ([`crate::robot::RobotModel::self_collision_pairs`]), with a safety
 //! distance ε and a σ of its own.
 
-use super::{Factor, Problem, ProblemError};
+use super::{Factor, Problem, ProblemError, SelfCollision};
 use crate::robot::self_collision::SelfCollisionMode;
 use std::sync::Arc;
-
-/// GPMP2's SelfCollisionArm on q_state: per pair (a, b) of body spheres,
-/// max(0, ε + r_a + r_b − ‖c_a(q) − c_b(q)‖), isotropic σ (`cost_sigma`). GPMP2 gives each pair
-/// its own ε and σ (rows of its data matrix); the problems use one of each.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SelfCollision {
-    pub state: usize,
-    /// Body-sphere indices; shared by the factors of one problem.
-    pub pairs: Arc<[(usize, usize)]>,
-    pub epsilon: f64,
-    pub cost_sigma: f64,
-}
 
 /// Whether and how `plan` and `reproduce` add self-collision factors.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,47 +71,6 @@ impl Problem {
             }))?;
         }
         Ok(pairs.len())
-    }
-
-    /// The checks of [`Problem::add`] for a SelfCollisionArm.
-    pub(super) fn check_self_collision(
-        &self,
-        f: &SelfCollision,
-        bad: &dyn Fn(String) -> ProblemError,
-    ) -> Result<(), ProblemError> {
-        let robot = self.robot().ok_or_else(|| {
-            bad("a self-collision factor needs a problem made with Problem::for_robot".into())
-        })?;
-        if f.state >= self.num_states() {
-            return Err(bad(format!(
-                "state {} out of range 0..={}",
-                f.state,
-                self.num_intervals()
-            )));
-        }
-        if f.pairs.is_empty() {
-            return Err(bad("no sphere pairs".into()));
-        }
-        let spheres = robot.spheres().len();
-        if let Some((a, b)) = f
-            .pairs
-            .iter()
-            .find(|(a, b)| a == b || *a >= spheres || *b >= spheres)
-        {
-            return Err(bad(format!(
-                "pair ({a}, {b}): needs two different spheres of the robot's {spheres}"
-            )));
-        }
-        if !f.epsilon.is_finite() {
-            return Err(bad(format!("epsilon must be finite, got {}", f.epsilon)));
-        }
-        if !(f.cost_sigma > 0.0 && f.cost_sigma.is_finite()) {
-            return Err(bad(format!(
-                "sigma must be finite and > 0, got {}",
-                f.cost_sigma
-            )));
-        }
-        Ok(())
     }
 }
 

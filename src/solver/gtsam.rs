@@ -7,16 +7,17 @@ use super::{
     check_initial, Damping, LambdaPolicy, Optimizer, Progress, Solution, SolverError,
     SolverSettings, StepControl,
 };
-use crate::problem::{Factor, Problem, StateVariable};
+use crate::problem::Problem;
 use crate::robot::cpp::CppRobot;
 use crate::scene::field::Field;
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
+use std::pin::Pin;
 use std::time::Instant;
 
 #[cxx::bridge(namespace = "clamp::bridge")]
-mod ffi {
+pub(crate) mod ffi {
     enum Optimizer {
         LevenbergMarquardt,
         GaussNewton,
@@ -180,6 +181,17 @@ fn gtsam_err(e: cxx::Exception) -> SolverError {
     SolverError::Gtsam(e.what().to_string())
 }
 
+/// A GTSAM factor graph being built (`cpp/bridge/graph.cc`'s `GraphBuilder`), as a factor's
+/// [`crate::factors::FactorSpec::add_to_graph`] adds its C++ twin to it.
+pub struct Graph<'a>(Pin<&'a mut ffi::GraphBuilder>);
+
+impl Graph<'_> {
+    /// The bridge's builder, whose `add_*` functions insert the C++ factors.
+    pub(crate) fn builder(&mut self) -> Pin<&mut ffi::GraphBuilder> {
+        self.0.as_mut()
+    }
+}
+
 fn ffi_settings(s: &SolverSettings) -> ffi::SolveSettings {
     ffi::SolveSettings {
         optimizer: match s.optimizer {
@@ -326,68 +338,11 @@ fn build_graph(
         }
     }
     for factor in problem.factors() {
-        match factor {
-            Factor::JointPrior(p) => graph.pin_mut().add_joint_prior(
-                p.variable == StateVariable::Velocity,
-                p.state,
-                p.mean.as_slice(),
-                p.sigma,
-            ),
-            Factor::GaussianProcessPriorLinear(g) => graph.pin_mut().add_gp_prior_linear(
-                g.from_state,
-                problem.delta_t(),
-                g.qc.as_slice(),
-            ),
-            Factor::LearnedWorkspacePrior(f) => graph.pin_mut().add_learned_workspace_prior(
-                f.from_state,
-                f.phi.as_slice(),
-                f.u.as_slice(),
-                f.q.as_slice(),
-            ),
-            Factor::WorkspaceStatePrior(f) => graph.pin_mut().add_workspace_state_prior(
-                f.state,
-                f.mean.as_slice(),
-                f.covariance.as_slice(),
-            ),
-            Factor::WorkspacePositionPrior(f) => {
-                graph
-                    .pin_mut()
-                    .add_workspace_position_prior(f.state, f.target.as_slice(), f.sigma)
-            }
-            Factor::JointLimit(f) => graph.pin_mut().add_joint_limit(
-                f.state,
-                f.lower.as_slice(),
-                f.upper.as_slice(),
-                f.threshold.as_slice(),
-                f.sigma,
-            ),
-            Factor::ObstacleSdf(f) => {
-                graph
-                    .pin_mut()
-                    .add_obstacle(f.state, f.epsilon, f.cost_sigma)
-            }
-            Factor::ObstacleSdfGp(f) => graph.pin_mut().add_obstacle_gp(
-                f.from_state,
-                problem.delta_t(),
-                f.tau,
-                f.epsilon,
-                f.cost_sigma,
-                f.qc.as_slice(),
-            ),
-            Factor::VelocityLimit(f) => graph.pin_mut().add_velocity_limit(
-                f.state,
-                f.limit.as_slice(),
-                f.threshold.as_slice(),
-                f.sigma,
-            ),
-            Factor::SelfCollision(f) => {
-                let (a, b): (Vec<usize>, Vec<usize>) = f.pairs.iter().copied().unzip();
-                graph
-                    .pin_mut()
-                    .add_self_collision(f.state, &a, &b, f.epsilon, f.cost_sigma)
-            }
-        }
-        .map_err(gtsam_err)?;
+        let context = problem.context();
+        factor
+            .spec()
+            .add_to_graph(&mut Graph(graph.pin_mut()), &context)
+            .map_err(gtsam_err)?;
     }
     for (i, (q, qd)) in initial
         .positions
@@ -471,13 +426,7 @@ pub fn evaluate_factors(
         .enumerate()
         .map(|(i, factor)| {
             let out = graph.evaluate_factor(i).map_err(gtsam_err)?;
-            let keys = match factor {
-                Factor::GaussianProcessPriorLinear(_)
-                | Factor::LearnedWorkspacePrior(_)
-                | Factor::ObstacleSdfGp(_) => 4,
-                Factor::WorkspaceStatePrior(_) => 2,
-                _ => 1,
-            };
+            let keys = factor.variables().len();
             from_ffi(factor.kind(), out, &vec![n; keys])
         })
         .collect()

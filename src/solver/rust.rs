@@ -272,7 +272,7 @@ struct Graph {
 impl Graph {
     fn new(problem: &Problem) -> Result<Self, SolverError> {
         let n = problem.dof();
-        let factors = FactorModel::all(problem)?;
+        let factors = FactorModel::all(&problem.context())?;
         let factors_len = factors.len();
         let buffers = factors
             .iter()
@@ -343,7 +343,7 @@ impl Graph {
                 magnitudes: vec![0.0; rows],
                 gram: DMatrix::zeros(n, n),
             },
-            scratch: Scratch::new(problem),
+            scratch: Scratch::new(&problem.context()),
             order,
             group_costs: vec![0.0; groups.len()],
             by_cost: (0..groups.len()).collect(),
