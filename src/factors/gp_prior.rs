@@ -7,10 +7,9 @@
 #[cfg(feature = "gtsam")]
 use super::Graph;
 use super::{
-    gaussian, Context, Evaluate, FactorError, FactorSpec, Memo, Model, Noise, Scratch, Shared,
-    Variable,
+    gaussian, Built, Context, Evaluate, FactorError, FactorSpec, Io, Model, Shared, Signature,
 };
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 /// GPMP2's constant-velocity GP prior between states `from_state` and `from_state + 1`:
 /// error = Φ(Δt)[q1; q̇1] − [q2; q̇2], covariance Q(Δt) built from the acceleration PSD `qc`.
@@ -21,23 +20,8 @@ pub struct GaussianProcessPriorLinear {
 }
 
 impl FactorSpec for GaussianProcessPriorLinear {
-    fn kind(&self) -> &'static str {
-        "GaussianProcessPriorLinear"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        Variable::interval(self.from_state)
-    }
-
-    fn dim(&self, problem: &Context) -> usize {
-        2 * problem.dof
-    }
-
-    /// Q(Δt) is the same for every prior with the same Qc: its whitening is computed once.
-    fn noise(&self, problem: &Context, shared: &mut Shared) -> Result<Noise, String> {
-        shared.noise(&self.qc, || {
-            gaussian(&crate::gp::process_covariance(&self.qc, problem.delta_t))
-        })
+    fn signature(&self) -> Signature {
+        Signature::on_interval("GaussianProcessPriorLinear", self.from_state)
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -56,11 +40,14 @@ impl FactorSpec for GaussianProcessPriorLinear {
         Ok(())
     }
 
-    fn model(&self, problem: &Context) -> Result<Model, String> {
-        Ok(Model::GaussianProcessPriorLinear(GpPrior {
-            dof: problem.dof,
-            delta_t: problem.delta_t,
-        }))
+    /// Q(Δt) is the same for every prior with the same Qc: its whitening is computed once.
+    fn model(&self, problem: &Context, shared: &mut Shared) -> Result<Built, String> {
+        let (dof, delta_t) = (problem.dof, problem.delta_t);
+        let noise = shared.noise(&self.qc, || {
+            gaussian(&crate::gp::process_covariance(&self.qc, delta_t))
+        })?;
+        let model = Model::GaussianProcessPriorLinear(GpPrior { dof, delta_t });
+        Ok(Built::new(2 * dof, noise, model))
     }
 
     #[cfg(feature = "gtsam")]
@@ -80,14 +67,8 @@ pub struct GpPrior {
 
 impl Evaluate for GpPrior {
     /// x = [q1, q̇1, q2, q̇2].
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        _: &mut Scratch,
-        _: &mut Memo,
-    ) -> Result<(), FactorError> {
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let (x, error, jacobians) = (io.x, io.error, io.jacobians);
         let n = self.dof;
         let [q1, qd1, q2, qd2] = [x[0], x[1], x[2], x[3]];
         for j in 0..n {

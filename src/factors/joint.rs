@@ -9,10 +9,10 @@ use super::checks::{check_sigma, check_vector};
 #[cfg(feature = "gtsam")]
 use super::Graph;
 use super::{
-    Context, Evaluate, FactorError, FactorSpec, Memo, Model, Noise, Scratch, Shared, StateVariable,
-    Variable,
+    Built, Context, Evaluate, FactorError, FactorSpec, Io, Model, Noise, Shared, Signature,
+    StateVariable, Variable,
 };
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
 /// Isotropic Gaussian prior on q_state or q̇_state: error = value − mean, noise σ·I (GTSAM's
 /// PriorFactor, GPMP2's PriorFactorConf and PriorFactorVel). Its own Rust model.
@@ -25,26 +25,16 @@ pub struct JointPrior {
 }
 
 impl FactorSpec for JointPrior {
-    fn kind(&self) -> &'static str {
-        match self.variable {
+    fn signature(&self) -> Signature {
+        let kind = match self.variable {
             StateVariable::Position => "PriorFactorConf",
             StateVariable::Velocity => "PriorFactorVel",
-        }
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        vec![Variable {
+        };
+        let variable = Variable {
             state: self.state,
             kind: self.variable,
-        }]
-    }
-
-    fn dim(&self, problem: &Context) -> usize {
-        problem.dof
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        Ok(Noise::isotropic(self.sigma))
+        };
+        Signature::new(kind, vec![variable])
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -62,30 +52,29 @@ impl FactorSpec for JointPrior {
         check_sigma(self.sigma)
     }
 
-    fn model(&self, _: &Context) -> Result<Model, String> {
-        Ok(Model::JointPrior(self.clone()))
+    /// The prior is its own model.
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let noise = Noise::isotropic(self.sigma);
+        Ok(Built::new(
+            problem.dof,
+            noise,
+            Model::JointPrior(self.clone()),
+        ))
     }
 
     #[cfg(feature = "gtsam")]
     fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
-        graph.builder().add_joint_prior(
-            self.variable == StateVariable::Velocity,
-            self.state,
-            self.mean.as_slice(),
-            self.sigma,
-        )
+        let velocity = self.variable == StateVariable::Velocity;
+        let mean = self.mean.as_slice();
+        graph
+            .builder()
+            .add_joint_prior(velocity, self.state, mean, self.sigma)
     }
 }
 
 impl Evaluate for JointPrior {
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        _: &mut Scratch,
-        _: &mut Memo,
-    ) -> Result<(), FactorError> {
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let (x, error, jacobians) = (io.x, io.error, io.jacobians);
         let v = x[0];
         for (j, (e, m)) in error.iter_mut().zip(self.mean.iter()).enumerate() {
             *e = v[j] - m;
@@ -113,20 +102,8 @@ pub struct JointLimit {
 }
 
 impl FactorSpec for JointLimit {
-    fn kind(&self) -> &'static str {
-        "JointLimitFactorVector"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        vec![Variable::position(self.state)]
-    }
-
-    fn dim(&self, problem: &Context) -> usize {
-        problem.dof
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        Ok(Noise::isotropic(self.sigma))
+    fn signature(&self) -> Signature {
+        Signature::on_position("JointLimitFactorVector", self.state)
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -147,23 +124,23 @@ impl FactorSpec for JointLimit {
         check_sigma(self.sigma)
     }
 
-    fn model(&self, _: &Context) -> Result<Model, String> {
-        Ok(Model::JointLimit(Hinge {
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let hinge = Hinge {
             lower: self.lower.clone(),
             upper: self.upper.clone(),
             threshold: self.threshold.clone(),
-        }))
+        };
+        let noise = Noise::isotropic(self.sigma);
+        Ok(Built::new(problem.dof, noise, Model::JointLimit(hinge)))
     }
 
     #[cfg(feature = "gtsam")]
     fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
-        graph.builder().add_joint_limit(
-            self.state,
-            self.lower.as_slice(),
-            self.upper.as_slice(),
-            self.threshold.as_slice(),
-            self.sigma,
-        )
+        let (lower, upper) = (self.lower.as_slice(), self.upper.as_slice());
+        let threshold = self.threshold.as_slice();
+        graph
+            .builder()
+            .add_joint_limit(self.state, lower, upper, threshold, self.sigma)
     }
 }
 
@@ -177,20 +154,8 @@ pub struct VelocityLimit {
 }
 
 impl FactorSpec for VelocityLimit {
-    fn kind(&self) -> &'static str {
-        "VelocityLimitFactorVector"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        vec![Variable::velocity(self.state)]
-    }
-
-    fn dim(&self, problem: &Context) -> usize {
-        problem.dof
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        Ok(Noise::isotropic(self.sigma))
+    fn signature(&self) -> Signature {
+        Signature::on_velocity("VelocityLimitFactorVector", self.state)
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -203,22 +168,23 @@ impl FactorSpec for VelocityLimit {
         check_sigma(self.sigma)
     }
 
-    fn model(&self, _: &Context) -> Result<Model, String> {
-        Ok(Model::VelocityLimit(Hinge {
+    /// The joint limits' hinge with limits ±limit.
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let hinge = Hinge {
             lower: -&self.limit,
             upper: self.limit.clone(),
             threshold: self.threshold.clone(),
-        }))
+        };
+        let noise = Noise::isotropic(self.sigma);
+        Ok(Built::new(problem.dof, noise, Model::VelocityLimit(hinge)))
     }
 
     #[cfg(feature = "gtsam")]
     fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
-        graph.builder().add_velocity_limit(
-            self.state,
-            self.limit.as_slice(),
-            self.threshold.as_slice(),
-            self.sigma,
-        )
+        let (limit, threshold) = (self.limit.as_slice(), self.threshold.as_slice());
+        graph
+            .builder()
+            .add_velocity_limit(self.state, limit, threshold, self.sigma)
     }
 }
 
@@ -231,14 +197,8 @@ pub struct Hinge {
 }
 
 impl Evaluate for Hinge {
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        _: &mut Scratch,
-        _: &mut Memo,
-    ) -> Result<(), FactorError> {
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let (x, error, jacobians) = (io.x, io.error, io.jacobians);
         let v = x[0];
         let mut h = jacobians;
         if let Some(h) = h.as_deref_mut() {

@@ -75,31 +75,17 @@ macro_rules! factors {
 
             /// [`Evaluate::evaluate`] without dynamic dispatch: the solver's innermost call.
             #[inline]
-            fn evaluate(
-                &self,
-                x: &[&[f64]],
-                error: &mut DVector<f64>,
-                jacobians: Option<&mut [DMatrix<f64>]>,
-                scratch: &mut Scratch,
-                memo: &mut Memo,
-            ) -> Result<(), FactorError> {
+            fn evaluate(&self, io: Io) -> Result<(), FactorError> {
                 match self {
-                    $(Model::$variant(m) => m.evaluate(x, error, jacobians, scratch, memo),)*
+                    $(Model::$variant(m) => m.evaluate(io),)*
                 }
             }
 
             /// [`Evaluate::evaluate_interpolated`] without dynamic dispatch.
             #[inline]
-            fn evaluate_interpolated(
-                &self,
-                x: &[&[f64]],
-                error: &mut DVector<f64>,
-                h: Option<&mut DMatrix<f64>>,
-                scratch: &mut Scratch,
-                memo: &mut Memo,
-            ) -> Result<(), FactorError> {
+            fn evaluate_interpolated(&self, io: Io) -> Result<(), FactorError> {
                 match self {
-                    $(Model::$variant(m) => m.evaluate_interpolated(x, error, h, scratch, memo),)*
+                    $(Model::$variant(m) => m.evaluate_interpolated(io),)*
                 }
             }
         }
@@ -131,38 +117,30 @@ factors! {
 }
 
 impl Factor {
-    /// [`FactorSpec::kind`]: the name reports group errors by.
+    /// [`Signature::kind`]: the name reports group errors by.
     pub fn kind(&self) -> &'static str {
-        self.spec().kind()
+        self.spec().signature().kind
     }
 
-    /// [`FactorSpec::variables`]: the variables it touches, in its key order.
+    /// [`Signature::variables`]: the variables it touches, in its key order.
     pub fn variables(&self) -> Vec<Variable> {
-        self.spec().variables()
+        self.spec().signature().variables
     }
 }
 
 /// One kind of factor, implemented in the factor's own file: everything the problem, the Rust
 /// solver and the GTSAM backend need to know about it.
 pub trait FactorSpec {
-    /// The name reports group errors by: the C++ class's name (GTSAM's or `include/clamp/`'s).
-    fn kind(&self) -> &'static str;
-
-    /// The variables it touches, in the C++ factor's key order; their number is its arity.
-    fn variables(&self) -> Vec<Variable>;
-
-    /// The length of its error in `problem`, which it was validated for.
-    fn dim(&self, problem: &Context) -> usize;
-
-    /// Its noise model in `problem`; `shared` keeps what many factors of one problem share.
-    fn noise(&self, problem: &Context, shared: &mut Shared) -> Result<Noise, String>;
+    /// The C++ class it mirrors and the variables it touches.
+    fn signature(&self) -> Signature;
 
     /// Why it does not fit `problem`, if it does not. Runs once, when the factor is added to a
     /// problem ([`crate::problem::Problem::add`]); every later stage trusts it.
     fn validate(&self, problem: &Context) -> Result<(), String>;
 
-    /// Its Rust model in `problem`, which it was validated for.
-    fn model(&self, problem: &Context) -> Result<Model, String>;
+    /// Its error's length, noise and Rust model in `problem`, which it was validated for;
+    /// `shared` keeps what many factors of one problem share.
+    fn model(&self, problem: &Context, shared: &mut Shared) -> Result<Built, String>;
 
     /// Adds its C++ twin (`include/clamp/`, through `cpp/bridge/graph.cc`) to `graph`, after
     /// the factors added before it.
@@ -170,19 +148,75 @@ pub trait FactorSpec {
     fn add_to_graph(&self, graph: &mut Graph, problem: &Context) -> Result<(), cxx::Exception>;
 }
 
+/// What a factor's C++ declaration says: its class and the keys it is built on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Signature {
+    /// The name reports group errors by: the C++ class's name (GTSAM's or `include/clamp/`'s).
+    pub kind: &'static str,
+    /// The variables it touches, in the C++ factor's key order; their number is its arity.
+    pub variables: Vec<Variable>,
+}
+
+impl Signature {
+    /// Factor `kind` on `variables`.
+    pub fn new(kind: &'static str, variables: Vec<Variable>) -> Self {
+        Self { kind, variables }
+    }
+
+    /// Factor `kind` on q of `state` (key x).
+    pub fn on_position(kind: &'static str, state: usize) -> Self {
+        Self::new(kind, vec![Variable::position(state)])
+    }
+
+    /// Factor `kind` on q̇ of `state` (key v).
+    pub fn on_velocity(kind: &'static str, state: usize) -> Self {
+        Self::new(kind, vec![Variable::velocity(state)])
+    }
+
+    /// Factor `kind` on the interval from `from_state` to the next state: x1 v1 x2 v2.
+    pub fn on_interval(kind: &'static str, from_state: usize) -> Self {
+        Self::new(kind, Variable::interval(from_state))
+    }
+}
+
+/// A factor made ready to evaluate, as its [`FactorSpec::model`] makes it.
+#[derive(Clone, Debug)]
+pub struct Built {
+    /// The length of its error.
+    pub dim: usize,
+    /// Its noise model.
+    pub noise: Noise,
+    /// Its Rust model.
+    pub model: Model,
+}
+
+impl Built {
+    /// An error of `dim` values with `noise`, evaluated by `model`.
+    pub fn new(dim: usize, noise: Noise, model: Model) -> Self {
+        Self { dim, noise, model }
+    }
+}
+
+/// One evaluation of a factor's model: the values of its variables, the buffers its error and
+/// Jacobians go into, and the scratch and memo it may use.
+pub struct Io<'a> {
+    /// One slice of n values per variable, in key order, of the shapes [`FactorModel`] checked.
+    pub x: &'a [&'a [f64]],
+    /// The unwhitened error, `dim` values.
+    pub error: &'a mut DVector<f64>,
+    /// If asked, ∂error/∂(each variable), one dim × n matrix per variable; for
+    /// [`Evaluate::evaluate_interpolated`] one matrix, ∂error/∂q(τ).
+    pub jacobians: Option<&'a mut [DMatrix<f64>]>,
+    /// Buffers shared by the factors of the problem.
+    pub scratch: &'a mut Scratch,
+    /// What this factor kept from its last evaluation.
+    pub memo: &'a mut Memo,
+}
+
 /// A factor's Rust model: its unwhitened error and Jacobians at given values.
 pub trait Evaluate {
-    /// The unwhitened error at `x` (one slice of n values per variable, in key order, of the
-    /// shapes [`FactorModel`] checked) into `error` and, if asked, ∂error/∂(each variable) into
-    /// `jacobians`; `memo` is what this factor kept from its last evaluation.
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        scratch: &mut Scratch,
-        memo: &mut Memo,
-    ) -> Result<(), FactorError>;
+    /// The unwhitened error at `io.x` into `io.error` and, if asked, its Jacobians.
+    fn evaluate(&self, io: Io) -> Result<(), FactorError>;
 
     /// An empty memo of the right shape; only obstacle factors remember anything.
     fn memo(&self) -> Memo {
@@ -200,15 +234,8 @@ pub trait Evaluate {
         None
     }
 
-    /// For a factor with an [`Self::interpolation`]: the error and ∂error/∂q(τ) into `h`.
-    fn evaluate_interpolated(
-        &self,
-        _x: &[&[f64]],
-        _error: &mut DVector<f64>,
-        _h: Option<&mut DMatrix<f64>>,
-        _scratch: &mut Scratch,
-        _memo: &mut Memo,
-    ) -> Result<(), FactorError> {
+    /// For a factor with an [`Self::interpolation`]: the error and ∂error/∂q(τ).
+    fn evaluate_interpolated(&self, _: Io) -> Result<(), FactorError> {
         Err(FactorError::Values(
             "not evaluated at an interpolated configuration".into(),
         ))
@@ -216,12 +243,7 @@ pub trait Evaluate {
 
     /// Moves configuration `q` to where the unwhitened error is `wanted` and returns `true`, for
     /// a factor that can; any other leaves `q` alone and returns `false`.
-    fn restore(
-        &self,
-        _q: &mut [f64],
-        _wanted: &[f64],
-        _scratch: &mut Scratch,
-    ) -> Result<bool, FactorError> {
+    fn restore(&self, _: &mut [f64], _: &[f64], _: &mut Scratch) -> Result<bool, FactorError> {
         Ok(false)
     }
 }
@@ -565,19 +587,21 @@ impl FactorModel {
             ))
         })?;
         let spec = factor.spec();
-        let kind = spec.kind();
-        let bad = |reason: String| FactorError::Invalid {
-            index,
-            kind,
-            reason,
-        };
+        let Signature { kind, variables } = spec.signature();
+        let built = spec
+            .model(problem, shared)
+            .map_err(|reason| FactorError::Invalid {
+                index,
+                kind,
+                reason,
+            })?;
         Ok(Self {
             kind,
-            variables: spec.variables(),
+            variables,
             dof: problem.dof,
-            dim: spec.dim(problem),
-            noise: spec.noise(problem, shared).map_err(bad)?,
-            model: spec.model(problem).map_err(bad)?,
+            dim: built.dim,
+            noise: built.noise,
+            model: built.model,
         })
     }
 
@@ -642,7 +666,13 @@ impl FactorModel {
         memo: &mut Memo,
     ) -> Result<(), FactorError> {
         self.check_shapes(x, error, jacobians.as_deref())?;
-        self.model.evaluate(x, error, jacobians, scratch, memo)
+        self.model.evaluate(Io {
+            x,
+            error,
+            jacobians,
+            scratch,
+            memo,
+        })
     }
 
     /// For a factor that sees its variables only through the GP-interpolated configuration
@@ -677,7 +707,13 @@ impl FactorModel {
                 )));
             }
         }
-        self.model.evaluate_interpolated(x, error, h, scratch, memo)
+        self.model.evaluate_interpolated(Io {
+            x,
+            error,
+            jacobians: h.map(std::slice::from_mut),
+            scratch,
+            memo,
+        })
     }
 
     fn check_shapes(

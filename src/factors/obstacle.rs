@@ -21,8 +21,8 @@ use super::checks::{check_covariance, check_sigma};
 #[cfg(feature = "gtsam")]
 use super::Graph;
 use super::{
-    kinematics_buffer, Context, Evaluate, FactorError, FactorSpec, Model, Noise, Robot, Scratch,
-    Shared, Variable,
+    kinematics_buffer, Built, Context, Evaluate, FactorError, FactorSpec, Io, Model, Noise, Robot,
+    Scratch, Shared, Signature,
 };
 use crate::robot::kinematics::{ChainFrames, KinematicsScratch};
 use crate::robot::RobotModel;
@@ -40,20 +40,8 @@ pub struct ObstacleSdf {
 }
 
 impl FactorSpec for ObstacleSdf {
-    fn kind(&self) -> &'static str {
-        "ObstacleSDFFactor"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        vec![Variable::position(self.state)]
-    }
-
-    fn dim(&self, problem: &Context) -> usize {
-        sphere_count(problem)
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        Ok(Noise::isotropic(self.cost_sigma))
+    fn signature(&self) -> Signature {
+        Signature::on_position("ObstacleSDFFactor", self.state)
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -61,11 +49,15 @@ impl FactorSpec for ObstacleSdf {
         problem.check_state(self.state)
     }
 
-    fn model(&self, problem: &Context) -> Result<Model, String> {
-        Ok(Model::ObstacleSdf(ObstacleModel::new(
-            problem,
-            self.epsilon,
-        )?))
+    /// One error per body sphere.
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let obstacle = ObstacleModel::new(problem, self.epsilon)?;
+        let noise = Noise::isotropic(self.cost_sigma);
+        Ok(Built::new(
+            obstacle.dim(),
+            noise,
+            Model::ObstacleSdf(obstacle),
+        ))
     }
 
     #[cfg(feature = "gtsam")]
@@ -88,20 +80,8 @@ pub struct ObstacleSdfGp {
 }
 
 impl FactorSpec for ObstacleSdfGp {
-    fn kind(&self) -> &'static str {
-        "ObstacleSDFFactorGP"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        Variable::interval(self.from_state)
-    }
-
-    fn dim(&self, problem: &Context) -> usize {
-        sphere_count(problem)
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        Ok(Noise::isotropic(self.cost_sigma))
+    fn signature(&self) -> Signature {
+        Signature::on_interval("ObstacleSDFFactorGP", self.from_state)
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -117,29 +97,22 @@ impl FactorSpec for ObstacleSdfGp {
     }
 
     /// The interpolation weights depend on Δt and τ only, not on Qc.
-    fn model(&self, problem: &Context) -> Result<Model, String> {
-        Ok(Model::ObstacleSdfGp(ObstacleGpModel {
-            obstacle: ObstacleModel::new(problem, self.epsilon)?,
-            blocks: InterpolationBlocks::new(problem.delta_t, self.tau),
-        }))
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let obstacle = ObstacleModel::new(problem, self.epsilon)?;
+        let dim = obstacle.dim();
+        let blocks = InterpolationBlocks::new(problem.delta_t, self.tau);
+        let model = Model::ObstacleSdfGp(ObstacleGpModel { obstacle, blocks });
+        Ok(Built::new(dim, Noise::isotropic(self.cost_sigma), model))
     }
 
     #[cfg(feature = "gtsam")]
     fn add_to_graph(&self, graph: &mut Graph, problem: &Context) -> Result<(), cxx::Exception> {
-        graph.builder().add_obstacle_gp(
-            self.from_state,
-            problem.delta_t,
-            self.tau,
-            self.epsilon,
-            self.cost_sigma,
-            self.qc.as_slice(),
-        )
+        let (from, tau, qc) = (self.from_state, self.tau, self.qc.as_slice());
+        let (epsilon, sigma) = (self.epsilon, self.cost_sigma);
+        graph
+            .builder()
+            .add_obstacle_gp(from, problem.delta_t, tau, epsilon, sigma, qc)
     }
-}
-
-/// One error per body sphere of the problem's robot.
-fn sphere_count(problem: &Context) -> usize {
-    problem.robot.map_or(0, |r| r.spheres().len())
 }
 
 /// The checks both obstacle factors make: a robot with body spheres, a field, ε and σ.
@@ -209,24 +182,17 @@ impl Evaluate for ObstacleModel {
         }
     }
 
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        scratch: &mut Scratch,
-        memo: &mut Memo,
-    ) -> Result<(), FactorError> {
-        let kin = kinematics_buffer(scratch)?;
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let kin = kinematics_buffer(io.scratch)?;
         sphere_errors(
             &self.robot,
             &self.field,
             self.epsilon,
-            x[0],
-            error,
-            jacobians.map(|h| &mut h[0]),
+            io.x[0],
+            io.error,
+            io.jacobians.map(|h| &mut h[0]),
             kin,
-            memo,
+            io.memo,
         )
     }
 }
@@ -327,18 +293,12 @@ impl Evaluate for ObstacleGpModel {
     }
 
     /// x = [q1, q̇1, q2, q̇2]; the Jacobians J_k = H B_k with H = ∂e/∂q(τ).
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        scratch: &mut Scratch,
-        memo: &mut Memo,
-    ) -> Result<(), FactorError> {
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
         let n = self.obstacle.robot.dof();
-        let Some(jac) = jacobians else {
-            return self.evaluate_interpolated(x, error, None, scratch, memo);
+        let Some(jac) = io.jacobians else {
+            return self.evaluate_interpolated(io);
         };
+        let (x, error, scratch, memo) = (io.x, io.error, io.scratch, io.memo);
         let Scratch {
             kinematics,
             q_tau,
@@ -368,18 +328,12 @@ impl Evaluate for ObstacleGpModel {
     /// The error at q(τ) and, if asked, H = ∂e/∂q(τ) (#spheres × n) instead of the Jacobians
     /// with respect to x: a solver can form JᵀJ = Bᵀ(HᵀH)B from an n × n HᵀH rather than from
     /// 4n-wide rows.
-    fn evaluate_interpolated(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        h: Option<&mut DMatrix<f64>>,
-        scratch: &mut Scratch,
-        memo: &mut Memo,
-    ) -> Result<(), FactorError> {
+    fn evaluate_interpolated(&self, io: Io) -> Result<(), FactorError> {
         let Scratch {
             kinematics, q_tau, ..
-        } = scratch;
-        self.errors_at(x, error, h, kinematics, q_tau, memo)
+        } = io.scratch;
+        let h = io.jacobians.map(|h| &mut h[0]);
+        self.errors_at(io.x, io.error, h, kinematics, q_tau, io.memo)
     }
 }
 

@@ -11,10 +11,9 @@ use super::checks::check_sigma;
 #[cfg(feature = "gtsam")]
 use super::Graph;
 use super::{
-    Context, Evaluate, FactorError, FactorSpec, Memo, Model, Noise, OnRobot, Scratch, Shared,
-    Variable,
+    Built, Context, Evaluate, FactorError, FactorSpec, Io, Model, Noise, OnRobot, Scratch, Shared,
+    Signature,
 };
-use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
 /// GPMP2's SelfCollisionArm on q_state: per pair (a, b) of body spheres,
@@ -30,21 +29,8 @@ pub struct SelfCollision {
 }
 
 impl FactorSpec for SelfCollision {
-    fn kind(&self) -> &'static str {
-        "SelfCollisionArm"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        vec![Variable::position(self.state)]
-    }
-
-    /// One error per pair.
-    fn dim(&self, _: &Context) -> usize {
-        self.pairs.len()
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        Ok(Noise::isotropic(self.cost_sigma))
+    fn signature(&self) -> Signature {
+        Signature::on_position("SelfCollisionArm", self.state)
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -71,8 +57,11 @@ impl FactorSpec for SelfCollision {
         check_sigma(self.cost_sigma)
     }
 
-    fn model(&self, problem: &Context) -> Result<Model, String> {
-        Ok(Model::SelfCollision(OnRobot::new(problem, self)?))
+    /// One error per pair.
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let noise = Noise::isotropic(self.cost_sigma);
+        let model = Model::SelfCollision(OnRobot::new(problem, self)?);
+        Ok(Built::new(self.pairs.len(), noise, model))
     }
 
     #[cfg(feature = "gtsam")]
@@ -85,14 +74,8 @@ impl FactorSpec for SelfCollision {
 }
 
 impl Evaluate for OnRobot<SelfCollision> {
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        scratch: &mut Scratch,
-        _: &mut Memo,
-    ) -> Result<(), FactorError> {
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let (x, error, jacobians, scratch) = (io.x, io.error, io.jacobians, io.scratch);
         let q = x[0];
         let robot = &*self.robot;
         let Scratch {

@@ -11,8 +11,9 @@ use super::checks::{check_covariance, check_sigma, check_square, check_vector};
 #[cfg(feature = "gtsam")]
 use super::Graph;
 use super::{
-    gaussian, kinematics_buffer, multiply_into, negate_into, workspace_buffers, Context, Evaluate,
-    FactorError, FactorSpec, Memo, Model, Noise, OnRobot, Scratch, Shared, Variable,
+    gaussian, kinematics_buffer, multiply_into, negate_into, workspace_buffers, Built, Context,
+    Evaluate, FactorError, FactorSpec, Io, Model, Noise, OnRobot, Scratch, Shared, Signature,
+    Variable,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -28,20 +29,8 @@ pub struct LearnedWorkspacePrior {
 }
 
 impl FactorSpec for LearnedWorkspacePrior {
-    fn kind(&self) -> &'static str {
-        "LearnedWorkspacePrior"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        Variable::interval(self.from_state)
-    }
-
-    fn dim(&self, _: &Context) -> usize {
-        self.u.len()
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        gaussian(&self.q)
+    fn signature(&self) -> Signature {
+        Signature::on_interval("LearnedWorkspacePrior", self.from_state)
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -52,31 +41,24 @@ impl FactorSpec for LearnedWorkspacePrior {
         check_covariance("Q", &self.q, d)
     }
 
-    fn model(&self, problem: &Context) -> Result<Model, String> {
-        Ok(Model::LearnedWorkspacePrior(OnRobot::new(problem, self)?))
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let model = Model::LearnedWorkspacePrior(OnRobot::new(problem, self)?);
+        Ok(Built::new(self.u.len(), gaussian(&self.q)?, model))
     }
 
     #[cfg(feature = "gtsam")]
     fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
-        graph.builder().add_learned_workspace_prior(
-            self.from_state,
-            self.phi.as_slice(),
-            self.u.as_slice(),
-            self.q.as_slice(),
-        )
+        let (phi, u, q) = (self.phi.as_slice(), self.u.as_slice(), self.q.as_slice());
+        graph
+            .builder()
+            .add_learned_workspace_prior(self.from_state, phi, u, q)
     }
 }
 
 impl Evaluate for OnRobot<LearnedWorkspacePrior> {
     /// x = [q1, q̇1, q2, q̇2].
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        scratch: &mut Scratch,
-        _: &mut Memo,
-    ) -> Result<(), FactorError> {
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let (x, error, jacobians, scratch) = (io.x, io.error, io.jacobians, io.scratch);
         let (kin, [c1, c2]) = workspace_buffers(scratch)?;
         if jacobians.is_some() {
             self.robot.workspace_state_into(x[0], x[1], kin, c1)?;
@@ -113,23 +95,13 @@ pub struct WorkspaceStatePrior {
 }
 
 impl FactorSpec for WorkspaceStatePrior {
-    fn kind(&self) -> &'static str {
-        "WorkspaceStatePrior"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        vec![
+    /// On x and v of one state.
+    fn signature(&self) -> Signature {
+        let (x, v) = (
             Variable::position(self.state),
             Variable::velocity(self.state),
-        ]
-    }
-
-    fn dim(&self, _: &Context) -> usize {
-        self.mean.len()
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        gaussian(&self.covariance)
+        );
+        Signature::new("WorkspaceStatePrior", vec![x, v])
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -139,31 +111,26 @@ impl FactorSpec for WorkspaceStatePrior {
         check_covariance("covariance", &self.covariance, d)
     }
 
-    fn model(&self, problem: &Context) -> Result<Model, String> {
-        Ok(Model::WorkspaceStatePrior(OnRobot::new(problem, self)?))
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let noise = gaussian(&self.covariance)?;
+        let model = Model::WorkspaceStatePrior(OnRobot::new(problem, self)?);
+        Ok(Built::new(self.mean.len(), noise, model))
     }
 
     #[cfg(feature = "gtsam")]
     fn add_to_graph(&self, graph: &mut Graph, _: &Context) -> Result<(), cxx::Exception> {
-        graph.builder().add_workspace_state_prior(
-            self.state,
-            self.mean.as_slice(),
-            self.covariance.as_slice(),
-        )
+        let covariance = self.covariance.as_slice();
+        graph
+            .builder()
+            .add_workspace_state_prior(self.state, self.mean.as_slice(), covariance)
     }
 }
 
 impl Evaluate for OnRobot<WorkspaceStatePrior> {
     /// x = [q, q̇].
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        scratch: &mut Scratch,
-        _: &mut Memo,
-    ) -> Result<(), FactorError> {
-        let (kin, [c, _]) = workspace_buffers(scratch)?;
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let (x, error, jacobians) = (io.x, io.error, io.jacobians);
+        let (kin, [c, _]) = workspace_buffers(io.scratch)?;
         if jacobians.is_some() {
             self.robot.workspace_state_into(x[0], x[1], kin, c)?;
         } else {
@@ -195,20 +162,9 @@ pub struct WorkspacePositionPrior {
 }
 
 impl FactorSpec for WorkspacePositionPrior {
-    fn kind(&self) -> &'static str {
-        "GaussianPriorWorkspacePosition"
-    }
-
-    fn variables(&self) -> Vec<Variable> {
-        vec![Variable::position(self.state)]
-    }
-
-    fn dim(&self, _: &Context) -> usize {
-        self.target.len()
-    }
-
-    fn noise(&self, _: &Context, _: &mut Shared) -> Result<Noise, String> {
-        Ok(Noise::isotropic(self.sigma))
+    fn signature(&self) -> Signature {
+        let x = Variable::position(self.state);
+        Signature::new("GaussianPriorWorkspacePosition", vec![x])
     }
 
     fn validate(&self, problem: &Context) -> Result<(), String> {
@@ -218,8 +174,11 @@ impl FactorSpec for WorkspacePositionPrior {
         check_sigma(self.sigma)
     }
 
-    fn model(&self, problem: &Context) -> Result<Model, String> {
-        Ok(Model::WorkspacePositionPrior(OnRobot::new(problem, self)?))
+    /// k errors, one per coordinate of the end effector's position.
+    fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
+        let model = Model::WorkspacePositionPrior(OnRobot::new(problem, self)?);
+        let noise = Noise::isotropic(self.sigma);
+        Ok(Built::new(self.target.len(), noise, model))
     }
 
     #[cfg(feature = "gtsam")]
@@ -235,16 +194,10 @@ impl FactorSpec for WorkspacePositionPrior {
 pub const RESTORE_STEPS: usize = 8;
 
 impl Evaluate for OnRobot<WorkspacePositionPrior> {
-    fn evaluate(
-        &self,
-        x: &[&[f64]],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-        scratch: &mut Scratch,
-        _: &mut Memo,
-    ) -> Result<(), FactorError> {
-        let kin = kinematics_buffer(scratch)?;
-        let jacobian = jacobians.map(|h| &mut h[0]);
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let kin = kinematics_buffer(io.scratch)?;
+        let (x, error) = (io.x, io.error);
+        let jacobian = io.jacobians.map(|h| &mut h[0]);
         self.robot
             .end_effector_position_into(x[0], kin, error, jacobian)?;
         *error -= &self.spec.target;
