@@ -50,8 +50,8 @@ macro_rules! factors {
         }
 
         impl Factor {
-            /// The factor's definition: its variables, dimension, noise, validation, model and
-            /// GTSAM insertion.
+            /// The factor's definition: its signature, validation, Rust model and GTSAM
+            /// insertion.
             pub fn spec(&self) -> &dyn FactorSpec {
                 match self {
                     $(Factor::$variant(f) => f,)*
@@ -91,6 +91,7 @@ macro_rules! factors {
         }
     };
 }
+
 factors! {
     /// GTSAM's PriorFactor on q or q̇ of one state (GPMP2's PriorFactorConf, PriorFactorVel).
     JointPrior(joint::JointPrior) => joint::JointPrior,
