@@ -15,7 +15,9 @@ use nalgebra::DMatrix;
 /// error = Φ(Δt)[q1; q̇1] − [q2; q̇2], covariance Q(Δt) built from the acceleration PSD `qc`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GaussianProcessPriorLinear {
+    /// The interval\'s first state.
     pub from_state: usize,
+    /// The acceleration PSD Qc, n × n.
     pub qc: DMatrix<f64>,
 }
 

@@ -18,9 +18,13 @@ use nalgebra::DVector;
 /// PriorFactor, GPMP2's PriorFactorConf and PriorFactorVel). Its own Rust model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointPrior {
+    /// The support state.
     pub state: usize,
+    /// q (key x) or q̇ (key v).
     pub variable: StateVariable,
+    /// The prior\'s mean, n values.
     pub mean: DVector<f64>,
+    /// σ of the isotropic noise.
     pub sigma: f64,
 }
 
@@ -94,10 +98,15 @@ impl Evaluate for JointPrior {
 /// max(0, q − upper + threshold), isotropic σ.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointLimit {
+    /// The support state whose q is limited.
     pub state: usize,
+    /// The joints\' lower limits, n values.
     pub lower: DVector<f64>,
+    /// The joints\' upper limits, n values.
     pub upper: DVector<f64>,
+    /// How far inside each limit the hinge starts, n values.
     pub threshold: DVector<f64>,
+    /// σ of the isotropic noise.
     pub sigma: f64,
 }
 
@@ -147,9 +156,13 @@ impl FactorSpec for JointLimit {
 /// GPMP2's VelocityLimitFactorVector on q̇_state: the same hinge with limits ±limit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VelocityLimit {
+    /// The support state whose q̇ is limited.
     pub state: usize,
+    /// The joints\' speed limits (> 0), n values.
     pub limit: DVector<f64>,
+    /// How far inside each limit the hinge starts, n values.
     pub threshold: DVector<f64>,
+    /// σ of the isotropic noise.
     pub sigma: f64,
 }
 

@@ -288,16 +288,23 @@ impl Context<'_> {
     }
 }
 
+/// Why a factor could not be made ready or evaluated.
 #[derive(Debug, thiserror::Error)]
 pub enum FactorError {
+    /// Factor `index` (of `kind`) has no model in its problem.
     #[error("factor {index} ({kind}): {reason}")]
     Invalid {
+        /// Its index in the problem.
         index: usize,
+        /// [`Factor::kind`].
         kind: &'static str,
+        /// Why.
         reason: String,
     },
+    /// The robot's kinematics failed.
     #[error(transparent)]
     Robot(#[from] RobotError),
+    /// Values or buffers of the wrong shape.
     #[error("evaluating factors: {0}")]
     Values(String),
 }
@@ -314,17 +321,22 @@ pub enum StateVariable {
 /// One variable of the trajectory: q or q̇ of a support state (GTSAM's key x_i or v_i).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Variable {
+    /// The support state.
     pub state: usize,
+    /// Its q or its q̇.
     pub kind: StateVariable,
 }
 
 impl Variable {
+    /// q of `state` (key x).
     pub fn position(state: usize) -> Self {
         Self {
             state,
             kind: StateVariable::Position,
         }
     }
+
+    /// q̇ of `state` (key v).
     pub fn velocity(state: usize) -> Self {
         Self {
             state,
@@ -393,7 +405,10 @@ impl<S: Clone> OnRobot<S> {
 #[derive(Clone, Debug, PartialEq)]
 pub enum Noise {
     /// σ·I: W = I/σ.
-    Isotropic { inv_sigma: f64 },
+    Isotropic {
+        /// 1/σ.
+        inv_sigma: f64,
+    },
     /// Covariance Σ: W = R, upper triangular with RᵀR = Σ⁻¹.
     Gaussian(Whitening),
 }
@@ -423,6 +438,7 @@ impl Whitening {
 }
 
 impl Noise {
+    /// σ·I.
     pub fn isotropic(sigma: f64) -> Self {
         Noise::Isotropic {
             inv_sigma: 1.0 / sigma,
@@ -618,6 +634,7 @@ impl FactorModel {
     pub fn dim(&self) -> usize {
         self.dim
     }
+    /// Its noise model.
     pub fn noise(&self) -> &Noise {
         &self.noise
     }

@@ -34,8 +34,11 @@ use std::sync::Arc;
 /// problem's field, isotropic σ_obs (`cost_sigma`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObstacleSdf {
+    /// The support state.
     pub state: usize,
+    /// The safety distance ε, metres.
     pub epsilon: f64,
+    /// σ_obs of the isotropic noise.
     pub cost_sigma: f64,
 }
 
@@ -72,10 +75,15 @@ impl FactorSpec for ObstacleSdf {
 /// (0 < τ < Δt) of interval `from_state` → `from_state + 1`, interpolated with PSD `qc`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObstacleSdfGp {
+    /// The interval\'s first state.
     pub from_state: usize,
+    /// The time τ into the interval, 0 < τ < Δt.
     pub tau: f64,
+    /// The safety distance ε, metres.
     pub epsilon: f64,
+    /// σ_obs of the isotropic noise.
     pub cost_sigma: f64,
+    /// The acceleration PSD Qc of the interpolation, n × n.
     pub qc: DMatrix<f64>,
 }
 
@@ -225,6 +233,7 @@ pub struct ObstacleGpModel {
 /// so q(τ) costs n multiply-adds per variable and AᵀA = (ββᵀ) ⊗ HᵀH for A = H [β₁ I … β₄ I].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InterpolationBlocks {
+    /// β₁ … β₄.
     pub weights: [f64; 4],
 }
 

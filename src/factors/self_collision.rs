@@ -21,10 +21,13 @@ use std::sync::Arc;
 /// its own ε and σ (rows of its data matrix); the problems use one of each.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SelfCollision {
+    /// The support state.
     pub state: usize,
     /// Body-sphere indices; shared by the factors of one problem.
     pub pairs: Arc<[(usize, usize)]>,
+    /// The safety distance ε between two spheres\' surfaces, metres.
     pub epsilon: f64,
+    /// σ of the isotropic noise.
     pub cost_sigma: f64,
 }
 

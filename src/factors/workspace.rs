@@ -22,9 +22,13 @@ use nalgebra::{DMatrix, DVector};
 /// end-effector workspace state (2k values).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LearnedWorkspacePrior {
+    /// The interval\'s first state.
     pub from_state: usize,
+    /// The learned transition Φ, 2k × 2k.
     pub phi: DMatrix<f64>,
+    /// The learned offset u, 2k values.
     pub u: DVector<f64>,
+    /// The learned covariance Q, 2k × 2k.
     pub q: DMatrix<f64>,
 }
 
@@ -89,8 +93,11 @@ impl Evaluate for OnRobot<LearnedWorkspacePrior> {
 /// CLAMP's prior on one state's workspace state: error = C(θ) − mean, covariance `covariance`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorkspaceStatePrior {
+    /// The support state.
     pub state: usize,
+    /// The mean workspace state, 2k values.
     pub mean: DVector<f64>,
+    /// Its covariance, 2k × 2k.
     pub covariance: DMatrix<f64>,
 }
 
@@ -156,8 +163,11 @@ impl Evaluate for OnRobot<WorkspaceStatePrior> {
 /// isotropic σ.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorkspacePositionPrior {
+    /// The support state.
     pub state: usize,
+    /// The end effector\'s target position, k values.
     pub target: DVector<f64>,
+    /// σ of the isotropic noise.
     pub sigma: f64,
 }
 
