@@ -8,8 +8,9 @@ use approx::assert_relative_eq;
 use clamp::gp;
 use clamp::problem::planning::{planning_problem, Boundary, PlanningSettings};
 use clamp::problem::{
-    init, Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior,
-    Problem, StateVariable, WorkspacePositionPrior, WorkspaceStatePrior,
+    init, Factor, GaussianPriorWorkspacePosition, GaussianProcessPriorLinear,
+    JointLimitFactorVector, JointPrior, LearnedWorkspacePrior, Problem, StateVariable,
+    WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
 use clamp::solver::gtsam::solve;
@@ -104,11 +105,13 @@ fn workspace_priors_put_an_arm_s_end_effector_on_its_targets() {
         }))
         .unwrap();
     problem
-        .add(Factor::WorkspacePositionPrior(WorkspacePositionPrior {
-            state: n,
-            target: p_goal.clone(),
-            sigma: 1e-5,
-        }))
+        .add(Factor::GaussianPriorWorkspacePosition(
+            GaussianPriorWorkspacePosition {
+                state: n,
+                target: p_goal.clone(),
+                sigma: 1e-5,
+            },
+        ))
         .unwrap();
     problem
         .add(prior(n, StateVariable::Velocity, DVector::zeros(2), 1e-5))
@@ -183,7 +186,7 @@ fn a_joint_limit_factor_keeps_the_trajectory_inside_the_limits() {
     );
     for state in 1..20 {
         problem
-            .add(Factor::JointLimit(JointLimit {
+            .add(Factor::JointLimitFactorVector(JointLimitFactorVector {
                 state,
                 lower: DVector::from_vec(vec![-0.05]),
                 upper: DVector::from_vec(vec![1.05]),
@@ -213,11 +216,13 @@ fn a_joint_limit_factor_keeps_the_trajectory_inside_the_limits() {
 fn workspace_factors_without_a_robot_or_with_wrong_sizes_are_rejected() {
     let mut problem = Problem::new(2, 4, 0.1).unwrap();
     let err = problem
-        .add(Factor::WorkspacePositionPrior(WorkspacePositionPrior {
-            state: 0,
-            target: DVector::zeros(2),
-            sigma: 1.0,
-        }))
+        .add(Factor::GaussianPriorWorkspacePosition(
+            GaussianPriorWorkspacePosition {
+                state: 0,
+                target: DVector::zeros(2),
+                sigma: 1.0,
+            },
+        ))
         .unwrap_err();
     assert!(
         err.to_string()

@@ -13,9 +13,9 @@ mod common;
 
 use clamp::factors::{evaluate_all, Evaluation, FactorModel};
 use clamp::problem::{
-    Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior, ObstacleSdf,
-    ObstacleSdfGp, Problem, SelfCollision, StateVariable, VelocityLimit, WorkspacePositionPrior,
-    WorkspaceStatePrior,
+    Factor, GaussianPriorWorkspacePosition, GaussianProcessPriorLinear, JointLimitFactorVector,
+    JointPrior, LearnedWorkspacePrior, ObstacleSdfFactor, ObstacleSdfFactorGp, Problem,
+    SelfCollisionArm, StateVariable, VelocityLimitFactorVector, WorkspaceStatePrior,
 };
 use clamp::robot::builtin::{builtin, BUILTIN_ROBOTS};
 use clamp::robot::RobotModel;
@@ -235,32 +235,36 @@ fn problem(case: &Case) -> Problem {
             mean: rng.vector(2 * k, -0.5, 0.5),
             covariance: rng.spd(2 * k),
         }));
-        add(Factor::WorkspacePositionPrior(WorkspacePositionPrior {
-            state,
-            target: rng.vector(k, -0.5, 0.5),
-            sigma: 1e-3,
-        }));
+        add(Factor::GaussianPriorWorkspacePosition(
+            GaussianPriorWorkspacePosition {
+                state,
+                target: rng.vector(k, -0.5, 0.5),
+                sigma: 1e-3,
+            },
+        ));
         // Bands narrower than the drawn values, so that both sides of every hinge occur.
-        add(Factor::JointLimit(JointLimit {
+        add(Factor::JointLimitFactorVector(JointLimitFactorVector {
             state,
             lower: rng.vector(n, -2.0, -0.2),
             upper: rng.vector(n, 0.2, 2.0),
             threshold: rng.vector(n, 0.0, 0.2),
             sigma: 0.1,
         }));
-        add(Factor::VelocityLimit(VelocityLimit {
-            state,
-            limit: rng.vector(n, 0.3, 1.5),
-            threshold: rng.vector(n, 0.0, 0.2),
-            sigma: 0.1,
-        }));
-        add(Factor::ObstacleSdf(ObstacleSdf {
+        add(Factor::VelocityLimitFactorVector(
+            VelocityLimitFactorVector {
+                state,
+                limit: rng.vector(n, 0.3, 1.5),
+                threshold: rng.vector(n, 0.0, 0.2),
+                sigma: 0.1,
+            },
+        ));
+        add(Factor::ObstacleSdfFactor(ObstacleSdfFactor {
             state,
             epsilon: case.epsilon,
             cost_sigma: 0.05,
         }));
         if !pairs.is_empty() {
-            add(Factor::SelfCollision(SelfCollision {
+            add(Factor::SelfCollisionArm(SelfCollisionArm {
                 state,
                 pairs: pairs.clone(),
                 epsilon: 0.3,
@@ -281,7 +285,7 @@ fn problem(case: &Case) -> Problem {
             u: rng.vector(2 * k, -0.2, 0.2),
             q: rng.spd(2 * k) * 0.01,
         }));
-        add(Factor::ObstacleSdfGp(ObstacleSdfGp {
+        add(Factor::ObstacleSdfFactorGp(ObstacleSdfFactorGp {
             from_state,
             tau: case.delta_t * fraction,
             epsilon: case.epsilon,
@@ -347,8 +351,8 @@ fn sphere_places(problem: &Problem, t: &Trajectory) -> Places {
         .factors()
         .iter()
         .map(|f| match f {
-            Factor::ObstacleSdf(o) => Some(places_of(&t.positions[o.state])),
-            Factor::ObstacleSdfGp(o) => {
+            Factor::ObstacleSdfFactor(o) => Some(places_of(&t.positions[o.state])),
+            Factor::ObstacleSdfFactorGp(o) => {
                 let n = problem.dof();
                 let (lambda, psi) =
                     clamp::gp::interpolation(&o.qc, problem.delta_t(), o.tau).unwrap();
@@ -437,11 +441,11 @@ fn check_jacobians(
     let hinge = |f: &Factor| {
         matches!(
             f,
-            Factor::JointLimit(_)
-                | Factor::VelocityLimit(_)
-                | Factor::ObstacleSdf(_)
-                | Factor::ObstacleSdfGp(_)
-                | Factor::SelfCollision(_)
+            Factor::JointLimitFactorVector(_)
+                | Factor::VelocityLimitFactorVector(_)
+                | Factor::ObstacleSdfFactor(_)
+                | Factor::ObstacleSdfFactorGp(_)
+                | Factor::SelfCollisionArm(_)
         )
     };
     for state in 0..problem.num_states() {
@@ -485,10 +489,11 @@ fn check_jacobians(
                             }
                             if active[0] {
                                 match factor {
-                                    Factor::ObstacleSdf(_) | Factor::ObstacleSdfGp(_) => {
+                                    Factor::ObstacleSdfFactor(_)
+                                    | Factor::ObstacleSdfFactorGp(_) => {
                                         Coverage::add(&coverage.obstacle_contacts, 1)
                                     }
-                                    Factor::SelfCollision(_) => {
+                                    Factor::SelfCollisionArm(_) => {
                                         Coverage::add(&coverage.self_contacts, 1)
                                     }
                                     _ => Coverage::add(&coverage.limit_contacts, 1),

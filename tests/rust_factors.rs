@@ -7,9 +7,9 @@ mod common;
 
 use clamp::factors::{evaluate_all, FactorModel, Scratch};
 use clamp::problem::{
-    Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior, ObstacleSdf,
-    ObstacleSdfGp, Problem, SelfCollision, StateVariable, VelocityLimit, WorkspacePositionPrior,
-    WorkspaceStatePrior,
+    Factor, GaussianPriorWorkspacePosition, GaussianProcessPriorLinear, JointLimitFactorVector,
+    JointPrior, LearnedWorkspacePrior, ObstacleSdfFactor, ObstacleSdfFactorGp, Problem,
+    SelfCollisionArm, StateVariable, VelocityLimitFactorVector, WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
 use clamp::trajectory::Trajectory;
@@ -72,7 +72,7 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
             u: rng.vector(2 * k, -0.2, 0.2),
             q: rng.spd(2 * k) * (0.01 * scale),
         }));
-        add(Factor::ObstacleSdfGp(ObstacleSdfGp {
+        add(Factor::ObstacleSdfFactorGp(ObstacleSdfFactorGp {
             from_state: i,
             tau: DT * rng.uniform(0.1, 0.9),
             epsilon: 0.1,
@@ -85,27 +85,31 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
         mean: rng.vector(2 * k, -0.5, 0.5),
         covariance: rng.spd(2 * k) * (0.1 * scale),
     }));
-    add(Factor::WorkspacePositionPrior(WorkspacePositionPrior {
-        state: INTERVALS,
-        target: rng.vector(k, -0.5, 0.5),
-        sigma: 1e-3,
-    }));
+    add(Factor::GaussianPriorWorkspacePosition(
+        GaussianPriorWorkspacePosition {
+            state: INTERVALS,
+            target: rng.vector(k, -0.5, 0.5),
+            sigma: 1e-3,
+        },
+    ));
     for state in 0..=INTERVALS {
         // Limits narrower than the sampled values, so every hinge branch occurs.
-        add(Factor::JointLimit(JointLimit {
+        add(Factor::JointLimitFactorVector(JointLimitFactorVector {
             state,
             lower: rng.vector(n, -1.2, -0.4),
             upper: rng.vector(n, 0.4, 1.2),
             threshold: rng.vector(n, 0.0, 0.2),
             sigma: 0.1,
         }));
-        add(Factor::VelocityLimit(VelocityLimit {
-            state,
-            limit: rng.vector(n, 0.5, 1.5),
-            threshold: rng.vector(n, 0.0, 0.2),
-            sigma: 0.1,
-        }));
-        add(Factor::ObstacleSdf(ObstacleSdf {
+        add(Factor::VelocityLimitFactorVector(
+            VelocityLimitFactorVector {
+                state,
+                limit: rng.vector(n, 0.5, 1.5),
+                threshold: rng.vector(n, 0.0, 0.2),
+                sigma: 0.1,
+            },
+        ));
+        add(Factor::ObstacleSdfFactor(ObstacleSdfFactor {
             state,
             epsilon: 0.1,
             cost_sigma: 0.05,
@@ -120,7 +124,7 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
         .collect();
     if !pairs.is_empty() {
         for state in [0, INTERVALS] {
-            add(Factor::SelfCollision(SelfCollision {
+            add(Factor::SelfCollisionArm(SelfCollisionArm {
                 state,
                 pairs: pairs.clone().into(),
                 epsilon: 0.3,
@@ -293,7 +297,10 @@ fn obstacle_spheres_outside_the_grid_cost_nothing() {
     let mut moved = Problem::for_robot(Arc::new(far), INTERVALS, DT).unwrap();
     moved.set_field(problem.field().unwrap().clone()).unwrap();
     for f in problem.factors() {
-        if matches!(f, Factor::ObstacleSdf(_) | Factor::ObstacleSdfGp(_)) {
+        if matches!(
+            f,
+            Factor::ObstacleSdfFactor(_) | Factor::ObstacleSdfFactorGp(_)
+        ) {
             moved.add(f.clone()).unwrap();
         }
     }

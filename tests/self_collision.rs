@@ -8,7 +8,7 @@ use clamp::check::{check_trajectory, CheckSettings, Engine};
 use clamp::factors::evaluate_all;
 use clamp::problem::init;
 use clamp::problem::planning::{robot_planning_problem, Boundary, PlanningSettings};
-use clamp::problem::{Factor, Problem, SelfCollision, SelfCollisionSettings};
+use clamp::problem::{Factor, Problem, SelfCollisionArm, SelfCollisionSettings};
 use clamp::robot::builtin::builtin;
 use clamp::robot::file::robot_from_json;
 use clamp::robot::self_collision::SelfCollisionMode;
@@ -52,7 +52,7 @@ fn unit_arm(links: usize, spheres: Vec<BodySphere>) -> RobotModel {
 }
 
 fn self_collision(state: usize, pairs: &[(usize, usize)], epsilon: f64, sigma: f64) -> Factor {
-    Factor::SelfCollision(SelfCollision {
+    Factor::SelfCollisionArm(SelfCollisionArm {
         state,
         pairs: pairs.into(),
         epsilon,
@@ -426,7 +426,7 @@ fn plan_and_reproduce_add_self_collision_for_robots_that_declare_it() {
         .factors()
         .iter()
         .filter_map(|f| match f {
-            Factor::SelfCollision(s) => Some(s.state),
+            Factor::SelfCollisionArm(s) => Some(s.state),
             _ => None,
         })
         .collect();

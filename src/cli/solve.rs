@@ -408,7 +408,7 @@ impl Report {
         let asked = problem
             .factors()
             .iter()
-            .any(|f| matches!(f, crate::problem::Factor::SelfCollision(_)));
+            .any(|f| matches!(f, crate::problem::Factor::SelfCollisionArm(_)));
         // Tested whenever the robot declares a collision model of its own, even with the factors
         // switched off: the command must not report success for a motion check would fail.
         if !(asked || robot.declares_self_collision()) || !robot.has_exact_collision_shapes() {

@@ -1,9 +1,10 @@
 //! Joint-space factors on one variable: the joint prior and GPMP2's limit hinges.
 //!
 //! - JointPrior: e = v − v*, ∂e/∂v = I.
-//! - JointLimit / VelocityLimit: per joint, with the band [lo + thr, hi − thr],
-//!   e = lo + thr − v below it (∂ = −1), v − hi + thr above it (∂ = +1), 0 inside (∂ = 0).
-//!   A value exactly on the upper edge is inside; velocity limits are lo = −limit, hi = limit.
+//! - JointLimitFactorVector / VelocityLimitFactorVector: per joint, with the band
+//!   [lo + thr, hi − thr], e = lo + thr − v below it (∂ = −1), v − hi + thr above it
+//!   (∂ = +1), 0 inside (∂ = 0). A value exactly on the upper edge is inside; velocity limits
+//!   are lo = −limit, hi = limit.
 
 use super::checks::{check_sigma, check_vector};
 #[cfg(feature = "gtsam")]
@@ -97,7 +98,7 @@ impl Evaluate for JointPrior {
 /// GPMP2's JointLimitFactorVector on q_state: per joint max(0, lower + threshold − q) or
 /// max(0, q − upper + threshold), isotropic σ.
 #[derive(Clone, Debug, PartialEq)]
-pub struct JointLimit {
+pub struct JointLimitFactorVector {
     /// The support state whose q is limited.
     pub state: usize,
     /// The joints\' lower limits, n values.
@@ -110,7 +111,7 @@ pub struct JointLimit {
     pub sigma: f64,
 }
 
-impl FactorSpec for JointLimit {
+impl FactorSpec for JointLimitFactorVector {
     fn signature(&self) -> Signature {
         Signature::on_position("JointLimitFactorVector", self.state)
     }
@@ -140,7 +141,11 @@ impl FactorSpec for JointLimit {
             threshold: self.threshold.clone(),
         };
         let noise = Noise::isotropic(self.sigma);
-        Ok(Built::new(problem.dof, noise, Model::JointLimit(hinge)))
+        Ok(Built::new(
+            problem.dof,
+            noise,
+            Model::JointLimitFactorVector(hinge),
+        ))
     }
 
     #[cfg(feature = "gtsam")]
@@ -155,7 +160,7 @@ impl FactorSpec for JointLimit {
 
 /// GPMP2's VelocityLimitFactorVector on q̇_state: the same hinge with limits ±limit.
 #[derive(Clone, Debug, PartialEq)]
-pub struct VelocityLimit {
+pub struct VelocityLimitFactorVector {
     /// The support state whose q̇ is limited.
     pub state: usize,
     /// The joints\' speed limits (> 0), n values.
@@ -166,7 +171,7 @@ pub struct VelocityLimit {
     pub sigma: f64,
 }
 
-impl FactorSpec for VelocityLimit {
+impl FactorSpec for VelocityLimitFactorVector {
     fn signature(&self) -> Signature {
         Signature::on_velocity("VelocityLimitFactorVector", self.state)
     }
@@ -189,7 +194,11 @@ impl FactorSpec for VelocityLimit {
             threshold: self.threshold.clone(),
         };
         let noise = Noise::isotropic(self.sigma);
-        Ok(Built::new(problem.dof, noise, Model::VelocityLimit(hinge)))
+        Ok(Built::new(
+            problem.dof,
+            noise,
+            Model::VelocityLimitFactorVector(hinge),
+        ))
     }
 
     #[cfg(feature = "gtsam")]
@@ -201,7 +210,8 @@ impl FactorSpec for VelocityLimit {
     }
 }
 
-/// The Rust model of a JointLimit (on q) or a VelocityLimit (on q̇): the limit hinge.
+/// The Rust model of a JointLimitFactorVector (on q) or a VelocityLimitFactorVector (on q̇):
+/// the limit hinge.
 #[derive(Clone, Debug)]
 pub struct Hinge {
     lower: DVector<f64>,

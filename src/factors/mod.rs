@@ -13,9 +13,9 @@
 //! whitening matrix W, so that GTSAM's graph error is ½ Σ ‖W e‖².
 //!
 //! - [`gp_prior`] holds GaussianProcessPriorLinear;
-//! - [`workspace`] LearnedWorkspacePrior, WorkspaceStatePrior and WorkspacePositionPrior;
-//! - [`joint`] the joint priors, JointLimit and VelocityLimit;
-//! - [`obstacle`] ObstacleSdf and ObstacleSdfGp, for spatial and planar fields;
+//! - [`workspace`] LearnedWorkspacePrior, WorkspaceStatePrior and GaussianPriorWorkspacePosition;
+//! - [`joint`] the joint priors, JointLimitFactorVector and VelocityLimitFactorVector;
+//! - [`obstacle`] ObstacleSdfFactor and ObstacleSdfFactorGp, for spatial and planar fields;
 //! - [`self_collision`] SelfCollisionArm.
 
 mod checks;
@@ -103,18 +103,19 @@ factors! {
     /// CLAMP's prior on one state's end-effector workspace state.
     WorkspaceStatePrior(workspace::WorkspaceStatePrior) => OnRobot<workspace::WorkspaceStatePrior>,
     /// GPMP2's GaussianPriorWorkspacePosition on the end effector's position.
-    WorkspacePositionPrior(workspace::WorkspacePositionPrior)
-        => OnRobot<workspace::WorkspacePositionPrior>,
+    GaussianPriorWorkspacePosition(workspace::GaussianPriorWorkspacePosition)
+        => OnRobot<workspace::GaussianPriorWorkspacePosition>,
     /// GPMP2's JointLimitFactorVector.
-    JointLimit(joint::JointLimit) => joint::Hinge,
+    JointLimitFactorVector(joint::JointLimitFactorVector) => joint::Hinge,
     /// GPMP2's VelocityLimitFactorVector.
-    VelocityLimit(joint::VelocityLimit) => joint::Hinge,
+    VelocityLimitFactorVector(joint::VelocityLimitFactorVector) => joint::Hinge,
     /// GPMP2's ObstacleSDFFactor on one state.
-    ObstacleSdf(obstacle::ObstacleSdf) => obstacle::ObstacleModel,
+    ObstacleSdfFactor(obstacle::ObstacleSdfFactor) => obstacle::ObstacleModel,
     /// GPMP2's ObstacleSDFFactorGP between two support states.
-    ObstacleSdfGp(obstacle::ObstacleSdfGp) => obstacle::ObstacleGpModel,
+    ObstacleSdfFactorGp(obstacle::ObstacleSdfFactorGp) => obstacle::ObstacleGpModel,
     /// GPMP2's SelfCollisionArm on one state.
-    SelfCollision(self_collision::SelfCollision) => OnRobot<self_collision::SelfCollision>,
+    SelfCollisionArm(self_collision::SelfCollisionArm)
+        => OnRobot<self_collision::SelfCollisionArm>,
 }
 
 impl Factor {
@@ -545,7 +546,7 @@ pub struct Scratch {
     kinematics: Option<KinematicsScratch>,
     /// C(θ) of the first and second state of a workspace factor.
     workspace: Option<[WorkspaceState; 2]>,
-    /// The GP-interpolated configuration of an ObstacleSdfGp.
+    /// The GP-interpolated configuration of an ObstacleSdfFactorGp.
     q_tau: DVector<f64>,
     /// ∂(obstacle error)/∂q at the interpolated configuration, #spheres × n.
     obstacle_jacobian: DMatrix<f64>,
@@ -644,7 +645,7 @@ impl FactorModel {
     }
 
     /// For a GaussianPriorWorkspacePosition, moves its configuration `q` to where its
-    /// unwhitened error is `wanted` ([`workspace::WorkspacePositionPrior`]'s restore) and
+    /// unwhitened error is `wanted` ([`workspace::GaussianPriorWorkspacePosition`]'s restore) and
     /// returns `true`; any other factor leaves `q` alone and returns `false`.
     pub fn restore(
         &self,
@@ -694,7 +695,7 @@ impl FactorModel {
     }
 
     /// For a factor that sees its variables only through the GP-interpolated configuration
-    /// q(τ) = B x (an ObstacleSdfGp), the map B; see [`Self::evaluate_interpolated`].
+    /// q(τ) = B x (an ObstacleSdfFactorGp), the map B; see [`Self::evaluate_interpolated`].
     pub fn interpolation(&self) -> Option<&obstacle::InterpolationBlocks> {
         self.model.as_dyn().interpolation()
     }

@@ -12,7 +12,7 @@
 //! (`lower_bound_near`), the field is not asked at all. An optimiser's trial steps move spheres
 //! by little, so most are skipped this way. Neither shortcut changes an error or a Jacobian.
 //!
-//! ObstacleSdfGp applies the same error at the GP-interpolated configuration
+//! ObstacleSdfFactorGp applies the same error at the GP-interpolated configuration
 //! q(τ) = Λ₁₁ q1 + Λ₁₂ q̇1 + Ψ₁₁ q2 + Ψ₁₂ q̇2 (the top block rows of Λ(τ), Ψ(τ), `crate::gp`),
 //! so by the chain rule its Jacobians are ∂e/∂q(τ) times Λ₁₁, Λ₁₂, Ψ₁₁, Ψ₁₂, each a multiple
 //! of the identity whatever Qc is ([`InterpolationBlocks`]).
@@ -33,7 +33,7 @@ use std::sync::Arc;
 /// GPMP2's ObstacleSDFFactor on q_state: per body sphere s, max(0, ε + r_s − d(c_s(q))) in the
 /// problem's field, isotropic σ_obs (`cost_sigma`).
 #[derive(Clone, Debug, PartialEq)]
-pub struct ObstacleSdf {
+pub struct ObstacleSdfFactor {
     /// The support state.
     pub state: usize,
     /// The safety distance ε, metres.
@@ -42,7 +42,7 @@ pub struct ObstacleSdf {
     pub cost_sigma: f64,
 }
 
-impl FactorSpec for ObstacleSdf {
+impl FactorSpec for ObstacleSdfFactor {
     fn signature(&self) -> Signature {
         Signature::on_position("ObstacleSDFFactor", self.state)
     }
@@ -59,7 +59,7 @@ impl FactorSpec for ObstacleSdf {
         Ok(Built::new(
             obstacle.dim(),
             noise,
-            Model::ObstacleSdf(obstacle),
+            Model::ObstacleSdfFactor(obstacle),
         ))
     }
 
@@ -74,7 +74,7 @@ impl FactorSpec for ObstacleSdf {
 /// GPMP2's ObstacleSDFFactorGP: the same cost at the GP-interpolated configuration at `tau`
 /// (0 < τ < Δt) of interval `from_state` → `from_state + 1`, interpolated with PSD `qc`.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ObstacleSdfGp {
+pub struct ObstacleSdfFactorGp {
     /// The interval\'s first state.
     pub from_state: usize,
     /// The time τ into the interval, 0 < τ < Δt.
@@ -87,7 +87,7 @@ pub struct ObstacleSdfGp {
     pub qc: DMatrix<f64>,
 }
 
-impl FactorSpec for ObstacleSdfGp {
+impl FactorSpec for ObstacleSdfFactorGp {
     fn signature(&self) -> Signature {
         Signature::on_interval("ObstacleSDFFactorGP", self.from_state)
     }
@@ -109,7 +109,7 @@ impl FactorSpec for ObstacleSdfGp {
         let obstacle = ObstacleModel::new(problem, self.epsilon)?;
         let dim = obstacle.dim();
         let blocks = InterpolationBlocks::new(problem.delta_t, self.tau);
-        let model = Model::ObstacleSdfGp(ObstacleGpModel { obstacle, blocks });
+        let model = Model::ObstacleSdfFactorGp(ObstacleGpModel { obstacle, blocks });
         Ok(Built::new(dim, Noise::isotropic(self.cost_sigma), model))
     }
 
@@ -151,7 +151,7 @@ pub struct Memo {
     last: LastEvaluation,
 }
 
-/// The Rust model of an ObstacleSdf.
+/// The Rust model of an ObstacleSdfFactor.
 #[derive(Clone, Debug)]
 pub struct ObstacleModel {
     robot: Robot,
@@ -221,7 +221,7 @@ impl Anchor {
     };
 }
 
-/// The Rust model of an ObstacleSdfGp.
+/// The Rust model of an ObstacleSdfFactorGp.
 #[derive(Clone, Debug)]
 pub struct ObstacleGpModel {
     obstacle: ObstacleModel,

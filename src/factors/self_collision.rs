@@ -20,7 +20,7 @@ use std::sync::Arc;
 /// max(0, ε + r_a + r_b − ‖c_a(q) − c_b(q)‖), isotropic σ (`cost_sigma`). GPMP2 gives each pair
 /// its own ε and σ (rows of its data matrix); the problems use one of each.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SelfCollision {
+pub struct SelfCollisionArm {
     /// The support state.
     pub state: usize,
     /// Body-sphere indices; shared by the factors of one problem.
@@ -31,7 +31,7 @@ pub struct SelfCollision {
     pub cost_sigma: f64,
 }
 
-impl FactorSpec for SelfCollision {
+impl FactorSpec for SelfCollisionArm {
     fn signature(&self) -> Signature {
         Signature::on_position("SelfCollisionArm", self.state)
     }
@@ -63,7 +63,7 @@ impl FactorSpec for SelfCollision {
     /// One error per pair.
     fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
         let noise = Noise::isotropic(self.cost_sigma);
-        let model = Model::SelfCollision(OnRobot::new(problem, self)?);
+        let model = Model::SelfCollisionArm(OnRobot::new(problem, self)?);
         Ok(Built::new(self.pairs.len(), noise, model))
     }
 
@@ -76,7 +76,7 @@ impl FactorSpec for SelfCollision {
     }
 }
 
-impl Evaluate for OnRobot<SelfCollision> {
+impl Evaluate for OnRobot<SelfCollisionArm> {
     fn evaluate(&self, io: Io) -> Result<(), FactorError> {
         let (x, error, jacobians, scratch) = (io.x, io.error, io.jacobians, io.scratch);
         let q = x[0];

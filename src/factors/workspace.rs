@@ -5,7 +5,7 @@
 //! - LearnedWorkspacePrior (CLAMP, paper eq. 16): e = Φ C(θ1) + u − C(θ2), covariance Q;
 //!   ∂e/∂q1 = Φ ∂C/∂q(θ1), ∂e/∂q̇1 = Φ ∂C/∂q̇(θ1), ∂e/∂q2 = −∂C/∂q(θ2), ∂e/∂q̇2 = −∂C/∂q̇(θ2).
 //! - WorkspaceStatePrior: e = C(θ) − μ₀, covariance Q₀; ∂e/∂q = ∂C/∂q, ∂e/∂q̇ = ∂C/∂q̇.
-//! - WorkspacePositionPrior (GPMP2): e = p(q) − p*, isotropic σ; ∂e/∂q = J_p(q).
+//! - GaussianPriorWorkspacePosition (GPMP2): e = p(q) − p*, isotropic σ; ∂e/∂q = J_p(q).
 
 use super::checks::{check_covariance, check_sigma, check_square, check_vector};
 #[cfg(feature = "gtsam")]
@@ -162,7 +162,7 @@ impl Evaluate for OnRobot<WorkspaceStatePrior> {
 /// GPMP2's GaussianPriorWorkspacePosition on the end effector: error = p(q) − target (k values),
 /// isotropic σ.
 #[derive(Clone, Debug, PartialEq)]
-pub struct WorkspacePositionPrior {
+pub struct GaussianPriorWorkspacePosition {
     /// The support state.
     pub state: usize,
     /// The end effector\'s target position, k values.
@@ -171,7 +171,7 @@ pub struct WorkspacePositionPrior {
     pub sigma: f64,
 }
 
-impl FactorSpec for WorkspacePositionPrior {
+impl FactorSpec for GaussianPriorWorkspacePosition {
     fn signature(&self) -> Signature {
         let x = Variable::position(self.state);
         Signature::new("GaussianPriorWorkspacePosition", vec![x])
@@ -186,7 +186,7 @@ impl FactorSpec for WorkspacePositionPrior {
 
     /// k errors, one per coordinate of the end effector's position.
     fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
-        let model = Model::WorkspacePositionPrior(OnRobot::new(problem, self)?);
+        let model = Model::GaussianPriorWorkspacePosition(OnRobot::new(problem, self)?);
         let noise = Noise::isotropic(self.sigma);
         Ok(Built::new(self.target.len(), noise, model))
     }
@@ -199,11 +199,11 @@ impl FactorSpec for WorkspacePositionPrior {
     }
 }
 
-/// The most Newton steps a WorkspacePositionPrior's restore takes
+/// The most Newton steps a GaussianPriorWorkspacePosition's restore takes
 /// ([`crate::factors::FactorModel::restore`]).
 pub const RESTORE_STEPS: usize = 8;
 
-impl Evaluate for OnRobot<WorkspacePositionPrior> {
+impl Evaluate for OnRobot<GaussianPriorWorkspacePosition> {
     fn evaluate(&self, io: Io) -> Result<(), FactorError> {
         let kin = kinematics_buffer(io.scratch)?;
         let (x, error) = (io.x, io.error);

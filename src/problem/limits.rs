@@ -8,7 +8,7 @@
 //! leave a limit where other factors pull harder; [`violations`] finds that, and `plan` and
 //! `reproduce` then exit with status 3, as `clamp check` does, instead of reporting success.
 
-use super::{Factor, JointLimit, Problem, ProblemError, VelocityLimit};
+use super::{Factor, JointLimitFactorVector, Problem, ProblemError, VelocityLimitFactorVector};
 use crate::gp::DenseState;
 use crate::robot::RobotModel;
 use nalgebra::DVector;
@@ -101,7 +101,7 @@ pub fn add_limit_factors(
     );
     for state in 0..=last {
         if position {
-            problem.add(Factor::JointLimit(JointLimit {
+            problem.add(Factor::JointLimitFactorVector(JointLimitFactorVector {
                 state,
                 lower: DVector::from_column_slice(&l.lower),
                 upper: DVector::from_column_slice(&l.upper),
@@ -110,17 +110,19 @@ pub fn add_limit_factors(
             }))?;
         }
         if velocity {
-            problem.add(Factor::VelocityLimit(VelocityLimit {
-                state,
-                limit: DVector::from_column_slice(&l.velocity),
-                threshold: DVector::from_iterator(
-                    n,
-                    l.velocity
-                        .iter()
-                        .map(|v| settings.velocity_margin.min(0.25 * v)),
-                ),
-                sigma: settings.sigma,
-            }))?;
+            problem.add(Factor::VelocityLimitFactorVector(
+                VelocityLimitFactorVector {
+                    state,
+                    limit: DVector::from_column_slice(&l.velocity),
+                    threshold: DVector::from_iterator(
+                        n,
+                        l.velocity
+                            .iter()
+                            .map(|v| settings.velocity_margin.min(0.25 * v)),
+                    ),
+                    sigma: settings.sigma,
+                },
+            ))?;
         }
     }
     Ok(())

@@ -11,11 +11,11 @@ pub mod reproduction;
 pub mod self_collision;
 
 pub use crate::factors::gp_prior::GaussianProcessPriorLinear;
-pub use crate::factors::joint::{JointLimit, JointPrior, VelocityLimit};
-pub use crate::factors::obstacle::{ObstacleSdf, ObstacleSdfGp};
-pub use crate::factors::self_collision::SelfCollision;
+pub use crate::factors::joint::{JointLimitFactorVector, JointPrior, VelocityLimitFactorVector};
+pub use crate::factors::obstacle::{ObstacleSdfFactor, ObstacleSdfFactorGp};
+pub use crate::factors::self_collision::SelfCollisionArm;
 pub use crate::factors::workspace::{
-    LearnedWorkspacePrior, WorkspacePositionPrior, WorkspaceStatePrior,
+    GaussianPriorWorkspacePosition, LearnedWorkspacePrior, WorkspaceStatePrior,
 };
 pub use crate::factors::{Context, Factor, StateVariable};
 use crate::robot::RobotModel;
@@ -233,7 +233,7 @@ impl Problem {
             });
         }
         for state in states {
-            self.add(Factor::ObstacleSdf(ObstacleSdf {
+            self.add(Factor::ObstacleSdfFactor(ObstacleSdfFactor {
                 state,
                 epsilon,
                 cost_sigma,
@@ -242,7 +242,7 @@ impl Problem {
         for from_state in 0..self.num_intervals {
             for j in 1..=inter {
                 let tau = j as f64 * self.delta_t / (inter + 1) as f64;
-                self.add(Factor::ObstacleSdfGp(ObstacleSdfGp {
+                self.add(Factor::ObstacleSdfFactorGp(ObstacleSdfFactorGp {
                     from_state,
                     tau,
                     epsilon,

@@ -6,8 +6,8 @@
 //! obstacle factors with a field, and self-collision factors when the settings turn them on.
 
 use super::{
-    Factor, GaussianProcessPriorLinear, JointPrior, LearnedWorkspacePrior, Problem, ProblemError,
-    StateVariable, WorkspacePositionPrior, WorkspaceStatePrior,
+    Factor, GaussianPriorWorkspacePosition, GaussianProcessPriorLinear, JointPrior,
+    LearnedWorkspacePrior, Problem, ProblemError, StateVariable, WorkspaceStatePrior,
 };
 use crate::robot::RobotModel;
 use crate::skill::Skill;
@@ -196,7 +196,7 @@ pub fn reproduction_problem(
         covariance: symmetric(skill.initial_covariance()),
     }))?;
     let position_prior = |state, target: &DVector<f64>| {
-        Factor::WorkspacePositionPrior(WorkspacePositionPrior {
+        Factor::GaussianPriorWorkspacePosition(GaussianPriorWorkspacePosition {
             state,
             target: target.clone(),
             sigma: settings.fix_sigma,

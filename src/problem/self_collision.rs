@@ -2,7 +2,7 @@
 //! pairs the robot derives ([`crate::robot::RobotModel::self_collision_pairs`]), with a safety
 //! distance ε and a σ of its own.
 
-use super::{Factor, Problem, ProblemError, SelfCollision};
+use super::{Factor, Problem, ProblemError, SelfCollisionArm};
 use crate::robot::self_collision::SelfCollisionMode;
 use std::sync::Arc;
 
@@ -63,7 +63,7 @@ impl Problem {
             return Ok(0);
         }
         for state in states {
-            self.add(Factor::SelfCollision(SelfCollision {
+            self.add(Factor::SelfCollisionArm(SelfCollisionArm {
                 state,
                 pairs: pairs.clone(),
                 epsilon: settings.epsilon,

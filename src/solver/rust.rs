@@ -169,7 +169,7 @@ struct Linearized {
     /// ∂e/∂q(τ) = H, with A_k = H B_k (see `interpolation`).
     jacobians: Vec<DMatrix<f64>>,
     /// The map B of a factor that sees its variables only through q(τ) = B x (an
-    /// ObstacleSdfGp). AᵀA = Bᵀ(HᵀH)B then costs an n × n HᵀH per active row instead of a
+    /// ObstacleSdfFactorGp). AᵀA = Bᵀ(HᵀH)B then costs an n × n HᵀH per active row instead of a
     /// 4n-wide outer product, and A δ = H (B δ) one n-wide product.
     interpolation: Option<InterpolationBlocks>,
     /// W e at a trial point (see `Graph::evaluate`).

@@ -39,7 +39,7 @@ class GaussianPriorWorkspacePosition : public gtsam::NoiseModelFactor1<gtsam::Ve
 
   /// The configuration near `conf` where the error is `wanted` (the linear model's prediction,
   /// say): Newton steps of least norm Δq = Jᵀ(J Jᵀ)⁻¹ (p* + wanted − p(q)) until the miss stops
-  /// shrinking or falls below 1e-13 m, at most 8 (Rust's WorkspacePositionPrior::restore).
+  /// shrinking or falls below 1e-13 m, at most 8 (Rust's FactorModel::restore).
   gtsam::Vector restore(const gtsam::Vector& conf, const gtsam::Vector& wanted) const {
     gtsam::Vector q = conf;
     double last = std::numeric_limits<double>::infinity();
