@@ -7,9 +7,9 @@ mod common;
 
 use clamp::factors::{evaluate_all, FactorModel, Scratch};
 use clamp::problem::{
-    Factor, GaussianProcessPriorLinear, JointLimit, JointPrior, LearnedWorkspacePrior, ObstacleSdf,
-    ObstacleSdfGp, Problem, SelfCollision, StateVariable, VelocityLimit, WorkspacePositionPrior,
-    WorkspaceStatePrior,
+    Factor, GaussianPriorWorkspacePosition, GaussianProcessPriorLinear, JointLimitFactorVector,
+    JointPrior, LearnedWorkspacePrior, ObstacleSdfFactor, ObstacleSdfFactorGp, Problem,
+    SelfCollisionArm, StateVariable, VelocityLimitFactorVector, WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
 use clamp::trajectory::Trajectory;
@@ -72,7 +72,7 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
             u: rng.vector(2 * k, -0.2, 0.2),
             q: rng.spd(2 * k) * (0.01 * scale),
         }));
-        add(Factor::ObstacleSdfGp(ObstacleSdfGp {
+        add(Factor::ObstacleSdfFactorGp(ObstacleSdfFactorGp {
             from_state: i,
             tau: DT * rng.uniform(0.1, 0.9),
             epsilon: 0.1,
@@ -85,27 +85,31 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
         mean: rng.vector(2 * k, -0.5, 0.5),
         covariance: rng.spd(2 * k) * (0.1 * scale),
     }));
-    add(Factor::WorkspacePositionPrior(WorkspacePositionPrior {
-        state: INTERVALS,
-        target: rng.vector(k, -0.5, 0.5),
-        sigma: 1e-3,
-    }));
+    add(Factor::GaussianPriorWorkspacePosition(
+        GaussianPriorWorkspacePosition {
+            state: INTERVALS,
+            target: rng.vector(k, -0.5, 0.5),
+            sigma: 1e-3,
+        },
+    ));
     for state in 0..=INTERVALS {
         // Limits narrower than the sampled values, so every hinge branch occurs.
-        add(Factor::JointLimit(JointLimit {
+        add(Factor::JointLimitFactorVector(JointLimitFactorVector {
             state,
             lower: rng.vector(n, -1.2, -0.4),
             upper: rng.vector(n, 0.4, 1.2),
             threshold: rng.vector(n, 0.0, 0.2),
             sigma: 0.1,
         }));
-        add(Factor::VelocityLimit(VelocityLimit {
-            state,
-            limit: rng.vector(n, 0.5, 1.5),
-            threshold: rng.vector(n, 0.0, 0.2),
-            sigma: 0.1,
-        }));
-        add(Factor::ObstacleSdf(ObstacleSdf {
+        add(Factor::VelocityLimitFactorVector(
+            VelocityLimitFactorVector {
+                state,
+                limit: rng.vector(n, 0.5, 1.5),
+                threshold: rng.vector(n, 0.0, 0.2),
+                sigma: 0.1,
+            },
+        ));
+        add(Factor::ObstacleSdfFactor(ObstacleSdfFactor {
             state,
             epsilon: 0.1,
             cost_sigma: 0.05,
@@ -120,7 +124,7 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
         .collect();
     if !pairs.is_empty() {
         for state in [0, INTERVALS] {
-            add(Factor::SelfCollision(SelfCollision {
+            add(Factor::SelfCollisionArm(SelfCollisionArm {
                 state,
                 pairs: pairs.clone().into(),
                 epsilon: 0.3,
@@ -167,12 +171,12 @@ fn every_rust_factor_s_jacobians_match_central_differences() {
     let mut active_self = 0;
     for name in ROBOTS {
         let problem = every_factor(name, &mut rng);
-        let scratch = std::cell::RefCell::new(Scratch::new(&problem));
+        let scratch = std::cell::RefCell::new(Scratch::new(&problem.context()));
         for _ in 0..3 {
             let t = random_trajectory(&problem, &mut rng);
-            let evaluations = evaluate_all(&problem, &t).unwrap();
+            let evaluations = evaluate_all(&problem.context(), &t).unwrap();
             for (index, eval) in evaluations.iter().enumerate() {
-                let model = FactorModel::new(&problem, index).unwrap();
+                let model = FactorModel::new(&problem.context(), index).unwrap();
                 if model.kind().starts_with("Obstacle") {
                     active_obstacles += eval.error.iter().filter(|e| **e > 0.0).count();
                 }
@@ -229,9 +233,9 @@ fn an_obstacle_factor_s_memo_changes_no_error_or_jacobian() {
     let mut rng = Lcg::new(21);
     for name in ROBOTS {
         let problem = every_factor(name, &mut rng);
-        let mut scratch = Scratch::new(&problem);
+        let mut scratch = Scratch::new(&problem.context());
         let mut t = random_trajectory(&problem, &mut rng);
-        let models: Vec<FactorModel> = FactorModel::all(&problem)
+        let models: Vec<FactorModel> = FactorModel::all(&problem.context())
             .unwrap()
             .into_iter()
             .filter(|m| m.kind().starts_with("Obstacle"))
@@ -293,11 +297,14 @@ fn obstacle_spheres_outside_the_grid_cost_nothing() {
     let mut moved = Problem::for_robot(Arc::new(far), INTERVALS, DT).unwrap();
     moved.set_field(problem.field().unwrap().clone()).unwrap();
     for f in problem.factors() {
-        if matches!(f, Factor::ObstacleSdf(_) | Factor::ObstacleSdfGp(_)) {
+        if matches!(
+            f,
+            Factor::ObstacleSdfFactor(_) | Factor::ObstacleSdfFactorGp(_)
+        ) {
             moved.add(f.clone()).unwrap();
         }
     }
-    for eval in evaluate_all(&moved, &t).unwrap() {
+    for eval in evaluate_all(&moved.context(), &t).unwrap() {
         assert_eq!(eval.cost, 0.0);
         assert!(eval.jacobians.iter().all(|j| j.amax() == 0.0));
     }
@@ -307,8 +314,8 @@ fn obstacle_spheres_outside_the_grid_cost_nothing() {
 fn mismatched_buffers_are_errors_not_panics() {
     let mut rng = Lcg::new(5);
     let problem = every_factor("point2d", &mut rng);
-    let model = FactorModel::new(&problem, 2).unwrap();
-    let mut scratch = Scratch::new(&problem);
+    let model = FactorModel::new(&problem.context(), 2).unwrap();
+    let mut scratch = Scratch::new(&problem.context());
     let q = [0.0, 0.0];
     let mut e = DVector::zeros(model.dim());
     let err = model
@@ -328,7 +335,7 @@ fn mismatched_buffers_are_errors_not_panics() {
         )
         .unwrap_err();
     assert!(err.to_string().contains("expected 2"), "{err}");
-    assert!(FactorModel::new(&problem, 999).is_err());
+    assert!(FactorModel::new(&problem.context(), 999).is_err());
 }
 
 #[cfg(feature = "gtsam")]
@@ -341,7 +348,7 @@ fn every_rust_factor_equals_the_cpp_factor() {
         let problem = every_factor(name, &mut rng);
         for _ in 0..3 {
             let t = random_trajectory(&problem, &mut rng);
-            let rust = evaluate_all(&problem, &t).unwrap();
+            let rust = evaluate_all(&problem.context(), &t).unwrap();
             let cpp = clamp::solver::gtsam::evaluate_factors(&problem, &t).unwrap();
             assert_eq!(rust.len(), cpp.len());
             for (index, (r, c)) in rust.iter().zip(&cpp).enumerate() {

@@ -8,7 +8,7 @@ use clamp::check::{check_trajectory, CheckSettings, Engine};
 use clamp::factors::evaluate_all;
 use clamp::problem::init;
 use clamp::problem::planning::{robot_planning_problem, Boundary, PlanningSettings};
-use clamp::problem::{Factor, Problem, SelfCollision, SelfCollisionSettings};
+use clamp::problem::{Factor, Problem, SelfCollisionArm, SelfCollisionSettings};
 use clamp::robot::builtin::builtin;
 use clamp::robot::file::robot_from_json;
 use clamp::robot::self_collision::SelfCollisionMode;
@@ -52,7 +52,7 @@ fn unit_arm(links: usize, spheres: Vec<BodySphere>) -> RobotModel {
 }
 
 fn self_collision(state: usize, pairs: &[(usize, usize)], epsilon: f64, sigma: f64) -> Factor {
-    Factor::SelfCollision(SelfCollision {
+    Factor::SelfCollisionArm(SelfCollisionArm {
         state,
         pairs: pairs.into(),
         epsilon,
@@ -89,7 +89,7 @@ fn gpmp2_s_self_collision_test_values_hold_with_jacobians_matching_central_diffe
     problem.add(self_collision(0, &[(2, 3)], 5.0, 0.1)).unwrap();
     let q = [0.0, PI / 2.0, 0.0];
     let t = at_rest(&q);
-    let evals = evaluate_all(&problem, &t).unwrap();
+    let evals = evaluate_all(&problem.context(), &t).unwrap();
     assert_eq!(problem.factors()[0].kind(), "SelfCollisionArm");
     assert!((evals[0].error[0] - 1.4928932188134527).abs() < 1e-12);
     assert!((evals[1].error[0] - 4.2).abs() < 1e-12);
@@ -97,7 +97,7 @@ fn gpmp2_s_self_collision_test_values_hold_with_jacobians_matching_central_diffe
     for (index, eval) in evals.iter().enumerate() {
         let numeric = central_difference(
             |x| {
-                let e = evaluate_all(&problem, &at_rest(x.as_slice())).unwrap();
+                let e = evaluate_all(&problem.context(), &at_rest(x.as_slice())).unwrap();
                 e[index].error.clone()
             },
             &DVector::from_row_slice(&q),
@@ -426,7 +426,7 @@ fn plan_and_reproduce_add_self_collision_for_robots_that_declare_it() {
         .factors()
         .iter()
         .filter_map(|f| match f {
-            Factor::SelfCollision(s) => Some(s.state),
+            Factor::SelfCollisionArm(s) => Some(s.state),
             _ => None,
         })
         .collect();

@@ -4,32 +4,75 @@
 //! The error is linear, so its Jacobians are constant:
 //! ∂e/∂q1 = [I; 0], ∂e/∂q̇1 = [Δt I; I], ∂e/∂q2 = [−I; 0], ∂e/∂q̇2 = [0; −I].
 
-use nalgebra::{DMatrix, DVector};
+#[cfg(feature = "gtsam")]
+use super::Graph;
+use super::{
+    gaussian, Built, Context, Evaluate, FactorError, FactorSpec, Io, Model, Shared, Signature,
+};
+use nalgebra::DMatrix;
 
+/// GPMP2's constant-velocity GP prior between states `from_state` and `from_state + 1`:
+/// error = Φ(Δt)[q1; q̇1] − [q2; q̇2], covariance Q(Δt) built from the acceleration PSD `qc`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaussianProcessPriorLinear {
+    /// The interval\'s first state.
+    pub from_state: usize,
+    /// The acceleration PSD Qc, n × n.
+    pub qc: DMatrix<f64>,
+}
+
+impl FactorSpec for GaussianProcessPriorLinear {
+    fn signature(&self) -> Signature {
+        Signature::on_interval("GaussianProcessPriorLinear", self.from_state)
+    }
+
+    fn validate(&self, problem: &Context) -> Result<(), String> {
+        problem.check_interval(self.from_state)?;
+        let n = problem.dof;
+        if self.qc.nrows() != n || self.qc.ncols() != n {
+            return Err(format!(
+                "Qc is {}x{}, expected {n}x{n}",
+                self.qc.nrows(),
+                self.qc.ncols(),
+            ));
+        }
+        if !crate::gp::is_symmetric_positive_definite(&self.qc) {
+            return Err("Qc must be finite, symmetric and positive definite".into());
+        }
+        Ok(())
+    }
+
+    /// Q(Δt) is the same for every prior with the same Qc: its whitening is computed once.
+    fn model(&self, problem: &Context, shared: &mut Shared) -> Result<Built, String> {
+        let (dof, delta_t) = (problem.dof, problem.delta_t);
+        let noise = shared.noise(&self.qc, || {
+            gaussian(&crate::gp::process_covariance(&self.qc, delta_t))
+        })?;
+        let model = Model::GaussianProcessPriorLinear(GpPrior { dof, delta_t });
+        Ok(Built::new(2 * dof, noise, model))
+    }
+
+    #[cfg(feature = "gtsam")]
+    fn add_to_graph(&self, graph: &mut Graph, problem: &Context) -> Result<(), cxx::Exception> {
+        graph
+            .builder()
+            .add_gp_prior_linear(self.from_state, problem.delta_t, self.qc.as_slice())
+    }
+}
+
+/// The Rust model of a GaussianProcessPriorLinear.
 #[derive(Clone, Debug)]
 pub struct GpPrior {
     dof: usize,
     delta_t: f64,
 }
 
-impl GpPrior {
-    pub fn new(dof: usize, delta_t: f64) -> Self {
-        Self { dof, delta_t }
-    }
-
-    pub fn dof(&self) -> usize {
-        self.dof
-    }
-
+impl Evaluate for GpPrior {
     /// x = [q1, q̇1, q2, q̇2].
-    pub fn evaluate(
-        &self,
-        x: [&[f64]; 4],
-        error: &mut DVector<f64>,
-        jacobians: Option<&mut [DMatrix<f64>]>,
-    ) {
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        let (x, error, jacobians) = (io.x, io.error, io.jacobians);
         let n = self.dof;
-        let [q1, qd1, q2, qd2] = x;
+        let [q1, qd1, q2, qd2] = [x[0], x[1], x[2], x[3]];
         for j in 0..n {
             error[j] = q1[j] + self.delta_t * qd1[j] - q2[j];
             error[n + j] = qd1[j] - qd2[j];
@@ -46,5 +89,10 @@ impl GpPrior {
                 h[3][(n + j, j)] = -1.0;
             }
         }
+        Ok(())
+    }
+
+    fn has_constant_jacobians(&self) -> bool {
+        true
     }
 }

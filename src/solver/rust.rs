@@ -169,7 +169,7 @@ struct Linearized {
     /// ∂e/∂q(τ) = H, with A_k = H B_k (see `interpolation`).
     jacobians: Vec<DMatrix<f64>>,
     /// The map B of a factor that sees its variables only through q(τ) = B x (an
-    /// ObstacleSdfGp). AᵀA = Bᵀ(HᵀH)B then costs an n × n HᵀH per active row instead of a
+    /// ObstacleSdfFactorGp). AᵀA = Bᵀ(HᵀH)B then costs an n × n HᵀH per active row instead of a
     /// 4n-wide outer product, and A δ = H (B δ) one n-wide product.
     interpolation: Option<InterpolationBlocks>,
     /// W e at a trial point (see `Graph::evaluate`).
@@ -272,7 +272,7 @@ struct Graph {
 impl Graph {
     fn new(problem: &Problem) -> Result<Self, SolverError> {
         let n = problem.dof();
-        let factors = FactorModel::all(problem)?;
+        let factors = FactorModel::all(&problem.context())?;
         let factors_len = factors.len();
         let buffers = factors
             .iter()
@@ -343,7 +343,7 @@ impl Graph {
                 magnitudes: vec![0.0; rows],
                 gram: DMatrix::zeros(n, n),
             },
-            scratch: Scratch::new(problem),
+            scratch: Scratch::new(&problem.context()),
             order,
             group_costs: vec![0.0; groups.len()],
             by_cost: (0..groups.len()).collect(),
