@@ -5,11 +5,13 @@
 
 mod common;
 
-use clamp::scene::cpp::{CppPlanarSdf, CppSignedDistanceField};
+use clamp::scene::cpp::{CppField, CppPlanarSdf, CppSignedDistanceField};
 use clamp::scene::io::{export_vol, save_binary};
 use clamp::scene::{Field, PlanarSdf, SignedDistanceField};
+use clamp::solver::gtsam::cpp_twin;
 use common::Lcg;
 use nalgebra::{Vector2, Vector3};
+use std::sync::Arc;
 
 fn random_field(rng: &mut Lcg, dims: [usize; 3]) -> SignedDistanceField {
     let origin = Vector3::new(
@@ -183,24 +185,36 @@ fn cpp_refuses_invalid_grids_with_a_message_instead_of_aborting() {
 }
 
 #[test]
-fn the_cpp_twin_is_made_once_per_field_and_agrees_with_it() {
+fn the_gtsam_backend_makes_one_cpp_twin_per_field_and_it_agrees_with_the_field() {
     let mut rng = Lcg::new(41);
-    let field = random_field(&mut rng, [6, 5, 4]);
-    let first: *const CppSignedDistanceField = field.cpp_twin().unwrap();
-    let second: *const CppSignedDistanceField = field.cpp_twin().unwrap();
-    assert!(std::ptr::eq(first, second), "the twin must be reused");
-    // A clone is an independent field with its own twin.
-    let copy = field.clone();
-    assert!(!std::ptr::eq(first, copy.cpp_twin().unwrap()));
-    for p in points_3d(&mut rng, &field, 50) {
-        let (rust, cpp) = (
-            field.query(&p),
-            field.cpp_twin().unwrap().query(&p).unwrap(),
-        );
-        assert_eq!(rust.in_range, cpp.in_range);
-        assert!((rust.distance - cpp.distance).abs() <= 1e-12);
+    let field = Arc::new(Field::from(random_field(&mut rng, [6, 5, 4])));
+    let first = cpp_twin(&field).unwrap();
+    assert!(
+        Arc::ptr_eq(&first, &cpp_twin(&Arc::clone(&field)).unwrap()),
+        "every solve on one field must reuse its twin"
+    );
+    // A copy of the field in another `Arc` is another field, with its own twin.
+    let copy = Arc::new(field.as_ref().clone());
+    assert!(!Arc::ptr_eq(&first, &cpp_twin(&copy).unwrap()));
+    let (Field::Spatial(rust), CppField::Spatial(cpp)) = (field.as_ref(), first.as_ref()) else {
+        panic!("a 3D field's twin is 3D");
+    };
+    for p in points_3d(&mut rng, rust, 50) {
+        let (r, c) = (rust.query(&p), cpp.query(&p).unwrap());
+        assert_eq!(r.in_range, c.in_range);
+        assert!((r.distance - c.distance).abs() <= 1e-12);
     }
-    let planar = random_planar(&mut rng, [5, 7]);
-    let twin: *const CppPlanarSdf = planar.cpp_twin().unwrap();
-    assert!(std::ptr::eq(twin, planar.cpp_twin().unwrap()));
+    let planar = Arc::new(Field::from(random_planar(&mut rng, [5, 7])));
+    let twin = cpp_twin(&planar).unwrap();
+    assert!(matches!(twin.as_ref(), CppField::Planar(_)));
+    assert!(Arc::ptr_eq(&twin, &cpp_twin(&planar).unwrap()));
+    // The cache holds no field alive, and lets a dropped field's twin go at the next lookup.
+    let (gone, cache_only) = (Arc::downgrade(&field), Arc::downgrade(&first));
+    drop((field, first));
+    assert!(gone.upgrade().is_none());
+    cpp_twin(&planar).unwrap();
+    assert!(
+        cache_only.upgrade().is_none(),
+        "a dropped field's twin was kept"
+    );
 }

@@ -1,30 +1,33 @@
 //! Signed distance fields on regular grids, queried as GPMP2 queries them.
 //!
-//! Node (i, j, k), 0-based, sits at `origin + (i, j, k)·cell_size`, i along x, j along y, k along
-//! z; values are stored x fastest, then y, then z (`data[i + nx·(j + ny·k)]`). A query is the
-//! trilinear (bilinear in 2D) interpolant of the surrounding nodes and its gradient is the
-//! analytic gradient of that interpolant. The arithmetic repeats `cpp/obstacle/*.cpp` operation
-//! for operation (GPMP2's term order), so the two implementations agree to the last bit.
+//! One type, [`GridField<D>`](GridField), serves both dimensions: [`SignedDistanceField`] is
+//! `GridField<3>` and [`PlanarSdf`] is `GridField<2>`. Node (i, j, k), 0-based, sits at
+//! `origin + (i, j, k)·cell_size`, i along x, j along y, k along z; values are stored x fastest,
+//! then y, then z (`data[i + nx·(j + ny·k)]`; in 2D `data[i + nx·j]`). A query is the trilinear
+//! (bilinear in 2D) interpolant of the surrounding nodes and its gradient is the analytic
+//! gradient of that interpolant. The arithmetic repeats `cpp/obstacle/*.cpp` operation for
+//! operation (GPMP2's term order), so the two implementations agree to the last bit.
 //!
 //! Outside the grid (any coordinate outside `[origin, origin + (n − 1)·cell_size]`, or NaN):
-//! - [`SignedDistanceField::signed_distance`] and friends return [`OutOfRange`] (GPMP2 throws);
-//! - [`SignedDistanceField::query`] returns the value and gradient of the field extended
-//!   constantly along the outward normals of the grid box — the point is clamped into the box
-//!   (NaN to the lower face) and the gradient components along clamped axes are zero — with
-//!   `in_range == false`, and increments the field's out-of-range counter. An obstacle factor
-//!   applies GPMP2's rule (zero cost, zero Jacobian) when `in_range` is false; the solution
-//!   reports the counter.
+//! - [`GridField::signed_distance`] and friends return [`OutOfRange`] (GPMP2 throws);
+//! - [`GridField::query`] returns the value and gradient of the field extended constantly along
+//!   the outward normals of the grid box — the point is clamped into the box (NaN to the lower
+//!   face) and the gradient components along clamped axes are zero — with `in_range == false`.
+//!   An obstacle factor applies GPMP2's rule (zero cost, zero Jacobian) when `in_range` is false;
+//!   the clearance report ([`crate::clearance`]) counts such points.
 //!
 //! A query exactly on an upper face uses the last cell (GPMP2 would read past its data there).
 //!
 //! Each field also keeps a lower bound of itself over blocks of 8³ cells (`BlockBounds`, built
-//! with the field), so that [`SignedDistanceField::query_distance_below`] can tell that a point is
-//! farther than some limit from every obstacle without reading the grid: most of an obstacle
-//! factor's spheres are, and for a large grid the eight nodes of a query are cache misses.
+//! with the field), so that [`GridField::query_distance_below`] can tell that a point is farther
+//! than some limit from every obstacle without reading the grid: most of an obstacle factor's
+//! spheres are, and for a large grid the eight nodes of a query are cache misses.
+//!
+//! The C++ twin of a field (`crate::scene::cpp`) is not kept here: the GTSAM backend caches the
+//! twins of the fields it solves on.
 
 use super::SceneError;
 use nalgebra::{SVector, Vector2, Vector3};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The result of a non-panicking query.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,7 +40,7 @@ pub struct SdfQuery<const D: usize> {
     pub in_range: bool,
 }
 
-/// What [`SignedDistanceField::query_distance_below`] found.
+/// What [`GridField::query_distance_below`] found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DistanceBelow {
     /// d(p), unless a bound showed it above the limit without reading the grid.
@@ -282,87 +285,90 @@ impl Lipschitz {
     }
 }
 
-/// A 3D signed distance field (the twin of C++ `clamp::SignedDistanceField`). Immutable after
-/// construction apart from its out-of-range counter; share it with `Arc`.
-pub struct SignedDistanceField {
-    origin: Vector3<f64>,
+/// GPMP2's axis order, row (y), column (x), then z: its interpolants multiply a corner's weights
+/// and add up the corners in this order, the first axis fastest, and so do these.
+const GPMP2_AXES: [usize; 3] = [1, 0, 2];
+
+/// A signed distance field on a regular grid of `D` = 2 or 3 dimensions, the twin of C++
+/// `clamp::PlanarSDF` ([`PlanarSdf`]) and `clamp::SignedDistanceField`
+/// ([`SignedDistanceField`]). Immutable after construction; share it with `Arc`.
+#[derive(Clone)]
+pub struct GridField<const D: usize> {
+    origin: SVector<f64, D>,
     cell_size: f64,
-    dims: [usize; 3],
+    dims: [usize; D],
     data: Vec<f64>,
     /// `origin + (n − 1)·cell_size`, formed once: every query clamps against it.
-    upper: Vector3<f64>,
+    upper: SVector<f64, D>,
     bounds: BlockBounds,
     lipschitz: Lipschitz,
-    out_of_range: AtomicU64,
-    /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
-    /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
-    /// grid never changes after construction, so the twin never goes stale.
-    #[cfg(feature = "gtsam")]
-    cpp_twin: std::sync::OnceLock<super::cpp::CppSignedDistanceField>,
 }
 
-impl Clone for SignedDistanceField {
-    /// A copy of the grid with its own counter (starting at the original's count).
-    fn clone(&self) -> Self {
-        SignedDistanceField {
-            origin: self.origin,
-            cell_size: self.cell_size,
-            dims: self.dims,
-            data: self.data.clone(),
-            upper: self.upper,
-            bounds: self.bounds.clone(),
-            lipschitz: self.lipschitz.clone(),
-            out_of_range: AtomicU64::new(self.out_of_range_queries()),
-            #[cfg(feature = "gtsam")]
-            cpp_twin: std::sync::OnceLock::new(),
-        }
-    }
-}
+/// A 3D signed distance field (C++ `clamp::SignedDistanceField`); node (i, j, k) holds
+/// `data[i + nx·(j + ny·k)]`.
+pub type SignedDistanceField = GridField<3>;
 
-impl std::fmt::Debug for SignedDistanceField {
+/// A 2D signed distance field (C++ `clamp::PlanarSDF`); node (i, j) holds `data[i + nx·j]`.
+pub type PlanarSdf = GridField<2>;
+
+impl<const D: usize> std::fmt::Debug for GridField<D> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("SignedDistanceField")
-            .field("origin", &self.origin.as_slice())
-            .field("cell_size", &self.cell_size)
-            .field("dims", &self.dims)
-            .finish_non_exhaustive()
+        f.debug_struct(if D == 2 {
+            "PlanarSdf"
+        } else {
+            "SignedDistanceField"
+        })
+        .field("origin", &self.origin.as_slice())
+        .field("cell_size", &self.cell_size)
+        .field("dims", &self.dims)
+        .finish_non_exhaustive()
     }
 }
 
-impl SignedDistanceField {
-    /// A field from values stored x fastest, then y, then z. Refuses a non-finite origin or
+/// The cell holding a fractional index: its lower node and the interpolation weights.
+struct Cell<const D: usize> {
+    /// The lower node, x first.
+    lower: [usize; D],
+    /// Flat index of the lower node in the data.
+    base: usize,
+    /// Per axis (x first), the weights of the lower and the upper node: (l + 1 − t, t − l).
+    weights: [[f64; 2]; D],
+}
+
+impl<const D: usize> GridField<D> {
+    /// A field from values stored x fastest, then y (then z). Refuses a non-finite origin or
     /// value, a cell size that is not positive and finite, fewer than 2 nodes on an axis, or a
     /// data length that does not match `dims`.
     pub fn new(
-        origin: Vector3<f64>,
+        origin: SVector<f64, D>,
         cell_size: f64,
-        dims: [usize; 3],
+        dims: [usize; D],
         data: Vec<f64>,
     ) -> Result<Self, SceneError> {
-        validate_grid("3D field", origin.as_slice(), cell_size, &dims, &data)?;
-        Ok(SignedDistanceField {
+        const { assert!(D == 2 || D == 3, "a grid field has 2 or 3 dimensions") };
+        validate_grid(
+            &format!("{D}D field"),
+            origin.as_slice(),
+            cell_size,
+            &dims,
+            &data,
+        )?;
+        Ok(GridField {
             origin,
             cell_size,
             dims,
-            upper: Vector3::new(
-                origin.x + (dims[0] as f64 - 1.0) * cell_size,
-                origin.y + (dims[1] as f64 - 1.0) * cell_size,
-                origin.z + (dims[2] as f64 - 1.0) * cell_size,
-            ),
+            upper: SVector::from_fn(|a, _| origin[a] + (dims[a] as f64 - 1.0) * cell_size),
             bounds: BlockBounds::new(&dims, &data),
             lipschitz: Lipschitz::new(&dims, &data, cell_size),
             data,
-            out_of_range: AtomicU64::new(0),
-            #[cfg(feature = "gtsam")]
-            cpp_twin: std::sync::OnceLock::new(),
         })
     }
 
     /// A field with the same value at every node.
     pub fn constant(
-        origin: Vector3<f64>,
+        origin: SVector<f64, D>,
         cell_size: f64,
-        dims: [usize; 3],
+        dims: [usize; D],
         value: f64,
     ) -> Result<Self, SceneError> {
         let count = dims
@@ -372,127 +378,97 @@ impl SignedDistanceField {
         Self::new(origin, cell_size, dims, vec![value; count])
     }
 
-    /// This field in C++, copied on the first call and kept for the field's lifetime.
-    #[cfg(feature = "gtsam")]
-    pub fn cpp_twin(&self) -> Result<&super::cpp::CppSignedDistanceField, SceneError> {
-        if let Some(twin) = self.cpp_twin.get() {
-            return Ok(twin);
-        }
-        // Two threads may race to build it; one copy wins and the other is dropped.
-        let twin = super::cpp::CppSignedDistanceField::new(self)?;
-        Ok(self.cpp_twin.get_or_init(|| twin))
-    }
-
-    pub fn origin(&self) -> Vector3<f64> {
+    /// The position of node 0.
+    pub fn origin(&self) -> SVector<f64, D> {
         self.origin
     }
+    /// The distance between neighbouring nodes, the same along every axis.
     pub fn cell_size(&self) -> f64 {
         self.cell_size
     }
-    /// Node counts (nx, ny, nz).
-    pub fn dims(&self) -> [usize; 3] {
+    /// Node counts per axis, x first.
+    pub fn dims(&self) -> [usize; D] {
         self.dims
     }
-    /// The values, x fastest, then y, then z.
+    /// The values, x fastest, then y (then z).
     pub fn data(&self) -> &[f64] {
         &self.data
     }
+    /// The values, as [`data`](Self::data), without a copy.
     pub fn into_data(self) -> Vec<f64> {
         self.data
     }
-    /// Value at node (i, j, k); panics if the node does not exist (an internal index, not user
-    /// input).
-    pub fn value(&self, i: usize, j: usize, k: usize) -> f64 {
-        self.data[i + self.dims[0] * (j + self.dims[1] * k)]
-    }
-    /// Position of node (i, j, k).
-    pub fn node(&self, i: usize, j: usize, k: usize) -> Vector3<f64> {
-        self.origin + Vector3::new(i as f64, j as f64, k as f64) * self.cell_size
-    }
     /// The corner opposite the origin, `origin + (n − 1)·cell_size`.
-    pub fn upper(&self) -> Vector3<f64> {
+    pub fn upper(&self) -> SVector<f64, D> {
         self.upper
     }
 
     /// Whether `p` lies inside the grid box (faces included); false for NaN.
-    pub fn contains(&self, p: &Vector3<f64>) -> bool {
-        let hi = self.upper();
-        (0..3).all(|a| p[a] >= self.origin[a] && p[a] <= hi[a])
+    pub fn contains(&self, p: &SVector<f64, D>) -> bool {
+        (0..D).all(|a| p[a] >= self.origin[a] && p[a] <= self.upper[a])
     }
 
     /// Signed distance at `p` (GPMP2's `getSignedDistance`); `Err(OutOfRange)` outside the grid.
-    pub fn signed_distance(&self, p: &Vector3<f64>) -> Result<f64, OutOfRange> {
+    pub fn signed_distance(&self, p: &SVector<f64, D>) -> Result<f64, OutOfRange> {
         if !self.contains(p) {
             return Err(OutOfRange);
         }
-        let (r, c, z) = self.float_index(p);
-        Ok(self.interpolate(r, c, z))
+        Ok(self.interpolate(&self.cell(&self.index(p))))
     }
 
     /// Signed distance and gradient at `p`; `Err(OutOfRange)` outside the grid.
     pub fn signed_distance_and_gradient(
         &self,
-        p: &Vector3<f64>,
-    ) -> Result<(f64, Vector3<f64>), OutOfRange> {
+        p: &SVector<f64, D>,
+    ) -> Result<(f64, SVector<f64, D>), OutOfRange> {
         if !self.contains(p) {
             return Err(OutOfRange);
         }
-        let (r, c, z) = self.float_index(p);
-        let g = self.index_gradient(r, c, z);
+        let cell = self.cell(&self.index(p));
+        let g = self.index_gradient(&cell);
         Ok((
-            self.interpolate(r, c, z),
-            Vector3::new(g[1], g[0], g[2]) / self.cell_size,
+            self.interpolate(&cell),
+            SVector::from_fn(|a, _| g[a] / self.cell_size),
         ))
     }
 
     /// Value, gradient and whether `p` was inside; never fails (see the module docs for points
-    /// outside). Counts the out-of-range queries.
-    pub fn query(&self, p: &Vector3<f64>) -> SdfQuery<3> {
-        let ((r, c, z), clamped) = self.clamped_index(p);
+    /// outside).
+    pub fn query(&self, p: &SVector<f64, D>) -> SdfQuery<D> {
+        let (index, clamped) = self.clamped_index(p);
+        let cell = self.cell(&index);
         SdfQuery {
-            distance: self.interpolate(r, c, z),
-            gradient: self.clamped_gradient((r, c, z), clamped),
+            distance: self.interpolate(&cell),
+            gradient: self.clamped_gradient(&cell, clamped),
             in_range: !clamped.contains(&true),
         }
     }
 
     /// The gradient of [`query`](Self::query) alone, for callers that already know the
     /// distance (the obstacle factors, from their hinge).
-    pub fn query_gradient(&self, p: &Vector3<f64>) -> Vector3<f64> {
+    pub fn query_gradient(&self, p: &SVector<f64, D>) -> SVector<f64, D> {
         let (index, clamped) = self.clamped_index(p);
-        self.clamped_gradient(index, clamped)
-    }
-
-    /// ∇d at fractional index (r, c, z), 0 along the axes that were clamped.
-    #[inline]
-    fn clamped_gradient(
-        &self,
-        (r, c, z): (f64, f64, f64),
-        [cx, cy, cz]: [bool; 3],
-    ) -> Vector3<f64> {
-        let g = self.index_gradient(r, c, z);
-        Vector3::new(
-            if cx { 0.0 } else { g[1] / self.cell_size },
-            if cy { 0.0 } else { g[0] / self.cell_size },
-            if cz { 0.0 } else { g[2] / self.cell_size },
-        )
+        self.clamped_gradient(&self.cell(&index), clamped)
     }
 
     /// The distance and `in_range` of [`query`](Self::query) without the gradient, for callers
     /// that need the gradient only where the distance is small (the obstacle factors).
-    pub fn query_distance(&self, p: &Vector3<f64>) -> (f64, bool) {
-        let ((r, c, z), clamped) = self.clamped_index(p);
-        (self.interpolate(r, c, z), !clamped.contains(&true))
+    pub fn query_distance(&self, p: &SVector<f64, D>) -> (f64, bool) {
+        let (index, clamped) = self.clamped_index(p);
+        (
+            self.interpolate(&self.cell(&index)),
+            !clamped.contains(&true),
+        )
     }
 
     /// [`query_distance`](Self::query_distance) for a caller that only needs the distance
     /// where it is ≤ `limit`: `None` instead of the distance where a block lower bound proves
     /// it larger (see `BlockBounds`), without reading the grid.
-    pub fn query_distance_below(&self, p: &Vector3<f64>, limit: f64) -> DistanceBelow {
-        let ((r, c, z), clamped) = self.clamped_index(p);
+    pub fn query_distance_below(&self, p: &SVector<f64, D>, limit: f64) -> DistanceBelow {
+        let (index, clamped) = self.clamped_index(p);
         let in_range = !clamped.contains(&true);
-        let cell = self.cell_of(r, c, z);
-        let bound = self.bounds.at(&cell);
+        let cell = self.cell(&index);
+        let bound = self.bounds.at(&cell.lower);
         if bound > limit {
             return DistanceBelow {
                 distance: None,
@@ -500,7 +476,7 @@ impl SignedDistanceField {
                 in_range,
             };
         }
-        let d = self.interpolate_in(r, c, z, cell);
+        let d = self.interpolate(&cell);
         DistanceBelow {
             distance: Some(d),
             lower_bound: d,
@@ -512,424 +488,216 @@ impl SignedDistanceField {
     /// (see [`Self::contains`]); no grid access. The field changes by at most its largest node
     /// difference per cell along each axis, so this is `known` less that rate times the
     /// distance along each axis (and a rounding margin).
-    pub fn lower_bound_near(&self, anchor: &Vector3<f64>, known: f64, p: &Vector3<f64>) -> f64 {
+    pub fn lower_bound_near(
+        &self,
+        anchor: &SVector<f64, D>,
+        known: f64,
+        p: &SVector<f64, D>,
+    ) -> f64 {
         self.lipschitz.bound(anchor.as_slice(), known, p.as_slice())
     }
 
-    /// The fractional index of `p` clamped into the grid, and which axes were clamped; counts
-    /// the query as out of range if any was.
-    fn clamped_index(&self, p: &Vector3<f64>) -> ((f64, f64, f64), [bool; 3]) {
-        let hi = self.upper();
-        let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
-        let (y, cy) = clamp_axis(p.y, self.origin.y, hi.y);
-        let (z, cz) = clamp_axis(p.z, self.origin.z, hi.z);
-        if cx || cy || cz {
-            self.out_of_range.fetch_add(1, Ordering::Relaxed);
+    /// Flat index of `node` (x first) in the data; panics if the node does not exist (an
+    /// internal index, not user input).
+    #[inline]
+    fn flat(&self, node: [usize; D]) -> usize {
+        assert!((0..D).all(|a| node[a] < self.dims[a]), "no node {node:?}");
+        (0..D)
+            .rev()
+            .fold(0, |flat, a| flat * self.dims[a] + node[a])
+    }
+
+    /// Position of `node` (x first).
+    fn position(&self, node: [usize; D]) -> SVector<f64, D> {
+        self.origin + SVector::from_fn(|a, _| node[a] as f64) * self.cell_size
+    }
+
+    /// Fractional index of `p` along each axis, x first.
+    #[inline]
+    fn index(&self, p: &SVector<f64, D>) -> [f64; D] {
+        std::array::from_fn(|a| (p[a] - self.origin[a]) / self.cell_size)
+    }
+
+    /// The fractional index of `p` clamped into the grid, and which axes were clamped.
+    #[inline]
+    fn clamped_index(&self, p: &SVector<f64, D>) -> ([f64; D], [bool; D]) {
+        let mut clamped = [false; D];
+        let index = std::array::from_fn(|a| {
+            let (x, moved) = clamp_axis(p[a], self.origin[a], self.upper[a]);
+            clamped[a] = moved;
+            (x - self.origin[a]) / self.cell_size
+        });
+        (index, clamped)
+    }
+
+    /// The cell of fractional index `t` (x first).
+    #[inline]
+    fn cell(&self, t: &[f64; D]) -> Cell<D> {
+        let lower: [usize; D] = std::array::from_fn(|a| lower_node(t[a], self.dims[a]));
+        let weights = std::array::from_fn(|a| {
+            let (l, h) = (lower[a] as f64, lower[a] as f64 + 1.0);
+            [h - t[a], t[a] - l]
+        });
+        let mut base = 0;
+        for a in (0..D).rev() {
+            base = base * self.dims[a] + lower[a];
         }
-        (self.float_index(&Vector3::new(x, y, z)), [cx, cy, cz])
-    }
-
-    /// How many [`query`](Self::query) calls fell outside the grid since construction or the
-    /// last reset.
-    pub fn out_of_range_queries(&self) -> u64 {
-        self.out_of_range.load(Ordering::Relaxed)
-    }
-    pub fn reset_out_of_range_queries(&self) {
-        self.out_of_range.store(0, Ordering::Relaxed);
-    }
-
-    /// Fractional index in GPMP2's order (row = y, col = x, z).
-    #[inline]
-    fn float_index(&self, p: &Vector3<f64>) -> (f64, f64, f64) {
-        (
-            (p.y - self.origin.y) / self.cell_size,
-            (p.x - self.origin.x) / self.cell_size,
-            (p.z - self.origin.z) / self.cell_size,
-        )
-    }
-
-    /// Node value at (row = y, col = x, z), GPMP2's accessor order.
-    #[inline]
-    fn d(&self, r: usize, c: usize, z: usize) -> f64 {
-        self.data[c + self.dims[0] * (r + self.dims[1] * z)]
-    }
-
-    #[inline]
-    fn interpolate(&self, r: f64, c: f64, z: f64) -> f64 {
-        self.interpolate_in(r, c, z, self.cell_of(r, c, z))
-    }
-
-    /// The lower node of the cell of fractional index (r, c, z), x first.
-    #[inline]
-    fn cell_of(&self, r: f64, c: f64, z: f64) -> [usize; 3] {
-        [
-            lower_node(c, self.dims[0]),
-            lower_node(r, self.dims[1]),
-            lower_node(z, self.dims[2]),
-        ]
-    }
-
-    /// The interpolant at (r, c, z) in the cell whose lower node is `cell` (x first).
-    #[inline]
-    fn interpolate_in(&self, r: f64, c: f64, z: f64, cell: [usize; 3]) -> f64 {
-        let [lci, lri, lzi] = cell;
-        let (hri, hci, hzi) = (lri + 1, lci + 1, lzi + 1);
-        let (lr, lc, lz) = (lri as f64, lci as f64, lzi as f64);
-        let (hr, hc, hz) = (lr + 1.0, lc + 1.0, lz + 1.0);
-        (hr - r) * (hc - c) * (hz - z) * self.d(lri, lci, lzi)
-            + (r - lr) * (hc - c) * (hz - z) * self.d(hri, lci, lzi)
-            + (hr - r) * (c - lc) * (hz - z) * self.d(lri, hci, lzi)
-            + (r - lr) * (c - lc) * (hz - z) * self.d(hri, hci, lzi)
-            + (hr - r) * (hc - c) * (z - lz) * self.d(lri, lci, hzi)
-            + (r - lr) * (hc - c) * (z - lz) * self.d(hri, lci, hzi)
-            + (hr - r) * (c - lc) * (z - lz) * self.d(lri, hci, hzi)
-            + (r - lr) * (c - lc) * (z - lz) * self.d(hri, hci, hzi)
-    }
-
-    /// Gradient of the interpolant with respect to the fractional index, (row, col, z) order.
-    #[inline]
-    fn index_gradient(&self, r: f64, c: f64, z: f64) -> [f64; 3] {
-        let (lri, lci, lzi) = (
-            lower_node(r, self.dims[1]),
-            lower_node(c, self.dims[0]),
-            lower_node(z, self.dims[2]),
-        );
-        let (hri, hci, hzi) = (lri + 1, lci + 1, lzi + 1);
-        let (lr, lc, lz) = (lri as f64, lci as f64, lzi as f64);
-        let (hr, hc, hz) = (lr + 1.0, lc + 1.0, lz + 1.0);
-        let d = |rr, cc, zz| self.d(rr, cc, zz);
-        [
-            (hc - c) * (hz - z) * (d(hri, lci, lzi) - d(lri, lci, lzi))
-                + (c - lc) * (hz - z) * (d(hri, hci, lzi) - d(lri, hci, lzi))
-                + (hc - c) * (z - lz) * (d(hri, lci, hzi) - d(lri, lci, hzi))
-                + (c - lc) * (z - lz) * (d(hri, hci, hzi) - d(lri, hci, hzi)),
-            (hr - r) * (hz - z) * (d(lri, hci, lzi) - d(lri, lci, lzi))
-                + (r - lr) * (hz - z) * (d(hri, hci, lzi) - d(hri, lci, lzi))
-                + (hr - r) * (z - lz) * (d(lri, hci, hzi) - d(lri, lci, hzi))
-                + (r - lr) * (z - lz) * (d(hri, hci, hzi) - d(hri, lci, hzi)),
-            (hr - r) * (hc - c) * (d(lri, lci, hzi) - d(lri, lci, lzi))
-                + (r - lr) * (hc - c) * (d(hri, lci, hzi) - d(hri, lci, lzi))
-                + (hr - r) * (c - lc) * (d(lri, hci, hzi) - d(lri, hci, lzi))
-                + (r - lr) * (c - lc) * (d(hri, hci, hzi) - d(hri, hci, lzi)),
-        ]
-    }
-}
-
-/// A 2D signed distance field (the twin of C++ `clamp::PlanarSDF`).
-pub struct PlanarSdf {
-    origin: Vector2<f64>,
-    cell_size: f64,
-    dims: [usize; 2],
-    data: Vec<f64>,
-    upper: Vector2<f64>,
-    bounds: BlockBounds,
-    lipschitz: Lipschitz,
-    out_of_range: AtomicU64,
-    /// The C++ twin, made on first use by the GTSAM backend and then shared by every graph
-    /// built on this field, so a 216 MB grid is copied once rather than once per solve. The
-    /// grid never changes after construction, so the twin never goes stale.
-    #[cfg(feature = "gtsam")]
-    cpp_twin: std::sync::OnceLock<super::cpp::CppPlanarSdf>,
-}
-
-impl Clone for PlanarSdf {
-    fn clone(&self) -> Self {
-        PlanarSdf {
-            origin: self.origin,
-            cell_size: self.cell_size,
-            dims: self.dims,
-            data: self.data.clone(),
-            upper: self.upper,
-            bounds: self.bounds.clone(),
-            lipschitz: self.lipschitz.clone(),
-            out_of_range: AtomicU64::new(self.out_of_range_queries()),
-            #[cfg(feature = "gtsam")]
-            cpp_twin: std::sync::OnceLock::new(),
+        Cell {
+            lower,
+            base,
+            weights,
         }
     }
-}
 
-impl std::fmt::Debug for PlanarSdf {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("PlanarSdf")
-            .field("origin", &self.origin.as_slice())
-            .field("cell_size", &self.cell_size)
-            .field("dims", &self.dims)
-            .finish_non_exhaustive()
+    /// The value at the corner of `cell` whose axes `upper` (x first) take the upper node.
+    #[inline]
+    fn corner(&self, cell: &Cell<D>, upper: [bool; D]) -> f64 {
+        let mut offset = 0;
+        for a in (0..D).rev() {
+            offset = offset * self.dims[a] + usize::from(upper[a]);
+        }
+        self.data[cell.base + offset]
     }
-}
 
-impl PlanarSdf {
-    /// A field from values stored x fastest (`data[i + nx·j]`); validated as
-    /// [`SignedDistanceField::new`].
-    pub fn new(
-        origin: Vector2<f64>,
-        cell_size: f64,
-        dims: [usize; 2],
-        data: Vec<f64>,
-    ) -> Result<Self, SceneError> {
-        validate_grid("2D field", origin.as_slice(), cell_size, &dims, &data)?;
-        Ok(PlanarSdf {
-            origin,
-            cell_size,
-            dims,
-            upper: Vector2::new(
-                origin.x + (dims[0] as f64 - 1.0) * cell_size,
-                origin.y + (dims[1] as f64 - 1.0) * cell_size,
-            ),
-            bounds: BlockBounds::new(&dims, &data),
-            lipschitz: Lipschitz::new(&dims, &data, cell_size),
-            data,
-            out_of_range: AtomicU64::new(0),
-            #[cfg(feature = "gtsam")]
-            cpp_twin: std::sync::OnceLock::new(),
+    /// The interpolant in `cell`: Σ over corners of the product of their weights times their
+    /// value, the corners and the factors in GPMP2's order. The sum starts at −0 and the
+    /// product at 1, where GPMP2 starts at the first term and factor: both are exact identities
+    /// (−0 + x = x and 1·x = x for every x, signed zeros included), so the result is GPMP2's to
+    /// the last bit.
+    #[inline]
+    fn interpolate(&self, cell: &Cell<D>) -> f64 {
+        let mut sum = -0.0;
+        for corner in 0..1usize << D {
+            let mut upper = [false; D];
+            let mut weight = 1.0;
+            for (bit, &axis) in GPMP2_AXES[..D].iter().enumerate() {
+                upper[axis] = corner >> bit & 1 == 1;
+                weight *= cell.weights[axis][usize::from(upper[axis])];
+            }
+            sum += weight * self.corner(cell, upper);
+        }
+        sum
+    }
+
+    /// Gradient of the interpolant with respect to the fractional index, x first: along each
+    /// axis, Σ over the corners of the other axes of their weights times the difference across
+    /// the axis, in GPMP2's order.
+    #[inline]
+    fn index_gradient(&self, cell: &Cell<D>) -> [f64; D] {
+        std::array::from_fn(|along| {
+            let mut sum = -0.0;
+            for corner in 0..1usize << (D - 1) {
+                let mut upper = [false; D];
+                let mut weight = 1.0;
+                let mut bit = 0;
+                for &axis in &GPMP2_AXES[..D] {
+                    if axis != along {
+                        upper[axis] = corner >> bit & 1 == 1;
+                        weight *= cell.weights[axis][usize::from(upper[axis])];
+                        bit += 1;
+                    }
+                }
+                let low = self.corner(cell, upper);
+                upper[along] = true;
+                sum += weight * (self.corner(cell, upper) - low);
+            }
+            sum
         })
     }
 
-    /// This field in C++, copied on the first call and kept for the field's lifetime.
-    #[cfg(feature = "gtsam")]
-    pub fn cpp_twin(&self) -> Result<&super::cpp::CppPlanarSdf, SceneError> {
-        if let Some(twin) = self.cpp_twin.get() {
-            return Ok(twin);
-        }
-        // Two threads may race to build it; one copy wins and the other is dropped.
-        let twin = super::cpp::CppPlanarSdf::new(self)?;
-        Ok(self.cpp_twin.get_or_init(|| twin))
+    /// ∇d in `cell`, 0 along the axes that were clamped.
+    #[inline]
+    fn clamped_gradient(&self, cell: &Cell<D>, clamped: [bool; D]) -> SVector<f64, D> {
+        let g = self.index_gradient(cell);
+        SVector::from_fn(|a, _| {
+            if clamped[a] {
+                0.0
+            } else {
+                g[a] / self.cell_size
+            }
+        })
     }
+}
 
-    pub fn origin(&self) -> Vector2<f64> {
-        self.origin
+impl GridField<3> {
+    /// Value at node (i, j, k); panics if the node does not exist (an internal index, not user
+    /// input).
+    pub fn value(&self, i: usize, j: usize, k: usize) -> f64 {
+        self.data[self.flat([i, j, k])]
     }
-    pub fn cell_size(&self) -> f64 {
-        self.cell_size
+    /// Position of node (i, j, k).
+    pub fn node(&self, i: usize, j: usize, k: usize) -> Vector3<f64> {
+        self.position([i, j, k])
     }
-    /// Node counts (nx, ny).
-    pub fn dims(&self) -> [usize; 2] {
-        self.dims
-    }
-    pub fn data(&self) -> &[f64] {
-        &self.data
-    }
-    pub fn into_data(self) -> Vec<f64> {
-        self.data
-    }
+}
+
+impl GridField<2> {
+    /// Value at node (i, j); panics if the node does not exist.
     pub fn value(&self, i: usize, j: usize) -> f64 {
-        self.data[i + self.dims[0] * j]
+        self.data[self.flat([i, j])]
     }
+    /// Position of node (i, j).
     pub fn node(&self, i: usize, j: usize) -> Vector2<f64> {
-        self.origin + Vector2::new(i as f64, j as f64) * self.cell_size
-    }
-    pub fn upper(&self) -> Vector2<f64> {
-        self.upper
-    }
-    pub fn contains(&self, p: &Vector2<f64>) -> bool {
-        let hi = self.upper();
-        (0..2).all(|a| p[a] >= self.origin[a] && p[a] <= hi[a])
-    }
-
-    pub fn signed_distance(&self, p: &Vector2<f64>) -> Result<f64, OutOfRange> {
-        if !self.contains(p) {
-            return Err(OutOfRange);
-        }
-        let (r, c) = self.float_index(p);
-        Ok(self.interpolate(r, c))
-    }
-
-    pub fn signed_distance_and_gradient(
-        &self,
-        p: &Vector2<f64>,
-    ) -> Result<(f64, Vector2<f64>), OutOfRange> {
-        if !self.contains(p) {
-            return Err(OutOfRange);
-        }
-        let (r, c) = self.float_index(p);
-        let g = self.index_gradient(r, c);
-        Ok((
-            self.interpolate(r, c),
-            Vector2::new(g[1], g[0]) / self.cell_size,
-        ))
-    }
-
-    /// As [`SignedDistanceField::query`], in 2D.
-    pub fn query(&self, p: &Vector2<f64>) -> SdfQuery<2> {
-        let ((r, c), clamped) = self.clamped_index(p);
-        SdfQuery {
-            distance: self.interpolate(r, c),
-            gradient: self.clamped_gradient((r, c), clamped),
-            in_range: !clamped.contains(&true),
-        }
-    }
-
-    /// As [`SignedDistanceField::query_gradient`], in 2D.
-    pub fn query_gradient(&self, p: &Vector2<f64>) -> Vector2<f64> {
-        let (index, clamped) = self.clamped_index(p);
-        self.clamped_gradient(index, clamped)
-    }
-
-    #[inline]
-    fn clamped_gradient(&self, (r, c): (f64, f64), [cx, cy]: [bool; 2]) -> Vector2<f64> {
-        let g = self.index_gradient(r, c);
-        Vector2::new(
-            if cx { 0.0 } else { g[1] / self.cell_size },
-            if cy { 0.0 } else { g[0] / self.cell_size },
-        )
-    }
-
-    /// As [`SignedDistanceField::query_distance`], in 2D.
-    pub fn query_distance(&self, p: &Vector2<f64>) -> (f64, bool) {
-        let ((r, c), clamped) = self.clamped_index(p);
-        (self.interpolate(r, c), !clamped.contains(&true))
-    }
-
-    /// As [`SignedDistanceField::query_distance_below`], in 2D.
-    pub fn query_distance_below(&self, p: &Vector2<f64>, limit: f64) -> DistanceBelow {
-        let ((r, c), clamped) = self.clamped_index(p);
-        let in_range = !clamped.contains(&true);
-        let cell = self.cell_of(r, c);
-        let bound = self.bounds.at(&cell);
-        if bound > limit {
-            return DistanceBelow {
-                distance: None,
-                lower_bound: bound,
-                in_range,
-            };
-        }
-        let d = self.interpolate_in(r, c, cell);
-        DistanceBelow {
-            distance: Some(d),
-            lower_bound: d,
-            in_range,
-        }
-    }
-
-    /// As [`SignedDistanceField::lower_bound_near`], in 2D.
-    pub fn lower_bound_near(&self, anchor: &Vector2<f64>, known: f64, p: &Vector2<f64>) -> f64 {
-        self.lipschitz.bound(anchor.as_slice(), known, p.as_slice())
-    }
-
-    fn clamped_index(&self, p: &Vector2<f64>) -> ((f64, f64), [bool; 2]) {
-        let hi = self.upper();
-        let (x, cx) = clamp_axis(p.x, self.origin.x, hi.x);
-        let (y, cy) = clamp_axis(p.y, self.origin.y, hi.y);
-        if cx || cy {
-            self.out_of_range.fetch_add(1, Ordering::Relaxed);
-        }
-        (self.float_index(&Vector2::new(x, y)), [cx, cy])
-    }
-
-    pub fn out_of_range_queries(&self) -> u64 {
-        self.out_of_range.load(Ordering::Relaxed)
-    }
-    pub fn reset_out_of_range_queries(&self) {
-        self.out_of_range.store(0, Ordering::Relaxed);
-    }
-
-    #[inline]
-    fn float_index(&self, p: &Vector2<f64>) -> (f64, f64) {
-        (
-            (p.y - self.origin.y) / self.cell_size,
-            (p.x - self.origin.x) / self.cell_size,
-        )
-    }
-
-    #[inline]
-    fn d(&self, r: usize, c: usize) -> f64 {
-        self.data[c + self.dims[0] * r]
-    }
-
-    #[inline]
-    fn interpolate(&self, r: f64, c: f64) -> f64 {
-        self.interpolate_in(r, c, self.cell_of(r, c))
-    }
-
-    /// The lower node of the cell of fractional index (r, c), x first.
-    #[inline]
-    fn cell_of(&self, r: f64, c: f64) -> [usize; 2] {
-        [lower_node(c, self.dims[0]), lower_node(r, self.dims[1])]
-    }
-
-    #[inline]
-    fn interpolate_in(&self, r: f64, c: f64, cell: [usize; 2]) -> f64 {
-        let [lci, lri] = cell;
-        let (hri, hci) = (lri + 1, lci + 1);
-        let (lr, lc) = (lri as f64, lci as f64);
-        let (hr, hc) = (lr + 1.0, lc + 1.0);
-        (hr - r) * (hc - c) * self.d(lri, lci)
-            + (r - lr) * (hc - c) * self.d(hri, lci)
-            + (hr - r) * (c - lc) * self.d(lri, hci)
-            + (r - lr) * (c - lc) * self.d(hri, hci)
-    }
-
-    #[inline]
-    fn index_gradient(&self, r: f64, c: f64) -> [f64; 2] {
-        let (lri, lci) = (lower_node(r, self.dims[1]), lower_node(c, self.dims[0]));
-        let (hri, hci) = (lri + 1, lci + 1);
-        let (lr, lc) = (lri as f64, lci as f64);
-        let (hr, hc) = (lr + 1.0, lc + 1.0);
-        [
-            (hc - c) * (self.d(hri, lci) - self.d(lri, lci))
-                + (c - lc) * (self.d(hri, hci) - self.d(lri, hci)),
-            (hr - r) * (self.d(lri, hci) - self.d(lri, lci))
-                + (r - lr) * (self.d(hri, hci) - self.d(hri, lci)),
-        ]
+        self.position([i, j])
     }
 }
 
 /// A field of either dimension, as files and scenes produce them.
 #[derive(Debug, Clone)]
 pub enum Field {
+    /// A 2D field.
     Planar(PlanarSdf),
+    /// A 3D field.
     Spatial(SignedDistanceField),
 }
 
 /// A probe of a [`Field`] of either dimension (the CLI's `--probe`).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Probe {
+    /// The point probed.
     pub point: Vec<f64>,
+    /// The field's value there (see [`GridField::query`]).
     pub distance: f64,
+    /// The field's gradient there, x first.
     pub gradient: Vec<f64>,
+    /// False when the point was outside the grid.
     pub in_range: bool,
+}
+
+/// `$body` with `$grid` bound to the grid of `$field`, whichever its dimension.
+macro_rules! on_grid {
+    ($field:expr, $grid:ident => $body:expr) => {
+        match $field {
+            Field::Planar($grid) => $body,
+            Field::Spatial($grid) => $body,
+        }
+    };
 }
 
 impl Field {
     /// 2 or 3.
     pub fn dim(&self) -> usize {
-        match self {
-            Field::Planar(_) => 2,
-            Field::Spatial(_) => 3,
-        }
+        on_grid!(self, f => f.dims().len())
     }
+    /// The position of node 0.
     pub fn origin(&self) -> Vec<f64> {
-        match self {
-            Field::Planar(f) => f.origin().as_slice().to_vec(),
-            Field::Spatial(f) => f.origin().as_slice().to_vec(),
-        }
+        on_grid!(self, f => f.origin().as_slice().to_vec())
     }
     /// The grid's last node (the far corner of its bounds).
     pub fn upper(&self) -> Vec<f64> {
-        match self {
-            Field::Planar(f) => f.upper().as_slice().to_vec(),
-            Field::Spatial(f) => f.upper().as_slice().to_vec(),
-        }
+        on_grid!(self, f => f.upper().as_slice().to_vec())
     }
+    /// The distance between neighbouring nodes.
     pub fn cell_size(&self) -> f64 {
-        match self {
-            Field::Planar(f) => f.cell_size(),
-            Field::Spatial(f) => f.cell_size(),
-        }
+        on_grid!(self, f => f.cell_size())
     }
     /// Node counts per axis (2 or 3 entries).
     pub fn dims(&self) -> Vec<usize> {
-        match self {
-            Field::Planar(f) => f.dims().to_vec(),
-            Field::Spatial(f) => f.dims().to_vec(),
-        }
+        on_grid!(self, f => f.dims().to_vec())
     }
+    /// The values, x fastest.
     pub fn data(&self) -> &[f64] {
-        match self {
-            Field::Planar(f) => f.data(),
-            Field::Spatial(f) => f.data(),
-        }
+        on_grid!(self, f => f.data())
     }
 
     /// The non-panicking query at a point of the field's dimension.
@@ -941,16 +709,10 @@ impl Field {
                 self.dim()
             )));
         }
-        let (distance, gradient, in_range) = match self {
-            Field::Planar(f) => {
-                let q = f.query(&Vector2::new(point[0], point[1]));
-                (q.distance, q.gradient.as_slice().to_vec(), q.in_range)
-            }
-            Field::Spatial(f) => {
-                let q = f.query(&Vector3::new(point[0], point[1], point[2]));
-                (q.distance, q.gradient.as_slice().to_vec(), q.in_range)
-            }
-        };
+        let (distance, gradient, in_range) = on_grid!(self, f => {
+            let q = f.query(&SVector::from_column_slice(point));
+            (q.distance, q.gradient.as_slice().to_vec(), q.in_range)
+        });
         Ok(Probe {
             point: point.to_vec(),
             distance,
@@ -959,12 +721,14 @@ impl Field {
         })
     }
 
+    /// The 3D field, if this is one.
     pub fn as_spatial(&self) -> Option<&SignedDistanceField> {
         match self {
             Field::Spatial(f) => Some(f),
             Field::Planar(_) => None,
         }
     }
+    /// The 2D field, if this is one.
     pub fn as_planar(&self) -> Option<&PlanarSdf> {
         match self {
             Field::Planar(f) => Some(f),
@@ -1011,7 +775,7 @@ mod tests {
     }
 
     #[test]
-    fn query_outside_is_the_clamped_value_with_zeroed_gradient_and_counts() {
+    fn query_outside_is_the_clamped_value_with_zeroed_gradient() {
         let f = small();
         let inside = Vector3::new(-0.3, 0.5, 0.5);
         let outside = Vector3::new(-0.3, 0.5, -4.0);
@@ -1020,14 +784,10 @@ mod tests {
         assert!(!q.in_range);
         assert_eq!(q.distance, d);
         assert_eq!(q.gradient, Vector3::new(g.x, g.y, 0.0));
-        assert_eq!(f.out_of_range_queries(), 1);
         assert!(f.query(&inside).in_range);
-        assert_eq!(f.out_of_range_queries(), 1);
         let nan = f.query(&Vector3::new(f64::NAN, 0.5, 0.5));
         assert!(!nan.in_range && nan.distance.is_finite());
         assert_eq!(f.signed_distance(&outside), Err(OutOfRange));
-        f.reset_out_of_range_queries();
-        assert_eq!(f.out_of_range_queries(), 0);
     }
 
     #[test]

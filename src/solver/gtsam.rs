@@ -9,11 +9,14 @@ use super::{
 };
 use crate::problem::{Factor, Problem, StateVariable};
 use crate::robot::cpp::CppRobot;
-use crate::scene::field::Field;
+use crate::scene::cpp::CppField;
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
 use std::time::Instant;
+
+mod twins;
+pub use twins::cpp_twin;
 
 #[cxx::bridge(namespace = "clamp::bridge")]
 mod ffi {
@@ -256,14 +259,7 @@ pub fn solve_with_progress(
     // the field a GPMP2 user builds once and passes to every solve; its one-time copy is not
     // part of `solve_ms`.
     if let Some(field) = problem.field() {
-        match field.as_ref() {
-            Field::Spatial(f) => {
-                f.cpp_twin().map_err(scene_err)?;
-            }
-            Field::Planar(f) => {
-                f.cpp_twin().map_err(scene_err)?;
-            }
-        }
+        twins::cpp_twin(field).map_err(scene_err)?;
     }
     let started = Instant::now();
     let graph = build_graph(problem, initial)?;
@@ -316,13 +312,9 @@ fn build_graph(
         graph.pin_mut().set_robot(cpp.handle()).map_err(gtsam_err)?;
     }
     if let Some(field) = problem.field() {
-        match field.as_ref() {
-            Field::Spatial(f) => graph
-                .pin_mut()
-                .set_field3(f.cpp_twin().map_err(scene_err)?.handle()),
-            Field::Planar(f) => graph
-                .pin_mut()
-                .set_field2(f.cpp_twin().map_err(scene_err)?.handle()),
+        match twins::cpp_twin(field).map_err(scene_err)?.as_ref() {
+            CppField::Spatial(f) => graph.pin_mut().set_field3(f.handle()),
+            CppField::Planar(f) => graph.pin_mut().set_field2(f.handle()),
         }
     }
     for factor in problem.factors() {
