@@ -331,9 +331,14 @@ struct Cell<const D: usize> {
     lower: [usize; D],
     /// Flat index of the lower node in the data.
     base: usize,
-    /// Per axis (x first), the weights of the lower and the upper node: (l + 1 − t, t − l).
+    /// Per axis in GPMP2's order ([`GPMP2_AXES`]), the weights of the lower and the upper
+    /// node: (l + 1 − t, t − l).
     weights: [[f64; 2]; D],
 }
+
+/// The values at the 2^D corners of a cell; bit b of an index says whether GPMP2's axis b
+/// ([`GPMP2_AXES`]) takes the upper node (unused entries of a 2D cell stay 0).
+type Corners = [f64; 8];
 
 impl<const D: usize> GridField<D> {
     /// A field from values stored x fastest, then y (then z). Refuses a non-finite origin or
@@ -413,7 +418,7 @@ impl<const D: usize> GridField<D> {
         if !self.contains(p) {
             return Err(OutOfRange);
         }
-        Ok(self.interpolate(&self.cell(&self.index(p))))
+        Ok(self.distance(&self.cell(&self.index(p))))
     }
 
     /// Signed distance and gradient at `p`; `Err(OutOfRange)` outside the grid.
@@ -425,9 +430,10 @@ impl<const D: usize> GridField<D> {
             return Err(OutOfRange);
         }
         let cell = self.cell(&self.index(p));
-        let g = self.index_gradient(&cell);
+        let values = self.corners(&cell);
+        let g = self.index_gradient(&cell, &values);
         Ok((
-            self.interpolate(&cell),
+            self.interpolate(&cell, &values),
             SVector::from_fn(|a, _| g[a] / self.cell_size),
         ))
     }
@@ -437,9 +443,10 @@ impl<const D: usize> GridField<D> {
     pub fn query(&self, p: &SVector<f64, D>) -> SdfQuery<D> {
         let (index, clamped) = self.clamped_index(p);
         let cell = self.cell(&index);
+        let values = self.corners(&cell);
         SdfQuery {
-            distance: self.interpolate(&cell),
-            gradient: self.clamped_gradient(&cell, clamped),
+            distance: self.interpolate(&cell, &values),
+            gradient: self.clamped_gradient(&cell, &values, clamped),
             in_range: !clamped.contains(&true),
         }
     }
@@ -448,17 +455,15 @@ impl<const D: usize> GridField<D> {
     /// distance (the obstacle factors, from their hinge).
     pub fn query_gradient(&self, p: &SVector<f64, D>) -> SVector<f64, D> {
         let (index, clamped) = self.clamped_index(p);
-        self.clamped_gradient(&self.cell(&index), clamped)
+        let cell = self.cell(&index);
+        self.clamped_gradient(&cell, &self.corners(&cell), clamped)
     }
 
     /// The distance and `in_range` of [`query`](Self::query) without the gradient, for callers
     /// that need the gradient only where the distance is small (the obstacle factors).
     pub fn query_distance(&self, p: &SVector<f64, D>) -> (f64, bool) {
         let (index, clamped) = self.clamped_index(p);
-        (
-            self.interpolate(&self.cell(&index)),
-            !clamped.contains(&true),
-        )
+        (self.distance(&self.cell(&index)), !clamped.contains(&true))
     }
 
     /// [`query_distance`](Self::query_distance) for a caller that only needs the distance
@@ -476,7 +481,7 @@ impl<const D: usize> GridField<D> {
                 in_range,
             };
         }
-        let d = self.interpolate(&cell);
+        let d = self.distance(&cell);
         DistanceBelow {
             distance: Some(d),
             lower_bound: d,
@@ -534,7 +539,8 @@ impl<const D: usize> GridField<D> {
     #[inline]
     fn cell(&self, t: &[f64; D]) -> Cell<D> {
         let lower: [usize; D] = std::array::from_fn(|a| lower_node(t[a], self.dims[a]));
-        let weights = std::array::from_fn(|a| {
+        let weights = std::array::from_fn(|b| {
+            let a = GPMP2_AXES[b];
             let (l, h) = (lower[a] as f64, lower[a] as f64 + 1.0);
             [h - t[a], t[a] - l]
         });
@@ -549,66 +555,81 @@ impl<const D: usize> GridField<D> {
         }
     }
 
-    /// The value at the corner of `cell` whose axes `upper` (x first) take the upper node.
+    /// The node values at the corners of `cell`.
     #[inline]
-    fn corner(&self, cell: &Cell<D>, upper: [bool; D]) -> f64 {
-        let mut offset = 0;
-        for a in (0..D).rev() {
-            offset = offset * self.dims[a] + usize::from(upper[a]);
+    fn corners(&self, cell: &Cell<D>) -> Corners {
+        let mut stride = [1; D];
+        for a in 1..D {
+            stride[a] = stride[a - 1] * self.dims[a - 1];
         }
-        self.data[cell.base + offset]
+        let mut values = [0.0; 8];
+        for (corner, value) in values.iter_mut().enumerate().take(1 << D) {
+            let mut offset = 0;
+            for (b, &a) in GPMP2_AXES[..D].iter().enumerate() {
+                offset += (corner >> b & 1) * stride[a];
+            }
+            *value = self.data[cell.base + offset];
+        }
+        values
     }
 
-    /// The interpolant in `cell`: Σ over corners of the product of their weights times their
+    /// The interpolant in `cell`.
+    #[inline]
+    fn distance(&self, cell: &Cell<D>) -> f64 {
+        self.interpolate(cell, &self.corners(cell))
+    }
+
+    /// The interpolant in `cell` from its corner values: Σ over corners of the product of their weights times their
     /// value, the corners and the factors in GPMP2's order. The sum starts at −0 and the
     /// product at 1, where GPMP2 starts at the first term and factor: both are exact identities
     /// (−0 + x = x and 1·x = x for every x, signed zeros included), so the result is GPMP2's to
     /// the last bit.
     #[inline]
-    fn interpolate(&self, cell: &Cell<D>) -> f64 {
+    fn interpolate(&self, cell: &Cell<D>, values: &Corners) -> f64 {
         let mut sum = -0.0;
-        for corner in 0..1usize << D {
-            let mut upper = [false; D];
+        for (corner, value) in values.iter().enumerate().take(1 << D) {
             let mut weight = 1.0;
-            for (bit, &axis) in GPMP2_AXES[..D].iter().enumerate() {
-                upper[axis] = corner >> bit & 1 == 1;
-                weight *= cell.weights[axis][usize::from(upper[axis])];
+            for (b, w) in cell.weights.iter().enumerate() {
+                weight *= w[corner >> b & 1];
             }
-            sum += weight * self.corner(cell, upper);
+            sum += weight * value;
         }
         sum
     }
 
     /// Gradient of the interpolant with respect to the fractional index, x first: along each
     /// axis, Σ over the corners of the other axes of their weights times the difference across
-    /// the axis, in GPMP2's order.
+    /// the axis, in GPMP2's order (and from −0 and 1, as [`interpolate`](Self::interpolate)).
     #[inline]
-    fn index_gradient(&self, cell: &Cell<D>) -> [f64; D] {
-        std::array::from_fn(|along| {
+    fn index_gradient(&self, cell: &Cell<D>, values: &Corners) -> [f64; D] {
+        let mut gradient = [0.0; D];
+        for b in 0..D {
             let mut sum = -0.0;
-            for corner in 0..1usize << (D - 1) {
-                let mut upper = [false; D];
+            for others in 0..1usize << (D - 1) {
+                // The lower corner across axis b: the bits of `others` with a 0 put in at b.
+                let low = (others & ((1 << b) - 1)) | (others >> b) << (b + 1);
                 let mut weight = 1.0;
-                let mut bit = 0;
-                for &axis in &GPMP2_AXES[..D] {
-                    if axis != along {
-                        upper[axis] = corner >> bit & 1 == 1;
-                        weight *= cell.weights[axis][usize::from(upper[axis])];
-                        bit += 1;
+                for (o, w) in cell.weights.iter().enumerate() {
+                    if o != b {
+                        weight *= w[low >> o & 1];
                     }
                 }
-                let low = self.corner(cell, upper);
-                upper[along] = true;
-                sum += weight * (self.corner(cell, upper) - low);
+                sum += weight * (values[low | 1 << b] - values[low]);
             }
-            sum
-        })
+            gradient[GPMP2_AXES[b]] = sum;
+        }
+        gradient
     }
 
     /// ∇d in `cell`, 0 along the axes that were clamped.
     #[inline]
-    fn clamped_gradient(&self, cell: &Cell<D>, clamped: [bool; D]) -> SVector<f64, D> {
-        let g = self.index_gradient(cell);
+    fn clamped_gradient(
+        &self,
+        cell: &Cell<D>,
+        values: &Corners,
+        clamped: [bool; D],
+    ) -> SVector<f64, D> {
+        let g = self.index_gradient(cell, values);
         SVector::from_fn(|a, _| {
             if clamped[a] {
                 0.0
