@@ -47,20 +47,20 @@ mod ffi {
         fn load_sdf2(path: &str) -> Result<UniquePtr<Sdf2>>;
         fn read_vol(prefix: &str) -> Result<UniquePtr<Sdf3>>;
 
+        // The two types have the same methods (named once by `BridgeSdf`), here side by side.
         fn query(self: &Sdf3, p: &[f64]) -> Result<FieldQuery>;
-        fn signed_distance_gradient(self: &Sdf3, p: &[f64]) -> Result<FieldQuery>;
-        fn signed_distance(self: &Sdf3, p: &[f64]) -> Result<f64>;
-        fn data(self: &Sdf3) -> Vec<f64>;
-        fn origin(self: &Sdf3) -> Vec<f64>;
-        fn dims(self: &Sdf3) -> Vec<usize>;
-        fn cell_size(self: &Sdf3) -> f64;
-
         fn query(self: &Sdf2, p: &[f64]) -> Result<FieldQuery>;
+        fn signed_distance_gradient(self: &Sdf3, p: &[f64]) -> Result<FieldQuery>;
         fn signed_distance_gradient(self: &Sdf2, p: &[f64]) -> Result<FieldQuery>;
+        fn signed_distance(self: &Sdf3, p: &[f64]) -> Result<f64>;
         fn signed_distance(self: &Sdf2, p: &[f64]) -> Result<f64>;
+        fn data(self: &Sdf3) -> Vec<f64>;
         fn data(self: &Sdf2) -> Vec<f64>;
+        fn origin(self: &Sdf3) -> Vec<f64>;
         fn origin(self: &Sdf2) -> Vec<f64>;
+        fn dims(self: &Sdf3) -> Vec<usize>;
         fn dims(self: &Sdf2) -> Vec<usize>;
+        fn cell_size(self: &Sdf3) -> f64;
         fn cell_size(self: &Sdf2) -> f64;
     }
 }
