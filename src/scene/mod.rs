@@ -1,10 +1,10 @@
 //! Scenes and signed distance fields: what the obstacle factors query.
 //!
-//! - [`field`] holds the two grids, [`PlanarSdf`] (2D) and [`SignedDistanceField`] (3D), with
-//!   GPMP2's bilinear/trilinear interpolation and the analytic gradient of the interpolant; they
-//!   are the Rust twins of `include/clamp/obstacle/{PlanarSDF,SignedDistanceField}.h` and agree
-//!   with them to the last bit. A query outside the grid returns a defined value, a flag and
-//!   increments the field's counter; it never panics.
+//! - [`field`] holds the grid, one type for both dimensions ([`GridField`]; [`PlanarSdf`] in 2D,
+//!   [`SignedDistanceField`] in 3D), with GPMP2's bilinear/trilinear interpolation and the
+//!   analytic gradient of the interpolant; it is the Rust twin of
+//!   `include/clamp/obstacle/{PlanarSDF,SignedDistanceField}.h` and agrees with them to the last
+//!   bit. A query outside the grid returns a defined value and a flag; it never panics.
 //! - [`edt`] builds a field from an occupancy grid by an exact signed Euclidean distance
 //!   transform in linear time (GPMP2's rule: EDT to the occupied cells minus EDT to the free
 //!   ones, times the cell size).
@@ -14,8 +14,9 @@
 //!   [`datasets`] builds GPMP2's named environments exactly as GPMP2 does.
 //! - [`io`] saves and loads fields (clamp's binary format, NPY) and imports GPMP2's `.vol` files;
 //!   [`plot`] draws a slice.
-//! - `cpp` (feature `gtsam`) is the bridge to the C++ fields, used by the tests that hold both
-//!   implementations to one contract.
+//! - `cpp` (feature `gtsam`) is the bridge to the C++ fields, used by the GTSAM backend (which
+//!   caches each field's C++ twin) and by the tests that hold both implementations to one
+//!   contract.
 
 pub mod datasets;
 pub mod edt;
@@ -31,7 +32,7 @@ pub mod scene;
 pub mod cpp;
 
 pub use datasets::Dataset;
-pub use field::{Field, PlanarSdf, SdfQuery, SignedDistanceField};
+pub use field::{Field, GridField, PlanarSdf, SdfQuery, SignedDistanceField};
 pub use scene::{Scene, SceneSettings};
 
 use std::path::PathBuf;
