@@ -28,7 +28,9 @@ mod ffi {
     unsafe extern "C++" {
         include!("clamp/cpp/bridge/field.h");
 
+        /// A handle on a C++ `clamp::SignedDistanceField` (shared pointer).
         type Sdf3;
+        /// A handle on a C++ `clamp::PlanarSDF` (shared pointer).
         type Sdf2;
 
         fn new_sdf3(
@@ -48,19 +50,33 @@ mod ffi {
         fn read_vol(prefix: &str) -> Result<UniquePtr<Sdf3>>;
 
         // The two types have the same methods (named once by `BridgeSdf`), here side by side.
+        /// The non-throwing query.
         fn query(self: &Sdf3, p: &[f64]) -> Result<FieldQuery>;
+        /// The non-throwing query.
         fn query(self: &Sdf2, p: &[f64]) -> Result<FieldQuery>;
+        /// GPMP2's `getSignedDistance(p, g)`; throws outside the grid.
         fn signed_distance_gradient(self: &Sdf3, p: &[f64]) -> Result<FieldQuery>;
+        /// GPMP2's `getSignedDistance(p, g)`; throws outside the grid.
         fn signed_distance_gradient(self: &Sdf2, p: &[f64]) -> Result<FieldQuery>;
+        /// GPMP2's `getSignedDistance(p)`; throws outside the grid.
         fn signed_distance(self: &Sdf3, p: &[f64]) -> Result<f64>;
+        /// GPMP2's `getSignedDistance(p)`; throws outside the grid.
         fn signed_distance(self: &Sdf2, p: &[f64]) -> Result<f64>;
+        /// The values, x fastest.
         fn data(self: &Sdf3) -> Vec<f64>;
+        /// The values, x fastest.
         fn data(self: &Sdf2) -> Vec<f64>;
+        /// The position of node 0.
         fn origin(self: &Sdf3) -> Vec<f64>;
+        /// The position of node 0.
         fn origin(self: &Sdf2) -> Vec<f64>;
+        /// Node counts per axis, x first.
         fn dims(self: &Sdf3) -> Vec<usize>;
+        /// Node counts per axis, x first.
         fn dims(self: &Sdf2) -> Vec<usize>;
+        /// The distance between neighbouring nodes.
         fn cell_size(self: &Sdf3) -> f64;
+        /// The distance between neighbouring nodes.
         fn cell_size(self: &Sdf2) -> f64;
     }
 }
