@@ -14,9 +14,8 @@
 //!   [`datasets`] builds GPMP2's named environments exactly as GPMP2 does.
 //! - [`io`] saves and loads fields (clamp's binary format, NPY) and imports GPMP2's `.vol` files;
 //!   [`plot`] draws a slice.
-//! - `cpp` (feature `gtsam`) is the bridge to the C++ fields, used by the GTSAM backend (which
-//!   caches each field's C++ twin) and by the tests that hold both implementations to one
-//!   contract.
+//! - `cpp` (feature `gtsam`) is the bridge to the C++ fields, used by the tests that hold both
+//!   implementations to one contract.
 
 pub mod datasets;
 pub mod edt;
