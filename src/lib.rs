@@ -39,6 +39,7 @@
 //! (q_i, q̇_i), GTSAM keys `Symbol('x', i)` and `Symbol('v', i)`; SI units, radians; matrices cross
 //! the FFI column-major.
 
+#![warn(missing_docs)]
 pub mod batch;
 pub mod check;
 pub mod clearance;
