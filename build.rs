@@ -16,12 +16,13 @@ fn main() {
 mod cpp {
     use std::path::{Path, PathBuf};
 
-    /// The `#[cxx::bridge]` modules, one per concept whose C++ twin Rust calls.
+    /// The `#[cxx::bridge]` modules: `src/ffi/<name>.rs` is the Rust half of
+    /// `cpp/bridge/<name>.cc`.
     const BRIDGE_RUST: &[&str] = &[
-        "src/solver/gtsam.rs",
-        "src/robot/cpp.rs",
-        "src/scene/cpp.rs",
-        "src/check/fcl.rs",
+        "src/ffi/collision.rs",
+        "src/ffi/field.rs",
+        "src/ffi/graph.rs",
+        "src/ffi/kinematics.rs",
     ];
 
     /// Every `.cpp` under `dir`, recursively, sorted, skipping the folders in `skip`.

@@ -50,6 +50,8 @@ pub mod error;
 pub mod evaluation;
 pub mod examples;
 pub mod factors;
+#[cfg(feature = "gtsam")]
+pub(crate) mod ffi;
 pub mod gp;
 pub mod input_file;
 mod npy;

@@ -1,5 +1,5 @@
 #include "clamp/cpp/bridge/field.h"
-#include "clamp/src/scene/cpp.rs.h"
+#include "clamp/src/ffi/field.rs.h"
 
 #include <sstream>
 #include <stdexcept>

@@ -1,5 +1,5 @@
 #include "clamp/cpp/bridge/graph.h"
-#include "clamp/src/solver/gtsam.rs.h"
+#include "clamp/src/ffi/graph.rs.h"
 
 #include <clamp/gp/GaussianProcessPriorLinear.h>
 #include <clamp/gp/LearnedWorkspacePrior.h>

@@ -1,5 +1,5 @@
 #include "clamp/cpp/bridge/kinematics.h"
-#include "clamp/src/robot/cpp.rs.h"
+#include "clamp/src/ffi/kinematics.rs.h"
 
 namespace clamp {
 namespace bridge {

@@ -35,7 +35,7 @@ use std::sync::Arc;
 pub use obstacle::Memo;
 
 #[cfg(feature = "gtsam")]
-pub use crate::solver::gtsam::Graph;
+pub use crate::ffi::graph::Graph;
 
 /// Declares the closed set of factors: the [`Factor`] enum of their specs, the [`Model`] enum
 /// of their Rust models, and the one `match` of each that forwards to the trait every variant

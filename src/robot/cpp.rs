@@ -5,50 +5,7 @@
 use super::{JointKind, RobotError, RobotModel};
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix4, Vector3};
 
-#[cxx::bridge(namespace = "clamp::bridge")]
-pub(crate) mod ffi {
-    struct JointData {
-        prismatic: bool,
-        /// 4 × 4 homogeneous transform, column-major.
-        origin: [f64; 16],
-        axis: [f64; 3],
-        offset: f64,
-        post: [f64; 16],
-    }
-
-    struct SphereData {
-        link: usize,
-        center: [f64; 3],
-        radius: f64,
-    }
-
-    struct RobotData {
-        base: [f64; 16],
-        joints: Vec<JointData>,
-        spheres: Vec<SphereData>,
-        ee_link: usize,
-        ee_point: [f64; 3],
-        workspace_dim: usize,
-    }
-
-    struct KinematicsOutput {
-        values: Vec<f64>,
-        jacobian_q: Vec<f64>,
-        jacobian_qd: Vec<f64>,
-    }
-
-    unsafe extern "C++" {
-        include!("clamp/cpp/bridge/kinematics.h");
-
-        type RobotHandle;
-
-        fn new_robot(data: &RobotData) -> Result<UniquePtr<RobotHandle>>;
-        fn link_poses(robot: &RobotHandle, q: &[f64]) -> Result<Vec<f64>>;
-        fn sphere_centers(robot: &RobotHandle, q: &[f64]) -> Result<KinematicsOutput>;
-        fn end_effector_position(robot: &RobotHandle, q: &[f64]) -> Result<KinematicsOutput>;
-        fn workspace_state(robot: &RobotHandle, q: &[f64], qd: &[f64]) -> Result<KinematicsOutput>;
-    }
-}
+use crate::ffi::kinematics as ffi;
 
 fn homogeneous(t: &Isometry3<f64>) -> [f64; 16] {
     let mut out = [0.0; 16];
@@ -68,6 +25,8 @@ fn cpp_err(e: cxx::Exception) -> RobotError {
 }
 
 impl CppRobot {
+    /// The C++ model of `robot` (`include/clamp/kinematics/RobotModel.h`): the same base,
+    /// joints, end effector and body spheres.
     pub fn new(robot: &RobotModel) -> Result<Self, RobotError> {
         let data = ffi::RobotData {
             base: homogeneous(robot.base()),
@@ -111,6 +70,7 @@ impl CppRobot {
         &self.handle
     }
 
+    /// The pose of every link frame at `q` (4 × 4 homogeneous matrices), from the C++ model.
     pub fn link_poses(&self, q: &[f64]) -> Result<Vec<Matrix4<f64>>, RobotError> {
         let flat = ffi::link_poses(self.handle(), q).map_err(cpp_err)?;
         Ok(flat.chunks(16).map(Matrix4::from_column_slice).collect())

@@ -13,186 +13,15 @@ use crate::scene::cpp::CppField;
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::collections::BTreeMap;
-use std::pin::Pin;
 use std::time::Instant;
 
 mod twins;
 pub use twins::cpp_twin;
 
-#[cxx::bridge(namespace = "clamp::bridge")]
-pub(crate) mod ffi {
-    enum Optimizer {
-        LevenbergMarquardt,
-        GaussNewton,
-        Dogleg,
-    }
-
-    struct SolveSettings {
-        optimizer: Optimizer,
-        lambda_initial: f64,
-        lambda_factor: f64,
-        lambda_upper_bound: f64,
-        lambda_lower_bound: f64,
-        max_iterations: u32,
-        relative_error_tol: f64,
-        absolute_error_tol: f64,
-        /// LM: λ·clamp(diag H, damping_min, damping_max) instead of λ·I.
-        diagonal_damping: bool,
-        damping_min: f64,
-        damping_max: f64,
-        /// LM: Nielsen's λ rule instead of GTSAM's fixed factor.
-        nielsen: bool,
-        corrections: u32,
-        correct_below_fidelity: f64,
-        restore_position_priors: bool,
-    }
-
-    struct SolveOutput {
-        /// q of every state, state after state.
-        positions: Vec<f64>,
-        /// q̇ of every state, state after state.
-        velocities: Vec<f64>,
-        iterations: usize,
-        initial_error: f64,
-        final_error: f64,
-        /// ½‖whitened error‖² of every factor at the solution, in the order they were added.
-        factor_errors: Vec<f64>,
-    }
-
-    struct FactorEvaluation {
-        error: Vec<f64>,
-        whitened_error: Vec<f64>,
-        /// The Jacobian blocks, one per key in the factor's key order, each column-major.
-        jacobians: Vec<f64>,
-        cost: f64,
-    }
-
-    extern "Rust" {
-        /// Where the C++ optimiser reports after every iteration.
-        type ProgressSink<'a>;
-        /// `control` 0: λ (`value`), 1: trust region, 2: nothing.
-        fn report(self: &mut ProgressSink, iteration: usize, error: f64, control: u8, value: f64);
-    }
-
-    unsafe extern "C++" {
-        include!("clamp/cpp/bridge/graph.h");
-
-        type GraphBuilder;
-        type RobotHandle = crate::robot::cpp::ffi::RobotHandle;
-        type Sdf3 = crate::scene::cpp::Sdf3;
-        type Sdf2 = crate::scene::cpp::Sdf2;
-
-        fn new_graph_builder(dof: usize, num_states: usize) -> Result<UniquePtr<GraphBuilder>>;
-        fn add_joint_prior(
-            self: Pin<&mut GraphBuilder>,
-            velocity: bool,
-            state: usize,
-            mean: &[f64],
-            sigma: f64,
-        ) -> Result<()>;
-        fn add_gp_prior_linear(
-            self: Pin<&mut GraphBuilder>,
-            from_state: usize,
-            delta_t: f64,
-            qc: &[f64],
-        ) -> Result<()>;
-        fn set_robot(self: Pin<&mut GraphBuilder>, robot: &RobotHandle) -> Result<()>;
-        fn add_learned_workspace_prior(
-            self: Pin<&mut GraphBuilder>,
-            from_state: usize,
-            phi: &[f64],
-            u: &[f64],
-            q: &[f64],
-        ) -> Result<()>;
-        fn add_workspace_state_prior(
-            self: Pin<&mut GraphBuilder>,
-            state: usize,
-            mean: &[f64],
-            covariance: &[f64],
-        ) -> Result<()>;
-        fn add_workspace_position_prior(
-            self: Pin<&mut GraphBuilder>,
-            state: usize,
-            target: &[f64],
-            sigma: f64,
-        ) -> Result<()>;
-        fn add_joint_limit(
-            self: Pin<&mut GraphBuilder>,
-            state: usize,
-            lower: &[f64],
-            upper: &[f64],
-            threshold: &[f64],
-            sigma: f64,
-        ) -> Result<()>;
-        fn add_velocity_limit(
-            self: Pin<&mut GraphBuilder>,
-            state: usize,
-            limit: &[f64],
-            threshold: &[f64],
-            sigma: f64,
-        ) -> Result<()>;
-        fn set_field3(self: Pin<&mut GraphBuilder>, field: &Sdf3);
-        fn set_field2(self: Pin<&mut GraphBuilder>, field: &Sdf2);
-        fn add_obstacle(
-            self: Pin<&mut GraphBuilder>,
-            state: usize,
-            epsilon: f64,
-            cost_sigma: f64,
-        ) -> Result<()>;
-        fn add_self_collision(
-            self: Pin<&mut GraphBuilder>,
-            state: usize,
-            sphere_a: &[usize],
-            sphere_b: &[usize],
-            epsilon: f64,
-            cost_sigma: f64,
-        ) -> Result<()>;
-        fn add_obstacle_gp(
-            self: Pin<&mut GraphBuilder>,
-            from_state: usize,
-            delta_t: f64,
-            tau: f64,
-            epsilon: f64,
-            cost_sigma: f64,
-            qc: &[f64],
-        ) -> Result<()>;
-        fn set_initial(
-            self: Pin<&mut GraphBuilder>,
-            state: usize,
-            q: &[f64],
-            qd: &[f64],
-        ) -> Result<()>;
-        fn optimize<'a>(
-            self: &GraphBuilder,
-            settings: &SolveSettings,
-            progress: &mut ProgressSink<'a>,
-        ) -> Result<SolveOutput>;
-
-        fn evaluate_gp_prior_linear(
-            delta_t: f64,
-            qc: &[f64],
-            x1: &[f64],
-            v1: &[f64],
-            x2: &[f64],
-            v2: &[f64],
-        ) -> Result<FactorEvaluation>;
-        fn evaluate_factor(self: &GraphBuilder, index: usize) -> Result<FactorEvaluation>;
-    }
-}
+use crate::ffi::graph::{self as ffi, Graph, ProgressSink};
 
 fn gtsam_err(e: cxx::Exception) -> SolverError {
     SolverError::Gtsam(e.what().to_string())
-}
-
-/// A GTSAM factor graph being built (`cpp/bridge/graph.cc`'s `GraphBuilder`), as a factor's
-/// [`crate::factors::FactorSpec::add_to_graph`] adds its C++ twin to it.
-pub struct Graph<'a>(Pin<&'a mut ffi::GraphBuilder>);
-
-impl Graph<'_> {
-    /// The bridge's builder, whose `add_*` functions insert the C++ factors.
-    pub(crate) fn builder(&mut self) -> Pin<&mut ffi::GraphBuilder> {
-        self.0.as_mut()
-    }
 }
 
 fn ffi_settings(s: &SolverSettings) -> ffi::SolveSettings {
@@ -225,27 +54,18 @@ fn ffi_settings(s: &SolverSettings) -> ffi::SolveSettings {
     }
 }
 
-/// The Rust end of the C++ optimiser's iteration hook.
-pub struct ProgressSink<'a> {
-    progress: &'a mut dyn FnMut(&Progress),
-}
-
-impl ProgressSink<'_> {
-    fn report(&mut self, iteration: usize, error: f64, control: u8, value: f64) {
-        let control = match control {
-            0 => StepControl::Lambda(value),
-            1 => StepControl::Radius(value),
-            _ => StepControl::None,
-        };
-        // A panic must not unwind into C++ (it would abort): a failing display is dropped.
-        let progress = &mut *self.progress;
-        let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            progress(&Progress {
-                iteration,
-                error,
-                control,
-            })
-        }));
+/// The solver's [`Progress`] of one GTSAM iteration, from the hook's raw values (`control`: 0
+/// λ, 1 trust region, else none).
+fn progress_of(iteration: usize, error: f64, control: u8, value: f64) -> Progress {
+    let control = match control {
+        0 => StepControl::Lambda(value),
+        1 => StepControl::Radius(value),
+        _ => StepControl::None,
+    };
+    Progress {
+        iteration,
+        error,
+        control,
     }
 }
 
@@ -275,7 +95,8 @@ pub fn solve_with_progress(
     }
     let started = Instant::now();
     let graph = build_graph(problem, initial)?;
-    let mut sink = ProgressSink { progress };
+    let mut report = |i, e, c, v| progress(&progress_of(i, e, c, v));
+    let mut sink = ProgressSink::new(&mut report);
     let out = graph
         .optimize(&ffi_settings(settings), &mut sink)
         .map_err(gtsam_err)?;
@@ -333,7 +154,7 @@ fn build_graph(
         let context = problem.context();
         factor
             .spec()
-            .add_to_graph(&mut Graph(graph.pin_mut()), &context)
+            .add_to_graph(&mut Graph::new(graph.pin_mut()), &context)
             .map_err(gtsam_err)?;
     }
     for (i, (q, qd)) in initial
@@ -475,9 +296,7 @@ mod tests {
         let err = graph
             .optimize(
                 &ffi_settings(&SolverSettings::default()),
-                &mut ProgressSink {
-                    progress: &mut |_| {},
-                },
+                &mut ProgressSink::new(&mut |_, _, _, _| {}),
             )
             .err()
             .expect("unset states must be rejected");
