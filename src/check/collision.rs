@@ -25,12 +25,14 @@ use super::CheckError;
 /// One obstacle of the checked scene, 3D or planar.
 #[derive(Clone, Debug)]
 pub enum SceneObstacle {
+    /// An obstacle of a 3D scene.
     Spatial(Obstacle),
+    /// A rectangle or circle of a planar scene (a shape's z is ignored).
     Planar(Primitive2),
 }
 
 impl SceneObstacle {
-    /// "box 0", "mesh 2", … (index among all the scene's obstacles).
+    /// "obstacle 0 (box)", "obstacle 2 (mesh)", … (`index` among all the scene's obstacles).
     pub fn label(&self, index: usize) -> String {
         let kind = match self {
             SceneObstacle::Spatial(Obstacle::Primitive(Primitive::Box { .. })) => "box",
@@ -68,6 +70,8 @@ pub fn scene_obstacles(scene: &Scene) -> Vec<SceneObstacle> {
 pub trait DistanceEngine {
     /// "fcl" or "rust".
     fn name(&self) -> &'static str;
+    /// The distance of robot shape `shape` at world pose `pose` to obstacle `obstacle` (an index
+    /// into the engine's obstacles), metres, signed as the module documentation says.
     fn distance(
         &self,
         shape: usize,
@@ -90,13 +94,17 @@ pub trait DistanceEngine {
 pub struct Closest {
     /// Signed distance (see the module documentation), metres.
     pub distance: f64,
+    /// When, seconds from the trajectory's start.
     pub time: f64,
-    /// The support state at or before it, and where in the interval (0 at the support state).
+    /// The support state at or before it.
     pub state: usize,
+    /// Where in the interval after `state`: 0 at the support state, in (0, 1) between.
     pub fraction: f64,
-    /// The robot shape ("sphere 12", "link wrist, collision 0") and its link.
+    /// The robot shape ("sphere 12", "link wrist, collision 0").
     pub robot_shape: String,
+    /// The link the shape is on.
     pub link: String,
+    /// The obstacle, as [`SceneObstacle::label`] names it ("obstacle 2 (box)").
     pub obstacle: String,
 }
 
@@ -107,7 +115,9 @@ pub struct CollisionReport {
     pub engine: String,
     /// "exact shapes" (a URDF's collision elements) or "body spheres".
     pub robot_geometry: String,
+    /// States checked: the support states and the GP-interpolated ones between them.
     pub checked_states: usize,
+    /// Obstacles in the scene.
     pub obstacles: usize,
     /// `None` when the scene has no obstacle.
     pub closest: Option<Closest>,
@@ -202,6 +212,9 @@ fn soup_trimesh(vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> Result<Tri
 }
 
 impl RustEngine {
+    /// The engine for the robot's `shapes` and the scene's `obstacles` (in the order the
+    /// [`DistanceEngine`] queries index), their parry versions built once; an error for a robot
+    /// mesh parry cannot use.
     pub fn new(shapes: &[CollisionShape], obstacles: &[SceneObstacle]) -> Result<Self, CheckError> {
         let mut parry_shapes = Vec::with_capacity(shapes.len());
         for s in shapes {

@@ -26,22 +26,36 @@ use collision::{CollisionReport, DistanceEngine};
 use nalgebra::DMatrix;
 use success::SuccessReport;
 
+/// Why a trajectory could not be checked (as against failing the check, which is a
+/// [`CheckReport`] with [`Verdict::Fail`]).
 #[derive(Debug, thiserror::Error)]
 pub enum CheckError {
+    /// A [`CheckSettings`] value out of range.
     #[error("check setting {setting} = {value}: {reason}")]
     InvalidSetting {
+        /// The setting, as its field is named.
         setting: &'static str,
+        /// The value given.
         value: String,
+        /// What the value must be.
         reason: String,
     },
+    /// The robot and the scene cannot be checked against each other: a scene and robot of different
+    /// dimensions, a robot shape other than a body sphere in a planar scene, an unusable mesh, or a
+    /// pair of shapes the engine has no distance query for.
     #[error("collision geometry: {0}")]
     Geometry(String),
+    /// The success score cannot be computed: the skill holds no demonstrations, its prior is
+    /// degenerate, or the trajectory does not have the skill's support states, Δt or dimension.
     #[error("success score: {0}")]
     Skill(String),
+    /// An error from FCL or the bridge: a C++ exception's message.
     #[error("FCL: {0}")]
     Cpp(String),
+    /// [`Engine::Fcl`] asked of a build without the `gtsam` feature.
     #[error("the FCL engine is not available: this clamp was built without the `gtsam` feature (which brings the C++ side); use --engine rust, or rebuild with default features after scripts/install-deps.sh")]
     Unavailable,
+    /// The robot's kinematics failed, or the trajectory has the wrong number of joints.
     #[error(transparent)]
     Robot(#[from] crate::robot::RobotError),
 }
@@ -66,6 +80,9 @@ impl Engine {
     }
 }
 
+/// How [`check_trajectory`] checks. `Default`: 10 interpolated states per interval, Qc = I, a
+/// clearance of 0 (any contact fails), FCL where it is built, a limit tolerance of 1e-9, and
+/// self-collision for robots that declare a collision model of their own.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckSettings {
     /// GP-interpolated states checked between two support states (GPMP2's `obs_check_inter`).
@@ -76,6 +93,7 @@ pub struct CheckSettings {
     /// The trajectory passes only if every robot shape stays farther than this from every
     /// obstacle, metres.
     pub min_clearance: f64,
+    /// Which engine computes the exact distances.
     pub engine: Engine,
     /// Allowed excess over a joint or velocity limit (numerical slack), in the joint's units.
     pub limit_tolerance: f64,
@@ -132,20 +150,27 @@ pub struct CheckReport {
     pub verdict: Verdict,
     /// Why it failed; empty on a pass.
     pub reasons: Vec<String>,
+    /// The robot's name.
     pub robot: String,
+    /// The trajectory's support states, N + 1.
     pub support_states: usize,
+    /// The time of the last support state, N·Δt, seconds.
     pub duration: f64,
     /// `None` when no scene was given.
     pub collision: Option<CollisionReport>,
     /// `None` when self-collision was not checked ([`CheckSettings::self_collision`]).
     pub self_collision: Option<self_collision::SelfCollisionReport>,
+    /// The clearance the check required ([`CheckSettings::min_clearance`]), metres.
     pub min_clearance: f64,
+    /// Each joint's worst excess over its position limits and over its velocity limit among the
+    /// checked states, where it exceeds [`CheckSettings::limit_tolerance`]; empty within limits.
     pub limit_violations: Vec<LimitViolation>,
     /// `None` when no skill was given.
     pub success: Option<SuccessReport>,
 }
 
 impl CheckReport {
+    /// Whether the trajectory passed: no reason to fail it.
     pub fn passed(&self) -> bool {
         self.reasons.is_empty()
     }

@@ -17,17 +17,23 @@ use nalgebra::{Isometry3, Point3, Vector3};
 pub struct SelfClosest {
     /// Signed distance, metres.
     pub distance: f64,
+    /// When, seconds from the trajectory's start.
     pub time: f64,
-    /// The support state at or before it, and where in the interval (0 at the support state).
+    /// The support state at or before it.
     pub state: usize,
+    /// Where in the interval after `state`: 0 at the support state, in (0, 1) between.
     pub fraction: f64,
-    /// The two shapes ("link panda_hand, collision 0", "sphere 12") and their bodies (links).
+    /// One shape ("link panda_hand, collision 0", "sphere 12").
     pub shape_a: String,
+    /// The body (link) `shape_a` belongs to.
     pub link_a: String,
+    /// The other shape.
     pub shape_b: String,
+    /// The body (link) `shape_b` belongs to.
     pub link_b: String,
 }
 
+/// What the self-collision sweep found.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SelfCollisionReport {
     /// "fcl" or "rust".
@@ -36,11 +42,13 @@ pub struct SelfCollisionReport {
     pub pairs: usize,
     /// Candidate pairs left out because they already touch in the reference configuration.
     pub touching_at_reference: usize,
+    /// States checked: the support states and the GP-interpolated ones between them.
     pub checked_states: usize,
     /// `None` when no pair is checked.
     pub closest: Option<SelfClosest>,
-    /// Checked states in which some pair touches (distance ≤ 0), and the first one's time.
+    /// Checked states in which some pair touches (distance ≤ 0).
     pub colliding_states: usize,
+    /// The first such state's time, seconds (`None` when no state collides).
     pub first_collision_time: Option<f64>,
 }
 

@@ -25,14 +25,18 @@ pub struct Agreement {
     pub score: f64,
     /// Root mean square of the per-state Mahalanobis distances, standard deviations.
     pub rms_mahalanobis: f64,
-    /// The state that strays most, and by how many standard deviations.
+    /// The state that strays most.
     pub worst_state: usize,
+    /// Its Mahalanobis distance from the predicted position, standard deviations.
     pub worst_mahalanobis: f64,
 }
 
+/// One stored demonstration's agreement with the skill, by which a trajectory is judged.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct DemoAgreement {
+    /// The demonstration's name in the skill's training set.
     pub name: String,
+    /// Its agreement (flattened into this object in the JSON report).
     #[serde(flatten)]
     pub agreement: Agreement,
 }
@@ -40,12 +44,15 @@ pub struct DemoAgreement {
 /// The success check.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SuccessReport {
+    /// The checked trajectory's agreement.
     pub trajectory: Agreement,
     /// The worst state's time, seconds.
     pub worst_time: f64,
+    /// Every stored demonstration's agreement, in the skill's order.
     pub demonstrations: Vec<DemoAgreement>,
     /// The lowest demonstration score: the trajectory passes at or above it.
     pub threshold: f64,
+    /// Whether the trajectory's score reaches `threshold`.
     pub pass: bool,
 }
 
@@ -59,6 +66,8 @@ pub struct Predictor<'a> {
 }
 
 impl<'a> Predictor<'a> {
+    /// Propagates the prior's covariance from P₀ = 0 and factors its position blocks; an error if
+    /// one is not positive definite.
     pub fn new(skill: &'a Skill) -> Result<Self, CheckError> {
         let k = skill.dims();
         let n = skill.state_dim();

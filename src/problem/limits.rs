@@ -155,13 +155,18 @@ pub fn refuse_configuration_outside_limits(
 /// A joint that leaves its position or velocity range; the worst excess along the trajectory.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct LimitViolation {
+    /// The joint's index, from 0.
     pub joint: usize,
+    /// The joint's name.
     pub name: String,
     /// "position" or "velocity".
     pub kind: &'static str,
+    /// The worst position or velocity it reaches, in the joint's units (radians or metres, per
+    /// second for a velocity).
     pub value: f64,
     /// The bound it crosses (for velocity, the limit on |q̇|).
     pub limit: f64,
+    /// When it reaches it, seconds from the trajectory's start.
     pub time: f64,
 }
 

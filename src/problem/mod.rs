@@ -24,18 +24,28 @@ use nalgebra::{DMatrix, DVector};
 pub use self_collision::SelfCollisionSettings;
 use std::sync::Arc;
 
+/// Why a problem could not be built.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ProblemError {
+    /// A setting, or a configuration or position the problem would pin, is unusable.
     #[error("problem: {field} = {value}: {reason}")]
     InvalidSetting {
+        /// What is at fault: a setting (`delta_t`, `cost_sigma`, `obs_check_inter`, …) or what
+        /// a pinned value is (`start configuration`, `goal position`, `via-point`, …).
         field: &'static str,
+        /// Its value, as given.
         value: String,
+        /// Why it is refused.
         reason: String,
     },
+    /// A factor that does not fit the problem ([`Problem::add`]).
     #[error("problem: factor {index} ({kind}): {reason}")]
     InvalidFactor {
+        /// The index it would have had in [`Problem::factors`].
         index: usize,
+        /// [`Factor::kind`].
         kind: &'static str,
+        /// Why it does not fit.
         reason: String,
     },
 }
@@ -106,6 +116,10 @@ pub fn refuse_position_in_obstacle(
     Ok(())
 }
 
+/// N + 1 support states Δt apart of a robot with `dof` joints, each state (q, q̇) ∈ ℝ²ⁿ, and
+/// the factors on them; with the robot's model and a signed distance field when the workspace,
+/// obstacle and self-collision factors need them. Build it with [`Problem::new`] or
+/// [`Problem::for_robot`] and [`Problem::add`].
 #[derive(Clone, Debug)]
 pub struct Problem {
     robot: Option<Arc<RobotModel>>,
@@ -168,6 +182,7 @@ impl Problem {
         Ok(problem)
     }
 
+    /// The robot, for a problem made with [`Problem::for_robot`].
     pub fn robot(&self) -> Option<&Arc<RobotModel>> {
         self.robot.as_ref()
     }
@@ -197,6 +212,7 @@ impl Problem {
         Ok(())
     }
 
+    /// The field [`Problem::set_field`] set, if any.
     pub fn field(&self) -> Option<&Arc<Field>> {
         self.field.as_ref()
     }
@@ -254,9 +270,11 @@ impl Problem {
         Ok(())
     }
 
+    /// The number of joints n.
     pub fn dof(&self) -> usize {
         self.dof
     }
+    /// N.
     pub fn num_intervals(&self) -> usize {
         self.num_intervals
     }
@@ -264,9 +282,11 @@ impl Problem {
     pub fn num_states(&self) -> usize {
         self.num_intervals + 1
     }
+    /// Δt, seconds.
     pub fn delta_t(&self) -> f64 {
         self.delta_t
     }
+    /// The factors, in the order they were added.
     pub fn factors(&self) -> &[Factor] {
         &self.factors
     }

@@ -51,6 +51,7 @@ impl Default for PlanningSettings {
 }
 
 impl PlanningSettings {
+    /// Δt = total_time / total_step, seconds.
     pub fn delta_t(&self) -> f64 {
         self.total_time / self.total_step as f64
     }
@@ -59,7 +60,10 @@ impl PlanningSettings {
 /// A joint state at one end of the trajectory.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Boundary {
+    /// The configuration q, one value per joint (radians for a revolute joint, metres for a
+    /// prismatic one).
     pub conf: DVector<f64>,
+    /// The joint velocities q̇, per second.
     pub vel: DVector<f64>,
 }
 

@@ -17,29 +17,41 @@ use std::sync::Arc;
 /// Where the reproduction starts: a joint configuration, or an end-effector position.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Start {
+    /// A joint configuration, one value per joint, held at state 0 by a joint prior of σ =
+    /// `fix_sigma`.
     Configuration(DVector<f64>),
+    /// An end-effector position (k values, metres), held at state 0 by a workspace position prior
+    /// of σ = `fix_sigma`; the configuration is the optimiser's to find.
     Position(DVector<f64>),
 }
 
 /// Where it must end, if anywhere in particular.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Goal {
+    /// A joint configuration, held at state N by a joint prior of σ = `fix_sigma`.
     Configuration(DVector<f64>),
+    /// An end-effector position (k values, metres), held at state N by a workspace position prior
+    /// of σ = `fix_sigma`.
     Position(DVector<f64>),
 }
 
 /// An end-effector position the reproduction must pass at time `time` (seconds).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViaPoint {
+    /// When, in [0, N·Δt]: the prior goes on the support state nearest it.
     pub time: f64,
+    /// Where, k values, metres; held by a workspace position prior of σ = `fix_sigma`.
     pub position: DVector<f64>,
 }
 
 /// The new situation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
+    /// Where the reproduction starts (state 0).
     pub start: Start,
+    /// Where it must end (state N); `None` leaves the end to the skill.
     pub goal: Option<Goal>,
+    /// Positions to pass on the way.
     pub via: Vec<ViaPoint>,
 }
 

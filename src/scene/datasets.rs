@@ -27,21 +27,32 @@ use nalgebra::{Vector2, Vector3};
 /// A named environment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Dataset {
+    /// GPMP2's 2D map of one obstacle: 300 × 300 cells of 0.01 m from (−1, −1).
     OneObstacleDataset,
+    /// GPMP2's 2D map of two obstacles, on the same grid.
     TwoObstaclesDataset,
+    /// GPMP2's 2D map of three boxes: 400 × 300 cells of 0.1 m from (−20, −10).
     MultiObstacleDataset,
+    /// GPMP2's 2D mobile-robot map: a 10 m room (walls 1 m thick) with a wall in its middle, at
+    /// 0.01 m from (−5, −5), 999 × 999 nodes (see the module documentation).
     MobileMap1,
+    /// GPMP2's 3D demo: one cube in 200³ cells of 0.01 m from (−1, −1, −1).
     SmallDemo,
+    /// GPMP2's 3D scene of the WAM examples: a desk (top and four legs) and a shelf (three panels,
+    /// four boards), 300³ cells of 0.01 m from (−1.5, −1.5, −1.5).
     WAMDeskDataset,
+    /// CLAMP's box-closing environment (see the module documentation).
     ClampBoxClosing,
 }
 
 /// An occupancy map with its placement.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DatasetMap {
+    /// The occupied cells.
     pub map: OccupancyGrid,
     /// 2 or 3 entries.
     pub origin: Vec<f64>,
+    /// The side of a cell, metres.
     pub cell_size: f64,
     /// 2 or 3.
     pub dim: usize,
@@ -129,6 +140,7 @@ fn cells(x: f64, cell: f64) -> i64 {
 }
 
 impl Dataset {
+    /// Every dataset, in the order the error for an unknown name lists them.
     pub const ALL: [Dataset; 7] = [
         Dataset::OneObstacleDataset,
         Dataset::TwoObstaclesDataset,

@@ -47,15 +47,19 @@ impl OccupancyGrid {
         (cells.len() == dims[0] * dims[1] * dims[2]).then_some(OccupancyGrid { dims, cells })
     }
 
+    /// Cells per axis, [nx, ny, nz].
     pub fn dims(&self) -> [usize; 3] {
         self.dims
     }
+    /// The occupied flags, x fastest, then y, then z.
     pub fn cells(&self) -> &[bool] {
         &self.cells
     }
+    /// Whether cell (i, j, k) is occupied (0-based; panics outside the grid).
     pub fn get(&self, i: usize, j: usize, k: usize) -> bool {
         self.cells[i + self.dims[0] * (j + self.dims[1] * k)]
     }
+    /// Marks cell (i, j, k) occupied or free (0-based; panics outside the grid).
     pub fn set(&mut self, i: usize, j: usize, k: usize, occupied: bool) {
         let idx = i + self.dims[0] * (j + self.dims[1] * k);
         self.cells[idx] = occupied;
@@ -80,6 +84,7 @@ impl OccupancyGrid {
         }
     }
 
+    /// The number of occupied cells.
     pub fn occupied_count(&self) -> usize {
         self.cells.iter().filter(|&&c| c).count()
     }

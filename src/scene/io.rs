@@ -51,6 +51,8 @@ pub enum FieldFormat {
 }
 
 impl FieldFormat {
+    /// The format a path names, by its ending, case-insensitively: `.npy` is NPY, `.vol`,
+    /// `.vol.head` and `.vol.data` are GPMP2's, anything else is the binary format.
     pub fn for_path(path: &Path) -> FieldFormat {
         let name = path.to_string_lossy().to_ascii_lowercase();
         if name.ends_with(".npy") {
@@ -150,6 +152,7 @@ pub fn to_binary(field: &Field) -> Vec<u8> {
     out
 }
 
+/// Saves `field` in clamp's binary format (docs/field-format.md), whatever `path`'s extension.
 pub fn save_binary(field: &Field, path: &Path) -> Result<(), SceneError> {
     std::fs::write(path, to_binary(field)).map_err(|e| SceneError::io(path, e))
 }

@@ -24,7 +24,9 @@ use std::path::Path;
 /// A triangle soup: vertices and triangles (indices into `vertices`).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct TriangleSoup {
+    /// The vertices, metres.
     pub vertices: Vec<Vector3<f64>>,
+    /// Three indices into `vertices` per triangle.
     pub triangles: Vec<[u32; 3]>,
 }
 

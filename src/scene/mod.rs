@@ -46,18 +46,36 @@ pub enum SceneError {
     /// A scene file entry is malformed; `at` says which entry (e.g. `boxes[2].size`).
     #[error("{file}: {at}: {message}")]
     InvalidScene {
+        /// The scene file's path, or the name [`Scene::from_json`] was given.
         file: String,
+        /// The entry at fault, as a JSON path (`boxes[2].size`), or `scene` or `JSON` for the
+        /// file as a whole.
         at: String,
+        /// What is wrong with it.
         message: String,
     },
+    /// A dataset name [`Dataset::from_name`] does not know.
     #[error("unknown dataset {name:?}; known datasets: {known}")]
-    UnknownDataset { name: String, known: String },
+    UnknownDataset {
+        /// The name given.
+        name: String,
+        /// The known names, comma-separated.
+        known: String,
+    },
     /// A field or mesh file could not be read or is malformed.
     #[error("{path}: {message}")]
-    File { path: PathBuf, message: String },
+    File {
+        /// The field or mesh file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
+        /// The file read or written.
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },

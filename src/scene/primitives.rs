@@ -8,21 +8,31 @@ use nalgebra::{Rotation2, Rotation3, Vector2, Vector3};
 /// A 3D primitive obstacle.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Primitive {
+    /// A box, possibly rotated.
     Box {
+        /// Its centre, metres.
         center: Vector3<f64>,
         /// Half side lengths along the box's own axes.
         half: Vector3<f64>,
+        /// Its orientation: world = centre + R · local.
         rotation: Rotation3<f64>,
     },
+    /// A sphere.
     Sphere {
+        /// Its centre, metres.
         center: Vector3<f64>,
+        /// Its radius, metres.
         radius: f64,
     },
+    /// A solid cylinder with flat ends, its axis along its local z.
     Cylinder {
+        /// The centre of its axis, metres.
         center: Vector3<f64>,
+        /// Its radius, metres.
         radius: f64,
         /// Half the length along the cylinder's local z axis.
         half_length: f64,
+        /// Its orientation: world = centre + R · local.
         rotation: Rotation3<f64>,
     },
 }
@@ -116,13 +126,20 @@ impl Primitive {
 /// A 2D primitive obstacle.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Primitive2 {
+    /// A rectangle, possibly rotated.
     Box {
+        /// Its centre, metres.
         center: Vector2<f64>,
+        /// Half side lengths along its own axes.
         half: Vector2<f64>,
+        /// Its orientation (the yaw): world = centre + R · local.
         rotation: Rotation2<f64>,
     },
+    /// A disc.
     Circle {
+        /// Its centre, metres.
         center: Vector2<f64>,
+        /// Its radius, metres.
         radius: f64,
     },
 }
@@ -137,6 +154,7 @@ impl Primitive2 {
         }
     }
 
+    /// Exact signed Euclidean distance from `p` to the primitive's boundary (negative inside).
     pub fn signed_distance(&self, p: &Vector2<f64>) -> f64 {
         match self {
             Primitive2::Box {
@@ -152,6 +170,7 @@ impl Primitive2 {
         }
     }
 
+    /// Axis-aligned bounds (min, max).
     pub fn bounds(&self) -> (Vector2<f64>, Vector2<f64>) {
         match self {
             Primitive2::Box {

@@ -41,8 +41,10 @@ use std::path::{Path, PathBuf};
 /// How a scene is turned into a grid; see the module docs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FieldMethod {
+    /// Every node holds the exact signed distance to the union of the obstacles.
     #[default]
     Exact,
+    /// GPMP2's way: the signed EDT of the nodes strictly inside an obstacle.
     Occupancy,
 }
 
@@ -74,25 +76,33 @@ impl Default for SceneSettings {
 /// A grid: origin, cell size and node counts (2 or 3 axes).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
+    /// The position of node 0, metres (2 or 3 entries): node (i, j, k) is at origin + (i, j, k) ·
+    /// cell_size.
     pub origin: Vec<f64>,
+    /// The spacing of the nodes, metres.
     pub cell_size: f64,
+    /// Nodes per axis (2 or 3 entries).
     pub dims: Vec<usize>,
 }
 
 /// A 3D obstacle of a scene.
 #[derive(Debug, Clone)]
 pub enum Obstacle {
+    /// A box, sphere or cylinder.
     Primitive(Primitive),
+    /// A triangle mesh, placed in the world.
     Mesh(MeshObstacle),
 }
 
 impl Obstacle {
+    /// Signed distance from `p` to the obstacle's surface, metres (negative inside).
     pub fn signed_distance(&self, p: &Vector3<f64>) -> f64 {
         match self {
             Obstacle::Primitive(s) => s.signed_distance(p),
             Obstacle::Mesh(m) => m.signed_distance(p),
         }
     }
+    /// Axis-aligned bounds (min, max), metres.
     pub fn bounds(&self) -> (Vector3<f64>, Vector3<f64>) {
         match self {
             Obstacle::Primitive(s) => s.bounds(),
@@ -106,7 +116,10 @@ impl Obstacle {
 pub struct Scene {
     /// 2 or 3.
     pub dim: usize,
+    /// The grid the file gives; `None` to cover the obstacles (and [`SceneSettings::include`])
+    /// automatically.
     pub grid: Option<Grid>,
+    /// How the field is made from the obstacles.
     pub method: FieldMethod,
     /// The obstacles of a 3D scene.
     pub obstacles: Vec<Obstacle>,

@@ -11,9 +11,9 @@
 //! That is O(N·(2n)³) work, and every buffer is allocated once, in [`BlockTridiagonal::new`].
 //!
 //! Y_i is stored transposed, so that every kernel works on whole columns: each builds one
-//! column at a time in a buffer of its own ([`Column`]), which for blocks up to
-//! [`STACK_COLUMN`] rows is a local array the compiler keeps in registers (a column updated in
-//! place would go to memory and back for every term).
+//! column at a time in a buffer of its own, which for blocks up to `STACK_COLUMN` (16) rows is
+//! a local array the compiler keeps in registers (a column updated in place would go to memory
+//! and back for every term).
 
 use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
 
@@ -23,11 +23,17 @@ use nalgebra::{DMatrix, DVector, DVectorView, DVectorViewMut};
     "the linear system is not positive definite: pivot {pivot:e} at row {row} of block {block}"
 )]
 pub struct NotPositiveDefinite {
+    /// The block row of the pivot (the support state, in a trajectory's normal equations).
     pub block: usize,
+    /// Its row within the block, from 0 (q_i's rows first, then q̇_i's).
     pub row: usize,
+    /// The pivot itself, the value whose square root would be that diagonal entry of L_i: not
+    /// positive, or not finite.
     pub pivot: f64,
 }
 
+/// A symmetric block-tridiagonal H (diagonal blocks D_i, upper blocks B_i) and its block
+/// Cholesky factor, with every buffer allocated once (see the module documentation).
 #[derive(Clone, Debug)]
 pub struct BlockTridiagonal {
     size: usize,
@@ -65,9 +71,11 @@ impl BlockTridiagonal {
         }
     }
 
+    /// The number of diagonal blocks (support states).
     pub fn blocks(&self) -> usize {
         self.diagonal.len()
     }
+    /// The side of a block (2n for n joints).
     pub fn block_size(&self) -> usize {
         self.size
     }
@@ -107,9 +115,11 @@ impl BlockTridiagonal {
             None
         }
     }
+    /// D_i.
     pub fn diagonal(&self, i: usize) -> &DMatrix<f64> {
         &self.diagonal[i]
     }
+    /// B_i = H[i, i + 1].
     pub fn upper(&self, i: usize) -> &DMatrix<f64> {
         &self.upper[i]
     }

@@ -59,15 +59,23 @@ use crate::trajectory::{Trajectory, TrajectoryError};
 use std::collections::BTreeMap;
 pub(crate) use with_size_known;
 
+/// Which nonlinear least-squares optimiser iterates ([`SolverSettings::optimizer`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Optimizer {
+    /// Levenberg–Marquardt, with λ as [`SolverSettings`] sets it: GTSAM's
+    /// `LevenbergMarquardtOptimizer`, or `clamp::CorrectedLevenbergMarquardtOptimizer` when the
+    /// settings ask for Nielsen's λ rule, corrections or restored position priors (docs/solver.md).
     LevenbergMarquardt,
+    /// Gauss–Newton (GTSAM's `GaussNewtonOptimizer`): the undamped step, an error where the normal
+    /// equations are not positive definite.
     GaussNewton,
+    /// Powell's dogleg (GTSAM's `DoglegOptimizer`, trust region Δ₀ = 1): GPMP2's planning default.
     Dogleg,
 }
 
 impl Optimizer {
+    /// The `--optimizer` value that selects it, as reports print it: `lm`, `gn` or `dogleg`.
     pub fn name(self) -> &'static str {
         match self {
             Optimizer::LevenbergMarquardt => "lm",
@@ -90,6 +98,7 @@ pub enum Backend {
 }
 
 impl Backend {
+    /// The `--backend` value that selects it, as reports print it: `gtsam` or `rust`.
     pub fn name(self) -> &'static str {
         match self {
             Backend::Gtsam => "gtsam",
@@ -111,8 +120,11 @@ pub fn solve(
 /// What steps an optimiser's iteration: LM's damping, dogleg's trust region, or nothing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum StepControl {
+    /// LM's damping λ.
     Lambda(f64),
+    /// Dogleg's trust-region radius Δ, the bound on the step's norm.
     Radius(f64),
+    /// Gauss–Newton: nothing steps the iteration.
     None,
 }
 
@@ -181,7 +193,12 @@ pub enum Damping {
     /// Marquardt's λ·D, D = diag(H) with each entry clamped to [min, max] (GTSAM's
     /// `setDiagonalDamping(true)` with its `minDiagonal` and `maxDiagonal`, 1e-6 and 1e32 by
     /// default there).
-    Diagonal { min: f64, max: f64 },
+    Diagonal {
+        /// The smallest entry of D (GTSAM's `minDiagonal`).
+        min: f64,
+        /// The largest entry of D (GTSAM's `maxDiagonal`).
+        max: f64,
+    },
 }
 
 /// How LM moves λ after a try (GTSAM's `useFixedLambdaFactor` is the first).
@@ -201,6 +218,7 @@ pub enum LambdaPolicy {
 /// Optimiser settings with GTSAM's meaning; `Default` is GTSAM's `LevenbergMarquardtParams`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SolverSettings {
+    /// Which optimiser iterates; the λ settings below apply to LM alone.
     pub optimizer: Optimizer,
     /// LM: initial damping λ.
     pub lambda_initial: f64,
@@ -210,6 +228,8 @@ pub struct SolverSettings {
     pub lambda_upper_bound: f64,
     /// LM: smallest λ.
     pub lambda_lower_bound: f64,
+    /// The most iterations (GTSAM's `maxIterations`; for LM only accepted steps count). A solve
+    /// that reaches it has not converged ([`Solution::converged`]).
     pub max_iterations: u32,
     /// Stop when the relative decrease of the error is below this.
     pub relative_error_tol: f64,
@@ -389,6 +409,7 @@ pub enum SolverProfile {
 }
 
 impl SolverProfile {
+    /// The `--solver` value that selects it: `corrected` or `clamp`.
     pub fn name(self) -> &'static str {
         match self {
             SolverProfile::Corrected => "corrected",
@@ -404,6 +425,7 @@ pub struct Attempt {
     pub iteration: usize,
     /// The error at the current values.
     pub error: f64,
+    /// The damping λ of this try.
     pub lambda: f64,
     /// The error at the trial point, after its corrections (∞ when the try failed before it
     /// was evaluated, or passed the limit that already rejects it).
@@ -412,13 +434,17 @@ pub struct Attempt {
     pub fidelity: f64,
     /// The second-order corrections evaluated.
     pub corrections: u32,
+    /// Whether the step was accepted (fidelity above GTSAM's `minModelFidelity`, 10⁻³).
     pub accepted: bool,
 }
 
 /// What a solver returns.
 #[derive(Clone, Debug)]
 pub struct Solution {
+    /// The optimised trajectory: the problem's support states, at its Δt.
     pub trajectory: Trajectory,
+    /// Iterations made (GTSAM's `iterations()`; for LM the accepted steps), at most
+    /// [`SolverSettings::max_iterations`].
     pub iterations: usize,
     /// GTSAM's graph error, ½ Σ ‖whitened error‖², at the initial values.
     pub initial_error: f64,
@@ -439,28 +465,41 @@ impl Solution {
     }
 }
 
+/// Why a solve gave no solution.
 #[derive(Debug, thiserror::Error)]
 pub enum SolverError {
+    /// A [`SolverSettings`] value out of range ([`SolverSettings::validate`]).
     #[error("solver setting {field} = {value}: {reason}")]
     InvalidSetting {
+        /// The setting, as its field is named (`damping.min` for a field of [`Damping`]).
         field: &'static str,
+        /// The value given.
         value: String,
+        /// What the value must be.
         reason: String,
     },
+    /// The initial trajectory does not fit the problem: its number of states or its dimension
+    /// ([`check_initial`]).
     #[error("initial trajectory: {0}")]
     InitialTrajectory(String),
+    /// An error from the GTSAM backend: a C++ exception's message, brought back through the bridge.
     #[error("GTSAM: {0}")]
     Gtsam(String),
+    /// The backend asked for is not in this build (the message says how to get it).
     #[error("{0}")]
     Unavailable(String),
+    /// The solution's error or a state is NaN or infinite: the problem is broken (a NaN from a
+    /// factor, an overflow), and the solution is not returned.
     #[error("the optimiser diverged: {0}")]
     NonFinite(String),
     /// The undamped normal equations (Gauss–Newton, dogleg) could not be factored, where GTSAM
     /// throws `IndeterminantLinearSystemException`.
     #[error("indeterminant linear system: {0}")]
     IndeterminantLinearSystem(String),
+    /// A Rust factor could not be built or evaluated.
     #[error(transparent)]
     Factor(#[from] crate::factors::FactorError),
+    /// The solution's states could not be made a [`Trajectory`] (their shapes disagree).
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
 }
