@@ -116,8 +116,8 @@ pub fn refuse_position_in_obstacle(
     Ok(())
 }
 
-/// N + 1 support states Δt apart of a robot with `dof` joints, each state (q, q̇) ∈ ℝ²ⁿ, and
-/// the factors on them; with the robot's model and a signed distance field when the workspace,
+/// N + 1 support states Δt apart, each (q, q̇) ∈ ℝ²ⁿ for a robot of n = `dof` joints, and the
+/// factors on them; with the robot's model and a signed distance field when the workspace,
 /// obstacle and self-collision factors need them. Build it with [`Problem::new`] or
 /// [`Problem::for_robot`] and [`Problem::add`].
 #[derive(Clone, Debug)]

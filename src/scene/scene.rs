@@ -76,8 +76,8 @@ impl Default for SceneSettings {
 /// A grid: origin, cell size and node counts (2 or 3 axes).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
-    /// The position of node 0, metres (2 or 3 entries): node (i, j, k) is at origin + (i, j, k) ·
-    /// cell_size.
+    /// The position of node (0, 0, 0), metres (2 or 3 entries): node (i, j, k) is at
+    /// origin + (i, j, k) · cell_size.
     pub origin: Vec<f64>,
     /// The spacing of the nodes, metres.
     pub cell_size: f64,

@@ -63,9 +63,10 @@ pub(crate) use with_size_known;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Optimizer {
-    /// Levenberg–Marquardt, with λ as [`SolverSettings`] sets it: GTSAM's
+    /// Levenberg–Marquardt as the λ settings configure it; on the GTSAM backend GTSAM's
     /// `LevenbergMarquardtOptimizer`, or `clamp::CorrectedLevenbergMarquardtOptimizer` when the
-    /// settings ask for Nielsen's λ rule, corrections or restored position priors (docs/solver.md).
+    /// settings ask for Nielsen's λ rule, corrections or restored position priors
+    /// (docs/solver.md).
     LevenbergMarquardt,
     /// Gauss–Newton (GTSAM's `GaussNewtonOptimizer`): the undamped step, an error where the normal
     /// equations are not positive definite.
@@ -434,7 +435,7 @@ pub struct Attempt {
     pub fidelity: f64,
     /// The second-order corrections evaluated.
     pub corrections: u32,
-    /// Whether the step was accepted (fidelity above GTSAM's `minModelFidelity`, 10⁻³).
+    /// Whether the step was taken: its model fidelity exceeds GTSAM's `minModelFidelity`, 10⁻³.
     pub accepted: bool,
 }
 
