@@ -14,7 +14,7 @@ use crate::reproduce::{Initialization, Reproducer, RunOptions};
 use crate::scene::environment::Environment;
 use crate::solver::{Backend, SolverProfile, SolverSettings};
 use nalgebra::{DMatrix, DVector};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 /// How the demo runs.
@@ -268,6 +268,6 @@ pub fn run(settings: &DemoSettings, dir: &Path, progress: &dyn Progress) -> Resu
     Ok(DemoRun { summary, checks })
 }
 
-fn path_text(p: &PathBuf) -> String {
+fn path_text(p: &Path) -> String {
     p.display().to_string()
 }

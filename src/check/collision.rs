@@ -24,6 +24,9 @@ use super::CheckError;
 
 /// One obstacle of the checked scene, 3D or planar.
 #[derive(Clone, Debug)]
+// Large only through `Obstacle::Mesh` (see the allow on `Obstacle`): a check holds a few of these
+// in one Vec, built once, and queries them per shape and state in its inner loop.
+#[allow(clippy::large_enum_variant)]
 pub enum SceneObstacle {
     Spatial(Obstacle),
     Planar(Primitive2),
@@ -144,7 +147,7 @@ pub fn sweep(
         let mut colliding = false;
         for (k, shape) in shapes.iter().enumerate() {
             let pose = links[shape.link] * shape.pose;
-            for o in 0..obstacles.len() {
+            for (o, obstacle) in obstacles.iter().enumerate() {
                 let d = engine.distance(k, &pose, o)?;
                 colliding |= d <= 0.0;
                 if report.closest.as_ref().is_none_or(|c| d < c.distance) {
@@ -155,7 +158,7 @@ pub fn sweep(
                         fraction: s.fraction,
                         robot_shape: shape.label.clone(),
                         link: link_names[shape.link].clone(),
-                        obstacle: obstacles[o].label(o),
+                        obstacle: obstacle.label(o),
                     });
                 }
             }

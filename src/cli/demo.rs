@@ -31,6 +31,9 @@ use std::path::{Path, PathBuf};
 /// (figure), plus summary.json.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
+// The doc comment is `clamp demo --help` verbatim: the scene table is indented as a table under
+// item 2 on purpose, which rustdoc's list rules would call over-indented.
+#[allow(clippy::doc_overindented_list_items)]
 pub struct DemoArgs {
     /// Output directory (created if missing)
     #[arg(long, value_name = "DIR", default_value = "clamp-demo")]

@@ -98,7 +98,6 @@ impl ChainArgs {
             packages: self.packages.iter().cloned().collect(),
             // The one place the CLI reads ROS_PACKAGE_PATH and AMENT_PREFIX_PATH.
             package_env: Some(crate::robot::package::PackageEnv::from_process()),
-            ..Default::default()
         };
         let model = load_robot(robot, &options)?;
         for w in model.warnings() {

@@ -185,7 +185,7 @@ pub fn violations(
     let l = robot.limits();
     let joints = robot.joints();
     let mut out: Vec<LimitViolation> = Vec::new();
-    for j in 0..robot.dof() {
+    for (j, joint) in joints.iter().enumerate().take(robot.dof()) {
         // The worst position and the worst velocity excess, each with where it happens.
         let mut worst: [Option<(f64, LimitViolation)>; 2] = [None, None];
         for s in states {
@@ -199,7 +199,7 @@ pub fn violations(
                 if excess > tolerance && worst[slot].as_ref().is_none_or(|(e, _)| excess > *e) {
                     let v = LimitViolation {
                         joint: j,
-                        name: joints[j].name.clone(),
+                        name: joint.name.clone(),
                         kind,
                         value,
                         limit,

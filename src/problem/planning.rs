@@ -149,40 +149,6 @@ pub fn planning_problem(
     Ok(problem)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_planning_graph_has_four_priors_and_one_gp_prior_per_interval() {
-        let start = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.0, 0.0]));
-        let goal = Boundary::at_rest(DVector::from_vec(vec![1.0, 2.0, 3.0]));
-        let p = planning_problem(&start, &goal, &PlanningSettings::default()).unwrap();
-        assert_eq!(p.num_states(), 11);
-        assert!((p.delta_t() - 0.1).abs() < 1e-15);
-        let kinds: Vec<_> = p.factors().iter().map(|f| f.kind()).collect();
-        assert_eq!(
-            kinds
-                .iter()
-                .filter(|k| **k == "GaussianProcessPriorLinear")
-                .count(),
-            10
-        );
-        assert_eq!(kinds.len(), 14);
-    }
-
-    #[test]
-    fn mismatched_boundaries_are_rejected() {
-        let start = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.0]));
-        let goal = Boundary::at_rest(DVector::from_vec(vec![1.0]));
-        let err = planning_problem(&start, &goal, &PlanningSettings::default()).unwrap_err();
-        assert!(
-            err.to_string().contains("goal configuration has 1 values"),
-            "{err}"
-        );
-    }
-}
-
 /// GPMP2's `BatchTrajOptimize` graph for `robot`: the planning graph above, plus with a field an
 /// obstacle factor on every support state 0..=N and `obs_check_inter` GP-interpolated ones per
 /// interval, at τ = j·Δt/(obs_check_inter + 1), j = 1..=obs_check_inter, and, when
@@ -238,4 +204,38 @@ pub fn robot_planning_problem(
         &qc,
     )?;
     Ok(problem)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_planning_graph_has_four_priors_and_one_gp_prior_per_interval() {
+        let start = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.0, 0.0]));
+        let goal = Boundary::at_rest(DVector::from_vec(vec![1.0, 2.0, 3.0]));
+        let p = planning_problem(&start, &goal, &PlanningSettings::default()).unwrap();
+        assert_eq!(p.num_states(), 11);
+        assert!((p.delta_t() - 0.1).abs() < 1e-15);
+        let kinds: Vec<_> = p.factors().iter().map(|f| f.kind()).collect();
+        assert_eq!(
+            kinds
+                .iter()
+                .filter(|k| **k == "GaussianProcessPriorLinear")
+                .count(),
+            10
+        );
+        assert_eq!(kinds.len(), 14);
+    }
+
+    #[test]
+    fn mismatched_boundaries_are_rejected() {
+        let start = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.0]));
+        let goal = Boundary::at_rest(DVector::from_vec(vec![1.0]));
+        let err = planning_problem(&start, &goal, &PlanningSettings::default()).unwrap_err();
+        assert!(
+            err.to_string().contains("goal configuration has 1 values"),
+            "{err}"
+        );
+    }
 }

@@ -214,6 +214,10 @@ impl FrameCache {
     }
 }
 
+/// The body spheres' world centres c_s and, for each, ∂c_s/∂q (3 × n), as
+/// [`RobotModel::sphere_centers_with_jacobians`] returns them.
+pub type SphereCentersWithJacobians = (Vec<Vector3<f64>>, Vec<DMatrix<f64>>);
+
 impl RobotModel {
     /// All frames at configuration `q`.
     pub fn frames(&self, q: &[f64]) -> Result<ChainFrames, RobotError> {
@@ -281,7 +285,7 @@ impl RobotModel {
     pub fn sphere_centers_with_jacobians(
         &self,
         q: &[f64],
-    ) -> Result<(Vec<Vector3<f64>>, Vec<DMatrix<f64>>), RobotError> {
+    ) -> Result<SphereCentersWithJacobians, RobotError> {
         let frames = self.frames(q)?;
         let mut centers = Vec::with_capacity(self.spheres().len());
         let mut jacobians = Vec::with_capacity(self.spheres().len());

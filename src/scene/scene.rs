@@ -81,6 +81,10 @@ pub struct Grid {
 
 /// A 3D obstacle of a scene.
 #[derive(Debug, Clone)]
+// The mesh variant (parry's TriMesh with its BVH inline) is ~400 bytes, but a scene holds a few
+// obstacles in one Vec, built once; `signed_distance` is called per field node and per sphere in
+// the hot loops, where a Box would add a pointer chase for no memory worth saving.
+#[allow(clippy::large_enum_variant)]
 pub enum Obstacle {
     Primitive(Primitive),
     Mesh(MeshObstacle),

@@ -176,8 +176,8 @@ impl Skill {
         // Block (i, j), j ≤ i, is Φ(t_i, t_j) P_j, with Φ(t_i, t_j) = Φ_{i−1} ⋯ Φ_j.
         let p = self.marginal_covariances();
         let mut k = DMatrix::zeros(n * s, n * s);
-        for j in 0..s {
-            let mut block = p[j].clone();
+        for (j, p_j) in p.iter().enumerate() {
+            let mut block = p_j.clone();
             for i in j..s {
                 if i > j {
                     block = &self.interval(i - 1).transition * block;
