@@ -80,13 +80,13 @@ fn compare(
             let t = pose.translation.vector;
             pose = Isometry3::translation(t.x - 0.0, t.y, 0.0);
         }
-        for s in 0..shapes.len() {
-            for o in 0..obstacles.len() {
+        for (s, shape) in shapes.iter().enumerate() {
+            for (o, obstacle) in obstacles.iter().enumerate() {
                 let (a, b) = (
                     fcl.distance(s, &pose, o).unwrap(),
                     rust.distance(s, &pose, o).unwrap(),
                 );
-                let label = format!("{} vs {}", shapes[s].label, obstacles[o].label(o));
+                let label = format!("{} vs {}", shape.label, obstacle.label(o));
                 assert_eq!(
                     a > 0.0,
                     b > 0.0,

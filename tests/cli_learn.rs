@@ -227,7 +227,9 @@ fn a_corrupted_skill_file_is_rejected_with_the_field_named() {
     assert!(out.status.success());
     let text = std::fs::read_to_string(&skill).unwrap();
     let value: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let cases: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str)> = vec![
+    // An edit that breaks the skill file, and what the error must name.
+    type Corruption<'a> = (Box<dyn Fn(&mut serde_json::Value)>, &'a str);
+    let cases: Vec<Corruption> = vec![
         (Box::new(|v| v["version"] = 2.into()), "version"),
         (Box::new(|v| v["format"] = "other".into()), "format"),
         (

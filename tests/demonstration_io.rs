@@ -252,7 +252,8 @@ fn demo(name: &str, times: Vec<f64>, f: impl Fn(f64) -> [f64; 2]) -> Demonstrati
 #[test]
 fn one_demo_and_mismatched_dimensions_are_rejected_by_prepare() {
     let a = demo("a", vec![0.0, 1.0, 2.0], |t| [t, 2.0 * t]);
-    let err = demonstration::prepare(&[a.clone()], &PrepareSettings::default()).unwrap_err();
+    let err =
+        demonstration::prepare(std::slice::from_ref(&a), &PrepareSettings::default()).unwrap_err();
     assert!(matches!(err, DemonstrationError::TooFewDemos { count: 1 }));
     let err = demonstration::prepare(
         &[a.clone(), a.clone(), a.clone()],
@@ -308,7 +309,9 @@ fn dtw_aligns_time_warped_copies_of_a_demo_onto_it() {
     };
     let reference = demo("ref", times(n_ref, duration), reference_curve);
     // Warped copies q(s) = ref(g(s)) with monotone g, other lengths and durations.
-    let warps: Vec<(usize, f64, Box<dyn Fn(f64) -> f64>)> = vec![
+    // (samples, duration, g)
+    type Warp = (usize, f64, Box<dyn Fn(f64) -> f64>);
+    let warps: Vec<Warp> = vec![
         (150, 3.0, Box::new(|u: f64| u.powf(1.6))),
         (
             260,

@@ -25,7 +25,9 @@ fn fixture(name: &str) -> std::path::PathBuf {
 #[test]
 fn inconsistent_field_parts_are_refused_by_the_cpp_constructors() {
     let cube = vec![0.5; 8];
-    let cases: Vec<(&str, Vec<f64>, f64, Vec<usize>, Vec<f64>)> = vec![
+    // (what is wrong, origin, cell size, dims, data)
+    type BadParts<'a> = (&'a str, Vec<f64>, f64, Vec<usize>, Vec<f64>);
+    let cases: Vec<BadParts> = vec![
         (
             "data shorter than the grid",
             vec![0.0; 3],

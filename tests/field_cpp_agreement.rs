@@ -163,7 +163,9 @@ fn cpp_reads_the_files_rust_writes_bit_exact() {
 
 #[test]
 fn cpp_refuses_invalid_grids_with_a_message_instead_of_aborting() {
-    let cases: [(&[f64], f64, &[usize], usize, &str); 5] = [
+    // (origin, cell size, dims, number of values, what the error must mention)
+    type BadGrid<'a> = (&'a [f64], f64, &'a [usize], usize, &'a str);
+    let cases: [BadGrid; 5] = [
         (&[0.0, 0.0, 0.0], 0.0, &[2, 2, 2], 8, "cell size"),
         (&[0.0, 0.0, 0.0], -0.1, &[2, 2, 2], 8, "cell size"),
         (&[0.0, 0.0, 0.0], 0.1, &[2, 2, 2], 7, "values for a grid"),
@@ -172,8 +174,8 @@ fn cpp_refuses_invalid_grids_with_a_message_instead_of_aborting() {
     ];
     for (origin, cell, dims, n, needle) in cases {
         let err = CppSignedDistanceField::from_parts(origin, cell, dims, &vec![0.0; n])
-            .err()
-            .expect("C++ accepted an invalid grid")
+            .map(|_| ())
+            .expect_err("C++ accepted an invalid grid")
             .to_string();
         assert!(err.contains(needle), "{err}");
     }

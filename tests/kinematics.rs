@@ -9,6 +9,7 @@ use clamp::robot::urdf::{urdf_from_str, UrdfChainOptions};
 use clamp::robot::RobotModel;
 use common::{central_difference, Lcg};
 use nalgebra::{DVector, Vector3};
+use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
 fn all_robots() -> Vec<RobotModel> {
@@ -185,23 +186,11 @@ fn urdf_of_dh(a: &[f64], alpha: &[f64], d: &[f64], theta: &[f64]) -> String {
 #[test]
 fn a_urdf_chain_built_from_dh_gives_the_dh_poses() {
     let a = [0.0, 0.41, 0.0, 0.0, 0.0, 0.0];
-    let alpha = [
-        1.5707963267948966,
-        3.141592653589793,
-        1.5707963267948966,
-        1.0472,
-        1.0472,
-        3.141592653589793,
-    ];
+    // 1.0472 is the JACO2 DH table's own rounding of 60° (as in builtin_models.json), not π/3.
+    #[allow(clippy::approx_constant)]
+    let alpha = [FRAC_PI_2, PI, FRAC_PI_2, 1.0472, 1.0472, PI];
     let d = [0.2755, 0.0, -0.0098, -0.2501, -0.0856, -0.2228];
-    let theta = [
-        0.0,
-        -1.5707963267948966,
-        1.5707963267948966,
-        0.0,
-        -3.141592653589793,
-        1.5707963267948966,
-    ];
+    let theta = [0.0, -FRAC_PI_2, FRAC_PI_2, 0.0, -PI, FRAC_PI_2];
     let urdf = urdf_of_dh(&a, &alpha, &d, &theta);
     let from_urdf = urdf_from_str(
         &urdf,

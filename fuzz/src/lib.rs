@@ -18,8 +18,11 @@ use clamp::trajectory::Trajectory;
 use nalgebra::Vector3;
 use std::path::Path;
 
+/// A fuzz target: its name and the function that takes one input.
+pub type Target = (&'static str, fn(&[u8]));
+
 /// The targets by name, as the folders of `corpus/` and `tests/fuzz_regressions/` name them.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[Target] = &[
     ("demo_csv", demo_csv),
     ("demo_json", demo_json),
     ("demo_npy", demo_npy),
