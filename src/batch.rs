@@ -14,13 +14,13 @@
 //! ```
 
 use crate::check::{CheckSettings, Verdict};
+use crate::environment::{Environment, GridSettings, ObstacleSource};
 use crate::error::{Error, Result, ResultExt};
 use crate::problem::reproduction::{Goal, ReproductionSettings, Scenario, Start, ViaPoint};
 use crate::progress::Progress;
 use crate::report::{write_json, Failure};
 use crate::reproduce::{Initialization, Reproducer, RunOptions};
 use crate::robot::RobotModel;
-use crate::scene::environment::{Environment, GridSettings, ObstacleSource};
 use crate::skill::Skill;
 use crate::solver::{Backend, SolverSettings};
 use nalgebra::DVector;
@@ -398,9 +398,11 @@ fn run_one(
         check: Some(CheckSettings::default()),
     };
     let r = reproducer.run(&s.scenario, &options)?;
-    r.solution
-        .trajectory
-        .save_csv_for_robot(Some(&job.robot), &dir.join(format!("{}.csv", s.name)))?;
+    crate::report::save_trajectory(
+        &r.solution.trajectory,
+        Some(&job.robot),
+        &dir.join(format!("{}.csv", s.name)),
+    )?;
     write_json(&dir.join(format!("{}.report.json", s.name)), &r.report)?;
     let check = r.check.expect("asked for");
     write_json(&dir.join(format!("{}.check.json", s.name)), &check)?;

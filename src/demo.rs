@@ -5,13 +5,13 @@
 //! does and drawn, with a summary.
 
 use crate::check::{CheckReport, CheckSettings, Verdict};
+use crate::environment::Environment;
 use crate::error::{Result, ResultExt};
 use crate::examples;
 use crate::problem::reproduction::ReproductionSettings;
 use crate::progress::Progress;
 use crate::report::write_json;
 use crate::reproduce::{Initialization, Reproducer, RunOptions};
-use crate::scene::environment::Environment;
 use crate::solver::{Backend, SolverProfile, SolverSettings};
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
@@ -204,10 +204,7 @@ pub fn run(settings: &DemoSettings, dir: &Path, progress: &dyn Progress) -> Resu
         let check = r.check.clone().expect("asked for");
 
         let csv = file(&format!("{stem}.csv"));
-        let ee = r
-            .solution
-            .trajectory
-            .save_csv_for_robot(Some(&robot), &csv)?;
+        let ee = crate::report::save_trajectory(&r.solution.trajectory, Some(&robot), &csv)?;
         let report_path = file(&format!("{stem}.report.json"));
         write_json(&report_path, &r.report)?;
         let check_path = file(&format!("{stem}.check.json"));

@@ -46,6 +46,7 @@ pub mod clearance;
 pub mod cli;
 pub mod demo;
 pub mod demonstration;
+pub mod environment;
 pub mod error;
 pub mod evaluation;
 pub mod examples;

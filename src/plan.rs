@@ -2,12 +2,12 @@
 //! end: the planning problem ([`crate::problem::planning`]), the straight-line initial
 //! trajectory, the solve, and the [`Report`] with its checks — what `clamp plan` runs.
 
+use crate::environment::Environment;
 use crate::error::{Error, Result};
 use crate::problem::planning::{self, Boundary, PlanningSettings};
 use crate::problem::{init, Problem};
 use crate::report::{solve, Report};
 use crate::robot::RobotModel;
-use crate::scene::environment::Environment;
 use crate::solver::{Backend, Solution, SolverSettings};
 use crate::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};

@@ -5,6 +5,7 @@ pub use crate::check::{check_trajectory, CheckReport, CheckSettings, Verdict};
 pub use crate::demonstration::{
     Alignment, Demonstration, LoadSettings, PrepareSettings, TrainingSet,
 };
+pub use crate::environment::{Environment, GridSettings, ObstacleSource};
 pub use crate::error::{Error, Result};
 pub use crate::plan::{Plan, Planner};
 pub use crate::problem::planning::{Boundary, PlanningSettings};
@@ -14,7 +15,6 @@ pub use crate::report::{Failure, Report};
 pub use crate::reproduce::{Initialization, Reproducer, Reproduction, RunOptions};
 pub use crate::robot::file::load_robot;
 pub use crate::robot::RobotModel;
-pub use crate::scene::environment::{Environment, GridSettings, ObstacleSource};
 pub use crate::skill::{Coupling, LearnSettings, Skill};
 pub use crate::solver::{Backend, SolverSettings};
 pub use crate::trajectory::Trajectory;

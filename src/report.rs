@@ -70,7 +70,7 @@ pub struct Report {
     pub self_collision: Option<crate::check::self_collision::SelfCollisionReport>,
     /// Joints that leave their position or velocity limits (worst excess each, checked over
     /// the same GP interpolation); a non-empty list is a [`Failure`].
-    pub limit_violations: Vec<crate::problem::limits::LimitViolation>,
+    pub limit_violations: Vec<crate::robot::limits::LimitViolation>,
     /// The shortest duration that keeps this path's velocities within the robot's limits when
     /// traversed at a uniformly scaled speed; absent for robots without velocity limits.
     pub shortest_duration: Option<f64>,
@@ -379,9 +379,8 @@ impl Report {
             return;
         };
         let duration = solution.trajectory.delta_t * (solution.trajectory.num_states() - 1) as f64;
-        self.limit_violations = crate::problem::limits::violations(robot, &states, 1e-9);
-        self.shortest_duration =
-            crate::problem::limits::shortest_duration(robot, &states, duration);
+        self.limit_violations = crate::robot::limits::violations(robot, &states, 1e-9);
+        self.shortest_duration = crate::robot::limits::shortest_duration(robot, &states, duration);
         for v in &self.limit_violations {
             self.warnings.push(format!(
                 "the trajectory leaves the robot's limits: {v}; do not run it"
@@ -448,4 +447,36 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     let text = serde_json::to_string_pretty(value)
         .map_err(|e| Error::invalid(format!("cannot serialise {}: {e}", path.display())))?;
     std::fs::write(path, format!("{text}\n")).map_err(|e| Error::io("cannot write", path, e))
+}
+
+/// Writes `traj` as CSV to `path` with, when there is a robot, its end-effector columns px,
+/// py[, pz] after the joint columns; returns the end-effector position of every state (empty
+/// without a robot).
+pub fn save_trajectory(
+    traj: &Trajectory,
+    robot: Option<&crate::robot::RobotModel>,
+    path: &Path,
+) -> Result<Vec<Vec<f64>>> {
+    let Some(robot) = robot else {
+        traj.save_csv(path)?;
+        return Ok(Vec::new());
+    };
+    let names: Vec<String> = ["px", "py", "pz"][..robot.workspace_dim()]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    let ee = traj
+        .positions
+        .iter()
+        .map(|q| {
+            Ok(robot
+                .end_effector_position(q.as_slice())?
+                .0
+                .iter()
+                .copied()
+                .collect())
+        })
+        .collect::<Result<Vec<Vec<f64>>>>()?;
+    traj.save_csv_with(path, &names, &ee)?;
+    Ok(ee)
 }

@@ -20,13 +20,13 @@
 //! ```
 
 use crate::check::{check_trajectory, CheckReport, CheckSettings};
+use crate::environment::Environment;
 use crate::error::{Error, Result};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{reproduction_problem, ReproductionSettings, Scenario};
 use crate::problem::Problem;
 use crate::report::{solve, Report};
 use crate::robot::RobotModel;
-use crate::scene::environment::Environment;
 use crate::skill::Skill;
 use crate::solver::{Backend, Solution, SolverSettings};
 use crate::trajectory::Trajectory;

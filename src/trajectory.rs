@@ -4,6 +4,11 @@ use nalgebra::DVector;
 use std::io::Write;
 use std::path::Path;
 
+/// The most support states a problem (and so a skill) may have. GPMP2's problems have tens,
+/// CLAMP's hundreds; a million states of a 7-dof arm would take gigabytes, and a typo such as
+/// `--steps 1000000000` must be an error, not an attempt to allocate terabytes.
+pub const MAX_SUPPORT_STATES: usize = 100_000;
+
 #[derive(Debug, thiserror::Error)]
 pub enum TrajectoryError {
     #[error("trajectory: {0}")]
@@ -132,44 +137,6 @@ impl Trajectory {
         let mut out = std::io::BufWriter::new(file);
         self.write_csv_with(&mut out, names, extra).map_err(wrap)?;
         out.flush().map_err(wrap)
-    }
-
-    /// The end-effector position of `robot` at every support state.
-    pub fn end_effector_positions(
-        &self,
-        robot: &crate::robot::RobotModel,
-    ) -> Result<Vec<Vec<f64>>, crate::robot::RobotError> {
-        self.positions
-            .iter()
-            .map(|q| {
-                Ok(robot
-                    .end_effector_position(q.as_slice())?
-                    .0
-                    .iter()
-                    .copied()
-                    .collect())
-            })
-            .collect()
-    }
-
-    /// Writes the CSV with, when there is a robot, its end-effector columns px, py[, pz] after
-    /// the joint columns; returns the end-effector positions (empty without a robot).
-    pub fn save_csv_for_robot(
-        &self,
-        robot: Option<&crate::robot::RobotModel>,
-        path: &Path,
-    ) -> crate::error::Result<Vec<Vec<f64>>> {
-        let Some(robot) = robot else {
-            self.save_csv(path)?;
-            return Ok(Vec::new());
-        };
-        let names: Vec<String> = ["px", "py", "pz"][..robot.workspace_dim()]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        let ee = self.end_effector_positions(robot)?;
-        self.save_csv_with(path, &names, &ee)?;
-        Ok(ee)
     }
 }
 

@@ -115,7 +115,7 @@ impl Default for CheckSettings {
     }
 }
 
-pub use crate::problem::limits::LimitViolation;
+pub use crate::robot::limits::LimitViolation;
 
 /// Whether a trajectory may be run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -344,7 +344,7 @@ pub fn check_trajectory(
     };
 
     let limit_violations =
-        crate::problem::limits::violations(robot, &states, settings.limit_tolerance);
+        crate::robot::limits::violations(robot, &states, settings.limit_tolerance);
     for v in &limit_violations {
         reasons.push(v.to_string());
     }

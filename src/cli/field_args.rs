@@ -1,8 +1,8 @@
 //! The obstacle-field flags `plan` and `reproduce` share: a GPMP2 dataset by name, a scene file,
 //! or a saved field.
 
+use crate::environment::{Environment, GridSettings, ObstacleSource};
 use crate::robot::RobotModel;
-use crate::scene::environment::{Environment, GridSettings, ObstacleSource};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget};
 use std::path::PathBuf;

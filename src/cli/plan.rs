@@ -206,9 +206,11 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
             on_iteration,
         )
     })?;
-    plan.solution
-        .trajectory
-        .save_csv_for_robot(robot.as_deref(), a.output.out_path()?)?;
+    crate::report::save_trajectory(
+        &plan.solution.trajectory,
+        robot.as_deref(),
+        a.output.out_path()?,
+    )?;
     emit(
         &plan.report,
         "planned trajectory",

@@ -271,10 +271,7 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
     let r = with_live_line(&reproducer.solver, |on_iteration| {
         reproducer.run_observed(&scenario, &options, on_iteration)
     })?;
-    let ee = r
-        .solution
-        .trajectory
-        .save_csv_for_robot(Some(&robot), out)?;
+    let ee = crate::report::save_trajectory(&r.solution.trajectory, Some(&robot), out)?;
     if let Some(path) = &a.plot {
         let ee_path = DMatrix::from_fn(k, ee.len(), |r, c| ee[c][r]);
         let figure = ReproductionFigure {

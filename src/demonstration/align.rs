@@ -105,13 +105,13 @@ pub fn prepare(
         });
     }
     // A skill becomes a reproduction problem with as many support states.
-    if num_states > crate::problem::MAX_SUPPORT_STATES {
+    if num_states > crate::trajectory::MAX_SUPPORT_STATES {
         return Err(DemonstrationError::InvalidSetting {
             setting: "states",
             value: num_states.to_string(),
             reason: format!(
                 "at most {} support states (the largest problem clamp solves)",
-                crate::problem::MAX_SUPPORT_STATES
+                crate::trajectory::MAX_SUPPORT_STATES
             ),
         });
     }

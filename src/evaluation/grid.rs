@@ -3,9 +3,9 @@
 //! error of clamp's reproductions. `clamp evaluate --grid` prints it and `clamp learn --auto`
 //! learns with it.
 
+use super::EvaluationError;
 use super::{leave_one_out, Evaluation, EvaluationSettings, Metrics};
 use crate::demonstration::{self, Demonstration, PrepareSettings, TrainingSet};
-use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::skill::{Coupling, LearnSettings};
 
@@ -93,11 +93,11 @@ pub struct GridSearch {
 
 impl GridSearch {
     /// The search over `results` (at least one).
-    pub fn new(results: Vec<(Candidate, Metrics)>) -> Result<Self> {
+    pub fn new(results: Vec<(Candidate, Metrics)>) -> Result<Self, EvaluationError> {
         let best = results
             .iter()
             .min_by(|a, b| a.1.mean_position_error.total_cmp(&b.1.mean_position_error))
-            .ok_or_else(|| Error::invalid("a grid needs at least one candidate"))?
+            .ok_or_else(|| EvaluationError::Invalid("a grid needs at least one candidate".into()))?
             .0
             .clone();
         Ok(GridSearch { results, best })
@@ -127,7 +127,7 @@ pub fn evaluate_grid(
     settings: &EvaluationSettings,
     candidates: &[Candidate],
     progress: &dyn Progress,
-) -> Result<Vec<(Candidate, Evaluation)>> {
+) -> Result<Vec<(Candidate, Evaluation)>, EvaluationError> {
     let mut evaluations = Vec::with_capacity(candidates.len());
     // Candidates come grouped by their number of states: prepare once per group.
     let mut prepared: Option<(Option<usize>, TrainingSet)> = None;
@@ -153,7 +153,10 @@ pub fn evaluate_grid(
 
 /// The search of `clamp learn --auto`: λ ∈ {1e-10, 1e-6, 1e-3} × coupling ∈ {per-axis, full}
 /// by leave-one-out of `set` on a point robot of its dimension, around `base`.
-pub fn auto_settings(set: &TrainingSet, base: &LearnSettings) -> Result<GridSearch> {
+pub fn auto_settings(
+    set: &TrainingSet,
+    base: &LearnSettings,
+) -> Result<GridSearch, EvaluationError> {
     let mut settings = EvaluationSettings::new(std::sync::Arc::new(point_robot(set.dims())?));
     settings.learn = base.clone();
     let axes = GridAxes {
@@ -172,9 +175,9 @@ pub fn auto_settings(set: &TrainingSet, base: &LearnSettings) -> Result<GridSear
 }
 
 /// The point robot of the demonstrations' dimension, which reproduces them in the workspace.
-pub fn point_robot(dims: usize) -> Result<crate::robot::RobotModel> {
+pub fn point_robot(dims: usize) -> Result<crate::robot::RobotModel, EvaluationError> {
     if !(dims == 2 || dims == 3) {
-        return Err(Error::invalid(format!(
+        return Err(EvaluationError::Invalid(format!(
             "the demonstrations are {dims}-D; the point robots are 2-D or 3-D: give --robot"
         )));
     }

@@ -156,6 +156,9 @@ impl EvaluationSettings {
 pub enum EvaluationError {
     #[error("evaluation: {0}")]
     Invalid(String),
+    /// The demonstrations could not be prepared for a candidate's number of states.
+    #[error(transparent)]
+    Demonstration(#[from] crate::demonstration::DemonstrationError),
     #[error("fold {fold} (held out: {name}): {reason}")]
     Fold {
         fold: usize,

@@ -130,10 +130,7 @@ pub struct Problem {
     factors: Vec<Factor>,
 }
 
-/// The most support states a problem (and so a skill) may have. GPMP2's problems have tens,
-/// CLAMP's hundreds; a million states of a 7-dof arm would take gigabytes, and a typo such as
-/// `--steps 1000000000` must be an error, not an attempt to allocate terabytes.
-pub const MAX_SUPPORT_STATES: usize = 100_000;
+pub use crate::trajectory::MAX_SUPPORT_STATES;
 
 /// The most GP-interpolated obstacle checks per interval (GPMP2's examples use up to 10).
 pub const MAX_CHECKS_PER_INTERVAL: usize = 1_000;

@@ -19,6 +19,7 @@ pub mod collision;
 pub mod cpp;
 pub mod file;
 pub mod kinematics;
+pub mod limits;
 pub mod package;
 pub mod self_collision;
 pub mod spheres;

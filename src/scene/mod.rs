@@ -19,7 +19,6 @@
 
 pub mod datasets;
 pub mod edt;
-pub mod environment;
 pub mod field;
 pub mod io;
 pub mod mesh;

@@ -3,13 +3,13 @@
 //! obstacle factors query and, where the source has one, the exact scene the pre-execution check
 //! tests collisions against.
 
-use super::datasets::Dataset;
-use super::field::Field;
-use super::io::load_field;
-use super::scene::{Scene, SceneSettings};
 use crate::error::{Error, Result, ResultExt};
 use crate::progress::Progress;
 use crate::robot::RobotModel;
+use crate::scene::datasets::Dataset;
+use crate::scene::field::Field;
+use crate::scene::io::load_field;
+use crate::scene::scene::{Scene, SceneSettings};
 use std::path::PathBuf;
 use std::sync::Arc;
 
