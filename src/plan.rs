@@ -6,7 +6,7 @@ use crate::environment::Environment;
 use crate::error::{Error, Result};
 use crate::problem::planning::{self, Boundary, PlanningSettings};
 use crate::problem::{init, Problem};
-use crate::report::{solve, Report};
+use crate::report::{solve_and_report, Report};
 use crate::robot::RobotModel;
 use crate::solver::{Backend, Solution, SolverSettings};
 use crate::trajectory::Trajectory;
@@ -94,37 +94,37 @@ impl<'a> Planner<'a> {
             self.settings.total_step,
             problem.delta_t(),
         )?;
-        let solution = solve(backend, &problem, &initial, &self.solver, on_iteration)?;
-        let traj = &solution.trajectory;
-        let last = traj.num_states() - 1;
-        let mut report = Report::new(
-            backend,
-            &self.solver,
-            self.robot.as_ref().map(|r| r.name()),
-            &solution,
-        );
         let qc = self
             .settings
             .qc
             .clone()
             .unwrap_or_else(|| DMatrix::identity(dof, dof));
-        report.check_solution(&problem, &solution, &qc)?;
-        if cross_check {
-            report.cross_check(
-                backend,
-                &problem,
-                &initial,
-                &self.solver,
-                &solution,
-                on_iteration,
-            )?;
-        }
-        report.start_residual = residual(&traj.positions[0], &traj.velocities[0], start);
-        report.goal_residual = Some(residual(
-            &traj.positions[last],
-            &traj.velocities[last],
-            goal,
-        ));
+        let (solution, report) = solve_and_report(
+            backend,
+            &problem,
+            &initial,
+            &self.solver,
+            cross_check,
+            on_iteration,
+            |solution| {
+                let mut report = Report::new(
+                    backend,
+                    &self.solver,
+                    self.robot.as_ref().map(|r| r.name()),
+                    solution,
+                );
+                report.check_solution(&problem, solution, &qc)?;
+                let traj = &solution.trajectory;
+                let last = traj.num_states() - 1;
+                report.start_residual = residual(&traj.positions[0], &traj.velocities[0], start);
+                report.goal_residual = Some(residual(
+                    &traj.positions[last],
+                    &traj.velocities[last],
+                    goal,
+                ));
+                Ok(report)
+            },
+        )?;
         Ok(Plan {
             problem,
             initial,

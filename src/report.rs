@@ -183,6 +183,27 @@ pub fn solve(
         .with_context(|| format!("--backend {}", backend.name()))
 }
 
+/// One solve and its report, as every job runs it: `problem` solved from `initial` with
+/// `backend`, the report `report_of` makes of the solution and, with `cross_check`, the other
+/// backend's answer from the same start compared with it. Every optimiser iteration of both
+/// solves goes to `on_iteration`.
+pub fn solve_and_report(
+    backend: Backend,
+    problem: &Problem,
+    initial: &Trajectory,
+    settings: &SolverSettings,
+    cross_check: bool,
+    on_iteration: &mut dyn FnMut(&crate::solver::Progress),
+    report_of: impl FnOnce(&Solution) -> Result<Report>,
+) -> Result<(Solution, Report)> {
+    let solution = solve(backend, problem, initial, settings, on_iteration)?;
+    let mut report = report_of(&solution)?;
+    if cross_check {
+        report.cross_check(backend, problem, initial, settings, &solution, on_iteration)?;
+    }
+    Ok((solution, report))
+}
+
 impl Report {
     /// The optimiser's part of the report of `solution`, found by `backend` with `settings`;
     /// the checks are filled in by [`Report::check_solution`] and the residuals by the caller.

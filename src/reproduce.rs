@@ -25,7 +25,7 @@ use crate::error::{Error, Result};
 use crate::problem::init::{self, TrackingSettings};
 use crate::problem::reproduction::{reproduction_problem, ReproductionSettings, Scenario};
 use crate::problem::Problem;
-use crate::report::{solve, Report};
+use crate::report::{solve_and_report, Report};
 use crate::robot::RobotModel;
 use crate::skill::Skill;
 use crate::solver::{Backend, Solution, SolverSettings};
@@ -192,31 +192,24 @@ impl<'a> Reproducer<'a> {
     ) -> Result<Reproduction> {
         let problem = self.problem(scenario)?;
         let initial = self.initial(scenario, &options.initialization)?;
-        let solution = solve(
+        let (solution, mut report) = solve_and_report(
             options.backend,
             &problem,
             &initial,
             &self.solver,
+            options.cross_check,
             on_iteration,
+            |solution| {
+                Report::reproduction(
+                    options.backend,
+                    &self.solver,
+                    &problem,
+                    scenario,
+                    solution,
+                    self.settings.qc,
+                )
+            },
         )?;
-        let mut report = Report::reproduction(
-            options.backend,
-            &self.solver,
-            &problem,
-            scenario,
-            &solution,
-            self.settings.qc,
-        )?;
-        if options.cross_check {
-            report.cross_check(
-                options.backend,
-                &problem,
-                &initial,
-                &self.solver,
-                &solution,
-                on_iteration,
-            )?;
-        }
         report
             .warnings
             .extend(self.skill.warnings().iter().map(|w| format!("skill: {w}")));
