@@ -31,9 +31,27 @@
 //!   command line draws it as a bar).
 //! - [`plot`] draws the figures as PNG or SVG: the learned prior, a reproduction (3D paths
 //!   with equal axes, the obstacles' shapes, the arm at a few instants) and a field slice.
+//! - [`check`] is the pre-execution check: exact collisions (FCL or the Rust engine), the
+//!   robot's limits and the demonstration-based success score, with a verdict.
+//! - [`evaluation`] scores learning by leave-one-out against the mean and ProMP baselines, and
+//!   searches learning settings on a grid.
+//!
+//! The pipeline, what each `clamp` subcommand calls:
+//! - [`environment`] loads a problem's obstacles (a scene file, a GPMP2 dataset, a saved field)
+//!   into the field the factors query and the scene the check tests.
+//! - [`report`] is a solve's report: the optimiser's numbers, the solution checked for
+//!   clearance, self-collision and limits, warnings, the cross-check, and the [`report::Failure`]
+//!   a script acts on.
+//! - [`reproduce`] reproduces a skill in a scenario ([`reproduce::Reproducer`]); [`plan`] plans
+//!   between two states as GPMP2 does ([`plan::Planner`]); [`batch`] runs many scenarios across
+//!   all cores; [`demo`] is the built-in example end to end.
+//! - [`error`] is the crate's one error type, [`Error`]; [`prelude`] has the names most programs
+//!   need.
 //! - [`examples`] holds the built-in examples (CLAMP's box closing, GPMP2's WAM example,
 //!   synthetic 2D skills) that benchmarks, tests and the demo share.
-//! - [`cli`] maps the `clamp` command's flags onto those settings one to one.
+//! - [`cli`] maps the `clamp` command's flags onto those settings and prints the results.
+//! - `ffi` (feature `gtsam`, crate-private) holds the cxx bridges, file for file the Rust halves
+//!   of `cpp/bridge/`.
 //!
 //! Conventions (docs/math.md §1): support states i = 0..=N at t_i = i·Δt; state i is the pair
 //! (q_i, q̇_i), GTSAM keys `Symbol('x', i)` and `Symbol('v', i)`; SI units, radians; matrices cross
