@@ -22,6 +22,7 @@ pub enum Alignment {
 /// many support states as the reference has samples.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PrepareSettings {
+    /// How the demonstrations are brought onto the reference's time axis.
     pub alignment: Alignment,
     /// Index of the reference demonstration; `None`: the one of median sample count (the lower
     /// median, first in input order among equals).

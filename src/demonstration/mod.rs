@@ -16,11 +16,16 @@ pub use io::{load, load_all, LoadSettings};
 use nalgebra::{DMatrix, DVectorView};
 use std::path::PathBuf;
 
+/// Why demonstrations could not be loaded, checked or prepared; every variant names the file,
+/// demonstration or setting at fault (docs/errors.md lists the messages).
 #[derive(Debug, thiserror::Error)]
 pub enum DemonstrationError {
+    /// A file or directory could not be opened or read.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file or directory being read.
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
@@ -28,44 +33,92 @@ pub enum DemonstrationError {
     /// for CSV, demonstration, row and column for JSON and NPY).
     #[error("{}: {location}: {reason}", file.display())]
     Value {
+        /// The file (for a demonstration built in code, its name).
         file: PathBuf,
+        /// Where in the file, e.g. `line 3, column "x"`.
         location: String,
+        /// What is wrong with the value, e.g. `value NaN is not finite`.
         reason: String,
     },
+    /// A CSV row with more or fewer fields than the header.
     #[error("{}: line {line}: {found} fields, but the header has {expected}", file.display())]
     RaggedRow {
+        /// The CSV file.
         file: PathBuf,
+        /// 1-based line number of the row.
         line: u64,
+        /// Number of fields in the header.
         expected: usize,
+        /// Number of fields in the row.
         found: usize,
     },
+    /// A CSV column asked for (a time, position or velocity column) that the header lacks.
     #[error("{}: no column {column:?} (the header has {available})", file.display())]
     UnknownColumn {
+        /// The CSV file.
         file: PathBuf,
+        /// The column name asked for.
         column: String,
+        /// The header's column names, comma-separated.
         available: String,
     },
+    /// A file whose structure is wrong for its format (no header row, malformed JSON or NPY,
+    /// unpairable columns, ...).
     #[error("{}: {reason}", file.display())]
-    Format { file: PathBuf, reason: String },
+    Format {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A directory given as input that holds no `.csv` file.
     #[error("{}: directory holds no .csv files", path.display())]
-    EmptyDirectory { path: PathBuf },
+    EmptyDirectory {
+        /// The directory.
+        path: PathBuf,
+    },
+    /// A demonstration with fewer than 2 samples.
     #[error("{name}: {found} sample(s); a demonstration needs at least 2")]
-    TooFewSamples { name: String, found: usize },
+    TooFewSamples {
+        /// The demonstration's [`Demonstration::name`].
+        name: String,
+        /// Its number of samples.
+        found: usize,
+    },
+    /// Fewer than 2 demonstrations to learn from.
     #[error("{count} demonstration(s) given; learning needs at least 2 (3 or more for a non-degenerate covariance)")]
-    TooFewDemos { count: usize },
+    TooFewDemos {
+        /// The number given.
+        count: usize,
+    },
+    /// All demonstrations are identical, so there is no variation to learn.
     #[error("the {count} demonstrations ({names}) are identical: copies of one recording count as one, and learning needs at least 2 different ones")]
-    IdenticalDemos { count: usize, names: String },
+    IdenticalDemos {
+        /// The number of demonstrations.
+        count: usize,
+        /// Their names, comma-separated.
+        names: String,
+    },
+    /// Demonstrations with different position dimensions k.
     #[error("{name} has {found} position dimension(s), but {first} has {expected}")]
     DimensionMismatch {
+        /// The demonstration that differs.
         name: String,
+        /// Its position dimension.
         found: usize,
+        /// The first demonstration, whose dimension the others must have.
         first: String,
+        /// The first demonstration's position dimension.
         expected: usize,
     },
+    /// A preparation or loading setting out of range, or inconsistent with the data.
     #[error("{setting} = {value}: {reason}")]
     InvalidSetting {
+        /// The setting's name, e.g. `"delta_t"`, `"states"`, `"reference"`, `"subset"`.
         setting: &'static str,
+        /// The value given, formatted.
         value: String,
+        /// Why it cannot be used.
         reason: String,
     },
 }
@@ -76,6 +129,7 @@ pub enum DemonstrationError {
 pub struct Demonstration {
     /// Where it came from, for messages: a file name, or "file.json demo 3".
     pub name: String,
+    /// Sample times t_j (s), T of them, strictly increasing; they need not start at 0.
     pub times: Vec<f64>,
     /// k × T, column j = p(t_j).
     pub positions: DMatrix<f64>,
@@ -102,14 +156,17 @@ impl Demonstration {
         Ok(demo)
     }
 
+    /// k, the position dimension.
     pub fn dims(&self) -> usize {
         self.positions.nrows()
     }
 
+    /// T, the number of samples.
     pub fn num_samples(&self) -> usize {
         self.times.len()
     }
 
+    /// t_{T−1} − t_0 (s).
     pub fn duration(&self) -> f64 {
         self.times[self.times.len() - 1] - self.times[0]
     }
@@ -259,6 +316,7 @@ impl TrainingSet {
     pub fn dims(&self) -> usize {
         self.states[0].nrows() / 2
     }
+    /// The number of demonstrations.
     pub fn num_demos(&self) -> usize {
         self.states.len()
     }
@@ -270,9 +328,11 @@ impl TrainingSet {
     pub fn num_intervals(&self) -> usize {
         self.num_states() - 1
     }
+    /// Δt (s), the time between consecutive support states.
     pub fn delta_t(&self) -> f64 {
         self.delta_t
     }
+    /// The demonstrations' names, in the order of [`TrainingSet::demos`].
     pub fn names(&self) -> &[String] {
         &self.names
     }
@@ -280,6 +340,7 @@ impl TrainingSet {
     pub fn demo(&self, m: usize) -> &DMatrix<f64> {
         &self.states[m]
     }
+    /// All demonstrations, each 2k × (N + 1).
     pub fn demos(&self) -> &[DMatrix<f64>] {
         &self.states
     }

@@ -74,10 +74,12 @@ impl CubicSpline {
         (value, derivative)
     }
 
+    /// Value at `t` (beyond the knots, the end cubics extended).
     pub fn value(&self, t: f64) -> f64 {
         self.evaluate(t).0
     }
 
+    /// First derivative at `t` (beyond the knots, the end cubics' derivative).
     pub fn derivative(&self, t: f64) -> f64 {
         self.evaluate(t).1
     }

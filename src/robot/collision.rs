@@ -12,19 +12,28 @@ use std::sync::Arc;
 /// and capsules run along z, sizes are full lengths (as in URDF).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Geometry {
+    /// A sphere centred on the origin.
     Sphere {
+        /// Radius (m).
         radius: f64,
     },
+    /// An axis-aligned box centred on the origin.
     Box {
+        /// Full edge lengths along x, y, z (m).
         size: [f64; 3],
     },
+    /// A cylinder along z centred on the origin.
     Cylinder {
+        /// Radius (m).
         radius: f64,
+        /// Full length along z (m).
         length: f64,
     },
     /// A cylinder of `length` with hemispherical caps of `radius` beyond its ends.
     Capsule {
+        /// Radius of the cylinder and of the caps (m).
         radius: f64,
+        /// Length of the cylindrical part along z, caps excluded (m).
         length: f64,
     },
     /// Vertices already scaled into the shape's frame.
@@ -32,6 +41,8 @@ pub enum Geometry {
 }
 
 impl Geometry {
+    /// The shape's kind in lower case (`"sphere"`, `"box"`, `"cylinder"`, `"capsule"`,
+    /// `"mesh"`), for messages and reports.
     pub fn kind(&self) -> &'static str {
         match self {
             Geometry::Sphere { .. } => "sphere",
@@ -46,14 +57,19 @@ impl Geometry {
 /// A shape attached to link frame `link` at `pose` (link frame ← shape frame).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CollisionShape {
+    /// Index of the link frame the shape rides on, 0-based.
     pub link: usize,
+    /// The shape frame's pose in link frame `link` (translations in m).
     pub pose: Isometry3<f64>,
+    /// The shape, in its own frame.
     pub geometry: Geometry,
     /// Where it came from, for messages: "link wrist, collision 0" or "sphere 12".
     pub label: String,
 }
 
 impl CollisionShape {
+    /// Body sphere `index` as a shape (labelled `sphere <index>`), for robots whose spheres are
+    /// their geometry.
     pub fn from_sphere(index: usize, sphere: &BodySphere) -> Self {
         CollisionShape {
             link: sphere.link,

@@ -16,8 +16,9 @@ use nalgebra::{
 /// Every frame of the chain at one configuration.
 #[derive(Clone, Debug, Default)]
 pub struct ChainFrames {
-    /// T_i = (R_i, t_i), the pose of link frame i in the world.
+    /// T_i = (R_i, t_i), the pose of link frame i in the world: R_i, one per joint.
     pub rotations: Vec<Matrix3<f64>>,
+    /// t_i (m), link frame i's origin in the world, one per joint.
     pub translations: Vec<Vector3<f64>>,
     /// z_i, joint i's unit motion axis in the world.
     pub axes: Vec<Vector3<f64>>,
@@ -57,6 +58,7 @@ impl ChainFrames {
         self.origins.extend_from_slice(&other.origins);
     }
 
+    /// Empty frames with room for `n` joints.
     pub fn with_capacity(n: usize) -> Self {
         Self {
             rotations: Vec::with_capacity(n),
@@ -174,6 +176,7 @@ struct FrameCache {
 }
 
 impl KinematicsScratch {
+    /// An empty scratch sized for `robot` (nothing remembered yet).
     pub fn new(robot: &RobotModel) -> Self {
         let n = robot.dof();
         Self {

@@ -26,41 +26,71 @@ pub mod urdf;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
+/// Why a robot could not be found, read or assembled, or a joint vector does not fit it.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum RobotError {
+    /// A name that is not one of the built-in robots ([`builtin::BUILTIN_ROBOTS`]).
     #[error("unknown robot {name:?}; built-in robots are: {known}")]
-    UnknownRobot { name: String, known: String },
+    UnknownRobot {
+        /// The name asked for.
+        name: String,
+        /// The built-in robots' names, comma-separated.
+        known: String,
+    },
+    /// A model that fails [`RobotModel::new`]'s checks (or a shape's, a self-collision pair's).
     #[error("robot {robot}: {field}: {reason}")]
     Invalid {
+        /// The robot's name.
         robot: String,
+        /// The part at fault, e.g. `joint 2 (elbow)`, `sphere 4`, `limits.upper`.
         field: String,
+        /// What is wrong with it.
         reason: String,
     },
+    /// A robot file (JSON, URDF, self-collision file, mesh) that cannot be read or understood.
     #[error("{path}: {reason}")]
-    File { path: String, reason: String },
+    File {
+        /// The file's path (or, for a URDF given as text, its source name).
+        path: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// An error from the C++ kinematics (`include/clamp/kinematics/RobotModel.h`), its message.
     #[error("C++ kinematics: {0}")]
     Cpp(String),
+    /// A per-joint vector whose length is not the robot's number of joints.
     #[error("robot {robot}: {what} has {got} values, the robot has {expected} joints")]
     Dimension {
+        /// The robot's name.
         robot: String,
+        /// What the vector is, e.g. `"configuration"`, `"--conf"`.
         what: &'static str,
+        /// Its length.
         got: usize,
+        /// The robot's number of joints (its [`RobotModel::dof`]).
         expected: usize,
     },
 }
 
+/// How a joint moves: a rotation about its axis (q in rad) or a translation along it (q in m).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JointKind {
+    /// A rotation by q (rad) about the axis.
     Revolute,
+    /// A translation by q (m) along the axis.
     Prismatic,
 }
 
+/// One movable joint of the chain (see the module documentation for the transform it applies).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
+    /// The joint's name (URDF joint name; `joint<i>` for DH arms, `x`, `y`, `z` for a point
+    /// robot), for messages and reports.
     pub name: String,
     /// Name of the link frame this joint moves (URDF child link; `link<i>` for DH arms).
     pub link_name: String,
+    /// Revolute or prismatic.
     pub kind: JointKind,
     /// Fixed transform from the previous link frame to the joint frame.
     pub origin: Isometry3<f64>,
@@ -75,15 +105,20 @@ pub struct Joint {
 /// A collision sphere rigidly attached to link frame `link`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodySphere {
+    /// Index of the link frame (= of the joint that moves it), 0-based.
     pub link: usize,
+    /// Centre in link frame `link` (m).
     pub center: Vector3<f64>,
+    /// Radius (m), ≥ 0.
     pub radius: f64,
 }
 
 /// The robot point whose workspace state [p; ṗ] the skill describes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EndEffector {
+    /// Index of the link frame the point is attached to, 0-based.
     pub link: usize,
+    /// The point in link frame `link` (m).
     pub point: Vector3<f64>,
     /// The tool frame's orientation in link frame `link` (a URDF tip link's, through the fixed
     /// joints after the last movable one); reported by `fk`, not used by the skill.
@@ -96,18 +131,26 @@ pub struct EndEffector {
 /// (rad or m): the links below it ride rigidly on the chain link it branches from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeldJoint {
+    /// The joint's name in the description.
     pub name: String,
+    /// The value it is held at (rad for a revolute joint, m for a prismatic one).
     pub value: f64,
 }
 
 /// Per-joint position and velocity limits; ±∞ where a joint has none.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointLimits {
+    /// Lowest position of each joint (rad or m), one per joint.
     pub lower: Vec<f64>,
+    /// Highest position of each joint (rad or m), one per joint.
     pub upper: Vec<f64>,
+    /// Largest speed |q̇| of each joint (rad/s or m/s), > 0, one per joint.
     pub velocity: Vec<f64>,
 }
 
+/// A checked robot: base pose, joint chain, body spheres, end effector, limits and, for URDF
+/// robots, exact collision shapes and a self-collision model. Built by [`RobotModel::new`] or by
+/// the loaders ([`builtin`], [`file`], [`urdf`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotModel {
     name: String,
@@ -262,24 +305,31 @@ impl RobotModel {
         })
     }
 
+    /// The robot's name (a built-in robot's, or the file's), for messages and reports.
     pub fn name(&self) -> &str {
         &self.name
     }
+    /// The number of planned joints n (held joints not counted).
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
+    /// The world pose of the chain's base, `T_{-1}`.
     pub fn base(&self) -> &Isometry3<f64> {
         &self.base
     }
+    /// The planned joints, base to tip; joint i moves link frame i.
     pub fn joints(&self) -> &[Joint] {
         &self.joints
     }
+    /// The body spheres, the collision model of the obstacle and self-collision factors.
     pub fn spheres(&self) -> &[BodySphere] {
         &self.spheres
     }
+    /// The point whose workspace state the skill describes.
     pub fn end_effector(&self) -> &EndEffector {
         &self.end_effector
     }
+    /// Position and velocity limits, one entry per joint (±∞ where there is none).
     pub fn limits(&self) -> &JointLimits {
         &self.limits
     }

@@ -26,7 +26,11 @@ const ROS_SEARCH_FOLDERS: usize = 20_000;
 /// The environment variables that locate ROS packages (`None`: not set).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct PackageEnv {
+    /// `ROS_PACKAGE_PATH` (ROS 1): a list of folders searched for a package's `package.xml`, up
+    /// to [`ROS_SEARCH_DEPTH`] levels down.
     pub ros_package_path: Option<String>,
+    /// `AMENT_PREFIX_PATH` (ROS 2): a list of install prefixes, package NAME at
+    /// `<prefix>/share/NAME`.
     pub ament_prefix_path: Option<String>,
 }
 
@@ -47,6 +51,7 @@ impl PackageEnv {
 pub struct PackageSearch<'a> {
     /// NAME → the package's folder.
     pub mapping: &'a BTreeMap<String, PathBuf>,
+    /// The ROS environment variables, searched after the mapping.
     pub env: &'a PackageEnv,
 }
 

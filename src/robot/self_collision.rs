@@ -31,11 +31,15 @@ pub enum SelfCollisionMode {
     /// ([`RobotModel::declares_self_collision`]), off otherwise.
     #[default]
     Auto,
+    /// On for every robot, whether or not it declares a collision model (the pairs checked are
+    /// [`RobotModel::self_collision_pairs`]).
     On,
+    /// Off.
     Off,
 }
 
 impl SelfCollisionMode {
+    /// Whether self-collision is included for `robot` in this mode.
     pub fn enabled_for(self, robot: &RobotModel) -> bool {
         match self {
             SelfCollisionMode::Auto => robot.declares_self_collision(),

@@ -22,7 +22,9 @@ use std::collections::{BinaryHeap, HashMap};
 /// A sphere in the shape's parent frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sphere {
+    /// Centre in the parent frame (m).
     pub center: Vector3<f64>,
+    /// Radius (m).
     pub radius: f64,
 }
 
@@ -40,10 +42,14 @@ fn placed(pose: &Isometry3<f64>, local: Vector3<f64>, radius: f64) -> Sphere {
     }
 }
 
+/// A sphere of `radius` at `pose` (shape frame in the parent frame): itself.
 pub fn cover_sphere(pose: &Isometry3<f64>, radius: f64) -> Vec<Sphere> {
     vec![placed(pose, Vector3::zeros(), radius)]
 }
 
+/// Spheres covering a cylinder of `radius` and `length` along the z of `pose` (the shape frame in
+/// the parent frame), centred on its origin: centres on the axis at most `radius` apart (see the
+/// module notes).
 pub fn cover_cylinder(pose: &Isometry3<f64>, radius: f64, length: f64) -> Vec<Sphere> {
     let spacing = radius.max(1e-6);
     let points = axis_points(length, spacing);
@@ -64,6 +70,9 @@ pub fn cover_capsule(pose: &Isometry3<f64>, radius: f64, length: f64) -> Vec<Sph
     cover_cylinder(pose, radius, length)
 }
 
+/// Spheres covering a box of full edge lengths `size` centred at `pose` (the shape frame in the
+/// parent frame): a grid of cells fine enough that no sphere reaches more than
+/// [`MESH_COVER_EXCESS`] beyond the box, cells that touch no face left out (see the module notes).
 pub fn cover_box(pose: &Isometry3<f64>, size: [f64; 3]) -> Vec<Sphere> {
     // Cells: the box split into n_a equal slices along each axis. A ball of the cell's half
     // diagonal around its centre holds the cell, so the balls hold the box; one reaches beyond
