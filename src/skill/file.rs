@@ -17,7 +17,9 @@ use crate::demonstration::TrainingSet;
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 
+/// The value of a skill file's `"format"` field.
 pub const FORMAT: &str = "clamp-skill";
+/// The skill file version this clamp writes and reads (its `"version"` field).
 pub const VERSION: u32 = 1;
 
 #[derive(serde::Serialize, serde::Deserialize)]

@@ -25,6 +25,7 @@ pub enum Coupling {
 }
 
 impl Coupling {
+    /// Its name in skill files and reports: `"per-axis"` or `"full"`.
     pub fn name(self) -> &'static str {
         match self {
             Coupling::PerAxis => "per-axis",
@@ -39,6 +40,7 @@ impl Coupling {
 pub struct LearnSettings {
     /// Ridge λ on Φ (not on the bias u), ≥ 0.
     pub lambda: f64,
+    /// Per-axis (CLAMP's code) or full (the paper's) regression.
     pub coupling: Coupling,
     /// Added to the diagonal of Q₀ and of every Q_i (CLAMP: 1e-12).
     pub jitter: f64,

@@ -18,30 +18,46 @@ use crate::demonstration::{DemonstrationError, TrainingSet};
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 use std::path::PathBuf;
 
+/// Why a skill could not be learned, validated, read or written, or a trajectory does not fit it.
 #[derive(Debug, thiserror::Error)]
 pub enum SkillError {
     /// A learning setting or input that cannot be used.
     #[error("learning: {setting} = {value}: {reason}")]
     InvalidSetting {
+        /// The setting's or input's name, e.g. `"lambda"`, `"weights"`, `"trajectory"`.
         setting: &'static str,
+        /// The value given, formatted.
         value: String,
+        /// Why it cannot be used.
         reason: String,
     },
     /// A skill (in memory or from a file) that breaks an invariant: `field` names the part, as
     /// in the skill file (`intervals[12].q`).
     #[error("skill: {field}: {reason}")]
-    Invalid { field: String, reason: String },
+    Invalid {
+        /// The part at fault, as in the skill file, e.g. `intervals[12].q`.
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The training set could not be built or subset (see [`DemonstrationError`]).
     #[error(transparent)]
     Demonstrations(#[from] DemonstrationError),
+    /// A skill file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The skill file.
         path: PathBuf,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
+    /// A skill file that was read but is not a valid skill; `source` says why.
     #[error("{}: {source}", path.display())]
     InFile {
+        /// The skill file.
         path: PathBuf,
+        /// The error in its contents (an [`SkillError::Invalid`], typically).
         #[source]
         source: Box<SkillError>,
     },
@@ -72,8 +88,13 @@ pub struct Interval {
 /// skill learned without it (`None` when too few demonstrations remain).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DemoScore {
+    /// The demonstration's name ([`TrainingSet::names`]).
     pub name: String,
+    /// log N(X; μ, K) of its aligned states X under the skill learned from all demonstrations
+    /// (natural log; see [`Skill::log_likelihood`]).
     pub log_likelihood: f64,
+    /// The same under the skill learned from the other demonstrations; `None` when too few
+    /// remain to learn from.
     pub leave_one_out: Option<f64>,
 }
 
@@ -82,10 +103,13 @@ pub struct DemoScore {
 pub struct SkillParts {
     /// k, the workspace dimension.
     pub dims: usize,
+    /// Δt (s), the time between consecutive support states.
     pub delta_t: f64,
     /// The ridge λ it was learned with.
     pub lambda: f64,
+    /// The coupling it was learned with (per axis or full).
     pub coupling: Coupling,
+    /// How many demonstrations it was learned from.
     pub num_demos: usize,
     /// μ₀, 2k.
     pub initial_mean: DVector<f64>,
@@ -223,9 +247,11 @@ impl Skill {
         })
     }
 
+    /// The skill as plain data.
     pub fn parts(&self) -> &SkillParts {
         &self.parts
     }
+    /// The skill as plain data, consuming it (for editing and [`Skill::from_parts`] again).
     pub fn into_parts(self) -> SkillParts {
         self.parts
     }
@@ -237,6 +263,7 @@ impl Skill {
     pub fn state_dim(&self) -> usize {
         2 * self.parts.dims
     }
+    /// Δt (s), the time between consecutive support states.
     pub fn delta_t(&self) -> f64 {
         self.parts.delta_t
     }
@@ -248,12 +275,15 @@ impl Skill {
     pub fn num_states(&self) -> usize {
         self.parts.intervals.len() + 1
     }
+    /// How many demonstrations it was learned from.
     pub fn num_demos(&self) -> usize {
         self.parts.num_demos
     }
+    /// The ridge λ it was learned with.
     pub fn lambda(&self) -> f64 {
         self.parts.lambda
     }
+    /// The coupling it was learned with.
     pub fn coupling(&self) -> Coupling {
         self.parts.coupling
     }
@@ -269,15 +299,19 @@ impl Skill {
     pub fn interval(&self, i: usize) -> &Interval {
         &self.parts.intervals[i]
     }
+    /// All N intervals, in order.
     pub fn intervals(&self) -> &[Interval] {
         &self.parts.intervals
     }
+    /// One score per demonstration learned from (empty for a hand-made prior).
     pub fn demo_scores(&self) -> &[DemoScore] {
         &self.parts.demo_scores
     }
+    /// The aligned, resampled demonstrations it was learned from, when kept.
     pub fn demonstrations(&self) -> Option<&TrainingSet> {
         self.parts.demonstrations.as_ref()
     }
+    /// What learning had to regularise, as told to the user.
     pub fn warnings(&self) -> &[String] {
         &self.parts.warnings
     }

@@ -11,7 +11,10 @@ use nalgebra::{Cholesky, DMatrix, DVector, DVectorView, Dyn};
 /// (i + 1, i) (so block (i, i + 1) is `lower[i]ᵀ`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct SymmetricBlockTridiagonal {
+    /// The diagonal blocks, each symmetric (for a skill's precision, N + 1 blocks of 2k × 2k).
     pub diagonal: Vec<DMatrix<f64>>,
+    /// The sub-diagonal blocks, one fewer than `diagonal` (for a skill's precision, N of
+    /// 2k × 2k).
     pub lower: Vec<DMatrix<f64>>,
 }
 
@@ -78,6 +81,7 @@ pub struct StandardNormal {
 }
 
 impl StandardNormal {
+    /// A generator whose sequence is fixed by `seed`.
     pub fn new(seed: u64) -> Self {
         Self {
             state: seed,
