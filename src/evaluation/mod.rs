@@ -103,9 +103,15 @@ pub const METHODS: [&str; 3] = ["clamp", "mean", "promp"];
 /// One fold: the held-out demonstration and each method's metrics.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Fold {
+    /// The held-out demonstration's name.
     pub held_out: String,
+    /// The clamp reproduction: the skill learned from the other demonstrations, reproduced from
+    /// the held-out start (and goal) by the solver.
     pub clamp: Metrics,
+    /// The baseline that predicts the mean of the other demonstrations.
     pub mean: Metrics,
+    /// The baseline ProMP learned from the other demonstrations, conditioned on the same start
+    /// (and goal).
     pub promp: Metrics,
     /// LM iterations of the clamp reproduction.
     pub iterations: usize,
@@ -114,15 +120,20 @@ pub struct Fold {
 /// Every fold and the means over them.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Evaluation {
+    /// One fold per demonstration, in the training set's order.
     pub folds: Vec<Fold>,
+    /// The clamp reproduction's metrics, averaged over the folds.
     pub clamp: Metrics,
+    /// The mean baseline's metrics, averaged over the folds.
     pub mean: Metrics,
+    /// The ProMP baseline's metrics, averaged over the folds.
     pub promp: Metrics,
 }
 
 /// How the folds are reproduced.
 #[derive(Clone, Debug)]
 pub struct EvaluationSettings {
+    /// How each fold's skill is learned.
     pub learn: LearnSettings,
     /// The robot whose end effector reproduces the skill (a point robot of the demonstrations'
     /// dimension for workspace-only evaluation).
@@ -131,8 +142,11 @@ pub struct EvaluationSettings {
     pub seed: Option<DVector<f64>>,
     /// Also condition on the held-out demonstration's final position.
     pub goal: bool,
+    /// The reproduction problem's settings (GP and constraint noise, obstacle terms, limits).
     pub reproduction: ReproductionSettings,
+    /// The solver that reproduces each fold.
     pub solver: SolverSettings,
+    /// The ProMP baseline's settings.
     pub promp: PrompSettings,
 }
 
@@ -152,14 +166,21 @@ impl EvaluationSettings {
     }
 }
 
+/// Why a leave-one-out evaluation could not be done.
 #[derive(Debug, thiserror::Error)]
 pub enum EvaluationError {
+    /// Inputs that cannot be evaluated (fewer than 3 demonstrations, a robot whose workspace
+    /// dimension is not the demonstrations'); the message says which.
     #[error("evaluation: {0}")]
     Invalid(String),
+    /// One fold failed (learning, the reproduction problem or its solve).
     #[error("fold {fold} (held out: {name}): {reason}")]
     Fold {
+        /// The fold's index, = the held-out demonstration's, 0-based.
         fold: usize,
+        /// The held-out demonstration's name.
         name: String,
+        /// What failed, its message.
         reason: String,
     },
 }
