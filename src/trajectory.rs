@@ -4,20 +4,34 @@ use nalgebra::DVector;
 use std::io::Write;
 use std::path::Path;
 
+/// Why a trajectory could not be built, read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum TrajectoryError {
+    /// Parts that do not make a trajectory (a Δt that is not finite and > 0, unequal or empty
+    /// state lists, states of different dimensions, non-finite values); the message says which.
     #[error("trajectory: {0}")]
     Shape(String),
+    /// A trajectory CSV that could not be read or parsed.
     #[error("trajectory file {path}: {reason}")]
-    Read { path: String, reason: String },
+    Read {
+        /// The CSV file.
+        path: String,
+        /// Why it could not be read, or where and why it does not parse.
+        reason: String,
+    },
+    /// A trajectory CSV that could not be written.
     #[error("cannot write trajectory to {path}: {source}")]
     Write {
+        /// The CSV file.
         path: String,
+        /// The operating system's error.
         #[source]
         source: std::io::Error,
     },
 }
 
+/// Joint positions and velocities on N + 1 support states at t_i = i·Δt (rad and rad/s for
+/// revolute joints, m and m/s for prismatic ones); every state has the robot's n joints.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
     /// Time between consecutive support states, seconds.
@@ -69,6 +83,7 @@ impl Trajectory {
         })
     }
 
+    /// n, the number of joints (0 for no states, which [`Trajectory::new`] does not build).
     pub fn dof(&self) -> usize {
         self.positions.first().map_or(0, |q| q.len())
     }
@@ -78,6 +93,7 @@ impl Trajectory {
         self.positions.len()
     }
 
+    /// t_i = i·Δt (s) of support state `state`.
     pub fn time(&self, state: usize) -> f64 {
         state as f64 * self.delta_t
     }
@@ -113,6 +129,7 @@ impl Trajectory {
         Ok(())
     }
 
+    /// [`Trajectory::write_csv`] into a file.
     pub fn save_csv(&self, path: &Path) -> Result<(), TrajectoryError> {
         self.save_csv_with(path, &[], &[])
     }
