@@ -108,12 +108,16 @@ fn vector(
 pub struct BatchScenario {
     /// Names the output files: letters, digits, '-', '_' and '.' only, unique in the file.
     pub name: String,
+    /// Start, goal and via points, checked against the robot's joints and workspace dimension.
     pub scenario: Scenario,
+    /// `seed_conf`: the configuration the prior tracking's IK is seeded at, one value per joint
+    /// (rad or m); `None`: the default seed ([`crate::reproduce::Initialization::Track`]).
     pub seed: Option<DVector<f64>>,
     /// Paths already resolved against the batch file's folder.
     pub obstacles: Option<ObstacleSource>,
     /// Overrides of the command line's ε and cost σ for this scenario.
     pub epsilon: Option<f64>,
+    /// This scenario's σ_obs of the obstacle factors, replacing the job's.
     pub cost_sigma: Option<f64>,
 }
 

@@ -15,6 +15,7 @@ pub struct Clearance {
     pub min_clearance: f64,
     /// Time (s) and sphere index where it occurs.
     pub min_time: f64,
+    /// Index of that sphere in the robot's body spheres.
     pub min_sphere: usize,
     /// Σ over checked states and spheres of the penetration depth max(0, r_s − d(c_s)), metres:
     /// 0 for a collision-free trajectory.

@@ -42,8 +42,9 @@ pub const BOX_CLOSING_BLOCKED_SCENE: &str = include_str!("../data/scenes/box_clo
 /// the arm clear of the obstacle (with 0.05 it prefers to graze it) and the failure is one of
 /// the skill, not a collision.
 pub const BOX_CLOSING_BLOCKED_COST_SIGMA: f64 = 0.01;
-/// GPMP2's WAM example: start and goal configurations, at rest.
+/// GPMP2's WAM example: start and goal configurations (rad), at rest.
 pub const WAM_START: [f64; 7] = [-0.8, -1.70, 1.64, 1.29, 1.1, -0.106, 2.2];
+/// The goal configuration of GPMP2's WAM example (rad), at rest.
 pub const WAM_GOAL: [f64; 7] = [0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55];
 
 const BOX_CLOSING_FILES: [(&str, &str); 6] = [
@@ -76,9 +77,13 @@ const BOX_CLOSING_FILES: [(&str, &str); 6] = [
 /// A problem ready to solve: what to optimise, where to start, and how.
 #[derive(Clone, Debug)]
 pub struct Example {
+    /// A human-readable title, e.g. `reaching among boxes (jaco2-7)`, for reports and benchmarks.
     pub name: String,
+    /// The factor graph to optimise.
     pub problem: Problem,
+    /// The trajectory the optimiser starts from.
     pub initial: Trajectory,
+    /// The solver settings to optimise it with.
     pub settings: SolverSettings,
     /// The new situation of a reproduction (`None` for planning).
     pub scenario: Option<Scenario>,
@@ -318,8 +323,9 @@ pub fn point2d_reproduction(skill: &Skill) -> crate::error::Result<Example> {
 pub const REACHING_BOXES_SCENE: &str = include_str!("../data/scenes/reaching_boxes.json");
 /// Sample period of the reaching demonstrations.
 pub const REACHING_DT: f64 = 0.02;
-/// Where the demonstrations of the reaching skill start and end on average, metres.
+/// Where the demonstrations of the reaching skill start on average, metres.
 pub const REACHING_START: [f64; 3] = [0.45, -0.35, 0.25];
+/// Where the demonstrations of the reaching skill end on average, metres.
 pub const REACHING_GOAL: [f64; 3] = [0.40, 0.35, 0.20];
 /// The reproduction's new start: 7 cm off the demonstrations' mean start in x and y and 3 cm
 /// higher, outside their ±3 cm spread.

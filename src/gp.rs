@@ -76,12 +76,15 @@ pub fn interpolation_weights(delta_t: f64, tau: f64) -> [f64; 4] {
 /// One state of a densely interpolated trajectory.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DenseState {
+    /// t (s), from the trajectory's start.
     pub time: f64,
     /// The support state before it (the state itself when `fraction` is 0).
     pub interval: usize,
     /// Position in the interval, 0 at a support state, in (0, 1) between.
     pub fraction: f64,
+    /// q(t), the GP posterior mean's position (rad or m per joint).
     pub position: DVector<f64>,
+    /// q̇(t), the GP posterior mean's velocity (rad/s or m/s per joint).
     pub velocity: DVector<f64>,
 }
 
