@@ -59,7 +59,7 @@ pub enum DemonstrationError {
         file: PathBuf,
         /// The column name asked for.
         column: String,
-        /// The header's column names, comma-separated.
+        /// The header's column names, comma-separated (followed by a hint where one helps).
         available: String,
     },
     /// A file whose structure is wrong for its format (no header row, malformed JSON or NPY,

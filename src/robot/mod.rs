@@ -47,7 +47,8 @@ pub enum RobotError {
         /// What is wrong with it.
         reason: String,
     },
-    /// A robot file (JSON, URDF, self-collision file, mesh) that cannot be read or understood.
+    /// A robot file (robot JSON, URDF, SRDF) that cannot be read or understood; a URDF mesh
+    /// that cannot be found or read is reported under the URDF, naming the link.
     #[error("{path}: {reason}")]
     File {
         /// The file's path (or, for a URDF given as text, its source name).
@@ -150,7 +151,7 @@ pub struct JointLimits {
 
 /// A checked robot: base pose, joint chain, body spheres, end effector, limits and, for URDF
 /// robots, exact collision shapes and a self-collision model. Built by [`RobotModel::new`] or by
-/// the loaders ([`builtin`], [`file`], [`urdf`]).
+/// the loaders ([`builtin`], [`mod@file`], [`urdf`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotModel {
     name: String,

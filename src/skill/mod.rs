@@ -1,9 +1,9 @@
 //! A skill: the learned workspace trajectory prior of CLAMP (paper §4.3, docs/math.md §3). Learning
-//! ([`learn`]) fits a discrete linear time-varying SDE x_{i+1} = Φ_i x_i + u_i + w_i,
+//! ([`mod@learn`]) fits a discrete linear time-varying SDE x_{i+1} = Φ_i x_i + u_i + w_i,
 //! w_i ~ N(0, Q_i), x_0 ~ N(μ₀, Q₀), to demonstrations by ridge regression per interval; the
 //! [`Skill`] is that model and the Gaussian-process prior it defines over the support states:
 //! mean, marginal covariances, the exactly block-tridiagonal precision K⁻¹ = A⁻ᵀQ⁻¹A⁻¹,
-//! sampling and log-likelihood. [`file`] stores it as versioned JSON.
+//! sampling and log-likelihood. [`mod@file`] stores it as versioned JSON.
 //!
 //! States are x = [p; ṗ] ∈ R²ᵏ (docs/math.md §1), support states i = 0..=N at t_i = i·Δt.
 

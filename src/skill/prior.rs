@@ -156,8 +156,9 @@ impl Skill {
         )
     }
 
-    /// The precision K⁻¹ = A⁻ᵀ Q⁻¹ A⁻¹ as its blocks: (i, i) = [i = 0] Q₀⁻¹ + [i > 0] Q_{i−1}⁻¹
-    /// + [i < N] Φ_iᵀ Q_i⁻¹ Φ_i and (i + 1, i) = −Q_i⁻¹ Φ_i.
+    /// The precision K⁻¹ = A⁻ᵀ Q⁻¹ A⁻¹ as its blocks:
+    /// (i, i) = \[i = 0\] Q₀⁻¹ + \[i > 0\] Q_{i−1}⁻¹ + \[i < N\] Φ_iᵀ Q_i⁻¹ Φ_i and
+    /// (i + 1, i) = −Q_i⁻¹ Φ_i.
     pub fn precision(&self) -> SymmetricBlockTridiagonal {
         let (q0_inv, q_inv) = self.noise_inverses();
         let mut diagonal = vec![q0_inv];
