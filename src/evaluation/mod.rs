@@ -173,7 +173,8 @@ pub enum EvaluationError {
     /// dimension is not the demonstrations'); the message says which.
     #[error("evaluation: {0}")]
     Invalid(String),
-    /// One fold failed (learning, the reproduction problem or its solve).
+    /// One fold failed (learning its skill, building or solving the reproduction, fitting the
+    /// ProMP baseline).
     #[error("fold {fold} (held out: {name}): {reason}")]
     Fold {
         /// The fold's index, = the held-out demonstration's, 0-based.
