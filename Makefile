@@ -1,6 +1,7 @@
 # The two commands a newcomer runs (see README.md):
 #   make demo   installs what is missing, builds, and runs the main job on the built-in example
-#   make test   installs what is missing and runs every test (Rust with and without GTSAM, C++)
+#   make test   installs what is missing, lints (rustfmt, clippy, rustdoc) and runs every test
+#               (Rust with and without GTSAM, C++)
 CARGO ?= cargo
 CMAKE ?= cmake
 JOBS ?= 2
@@ -8,7 +9,7 @@ BUILD_DIR ?= build
 DEMO_DIR ?= clamp-demo
 PREFIX ?= /usr/local
 
-.PHONY: all deps build demo test test-rust test-rust-nogtsam test-cpp cpp install-cpp clean
+.PHONY: all deps build demo test lint test-rust test-rust-nogtsam test-cpp cpp install-cpp clean
 
 all: build
 
@@ -24,7 +25,15 @@ build: deps
 demo: build
 	./target/release/clamp demo --out $(DEMO_DIR)
 
-test: deps test-rust test-rust-nogtsam test-cpp
+test: deps lint test-rust test-rust-nogtsam test-cpp
+
+# The habits CI holds the code to: formatted, no clippy warning in either feature set, every
+# public item documented and every doc link resolving.
+lint:
+	$(CARGO) fmt --check
+	$(CARGO) clippy --locked --all-targets -- -D warnings
+	$(CARGO) clippy --locked --all-targets --no-default-features -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --locked --no-deps
 
 test-rust:
 	$(CARGO) test --locked

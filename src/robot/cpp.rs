@@ -80,7 +80,7 @@ impl CppRobot {
     pub fn sphere_centers(
         &self,
         q: &[f64],
-    ) -> Result<(Vec<Vector3<f64>>, Vec<DMatrix<f64>>), RobotError> {
+    ) -> Result<crate::robot::kinematics::SphereCentersWithJacobians, RobotError> {
         let out = ffi::sphere_centers(self.handle(), q).map_err(cpp_err)?;
         let centers = out
             .values
