@@ -145,8 +145,9 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "L", allow_negative_numbers = true)]
     lambda_initial: Option<f64>,
     /// Draw the reproduction (the paper's Figure 5) to FILE, .png or .svg: end-effector
-    /// position per axis against time and the path, with the demonstrations (grey), the prior
-    /// mean (blue), the reproduction (red, start marked) and the obstacles (yellow)
+    /// position per axis against time and the path (3D: from above and from the side, equal
+    /// axes), with the demonstrations (grey), the prior mean (blue), the reproduction (red, start
+    /// marked), the obstacles' shapes (yellow) and the arm at five instants (light to dark)
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
     /// Solve many scenarios instead of one: a JSON file of scenarios (starts, goals, via-points,
