@@ -44,7 +44,8 @@
 //!   a script acts on.
 //! - [`reproduce`] reproduces a skill in a scenario ([`reproduce::Reproducer`]); [`plan`] plans
 //!   between two states as GPMP2 does ([`plan::Planner`]); [`batch`] runs many scenarios across
-//!   all cores; [`demo`] is the built-in example end to end.
+//!   all cores; [`demo`] is the built-in example end to end; [`bench`] times the fixed
+//!   benchmark set.
 //! - [`error`] is the crate's one error type, [`Error`]; [`prelude`] has the names most programs
 //!   need.
 //! - [`examples`] holds the built-in examples (CLAMP's box closing, GPMP2's WAM example,
@@ -59,6 +60,7 @@
 
 #![warn(missing_docs)]
 pub mod batch;
+pub mod bench;
 pub mod check;
 pub mod clearance;
 pub mod cli;

@@ -1,13 +1,8 @@
 //! `clamp bench`: the fixed benchmark set, timed on both backends in one run.
 
-use crate::examples::{self, Example};
-use crate::solver::{self, Backend, Solution};
+use crate::bench::{BenchReport, BenchSettings};
 use clap::Args;
 use indicatif::ProgressBar;
-use serde::Serialize;
-use std::collections::BTreeMap;
-use std::sync::Arc;
-use std::time::Instant;
 
 #[derive(Args, Debug)]
 #[command(
@@ -29,10 +24,10 @@ pub struct BenchArgs {
     #[arg(long)]
     json: bool,
     /// Largest number of timed runs per problem and backend
-    #[arg(long, default_value_t = 5, value_name = "K")]
+    #[arg(long, default_value_t = BenchSettings::default().repeats, value_name = "K")]
     repeats: usize,
     /// Stop repeating a problem on a backend once its runs have taken this long, seconds
-    #[arg(long, default_value_t = 5.0, value_name = "S")]
+    #[arg(long, default_value_t = BenchSettings::default().max_seconds, value_name = "S")]
     max_seconds: f64,
     /// Only the problems whose name contains this text (case-insensitive)
     #[arg(long, value_name = "TEXT")]
@@ -44,246 +39,27 @@ pub struct BenchArgs {
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "100,1000,10000",
+        default_values_t = BenchSettings::default().point_sizes,
         value_name = "N,..."
     )]
     point_sizes: Vec<usize>,
 }
 
-/// One timed problem on one backend.
-#[derive(Debug, Serialize)]
-struct Timing {
-    name: String,
-    backend: &'static str,
-    /// `None` when the backend is unavailable or failed (see `error`).
-    median_ms: Option<f64>,
-    runs: usize,
-    iterations: Option<usize>,
-    /// Whether the optimiser stopped by its own test rather than at its iteration limit.
-    converged: Option<bool>,
-    ms_per_iteration: Option<f64>,
-    final_error: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    error: Option<String>,
-}
-
-#[derive(Debug, Serialize)]
-struct BenchReport {
-    machine: Machine,
-    problems: Vec<Timing>,
-    /// GTSAM median / Rust median, for problems both backends answered.
-    ratios: BTreeMap<String, f64>,
-}
-
-#[derive(Debug, Serialize)]
-struct Machine {
-    cpus: usize,
-    build: &'static str,
-    clamp_version: &'static str,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        0.5 * (v[m - 1] + v[m])
-    }
-}
-
-struct Limits {
-    repeats: usize,
-    max_seconds: f64,
-}
-
-/// Runs `once` up to `limits.repeats` times (at least once) and returns the median of the times
-/// it reports and the last result.
-fn repeat<T>(
-    limits: &Limits,
-    mut once: impl FnMut() -> anyhow::Result<(f64, T)>,
-) -> anyhow::Result<(f64, usize, T)> {
-    let mut times = Vec::new();
-    let mut spent = 0.0;
-    let mut last = None;
-    while times.len() < limits.repeats.max(1) && (times.is_empty() || spent < limits.max_seconds) {
-        let (ms, out) = once()?;
-        times.push(ms);
-        spent += ms / 1e3;
-        last = Some(out);
-    }
-    let runs = times.len();
-    Ok((median(times), runs, last.expect("at least one run")))
-}
-
-fn time_solve(example: &Example, backend: Backend, limits: &Limits) -> Timing {
-    let result = repeat(limits, || {
-        let s: Solution = solver::solve(
-            backend,
-            &example.problem,
-            &example.initial,
-            &example.settings,
-        )?;
-        Ok((s.solve_ms, s))
-    });
-    match result {
-        Ok((ms, runs, s)) => Timing {
-            name: example.name.clone(),
-            backend: backend.name(),
-            median_ms: Some(ms),
-            runs,
-            iterations: Some(s.iterations),
-            converged: Some(s.converged(&example.settings)),
-            ms_per_iteration: Some(ms / s.iterations.max(1) as f64),
-            final_error: Some(s.final_error),
-            error: None,
-        },
-        Err(e) => Timing {
-            name: example.name.clone(),
-            backend: backend.name(),
-            median_ms: None,
-            runs: 0,
-            iterations: None,
-            converged: None,
-            ms_per_iteration: None,
-            final_error: None,
-            error: Some(super::error_message(&e)),
-        },
-    }
-}
-
-/// `example` solved with the default reproduction settings instead of its own (CLAMP's).
-fn corrected(example: &Example) -> Example {
-    Example {
-        name: format!("{}, corrected solver", example.name),
-        settings: crate::solver::SolverSettings::corrected(),
-        ..example.clone()
-    }
-}
-
-fn time_learning(limits: &Limits) -> anyhow::Result<Timing> {
-    let demos = examples::box_closing_demonstrations()?;
-    let (ms, runs, skill) = repeat(limits, || {
-        let started = Instant::now();
-        let skill = examples::learn_unaligned(&demos, &crate::skill::LearnSettings::default())?;
-        Ok((started.elapsed().as_secs_f64() * 1e3, skill))
-    })?;
-    Ok(Timing {
-        name: format!(
-            "learn box closing ({} demos, {} states, leave-one-out)",
-            skill.num_demos(),
-            skill.num_states()
-        ),
-        backend: "rust",
-        median_ms: Some(ms),
-        runs,
-        iterations: None,
-        converged: None,
-        ms_per_iteration: None,
-        final_error: None,
-        error: None,
-    })
-}
-
 pub fn run(a: BenchArgs) -> anyhow::Result<()> {
-    if a.repeats == 0 {
-        anyhow::bail!("--repeats must be at least 1");
-    }
-    if !(a.max_seconds >= 0.0 && a.max_seconds.is_finite()) {
-        anyhow::bail!(
-            "--max-seconds must be finite and ≥ 0, got {}",
-            a.max_seconds
-        );
-    }
-    if let Some(n) = a.point_sizes.iter().find(|&&n| n < 1) {
-        anyhow::bail!("--point-sizes: N = {n}; each must be at least 1");
-    }
-    let limits = Limits {
+    let settings = BenchSettings {
         repeats: a.repeats,
         max_seconds: a.max_seconds,
-    };
-    let wanted = |name: &str| {
-        a.only
-            .as_ref()
-            .is_none_or(|o| name.to_lowercase().contains(&o.to_lowercase()))
+        only: a.only,
+        backend: a.backend.map(Into::into),
+        point_sizes: a.point_sizes,
     };
     let bar = if a.json {
         ProgressBar::hidden()
     } else {
         super::progress_spinner()
     };
-    let mut problems = Vec::new();
-    if wanted("learn box closing") {
-        bar.set_message("learning box closing");
-        problems.push(time_learning(&limits)?);
-    }
-
-    // The problems, built once; fields are sampled before any clock starts.
-    let mut set: Vec<Example> = Vec::new();
-    let skill = examples::box_closing_skill()?;
-    if wanted("box closing (jaco2, obstacle)") {
-        bar.set_message("sampling CLAMP's obstacle field");
-        let field = Arc::new(examples::box_closing_obstacle_field()?);
-        let clamp = examples::box_closing_reproduction(&skill, Some(field))?;
-        set.push(corrected(&clamp));
-        set.push(clamp);
-    }
-    if wanted("reaching among boxes (jaco2-7), corrected solver") {
-        bar.set_message("learning the reaching skill, sampling its boxes' field");
-        let scene = examples::scene(examples::REACHING_BOXES_SCENE, "reaching_boxes.json")?;
-        let field = Arc::new(examples::scene_field(&scene)?);
-        let reach = examples::reaching_reproduction(&examples::reaching_skill()?, field)?;
-        set.push(corrected(&reach));
-    }
-    if wanted("GPMP2 WAM example") {
-        bar.set_message("building the WAMDeskDataset field");
-        let field = crate::scene::datasets::Dataset::from_name("WAMDeskDataset")?
-            .field(&ProgressBar::hidden())?;
-        set.push(examples::wam_planning(Some(Arc::new(field)))?);
-    }
-    for &n in &a.point_sizes {
-        if wanted(&format!("2D point skill, N = {n}")) {
-            bar.set_message(format!("learning the 2D skill at N = {n}"));
-            let skill = examples::point2d_skill(n + 1)?;
-            set.push(examples::point2d_reproduction(&skill)?);
-        }
-    }
-    for example in &set {
-        for backend in [Backend::Gtsam, Backend::Rust] {
-            if a.backend.is_some_and(|b| Backend::from(b) != backend) {
-                continue;
-            }
-            bar.set_message(format!("{} on {}", example.name, backend.name()));
-            problems.push(time_solve(example, backend, &limits));
-        }
-    }
+    let report = crate::bench::run(&settings, &bar)?;
     bar.finish_and_clear();
-
-    let mut ratios = BTreeMap::new();
-    for example in &set {
-        let ms = |b: &str| {
-            problems
-                .iter()
-                .find(|t| t.name == example.name && t.backend == b)
-                .and_then(|t| t.median_ms)
-        };
-        if let (Some(g), Some(r)) = (ms("gtsam"), ms("rust")) {
-            ratios.insert(example.name.clone(), g / r);
-        }
-    }
-    let report = BenchReport {
-        machine: Machine {
-            cpus: std::thread::available_parallelism().map_or(1, |n| n.get()),
-            build: if cfg!(debug_assertions) {
-                "debug"
-            } else {
-                "release"
-            },
-            clamp_version: env!("CARGO_PKG_VERSION"),
-        },
-        problems,
-        ratios,
-    };
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
