@@ -205,6 +205,24 @@ fn y_to_z() -> Isometry3<f64> {
     Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
 }
 
+/// The error for a robot shape other than a body sphere in a planar scene: both engines check
+/// a planar robot as circles in the plane.
+pub(super) fn planar_needs_spheres(shape: &CollisionShape) -> CheckError {
+    CheckError::Geometry(format!(
+        "robot shape {} is a {}; a planar scene takes body spheres only",
+        shape.label,
+        shape.geometry.kind()
+    ))
+}
+
+/// The distance between two parry shapes, or `None` where parry has no query for the pair.
+/// Overlapping shapes are at 0: parry's depths for these pairs are iterative estimates, so by
+/// the contract an overlap is reported as of unknown depth.
+fn separation(pose1: &Pose, g1: &dyn Shape, pose2: &Pose, g2: &dyn Shape) -> Option<f64> {
+    let d = query::distance(pose1, g1, pose2, g2).ok()?.distance;
+    Some(d.max(0.0))
+}
+
 fn soup_trimesh(vertices: &[Vector3<f64>], triangles: &[[u32; 3]]) -> Result<TriMesh, CheckError> {
     let v = vertices
         .iter()
@@ -251,33 +269,24 @@ impl RustEngine {
                     Box::new(m.trimesh().clone()) as Box<dyn Shape>,
                     Pose::IDENTITY,
                 )),
-                SceneObstacle::Spatial(Obstacle::Primitive(p)) => Some(match p {
-                    Primitive::Box {
-                        center,
-                        half,
-                        rotation,
-                    } => (
-                        Box::new(Cuboid::new(PVector::new(half.x, half.y, half.z)))
-                            as Box<dyn Shape>,
-                        to_pose(&Isometry3::from_parts((*center).into(), (*rotation).into())),
-                    ),
-                    Primitive::Sphere { center, radius } => (
-                        Box::new(Ball::new(*radius)) as Box<dyn Shape>,
-                        to_pose(&Isometry3::translation(center.x, center.y, center.z)),
-                    ),
-                    Primitive::Cylinder {
-                        center,
-                        radius,
-                        half_length,
-                        rotation,
-                    } => (
-                        Box::new(Cylinder::new(*half_length, *radius)) as Box<dyn Shape>,
-                        to_pose(
-                            &(Isometry3::from_parts((*center).into(), (*rotation).into())
-                                * y_to_z()),
+                SceneObstacle::Spatial(Obstacle::Primitive(p)) => {
+                    let (shape, pose): (Box<dyn Shape>, Isometry3<f64>) = match *p {
+                        Primitive::Box { half, .. } => (
+                            Box::new(Cuboid::new(PVector::new(half.x, half.y, half.z))),
+                            p.pose(),
                         ),
-                    ),
-                }),
+                        Primitive::Sphere { radius, .. } => (Box::new(Ball::new(radius)), p.pose()),
+                        Primitive::Cylinder {
+                            radius,
+                            half_length,
+                            ..
+                        } => (
+                            Box::new(Cylinder::new(half_length, radius)),
+                            p.pose() * y_to_z(),
+                        ),
+                    };
+                    Some((shape, to_pose(&pose)))
+                }
             });
         }
         Ok(RustEngine {
@@ -311,27 +320,16 @@ impl DistanceEngine for RustEngine {
             });
         }
         let Some((g2, pose2)) = &self.parry_obstacles[obstacle] else {
-            return Err(CheckError::Geometry(format!(
-                "robot shape {} is a {}; a planar scene takes body spheres only",
-                s.label,
-                s.geometry.kind()
-            )));
+            return Err(planar_needs_spheres(s));
         };
         let (g1, local) = &self.parry_shapes[shape];
-        let pose1 = to_pose(&(pose * local));
-        let unsupported = |_| {
+        separation(&to_pose(&(pose * local)), g1.as_ref(), pose2, g2.as_ref()).ok_or_else(|| {
             CheckError::Geometry(format!(
                 "no distance query between {} ({}) and obstacle {obstacle}",
                 s.label,
                 s.geometry.kind()
             ))
-        };
-        let d = query::distance(&pose1, g1.as_ref(), pose2, g2.as_ref())
-            .map_err(unsupported)?
-            .distance;
-        // Overlapping: parry's depths for these pairs are iterative estimates; by the contract,
-        // report an overlap of unknown depth.
-        Ok(d.max(0.0))
+        })
     }
 
     fn self_distance(
@@ -349,13 +347,13 @@ impl DistanceEngine for RustEngine {
             return Ok(d - ra - rb);
         }
         let ((ga, la), (gb, lb)) = (&self.parry_shapes[a], &self.parry_shapes[b]);
-        let d = query::distance(
+        separation(
             &to_pose(&(pose_a * la)),
             ga.as_ref(),
             &to_pose(&(pose_b * lb)),
             gb.as_ref(),
         )
-        .map_err(|_| {
+        .ok_or_else(|| {
             CheckError::Geometry(format!(
                 "no distance query between {} ({}) and {} ({})",
                 sa.label,
@@ -363,8 +361,6 @@ impl DistanceEngine for RustEngine {
                 sb.label,
                 sb.geometry.kind()
             ))
-        })?
-        .distance;
-        Ok(d.max(0.0))
+        })
     }
 }

@@ -2,7 +2,7 @@
 //! through a `cxx` bridge (`cpp/bridge/collision.*`). Every C++ exception comes back as
 //! [`CheckError::Cpp`].
 
-use super::collision::{DistanceEngine, SceneObstacle};
+use super::collision::{planar_needs_spheres, DistanceEngine, SceneObstacle};
 use super::CheckError;
 use crate::robot::collision::{CollisionShape, Geometry};
 use crate::scene::primitives::{Primitive, Primitive2};
@@ -59,13 +59,7 @@ impl FclEngine {
                     let kind = if planar { CIRCLE } else { SPHERE };
                     w.add_robot_primitive(kind, *radius, 0.0, 0.0)
                 }
-                _ if planar => {
-                    return Err(CheckError::Geometry(format!(
-                        "robot shape {} is a {}; a planar scene takes body spheres only",
-                        s.label,
-                        s.geometry.kind()
-                    )))
-                }
+                _ if planar => return Err(planar_needs_spheres(s)),
                 Geometry::Box { size } => w.add_robot_primitive(BOX, size[0], size[1], size[2]),
                 Geometry::Cylinder { radius, length } => {
                     w.add_robot_primitive(CYLINDER, *radius, *length, 0.0)
@@ -83,39 +77,29 @@ impl FclEngine {
         for o in obstacles {
             let w = world.pin_mut();
             match o {
-                SceneObstacle::Spatial(Obstacle::Primitive(p)) => match p {
-                    Primitive::Box {
-                        center,
-                        half,
-                        rotation,
-                    } => {
-                        let pose = Isometry3::from_parts((*center).into(), (*rotation).into());
-                        let size = half * 2.0;
-                        w.add_obstacle_primitive(BOX, &pose7(&pose), size.x, size.y, size.z)
-                    }
-                    Primitive::Sphere { center, radius } => {
-                        let pose = Isometry3::from_parts(
-                            Translation3::from(*center),
-                            UnitQuaternion::identity(),
-                        );
-                        w.add_obstacle_primitive(SPHERE, &pose7(&pose), *radius, 0.0, 0.0)
-                    }
-                    Primitive::Cylinder {
-                        center,
-                        radius,
-                        half_length,
-                        rotation,
-                    } => {
-                        let pose = Isometry3::from_parts((*center).into(), (*rotation).into());
-                        w.add_obstacle_primitive(
+                SceneObstacle::Spatial(Obstacle::Primitive(p)) => {
+                    let pose = pose7(&p.pose());
+                    match *p {
+                        Primitive::Box { half, .. } => {
+                            let size = half * 2.0;
+                            w.add_obstacle_primitive(BOX, &pose, size.x, size.y, size.z)
+                        }
+                        Primitive::Sphere { radius, .. } => {
+                            w.add_obstacle_primitive(SPHERE, &pose, radius, 0.0, 0.0)
+                        }
+                        Primitive::Cylinder {
+                            radius,
+                            half_length,
+                            ..
+                        } => w.add_obstacle_primitive(
                             CYLINDER,
-                            &pose7(&pose),
-                            *radius,
+                            &pose,
+                            radius,
                             2.0 * half_length,
                             0.0,
-                        )
+                        ),
                     }
-                },
+                }
                 SceneObstacle::Spatial(Obstacle::Mesh(m)) => {
                     let (vertices, triangles) = m.world_triangles();
                     w.add_obstacle_mesh(&flatten(&vertices), &flatten_triangles(&triangles))

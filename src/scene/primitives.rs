@@ -3,7 +3,7 @@
 //! 3D; boxes (rotatable by yaw) and circles in 2D. Distances are negative inside; sizes are full
 //! side lengths.
 
-use nalgebra::{Rotation2, Rotation3, Vector2, Vector3};
+use nalgebra::{Isometry3, Rotation2, Rotation3, SMatrix, SVector, Vector2, Vector3};
 
 /// A 3D primitive obstacle.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,12 +42,34 @@ pub fn rotation_from_rpy(rpy: [f64; 3]) -> Rotation3<f64> {
     Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2])
 }
 
-/// Signed distance of a point in a box's own frame to the box of half extents `half`.
-fn box_distance(q: &Vector3<f64>, half: &Vector3<f64>) -> f64 {
+/// Signed distance of a point in a box's own frame to the box of half extents `half`, in 2D or
+/// 3D: the distance to the box outside, minus the distance to the nearest face inside.
+fn box_distance<const D: usize>(q: &SVector<f64, D>, half: &SVector<f64, D>) -> f64 {
     let d = q.abs() - half;
     let outside = d.map(|v| v.max(0.0)).norm();
-    let inside = d.x.max(d.y).max(d.z).min(0.0);
-    outside + inside
+    // The largest component, folded in axis order as d.x.max(d.y).max(d.z) does.
+    let largest = d.iter().skip(1).fold(d[0], |m, &v| m.max(v));
+    outside + largest.min(0.0)
+}
+
+/// The axis-aligned bounds (min, max) of a box at `center` with half extents `half`, turned by
+/// `rotation`: along each world axis it reaches the sum of its half extents' projections.
+fn box_bounds<const D: usize>(
+    center: &SVector<f64, D>,
+    half: &SVector<f64, D>,
+    rotation: &SMatrix<f64, D, D>,
+) -> (SVector<f64, D>, SVector<f64, D>) {
+    let e = rotation.abs() * half;
+    (center - e, center + e)
+}
+
+/// The axis-aligned bounds (min, max) of a sphere or disc.
+fn ball_bounds<const D: usize>(
+    center: &SVector<f64, D>,
+    radius: f64,
+) -> (SVector<f64, D>, SVector<f64, D>) {
+    let e = SVector::repeat(radius);
+    (center - e, center + e)
 }
 
 impl Primitive {
@@ -67,6 +89,22 @@ impl Primitive {
             radius,
             half_length: length / 2.0,
             rotation: rotation_from_rpy(rpy),
+        }
+    }
+
+    /// The primitive's frame in the world: its centre and its orientation (the identity for a
+    /// sphere), as the collision engines place it.
+    pub fn pose(&self) -> Isometry3<f64> {
+        match self {
+            Primitive::Box {
+                center, rotation, ..
+            }
+            | Primitive::Cylinder {
+                center, rotation, ..
+            } => Isometry3::from_parts((*center).into(), (*rotation).into()),
+            Primitive::Sphere { center, .. } => {
+                Isometry3::translation(center.x, center.y, center.z)
+            }
         }
     }
 
@@ -100,14 +138,8 @@ impl Primitive {
                 center,
                 half,
                 rotation,
-            } => {
-                let e = rotation.matrix().abs() * half;
-                (center - e, center + e)
-            }
-            Primitive::Sphere { center, radius } => {
-                let e = Vector3::repeat(*radius);
-                (center - e, center + e)
-            }
+            } => box_bounds(center, half, rotation.matrix()),
+            Primitive::Sphere { center, radius } => ball_bounds(center, *radius),
             Primitive::Cylinder {
                 center,
                 radius,
@@ -161,11 +193,7 @@ impl Primitive2 {
                 center,
                 half,
                 rotation,
-            } => {
-                let q = rotation.inverse() * (p - center);
-                let d = q.abs() - half;
-                d.map(|v| v.max(0.0)).norm() + d.x.max(d.y).min(0.0)
-            }
+            } => box_distance(&(rotation.inverse() * (p - center)), half),
             Primitive2::Circle { center, radius } => (p - center).norm() - radius,
         }
     }
@@ -177,14 +205,8 @@ impl Primitive2 {
                 center,
                 half,
                 rotation,
-            } => {
-                let e = rotation.matrix().abs() * half;
-                (center - e, center + e)
-            }
-            Primitive2::Circle { center, radius } => {
-                let e = Vector2::repeat(*radius);
-                (center - e, center + e)
-            }
+            } => box_bounds(center, half, rotation.matrix()),
+            Primitive2::Circle { center, radius } => ball_bounds(center, *radius),
         }
     }
 }
