@@ -323,6 +323,29 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             self.0 >> 33
         }
+
+        /// A random occupancy grid for the comparisons with brute force: `min` plus up to
+        /// `spread - 1` nodes on each axis (one layer when `flat`), its cells occupied with a
+        /// chance drawn from 1 % to `max_percent` %.
+        fn grid(
+            &mut self,
+            min: usize,
+            spread: [u64; 3],
+            flat: bool,
+            max_percent: u64,
+        ) -> ([usize; 3], Vec<bool>) {
+            let mut axis = |s: u64| min + (self.next() % s) as usize;
+            let dims = [
+                axis(spread[0]),
+                axis(spread[1]),
+                if flat { 1 } else { axis(spread[2]) },
+            ];
+            let density = 1 + self.next() % max_percent;
+            let cells = (0..dims.iter().product::<usize>())
+                .map(|_| self.next() % 100 < density)
+                .collect();
+            (dims, cells)
+        }
     }
 
     fn brute_force(cells: &[bool], dims: [usize; 3], site: bool) -> Vec<f64> {
@@ -356,19 +379,7 @@ mod tests {
         let mut rng = Lcg(42);
         let hidden = crate::progress::Silent;
         for trial in 0..60 {
-            let dims = [
-                1 + (rng.next() % 9) as usize,
-                1 + (rng.next() % 8) as usize,
-                if trial % 3 == 0 {
-                    1
-                } else {
-                    1 + (rng.next() % 7) as usize
-                },
-            ];
-            let density = 1 + rng.next() % 20;
-            let cells: Vec<bool> = (0..dims.iter().product::<usize>())
-                .map(|_| rng.next() % 100 < density)
-                .collect();
+            let (dims, cells) = rng.grid(1, [9, 8, 7], trial % 3 == 0, 20);
             for site in [true, false] {
                 let fast = squared_distance_transform(&cells, dims, site, &hidden);
                 let slow = brute_force(&cells, dims, site);
@@ -384,19 +395,7 @@ mod tests {
         let mut rng = Lcg(7);
         let hidden = crate::progress::Silent;
         for trial in 0..80 {
-            let dims = [
-                2 + (rng.next() % 12) as usize,
-                2 + (rng.next() % 9) as usize,
-                if trial % 4 == 0 {
-                    1
-                } else {
-                    2 + (rng.next() % 8) as usize
-                },
-            ];
-            let density = 1 + rng.next() % 40;
-            let cells: Vec<bool> = (0..dims.iter().product::<usize>())
-                .map(|_| rng.next() % 100 < density)
-                .collect();
+            let (dims, cells) = rng.grid(2, [12, 9, 8], trial % 4 == 0, 40);
             let map = OccupancyGrid::from_cells(dims, cells.clone()).unwrap();
             if map.occupied_count() == 0 || map.occupied_count() == cells.len() {
                 continue;

@@ -207,27 +207,38 @@ pub fn read_binary(bytes: &[u8], path: &Path) -> Result<Field, SceneError> {
         .chunks_exact(8)
         .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
         .collect();
-    let wrap = |e: SceneError| fail(e.to_string());
-    Ok(if dim == 2 {
-        Field::Planar(
-            PlanarSdf::new(
-                Vector2::new(origin[0], origin[1]),
-                cell,
-                [n[0] as usize, n[1] as usize],
-                data,
-            )
-            .map_err(wrap)?,
-        )
-    } else {
-        Field::Spatial(
-            SignedDistanceField::new(
-                Vector3::new(origin[0], origin[1], origin[2]),
-                cell,
-                [n[0] as usize, n[1] as usize, n[2] as usize],
-                data,
-            )
-            .map_err(wrap)?,
-        )
+    let nodes = n.map(|v| v as usize);
+    let axes = dim as usize;
+    grid_field(&origin[..axes], cell, &nodes[..axes], data).map_err(|e| fail(e.to_string()))
+}
+
+/// The field of `data` (x fastest) on a grid of `nodes` from `origin` with cell size `cell`:
+/// planar for two axes, spatial for three. Both readers end here once the file is parsed.
+fn grid_field(
+    origin: &[f64],
+    cell: f64,
+    nodes: &[usize],
+    data: Vec<f64>,
+) -> Result<Field, SceneError> {
+    Ok(match *nodes {
+        [nx, ny] => Field::Planar(PlanarSdf::new(
+            Vector2::new(origin[0], origin[1]),
+            cell,
+            [nx, ny],
+            data,
+        )?),
+        [nx, ny, nz] => Field::Spatial(SignedDistanceField::new(
+            Vector3::new(origin[0], origin[1], origin[2]),
+            cell,
+            [nx, ny, nz],
+            data,
+        )?),
+        _ => {
+            return Err(SceneError::InvalidGrid(format!(
+                "{} axes; a field has 2 or 3",
+                nodes.len()
+            )))
+        }
     })
 }
 
@@ -341,28 +352,7 @@ pub fn npy_from_bytes(
         }
         out
     };
-    let wrap = |e: SceneError| fail(e.to_string());
-    Ok(if shape.len() == 2 {
-        Field::Planar(
-            PlanarSdf::new(
-                Vector2::new(origin[0], origin[1]),
-                cell,
-                [shape[0], shape[1]],
-                data,
-            )
-            .map_err(wrap)?,
-        )
-    } else {
-        Field::Spatial(
-            SignedDistanceField::new(
-                Vector3::new(origin[0], origin[1], origin[2]),
-                cell,
-                [shape[0], shape[1], shape[2]],
-                data,
-            )
-            .map_err(wrap)?,
-        )
-    })
+    grid_field(origin, cell, &shape, data).map_err(|e| fail(e.to_string()))
 }
 
 fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
