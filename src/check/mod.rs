@@ -226,6 +226,17 @@ fn make_engine(
     }
 }
 
+/// How a shape at signed distance `distance` ≤ 0 meets another, for a failure's reason: the
+/// depth where the engine knows it, else that it touches (a distance of 0 may be an overlap of
+/// unknown depth, see [`collision`]).
+fn contact(distance: f64) -> String {
+    if distance < 0.0 {
+        format!("is {:.4} m inside", -distance)
+    } else {
+        "touches or enters".to_string()
+    }
+}
+
 /// The workspace states [p; ṗ] of `robot`'s end effector along `traj`, 2k × (N + 1).
 pub fn workspace_states(robot: &RobotModel, traj: &Trajectory) -> Result<DMatrix<f64>, CheckError> {
     let k = robot.workspace_dim();
@@ -280,11 +291,7 @@ pub fn check_trajectory(
                          collide)",
                         c.robot_shape,
                         c.link,
-                        if c.distance < 0.0 {
-                            format!("is {:.4} m inside", -c.distance)
-                        } else {
-                            "touches or enters".to_string()
-                        },
+                        contact(c.distance),
                         c.obstacle,
                         c.time,
                         report.colliding_states,
@@ -316,11 +323,7 @@ pub fn check_trajectory(
         };
         let report = self_collision::sweep_self(robot, &shapes, &states, engine.as_ref())?;
         if let Some(c) = report.closest.as_ref().filter(|c| c.distance <= 0.0) {
-            let depth = if c.distance < 0.0 {
-                format!("is {:.4} m inside", -c.distance)
-            } else {
-                "touches or enters".to_string()
-            };
+            let depth = contact(c.distance);
             let at = if c.fraction == 0.0 {
                 format!("support state {}", c.state)
             } else {
