@@ -150,11 +150,47 @@ pub fn box_closing_reproduction(
 
 /// CLAMP's new situation for the box-closing skill: its new start position, no goal.
 pub fn box_closing_scenario() -> Scenario {
+    from_start(Start::Position(DVector::from_row_slice(&BOX_CLOSING_START)))
+}
+
+/// A new situation that sets only the start: the skill decides where the reproduction ends.
+fn from_start(start: Start) -> Scenario {
     Scenario {
-        start: Start::Position(DVector::from_row_slice(&BOX_CLOSING_START)),
+        start,
         goal: None,
         via: Vec::new(),
     }
+}
+
+/// The reproduction of `skill` by the built-in robot `robot` in `scenario` (with `obstacle`,
+/// among its obstacles), with CLAMP's solver settings and the prior-tracking initialisation,
+/// its IK seeded at `seed` (else at the robot's own start).
+fn reproduction_example(
+    name: String,
+    skill: &Skill,
+    robot: &str,
+    obstacle: Option<Arc<Field>>,
+    scenario: Scenario,
+    seed: Option<&[f64]>,
+    settings: &ReproductionSettings,
+) -> crate::error::Result<Example> {
+    let robot = Arc::new(builtin(robot)?);
+    let problem = reproduction_problem(skill, robot.clone(), obstacle, &scenario, settings)?;
+    let seed = seed.map(DVector::from_row_slice);
+    let initial = init::track_skill(
+        skill,
+        &robot,
+        &scenario,
+        seed.as_ref(),
+        &TrackingSettings::default(),
+    )?;
+    Ok(Example {
+        name,
+        problem,
+        initial,
+        settings: SolverSettings::clamp(),
+        scenario: Some(scenario),
+    })
 }
 
 /// [`box_closing_reproduction`] with other reproduction settings.
@@ -163,29 +199,20 @@ pub fn box_closing_reproduction_with(
     obstacle: Option<Arc<Field>>,
     settings: &ReproductionSettings,
 ) -> crate::error::Result<Example> {
-    let robot = Arc::new(builtin("jaco2")?);
-    let scenario = box_closing_scenario();
     let name = if obstacle.is_some() {
         "box closing (jaco2, obstacle)"
     } else {
         "box closing (jaco2)"
     };
-    let problem = reproduction_problem(skill, robot.clone(), obstacle, &scenario, settings)?;
-    let seed = DVector::from_row_slice(&JACO2_SEED);
-    let initial = init::track_skill(
+    reproduction_example(
+        name.into(),
         skill,
-        &robot,
-        &scenario,
-        Some(&seed),
-        &TrackingSettings::default(),
-    )?;
-    Ok(Example {
-        name: name.into(),
-        problem,
-        initial,
-        settings: SolverSettings::clamp(),
-        scenario: Some(scenario),
-    })
+        "jaco2",
+        obstacle,
+        box_closing_scenario(),
+        Some(&JACO2_SEED),
+        settings,
+    )
 }
 
 /// GPMP2's WAM example (`BatchTrajOptimize3DArm` with its settings: 10 intervals over 2 s,
@@ -289,28 +316,16 @@ pub fn point2d_skill(num_states: usize) -> crate::error::Result<Skill> {
 /// The 2D skill reproduced by the point robot from a start 5 cm off the demonstrations' mean
 /// start, no obstacle: a linear-Gaussian problem.
 pub fn point2d_reproduction(skill: &Skill) -> crate::error::Result<Example> {
-    let robot = Arc::new(builtin("point2d")?);
     let start = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
-    let scenario = Scenario {
-        start: Start::Configuration(start),
-        goal: None,
-        via: Vec::new(),
-    };
-    let problem = reproduction_problem(
+    reproduction_example(
+        format!("2D point skill, N = {}", skill.num_intervals()),
         skill,
-        robot.clone(),
+        "point2d",
         None,
-        &scenario,
+        from_start(Start::Configuration(start)),
+        None,
         &ReproductionSettings::default(),
-    )?;
-    let initial = init::track_skill(skill, &robot, &scenario, None, &TrackingSettings::default())?;
-    Ok(Example {
-        name: format!("2D point skill, N = {}", skill.num_intervals()),
-        problem,
-        initial,
-        settings: SolverSettings::clamp(),
-        scenario: Some(scenario),
-    })
+    )
 }
 
 /// The three boxes of the 7-DOF reaching skill: a tall box between the reach's start and goal,
@@ -398,34 +413,17 @@ pub fn reaching_skill() -> crate::error::Result<Skill> {
 /// boxes (`field`, from [`REACHING_BOXES_SCENE`]), with CLAMP's settings and the prior-tracking
 /// initialisation seeded at [`JACO2_7_SEED`].
 pub fn reaching_reproduction(skill: &Skill, field: Arc<Field>) -> crate::error::Result<Example> {
-    let robot = Arc::new(builtin("jaco2-7")?);
-    let scenario = Scenario {
-        start: Start::Position(DVector::from_row_slice(&REACHING_NEW_START)),
-        goal: None,
-        via: Vec::new(),
-    };
-    let problem = reproduction_problem(
+    reproduction_example(
+        "reaching among boxes (jaco2-7)".into(),
         skill,
-        robot.clone(),
+        "jaco2-7",
         Some(field),
-        &scenario,
+        from_start(Start::Position(DVector::from_row_slice(
+            &REACHING_NEW_START,
+        ))),
+        Some(&JACO2_7_SEED),
         &ReproductionSettings::default(),
-    )?;
-    let seed = DVector::from_row_slice(&JACO2_7_SEED);
-    let initial = init::track_skill(
-        skill,
-        &robot,
-        &scenario,
-        Some(&seed),
-        &TrackingSettings::default(),
-    )?;
-    Ok(Example {
-        name: "reaching among boxes (jaco2-7)".into(),
-        problem,
-        initial,
-        settings: SolverSettings::clamp(),
-        scenario: Some(scenario),
-    })
+    )
 }
 
 /// A circle on the 2D skill's path ([`point2d_demonstrations`] peak near x = 0.5).
@@ -490,38 +488,19 @@ pub fn planar_arm_skill(num_states: usize) -> crate::error::Result<Skill> {
 /// The planar 3-link arm (one redundant joint) reproducing [`planar_arm_skill`] from a start 5 cm
 /// off the demonstrations' mean start, around the circle of [`PLANAR_ARM_OBSTACLE_SCENE`].
 pub fn planar_arm_reproduction(skill: &Skill, field: Arc<Field>) -> crate::error::Result<Example> {
-    let robot = Arc::new(builtin("planar-3link")?);
     let start = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
-    let scenario = Scenario {
-        start: Start::Position(start),
-        goal: None,
-        via: Vec::new(),
-    };
-    let problem = reproduction_problem(
-        skill,
-        robot.clone(),
-        Some(field),
-        &scenario,
-        &ReproductionSettings::default(),
-    )?;
-    let seed = DVector::from_row_slice(&PLANAR_ARM_SEED);
-    let initial = init::track_skill(
-        skill,
-        &robot,
-        &scenario,
-        Some(&seed),
-        &TrackingSettings::default(),
-    )?;
-    Ok(Example {
-        name: format!(
+    reproduction_example(
+        format!(
             "2D skill on a planar 3-link arm around a circle, N = {}",
             skill.num_intervals()
         ),
-        problem,
-        initial,
-        settings: SolverSettings::clamp(),
-        scenario: Some(scenario),
-    })
+        skill,
+        "planar-3link",
+        Some(field),
+        from_start(Start::Position(start)),
+        Some(&PLANAR_ARM_SEED),
+        &ReproductionSettings::default(),
+    )
 }
 
 /// A small xorshift generator in [−1, 1), so the synthetic data are the same everywhere.

@@ -123,8 +123,13 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<NpyArray<'_>, String> {
 mod tests {
     use super::*;
 
-    fn file(header: &str, data: &[u8]) -> Vec<u8> {
-        let mut h = header.as_bytes().to_vec();
+    /// A version-1 NPY file of `descr` values in shape `shape` (a Python tuple's inside), followed
+    /// by `data`.
+    fn file(descr: &str, fortran_order: bool, shape: &str, data: &[u8]) -> Vec<u8> {
+        let order = if fortran_order { "True" } else { "False" };
+        let header =
+            format!("{{'descr': '{descr}', 'fortran_order': {order}, 'shape': ({shape}), }}");
+        let mut h = header.into_bytes();
         h.push(b'\n');
         let mut out = b"\x93NUMPY\x01\x00".to_vec();
         out.extend((h.len() as u16).to_le_bytes());
@@ -135,32 +140,17 @@ mod tests {
 
     #[test]
     fn headers_that_promise_more_than_the_data_are_refused_before_allocating() {
-        let huge = file(
-            "{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296, 0), }",
-            &[],
-        );
+        let huge = file("<f8", false, "4294967296, 4294967296, 0", &[]);
         // The product overflows before the empty axis is reached: too large, whatever follows.
         assert!(parse(&huge).unwrap_err().contains("too large"));
         // An empty array is well formed here; the loaders refuse empty axes themselves.
-        let empty = file(
-            "{'descr': '<f8', 'fortran_order': False, 'shape': (5, 0), }",
-            &[],
-        );
+        let empty = file("<f8", false, "5, 0", &[]);
         assert_eq!(parse(&empty).unwrap().len(), 0);
-        let over = file(
-            "{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296, 2), }",
-            &[],
-        );
+        let over = file("<f8", false, "4294967296, 4294967296, 2", &[]);
         assert!(parse(&over).unwrap_err().contains("too large"));
-        let short = file(
-            "{'descr': '<f4', 'fortran_order': True, 'shape': (3,), }",
-            &[0; 8],
-        );
+        let short = file("<f4", true, "3,", &[0; 8]);
         assert!(parse(&short).unwrap_err().contains("needs 12 data bytes"));
-        let big_endian = file(
-            "{'descr': '>f8', 'fortran_order': False, 'shape': (1,), }",
-            &2.5f64.to_be_bytes(),
-        );
+        let big_endian = file(">f8", false, "1,", &2.5f64.to_be_bytes());
         assert_eq!(parse(&big_endian).unwrap().value(0), 2.5);
     }
 }

@@ -541,23 +541,19 @@ pub fn parse_npy(
     };
     // Before anything is sized by the shape: a count of zero on one axis would let the others
     // claim any size without a byte of data behind them.
-    if m == 0 {
-        return Err(format_error(
-            path,
-            format!("shape {shape:?}: the array holds no demonstrations"),
-        ));
-    }
-    if t < 2 {
-        return Err(format_error(
-            path,
-            format!("shape {shape:?}: {t} sample(s) per demonstration; a demonstration needs at least 2"),
-        ));
-    }
-    if d == 0 {
-        return Err(format_error(
-            path,
-            format!("shape {shape:?}: no position dimensions"),
-        ));
+    let empty = if m == 0 {
+        Some("the array holds no demonstrations".to_string())
+    } else if t < 2 {
+        Some(format!(
+            "{t} sample(s) per demonstration; a demonstration needs at least 2"
+        ))
+    } else if d == 0 {
+        Some("no position dimensions".to_string())
+    } else {
+        None
+    };
+    if let Some(reason) = empty {
+        return Err(format_error(path, format!("shape {shape:?}: {reason}")));
     }
     let dt = settings.delta_t.ok_or_else(|| {
         format_error(

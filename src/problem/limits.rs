@@ -138,14 +138,14 @@ pub fn refuse_configuration_outside_limits(
     for (j, joint) in robot.joints().iter().enumerate() {
         let Some(&v) = q.get(j) else { break };
         if v < l.lower[j] || v > l.upper[j] {
-            return Err(ProblemError::InvalidSetting {
-                field: what,
-                value: format!("{:?}", q.as_slice()),
-                reason: format!(
+            return Err(super::pinned_value_error(
+                what,
+                q,
+                format!(
                     "joint {j} ({}) is {v} there, outside its limits [{}, {}]",
                     joint.name, l.lower[j], l.upper[j]
                 ),
-            });
+            ));
         }
     }
     Ok(())

@@ -59,13 +59,8 @@ pub fn refuse_configuration_in_collision(
     field: &Field,
     q: &DVector<f64>,
 ) -> Result<(), ProblemError> {
-    let c = crate::clearance::check_configuration(robot, field, q.as_slice()).map_err(|e| {
-        ProblemError::InvalidSetting {
-            field: what,
-            value: format!("{:?}", q.as_slice()),
-            reason: e.to_string(),
-        }
-    })?;
+    let c = crate::clearance::check_configuration(robot, field, q.as_slice())
+        .map_err(|e| pinned_value_error(what, q, e.to_string()))?;
     if c.min_clearance < 0.0 {
         let sphere = &robot.spheres()[c.min_sphere];
         let link = robot
@@ -73,15 +68,15 @@ pub fn refuse_configuration_in_collision(
             .get(sphere.link)
             .cloned()
             .unwrap_or_else(|| format!("#{}", sphere.link));
-        return Err(ProblemError::InvalidSetting {
-            field: what,
-            value: format!("{:?}", q.as_slice()),
-            reason: format!(
+        return Err(pinned_value_error(
+            what,
+            q,
+            format!(
                 "in collision: body sphere {} (link {link}, radius {} m) is {:.4} m inside an \
                  obstacle; the trajectory is pinned there, so move it out of the obstacle",
                 c.min_sphere, sphere.radius, -c.min_clearance
             ),
-        });
+        ));
     }
     Ok(())
 }
@@ -98,20 +93,16 @@ pub fn refuse_position_in_obstacle(
     }
     let probe = field
         .probe(p.as_slice())
-        .map_err(|e| ProblemError::InvalidSetting {
-            field: what,
-            value: format!("{:?}", p.as_slice()),
-            reason: e.to_string(),
-        })?;
+        .map_err(|e| pinned_value_error(what, p, e.to_string()))?;
     if probe.in_range && probe.distance < 0.0 {
-        return Err(ProblemError::InvalidSetting {
-            field: what,
-            value: format!("{:?}", p.as_slice()),
-            reason: format!(
+        return Err(pinned_value_error(
+            what,
+            p,
+            format!(
                 "inside an obstacle ({:.4} m deep): the end effector cannot be there",
                 -probe.distance
             ),
-        });
+        ));
     }
     Ok(())
 }
@@ -312,6 +303,20 @@ impl Problem {
         }
         self.factors.push(factor);
         Ok(())
+    }
+}
+
+/// The refusal of a configuration or position the problem would pin (`what`: a start, a goal, a
+/// via-point), its value shown as the list of its numbers.
+pub(crate) fn pinned_value_error(
+    what: &'static str,
+    pinned: &DVector<f64>,
+    reason: String,
+) -> ProblemError {
+    ProblemError::InvalidSetting {
+        field: what,
+        value: format!("{:?}", pinned.as_slice()),
+        reason,
     }
 }
 

@@ -164,24 +164,18 @@ pub fn reproduction_problem(
         }
     }
     let self_collision = settings.self_collision.mode.enabled_for(&robot);
-    if let Start::Configuration(q) = &scenario.start {
-        super::limits::refuse_configuration_outside_limits("start configuration", &robot, q)?;
+    let start = match &scenario.start {
+        Start::Configuration(q) => Some(("start configuration", q)),
+        Start::Position(_) => None,
+    };
+    let goal = match &scenario.goal {
+        Some(Goal::Configuration(q)) => Some(("goal configuration", q)),
+        Some(Goal::Position(_)) | None => None,
+    };
+    for (what, q) in start.into_iter().chain(goal) {
+        super::limits::refuse_configuration_outside_limits(what, &robot, q)?;
         if self_collision {
-            super::self_collision::refuse_configuration_in_self_collision(
-                "start configuration",
-                &robot,
-                q,
-            )?;
-        }
-    }
-    if let Some(Goal::Configuration(q)) = &scenario.goal {
-        super::limits::refuse_configuration_outside_limits("goal configuration", &robot, q)?;
-        if self_collision {
-            super::self_collision::refuse_configuration_in_self_collision(
-                "goal configuration",
-                &robot,
-                q,
-            )?;
+            super::self_collision::refuse_configuration_in_self_collision(what, &robot, q)?;
         }
     }
     let n = skill.num_intervals();

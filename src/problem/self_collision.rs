@@ -85,11 +85,7 @@ pub fn refuse_configuration_in_self_collision(
     if !robot.has_exact_collision_shapes() {
         return Ok(());
     }
-    let bad = |reason: String| ProblemError::InvalidSetting {
-        field: what,
-        value: format!("{:?}", q.as_slice()),
-        reason,
-    };
+    let bad = |reason: String| super::pinned_value_error(what, q, reason);
     let state = crate::gp::DenseState {
         time: 0.0,
         interval: 0,

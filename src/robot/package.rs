@@ -154,17 +154,23 @@ fn path_list(value: &str) -> Vec<PathBuf> {
         .collect()
 }
 
+/// The non-empty entries of the environment variable `name` (whose value is `value`), or `None`
+/// with a note that it is not set when it has none.
+fn variable_paths(name: &str, value: Option<&str>, tried: &mut Tried) -> Option<Vec<PathBuf>> {
+    let paths = value.map(path_list).filter(|p| !p.is_empty());
+    if paths.is_none() {
+        tried.note(format!("{name} is not set"));
+    }
+    paths
+}
+
 fn from_ros_package_path(
     package: &str,
     rest: &str,
     env: &PackageEnv,
     tried: &mut Tried,
 ) -> Option<PathBuf> {
-    let roots = env.ros_package_path.as_deref().map(path_list);
-    let Some(roots) = roots.filter(|r| !r.is_empty()) else {
-        tried.note("ROS_PACKAGE_PATH is not set".into());
-        return None;
-    };
+    let roots = variable_paths("ROS_PACKAGE_PATH", env.ros_package_path.as_deref(), tried)?;
     for root in roots {
         let packages = ros_packages_named(&root, package);
         if packages.is_empty() {
@@ -241,11 +247,7 @@ fn from_ament_prefix_path(
     env: &PackageEnv,
     tried: &mut Tried,
 ) -> Option<PathBuf> {
-    let prefixes = env.ament_prefix_path.as_deref().map(path_list);
-    let Some(prefixes) = prefixes.filter(|p| !p.is_empty()) else {
-        tried.note("AMENT_PREFIX_PATH is not set".into());
-        return None;
-    };
+    let prefixes = variable_paths("AMENT_PREFIX_PATH", env.ament_prefix_path.as_deref(), tried)?;
     prefixes.into_iter().find_map(|prefix| {
         tried.file(
             &prefix.join("share").join(package),

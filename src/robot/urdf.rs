@@ -122,14 +122,20 @@ pub fn urdf_from_str(
             "every link has a parent: the joints form a loop",
         ));
     }
-    let base = match &options.base_link {
-        Some(b) if links.contains(b.as_str()) => b.as_str(),
-        Some(b) => {
-            return Err(err(
+    // A link the options name (`which` of the chain), if the URDF has it.
+    let named_link = |which: &str, name: &str| {
+        links.get(name).copied().ok_or_else(|| {
+            err(
                 source,
-                format!("base link {b:?} does not exist (links: {})", join(&links)),
-            ))
-        }
+                format!(
+                    "{which} link {name:?} does not exist (links: {})",
+                    join(&links)
+                ),
+            )
+        })
+    };
+    let base = match &options.base_link {
+        Some(b) => named_link("base", b)?,
         None if roots.len() == 1 => roots[0],
         None => {
             return Err(err(
@@ -165,13 +171,7 @@ pub fn urdf_from_str(
         Ok(Some(chain))
     };
     let tip = match &options.tip_link {
-        Some(t) if links.contains(t.as_str()) => t.as_str(),
-        Some(t) => {
-            return Err(err(
-                source,
-                format!("tip link {t:?} does not exist (links: {})", join(&links)),
-            ))
-        }
+        Some(t) => named_link("tip", t)?,
         None => {
             let parents: BTreeSet<&str> =
                 urdf.joints.iter().map(|j| j.parent.link.as_str()).collect();

@@ -249,6 +249,11 @@ pub fn evaluate_factors(
 mod tests {
     use super::*;
 
+    /// Asserts that the C++ exception's message contains `expected`, showing it if not.
+    fn assert_mentions(err: &cxx::Exception, expected: &str) {
+        assert!(err.what().contains(expected), "{}", err.what());
+    }
+
     #[test]
     fn invalid_input_reaching_cpp_comes_back_as_an_error_with_its_message() {
         // Bypass the Rust-side checks: hand the C++ builder a state that does not exist.
@@ -257,42 +262,26 @@ mod tests {
             .pin_mut()
             .add_joint_prior(false, 7, &[0.0, 0.0], 1e-3)
             .unwrap_err();
-        assert!(
-            err.what().contains("state 7 out of range"),
-            "{}",
-            err.what()
-        );
+        assert_mentions(&err, "state 7 out of range");
         let err = graph
             .pin_mut()
             .add_gp_prior_linear(0, 0.1, &[1.0, 0.0, 0.0])
             .unwrap_err();
-        assert!(
-            err.what().contains("expected a square matrix"),
-            "{}",
-            err.what()
-        );
+        assert_mentions(&err, "expected a square matrix");
         let err = graph
             .pin_mut()
             .add_gp_prior_linear(0, 0.1, &[1.0, 2.0, 2.0, 1.0])
             .unwrap_err();
-        assert!(err.what().contains("positive definite"), "{}", err.what());
+        assert_mentions(&err, "positive definite");
         let err = graph
             .pin_mut()
             .add_gp_prior_linear(0, -0.1, &[1.0, 0.0, 0.0, 1.0])
             .unwrap_err();
-        assert!(
-            err.what().contains("delta_t must be finite and > 0"),
-            "{}",
-            err.what()
-        );
+        assert_mentions(&err, "delta_t must be finite and > 0");
         let err = ffi::new_graph_builder(0, 3)
             .err()
             .expect("dof 0 must be rejected");
-        assert!(
-            err.what().contains("dof must be at least 1"),
-            "{}",
-            err.what()
-        );
+        assert_mentions(&err, "dof must be at least 1");
         let err = graph
             .optimize(
                 &ffi_settings(&SolverSettings::default()),
@@ -300,6 +289,6 @@ mod tests {
             )
             .err()
             .expect("unset states must be rejected");
-        assert!(err.what().contains("state 0 was not set"), "{}", err.what());
+        assert_mentions(&err, "state 0 was not set");
     }
 }

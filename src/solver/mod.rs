@@ -507,19 +507,15 @@ pub enum SolverError {
 
 /// Checks that `initial` has one state per support state of `problem`, of the right dimension.
 pub fn check_initial(problem: &Problem, initial: &Trajectory) -> Result<(), SolverError> {
-    if initial.num_states() != problem.num_states() {
-        return Err(SolverError::InitialTrajectory(format!(
-            "{} states, the problem has {}",
-            initial.num_states(),
-            problem.num_states()
-        )));
-    }
-    if initial.dof() != problem.dof() {
-        return Err(SolverError::InitialTrajectory(format!(
-            "{} dofs, the problem has {}",
-            initial.dof(),
-            problem.dof()
-        )));
+    for (what, given, expected) in [
+        ("states", initial.num_states(), problem.num_states()),
+        ("dofs", initial.dof(), problem.dof()),
+    ] {
+        if given != expected {
+            return Err(SolverError::InitialTrajectory(format!(
+                "{given} {what}, the problem has {expected}"
+            )));
+        }
     }
     Ok(())
 }

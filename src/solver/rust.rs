@@ -85,31 +85,27 @@ pub fn solve_observed(
             progress,
             observer,
         )?,
-        Optimizer::GaussNewton => gauss_newton(
-            &mut graph,
-            &mut optimizer,
-            &mut x,
-            initial_error,
-            settings,
-            progress,
-        )?,
-        Optimizer::Dogleg => dogleg(
-            &mut graph,
-            &mut optimizer,
-            &mut x,
-            initial_error,
-            settings,
-            progress,
-        )?,
+        // Neither makes tries for `observer` to see.
+        Optimizer::GaussNewton | Optimizer::Dogleg => {
+            let iterate = if settings.optimizer == Optimizer::GaussNewton {
+                gauss_newton
+            } else {
+                dogleg
+            };
+            iterate(
+                &mut graph,
+                &mut optimizer,
+                &mut x,
+                initial_error,
+                settings,
+                progress,
+            )?
+        }
     };
     let factor_errors = graph.factor_errors(&x)?;
     let final_error = factor_errors.iter().sum();
     let solve_ms = started.elapsed().as_secs_f64() * 1e3;
-
-    let mut errors = BTreeMap::new();
-    for (model, e) in graph.factors.iter().zip(&factor_errors) {
-        *errors.entry(model.kind().to_string()).or_insert(0.0) += e;
-    }
+    let errors = errors_by_kind(&graph.factors, &factor_errors);
     Ok(Solution {
         trajectory: graph.unflatten(&x, problem.delta_t())?,
         iterations,
@@ -126,11 +122,16 @@ pub fn errors_at(problem: &Problem, at: &Trajectory) -> Result<BTreeMap<String, 
     let mut graph = Graph::new(problem)?;
     let x = graph.flatten(at);
     let costs = graph.factor_errors(&x)?;
+    Ok(errors_by_kind(&graph.factors, &costs))
+}
+
+/// Each factor's cost summed by its kind, in factor order (a solution's `errors`).
+fn errors_by_kind(factors: &[FactorModel], costs: &[f64]) -> BTreeMap<String, f64> {
     let mut errors = BTreeMap::new();
-    for (model, e) in graph.factors.iter().zip(&costs) {
+    for (model, e) in factors.iter().zip(costs) {
         *errors.entry(model.kind().to_string()).or_insert(0.0) += e;
     }
-    Ok(errors)
+    errors
 }
 
 /// The Gauss–Newton normal equations of `problem` at `at`, dense: H = Σ AᵀA and g = Σ Aᵀr
@@ -398,27 +399,17 @@ impl Graph {
             *v = &x.as_slice()[offset..offset + n];
         }
         let values = &values[..buffer.offsets.len()];
-        if !jacobians {
-            model.evaluate_with_memo(
-                values,
-                &mut buffer.residual,
-                None,
-                &mut self.scratch,
-                &mut buffer.memo,
-            )?;
-            model.noise().whiten(&mut buffer.residual);
-            return Ok(0.5 * buffer.residual.norm_squared());
-        }
-        if let Some((_, true)) = buffer.constant {
-            model.evaluate_with_memo(
-                values,
-                &mut buffer.error,
-                None,
-                &mut self.scratch,
-                &mut buffer.memo,
-            )?;
-            model.noise().whiten(&mut buffer.error);
-            return Ok(0.5 * buffer.error.norm_squared());
+        // A linearisation of a factor whose Jacobians are already known needs its error only.
+        let known = matches!(buffer.constant, Some((_, true)));
+        if !jacobians || known {
+            let error = if jacobians {
+                &mut buffer.error
+            } else {
+                &mut buffer.residual
+            };
+            model.evaluate_with_memo(values, error, None, &mut self.scratch, &mut buffer.memo)?;
+            model.noise().whiten(error);
+            return Ok(0.5 * error.norm_squared());
         }
         if buffer.interpolation.is_some() {
             model.evaluate_interpolated(
@@ -556,12 +547,7 @@ impl Graph {
         for s in 0..self.num_states {
             let d = system.diagonal_mut(s);
             let b = d.nrows();
-            let data = d.as_mut_slice();
-            for c in 0..b {
-                for r in 0..c {
-                    data[r * b + c] = data[c * b + r];
-                }
-            }
+            mirror_upper_triangle(d.as_mut_slice(), b, b);
         }
         Ok(self.linearized.total())
     }
@@ -627,34 +613,14 @@ impl Graph {
         projected.fill(0.0);
         for &i in &buffer.active {
             let row = &mut row.as_mut_slice()[..cols];
-            for (v, a) in buffer.jacobians.iter().enumerate() {
-                let a = a.as_slice();
-                for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
-                    *value = a[c * m + i];
-                }
-            }
+            gather_row(row, &buffer.jacobians, n, m, i);
             if !known {
-                // The upper triangle only (rows 0..=j of column j); mirrored below.
-                for (j, &aj) in row.iter().enumerate() {
-                    if aj != 0.0 {
-                        let column = &mut outer_data[j * stride..j * stride + j + 1];
-                        for (o, &ak) in column.iter_mut().zip(row.iter()) {
-                            *o += aj * ak;
-                        }
-                    }
-                }
+                add_upper_outer(outer_data, stride, row);
             }
-            let ri = buffer.error[i];
-            for (p, &aj) in projected.iter_mut().zip(row.iter()) {
-                *p += aj * ri;
-            }
+            add_scaled(projected, row, buffer.error[i]);
         }
         if !known {
-            for j in 0..cols {
-                for k in j + 1..cols {
-                    outer_data[j * stride + k] = outer_data[k * stride + j];
-                }
-            }
+            mirror_upper_triangle(outer_data, stride, cols);
         }
         let outer: &DMatrix<f64> = match &mut buffer.constant {
             Some((cached, ready)) => {
@@ -708,12 +674,7 @@ impl Graph {
         let cols = buffer.offsets.len() * n;
         let row = &mut row[..cols];
         for &i in &buffer.active {
-            for (v, a) in buffer.jacobians.iter().enumerate() {
-                let a = a.as_slice();
-                for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
-                    *value = a[c * m + i];
-                }
-            }
+            gather_row(row, &buffer.jacobians, n, m, i);
             let ri = buffer.error[i];
             for (va, &oa) in buffer.offsets.iter().enumerate() {
                 let au = &row[va * n..(va + 1) * n];
@@ -771,24 +732,10 @@ impl Graph {
             for (c, value) in row.iter_mut().enumerate() {
                 *value = h[c * m + i];
             }
-            // The upper triangle only (rows 0..=j of column j); mirrored below.
-            for (j, &aj) in row.iter().enumerate() {
-                if aj != 0.0 {
-                    for (o, &ak) in g[j * n..j * n + j + 1].iter_mut().zip(row.iter()) {
-                        *o += aj * ak;
-                    }
-                }
-            }
-            let ri = buffer.error[i];
-            for (p, &aj) in projected.iter_mut().zip(row.iter()) {
-                *p += aj * ri;
-            }
+            add_upper_outer(g, n, row);
+            add_scaled(projected, row, buffer.error[i]);
         }
-        for j in 0..n {
-            for k in j + 1..n {
-                g[j * n + k] = g[k * n + j];
-            }
-        }
+        mirror_upper_triangle(g, n, n);
         for (va, &oa) in buffer.offsets.iter().enumerate() {
             blocks.add_transposed(va, projected, &mut gradient.as_mut_slice()[oa..oa + n]);
         }
@@ -900,6 +847,51 @@ impl Graph {
     }
 }
 
+/// row ← row `i` of [A_1 … A_k] (each A_v m × n, column-major), n values per variable.
+#[inline(always)]
+fn gather_row(row: &mut [f64], jacobians: &[DMatrix<f64>], n: usize, m: usize, i: usize) {
+    for (v, a) in jacobians.iter().enumerate() {
+        let a = a.as_slice();
+        for (c, value) in row[v * n..(v + 1) * n].iter_mut().enumerate() {
+            *value = a[c * m + i];
+        }
+    }
+}
+
+/// outer += row rowᵀ, the upper triangle only (rows 0..=j of column j, column-major with
+/// `stride` rows): [`mirror_upper_triangle`] completes it once all rows are in. Zeros of `row`
+/// skip their column.
+#[inline(always)]
+fn add_upper_outer(outer: &mut [f64], stride: usize, row: &[f64]) {
+    for (j, &aj) in row.iter().enumerate() {
+        if aj != 0.0 {
+            let column = &mut outer[j * stride..j * stride + j + 1];
+            for (o, &ak) in column.iter_mut().zip(row) {
+                *o += aj * ak;
+            }
+        }
+    }
+}
+
+/// out += row · r.
+#[inline(always)]
+fn add_scaled(out: &mut [f64], row: &[f64], r: f64) {
+    for (o, &a) in out.iter_mut().zip(row) {
+        *o += a * r;
+    }
+}
+
+/// Copies the upper triangle of the leading `size` × `size` block of a column-major matrix
+/// with `stride` rows onto its lower triangle.
+#[inline(always)]
+fn mirror_upper_triangle(data: &mut [f64], stride: usize, size: usize) {
+    for j in 0..size {
+        for k in j + 1..size {
+            data[j * stride + k] = data[k * stride + j];
+        }
+    }
+}
+
 /// Where a factor's variables u and w (u's offset ≤ w's) meet in H: the block (row, column) of
 /// the chain's blocks that holds H[u, w], and where H[u, w] starts inside it (row, column).
 struct UpperBlock {
@@ -969,8 +961,7 @@ impl Workspace {
         self.system
             .factor(damping)
             .map_err(|e| indeterminant(e, dof))?;
-        negate_into(self.delta.as_mut_slice(), self.gradient.as_slice());
-        self.system.solve_in_place(&mut self.delta);
+        self.solve_for_delta();
         Ok(())
     }
 
@@ -987,9 +978,14 @@ impl Workspace {
         self.system
             .factor_scaled(lambda, &self.scale)
             .map_err(|e| indeterminant(e, dof))?;
+        self.solve_for_delta();
+        Ok(())
+    }
+
+    /// delta ← −(the factored system)⁻¹ g.
+    fn solve_for_delta(&mut self) {
         negate_into(self.delta.as_mut_slice(), self.gradient.as_slice());
         self.system.solve_in_place(&mut self.delta);
-        Ok(())
     }
 
     /// D ← diag(H) with each entry clamped to [min, max] (GTSAM's diagonal damping).
