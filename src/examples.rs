@@ -279,10 +279,7 @@ pub fn point2d_demonstrations(num_states: usize) -> crate::error::Result<Vec<Dem
             let mut positions = DMatrix::zeros(2, num_states);
             let mut velocities = DMatrix::zeros(2, num_states);
             for j in 0..num_states {
-                let s = j as f64 / (num_states - 1) as f64;
-                // Time runs slightly early or late: σ(s) = s + lead·s(1 − s).
-                let sigma = s + lead * s * (1.0 - s);
-                let dsigma = (1.0 + lead * (1.0 - 2.0 * s)) / duration;
+                let (sigma, dsigma) = warped_progress(j, num_states, lead, duration);
                 let phase = std::f64::consts::PI * sigma;
                 let noise = (jitter.next() * 1e-4, jitter.next() * 1e-4);
                 positions[(0, j)] = x0 + sigma + noise.0;
@@ -291,13 +288,12 @@ pub fn point2d_demonstrations(num_states: usize) -> crate::error::Result<Vec<Dem
                 velocities[(1, j)] = (-y0 + height * std::f64::consts::PI * phase.cos()) * dsigma
                     + jitter.next() * 1e-3;
             }
-            let times = (0..num_states).map(|j| j as f64 * dt).collect();
-            Ok(Demonstration::new(
+            synthetic_demonstration(
                 format!("synthetic 2D demo {}", m + 1),
-                times,
+                dt,
                 positions,
-                Some(velocities),
-            )?)
+                velocities,
+            )
         })
         .collect()
 }
@@ -372,10 +368,7 @@ pub fn reaching_demonstrations() -> crate::error::Result<Vec<Demonstration>> {
             let mut positions = DMatrix::zeros(3, samples);
             let mut velocities = DMatrix::zeros(3, samples);
             for j in 0..samples {
-                let s = j as f64 / (samples - 1) as f64;
-                // Time runs slightly early or late: σ(s) = s + lead·s(1 − s).
-                let sigma = s + lead * s * (1.0 - s);
-                let dsigma = (1.0 + lead * (1.0 - 2.0 * s)) / duration;
+                let (sigma, dsigma) = warped_progress(j, samples, lead, duration);
                 // Minimum-jerk progress h(σ) and its derivative.
                 let h = sigma.powi(3) * (10.0 - 15.0 * sigma + 6.0 * sigma * sigma);
                 let dh = 30.0 * sigma * sigma * (1.0 - sigma).powi(2) * dsigma;
@@ -393,13 +386,12 @@ pub fn reaching_demonstrations() -> crate::error::Result<Vec<Demonstration>> {
                     velocities[(a, j)] = v + jitter.next() * 1e-3;
                 }
             }
-            let times = (0..samples).map(|j| j as f64 * REACHING_DT).collect();
-            Ok(Demonstration::new(
+            synthetic_demonstration(
                 format!("synthetic reaching demo {}", m + 1),
-                times,
+                REACHING_DT,
                 positions,
-                Some(velocities),
-            )?)
+                velocities,
+            )
         })
         .collect()
 }
@@ -501,6 +493,32 @@ pub fn planar_arm_reproduction(skill: &Skill, field: Arc<Field>) -> crate::error
         Some(&PLANAR_ARM_SEED),
         &ReproductionSettings::default(),
     )
+}
+
+/// The progress σ of sample `j` of `samples` (s = j / (samples − 1)) along a synthetic
+/// demonstration whose time runs slightly early or late, σ(s) = s + lead·s(1 − s), and its rate
+/// dσ/dt over `duration` seconds.
+fn warped_progress(j: usize, samples: usize, lead: f64, duration: f64) -> (f64, f64) {
+    let s = j as f64 / (samples - 1) as f64;
+    let sigma = s + lead * s * (1.0 - s);
+    let dsigma = (1.0 + lead * (1.0 - 2.0 * s)) / duration;
+    (sigma, dsigma)
+}
+
+/// A synthetic demonstration sampled every `dt` seconds from time 0.
+fn synthetic_demonstration(
+    name: String,
+    dt: f64,
+    positions: DMatrix<f64>,
+    velocities: DMatrix<f64>,
+) -> crate::error::Result<Demonstration> {
+    let times = (0..positions.ncols()).map(|j| j as f64 * dt).collect();
+    Ok(Demonstration::new(
+        name,
+        times,
+        positions,
+        Some(velocities),
+    )?)
 }
 
 /// A small xorshift generator in [−1, 1), so the synthetic data are the same everywhere.

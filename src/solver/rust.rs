@@ -86,21 +86,18 @@ pub fn solve_observed(
             observer,
         )?,
         // Neither makes tries for `observer` to see.
-        Optimizer::GaussNewton | Optimizer::Dogleg => {
-            let iterate = if settings.optimizer == Optimizer::GaussNewton {
-                gauss_newton
-            } else {
-                dogleg
-            };
-            iterate(
-                &mut graph,
-                &mut optimizer,
-                &mut x,
-                initial_error,
-                settings,
-                progress,
-            )?
-        }
+        Optimizer::GaussNewton => outer_loop(
+            settings,
+            initial_error,
+            progress,
+            gauss_newton(&mut graph, &mut optimizer, &mut x),
+        )?,
+        Optimizer::Dogleg => outer_loop(
+            settings,
+            initial_error,
+            progress,
+            dogleg(&mut graph, &mut optimizer, &mut x),
+        )?,
     };
     let factor_errors = graph.factor_errors(&x)?;
     let final_error = factor_errors.iter().sum();
@@ -1202,33 +1199,29 @@ fn correct(
     Ok((best, made))
 }
 
-fn gauss_newton(
-    graph: &mut Graph,
-    ws: &mut Workspace,
-    x: &mut DVector<f64>,
-    initial_error: f64,
-    settings: &SolverSettings,
-    progress: &mut dyn FnMut(&Progress),
-) -> Result<usize, SolverError> {
-    outer_loop(settings, initial_error, progress, |iterations, _| {
+/// A Gauss–Newton iteration on `x`, for [`outer_loop`].
+fn gauss_newton<'a>(
+    graph: &'a mut Graph,
+    ws: &'a mut Workspace,
+    x: &'a mut DVector<f64>,
+) -> impl FnMut(&mut usize, f64) -> Result<(f64, StepControl), SolverError> + 'a {
+    |iterations: &mut usize, _| {
         graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
         ws.newton_step(0.0, graph.dof)?;
         *x += &ws.delta;
         *iterations += 1;
         Ok((graph.error(x)?, StepControl::None))
-    })
+    }
 }
 
-fn dogleg(
-    graph: &mut Graph,
-    ws: &mut Workspace,
-    x: &mut DVector<f64>,
-    initial_error: f64,
-    settings: &SolverSettings,
-    progress: &mut dyn FnMut(&Progress),
-) -> Result<usize, SolverError> {
+/// A dogleg iteration on `x` for [`outer_loop`], keeping the trust region from one iteration to the next.
+fn dogleg<'a>(
+    graph: &'a mut Graph,
+    ws: &'a mut Workspace,
+    x: &'a mut DVector<f64>,
+) -> impl FnMut(&mut usize, f64) -> Result<(f64, StepControl), SolverError> + 'a {
     let mut radius = DOGLEG_DELTA_INITIAL;
-    outer_loop(settings, initial_error, progress, |iterations, error| {
+    move |iterations: &mut usize, error: f64| {
         graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
         // The Gauss–Newton point, in ws.delta.
         ws.newton_step(0.0, graph.dof)?;
@@ -1269,7 +1262,7 @@ fn dogleg(
         *x += &ws.step;
         *iterations += 1;
         Ok((new_error, StepControl::Radius(radius)))
-    })
+    }
 }
 
 /// The quadratic model's decrease for `step`: −(gᵀδ + ½ δᵀHδ).
