@@ -19,35 +19,16 @@ use crate::problem::Problem;
 /// function taking a closure: the closure, called from eight arms, was not inlined into them.
 macro_rules! with_size_known {
     ($size:expr, |$n:ident| $body:expr) => {
+        $crate::solver::with_size_known!(@sizes $size, $n, $body, [2, 3, 4, 6, 7, 12, 14])
+    };
+    (@sizes $size:expr, $n:ident, $body:expr, [$($known:literal),*]) => {
         match $size {
-            2 => {
-                let $n = 2;
-                $body
-            }
-            3 => {
-                let $n = 3;
-                $body
-            }
-            4 => {
-                let $n = 4;
-                $body
-            }
-            6 => {
-                let $n = 6;
-                $body
-            }
-            7 => {
-                let $n = 7;
-                $body
-            }
-            12 => {
-                let $n = 12;
-                $body
-            }
-            14 => {
-                let $n = 14;
-                $body
-            }
+            $(
+                $known => {
+                    let $n = $known;
+                    $body
+                }
+            )*
             size => {
                 let $n = size;
                 $body
