@@ -155,11 +155,47 @@ pub fn box_closing_reproduction(
 
 /// CLAMP's new situation for the box-closing skill: its new start position, no goal.
 pub fn box_closing_scenario() -> Scenario {
+    from_start(Start::Position(DVector::from_row_slice(&BOX_CLOSING_START)))
+}
+
+/// A new situation that sets only the start: the skill decides where the reproduction ends.
+fn from_start(start: Start) -> Scenario {
     Scenario {
-        start: Start::Position(DVector::from_row_slice(&BOX_CLOSING_START)),
+        start,
         goal: None,
         via: Vec::new(),
     }
+}
+
+/// The reproduction of `skill` by the built-in robot `robot` in `scenario` (with `obstacle`,
+/// among its obstacles), with CLAMP's solver settings and the prior-tracking initialisation,
+/// its IK seeded at `seed` (else at the robot's own start).
+fn reproduction_example(
+    name: String,
+    skill: &Skill,
+    robot: &str,
+    obstacle: Option<Arc<Field>>,
+    scenario: Scenario,
+    seed: Option<&[f64]>,
+    settings: &ReproductionSettings,
+) -> crate::error::Result<Example> {
+    let robot = Arc::new(builtin(robot)?);
+    let problem = reproduction_problem(skill, robot.clone(), obstacle, &scenario, settings)?;
+    let seed = seed.map(DVector::from_row_slice);
+    let initial = init::track_skill(
+        skill,
+        &robot,
+        &scenario,
+        seed.as_ref(),
+        &TrackingSettings::default(),
+    )?;
+    Ok(Example {
+        name,
+        problem,
+        initial,
+        settings: SolverSettings::clamp(),
+        scenario: Some(scenario),
+    })
 }
 
 /// [`box_closing_reproduction`] with other reproduction settings.
@@ -168,29 +204,20 @@ pub fn box_closing_reproduction_with(
     obstacle: Option<Arc<Field>>,
     settings: &ReproductionSettings,
 ) -> crate::error::Result<Example> {
-    let robot = Arc::new(builtin("jaco2")?);
-    let scenario = box_closing_scenario();
     let name = if obstacle.is_some() {
         "box closing (jaco2, obstacle)"
     } else {
         "box closing (jaco2)"
     };
-    let problem = reproduction_problem(skill, robot.clone(), obstacle, &scenario, settings)?;
-    let seed = DVector::from_row_slice(&JACO2_SEED);
-    let initial = init::track_skill(
+    reproduction_example(
+        name.into(),
         skill,
-        &robot,
-        &scenario,
-        Some(&seed),
-        &TrackingSettings::default(),
-    )?;
-    Ok(Example {
-        name: name.into(),
-        problem,
-        initial,
-        settings: SolverSettings::clamp(),
-        scenario: Some(scenario),
-    })
+        "jaco2",
+        obstacle,
+        box_closing_scenario(),
+        Some(&JACO2_SEED),
+        settings,
+    )
 }
 
 /// GPMP2's WAM example (`BatchTrajOptimize3DArm` with its settings: 10 intervals over 2 s,
@@ -257,10 +284,7 @@ pub fn point2d_demonstrations(num_states: usize) -> crate::error::Result<Vec<Dem
             let mut positions = DMatrix::zeros(2, num_states);
             let mut velocities = DMatrix::zeros(2, num_states);
             for j in 0..num_states {
-                let s = j as f64 / (num_states - 1) as f64;
-                // Time runs slightly early or late: σ(s) = s + lead·s(1 − s).
-                let sigma = s + lead * s * (1.0 - s);
-                let dsigma = (1.0 + lead * (1.0 - 2.0 * s)) / duration;
+                let (sigma, dsigma) = warped_progress(j, num_states, lead, duration);
                 let phase = std::f64::consts::PI * sigma;
                 let noise = (jitter.next() * 1e-4, jitter.next() * 1e-4);
                 positions[(0, j)] = x0 + sigma + noise.0;
@@ -269,13 +293,12 @@ pub fn point2d_demonstrations(num_states: usize) -> crate::error::Result<Vec<Dem
                 velocities[(1, j)] = (-y0 + height * std::f64::consts::PI * phase.cos()) * dsigma
                     + jitter.next() * 1e-3;
             }
-            let times = (0..num_states).map(|j| j as f64 * dt).collect();
-            Ok(Demonstration::new(
+            synthetic_demonstration(
                 format!("synthetic 2D demo {}", m + 1),
-                times,
+                dt,
                 positions,
-                Some(velocities),
-            )?)
+                velocities,
+            )
         })
         .collect()
 }
@@ -294,28 +317,16 @@ pub fn point2d_skill(num_states: usize) -> crate::error::Result<Skill> {
 /// The 2D skill reproduced by the point robot from a start 5 cm off the demonstrations' mean
 /// start, no obstacle: a linear-Gaussian problem.
 pub fn point2d_reproduction(skill: &Skill) -> crate::error::Result<Example> {
-    let robot = Arc::new(builtin("point2d")?);
     let start = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
-    let scenario = Scenario {
-        start: Start::Configuration(start),
-        goal: None,
-        via: Vec::new(),
-    };
-    let problem = reproduction_problem(
+    reproduction_example(
+        format!("2D point skill, N = {}", skill.num_intervals()),
         skill,
-        robot.clone(),
+        "point2d",
         None,
-        &scenario,
+        from_start(Start::Configuration(start)),
+        None,
         &ReproductionSettings::default(),
-    )?;
-    let initial = init::track_skill(skill, &robot, &scenario, None, &TrackingSettings::default())?;
-    Ok(Example {
-        name: format!("2D point skill, N = {}", skill.num_intervals()),
-        problem,
-        initial,
-        settings: SolverSettings::clamp(),
-        scenario: Some(scenario),
-    })
+    )
 }
 
 /// The three boxes of the 7-DOF reaching skill: a tall box between the reach's start and goal,
@@ -363,10 +374,7 @@ pub fn reaching_demonstrations() -> crate::error::Result<Vec<Demonstration>> {
             let mut positions = DMatrix::zeros(3, samples);
             let mut velocities = DMatrix::zeros(3, samples);
             for j in 0..samples {
-                let s = j as f64 / (samples - 1) as f64;
-                // Time runs slightly early or late: σ(s) = s + lead·s(1 − s).
-                let sigma = s + lead * s * (1.0 - s);
-                let dsigma = (1.0 + lead * (1.0 - 2.0 * s)) / duration;
+                let (sigma, dsigma) = warped_progress(j, samples, lead, duration);
                 // Minimum-jerk progress h(σ) and its derivative.
                 let h = sigma.powi(3) * (10.0 - 15.0 * sigma + 6.0 * sigma * sigma);
                 let dh = 30.0 * sigma * sigma * (1.0 - sigma).powi(2) * dsigma;
@@ -384,13 +392,12 @@ pub fn reaching_demonstrations() -> crate::error::Result<Vec<Demonstration>> {
                     velocities[(a, j)] = v + jitter.next() * 1e-3;
                 }
             }
-            let times = (0..samples).map(|j| j as f64 * REACHING_DT).collect();
-            Ok(Demonstration::new(
+            synthetic_demonstration(
                 format!("synthetic reaching demo {}", m + 1),
-                times,
+                REACHING_DT,
                 positions,
-                Some(velocities),
-            )?)
+                velocities,
+            )
         })
         .collect()
 }
@@ -404,34 +411,17 @@ pub fn reaching_skill() -> crate::error::Result<Skill> {
 /// boxes (`field`, from [`REACHING_BOXES_SCENE`]), with CLAMP's settings and the prior-tracking
 /// initialisation seeded at [`JACO2_7_SEED`].
 pub fn reaching_reproduction(skill: &Skill, field: Arc<Field>) -> crate::error::Result<Example> {
-    let robot = Arc::new(builtin("jaco2-7")?);
-    let scenario = Scenario {
-        start: Start::Position(DVector::from_row_slice(&REACHING_NEW_START)),
-        goal: None,
-        via: Vec::new(),
-    };
-    let problem = reproduction_problem(
+    reproduction_example(
+        "reaching among boxes (jaco2-7)".into(),
         skill,
-        robot.clone(),
+        "jaco2-7",
         Some(field),
-        &scenario,
+        from_start(Start::Position(DVector::from_row_slice(
+            &REACHING_NEW_START,
+        ))),
+        Some(&JACO2_7_SEED),
         &ReproductionSettings::default(),
-    )?;
-    let seed = DVector::from_row_slice(&JACO2_7_SEED);
-    let initial = init::track_skill(
-        skill,
-        &robot,
-        &scenario,
-        Some(&seed),
-        &TrackingSettings::default(),
-    )?;
-    Ok(Example {
-        name: "reaching among boxes (jaco2-7)".into(),
-        problem,
-        initial,
-        settings: SolverSettings::clamp(),
-        scenario: Some(scenario),
-    })
+    )
 }
 
 /// A circle on the 2D skill's path ([`point2d_demonstrations`] peak near x = 0.5).
@@ -496,38 +486,45 @@ pub fn planar_arm_skill(num_states: usize) -> crate::error::Result<Skill> {
 /// The planar 3-link arm (one redundant joint) reproducing [`planar_arm_skill`] from a start 5 cm
 /// off the demonstrations' mean start, around the circle of [`PLANAR_ARM_OBSTACLE_SCENE`].
 pub fn planar_arm_reproduction(skill: &Skill, field: Arc<Field>) -> crate::error::Result<Example> {
-    let robot = Arc::new(builtin("planar-3link")?);
     let start = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
-    let scenario = Scenario {
-        start: Start::Position(start),
-        goal: None,
-        via: Vec::new(),
-    };
-    let problem = reproduction_problem(
-        skill,
-        robot.clone(),
-        Some(field),
-        &scenario,
-        &ReproductionSettings::default(),
-    )?;
-    let seed = DVector::from_row_slice(&PLANAR_ARM_SEED);
-    let initial = init::track_skill(
-        skill,
-        &robot,
-        &scenario,
-        Some(&seed),
-        &TrackingSettings::default(),
-    )?;
-    Ok(Example {
-        name: format!(
+    reproduction_example(
+        format!(
             "2D skill on a planar 3-link arm around a circle, N = {}",
             skill.num_intervals()
         ),
-        problem,
-        initial,
-        settings: SolverSettings::clamp(),
-        scenario: Some(scenario),
-    })
+        skill,
+        "planar-3link",
+        Some(field),
+        from_start(Start::Position(start)),
+        Some(&PLANAR_ARM_SEED),
+        &ReproductionSettings::default(),
+    )
+}
+
+/// The progress σ of sample `j` of `samples` (s = j / (samples − 1)) along a synthetic
+/// demonstration whose time runs slightly early or late, σ(s) = s + lead·s(1 − s), and its rate
+/// dσ/dt over `duration` seconds.
+fn warped_progress(j: usize, samples: usize, lead: f64, duration: f64) -> (f64, f64) {
+    let s = j as f64 / (samples - 1) as f64;
+    let sigma = s + lead * s * (1.0 - s);
+    let dsigma = (1.0 + lead * (1.0 - 2.0 * s)) / duration;
+    (sigma, dsigma)
+}
+
+/// A synthetic demonstration sampled every `dt` seconds from time 0.
+fn synthetic_demonstration(
+    name: String,
+    dt: f64,
+    positions: DMatrix<f64>,
+    velocities: DMatrix<f64>,
+) -> crate::error::Result<Demonstration> {
+    let times = (0..positions.ncols()).map(|j| j as f64 * dt).collect();
+    Ok(Demonstration::new(
+        name,
+        times,
+        positions,
+        Some(velocities),
+    )?)
 }
 
 /// A small xorshift generator in [−1, 1), so the synthetic data are the same everywhere.
