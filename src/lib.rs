@@ -44,7 +44,7 @@
 //!   a script acts on.
 //! - [`reproduce`] reproduces a skill in a scenario ([`reproduce::Reproducer`]); [`plan`] plans
 //!   between two states as GPMP2 does ([`plan::Planner`]); [`batch`] runs many scenarios across
-//!   all cores; [`demo`] is the built-in example end to end; [`bench`] times the fixed
+//!   all cores; [`demo`] is the built-in example end to end; [`bench`](mod@bench) times the fixed
 //!   benchmark set.
 //! - [`error`] is the crate's one error type, [`Error`]; [`prelude`] has the names most programs
 //!   need.

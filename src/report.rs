@@ -375,14 +375,9 @@ impl Report {
         let report = crate::check::self_collision::sweep_self_exact(robot, &states)?;
         if let Some(c) = report.closest.as_ref().filter(|c| c.distance <= 0.0) {
             self.warnings.push(format!(
-                "the trajectory is in self-collision: {} of link {} touches {} of link {} at \
-                 t = {:.3} s ({} of {} tested states); do not run it (a larger --self-epsilon \
-                 or a smaller --self-cost-sigma pushes harder)",
-                c.shape_a,
-                c.link_a,
-                c.shape_b,
-                c.link_b,
-                c.time,
+                "the trajectory is in self-collision: {} ({} of {} tested states); do not run it \
+                 (a larger --self-epsilon or a smaller --self-cost-sigma pushes harder)",
+                c.describe("touches"),
                 report.colliding_states,
                 report.checked_states
             ));
@@ -440,10 +435,7 @@ impl Report {
         {
             return Some(Failure::InCollision {
                 what: what.to_string(),
-                how: format!(
-                    "self-collision: {} of link {} touches {} of link {} at t = {:.3} s",
-                    c.shape_a, c.link_a, c.shape_b, c.link_b, c.time
-                ),
+                how: format!("self-collision: {}", c.describe("touches")),
             });
         }
         if let Some(v) = self.limit_violations.first() {

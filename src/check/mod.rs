@@ -330,13 +330,8 @@ pub fn check_trajectory(
                 format!("between support states {} and {}", c.state, c.state + 1)
             };
             reasons.push(format!(
-                "self-collision: {} of link {} {depth} {} of link {} at t = {:.3} s ({at}; {} of \
-                 {} checked states collide)",
-                c.shape_a,
-                c.link_a,
-                c.shape_b,
-                c.link_b,
-                c.time,
+                "self-collision: {} ({at}; {} of {} checked states collide)",
+                c.describe(&depth),
                 report.colliding_states,
                 report.checked_states
             ));

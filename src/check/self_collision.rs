@@ -33,6 +33,17 @@ pub struct SelfClosest {
     pub link_b: String,
 }
 
+impl SelfClosest {
+    /// "A of link X {contact} B of link Y at t = … s", the pair in a message; `contact` says
+    /// how they meet ("touches", "is 0.0100 m inside").
+    pub fn describe(&self, contact: &str) -> String {
+        format!(
+            "{} of link {} {contact} {} of link {} at t = {:.3} s",
+            self.shape_a, self.link_a, self.shape_b, self.link_b, self.time
+        )
+    }
+}
+
 /// What the self-collision sweep found.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct SelfCollisionReport {
