@@ -296,22 +296,8 @@ fn bad_input_is_named() {
 fn the_batch_command_prints_its_table_and_fails_on_an_unsolvable_scenario() {
     let dir = scratch().join("batch");
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("scenarios.json");
-    std::fs::write(
-        &file,
-        format!(
-            r#"{{"scenarios": [
-  {{"name": "clamp-start", "start_pos": [0.2054, -0.4722, 0.2625],
-    "seed_conf": [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83]}},
-  {{"name": "blocked", "start_pos": [0.2054, -0.4722, 0.2625],
-    "seed_conf": [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83],
-    "scene": "{}", "cost_sigma": 0.01}},
-  {{"name": "unreachable", "start_pos": [3, 3, 3]}}
-]}}"#,
-            repo("data/scenes/box_closing_blocked.json")
-        ),
-    )
-    .unwrap();
+    // One scenario passes, one fails its check, one cannot be solved.
+    let file = repo("tests/fixtures/batch/box_closing_scenarios.json");
     let out_dir = dir.join("out");
     let batch = || {
         clamp()

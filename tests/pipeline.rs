@@ -66,19 +66,8 @@ fn a_reproducer_solves_exactly_what_the_low_level_calls_solve() {
 #[test]
 fn a_batch_solves_every_scenario_checks_it_and_summarises() {
     let dir = scratch("batch");
-    let file = dir.join("scenarios.json");
-    let text = format!(
-        r#"{{"scenarios": [
-  {{"name": "clamp-start", "start_pos": [0.2054, -0.4722, 0.2625],
-    "seed_conf": [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83]}},
-  {{"name": "blocked", "start_pos": [0.2054, -0.4722, 0.2625],
-    "seed_conf": [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83],
-    "scene": "{}", "cost_sigma": 0.01}},
-  {{"name": "unreachable", "start_pos": [3, 3, 3]}}
-]}}"#,
-        repo("data/scenes/box_closing_blocked.json").display()
-    );
-    std::fs::write(&file, &text).unwrap();
+    // Three scenarios: one that passes, one that fails its check, one that cannot be solved.
+    let file = repo("tests/fixtures/batch/box_closing_scenarios.json");
     let job = BatchJob {
         skill: examples::box_closing_skill().unwrap(),
         robot: jaco2(),
