@@ -64,7 +64,7 @@ impl<'a> Planner<'a> {
         goal: &Boundary,
         backend: Backend,
         cross_check: bool,
-        on_iteration: &mut dyn FnMut(&crate::solver::Progress),
+        on_iteration: &mut dyn FnMut(&crate::solver::Iteration),
     ) -> Result<Plan> {
         let dof = start.conf.len();
         if self.settings.total_step == 0 {

@@ -177,7 +177,7 @@ pub fn solve(
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
-    on_iteration: &mut dyn FnMut(&crate::solver::Progress),
+    on_iteration: &mut dyn FnMut(&crate::solver::Iteration),
 ) -> Result<Solution> {
     crate::solver::solve_with_progress(backend, problem, initial, settings, on_iteration)
         .with_context(|| format!("--backend {}", backend.name()))
@@ -193,7 +193,7 @@ pub fn solve_and_report(
     initial: &Trajectory,
     settings: &SolverSettings,
     cross_check: bool,
-    on_iteration: &mut dyn FnMut(&crate::solver::Progress),
+    on_iteration: &mut dyn FnMut(&crate::solver::Iteration),
     report_of: impl FnOnce(&Solution) -> Result<Report>,
 ) -> Result<(Solution, Report)> {
     let solution = solve(backend, problem, initial, settings, on_iteration)?;
@@ -277,7 +277,7 @@ impl Report {
         initial: &Trajectory,
         settings: &SolverSettings,
         solution: &Solution,
-        on_iteration: &mut dyn FnMut(&crate::solver::Progress),
+        on_iteration: &mut dyn FnMut(&crate::solver::Iteration),
     ) -> Result<()> {
         let other = match backend {
             Backend::Gtsam => Backend::Rust,

@@ -188,7 +188,7 @@ impl<'a> Reproducer<'a> {
         &self,
         scenario: &Scenario,
         options: &RunOptions,
-        on_iteration: &mut dyn FnMut(&crate::solver::Progress),
+        on_iteration: &mut dyn FnMut(&crate::solver::Iteration),
     ) -> Result<Reproduction> {
         let problem = self.problem(scenario)?;
         let initial = self.initial(scenario, &options.initialization)?;

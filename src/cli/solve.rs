@@ -188,7 +188,7 @@ pub fn outcome(report: &Report, what: &str, settings: &SolverSettings) -> anyhow
 /// trust region) when stderr is a terminal, and nothing otherwise.
 pub fn with_live_line<T>(
     settings: &SolverSettings,
-    work: impl FnOnce(&mut dyn FnMut(&crate::solver::Progress)) -> crate::error::Result<T>,
+    work: impl FnOnce(&mut dyn FnMut(&crate::solver::Iteration)) -> crate::error::Result<T>,
 ) -> anyhow::Result<T> {
     let mut line = LiveLine::new(settings.max_iterations);
     let result = work(&mut |p| line.show(p));
@@ -216,7 +216,7 @@ impl LiveLine {
         }
     }
 
-    fn show(&mut self, p: &crate::solver::Progress) {
+    fn show(&mut self, p: &crate::solver::Iteration) {
         if self.bar.is_none() && self.started.elapsed() < Self::DELAY {
             return;
         }

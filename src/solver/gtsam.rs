@@ -4,7 +4,7 @@
 //! every C++ exception comes back as [`SolverError::Gtsam`] with its message.
 
 use super::{
-    check_initial, Damping, LambdaPolicy, Optimizer, Progress, Solution, SolverError,
+    check_initial, Damping, Iteration, LambdaPolicy, Optimizer, Solution, SolverError,
     SolverSettings, StepControl,
 };
 use crate::problem::Problem;
@@ -54,15 +54,15 @@ fn ffi_settings(s: &SolverSettings) -> ffi::SolveSettings {
     }
 }
 
-/// The solver's [`Progress`] of one GTSAM iteration, from the hook's raw values (`control`: 0
+/// The solver's [`Iteration`] of one GTSAM iteration, from the hook's raw values (`control`: 0
 /// λ, 1 trust region, else none).
-fn progress_of(iteration: usize, error: f64, control: u8, value: f64) -> Progress {
+fn progress_of(iteration: usize, error: f64, control: u8, value: f64) -> Iteration {
     let control = match control {
         0 => StepControl::Lambda(value),
         1 => StepControl::Radius(value),
         _ => StepControl::None,
     };
-    Progress {
+    Iteration {
         iteration,
         error,
         control,
@@ -83,7 +83,7 @@ pub fn solve_with_progress(
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut dyn FnMut(&Iteration),
 ) -> Result<Solution, SolverError> {
     settings.validate()?;
     check_initial(problem, initial)?;

@@ -112,7 +112,7 @@ pub enum StepControl {
 
 /// Where a solve stands after an iteration, for a progress display.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Progress {
+pub struct Iteration {
     /// Iterations done.
     pub iteration: usize,
     /// The error after them.
@@ -128,7 +128,7 @@ pub fn solve_with_progress(
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut dyn FnMut(&Iteration),
 ) -> Result<Solution, SolverError> {
     match backend {
         #[cfg(feature = "gtsam")]

@@ -34,7 +34,7 @@
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{
-    check_initial, Attempt, Damping, LambdaPolicy, Optimizer, Progress, Solution, SolverError,
+    check_initial, Attempt, Damping, Iteration, LambdaPolicy, Optimizer, Solution, SolverError,
     SolverSettings, StepControl,
 };
 use crate::factors::obstacle::InterpolationBlocks;
@@ -65,7 +65,7 @@ pub fn solve_observed(
     problem: &Problem,
     initial: &Trajectory,
     settings: &SolverSettings,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut dyn FnMut(&Iteration),
     observer: &mut dyn FnMut(&Attempt),
 ) -> Result<Solution, SolverError> {
     settings.validate()?;
@@ -1028,7 +1028,7 @@ fn converged(settings: &SolverSettings, current: f64, new: f64) -> bool {
 fn outer_loop(
     settings: &SolverSettings,
     initial_error: f64,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut dyn FnMut(&Iteration),
     mut iterate: impl FnMut(&mut usize, f64) -> Result<(f64, StepControl), SolverError>,
 ) -> Result<usize, SolverError> {
     let mut iterations = 0;
@@ -1041,7 +1041,7 @@ fn outer_loop(
         let current = new_error;
         let control;
         (new_error, control) = iterate(&mut iterations, current)?;
-        progress(&Progress {
+        progress(&Iteration {
             iteration: iterations,
             error: new_error,
             control,
@@ -1058,7 +1058,7 @@ fn levenberg_marquardt(
     x: &mut DVector<f64>,
     initial_error: f64,
     settings: &SolverSettings,
-    progress: &mut dyn FnMut(&Progress),
+    progress: &mut dyn FnMut(&Iteration),
     observer: &mut dyn FnMut(&Attempt),
 ) -> Result<usize, SolverError> {
     let mut lambda = settings.lambda_initial;
