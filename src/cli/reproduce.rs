@@ -206,7 +206,11 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         };
         return super::batch::run(&job, file, dir, a.output.json);
     }
-    let out = a.output.out_path()?; // before any work
+    // Before any work: where the outputs go, and a figure format that can be written.
+    let out = a.output.out_path()?;
+    if let Some(path) = &a.plot {
+        crate::plot::Format::of(path)?;
+    }
     let (n, k) = (robot.dof(), robot.workspace_dim());
     let joints = format!("robot {}", robot.name());
     let workspace = format!("the {k}-D workspace of robot {}", robot.name());
