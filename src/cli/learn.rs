@@ -219,7 +219,7 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
     }
     if a.json {
         let summary = serde_json::json!({
-            "skill": super::prior::SkillSummary::new(&skill),
+            "skill": skill.summary(),
             "out": a.out.display().to_string(),
             "alignment_ms": prepare_ms,
             "learning_ms": learn_ms,

@@ -38,45 +38,10 @@ pub struct PriorArgs {
     json: bool,
 }
 
-/// What a skill is, as `clamp learn --json` and `clamp prior --json` print it.
-#[derive(serde::Serialize)]
-pub struct SkillSummary {
-    pub coupling: &'static str,
-    pub demonstrations: usize,
-    pub support_states: usize,
-    pub intervals: usize,
-    pub dims: usize,
-    pub delta_t: f64,
-    pub duration: f64,
-    pub lambda: f64,
-    pub demo_scores: Vec<crate::skill::DemoScore>,
-    pub warnings: Vec<String>,
-}
-
-impl SkillSummary {
-    pub fn new(skill: &Skill) -> Self {
-        SkillSummary {
-            coupling: skill.coupling().name(),
-            demonstrations: skill.num_demos(),
-            support_states: skill.num_states(),
-            intervals: skill.num_intervals(),
-            dims: skill.dims(),
-            delta_t: skill.delta_t(),
-            duration: skill.delta_t() * skill.num_intervals() as f64,
-            lambda: skill.lambda(),
-            demo_scores: skill.demo_scores().to_vec(),
-            warnings: skill.warnings().to_vec(),
-        }
-    }
-}
-
 pub fn run(a: PriorArgs) -> anyhow::Result<()> {
     let skill = Skill::load(&a.skill)?;
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&SkillSummary::new(&skill))?
-        );
+        println!("{}", serde_json::to_string_pretty(&skill.summary())?);
     } else {
         print_summary(&a.skill, &skill);
     }

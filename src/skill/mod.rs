@@ -98,6 +98,32 @@ pub struct DemoScore {
     pub leave_one_out: Option<f64>,
 }
 
+/// What a skill is, in a few numbers: what `clamp learn --json` and `clamp prior --json` print
+/// and the Python package's `Skill.summary()` returns.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SkillSummary {
+    /// "per-axis" or "full".
+    pub coupling: &'static str,
+    /// How many demonstrations it was learned from.
+    pub demonstrations: usize,
+    /// N + 1.
+    pub support_states: usize,
+    /// N.
+    pub intervals: usize,
+    /// k, the workspace dimension.
+    pub dims: usize,
+    /// Δt, seconds.
+    pub delta_t: f64,
+    /// N·Δt, seconds.
+    pub duration: f64,
+    /// The ridge λ it was learned with.
+    pub lambda: f64,
+    /// Every demonstration's log-likelihood, and leave-one-out score where there is one.
+    pub demo_scores: Vec<DemoScore>,
+    /// What learning had to regularise.
+    pub warnings: Vec<String>,
+}
+
 /// Everything a skill is made of, as plain data; [`Skill::from_parts`] validates it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SkillParts {
@@ -322,6 +348,22 @@ impl Skill {
         self.parts.demo_scores = scores;
         self.parts.warnings = warnings;
         self
+    }
+
+    /// The skill in a few numbers ([`SkillSummary`]).
+    pub fn summary(&self) -> SkillSummary {
+        SkillSummary {
+            coupling: self.coupling().name(),
+            demonstrations: self.num_demos(),
+            support_states: self.num_states(),
+            intervals: self.num_intervals(),
+            dims: self.dims(),
+            delta_t: self.delta_t(),
+            duration: self.delta_t() * self.num_intervals() as f64,
+            lambda: self.lambda(),
+            demo_scores: self.demo_scores().to_vec(),
+            warnings: self.warnings().to_vec(),
+        }
     }
 
     /// t_i = i·Δt for i = 0..=N.
