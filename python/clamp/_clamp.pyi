@@ -1,0 +1,263 @@
+"""Type stubs of clamp's native module (clamp._clamp); everything here is re-exported by
+``import clamp``. Arrays are row per sample; keyword arguments and defaults are the CLI's."""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+#: Whether this build has the C++ side: GTSAM's optimisers (backend="gtsam") and FCL.
+HAS_GTSAM: bool
+
+Path = Union[str, PathLike]
+ArrayLike = npt.ArrayLike
+Array = npt.NDArray[np.float64]
+
+# ---- learning (python/src/learning.rs) ----
+
+class Demonstration:
+    """One recorded demonstration: sample times, positions and, when recorded, velocities."""
+
+    def __init__(
+        self,
+        positions: ArrayLike,
+        *,
+        times: Optional[ArrayLike] = None,
+        dt: Optional[float] = None,
+        velocities: Optional[ArrayLike] = None,
+        name: str = "demonstration",
+    ) -> None:
+        """From arrays: ``positions`` ``(T, k)`` and either ``times`` ``(T,)`` (strictly
+        increasing, seconds) or a sample period ``dt``; ``velocities`` ``(T, k)`` if recorded."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def times(self) -> Array:
+        """Sample times, seconds, ``(T,)``."""
+    @property
+    def positions(self) -> Array:
+        """Positions, ``(T, k)``."""
+    @property
+    def velocities(self) -> Optional[Array]:
+        """Velocities, ``(T, k)``, or None when the input had none."""
+    @property
+    def dims(self) -> int: ...
+    @property
+    def num_samples(self) -> int: ...
+    @property
+    def duration(self) -> float: ...
+    def __len__(self) -> int: ...
+
+def demonstrations(
+    positions: ArrayLike,
+    *,
+    times: Optional[ArrayLike] = None,
+    dt: Optional[float] = None,
+    velocities: Optional[ArrayLike] = None,
+    names: Optional[Sequence[str]] = None,
+) -> List[Demonstration]:
+    """Demonstrations from arrays of equal shape: ``positions`` ``(M, T, k)``; ``times``
+    ``(T,)`` (shared) or ``(M, T)``, or ``dt``; ``velocities`` ``(M, T, k)``."""
+
+def load_demonstrations(
+    paths: Union[Path, Sequence[Path]],
+    *,
+    dt: Optional[float] = None,
+    time_column: str = "t",
+    pos_columns: Optional[Sequence[str]] = None,
+    vel_columns: Optional[Sequence[str]] = None,
+) -> List[Demonstration]:
+    """Reads demonstrations as ``clamp learn DEMOS...``: folders of CSV files, CSV, JSON or NPY
+    files (docs/demonstrations.md)."""
+
+class TrainingSet:
+    """Demonstrations aligned in time and resampled onto N + 1 support states."""
+
+    def __init__(self, states: ArrayLike, dt: float, *, names: Optional[Sequence[str]] = None) -> None:
+        """From aligned states ``(M, N + 1, 2k)``, rows [p; ṗ] at t_i = i·dt."""
+    @property
+    def delta_t(self) -> float: ...
+    @property
+    def names(self) -> List[str]: ...
+    @property
+    def dims(self) -> int: ...
+    @property
+    def num_demos(self) -> int: ...
+    @property
+    def num_states(self) -> int: ...
+    @property
+    def states(self) -> Array:
+        """``(M, N + 1, 2k)``."""
+    @property
+    def times(self) -> Array:
+        """``(N + 1,)``."""
+
+Demos = Union[Path, Sequence[Path], Sequence[Demonstration], ArrayLike, TrainingSet]
+
+def prepare(
+    demos: Demos,
+    *,
+    align: str = "dtw",
+    reference: Optional[int] = None,
+    states: Optional[int] = None,
+    dt: Optional[float] = None,
+    time_column: str = "t",
+    pos_columns: Optional[Sequence[str]] = None,
+    vel_columns: Optional[Sequence[str]] = None,
+) -> TrainingSet:
+    """Aligns ("dtw" onto the reference, or "none") and resamples demonstrations, as
+    ``clamp learn`` does before learning."""
+
+def learn(
+    demos: Demos,
+    *,
+    align: str = "dtw",
+    reference: Optional[int] = None,
+    states: Optional[int] = None,
+    dt: Optional[float] = None,
+    time_column: str = "t",
+    pos_columns: Optional[Sequence[str]] = None,
+    vel_columns: Optional[Sequence[str]] = None,
+    lambda_: float = 1e-10,
+    coupling: str = "per-axis",
+    variance_floor: float = 1e-6,
+    leave_one_out: bool = True,
+    auto: bool = False,
+) -> "Skill":
+    """Learns a skill, as ``clamp learn``. ``demos``: paths, a list of Demonstration, an
+    ``(M, T, k)`` array with ``dt``, or a TrainingSet. ``auto`` chooses λ and the coupling by
+    leave-one-out reproduction."""
+
+class Skill:
+    """A learned skill: CLAMP's Gaussian-process prior over the end effector's trajectory.
+    States are rows [p; ṗ] of 2k values at t_i = i·Δt."""
+
+    @staticmethod
+    def load(path: Path) -> "Skill":
+        """Reads a skill file written by ``clamp learn`` or :meth:`save`."""
+    def save(self, path: Path) -> None:
+        """Writes the skill file ``clamp learn --out`` writes."""
+    def to_json(self) -> str: ...
+    @staticmethod
+    def from_json(text: str) -> "Skill": ...
+    @property
+    def dims(self) -> int: ...
+    @property
+    def delta_t(self) -> float: ...
+    @property
+    def num_states(self) -> int: ...
+    @property
+    def num_intervals(self) -> int: ...
+    @property
+    def num_demos(self) -> int: ...
+    @property
+    def lambda_(self) -> float: ...
+    @property
+    def coupling(self) -> str: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def times(self) -> Array: ...
+    @property
+    def warnings(self) -> List[str]: ...
+    @property
+    def demo_scores(self) -> List[Dict[str, Any]]:
+        """[{"name", "log_likelihood", "leave_one_out"}] per demonstration."""
+    @property
+    def leave_one_out(self) -> Array:
+        """``(M,)``, NaN where a demonstration has no leave-one-out score."""
+    @property
+    def demonstrations(self) -> Optional[TrainingSet]: ...
+    @property
+    def initial_mean(self) -> Array:
+        """μ₀, ``(2k,)``."""
+    @property
+    def initial_covariance(self) -> Array:
+        """Q₀, ``(2k, 2k)``."""
+    @property
+    def transitions(self) -> Array:
+        """Φ_i, ``(N, 2k, 2k)``."""
+    @property
+    def biases(self) -> Array:
+        """u_i, ``(N, 2k)``."""
+    @property
+    def noise_covariances(self) -> Array:
+        """Q_i, ``(N, 2k, 2k)``."""
+    @property
+    def mean(self) -> Array:
+        """The prior mean, ``(N + 1, 2k)``."""
+    @property
+    def mean_positions(self) -> Array:
+        """``(N + 1, k)``."""
+    def marginal_covariances(self) -> Array:
+        """``(N + 1, 2k, 2k)``."""
+    def precision(self) -> Array:
+        """The dense precision of the whole trajectory, ``(2k(N + 1), 2k(N + 1))``."""
+    def sample(self, count: int = 1, *, seed: int = 1) -> Array:
+        """``(count, N + 1, 2k)``; the draws of ``clamp prior --samples COUNT --seed SEED``."""
+    def log_likelihood(self, states: ArrayLike) -> float:
+        """log N(X; μ, K) of ``states`` ``(N + 1, 2k)``."""
+    def transition_log_likelihood(self, states: ArrayLike) -> float:
+        """The motion's log-likelihood without the first state's term (the check's score)."""
+    def summary(self) -> Dict[str, Any]:
+        """What ``clamp prior --json`` prints."""
+    def plot(
+        self,
+        path: Path,
+        *,
+        samples: int = 0,
+        seed: int = 1,
+        width: int = 1800,
+        height: Optional[int] = None,
+    ) -> None:
+        """Draws the prior (the paper's Figure 4) as ``clamp prior --plot``, .png or .svg."""
+
+# ---- robots (python/src/robots.rs) ----
+
+class Robot:
+    """A robot model: joints, limits, body spheres, collision shapes and kinematics."""
+
+    def __init__(
+        self,
+        robot: Path,
+        *,
+        base_link: Optional[str] = None,
+        tip_link: Optional[str] = None,
+        hold: Optional[Mapping[str, float]] = None,
+        package: Optional[Mapping[str, Path]] = None,
+    ) -> None:
+        """A built-in name, a robot file (.json) or a URDF (.urdf), as ``--robot``."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def workspace_dim(self) -> int: ...
+    @property
+    def warnings(self) -> List[str]: ...
+
+# ---- obstacles (python/src/obstacles.rs) ----
+
+class Environment:
+    """A problem's obstacles: the signed distance field and, where there is one, the scene."""
+
+    @staticmethod
+    def load(
+        *,
+        scene: Optional[Path] = None,
+        dataset: Optional[str] = None,
+        sdf: Optional[Path] = None,
+        robot: Union[Robot, str, None] = None,
+        grid_margin: float = 0.2,
+        grid_covers_reach: bool = False,
+    ) -> "Environment":
+        """Exactly one of ``scene``, ``dataset`` or ``sdf``, as ``--scene``, ``--dataset``,
+        ``--sdf``."""
+
+# ---- reproduce, plan (python/src/solving.rs) ----
+
+# ---- check (python/src/checking.rs) ----
+
+# ---- evaluate, batch (python/src/evaluating.rs) ----
