@@ -1,15 +1,18 @@
 # The two commands a newcomer runs (see README.md):
 #   make demo   installs what is missing, builds, and runs the main job on the built-in example
 #   make test   installs what is missing, lints (rustfmt, clippy, rustdoc) and runs every test
-#               (Rust with and without GTSAM, C++)
+#               (Rust with and without GTSAM, C++, and the Python package's pytest suite)
 CARGO ?= cargo
 CMAKE ?= cmake
 JOBS ?= 2
 BUILD_DIR ?= build
 DEMO_DIR ?= clamp-demo
 PREFIX ?= /usr/local
+PYTHON ?= python3
+# The virtual environment `make test-python` installs the Python package into.
+VENV ?= $(BUILD_DIR)/venv
 
-.PHONY: all deps build demo test lint test-rust test-rust-nogtsam test-cpp cpp install-cpp clean
+.PHONY: all deps build demo test lint test-rust test-rust-nogtsam test-cpp test-python python-env cpp install-cpp clean
 
 all: build
 
@@ -25,7 +28,7 @@ build: deps
 demo: build
 	./target/release/clamp demo --out $(DEMO_DIR)
 
-test: deps lint test-rust test-rust-nogtsam test-cpp
+test: deps lint test-rust test-rust-nogtsam test-cpp test-python
 
 # The habits CI holds the code to: formatted, no clippy warning in either feature set, every
 # public item documented and every doc link resolving.
@@ -33,6 +36,7 @@ lint:
 	$(CARGO) fmt --check
 	$(CARGO) clippy --locked --all-targets -- -D warnings
 	$(CARGO) clippy --locked --all-targets --no-default-features -- -D warnings
+	$(CARGO) clippy --locked -p clamp-python --all-targets -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --locked --no-deps
 
 test-rust:
@@ -40,6 +44,19 @@ test-rust:
 
 test-rust-nogtsam:
 	$(CARGO) test --locked --no-default-features
+
+# A virtual environment with the Python package's build and test requirements.
+python-env:
+	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q --disable-pip-version-check 'maturin>=1.9,<2' 'numpy>=1.21' 'pytest>=7'
+
+# The Python package installed into $(VENV) by the README's command (`pip install ./python`),
+# in the dev profile so that it reuses the library `cargo test` compiled, then its pytest suite,
+# which compares its numbers with the `clamp` binary's (target/debug/clamp).
+test-python: python-env
+	$(CARGO) build --locked --bin clamp
+	PATH="$(abspath $(VENV))/bin:$$PATH" MATURIN_PEP517_ARGS="--profile dev --locked" $(VENV)/bin/pip install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
+	$(VENV)/bin/python -m pytest -q -p no:cacheprovider python/tests
 
 cpp:
 	$(CMAKE) -S cpp -B $(BUILD_DIR)/cpp -DCMAKE_BUILD_TYPE=Release
@@ -53,4 +70,4 @@ install-cpp: cpp
 
 clean:
 	$(CARGO) clean
-	rm -rf $(BUILD_DIR) $(DEMO_DIR)
+	rm -rf $(BUILD_DIR) $(DEMO_DIR) python/clamp/_clamp*.so

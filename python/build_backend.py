@@ -53,10 +53,6 @@ def get_requires_for_build_editable(config_settings=None):
 def get_requires_for_build_sdist(config_settings=None):
     return maturin.get_requires_for_build_sdist(config_settings)
 
-
-def prepare_metadata_for_build_wheel(metadata_directory, config_settings=None):
-    return maturin.prepare_metadata_for_build_wheel(metadata_directory, config_settings)
-
-
-def prepare_metadata_for_build_editable(metadata_directory, config_settings=None):
-    return maturin.prepare_metadata_for_build_editable(metadata_directory, config_settings)
+# No prepare_metadata_for_build_* hooks: pip then takes the metadata from the wheel it builds.
+# maturin's own metadata hook passes MATURIN_PEP517_ARGS to a subcommand that refuses build
+# options such as `--profile dev`.

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the system packages clamp builds against (README.md, "Building"): cmake, pkg-config, a C++ compiler,
-# Eigen 3.4, FCL 0.7, GTSAM 4.2 and the Boost/TBB headers GTSAM's headers include.
+# Eigen 3.4, FCL 0.7, GTSAM 4.2 and the Boost/TBB headers GTSAM's headers include, and a python3 with venv
+# and pip for the Python package.
 #
 # - Debian 13 (trixie) and newer, Ubuntu 24.04 and newer: everything from the distribution's archive.
 # - Debian 12 (bookworm): GTSAM is not in bookworm, so Debian 13's archive is added at pin priority
@@ -78,6 +79,23 @@ for p in "${BASE_PKGS[@]}" "${GTSAM_PKGS[@]}"; do
     missing+=("$p")
   fi
 done
+
+# The Python package (python/, `make test-python`, `pip install ./python`) needs a python3 that
+# can make virtual environments with pip. Checked by what it can do, not by package name: a
+# python3 from pyenv, conda or a source build counts as well as Debian's.
+# Debian's own python3 makes one only with python3-venv installed, which only trying shows.
+python_venv_works() {
+  local dir
+  command -v python3 >/dev/null 2>&1 || return 1
+  dir=$(mktemp -d) || return 1
+  python3 -m venv "$dir/venv" >/dev/null 2>&1 && [ -x "$dir/venv/bin/pip" ]
+  local ok=$?
+  rm -rf "$dir"
+  return $ok
+}
+if ! python_venv_works; then
+  missing+=(python3 python3-venv)
+fi
 
 if [ ${#missing[@]} -eq 0 ]; then
   say "all system dependencies are present ($OS_ID $OS_VERSION): ${BASE_PKGS[*]} ${GTSAM_PKGS[*]}"
