@@ -2,6 +2,8 @@
 #   make demo   installs what is missing, builds, and runs the main job on the built-in example
 #   make test   installs what is missing, lints (rustfmt, clippy, rustdoc) and runs every test
 #               (Rust with and without GTSAM, C++, and the Python package's pytest suite)
+#   make python installs what is missing and the Python package (`import clamp`) into the
+#               active Python environment (`pip install ./python`)
 CARGO ?= cargo
 CMAKE ?= cmake
 JOBS ?= 2
@@ -12,7 +14,7 @@ PYTHON ?= python3
 # The virtual environment `make test-python` installs the Python package into.
 VENV ?= $(BUILD_DIR)/venv
 
-.PHONY: all deps build demo test lint test-rust test-rust-nogtsam test-cpp test-python python-env cpp install-cpp clean
+.PHONY: all deps build demo python test lint test-rust test-rust-nogtsam test-cpp test-python python-env cpp install-cpp clean
 
 all: build
 
@@ -27,6 +29,11 @@ build: deps
 # check every reproduction, and write trajectories, reports, figures and a summary.
 demo: build
 	./target/release/clamp demo --out $(DEMO_DIR)
+
+# The Python package, built in release (with GTSAM when the system has it; python/build_backend.py),
+# into whatever environment $(PYTHON) belongs to: a virtual environment, conda, or the user's.
+python: deps
+	$(PYTHON) -m pip install ./python
 
 test: deps lint test-rust test-rust-nogtsam test-cpp test-python
 
