@@ -40,7 +40,7 @@ test: deps lint test-rust test-rust-nogtsam test-cpp test-python
 # The habits CI holds the code to: formatted, no clippy warning in either feature set, every
 # public item documented and every doc link resolving.
 lint:
-	$(CARGO) fmt --check
+	$(CARGO) fmt --all --check
 	$(CARGO) clippy --locked --all-targets -- -D warnings
 	$(CARGO) clippy --locked --all-targets --no-default-features -- -D warnings
 	$(CARGO) clippy --locked -p clamp-python --all-targets -- -D warnings
