@@ -176,3 +176,56 @@ pub fn to_python<'py, T: serde::Serialize>(
         .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?;
     py.import("json")?.call_method1("loads", (text,))
 }
+
+/// A grid of values indexed by node, `values[i, j(, k)]` the node (i, j(, k)) (x first), as
+/// the node counts per axis and the values x fastest (the library's order). Needs 2 or 3 axes.
+pub fn grid_values(name: &str, value: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<f64>)> {
+    let numpy = value.py().import("numpy")?;
+    let array = numpy
+        .call_method1("asarray", (value, "float64"))
+        .map_err(|e| invalid(format!("{name} is not an array of numbers: {e}")))?;
+    // The transpose's row-major order is the array's column-major one: x fastest.
+    let (reversed, values) = float_array(name, &array.getattr("T")?)?;
+    let shape: Vec<usize> = reversed.into_iter().rev().collect();
+    if shape.len() != 2 && shape.len() != 3 {
+        return Err(invalid(format!(
+            "{name} has shape {}, expected (nx, ny) or (nx, ny, nz): a value per grid node",
+            shape_text(&shape)
+        )));
+    }
+    Ok((shape, values))
+}
+
+/// Values stored x fastest on a grid of `shape` nodes as the array `a[i, j(, k)]`
+/// (C-contiguous), the inverse of [`grid_values`].
+pub fn grid_out<'py>(
+    py: Python<'py>,
+    shape: &[usize],
+    values: &[f64],
+) -> PyResult<Bound<'py, PyAny>> {
+    let numpy = py.import("numpy")?;
+    let flat = PyArray1::from_slice(py, values);
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("order", "F")?;
+    let grid = numpy.call_method("reshape", (flat, shape.to_vec()), Some(&kwargs))?;
+    numpy.call_method1("ascontiguousarray", (grid,))
+}
+
+/// Points of `dim` coordinates: one point `(dim,)` (then `true`: the caller answers with one
+/// value) or `(P, dim)`, each point's coordinates in order.
+pub fn points(
+    name: &str,
+    value: &Bound<'_, PyAny>,
+    dim: usize,
+    what: &str,
+) -> PyResult<(Vec<Vec<f64>>, bool)> {
+    let (shape, values) = float_array(name, value)?;
+    match shape[..] {
+        [d] if d == dim => Ok((vec![values], true)),
+        [_, d] if d == dim => Ok((values.chunks(dim).map(<[f64]>::to_vec).collect(), false)),
+        _ => Err(invalid(format!(
+            "{name} has shape {}, expected ({dim},) or (P, {dim}): {what}",
+            shape_text(&shape)
+        ))),
+    }
+}

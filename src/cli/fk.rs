@@ -2,6 +2,7 @@
 
 use super::args;
 use crate::robot::file::load_robot;
+use crate::robot::fk_report::FkReport;
 use crate::robot::urdf::UrdfChainOptions;
 use crate::robot::RobotModel;
 use clap::Args;
@@ -107,51 +108,6 @@ impl ChainArgs {
     }
 }
 
-#[derive(serde::Serialize)]
-struct SphereOut {
-    link: usize,
-    link_name: String,
-    center: [f64; 3],
-    radius: f64,
-}
-
-#[derive(serde::Serialize)]
-struct LinkOut {
-    name: String,
-    joint: String,
-    origin: [f64; 3],
-}
-
-#[derive(serde::Serialize)]
-struct HeldOut {
-    joint: String,
-    value: f64,
-}
-
-/// The tool frame (the end-effector point with the tip link's orientation) in the world.
-#[derive(serde::Serialize)]
-struct ToolOut {
-    link: String,
-    position: [f64; 3],
-    /// Unit quaternion, scalar last: [x, y, z, w].
-    quaternion_xyzw: [f64; 4],
-    /// URDF roll, pitch, yaw (R = Rz(yaw)·Ry(pitch)·Rx(roll)), rad.
-    rpy: [f64; 3],
-}
-
-#[derive(serde::Serialize)]
-struct FkOut {
-    robot: String,
-    dof: usize,
-    links: Vec<LinkOut>,
-    held_joints: Vec<HeldOut>,
-    spheres: Vec<SphereOut>,
-    tool: ToolOut,
-    end_effector_position: Vec<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    end_effector_velocity: Option<Vec<f64>>,
-}
-
 pub fn run(a: FkArgs) -> anyhow::Result<()> {
     let robot = a.chain.robot(&a.robot)?;
     let q = args::vector("--conf", &a.conf)?;
@@ -164,67 +120,12 @@ pub fn run(a: FkArgs) -> anyhow::Result<()> {
         }
         None => None,
     };
-    let poses = robot.link_poses(q.as_slice())?;
-    let centers = robot.sphere_centers(q.as_slice())?;
-    let (p, _) = robot.end_effector_position(q.as_slice())?;
-    let k = robot.workspace_dim();
-    let velocity = match &qd {
-        Some(v) => Some(
-            robot
-                .workspace_state(q.as_slice(), v.as_slice())?
-                .state
-                .rows(k, k)
-                .iter()
-                .copied()
-                .collect(),
-        ),
-        None => None,
-    };
-    let names = robot.link_names();
-    let ee = robot.end_effector();
-    let tool = poses[ee.link] * nalgebra::Isometry3::from_parts(ee.point.into(), ee.orientation);
-    let (roll, pitch, yaw) = tool.rotation.euler_angles();
-    let qt = tool.rotation.coords;
-    let out = FkOut {
-        robot: robot.name().to_string(),
-        dof: robot.dof(),
-        links: poses
-            .iter()
-            .zip(robot.joints())
-            .map(|(t, j)| LinkOut {
-                name: j.link_name.clone(),
-                joint: j.name.clone(),
-                origin: t.translation.vector.into(),
-            })
-            .collect(),
-        held_joints: robot
-            .held_joints()
-            .iter()
-            .map(|h| HeldOut {
-                joint: h.name.clone(),
-                value: h.value,
-            })
-            .collect(),
-        spheres: robot
-            .spheres()
-            .iter()
-            .zip(&centers)
-            .map(|(s, c)| SphereOut {
-                link: s.link,
-                link_name: names[s.link].clone(),
-                center: (*c).into(),
-                radius: s.radius,
-            })
-            .collect(),
-        tool: ToolOut {
-            link: ee.frame.clone().unwrap_or_else(|| names[ee.link].clone()),
-            position: tool.translation.vector.into(),
-            quaternion_xyzw: [qt.x, qt.y, qt.z, qt.w],
-            rpy: [roll, pitch, yaw],
-        },
-        end_effector_position: p.iter().copied().collect(),
-        end_effector_velocity: velocity,
-    };
+    let out = FkReport::new(
+        &robot,
+        q.as_slice(),
+        qd.as_ref().map(|v| v.as_slice()),
+        ("--conf", "--vel"),
+    )?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(());

@@ -98,29 +98,11 @@ pub fn track_prior(
             robot.dof()
         )));
     }
-    let lambda2 = settings.damping * settings.damping;
     let mut positions = Vec::with_capacity(path.ncols());
     let mut q = start_conf.clone();
     robot.clamp_into_limits(&mut q);
     for i in 0..path.ncols() {
-        let target = path.column(i).into_owned();
-        for _ in 0..settings.iterations {
-            let (p, jac) = robot
-                .end_effector_position(q.as_slice())
-                .map_err(|e| TrajectoryError::Shape(e.to_string()))?;
-            let err = &target - p;
-            if err.norm() < 1e-9 {
-                break;
-            }
-            let jjt = &jac * jac.transpose() + nalgebra::DMatrix::identity(k, k) * lambda2;
-            let Some(step) = jjt.cholesky().map(|c| c.solve(&err)) else {
-                break;
-            };
-            q += jac.transpose() * step;
-            // A projected step: the tracked configurations stay within the joint limits (a
-            // no-op for joints without limits).
-            robot.clamp_into_limits(&mut q);
-        }
+        track_position(robot, &mut q, &path.column(i).into_owned(), settings)?;
         positions.push(q.clone());
     }
     let last = positions.len() - 1;
@@ -131,6 +113,46 @@ pub fn track_prior(
         })
         .collect();
     Trajectory::new(delta_t, positions, velocities)
+}
+
+/// Damped least-squares IK towards the end-effector position `target` (k values), from `q` and
+/// into `q`: at most `settings.iterations` steps Δq = Jᵀ(J Jᵀ + λ²I)⁻¹ (target − p(q)), each
+/// projected into the joint limits, stopping once p(q) is within 1e-9 m of the target. This is
+/// one support state of [`track_prior`], and how a start given as a position
+/// ([`Start::Position`](super::reproduction::Start::Position)) becomes a configuration. It does
+/// not fail when the target is out of reach: `q` is then as close as the steps got.
+pub fn track_position(
+    robot: &crate::robot::RobotModel,
+    q: &mut DVector<f64>,
+    target: &DVector<f64>,
+    settings: &TrackingSettings,
+) -> Result<(), TrajectoryError> {
+    let k = robot.workspace_dim();
+    if target.len() != k {
+        return Err(TrajectoryError::Shape(format!(
+            "a target position needs {k} values, got {}",
+            target.len()
+        )));
+    }
+    let lambda2 = settings.damping * settings.damping;
+    for _ in 0..settings.iterations {
+        let (p, jac) = robot
+            .end_effector_position(q.as_slice())
+            .map_err(|e| TrajectoryError::Shape(e.to_string()))?;
+        let err = target - p;
+        if err.norm() < 1e-9 {
+            break;
+        }
+        let jjt = &jac * jac.transpose() + nalgebra::DMatrix::identity(k, k) * lambda2;
+        let Some(step) = jjt.cholesky().map(|c| c.solve(&err)) else {
+            break;
+        };
+        *q += jac.transpose() * step;
+        // A projected step: the tracked configurations stay within the joint limits (a
+        // no-op for joints without limits).
+        robot.clamp_into_limits(q);
+    }
+    Ok(())
 }
 
 /// CLAMP reproduction's default initial trajectory: the skill's mean path, shifted to begin at

@@ -18,6 +18,7 @@ pub mod collision;
 #[cfg(feature = "gtsam")]
 pub mod cpp;
 pub mod file;
+pub mod fk_report;
 pub mod kinematics;
 pub mod limits;
 pub mod package;

@@ -696,6 +696,45 @@ macro_rules! on_grid {
 }
 
 impl Field {
+    /// A field of 2 or 3 dimensions from its grid: node 0 at `origin`, `cell_size` between
+    /// neighbouring nodes, `dims` nodes per axis (x first), `data` x fastest, then y (then z).
+    /// Refuses what [`GridField::new`] refuses, and an origin whose length is not the number of
+    /// axes.
+    pub fn from_grid(
+        origin: &[f64],
+        cell_size: f64,
+        dims: &[usize],
+        data: Vec<f64>,
+    ) -> Result<Field, SceneError> {
+        if origin.len() != dims.len() {
+            return Err(SceneError::InvalidGrid(format!(
+                "origin {origin:?} has {} coordinates, the grid {dims:?} {} axes",
+                origin.len(),
+                dims.len()
+            )));
+        }
+        Ok(match *dims {
+            [nx, ny] => Field::Planar(PlanarSdf::new(
+                Vector2::new(origin[0], origin[1]),
+                cell_size,
+                [nx, ny],
+                data,
+            )?),
+            [nx, ny, nz] => Field::Spatial(SignedDistanceField::new(
+                Vector3::new(origin[0], origin[1], origin[2]),
+                cell_size,
+                [nx, ny, nz],
+                data,
+            )?),
+            _ => {
+                return Err(SceneError::InvalidGrid(format!(
+                    "{} axes; a field has 2 or 3",
+                    dims.len()
+                )))
+            }
+        })
+    }
+
     /// 2 or 3.
     pub fn dim(&self) -> usize {
         on_grid!(self, f => f.dims().len())

@@ -28,9 +28,9 @@
 //! text; `<prefix>.vol.data` the values as text with x outermost, then y, then z innermost
 //! (GPMP2's `readSDFvolfile`). 3D only.
 
-use super::field::{Field, PlanarSdf, SignedDistanceField};
+use super::field::{Field, SignedDistanceField};
 use super::SceneError;
-use nalgebra::{Vector2, Vector3};
+use nalgebra::Vector3;
 use npyz::WriterBuilder;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -209,39 +209,11 @@ pub fn read_binary(bytes: &[u8], path: &Path) -> Result<Field, SceneError> {
         .collect();
     let nodes = n.map(|v| v as usize);
     let axes = dim as usize;
-    grid_field(&origin[..axes], cell, &nodes[..axes], data).map_err(|e| fail(e.to_string()))
+    Field::from_grid(&origin[..axes], cell, &nodes[..axes], data).map_err(|e| fail(e.to_string()))
 }
 
 /// The field of `data` (x fastest) on a grid of `nodes` from `origin` with cell size `cell`:
 /// planar for two axes, spatial for three. Both readers end here once the file is parsed.
-fn grid_field(
-    origin: &[f64],
-    cell: f64,
-    nodes: &[usize],
-    data: Vec<f64>,
-) -> Result<Field, SceneError> {
-    Ok(match *nodes {
-        [nx, ny] => Field::Planar(PlanarSdf::new(
-            Vector2::new(origin[0], origin[1]),
-            cell,
-            [nx, ny],
-            data,
-        )?),
-        [nx, ny, nz] => Field::Spatial(SignedDistanceField::new(
-            Vector3::new(origin[0], origin[1], origin[2]),
-            cell,
-            [nx, ny, nz],
-            data,
-        )?),
-        _ => {
-            return Err(SceneError::InvalidGrid(format!(
-                "{} axes; a field has 2 or 3",
-                nodes.len()
-            )))
-        }
-    })
-}
-
 fn sidecar(path: &Path) -> PathBuf {
     let mut s = path.as_os_str().to_owned();
     s.push(".json");
@@ -352,7 +324,7 @@ pub fn npy_from_bytes(
         }
         out
     };
-    grid_field(origin, cell, &shape, data).map_err(|e| fail(e.to_string()))
+    Field::from_grid(origin, cell, &shape, data).map_err(|e| fail(e.to_string()))
 }
 
 fn with_suffix(prefix: &Path, suffix: &str) -> PathBuf {
