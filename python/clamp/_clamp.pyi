@@ -216,6 +216,9 @@ class Skill:
 
 # ---- robots (python/src/robots.rs) ----
 
+def builtin_robots() -> Dict[str, str]:
+    """The built-in robots, {name: description}, in the order ``clamp --help`` lists them."""
+
 class Robot:
     """A robot model: joints, limits, body spheres, collision shapes and kinematics."""
 
@@ -232,17 +235,144 @@ class Robot:
     @property
     def name(self) -> str: ...
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """n, the number of planned joints."""
     @property
-    def workspace_dim(self) -> int: ...
+    def workspace_dim(self) -> int:
+        """k: 2 for planar robots, 3 otherwise."""
     @property
     def warnings(self) -> List[str]: ...
+    @property
+    def joint_names(self) -> List[str]:
+        """The planned joints, base to tip."""
+    @property
+    def joint_kinds(self) -> List[str]:
+        """"revolute" or "prismatic" per joint."""
+    @property
+    def link_names(self) -> List[str]:
+        """The link frame each joint moves."""
+    @property
+    def lower_limits(self) -> Optional[Array]:
+        """``(n,)``, -inf for a joint without; None when no joint has one."""
+    @property
+    def upper_limits(self) -> Optional[Array]:
+        """``(n,)``, inf for a joint without; None when no joint has one."""
+    @property
+    def velocity_limits(self) -> Optional[Array]:
+        """``(n,)``, inf for a joint without; None when no joint has one."""
+    @property
+    def held_joints(self) -> Dict[str, float]:
+        """Joints not planned, {joint: value held at}."""
+    @property
+    def num_spheres(self) -> int:
+        """S, the number of body spheres."""
+    @property
+    def sphere_radii(self) -> Array:
+        """``(S,)``, metres."""
+    @property
+    def sphere_links(self) -> npt.NDArray[np.uintp]:
+        """``(S,)``, the link index each sphere rides on."""
+    def fk(self, q: ArrayLike) -> Array:
+        """The end-effector position p(q), ``(k,)``."""
+    def fk_report(self, q: ArrayLike, vel: Optional[ArrayLike] = None) -> Dict[str, Any]:
+        """What ``clamp fk --json`` prints, the same keys and numbers."""
+    def link_origins(self, q: ArrayLike) -> Array:
+        """Every link frame's world origin, ``(n, 3)``."""
+    def sphere_centers(self, q: ArrayLike) -> Array:
+        """Every body sphere's world centre, ``(S, 3)``."""
+    def tool_pose(self, q: ArrayLike) -> Dict[str, Any]:
+        """{"link", "position", "quaternion_xyzw", "rpy"} of the tool frame."""
+    def jacobian(self, q: ArrayLike) -> Array:
+        """∂p/∂q of the end-effector position, ``(k, n)``."""
+    def sphere_jacobians(self, q: ArrayLike) -> Array:
+        """∂c_s/∂q of every body sphere's centre, ``(S, 3, n)``."""
+    def ik(self, position: ArrayLike, seed: Optional[ArrayLike] = None) -> Array:
+        """``(n,)`` reaching ``position`` ``(k,)`` by the IK of ``reproduce --start-pos``."""
 
 # ---- obstacles (python/src/obstacles.rs) ----
+
+def dataset_names() -> List[str]:
+    """The datasets ``Scene.dataset`` and ``--dataset`` know."""
+
+class Scene:
+    """Obstacles as shapes (docs/scenes.md), or a GPMP2 dataset's boxes on its grid."""
+
+    def __init__(self, scene: Mapping[str, Any], *, base: Path = "") -> None:
+        """From a dict in the scene-file format; mesh paths relative to ``base``."""
+    @staticmethod
+    def from_dict(scene: Mapping[str, Any], *, base: Path = "") -> "Scene":
+        """The same as ``Scene(scene, base=base)``."""
+    @staticmethod
+    def load(path: Path) -> "Scene":
+        """Reads a JSON scene file, as ``--scene``."""
+    @staticmethod
+    def dataset(name: str) -> "Scene":
+        """A GPMP2 dataset by name, as ``--dataset``."""
+    @property
+    def dims(self) -> int:
+        """2 or 3."""
+    @property
+    def num_shapes(self) -> int: ...
+    @property
+    def bounds(self) -> Optional[Array]:
+        """``(2, d)``, rows min and max; None without obstacles."""
+    @property
+    def grid(self) -> Optional[Dict[str, Any]]:
+        """{"origin", "cell_size", "dims"} of the scene's own grid, or None."""
+    @property
+    def method(self) -> str:
+        """"exact" or "occupancy"."""
+    @property
+    def dataset_name(self) -> Optional[str]: ...
+    def field(
+        self,
+        *,
+        cell_size: float = 0.01,
+        margin: float = 0.2,
+        include: Optional[ArrayLike] = None,
+    ) -> "Field":
+        """The signed distance field, as ``clamp sdf --scene`` (``include``: ``(2, d)``)."""
+
+class Field:
+    """A signed distance field on a 2-D or 3-D grid, interpolated as GPMP2 does."""
+
+    @staticmethod
+    def load(path: Path) -> "Field":
+        """Reads clamp's binary format, .npy (+ .npy.json) or GPMP2's .vol."""
+    @staticmethod
+    def from_array(values: ArrayLike, origin: ArrayLike, cell_size: float) -> "Field":
+        """``values[i, j(, k)]`` is node (i, j(, k)) at ``origin + (i, j(, k)) * cell_size``."""
+    def save(self, path: Path) -> None:
+        """Writes the field as ``clamp sdf --out``, the format by the extension."""
+    @property
+    def dims(self) -> int:
+        """2 or 3."""
+    @property
+    def origin(self) -> Array:
+        """Node 0, ``(d,)``."""
+    @property
+    def upper(self) -> Array:
+        """The last node, ``(d,)``."""
+    @property
+    def cell_size(self) -> float: ...
+    @property
+    def shape(self) -> List[int]:
+        """Nodes per axis, x first."""
+    @property
+    def values(self) -> Array:
+        """The node values, ``shape``, indexed x first."""
+    def distance(self, points: ArrayLike) -> Union[float, Array]:
+        """A float for one point ``(d,)``, ``(P,)`` for ``(P, d)``."""
+    def gradient(self, points: ArrayLike) -> Array:
+        """``(d,)`` for one point ``(d,)``, ``(P, d)`` for ``(P, d)``."""
+    def probe(self, point: ArrayLike) -> Dict[str, Any]:
+        """What ``clamp sdf --probe POINT --json`` reports: point, distance, gradient, in_range."""
 
 class Environment:
     """A problem's obstacles: the signed distance field and, where there is one, the scene."""
 
+    def __init__(self, field: Field, scene: Optional[Scene] = None) -> None:
+        """From a field and, optionally, the scene it was built from."""
     @staticmethod
     def load(
         *,
@@ -255,6 +385,11 @@ class Environment:
     ) -> "Environment":
         """Exactly one of ``scene``, ``dataset`` or ``sdf``, as ``--scene``, ``--dataset``,
         ``--sdf``."""
+    @property
+    def field(self) -> Field: ...
+    @property
+    def scene(self) -> Optional[Scene]:
+        """None for a saved field."""
 
 # ---- reproduce, plan (python/src/solving.rs) ----
 
