@@ -29,7 +29,11 @@ pub struct PyRobot {
 impl PyRobot {
     /// `q` as a configuration of this robot: n values, refused naming `name` and both shapes.
     fn joint_vector(&self, name: &str, q: &Bound<'_, PyAny>) -> PyResult<DVector<f64>> {
-        let what = format!("robot {} has {} joints", self.inner.name(), self.inner.dof());
+        let what = format!(
+            "robot {} has {} joints",
+            self.inner.name(),
+            self.inner.dof()
+        );
         convert::vector(name, q, Some((self.inner.dof(), &what)))
     }
 

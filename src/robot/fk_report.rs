@@ -56,8 +56,7 @@ impl ToolPose {
     /// The tool frame of `robot` given its link poses (from [`RobotModel::link_poses`]).
     fn from_link_poses(robot: &RobotModel, poses: &[Isometry3<f64>]) -> Self {
         let ee = robot.end_effector();
-        let tool =
-            poses[ee.link] * Isometry3::from_parts(ee.point.into(), ee.orientation);
+        let tool = poses[ee.link] * Isometry3::from_parts(ee.point.into(), ee.orientation);
         let (roll, pitch, yaw) = tool.rotation.euler_angles();
         let q = tool.rotation.coords;
         ToolPose {
