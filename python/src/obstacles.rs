@@ -35,6 +35,12 @@ impl PyScene {
     #[new]
     #[pyo3(signature = (scene, *, base = PathBuf::new()))]
     fn new(py: Python<'_>, scene: &Bound<'_, PyAny>, base: PathBuf) -> PyResult<Self> {
+        // A path would be serialised as a JSON string and refused as "not a scene": say why.
+        if scene.extract::<PathBuf>().is_ok() {
+            return Err(invalid(
+                "scene is a path, not a dict: read a scene file with Scene.load(path)",
+            ));
+        }
         let text: String = py
             .import("json")?
             .call_method1("dumps", (scene,))

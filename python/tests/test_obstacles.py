@@ -163,6 +163,8 @@ def test_bad_scenes_and_files_raise_naming_them(tmp_path):
         clamp.Scene({"boxes": [{"center": [0, 0], "size": [1, 1]}, {"center": [0, 0], "size": [1, -1]}]})
     with pytest.raises(SceneError, match=r'unknown dataset "Nowhere"; known datasets: OneObstacleDataset'):
         clamp.Scene.dataset("Nowhere")
+    with pytest.raises(InvalidInputError, match=r"scene is a path, not a dict: .*Scene.load"):
+        clamp.Scene(REACHING)
     with pytest.raises(InvalidInputError, match="scene is not a JSON-like dict"):
         clamp.Scene({"boxes": object()})
     missing = tmp_path / "missing.sdf"
