@@ -85,13 +85,18 @@ def test_bare_joint_space_with_velocities_and_qc(cli, tmp_path):
     assert np.array_equal(clamp.Trajectory.load(out).positions, p.trajectory.positions)
 
 
-def test_max_iter_is_returned_as_not_converged():
-    p = clamp.plan("wam", START, GOAL, dataset="WAMDeskDataset", backend="rust", max_iter=2, **WAM)
+@pytest.fixture(scope="module")
+def desk():
+    return clamp.Environment.load(dataset="WAMDeskDataset")
+
+
+def test_max_iter_is_returned_as_not_converged(desk):
+    p = clamp.plan("wam", START, GOAL, desk, backend="rust", max_iter=2, **WAM)
     assert p.failure == "not_converged" and not p.converged and p.iterations == 2
     assert "did not converge within 2 iterations" in p.failure_message
 
 
-def test_bad_input():
+def test_bad_input(desk):
     with pytest.raises(clamp.InvalidInputError, match=r"start_conf has shape \(6,\), expected \(7,\): robot wam has 7 joints"):
         clamp.plan("wam", START[:6], GOAL)
     with pytest.raises(clamp.InvalidInputError, match=r"goal_conf has shape \(6,\), expected \(7,\)"):
@@ -106,7 +111,7 @@ def test_bad_input():
         clamp.plan("wam", START, GOAL, backend="cuda")
     with pytest.raises(clamp.InvalidInputError, match='optimizer="adam"'):
         clamp.plan("wam", START, GOAL, optimizer="adam")
-    env = clamp.Environment.load(dataset="WAMDeskDataset")
+    env = desk
     with pytest.raises(clamp.InvalidInputError, match="not both"):
         clamp.plan("wam", START, GOAL, env, dataset="WAMDeskDataset")
     with pytest.raises(clamp.InvalidInputError, match="at most one"):
@@ -119,11 +124,11 @@ def test_bad_input():
         clamp.plan("no-such-robot", START, GOAL)
 
 
-def test_start_in_collision_is_refused():
+def test_start_in_collision_is_refused(desk):
     # The WAM folded down into the desk of WAMDeskDataset.
     inside = [0.0, 1.6, 0.0, 0.0, 0.0, 0.0, 0.0]
     with pytest.raises(clamp.ProblemError, match="in collision"):
-        clamp.plan("wam", inside, GOAL, dataset="WAMDeskDataset", backend="rust")
+        clamp.plan("wam", inside, GOAL, desk, backend="rust")
 
 
 def test_wam_example_runs(repo):

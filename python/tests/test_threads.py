@@ -18,21 +18,26 @@ SEED_CONF = [-1.24, 2.70, 5.26, -1.10, -0.09, -1.83]
 def fingerprint(result):
     """Everything but wall-clock time."""
     report = {k: v for k, v in result.report.items() if k != "solve_ms"}
-    return report, result.trajectory.positions.tobytes(), result.trajectory.velocities.tobytes()
+    trajectory = result.trajectory
+    return (report, trajectory.positions.tobytes(), trajectory.velocities.tobytes(),
+            repr(result.check))
 
 
-def test_parallel_equals_sequential(box_closing_skill):
+def test_parallel_equals_sequential(box_closing_skill, data):
+    # Each obstacle field loaded once and shared by the threads, as a program would.
+    box = clamp.Environment.load(scene=data / "scenes" / "box_closing_obstacle.json")
+    desk = clamp.Environment.load(dataset="WAMDeskDataset")
+
     def job(i):
         if i % 2 == 0:
-            return clamp.reproduce(box_closing_skill, "jaco2", start_pos=STARTS[i // 2 % 3],
+            return clamp.reproduce(box_closing_skill, "jaco2", box, start_pos=STARTS[i // 2],
                                    seed_conf=SEED_CONF, backend="rust", check=False)
         goal = np.array(WAM_GOAL) + 0.01 * i
-        return clamp.plan("wam", WAM_START, goal, dataset="WAMDeskDataset", backend="rust",
-                          check=False)
+        return clamp.plan("wam", WAM_START, goal, desk, backend="rust")
 
-    jobs = range(6)
+    jobs = range(4)
     sequential = [fingerprint(job(i)) for i in jobs]
-    with ThreadPoolExecutor(max_workers=3) as pool:
+    with ThreadPoolExecutor(max_workers=4) as pool:
         parallel = [fingerprint(r) for r in pool.map(job, jobs)]
     assert parallel == sequential
     # ...and the jobs differ from each other, so the comparison means something.
