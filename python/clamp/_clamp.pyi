@@ -258,6 +258,189 @@ class Environment:
 
 # ---- reproduce, plan (python/src/solving.rs) ----
 
+class Trajectory:
+    """Joint positions and velocities on N + 1 support states at t_i = i·Δt."""
+
+    def __init__(self, positions: ArrayLike, velocities: ArrayLike, dt: float) -> None:
+        """From ``positions`` and ``velocities``, both ``(N + 1, n)``, and Δt in seconds."""
+    @staticmethod
+    def load(path: Path) -> "Trajectory":
+        """Reads a trajectory CSV (t, q1..qn, qd1..qdn; other columns ignored)."""
+    def save(self, path: Path, robot: Union[Robot, str, None] = None) -> None:
+        """Writes what ``clamp reproduce --out`` writes (with a robot, its end effector too)."""
+    def end_effector(self, robot: Union[Robot, str]) -> Array:
+        """The end effector's position at every support state, ``(N + 1, k)``."""
+    @property
+    def positions(self) -> Array:
+        """``(N + 1, n)``."""
+    @property
+    def velocities(self) -> Array:
+        """``(N + 1, n)``."""
+    @property
+    def times(self) -> Array:
+        """``(N + 1,)``, seconds."""
+    @property
+    def delta_t(self) -> float: ...
+    @property
+    def num_states(self) -> int: ...
+    @property
+    def dof(self) -> int: ...
+    def __len__(self) -> int: ...
+
+class Solve:
+    """One reproduction or plan: the trajectory, the report, the check and any failure."""
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The optimiser's answer."""
+    @property
+    def initial(self) -> Trajectory:
+        """Where the optimiser started."""
+    @property
+    def report(self) -> Dict[str, Any]:
+        """What ``--report`` writes: the same keys and numbers."""
+    @property
+    def check(self) -> Optional[Dict[str, Any]]:
+        """What ``clamp check --json`` prints, or None when not asked for."""
+    @property
+    def end_effector(self) -> Optional[Array]:
+        """``(N + 1, k)``; None without a robot."""
+    @property
+    def failure(self) -> Optional[str]:
+        """None, or "in_collision", "outside_limits" (CLI exit 3), "not_converged" (exit 4)."""
+    @property
+    def failure_message(self) -> Optional[str]:
+        """The failure as the CLI words it."""
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def initial_error(self) -> float: ...
+    @property
+    def final_error(self) -> float: ...
+
+Init = Union[str, Tuple[str, ArrayLike, ArrayLike]]
+
+def reproduce(
+    skill: Skill,
+    robot: Union[Robot, str],
+    environment: Optional[Environment] = None,
+    *,
+    start_conf: Optional[ArrayLike] = None,
+    start_pos: Optional[ArrayLike] = None,
+    seed_conf: Optional[ArrayLike] = None,
+    goal_pos: Optional[ArrayLike] = None,
+    goal_conf: Optional[ArrayLike] = None,
+    via: Optional[Sequence[Tuple[float, ArrayLike]]] = None,
+    init: Optional[Init] = None,
+    epsilon: float = 0.05,
+    cost_sigma: float = 0.05,
+    obs_check_inter: int = 0,
+    self_collision: str = "auto",
+    self_epsilon: float = 0.02,
+    self_cost_sigma: float = 0.05,
+    joint_limits: bool = True,
+    limit_margin: float = 0.01,
+    velocity_limit_margin: float = 0.01,
+    qc: float = 1.0,
+    fix_sigma: float = 1e-6,
+    solver: str = "corrected",
+    optimizer: str = "lm",
+    max_iter: Optional[int] = None,
+    lambda_initial: Optional[float] = None,
+    backend: str = "gtsam",
+    cross_check: bool = False,
+    check: bool = True,
+    scene: Optional[Path] = None,
+    dataset: Optional[str] = None,
+    sdf: Optional[Path] = None,
+    grid_margin: float = 0.2,
+    grid_covers_reach: bool = False,
+    plot: Optional[Path] = None,
+) -> Solve:
+    """``clamp reproduce``: the skill from a new start; ``init`` None/"track" or
+    ("straight", qa, qb)."""
+
+def plan(
+    robot: Union[Robot, str, None],
+    start_conf: ArrayLike,
+    goal_conf: ArrayLike,
+    environment: Optional[Environment] = None,
+    *,
+    start_vel: Optional[ArrayLike] = None,
+    goal_vel: Optional[ArrayLike] = None,
+    epsilon: float = 0.2,
+    cost_sigma: float = 0.1,
+    obs_check_inter: int = 5,
+    self_collision: str = "auto",
+    self_epsilon: float = 0.02,
+    self_cost_sigma: float = 0.05,
+    joint_limits: bool = True,
+    limit_margin: float = 0.01,
+    velocity_limit_margin: float = 0.01,
+    total_time: float = 1.0,
+    steps: int = 10,
+    qc: Union[float, Sequence[float], None] = None,
+    prior_sigma: float = 1e-4,
+    optimizer: str = "dogleg",
+    max_iter: int = 50,
+    rel_thresh: float = 1e-2,
+    lambda_initial: float = 1e-5,
+    backend: str = "gtsam",
+    cross_check: bool = False,
+    check: bool = True,
+    scene: Optional[Path] = None,
+    dataset: Optional[str] = None,
+    sdf: Optional[Path] = None,
+    grid_margin: float = 0.2,
+    grid_covers_reach: bool = False,
+) -> Solve:
+    """``clamp plan`` with GPMP2's defaults; ``qc`` None is 1 (Qc = I)."""
+
+def batch(
+    skill: Skill,
+    robot: Union[Robot, str],
+    scenarios: Union[Path, Sequence[Mapping[str, Any]]],
+    out_dir: Path,
+    *,
+    epsilon: float = 0.05,
+    cost_sigma: float = 0.05,
+    obs_check_inter: int = 0,
+    self_collision: str = "auto",
+    self_epsilon: float = 0.02,
+    self_cost_sigma: float = 0.05,
+    joint_limits: bool = True,
+    limit_margin: float = 0.01,
+    velocity_limit_margin: float = 0.01,
+    qc: float = 1.0,
+    fix_sigma: float = 1e-6,
+    solver: str = "corrected",
+    optimizer: str = "lm",
+    max_iter: Optional[int] = None,
+    lambda_initial: Optional[float] = None,
+    backend: str = "gtsam",
+    cross_check: bool = False,
+    grid_margin: float = 0.2,
+    grid_covers_reach: bool = False,
+) -> Dict[str, Any]:
+    """``clamp reproduce --batch FILE --out-dir DIR``: returns what summary.json holds."""
+
 # ---- check (python/src/checking.rs) ----
+
+def check(
+    robot: Union[Robot, str],
+    trajectory: Union[Trajectory, Path],
+    *,
+    scene: Optional[Path] = None,
+    dataset: Optional[str] = None,
+    environment: Optional[Environment] = None,
+    skill: Union[Skill, Path, None] = None,
+    states_per_interval: int = 10,
+    min_clearance: float = 0.0,
+    engine: Optional[str] = None,
+    self_collision: str = "auto",
+) -> Dict[str, Any]:
+    """``clamp check``: returns what ``clamp check --json`` prints."""
 
 # ---- evaluate, batch (python/src/evaluating.rs) ----
