@@ -45,11 +45,7 @@ impl PyTrajectory {
     /// between support states (seconds).
     #[new]
     #[pyo3(signature = (positions, velocities, dt))]
-    fn new(
-        positions: &Bound<'_, PyAny>,
-        velocities: &Bound<'_, PyAny>,
-        dt: f64,
-    ) -> PyResult<Self> {
+    fn new(positions: &Bound<'_, PyAny>, velocities: &Bound<'_, PyAny>, dt: f64) -> PyResult<Self> {
         let q = convert::rows_as_columns("positions", positions, None, 1)?;
         let (n, states) = q.shape();
         let what = format!("positions is {}", shape_text(&[states, n]));
@@ -83,7 +79,12 @@ impl PyTrajectory {
     /// Writes the CSV `clamp reproduce --out` writes: t, q1..qn, qd1..qdn and, with a `robot`,
     /// its end effector px, py[, pz].
     #[pyo3(signature = (path, robot = None))]
-    fn save(&self, py: Python<'_>, path: PathBuf, robot: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn save(
+        &self,
+        py: Python<'_>,
+        path: PathBuf,
+        robot: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let robot = robot.map(robot_arg).transpose()?;
         if let Some(robot) = &robot {
             fits_robot(&self.inner, robot)?;
@@ -440,7 +441,10 @@ fn scenario_arg(
 ) -> PyResult<Scenario> {
     let (n, k) = (robot.dof(), robot.workspace_dim());
     let joints = format!("robot {} has {n} joints", robot.name());
-    let workspace = format!("robot {} moves its end effector in {k} dimensions", robot.name());
+    let workspace = format!(
+        "robot {} moves its end effector in {k} dimensions",
+        robot.name()
+    );
     let start = match (
         vector_of("start_conf", start_conf, n, &joints)?,
         vector_of("start_pos", start_pos, k, &workspace)?,
@@ -471,7 +475,11 @@ fn scenario_arg(
             })?;
             points.push(ViaPoint {
                 time,
-                position: convert::vector(&format!("via[{i}] position"), &position, Some((k, &workspace)))?,
+                position: convert::vector(
+                    &format!("via[{i}] position"),
+                    &position,
+                    Some((k, &workspace)),
+                )?,
             });
         }
     }
@@ -637,7 +645,11 @@ fn reproduce(
                 title: format!(
                     "skill reproduced by {} from a new start{}",
                     robot.name(),
-                    if with_obstacles { ", with obstacles" } else { "" }
+                    if with_obstacles {
+                        ", with obstacles"
+                    } else {
+                        ""
+                    }
                 ),
             };
             plot_reproduction(&figure, path)?;
@@ -726,7 +738,12 @@ fn plan(
         start_conf,
         robot
             .as_ref()
-            .map(|r| (r.dof(), format!("robot {} has {} joints", r.name(), r.dof())))
+            .map(|r| {
+                (
+                    r.dof(),
+                    format!("robot {} has {} joints", r.name(), r.dof()),
+                )
+            })
             .as_ref()
             .map(|(n, what)| (*n, what.as_str())),
     )?;
