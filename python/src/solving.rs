@@ -353,17 +353,6 @@ fn self_collision_settings(
     })
 }
 
-/// `--joint-limits on|off` switches the position and the velocity factors together.
-fn limit_settings(on: bool, position_margin: f64, velocity_margin: f64) -> LimitSettings {
-    LimitSettings {
-        position: on,
-        velocity: on,
-        position_margin,
-        velocity_margin,
-        ..LimitSettings::default()
-    }
-}
-
 /// The `--solver` profile with `--optimizer`, and `--max-iter` and `--lambda-initial` where
 /// given.
 fn reproduction_solver(
@@ -372,13 +361,12 @@ fn reproduction_solver(
     max_iter: Option<u32>,
     lambda_initial: Option<f64>,
 ) -> PyResult<SolverSettings> {
-    let profile = SolverSettings::profile(profile(solver)?);
-    Ok(SolverSettings {
-        optimizer: optimizer(optimizer_name)?,
-        max_iterations: max_iter.unwrap_or(profile.max_iterations),
-        lambda_initial: lambda_initial.unwrap_or(profile.lambda_initial),
-        ..profile
-    })
+    Ok(SolverSettings::profile_with(
+        profile(solver)?,
+        optimizer(optimizer_name)?,
+        max_iter,
+        lambda_initial,
+    ))
 }
 
 /// The obstacles: `environment`, or the one of `scene`, `dataset` and `sdf` given (loaded as
@@ -599,7 +587,7 @@ fn reproduce(
         cost_sigma,
         obs_check_inter,
         self_collision: self_collision_settings(self_collision, self_epsilon, self_cost_sigma)?,
-        limits: limit_settings(joint_limits, limit_margin, velocity_limit_margin),
+        limits: LimitSettings::switched(joint_limits, limit_margin, velocity_limit_margin),
     };
     let solver = reproduction_solver(solver, optimizer, max_iter, lambda_initial)?;
     let backend = self::backend(backend)?;
@@ -776,7 +764,7 @@ fn plan(
         cost_sigma,
         obs_check_inter,
         self_collision: self_collision_settings(self_collision, self_epsilon, self_cost_sigma)?,
-        limits: limit_settings(joint_limits, limit_margin, velocity_limit_margin),
+        limits: LimitSettings::switched(joint_limits, limit_margin, velocity_limit_margin),
     };
     let solver = SolverSettings {
         optimizer: self::optimizer(optimizer)?,
@@ -875,7 +863,7 @@ fn batch<'py>(
             cost_sigma,
             obs_check_inter,
             self_collision: self_collision_settings(self_collision, self_epsilon, self_cost_sigma)?,
-            limits: limit_settings(joint_limits, limit_margin, velocity_limit_margin),
+            limits: LimitSettings::switched(joint_limits, limit_margin, velocity_limit_margin),
         },
         solver: reproduction_solver(solver, optimizer, max_iter, lambda_initial)?,
         backend: self::backend(backend)?,

@@ -36,13 +36,10 @@ pub struct LimitArgs {
 
 impl LimitArgs {
     pub fn settings(&self) -> LimitSettings {
-        let on = self.joint_limits == OnOff::On;
-        LimitSettings {
-            position: on,
-            velocity: on,
-            position_margin: self.limit_margin,
-            velocity_margin: self.velocity_limit_margin,
-            ..LimitSettings::default()
-        }
+        LimitSettings::switched(
+            self.joint_limits == OnOff::On,
+            self.limit_margin,
+            self.velocity_limit_margin,
+        )
     }
 }

@@ -187,13 +187,12 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         self_collision: a.self_collision.settings(),
         limits: a.limits.settings(),
     };
-    let profile = SolverSettings::profile(a.solver.into());
-    let solver = SolverSettings {
-        optimizer: a.optimizer.into(),
-        max_iterations: a.max_iter.unwrap_or(profile.max_iterations),
-        lambda_initial: a.lambda_initial.unwrap_or(profile.lambda_initial),
-        ..profile
-    };
+    let solver = SolverSettings::profile_with(
+        a.solver.into(),
+        a.optimizer.into(),
+        a.max_iter,
+        a.lambda_initial,
+    );
     if let (Some(file), Some(dir)) = (&a.batch, &a.out_dir) {
         let job = BatchJob {
             skill,

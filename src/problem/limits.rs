@@ -42,6 +42,18 @@ impl Default for LimitSettings {
 }
 
 impl LimitSettings {
+    /// Position and velocity factors switched on or off together, as `--joint-limits on|off`
+    /// does, with these margins and the default σ.
+    pub fn switched(on: bool, position_margin: f64, velocity_margin: f64) -> Self {
+        Self {
+            position: on,
+            velocity: on,
+            position_margin,
+            velocity_margin,
+            ..Self::default()
+        }
+    }
+
     /// No limit factors at all (the robot's limits are still checked afterwards).
     pub fn off() -> Self {
         Self {

@@ -305,6 +305,24 @@ impl SolverSettings {
         }
     }
 
+    /// A reproduction's settings as `clamp reproduce` (and the Python package) take them: the
+    /// named profile with `optimizer`, and `max_iterations` and `lambda_initial` where given
+    /// (`None`: the profile's own).
+    pub fn profile_with(
+        profile: SolverProfile,
+        optimizer: Optimizer,
+        max_iterations: Option<u32>,
+        lambda_initial: Option<f64>,
+    ) -> Self {
+        let base = Self::profile(profile);
+        Self {
+            optimizer,
+            max_iterations: max_iterations.unwrap_or(base.max_iterations),
+            lambda_initial: lambda_initial.unwrap_or(base.lambda_initial),
+            ..base
+        }
+    }
+
     /// Checks every setting; the error names the field and its value.
     pub fn validate(&self) -> Result<(), SolverError> {
         let bad = |field: &'static str, value: f64, reason: &str| {
