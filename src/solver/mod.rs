@@ -518,3 +518,45 @@ pub fn check_initial(problem: &Problem, initial: &Trajectory) -> Result<(), Solv
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn profile_with_keeps_the_profile_but_what_is_given() {
+        let kept = SolverSettings::profile_with(
+            SolverProfile::Clamp,
+            Optimizer::LevenbergMarquardt,
+            None,
+            None,
+        );
+        assert_eq!(kept, SolverSettings::clamp());
+        let changed = SolverSettings::profile_with(
+            SolverProfile::Corrected,
+            Optimizer::Dogleg,
+            Some(7),
+            Some(3.0),
+        );
+        assert_eq!(
+            changed,
+            SolverSettings {
+                optimizer: Optimizer::Dogleg,
+                max_iterations: 7,
+                lambda_initial: 3.0,
+                ..SolverSettings::corrected()
+            }
+        );
+    }
+
+    #[test]
+    fn switched_limits_turn_both_factors_together() {
+        use crate::problem::limits::LimitSettings;
+        let off = LimitSettings::switched(false, 0.02, 0.03);
+        assert!(!off.position && !off.velocity);
+        assert_eq!((off.position_margin, off.velocity_margin), (0.02, 0.03));
+        assert_eq!(off.sigma, LimitSettings::default().sigma);
+        let on = LimitSettings::switched(true, 0.01, 0.01);
+        assert_eq!(on, LimitSettings::default());
+    }
+}
