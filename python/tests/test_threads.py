@@ -48,12 +48,15 @@ def test_gil_is_released_during_a_solve(box_closing_skill):
     # With a switch interval far longer than the solve, a thread that held the GIL through the
     # solve would never be interrupted: the main thread could look only before the solve or
     # after it. It sees the solve still running only if the solve let go of the GIL.
+    # The robot is built beforehand (building one releases the GIL too) and there are no
+    # obstacles to load, so the solve is the only place the call can let go of the GIL.
+    robot = clamp.Robot("jaco2")
     started, finished = threading.Event(), threading.Event()
     seen_running = []
 
     def solve():
         started.set()
-        clamp.reproduce(box_closing_skill, "jaco2", start_pos=STARTS[0], seed_conf=SEED_CONF,
+        clamp.reproduce(box_closing_skill, robot, start_pos=STARTS[0], seed_conf=SEED_CONF,
                         backend="rust", check=False)
         finished.set()
 
