@@ -305,6 +305,24 @@ impl SolverSettings {
         }
     }
 
+    /// A reproduction's settings as `clamp reproduce` (and the Python package) take them: the
+    /// named profile with `optimizer`, and `max_iterations` and `lambda_initial` where given
+    /// (`None`: the profile's own).
+    pub fn profile_with(
+        profile: SolverProfile,
+        optimizer: Optimizer,
+        max_iterations: Option<u32>,
+        lambda_initial: Option<f64>,
+    ) -> Self {
+        let base = Self::profile(profile);
+        Self {
+            optimizer,
+            max_iterations: max_iterations.unwrap_or(base.max_iterations),
+            lambda_initial: lambda_initial.unwrap_or(base.lambda_initial),
+            ..base
+        }
+    }
+
     /// Checks every setting; the error names the field and its value.
     pub fn validate(&self) -> Result<(), SolverError> {
         let bad = |field: &'static str, value: f64, reason: &str| {
@@ -499,4 +517,46 @@ pub fn check_initial(problem: &Problem, initial: &Trajectory) -> Result<(), Solv
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn profile_with_keeps_the_profile_but_what_is_given() {
+        let kept = SolverSettings::profile_with(
+            SolverProfile::Clamp,
+            Optimizer::LevenbergMarquardt,
+            None,
+            None,
+        );
+        assert_eq!(kept, SolverSettings::clamp());
+        let changed = SolverSettings::profile_with(
+            SolverProfile::Corrected,
+            Optimizer::Dogleg,
+            Some(7),
+            Some(3.0),
+        );
+        assert_eq!(
+            changed,
+            SolverSettings {
+                optimizer: Optimizer::Dogleg,
+                max_iterations: 7,
+                lambda_initial: 3.0,
+                ..SolverSettings::corrected()
+            }
+        );
+    }
+
+    #[test]
+    fn switched_limits_turn_both_factors_together() {
+        use crate::problem::limits::LimitSettings;
+        let off = LimitSettings::switched(false, 0.02, 0.03);
+        assert!(!off.position && !off.velocity);
+        assert_eq!((off.position_margin, off.velocity_margin), (0.02, 0.03));
+        assert_eq!(off.sigma, LimitSettings::default().sigma);
+        let on = LimitSettings::switched(true, 0.01, 0.01);
+        assert_eq!(on, LimitSettings::default());
+    }
 }
