@@ -4,9 +4,8 @@
 use super::args;
 use super::fk::ChainArgs;
 use super::learn::{DemoArgs, FitArgs};
-use crate::evaluation::grid::{evaluate_grid, point_robot, GridAxes, GridSearch};
+use crate::evaluation::grid::{evaluate_grid, point_robot, GridAxes, GridEvaluation};
 use crate::evaluation::{Evaluation, EvaluationSettings, Metrics};
-use crate::skill::Coupling;
 use clap::Args;
 use std::sync::Arc;
 
@@ -60,58 +59,11 @@ pub struct EvaluateArgs {
 
 /// The grid's axes, each defaulting to the flags.
 fn grid_axes(a: &EvaluateArgs) -> anyhow::Result<GridAxes> {
-    let base = a.fit.settings()?;
-    let mut lambdas = vec![base.lambda];
-    let mut couplings = vec![base.coupling];
-    let mut states = vec![a.demos.states];
+    let mut axes = GridAxes::single(&a.fit.settings()?, a.demos.states);
     for axis in &a.grid {
-        let (key, values) = axis
-            .split_once('=')
-            .ok_or_else(|| anyhow::anyhow!("--grid {axis:?}: expected KEY=V1,V2,.."))?;
-        let values: Vec<&str> = values.split(',').map(str::trim).collect();
-        match key.trim() {
-            "lambda" => {
-                lambdas = values
-                    .iter()
-                    .map(|v| match v.parse::<f64>() {
-                        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
-                        _ => Err(anyhow::anyhow!(
-                            "--grid lambda: {v:?} is not a finite number ≥ 0"
-                        )),
-                    })
-                    .collect::<anyhow::Result<_>>()?
-            }
-            "coupling" => {
-                couplings = values
-                    .iter()
-                    .map(|v| match *v {
-                        "per-axis" => Ok(Coupling::PerAxis),
-                        "full" => Ok(Coupling::Full),
-                        _ => Err(anyhow::anyhow!(
-                            "--grid coupling: {v:?} is not per-axis or full"
-                        )),
-                    })
-                    .collect::<anyhow::Result<_>>()?
-            }
-            "states" => {
-                states = values
-                    .iter()
-                    .map(|v| match v.parse::<usize>() {
-                        Ok(n) if n >= 2 => Ok(Some(n)),
-                        _ => Err(anyhow::anyhow!("--grid states: {v:?} is not a count ≥ 2")),
-                    })
-                    .collect::<anyhow::Result<_>>()?
-            }
-            other => anyhow::bail!(
-                "--grid {other:?}: unknown setting; the grid takes lambda, coupling and states"
-            ),
-        }
+        axes.set_axis(axis)?;
     }
-    Ok(GridAxes {
-        lambdas,
-        couplings,
-        states,
-    })
+    Ok(axes)
 }
 
 pub fn run(a: EvaluateArgs) -> anyhow::Result<()> {
@@ -138,35 +90,17 @@ pub fn run(a: EvaluateArgs) -> anyhow::Result<()> {
     let bar = super::progress_spinner();
     let evaluations = evaluate_grid(&demos, &prepare, &base, &settings, &candidates, &bar)?;
     bar.finish_and_clear();
-    let grid = GridSearch::new(
-        evaluations
-            .iter()
-            .map(|(c, e)| (c.clone(), e.clamp.clone()))
-            .collect(),
-    )?;
-    let best = &evaluations
-        .iter()
-        .find(|(c, _)| *c == grid.best)
-        .expect("the best is one of them")
-        .1;
+    let grid = GridEvaluation::new(evaluations)?;
     if a.json {
-        let all: Vec<serde_json::Value> = evaluations
-            .iter()
-            .map(|(c, e)| serde_json::json!({"settings": c, "evaluation": e}))
-            .collect();
-        let out = serde_json::json!({
-            "robot": robot.name(),
-            "goal": a.goal,
-            "promp_basis": a.basis,
-            "evaluations": all,
-            "best": grid.best,
-        });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&grid.to_json(&settings))?
+        );
         return Ok(());
     }
-    print_table(best, dims);
-    if evaluations.len() > 1 {
-        println!("\n{}", grid.describe());
+    print_table(grid.best(), dims);
+    if grid.evaluations.len() > 1 {
+        println!("\n{}", grid.search.describe());
     }
     Ok(())
 }

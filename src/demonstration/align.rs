@@ -18,6 +18,16 @@ pub enum Alignment {
     None,
 }
 
+impl Alignment {
+    /// The `--align` value that selects it: `dtw` or `none`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Alignment::Dtw => "dtw",
+            Alignment::None => "none",
+        }
+    }
+}
+
 /// Preprocessing settings; `Default` is the issue's: DTW to the median-length demonstration, as
 /// many support states as the reference has samples.
 #[derive(Clone, Debug, PartialEq)]

@@ -63,6 +63,56 @@ impl GridAxes {
         }
     }
 
+    /// Replaces one axis by the values of `axis`, the text of `--grid KEY=V1,V2,..`: KEY is
+    /// `lambda` (finite numbers ≥ 0), `coupling` (`per-axis`, `full`) or `states` (counts ≥ 2).
+    pub fn set_axis(&mut self, axis: &str) -> Result<(), EvaluationError> {
+        let bad = |m: String| EvaluationError::Grid(m);
+        let (key, values) = axis
+            .split_once('=')
+            .ok_or_else(|| bad(format!("--grid {axis:?}: expected KEY=V1,V2,..")))?;
+        let values: Vec<&str> = values.split(',').map(str::trim).collect();
+        match key.trim() {
+            "lambda" => {
+                self.lambdas = values
+                    .iter()
+                    .map(|v| match v.parse::<f64>() {
+                        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+                        _ => Err(bad(format!(
+                            "--grid lambda: {v:?} is not a finite number ≥ 0"
+                        ))),
+                    })
+                    .collect::<Result<_, _>>()?
+            }
+            "coupling" => {
+                self.couplings = values
+                    .iter()
+                    .map(|v| match *v {
+                        "per-axis" => Ok(Coupling::PerAxis),
+                        "full" => Ok(Coupling::Full),
+                        _ => Err(bad(format!(
+                            "--grid coupling: {v:?} is not per-axis or full"
+                        ))),
+                    })
+                    .collect::<Result<_, _>>()?
+            }
+            "states" => {
+                self.states = values
+                    .iter()
+                    .map(|v| match v.parse::<usize>() {
+                        Ok(n) if n >= 2 => Ok(Some(n)),
+                        _ => Err(bad(format!("--grid states: {v:?} is not a count ≥ 2"))),
+                    })
+                    .collect::<Result<_, _>>()?
+            }
+            other => {
+                return Err(bad(format!(
+                    "--grid {other:?}: unknown setting; the grid takes lambda, coupling and states"
+                )))
+            }
+        }
+        Ok(())
+    }
+
     /// Every combination, grouped by number of states (so that each group is prepared once),
     /// then by λ, then by coupling.
     pub fn candidates(&self) -> Vec<Candidate> {
@@ -115,6 +165,58 @@ impl GridSearch {
         }
         s += &format!("best: {}", self.best.describe());
         s
+    }
+}
+
+/// A grid's evaluations with the best candidate: what `clamp evaluate` reports.
+#[derive(Clone, Debug)]
+pub struct GridEvaluation {
+    /// Every candidate's leave-one-out evaluation, in the grid's order.
+    pub evaluations: Vec<(Candidate, Evaluation)>,
+    /// The candidates' clamp metrics and the best of them.
+    pub search: GridSearch,
+}
+
+impl GridEvaluation {
+    /// The evaluations (at least one) and the search over their clamp metrics.
+    pub fn new(evaluations: Vec<(Candidate, Evaluation)>) -> Result<Self, EvaluationError> {
+        let search = GridSearch::new(
+            evaluations
+                .iter()
+                .map(|(c, e)| (c.clone(), e.clamp.clone()))
+                .collect(),
+        )?;
+        Ok(Self {
+            evaluations,
+            search,
+        })
+    }
+
+    /// The best candidate's evaluation.
+    pub fn best(&self) -> &Evaluation {
+        &self
+            .evaluations
+            .iter()
+            .find(|(c, _)| *c == self.search.best)
+            .expect("the best is one of the candidates")
+            .1
+    }
+
+    /// What `clamp evaluate --json` prints for an evaluation with `settings`: robot, goal,
+    /// promp_basis, evaluations (each {settings, evaluation}) and best, keys in sorted order.
+    pub fn to_json(&self, settings: &EvaluationSettings) -> serde_json::Value {
+        let all: Vec<serde_json::Value> = self
+            .evaluations
+            .iter()
+            .map(|(c, e)| serde_json::json!({"settings": c, "evaluation": e}))
+            .collect();
+        serde_json::json!({
+            "robot": settings.robot.name(),
+            "goal": settings.goal,
+            "promp_basis": settings.promp.basis,
+            "evaluations": all,
+            "best": self.search.best,
+        })
     }
 }
 

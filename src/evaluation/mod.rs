@@ -176,6 +176,10 @@ pub enum EvaluationError {
     /// The demonstrations could not be prepared for a candidate's number of states.
     #[error(transparent)]
     Demonstration(#[from] crate::demonstration::DemonstrationError),
+    /// A grid axis that cannot be used (`--grid KEY=V1,V2,..`: an unknown key, a value that does
+    /// not parse or is out of range); the message names the axis and the value.
+    #[error("{0}")]
+    Grid(String),
     /// One fold failed (learning its skill, building or solving the reproduction, fitting the
     /// ProMP baseline).
     #[error("fold {fold} (held out: {name}): {reason}")]
@@ -206,6 +210,12 @@ pub fn leave_one_out(
             set.dims(),
             settings.robot.name(),
             settings.robot.workspace_dim()
+        )));
+    }
+    if settings.promp.basis < 2 {
+        return Err(EvaluationError::Invalid(format!(
+            "the ProMP baseline needs at least 2 basis functions, got {}",
+            settings.promp.basis
         )));
     }
     let folds: Vec<Result<Fold, EvaluationError>> = (0..m)
