@@ -261,3 +261,36 @@ class Environment:
 # ---- check (python/src/checking.rs) ----
 
 # ---- evaluate, batch (python/src/evaluating.rs) ----
+
+def evaluate(
+    demos: Demos,
+    *,
+    align: str = "dtw",
+    reference: Optional[int] = None,
+    states: Optional[int] = None,
+    dt: Optional[float] = None,
+    time_column: str = "t",
+    pos_columns: Optional[Sequence[str]] = None,
+    vel_columns: Optional[Sequence[str]] = None,
+    lambda_: float = 1e-10,
+    coupling: str = "per-axis",
+    variance_floor: float = 1e-6,
+    robot: Union[Robot, str, None] = None,
+    seed_conf: Optional[ArrayLike] = None,
+    goal: bool = False,
+    loo: bool = False,
+    basis: int = 30,
+    grid: Union[Mapping[str, Sequence[Any]], Sequence[str], None] = None,
+) -> Dict[str, Any]:
+    """Leave-one-out evaluation with the mean and ProMP baselines, as ``clamp evaluate --json``:
+    the dict with robot, goal, promp_basis, evaluations ([{settings, evaluation}]) and best."""
+
+def demo(
+    out: Path = "clamp-demo",
+    *,
+    backend: str = "rust",
+    solver: str = "corrected",
+    cross_check: bool = False,
+) -> Dict[str, Any]:
+    """The built-in box-closing example, as ``clamp demo --out OUT``: writes its files into
+    ``out`` and returns summary.json's dict."""
