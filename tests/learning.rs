@@ -683,6 +683,34 @@ fn learning_settings_are_validated() {
 }
 
 #[test]
+fn settings_that_overflow_the_covariances_are_refused_not_asserted() {
+    // A variance floor this large makes every density underflow: an error, never a panic (the
+    // Python package found it as a PanicException) nor a skill whose file would not load.
+    let s = LearnSettings {
+        variance_floor: 1e300,
+        ..LearnSettings::default()
+    };
+    // Three 2-D demonstrations of 20 samples, as test_errors.py's.
+    let demos: Vec<demonstration::Demonstration> = (0..3)
+        .map(|m| {
+            let p = DMatrix::from_fn(2, 20, |r, j| {
+                let (x, y) = (j as f64 / 19.0, 3.0 * j as f64 / 19.0);
+                if r == 0 {
+                    x * (1.0 + 0.1 * m as f64)
+                } else {
+                    y.sin() + 0.01 * m as f64
+                }
+            });
+            let t = (0..20).map(|j| j as f64 * 0.1).collect();
+            demonstration::Demonstration::new(format!("demo {m}"), t, p, None).unwrap()
+        })
+        .collect();
+    let set = demonstration::prepare(&demos, &PrepareSettings::default()).unwrap();
+    let err = skill::learn(&set, &s).unwrap_err().to_string();
+    assert!(err.contains("out of floating-point range"), "{err}");
+}
+
+#[test]
 fn the_built_in_box_closing_example_is_the_shipped_data() {
     let demos = clamp::examples::box_closing_demonstrations().unwrap();
     assert_eq!(demos.len(), 6);

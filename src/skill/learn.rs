@@ -130,10 +130,27 @@ fn learn_inner(
         } else {
             None
         };
+        // The same number as `skill.log_likelihood`, from the fit's 2 × 2 blocks.
+        let log_likelihood = full.log_likelihood(set, m);
+        // Settings at the edge of floating point (a variance floor of 1e300) give covariances
+        // whose densities are not numbers: refuse them here, as a skill file with such a score
+        // would not load.
+        if !log_likelihood.is_finite() {
+            return Err(SkillError::Invalid {
+                field: format!("demo_scores[{m}]"),
+                reason: format!(
+                    "demonstration {} has a log-likelihood of {log_likelihood} under the learned \
+                     skill: lambda {} and variance_floor {} put its covariances out of \
+                     floating-point range",
+                    set.names()[m],
+                    settings.lambda,
+                    settings.variance_floor
+                ),
+            });
+        }
         scores.push(DemoScore {
             name: set.names()[m].clone(),
-            // The same number as `skill.log_likelihood`, from the fit's 2 × 2 blocks.
-            log_likelihood: full.log_likelihood(set, m),
+            log_likelihood,
             leave_one_out,
         });
     }
