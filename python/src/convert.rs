@@ -53,7 +53,7 @@ pub fn vector(
     len: Option<(usize, &str)>,
 ) -> PyResult<DVector<f64>> {
     let (shape, values) = float_array(name, value)?;
-    let ok_rank = shape.len() == 1 || (shape.len() == 0 && len.is_none_or(|(n, _)| n == 1));
+    let ok_rank = shape.len() == 1 || (shape.is_empty() && len.is_none_or(|(n, _)| n == 1));
     let fits = ok_rank && len.is_none_or(|(n, _)| values.len() == n) && !values.is_empty();
     if !fits {
         let expected = match len {
@@ -98,7 +98,7 @@ pub fn rows_as_columns(
 /// A `(M, T, k)` array as M matrices `k × T`.
 pub fn stack_as_columns(name: &str, value: &Bound<'_, PyAny>) -> PyResult<Vec<DMatrix<f64>>> {
     let (shape, values) = float_array(name, value)?;
-    if shape.len() != 3 || shape.iter().any(|&d| d == 0) {
+    if shape.len() != 3 || shape.contains(&0) {
         return Err(invalid(format!(
             "{name} has shape {}, expected (M, T, k): M demonstrations of T samples in k dimensions",
             shape_text(&shape)
