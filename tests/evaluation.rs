@@ -251,3 +251,45 @@ fn with_a_goal_every_method_that_conditions_on_it_ends_there() {
     assert!(e.promp.final_position_error < 1e-3, "{:?}", e.promp);
     assert!(e.mean.final_position_error > 5e-3, "{:?}", e.mean);
 }
+
+#[test]
+fn grid_axes_read_the_text_of_grid_flags() {
+    use clamp::evaluation::grid::GridAxes;
+    use clamp::evaluation::EvaluationError;
+    use clamp::skill::LearnSettings;
+    let base = LearnSettings::default();
+    let mut axes = GridAxes::single(&base, None);
+    axes.set_axis("lambda=1e-6, 0").unwrap();
+    axes.set_axis("coupling=full,per-axis").unwrap();
+    axes.set_axis(" states =20,30").unwrap();
+    assert_eq!(axes.lambdas, vec![1e-6, 0.0]);
+    assert_eq!(axes.couplings, vec![Coupling::Full, Coupling::PerAxis]);
+    assert_eq!(axes.states, vec![Some(20), Some(30)]);
+    assert_eq!(axes.candidates().len(), 8);
+    // A later axis of the same key replaces the earlier one.
+    axes.set_axis("lambda=1").unwrap();
+    assert_eq!(axes.lambdas, vec![1.0]);
+    for (bad, says) in [
+        (
+            "lambda=-1",
+            "--grid lambda: \"-1\" is not a finite number ≥ 0",
+        ),
+        (
+            "lambda=inf",
+            "--grid lambda: \"inf\" is not a finite number ≥ 0",
+        ),
+        (
+            "coupling=diag",
+            "--grid coupling: \"diag\" is not per-axis or full",
+        ),
+        ("states=1", "--grid states: \"1\" is not a count ≥ 2"),
+        ("gamma=1", "--grid \"gamma\": unknown setting"),
+        ("lambda", "--grid \"lambda\": expected KEY=V1,V2,.."),
+    ] {
+        let err = axes.set_axis(bad).unwrap_err();
+        assert!(matches!(err, EvaluationError::Grid(_)), "{bad}: {err:?}");
+        assert!(err.to_string().starts_with(says), "{bad}: {err}");
+    }
+    // A refused axis leaves the grid as it was.
+    assert_eq!(axes.lambdas, vec![1.0]);
+}
