@@ -263,7 +263,7 @@ class Environment:
 # ---- evaluate, batch (python/src/evaluating.rs) ----
 
 def evaluate(
-    demos: Demos,
+    demos: Union[Path, Sequence[Path], Sequence[Demonstration], ArrayLike],
     *,
     align: str = "dtw",
     reference: Optional[int] = None,

@@ -3,7 +3,7 @@
 
 use crate::convert;
 use crate::errors::{invalid, OrRaise};
-use crate::learning::{learn_settings, DemoInput};
+use crate::learning::{learn_settings, DemoInput, PyTrainingSet};
 use crate::robots::robot_arg;
 use clamp::demo::DemoSettings;
 use clamp::demonstration::{LoadSettings, PrepareSettings};
@@ -129,6 +129,14 @@ fn evaluate<'py>(
         for axis in grid_texts(grid)? {
             axes.set_axis(&axis).map_err(grid_error)?;
         }
+    }
+    // Each grid setting prepares the recordings anew (its own number of states): an already
+    // prepared set cannot be evaluated.
+    if demos.is_instance_of::<PyTrainingSet>() {
+        return Err(invalid(
+            "evaluate prepares the demonstrations itself: give paths, a list of Demonstration or \
+             an (M, T, k) array with dt, not a TrainingSet",
+        ));
     }
     let recorded = input.demonstrations(demos)?;
     let dims = recorded.first().map_or(0, |d| d.dims());

@@ -165,6 +165,8 @@ def test_evaluate_refusals(data):
         clamp.evaluate(data / "box_closing", grid={"lambda": []}, **README)
     with pytest.raises(errors.InvalidInputError, match="dt must be finite and > 0"):
         clamp.evaluate(data / "box_closing", dt=0.0)
+    with pytest.raises(errors.InvalidInputError, match="not a TrainingSet"):
+        clamp.evaluate(clamp.prepare(data / "box_closing", **README))
     with pytest.raises(errors.InvalidInputError, match="coupling="):
         clamp.evaluate(data / "box_closing", coupling="diagonal", **README)
 
