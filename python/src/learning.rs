@@ -742,6 +742,11 @@ impl PySkill {
     /// same trajectories as `clamp prior --samples COUNT --seed SEED`.
     #[pyo3(signature = (count = 1, *, seed = 1))]
     fn sample<'py>(&self, py: Python<'py>, count: usize, seed: u64) -> Bound<'py, PyArray3<f64>> {
+        if count == 0 {
+            // No matrices to take the shape from: (0, N + 1, 2k), not (0, 0, 0).
+            let shape = [0, self.inner.num_states(), self.inner.state_dim()];
+            return PyArray3::zeros(py, shape, false);
+        }
         let samples = py.detach(|| draw(&self.inner, count, seed));
         convert::matrices_out(py, &samples, true)
     }

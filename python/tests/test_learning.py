@@ -95,7 +95,7 @@ def test_samples_shapes_determinism_and_statistics(box_closing_skill):
     assert not np.array_equal(draws, s.sample(3, seed=8))
     # Draws come from one stream: the first of three is the one draw of the same seed.
     np.testing.assert_array_equal(draws[0], s.sample(1, seed=7)[0])
-    assert s.sample(0).shape[0] == 0
+    assert s.sample(0).shape == (0, s.num_states, 2 * s.dims)
     # Many draws: their mean is the prior mean, within five standard errors per coordinate.
     many = s.sample(2000, seed=3)
     sd = np.sqrt(np.einsum("ijj->ij", s.marginal_covariances()))
