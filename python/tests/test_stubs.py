@@ -191,7 +191,8 @@ def _cli_defaults(command):
 
 def _same_default(stub_value, cli_text):
     if isinstance(stub_value, bool):
-        return cli_text == str(stub_value).lower()
+        # A flag's true/false, or an on|off flag (`--joint-limits on`) taken as a bool.
+        return cli_text in ((str(stub_value).lower(),) + (("on",) if stub_value else ("off",)))
     if isinstance(stub_value, (int, float)):
         try:
             return float(cli_text) == stub_value
