@@ -52,10 +52,11 @@ test-rust:
 test-rust-nogtsam:
 	$(CARGO) test --locked --no-default-features
 
-# A virtual environment with the Python package's build and test requirements.
+# A virtual environment with the Python package's build and test requirements (matplotlib: the
+# examples' optional figures, which the tests draw).
 python-env:
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
-	$(VENV)/bin/pip install -q --disable-pip-version-check 'maturin>=1.9,<2' 'numpy>=1.21' 'pytest>=7'
+	$(VENV)/bin/pip install -q --disable-pip-version-check 'maturin>=1.9,<2' 'numpy>=1.21' 'pytest>=7' 'matplotlib>=3.5'
 
 # The Python package installed into $(VENV) by the README's command (`pip install ./python`),
 # in the dev profile so that it reuses the library `cargo test` compiled, then its pytest suite,
