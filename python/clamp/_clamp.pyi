@@ -323,7 +323,7 @@ class Solve:
 Init = Union[str, Tuple[str, ArrayLike, ArrayLike]]
 
 def reproduce(
-    skill: Skill,
+    skill: Union[Skill, Path],
     robot: Union[Robot, str],
     environment: Optional[Environment] = None,
     *,
@@ -399,7 +399,7 @@ def plan(
     """``clamp plan`` with GPMP2's defaults; ``qc`` None is 1 (Qc = I)."""
 
 def batch(
-    skill: Skill,
+    skill: Union[Skill, Path],
     robot: Union[Robot, str],
     scenarios: Union[Path, Sequence[Mapping[str, Any]]],
     out_dir: Path,

@@ -3,17 +3,14 @@
 
 use crate::convert;
 use crate::errors::{invalid, OrRaise};
-use crate::learning::PySkill;
 use crate::obstacles::PyEnvironment;
 use crate::robots::robot_arg;
-use crate::solving::{self_collision_mode, self_collision_name, trajectory_arg};
+use crate::solving::{self_collision_mode, self_collision_name, skill_arg, trajectory_arg};
 use clamp::check::{check_trajectory, CheckReport, CheckSettings, Engine};
 use clamp::scene::datasets::Dataset;
 use clamp::scene::scene::Scene;
-use clamp::skill::Skill;
 use pyo3::prelude::*;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 /// "fcl" or "rust", as `--engine`; None: FCL when the build has the C++ side, else Rust.
 fn engine(name: Option<&str>) -> PyResult<Engine> {
@@ -25,18 +22,6 @@ fn engine(name: Option<&str>) -> PyResult<Engine> {
             "engine={other:?}: expected \"fcl\" or \"rust\""
         ))),
     }
-}
-
-/// `skill` as the library's: a `Skill`, or the path of a skill file.
-fn skill_arg(skill: &Bound<'_, PyAny>) -> PyResult<Arc<Skill>> {
-    if let Ok(s) = skill.cast::<PySkill>() {
-        return Ok(s.get().inner.clone());
-    }
-    let path: PathBuf = skill
-        .extract()
-        .map_err(|_| invalid("skill must be a Skill or the path of a skill file"))?;
-    let loaded = skill.py().detach(|| Skill::load(&path)).or_raise()?;
-    Ok(Arc::new(loaded))
 }
 
 /// Checks `trajectory` (a `Trajectory` or a trajectory CSV) before `robot` runs it, as

@@ -23,6 +23,7 @@ use clamp::report::{Failure, Report};
 use clamp::reproduce::{Initialization, Reproducer, RunOptions};
 use clamp::robot::self_collision::SelfCollisionMode;
 use clamp::robot::RobotModel;
+use clamp::skill::Skill;
 use clamp::solver::{Backend, Optimizer, SolverProfile, SolverSettings};
 use clamp::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
@@ -184,6 +185,18 @@ pub fn trajectory_arg(trajectory: &Bound<'_, PyAny>) -> PyResult<Arc<Trajectory>
         .extract()
         .map_err(|_| invalid("trajectory must be a Trajectory or the path of a trajectory CSV"))?;
     Ok(PyTrajectory::load(trajectory.py(), path)?.inner)
+}
+
+/// `skill` as the library's: a `Skill`, or the path of a skill file.
+pub fn skill_arg(skill: &Bound<'_, PyAny>) -> PyResult<Arc<Skill>> {
+    if let Ok(s) = skill.cast::<PySkill>() {
+        return Ok(s.get().inner.clone());
+    }
+    let path: PathBuf = skill
+        .extract()
+        .map_err(|_| invalid("skill must be a Skill or the path of a skill file"))?;
+    let loaded = skill.py().detach(|| Skill::load(&path)).or_raise()?;
+    Ok(Arc::new(loaded))
 }
 
 /// One reproduction or plan: its trajectory, where the optimiser started, the report `--report`
@@ -532,7 +545,8 @@ fn default_check(
     )?)
 }
 
-/// Reproduces a learned skill with a robot in a new situation, as `clamp reproduce`. The start
+/// Reproduces a learned skill (a `Skill` or a skill file) with a robot in a new situation, as
+/// `clamp reproduce`. The start
 /// is `start_conf` `(n,)` or `start_pos` `(k,)` (IK seeded at `seed_conf`); optionally a goal
 /// (`goal_conf` or `goal_pos`) and via-points `[(t, position), ...]`. Obstacles are
 /// `environment` or one of `scene`, `dataset`, `sdf`. `init` is "track" (None) or
@@ -543,7 +557,7 @@ fn default_check(
 #[allow(clippy::too_many_arguments)]
 fn reproduce(
     py: Python<'_>,
-    skill: &Bound<'_, PySkill>,
+    skill: &Bound<'_, PyAny>,
     robot: &Bound<'_, PyAny>,
     environment: Option<&Bound<'_, PyEnvironment>>,
     start_conf: Option<&Bound<'_, PyAny>>,
@@ -578,7 +592,7 @@ fn reproduce(
     grid_covers_reach: bool,
     plot: Option<PathBuf>,
 ) -> PyResult<PySolve> {
-    let skill = skill.get().inner.clone();
+    let skill = skill_arg(skill)?;
     let robot = robot_arg(robot)?;
     let settings = ReproductionSettings {
         qc,
@@ -828,7 +842,7 @@ fn plan(
 #[allow(clippy::too_many_arguments)]
 fn batch<'py>(
     py: Python<'py>,
-    skill: &Bound<'py, PySkill>,
+    skill: &Bound<'py, PyAny>,
     robot: &Bound<'py, PyAny>,
     scenarios: &Bound<'py, PyAny>,
     out_dir: PathBuf,
@@ -854,7 +868,7 @@ fn batch<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let robot = robot_arg(robot)?;
     let job = BatchJob {
-        skill: skill.get().inner.as_ref().clone(),
+        skill: skill_arg(skill)?.as_ref().clone(),
         robot: robot.clone(),
         settings: ReproductionSettings {
             qc,

@@ -164,8 +164,9 @@ def test_straight_init_and_clamp_solver_equal_the_cli(cli, skill_2d, tmp_path):
         f"--init=straight:{csv_list(qa)}:{csv_list(qb)}", "--solver", "clamp",
         "--max-iter", "7", "--backend", "rust", "--out", out, check=False,
     )
+    # The skill as its file, which reproduce also takes.
     r = clamp.reproduce(
-        skill, "point2d", start_conf=[0.01, 0.02], init=("straight", qa, qb),
+        path, "point2d", start_conf=[0.01, 0.02], init=("straight", qa, qb),
         solver="clamp", max_iter=7, backend="rust",
     )
     assert without_timings(r.report) == without_timings(report)
@@ -207,6 +208,8 @@ def test_bad_input(skill_2d, box_closing_skill, obstacle_scene, data):
         clamp.reproduce(skill, "point2d", start_conf=[0, 0], via=[(1.0, [0, 0, 0])])
     with pytest.raises(clamp.InvalidInputError, match='backend="cuda"'):
         clamp.reproduce(skill, "point2d", start_conf=[0, 0], backend="cuda")
+    with pytest.raises(clamp.InvalidInputError, match="skill must be a Skill"):
+        clamp.reproduce(3, "point2d", start_conf=[0, 0])
     with pytest.raises(ValueError, match='init="zero"'):
         clamp.reproduce(skill, "point2d", start_conf=[0, 0], init="zero")
     with pytest.raises(clamp.InvalidInputError, match='self_collision="maybe"'):
