@@ -15,7 +15,7 @@ use clamp::environment::{Environment, GridSettings, ObstacleSource};
 use clamp::plan::Planner;
 use clamp::plot::{plot_reproduction, ArmMotion, ReproductionFigure};
 use clamp::problem::limits::LimitSettings;
-use clamp::problem::planning::{Boundary, PlanningSettings};
+use clamp::problem::planning::{diagonal_qc, Boundary, PlanningSettings, QcError};
 use clamp::problem::reproduction::{Goal, ReproductionSettings, Scenario, Start, ViaPoint};
 use clamp::problem::SelfCollisionSettings;
 use clamp::progress::Silent;
@@ -672,25 +672,16 @@ fn reproduce(
 /// `--qc` of `clamp plan`: one value for Qc = q·I, or one value per joint for a diagonal Qc.
 fn qc_matrix(qc: &Bound<'_, PyAny>, dof: usize) -> PyResult<DMatrix<f64>> {
     let values = match qc.extract::<f64>() {
-        Ok(q) => DVector::from_element(dof, q),
+        Ok(q) => DVector::from_element(1, q),
         Err(_) => convert::vector("qc", qc, None)?,
     };
-    let diag = match values.len() {
-        n if n == dof => values,
-        1 => DVector::from_element(dof, values[0]),
-        n => {
-            return Err(invalid(format!(
-                "qc has {n} values; give 1 or one per joint ({dof})"
-            )))
-        }
-    };
-    if diag.iter().any(|v| *v <= 0.0) {
-        return Err(invalid(format!(
+    diagonal_qc(values.as_slice(), dof).map_err(|e| match e {
+        QcError::NotPositive => invalid(format!(
             "qc: every value must be > 0, got {:?}",
-            diag.as_slice()
-        )));
-    }
-    Ok(DMatrix::from_diagonal(&diag))
+            values.as_slice()
+        )),
+        count => invalid(format!("qc has {count}")),
+    })
 }
 
 /// Plans a joint-space trajectory from `start_conf` to `goal_conf`, as `clamp plan` (GPMP2's

@@ -121,15 +121,12 @@ pub struct PlanArgs {
 
 fn qc_matrix(text: &str, dof: usize) -> anyhow::Result<DMatrix<f64>> {
     let values = args::vector("--qc", text)?;
-    let diag = match values.len() {
-        1 => DVector::from_element(dof, values[0]),
-        n if n == dof => values,
-        n => anyhow::bail!("--qc: {n} values; give 1 or one per joint ({dof})"),
-    };
-    if diag.iter().any(|v| *v <= 0.0) {
-        anyhow::bail!("--qc: every value must be > 0, got {text:?}");
-    }
-    Ok(DMatrix::from_diagonal(&diag))
+    planning::diagonal_qc(values.as_slice(), dof).map_err(|e| match e {
+        planning::QcError::NotPositive => {
+            anyhow::anyhow!("--qc: every value must be > 0, got {text:?}")
+        }
+        count => anyhow::anyhow!("--qc: {count}"),
+    })
 }
 
 pub fn run(a: PlanArgs) -> anyhow::Result<()> {

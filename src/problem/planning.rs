@@ -75,6 +75,36 @@ impl Boundary {
     }
 }
 
+/// Why `--qc`'s values cannot be a Qc ([`diagonal_qc`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum QcError {
+    /// Neither one value nor one per joint.
+    #[error("{given} values; give 1 or one per joint ({dof})")]
+    Count {
+        /// How many values were given.
+        given: usize,
+        /// The number of joints.
+        dof: usize,
+    },
+    /// A value that is zero, negative or NaN.
+    #[error("every value must be > 0")]
+    NotPositive,
+}
+
+/// The GP prior's Qc as `clamp plan --qc` gives it: one value for Qc = q·I, or one value per
+/// joint for a diagonal Qc; every value must be > 0.
+pub fn diagonal_qc(values: &[f64], dof: usize) -> Result<DMatrix<f64>, QcError> {
+    let diag = match values.len() {
+        1 => DVector::from_element(dof, values[0]),
+        n if n == dof => DVector::from_column_slice(values),
+        given => return Err(QcError::Count { given, dof }),
+    };
+    if diag.iter().any(|v| v.is_nan() || *v <= 0.0) {
+        return Err(QcError::NotPositive);
+    }
+    Ok(DMatrix::from_diagonal(&diag))
+}
+
 /// The planning graph between `start` and `goal` without obstacles.
 pub fn planning_problem(
     start: &Boundary,
