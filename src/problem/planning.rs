@@ -245,6 +245,23 @@ mod tests {
     use super::*;
 
     #[test]
+    fn diagonal_qc_takes_one_value_or_one_per_joint() {
+        assert_eq!(diagonal_qc(&[2.0], 3), Ok(DMatrix::identity(3, 3) * 2.0));
+        assert_eq!(
+            diagonal_qc(&[1.0, 4.0], 2),
+            Ok(DMatrix::from_diagonal(&DVector::from_column_slice(&[
+                1.0, 4.0
+            ])))
+        );
+        assert_eq!(
+            diagonal_qc(&[1.0, 2.0, 3.0], 2),
+            Err(QcError::Count { given: 3, dof: 2 })
+        );
+        assert_eq!(diagonal_qc(&[1.0, 0.0], 2), Err(QcError::NotPositive));
+        assert_eq!(diagonal_qc(&[f64::NAN], 2), Err(QcError::NotPositive));
+    }
+
+    #[test]
     fn the_planning_graph_has_four_priors_and_one_gp_prior_per_interval() {
         let start = Boundary::at_rest(DVector::from_vec(vec![0.0, 0.0, 0.0]));
         let goal = Boundary::at_rest(DVector::from_vec(vec![1.0, 2.0, 3.0]));
@@ -271,27 +288,5 @@ mod tests {
             err.to_string().contains("goal configuration has 1 values"),
             "{err}"
         );
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn diagonal_qc_takes_one_value_or_one_per_joint() {
-        assert_eq!(diagonal_qc(&[2.0], 3), Ok(DMatrix::identity(3, 3) * 2.0));
-        assert_eq!(
-            diagonal_qc(&[1.0, 4.0], 2),
-            Ok(DMatrix::from_diagonal(&DVector::from_column_slice(&[
-                1.0, 4.0
-            ])))
-        );
-        assert_eq!(
-            diagonal_qc(&[1.0, 2.0, 3.0], 2),
-            Err(QcError::Count { given: 3, dof: 2 })
-        );
-        assert_eq!(diagonal_qc(&[1.0, 0.0], 2), Err(QcError::NotPositive));
-        assert_eq!(diagonal_qc(&[f64::NAN], 2), Err(QcError::NotPositive));
     }
 }
