@@ -75,6 +75,36 @@ impl Boundary {
     }
 }
 
+/// Why `--qc`'s values cannot be a Qc ([`diagonal_qc`]).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum QcError {
+    /// Neither one value nor one per joint.
+    #[error("{given} values; give 1 or one per joint ({dof})")]
+    Count {
+        /// How many values were given.
+        given: usize,
+        /// The number of joints.
+        dof: usize,
+    },
+    /// A value that is zero, negative or NaN.
+    #[error("every value must be > 0")]
+    NotPositive,
+}
+
+/// The GP prior's Qc as `clamp plan --qc` gives it: one value for Qc = q·I, or one value per
+/// joint for a diagonal Qc; every value must be > 0.
+pub fn diagonal_qc(values: &[f64], dof: usize) -> Result<DMatrix<f64>, QcError> {
+    let diag = match values.len() {
+        1 => DVector::from_element(dof, values[0]),
+        n if n == dof => DVector::from_column_slice(values),
+        given => return Err(QcError::Count { given, dof }),
+    };
+    if diag.iter().any(|v| v.is_nan() || *v <= 0.0) {
+        return Err(QcError::NotPositive);
+    }
+    Ok(DMatrix::from_diagonal(&diag))
+}
+
 /// The planning graph between `start` and `goal` without obstacles.
 pub fn planning_problem(
     start: &Boundary,
@@ -213,6 +243,23 @@ pub fn robot_planning_problem(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn diagonal_qc_takes_one_value_or_one_per_joint() {
+        assert_eq!(diagonal_qc(&[2.0], 3), Ok(DMatrix::identity(3, 3) * 2.0));
+        assert_eq!(
+            diagonal_qc(&[1.0, 4.0], 2),
+            Ok(DMatrix::from_diagonal(&DVector::from_column_slice(&[
+                1.0, 4.0
+            ])))
+        );
+        assert_eq!(
+            diagonal_qc(&[1.0, 2.0, 3.0], 2),
+            Err(QcError::Count { given: 3, dof: 2 })
+        );
+        assert_eq!(diagonal_qc(&[1.0, 0.0], 2), Err(QcError::NotPositive));
+        assert_eq!(diagonal_qc(&[f64::NAN], 2), Err(QcError::NotPositive));
+    }
 
     #[test]
     fn the_planning_graph_has_four_priors_and_one_gp_prior_per_interval() {
