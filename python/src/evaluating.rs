@@ -13,7 +13,6 @@ use clamp::evaluation::{EvaluationError, EvaluationSettings};
 // Python callers get the result, not a spinner.
 use clamp::progress::Silent;
 use clamp::skill::LearnSettings;
-use clamp::solver::{Backend, SolverProfile};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyString};
 use std::path::PathBuf;
@@ -162,26 +161,6 @@ fn evaluate<'py>(
     convert::to_python(py, &result.to_json(&settings))
 }
 
-fn backend(name: &str) -> PyResult<Backend> {
-    match name {
-        "rust" => Ok(Backend::Rust),
-        "gtsam" => Ok(Backend::Gtsam),
-        other => Err(invalid(format!(
-            "backend={other:?}: expected \"rust\" or \"gtsam\""
-        ))),
-    }
-}
-
-fn solver_profile(name: &str) -> PyResult<SolverProfile> {
-    match name {
-        "corrected" => Ok(SolverProfile::Corrected),
-        "clamp" => Ok(SolverProfile::Clamp),
-        other => Err(invalid(format!(
-            "solver={other:?}: expected \"corrected\" or \"clamp\""
-        ))),
-    }
-}
-
 /// The built-in example end to end, as `clamp demo --out OUT`: learns CLAMP's box-closing skill
 /// from the six shipped JACO2 demonstrations, reproduces it from CLAMP's new start in three
 /// scenes (free, around CLAMP's new obstacle, blocked in front of the box: the paper's failure
@@ -199,8 +178,8 @@ fn demo<'py>(
     cross_check: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let settings = DemoSettings {
-        backend: self::backend(backend)?,
-        solver: solver_profile(solver)?,
+        backend: crate::solving::backend(backend)?,
+        solver: crate::solving::profile(solver)?,
         cross_check,
     };
     let run = py

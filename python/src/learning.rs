@@ -128,12 +128,11 @@ fn demonstration_from_arrays(
     };
     let velocities = match velocities {
         Some(v) => {
-            let what = format!("positions is {}", shape_text(&[t, k]));
-            let v = convert::rows_as_columns("velocities", v, Some((k, &what)), t)?;
-            if v.ncols() != t {
+            let v = convert::rows_as_columns("velocities", v, None, 1)?;
+            if v.shape() != (k, t) {
                 return Err(invalid(format!(
                     "velocities has shape {}, expected {}: the shape of positions",
-                    shape_text(&[v.ncols(), k]),
+                    shape_text(&[v.ncols(), v.nrows()]),
                     shape_text(&[t, k])
                 )));
             }
@@ -296,6 +295,14 @@ impl PyTrainingSet {
     #[pyo3(signature = (states, dt, *, names = None))]
     fn new(states: &Bound<'_, PyAny>, dt: f64, names: Option<Vec<String>>) -> PyResult<Self> {
         let states = convert::stack_as_columns("states", states)?;
+        // Refused here in the caller's layout; the library would word it column per state.
+        let (width, count) = states[0].shape();
+        if width % 2 != 0 || count < 2 {
+            return Err(invalid(format!(
+                "states has shape {}, expected (M, N + 1, 2k): rows [p; ṗ] of an even width, N + 1 ≥ 2",
+                shape_text(&[states.len(), count, width])
+            )));
+        }
         let names =
             names.unwrap_or_else(|| (0..states.len()).map(|d| format!("demo {d}")).collect());
         Ok(Self {

@@ -298,7 +298,8 @@ impl PySolve {
 
 // ---- names of the CLI's values ----
 
-fn backend(name: &str) -> PyResult<Backend> {
+/// "gtsam" or "rust", as `--backend` (also `clamp.demo`'s).
+pub fn backend(name: &str) -> PyResult<Backend> {
     [Backend::Gtsam, Backend::Rust]
         .into_iter()
         .find(|b| b.name() == name)
@@ -320,7 +321,8 @@ fn optimizer(name: &str) -> PyResult<Optimizer> {
     })
 }
 
-fn profile(name: &str) -> PyResult<SolverProfile> {
+/// "corrected" or "clamp", as `--solver`.
+pub fn profile(name: &str) -> PyResult<SolverProfile> {
     [SolverProfile::Corrected, SolverProfile::Clamp]
         .into_iter()
         .find(|p| p.name() == name)

@@ -237,3 +237,13 @@ def test_no_input_panics(box_closing_skill, tmp_path):
     ]
     for call in calls:
         _no_panic(call)
+
+
+def test_training_set_shapes_in_the_callers_layout():
+    # Odd widths and single states are refused with the shape as passed, (M, N + 1, 2k).
+    with pytest.raises(errors.InvalidInputError, match=r"states has shape \(3, 10, 3\), expected \(M, N \+ 1, 2k\)"):
+        clamp.TrainingSet(np.zeros((3, 10, 3)), 0.1)
+    with pytest.raises(errors.InvalidInputError, match=r"states has shape \(3, 1, 4\)"):
+        clamp.TrainingSet(np.zeros((3, 1, 4)), 0.1)
+    with pytest.raises(errors.InvalidInputError, match=r"velocities has shape \(4, 2\), expected \(5, 2\): the shape of positions"):
+        clamp.Demonstration(np.zeros((5, 2)), dt=0.1, velocities=np.zeros((4, 2)))
