@@ -40,14 +40,18 @@ fn main() -> anyhow::Result<()> {
     let start = Boundary::at_rest(DVector::from_row_slice(&WAM_START));
     let goal = Boundary::at_rest(DVector::from_row_slice(&WAM_GOAL));
     let mut times = Vec::with_capacity(runs);
+    // The optimiser's own time (the report's solve_ms), to tell the binding's cost from the solve's.
+    let mut solve_times = Vec::with_capacity(runs);
     let mut final_error = 0.0;
     for _ in 0..runs.max(1) {
         let started = Instant::now();
         let plan = planner.run(&start, &goal, backend, false)?;
         times.push(started.elapsed().as_secs_f64() * 1e3);
         final_error = plan.solution.final_error;
+        solve_times.push(plan.solution.solve_ms);
     }
     times.sort_by(f64::total_cmp);
+    solve_times.sort_by(f64::total_cmp);
     println!(
         "{}",
         serde_json::json!({
@@ -55,6 +59,7 @@ fn main() -> anyhow::Result<()> {
             "runs": times.len(),
             "median_ms": times[times.len() / 2],
             "min_ms": times[0],
+            "solve_median_ms": solve_times[solve_times.len() / 2],
             "final_error": final_error,
         })
     );

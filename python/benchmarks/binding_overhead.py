@@ -26,7 +26,7 @@ GOAL = [0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55]
 def python_side(runs, backend):
     robot = clamp.Robot("wam")
     desk = clamp.Environment.load(dataset="WAMDeskDataset", robot=robot)
-    times, final_error = [], None
+    times, solve_times, final_error = [], [], None
     for _ in range(runs):
         started = time.perf_counter()
         solve = clamp.plan(
@@ -35,7 +35,8 @@ def python_side(runs, backend):
         )
         times.append((time.perf_counter() - started) * 1e3)
         final_error = solve.final_error
-    return statistics.median(times), min(times), final_error
+        solve_times.append(solve.report["solve_ms"])
+    return statistics.median(times), min(times), final_error, statistics.median(solve_times)
 
 
 def rust_side(runs, backend, binary):
@@ -69,6 +70,9 @@ def main():
                 "python_min_ms": min(p[1] for p in py),
                 "rust_min_ms": min(r["min_ms"] for r in rs),
                 "overhead_percent": 100.0 * (py_median / rs_median - 1.0),
+                # The optimiser's own time on each side: what of the difference is the solve's.
+                "python_solve_median_ms": statistics.median(p[3] for p in py),
+                "rust_solve_median_ms": statistics.median(r["solve_median_ms"] for r in rs),
                 "final_error": py[0][2],
             },
             indent=2,

@@ -208,8 +208,8 @@ pub struct PySolve {
     report: Report,
     check: Option<CheckReport>,
     failure: Option<Failure>,
-    /// The end effector at every support state, when there is a robot.
-    end_effector: Option<(Vec<DVector<f64>>, usize)>,
+    /// The robot, for the end effector's path; computed when asked for, not with every solve.
+    robot: Option<Arc<RobotModel>>,
 }
 
 #[pymethods]
@@ -244,10 +244,16 @@ impl PySolve {
     }
     /// The end effector's position at every support state, `(N + 1, k)`; None without a robot.
     #[getter]
-    fn end_effector<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
-        self.end_effector
-            .as_ref()
-            .map(|(ee, k)| convert::vectors_as_rows(py, ee, *k))
+    fn end_effector<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        let Some(robot) = &self.robot else {
+            return Ok(None);
+        };
+        let ee = end_effector(robot, &self.trajectory).or_raise()?;
+        Ok(Some(convert::vectors_as_rows(
+            py,
+            &ee,
+            robot.workspace_dim(),
+        )))
     }
     /// None when the result is safe to use; otherwise why not, in the order the CLI tests it:
     /// "in_collision" or "outside_limits" (its exit status 3), "not_converged" (status 4).
@@ -633,8 +639,8 @@ fn reproduce(
             solver,
         };
         let r = reproducer.run(&scenario, &options)?;
-        let ee = end_effector(&robot, &r.solution.trajectory)?;
         if let Some(path) = &plot {
+            let ee = end_effector(&robot, &r.solution.trajectory)?;
             let k = robot.workspace_dim();
             let ee_path = DMatrix::from_fn(k, ee.len(), |row, col| ee[col][row]);
             let with_obstacles = r.problem.field().is_some();
@@ -665,7 +671,7 @@ fn reproduce(
             report: r.report,
             check: r.check,
             failure,
-            end_effector: Some((ee, robot.workspace_dim())),
+            robot: Some(robot.clone()),
         })
     })
     .or_raise()
@@ -795,23 +801,13 @@ fn plan(
         };
         let p = planner.run(&start, &goal, backend, cross_check)?;
         let failure = p.report.failure("plan", &planner.solver);
-        let (check, ee) = match &robot {
-            Some(robot) => (
-                if check {
-                    Some(default_check(
-                        robot,
-                        &p.solution.trajectory,
-                        environment.as_deref(),
-                    )?)
-                } else {
-                    None
-                },
-                Some((
-                    end_effector(robot, &p.solution.trajectory)?,
-                    robot.workspace_dim(),
-                )),
-            ),
-            None => (None, None),
+        let check = match &robot {
+            Some(robot) if check => Some(default_check(
+                robot,
+                &p.solution.trajectory,
+                environment.as_deref(),
+            )?),
+            _ => None,
         };
         Ok(PySolve {
             trajectory: Arc::new(p.solution.trajectory),
@@ -819,7 +815,7 @@ fn plan(
             report: p.report,
             check,
             failure,
-            end_effector: ee,
+            robot,
         })
     })
     .or_raise()
