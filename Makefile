@@ -35,16 +35,17 @@ demo: build
 python: deps
 	$(PYTHON) -m pip install ./python
 
-test: deps lint test-rust test-rust-nogtsam test-cpp test-python
+# test-python right after test-rust: the GTSAM build of the `clamp` binary it compares with is then
+# the one on disk.
+test: deps lint test-rust test-python test-rust-nogtsam test-cpp
 
 # The habits CI holds the code to: formatted, no clippy warning in either feature set, every
-# public item documented and every doc link resolving.
+# public item documented and every doc link resolving. One clippy run per feature set covers the
+# library and the Python crate: run separately, the library would be checked twice.
 lint:
 	$(CARGO) fmt --all --check
-	$(CARGO) clippy --locked --all-targets -- -D warnings
-	$(CARGO) clippy --locked --all-targets --no-default-features -- -D warnings
-	$(CARGO) clippy --locked -p clamp-python --all-targets -- -D warnings
-	$(CARGO) clippy --locked -p clamp-python --all-targets --no-default-features -- -D warnings
+	$(CARGO) clippy --locked --workspace --all-targets -- -D warnings
+	$(CARGO) clippy --locked --workspace --all-targets --no-default-features -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --locked --no-deps
 
 test-rust:
