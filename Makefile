@@ -61,8 +61,9 @@ python-env:
 	$(VENV)/bin/pip install -q --disable-pip-version-check 'maturin>=1.9,<2' 'numpy>=1.21' 'pytest>=7' 'matplotlib>=3.5'
 
 # The Python package installed into $(VENV) by the README's command (`pip install ./python`),
-# in the dev profile so that it reuses the library `cargo test` compiled, then its pytest suite,
-# which compares its numbers with the `clamp` binary's (target/debug/clamp).
+# in the dev profile (the library is compiled once for it and the `clamp` binary), then its pytest
+# suite, which compares its numbers with the `clamp` binary's (target/debug/clamp). Not the
+# `test` profile `cargo test` builds in: maturin would then build the module as a test harness.
 test-python: python-env
 	$(CARGO) build --locked --bin clamp
 	PATH="$(abspath $(VENV))/bin:$$PATH" MATURIN_PEP517_ARGS="--profile dev --locked" $(VENV)/bin/pip install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
