@@ -369,13 +369,6 @@ fn alignment(name: &str) -> PyResult<Alignment> {
     }
 }
 
-fn alignment_name(a: Alignment) -> &'static str {
-    match a {
-        Alignment::Dtw => "dtw",
-        Alignment::None => "none",
-    }
-}
-
 /// "per-axis" (also "per_axis") or "full", as `--coupling`.
 pub fn coupling(name: &str) -> PyResult<Coupling> {
     match name {
@@ -464,7 +457,7 @@ impl DemoInput<'_> {
 /// learning: `align` "dtw" (onto the reference) or "none"; `reference` by index (default: the
 /// one of median length); `states` N + 1 (default: the reference's sample count).
 #[pyfunction]
-#[pyo3(signature = (demos, *, align = alignment_name(PrepareSettings::default().alignment), reference = None, states = None, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None))]
+#[pyo3(signature = (demos, *, align = PrepareSettings::default().alignment.name(), reference = None, states = None, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None))]
 #[allow(clippy::too_many_arguments)]
 fn prepare(
     demos: &Bound<'_, PyAny>,
@@ -509,7 +502,7 @@ pub fn learn_settings(
 /// λ and the coupling are chosen by leave-one-out reproduction (`clamp learn --auto`) and
 /// `lambda_` and `coupling` are ignored.
 #[pyfunction]
-#[pyo3(signature = (demos, *, align = alignment_name(PrepareSettings::default().alignment), reference = None, states = None, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None, lambda_ = LearnSettings::default().lambda, coupling = LearnSettings::default().coupling.name(), variance_floor = LearnSettings::default().variance_floor, leave_one_out = LearnSettings::default().leave_one_out, auto = false))]
+#[pyo3(signature = (demos, *, align = PrepareSettings::default().alignment.name(), reference = None, states = None, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None, lambda_ = LearnSettings::default().lambda, coupling = LearnSettings::default().coupling.name(), variance_floor = LearnSettings::default().variance_floor, leave_one_out = LearnSettings::default().leave_one_out, auto = false))]
 #[allow(clippy::too_many_arguments)]
 fn learn(
     demos: &Bound<'_, PyAny>,
