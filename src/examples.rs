@@ -222,7 +222,8 @@ pub fn box_closing_reproduction_with(
 
 /// GPMP2's WAM example (`BatchTrajOptimize3DArm` with its settings: 10 intervals over 2 s,
 /// obs_check_inter 9, cost_sigma 0.02, ε 0.2) in `field` — the WAMDeskDataset for the published
-/// numbers — with LM and GPMP2's iteration limit and relative threshold.
+/// numbers — with LM and the rest of GPMP2's optimiser settings ([`SolverSettings::gpmp2_planning`]:
+/// λ₀ = 100, at most 50 iterations, relative threshold 1e-2).
 pub fn wam_planning(field: Option<Arc<Field>>) -> crate::error::Result<Example> {
     let robot = Arc::new(builtin("wam")?);
     let start = Boundary::at_rest(DVector::from_row_slice(&WAM_START));
@@ -248,9 +249,7 @@ pub fn wam_planning(field: Option<Arc<Field>>) -> crate::error::Result<Example> 
         initial,
         settings: SolverSettings {
             optimizer: Optimizer::LevenbergMarquardt,
-            max_iterations: 100,
-            relative_error_tol: 1e-2,
-            ..SolverSettings::default()
+            ..SolverSettings::gpmp2_planning()
         },
         scenario: None,
     })

@@ -205,6 +205,13 @@ fn bad_settings_and_initial_values_are_errors() {
     };
     let err = rust::solve(&problem, &good, &bad).unwrap_err();
     assert!(err.to_string().contains("lambda_factor"), "{err}");
+    let bad = SolverSettings {
+        optimizer: Optimizer::Dogleg,
+        delta_initial: 0.0,
+        ..SolverSettings::default()
+    };
+    let err = rust::solve(&problem, &good, &bad).unwrap_err();
+    assert!(err.to_string().contains("delta_initial"), "{err}");
 }
 
 #[test]
@@ -289,8 +296,9 @@ fn gpmp2_s_wam_example_takes_the_same_path_in_both_backends() {
         .unwrap();
     let example = clamp::examples::wam_planning(Some(Arc::new(field))).unwrap();
     for optimizer in OPTIMIZERS {
-        // GPMP2's example settings (at most 100 iterations, relative tolerance 1e-2) with each
-        // optimiser.
+        // GPMP2's optimiser settings (at most 50 iterations, relative tolerance 1e-2, LM from
+        // λ = 100, dogleg from Δ = 0.2, a last iteration that raises the error undone) with
+        // each optimiser.
         let s = SolverSettings {
             optimizer,
             ..example.settings.clone()

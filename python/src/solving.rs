@@ -697,7 +697,7 @@ fn qc_matrix(qc: &Bound<'_, PyAny>, dof: usize) -> PyResult<DMatrix<f64>> {
 /// bare joint space (no obstacles then). `qc` is one value or one per joint. With `check` and a
 /// robot, the result carries the pre-execution check against the environment's scene.
 #[pyfunction]
-#[pyo3(signature = (robot, start_conf, goal_conf, environment = None, *, start_vel = None, goal_vel = None, epsilon = PlanningSettings::default().epsilon, cost_sigma = PlanningSettings::default().cost_sigma, obs_check_inter = PlanningSettings::default().obs_check_inter, self_collision = self_collision_name(SelfCollisionSettings::default().mode), self_epsilon = SelfCollisionSettings::default().epsilon, self_cost_sigma = SelfCollisionSettings::default().cost_sigma, joint_limits = LimitSettings::default().position, limit_margin = LimitSettings::default().position_margin, velocity_limit_margin = LimitSettings::default().velocity_margin, total_time = PlanningSettings::default().total_time, steps = PlanningSettings::default().total_step, qc = None, prior_sigma = PlanningSettings::default().conf_prior_sigma, optimizer = SolverSettings::gpmp2_planning().optimizer.name(), max_iter = SolverSettings::gpmp2_planning().max_iterations, rel_thresh = SolverSettings::gpmp2_planning().relative_error_tol, lambda_initial = SolverSettings::gpmp2_planning().lambda_initial, backend = Backend::default().name(), cross_check = false, check = true, scene = None, dataset = None, sdf = None, grid_margin = GridSettings::default().margin, grid_covers_reach = GridSettings::default().covers_reach))]
+#[pyo3(signature = (robot, start_conf, goal_conf, environment = None, *, start_vel = None, goal_vel = None, epsilon = PlanningSettings::default().epsilon, cost_sigma = PlanningSettings::default().cost_sigma, obs_check_inter = PlanningSettings::default().obs_check_inter, self_collision = self_collision_name(SelfCollisionSettings::default().mode), self_epsilon = SelfCollisionSettings::default().epsilon, self_cost_sigma = SelfCollisionSettings::default().cost_sigma, joint_limits = LimitSettings::default().position, limit_margin = LimitSettings::default().position_margin, velocity_limit_margin = LimitSettings::default().velocity_margin, total_time = PlanningSettings::default().total_time, steps = PlanningSettings::default().total_step, qc = None, prior_sigma = PlanningSettings::default().conf_prior_sigma, optimizer = SolverSettings::gpmp2_planning().optimizer.name(), max_iter = SolverSettings::gpmp2_planning().max_iterations, rel_thresh = SolverSettings::gpmp2_planning().relative_error_tol, lambda_initial = SolverSettings::gpmp2_planning().lambda_initial, delta_initial = SolverSettings::gpmp2_planning().delta_initial, backend = Backend::default().name(), cross_check = false, check = true, scene = None, dataset = None, sdf = None, grid_margin = GridSettings::default().margin, grid_covers_reach = GridSettings::default().covers_reach))]
 #[allow(clippy::too_many_arguments)]
 fn plan(
     py: Python<'_>,
@@ -724,6 +724,7 @@ fn plan(
     max_iter: u32,
     rel_thresh: f64,
     lambda_initial: f64,
+    delta_initial: f64,
     backend: &str,
     cross_check: bool,
     check: bool,
@@ -784,6 +785,7 @@ fn plan(
         max_iterations: max_iter,
         relative_error_tol: rel_thresh,
         lambda_initial,
+        delta_initial,
         ..SolverSettings::gpmp2_planning()
     };
     let backend = self::backend(backend)?;

@@ -48,6 +48,7 @@ def test_wam_equals_the_cli(cli, tmp_path, backend):
     assert p.final_error == report["final_error"]
     assert p.iterations == report["iterations"]
     assert round(p.initial_error, 2) == 12697459.09  # GPMP2's own initial graph error
+    assert round(p.final_error, 6) == 1808.356641  # GPMP2's, with its LM from λ = 100
     assert p.failure is None and p.converged
     written = clamp.Trajectory.load(out)
     assert np.array_equal(written.positions, p.trajectory.positions)

@@ -107,7 +107,7 @@ pub struct PlanArgs {
         allow_negative_numbers = true
     )]
     rel_thresh: f64,
-    /// Initial LM damping (GTSAM lambdaInitial)
+    /// Initial LM damping λ₀ (GTSAM lambdaInitial; GPMP2's optimize() sets 100)
     #[arg(
         long,
         default_value_t = SolverSettings::gpmp2_planning().lambda_initial,
@@ -115,6 +115,15 @@ pub struct PlanArgs {
         allow_negative_numbers = true
     )]
     lambda_initial: f64,
+    /// Initial dogleg trust region Δ₀, in joint units (GTSAM deltaInitial; GPMP2's optimize()
+    /// sets 0.2)
+    #[arg(
+        long,
+        default_value_t = SolverSettings::gpmp2_planning().delta_initial,
+        value_name = "D",
+        allow_negative_numbers = true
+    )]
+    delta_initial: f64,
     #[command(flatten)]
     output: OutputArgs,
 }
@@ -191,6 +200,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
             max_iterations: a.max_iter,
             relative_error_tol: a.rel_thresh,
             lambda_initial: a.lambda_initial,
+            delta_initial: a.delta_initial,
             ..SolverSettings::gpmp2_planning()
         },
     };

@@ -27,6 +27,11 @@ pub mod bridge {
         corrections: u32,
         correct_below_fidelity: f64,
         restore_position_priors: bool,
+        /// Dogleg: the initial trust region (DoglegParams::deltaInitial).
+        delta_initial: f64,
+        /// GPMP2's final_iter_no_increase: keep the values before a last iteration that raised
+        /// the error.
+        revert_increase: bool,
     }
 
     struct SolveOutput {

@@ -51,6 +51,8 @@ fn ffi_settings(s: &SolverSettings) -> ffi::SolveSettings {
         corrections: s.corrections,
         correct_below_fidelity: s.correct_below_fidelity,
         restore_position_priors: s.restore_position_priors,
+        delta_initial: s.delta_initial,
+        revert_increase: s.revert_increase,
     }
 }
 

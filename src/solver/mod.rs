@@ -52,7 +52,8 @@ pub enum Optimizer {
     /// Gauss–Newton (GTSAM's `GaussNewtonOptimizer`): the undamped step, an error where the normal
     /// equations are not positive definite.
     GaussNewton,
-    /// Powell's dogleg (GTSAM's `DoglegOptimizer`, trust region Δ₀ = 1): GPMP2's planning default.
+    /// Powell's dogleg (GTSAM's `DoglegOptimizer`, initial trust region
+    /// [`SolverSettings::delta_initial`]): GPMP2's planning default.
     Dogleg,
 }
 
@@ -210,6 +211,13 @@ pub struct SolverSettings {
     pub lambda_upper_bound: f64,
     /// LM: smallest λ.
     pub lambda_lower_bound: f64,
+    /// Dogleg: the initial trust-region radius Δ₀ (GTSAM's `DoglegParams::deltaInitial`), in
+    /// the variables' units (radians, metres and their rates; not whitened).
+    pub delta_initial: f64,
+    /// Return the values before the last iteration if that iteration raised the error (GPMP2's
+    /// `TrajOptimizerSetting::final_iter_no_increase`; GTSAM returns the last values). Only
+    /// Gauss–Newton raises the error in practice: LM and dogleg reject such steps themselves.
+    pub revert_increase: bool,
     /// The most iterations (GTSAM's `maxIterations`; for LM only accepted steps count). A solve
     /// that reaches it has not converged ([`Solution::converged`]).
     pub max_iterations: u32,
@@ -244,6 +252,8 @@ impl Default for SolverSettings {
             lambda_factor: 10.0,
             lambda_upper_bound: 1e5,
             lambda_lower_bound: 0.0,
+            delta_initial: 1.0,
+            revert_increase: false,
             max_iterations: 100,
             relative_error_tol: 1e-5,
             absolute_error_tol: 1e-5,
@@ -285,12 +295,18 @@ impl SolverSettings {
         }
     }
 
-    /// GPMP2's planning settings (`TrajOptimizerSetting`): Powell's dogleg, at most 50
-    /// iterations, stopping when the error decreases by less than 1 % (`rel_thresh` 1e-2);
-    /// λ₀ = 1e-5 should LM be chosen instead.
+    /// GPMP2's planning settings, as its `TrajOptimizerSetting` defaults and `optimize()`
+    /// (gpmp2/planner/TrajOptimizerSetting.cpp, BatchTrajOptimizer.cpp) set them: Powell's
+    /// dogleg from a trust region Δ₀ = 0.2; λ₀ = 100 should LM be chosen instead (GTSAM's other
+    /// LM defaults: factor 10, λ ≤ 1e5); at most 50 iterations, stopping when the error decreases
+    /// by less than 1 % (`rel_thresh` 1e-2) or by less than GTSAM's absolute 1e-5; and the values
+    /// before the last iteration returned if it raised the error (`final_iter_no_increase`).
     pub fn gpmp2_planning() -> Self {
         Self {
             optimizer: Optimizer::Dogleg,
+            lambda_initial: 100.0,
+            delta_initial: 0.2,
+            revert_increase: true,
             max_iterations: 50,
             relative_error_tol: 1e-2,
             ..Self::default()
@@ -336,6 +352,13 @@ impl SolverSettings {
             return bad(
                 "lambda_initial",
                 self.lambda_initial,
+                "must be finite and > 0",
+            );
+        }
+        if !(self.delta_initial > 0.0 && self.delta_initial.is_finite()) {
+            return bad(
+                "delta_initial",
+                self.delta_initial,
                 "must be finite and > 0",
             );
         }

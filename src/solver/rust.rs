@@ -26,11 +26,13 @@
 //!   unchanged (so the outer loop sees no decrease and stops); else try again.
 //! - Gauss–Newton: solve the undamped system (an error if it is not positive definite), step,
 //!   count an iteration.
-//! - Dogleg (trust region Δ₀ = 1, one step per iteration): the Gauss–Newton point, the steepest
+//! - Dogleg (trust region Δ₀ = `delta_initial`, GTSAM's default 1; one step per iteration): the Gauss–Newton point, the steepest
 //!   descent (Cauchy) point −(gᵀg / gᵀHg) g, the dogleg point on the trust region, and the gain
 //!   ratio ρ against the quadratic model; ρ ≥ 0.75 grows Δ to max(Δ, 3‖δ‖), 0.25 ≤ ρ < 0.75
 //!   keeps it, 0 ≤ ρ < 0.25 halves it (down to 10⁻⁵), and ρ < 0 halves Δ and retries, or below
 //!   Δ = 10⁻⁵ gives up with a zero step.
+//! - With `revert_increase` (GPMP2's `final_iter_no_increase`, not GTSAM's): when the loop stops
+//!   after an iteration that raised the error, the values before that iteration are the answer.
 
 use super::block_tridiagonal::BlockTridiagonal;
 use super::{
@@ -47,8 +49,6 @@ use std::time::Instant;
 
 /// GTSAM's `LevenbergMarquardtParams::minModelFidelity`.
 const MIN_MODEL_FIDELITY: f64 = 1e-3;
-/// GTSAM's `DoglegParams::deltaInitial`.
-const DOGLEG_DELTA_INITIAL: f64 = 1.0;
 
 /// Optimises `problem` from `initial` in pure Rust.
 pub fn solve(
@@ -88,15 +88,17 @@ pub fn solve_observed(
         // Neither makes tries for `observer` to see.
         Optimizer::GaussNewton => outer_loop(
             settings,
+            &mut x,
             initial_error,
             progress,
-            gauss_newton(&mut graph, &mut optimizer, &mut x),
+            gauss_newton(&mut graph, &mut optimizer),
         )?,
         Optimizer::Dogleg => outer_loop(
             settings,
+            &mut x,
             initial_error,
             progress,
-            dogleg(&mut graph, &mut optimizer, &mut x),
+            dogleg(&mut graph, &mut optimizer, settings.delta_initial),
         )?,
     };
     let factor_errors = graph.factor_errors(&x)?;
@@ -1027,26 +1029,43 @@ fn converged(settings: &SolverSettings, current: f64, new: f64) -> bool {
 /// `progress` after each iteration (as GTSAM's `iterationHook`); returns the iteration count.
 fn outer_loop(
     settings: &SolverSettings,
+    x: &mut DVector<f64>,
     initial_error: f64,
     progress: &mut dyn FnMut(&Iteration),
-    mut iterate: impl FnMut(&mut usize, f64) -> Result<(f64, StepControl), SolverError>,
+    mut iterate: impl FnMut(
+        &mut DVector<f64>,
+        &mut usize,
+        f64,
+    ) -> Result<(f64, StepControl), SolverError>,
 ) -> Result<usize, SolverError> {
     let mut iterations = 0;
     let max = settings.max_iterations as usize;
     if initial_error <= 0.0 || iterations >= max {
         return Ok(iterations);
     }
+    // GPMP2's `final_iter_no_increase`: the values before each iteration, to go back to.
+    let mut previous = if settings.revert_increase {
+        x.clone()
+    } else {
+        DVector::zeros(0)
+    };
     let mut new_error = initial_error;
     loop {
         let current = new_error;
+        if settings.revert_increase {
+            previous.copy_from(x);
+        }
         let control;
-        (new_error, control) = iterate(&mut iterations, current)?;
+        (new_error, control) = iterate(x, &mut iterations, current)?;
         progress(&Iteration {
             iteration: iterations,
             error: new_error,
             control,
         });
         if !(iterations < max && !converged(settings, current, new_error) && current.is_finite()) {
+            if settings.revert_increase && new_error > current {
+                x.copy_from(&previous);
+            }
             return Ok(iterations);
         }
     }
@@ -1063,94 +1082,100 @@ fn levenberg_marquardt(
 ) -> Result<usize, SolverError> {
     let mut lambda = settings.lambda_initial;
     let mut factor = settings.lambda_factor;
-    outer_loop(settings, initial_error, progress, |iterations, error| {
-        let old_linear = graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
-        if let Damping::Diagonal { min, max } = settings.damping {
-            ws.set_diagonal_scale(min, max);
-        }
-        loop {
-            let mut success = false;
-            let mut stop = false;
-            let mut new_error = f64::INFINITY;
-            let mut fidelity = f64::NAN;
-            let mut corrections = 0;
-            // A damped system that cannot be factored is a failed try (GTSAM catches the
-            // IndeterminantLinearSystemException and raises λ).
-            if ws.damped_step(lambda, settings.damping, graph.dof).is_ok() {
-                let new_linear = graph.linear_error(&ws.delta);
-                let linear_change = old_linear - new_linear;
-                if linear_change >= 0.0 {
-                    add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.delta.as_slice());
-                    if settings.restore_position_priors {
-                        graph.restore_position_priors(&mut ws.trial)?;
-                    }
-                    // A trial error above `limit` means a change below −tolerance × error: a
-                    // negative fidelity (failure) that does not stop the iteration. So once the
-                    // costs evaluated so far pass it, the try has failed, and the rest of the
-                    // graph need not be evaluated (most rejected tries raise the error a lot).
-                    // The margin covers summing in another order than the total's. A try that
-                    // may correct its step needs every residual, so it evaluates them all.
-                    let limit = if settings.corrections > 0 {
-                        f64::INFINITY
-                    } else {
-                        error * (1.0 + settings.relative_error_tol.max(0.0)) * (1.0 + 1e-9)
-                    };
-                    if let Some(mut trial_error) = graph.error_unless_above(&ws.trial, limit)? {
-                        let measured = linear_change > f64::EPSILON * old_linear;
-                        let plain_fidelity = (error - trial_error) / linear_change;
-                        if settings.corrections > 0
-                            && trial_error.is_finite()
-                            && !(measured && plain_fidelity >= settings.correct_below_fidelity)
-                        {
-                            (trial_error, corrections) =
-                                correct(graph, ws, error, trial_error, settings)?;
-                        }
-                        new_error = trial_error;
-                        let change = error - new_error;
-                        if measured {
-                            fidelity = change / linear_change;
-                            success = fidelity > MIN_MODEL_FIDELITY;
-                        }
-                        if change.abs() < settings.relative_error_tol * error {
-                            stop = true;
-                        }
-                    }
-                }
+    outer_loop(
+        settings,
+        x,
+        initial_error,
+        progress,
+        |x, iterations, error| {
+            let old_linear = graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
+            if let Damping::Diagonal { min, max } = settings.damping {
+                ws.set_diagonal_scale(min, max);
             }
-            observer(&Attempt {
-                iteration: *iterations,
-                error,
-                lambda,
-                new_error,
-                fidelity,
-                corrections,
-                accepted: success,
-            });
-            if success {
-                lambda = match settings.lambda_policy {
-                    LambdaPolicy::Fixed => lambda / settings.lambda_factor,
-                    LambdaPolicy::Nielsen => {
-                        factor = settings.lambda_factor;
-                        lambda * (1.0f64 / 3.0).max(1.0 - (2.0 * fidelity - 1.0).powi(3))
+            loop {
+                let mut success = false;
+                let mut stop = false;
+                let mut new_error = f64::INFINITY;
+                let mut fidelity = f64::NAN;
+                let mut corrections = 0;
+                // A damped system that cannot be factored is a failed try (GTSAM catches the
+                // IndeterminantLinearSystemException and raises λ).
+                if ws.damped_step(lambda, settings.damping, graph.dof).is_ok() {
+                    let new_linear = graph.linear_error(&ws.delta);
+                    let linear_change = old_linear - new_linear;
+                    if linear_change >= 0.0 {
+                        add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.delta.as_slice());
+                        if settings.restore_position_priors {
+                            graph.restore_position_priors(&mut ws.trial)?;
+                        }
+                        // A trial error above `limit` means a change below −tolerance × error: a
+                        // negative fidelity (failure) that does not stop the iteration. So once the
+                        // costs evaluated so far pass it, the try has failed, and the rest of the
+                        // graph need not be evaluated (most rejected tries raise the error a lot).
+                        // The margin covers summing in another order than the total's. A try that
+                        // may correct its step needs every residual, so it evaluates them all.
+                        let limit = if settings.corrections > 0 {
+                            f64::INFINITY
+                        } else {
+                            error * (1.0 + settings.relative_error_tol.max(0.0)) * (1.0 + 1e-9)
+                        };
+                        if let Some(mut trial_error) = graph.error_unless_above(&ws.trial, limit)? {
+                            let measured = linear_change > f64::EPSILON * old_linear;
+                            let plain_fidelity = (error - trial_error) / linear_change;
+                            if settings.corrections > 0
+                                && trial_error.is_finite()
+                                && !(measured && plain_fidelity >= settings.correct_below_fidelity)
+                            {
+                                (trial_error, corrections) =
+                                    correct(graph, ws, error, trial_error, settings)?;
+                            }
+                            new_error = trial_error;
+                            let change = error - new_error;
+                            if measured {
+                                fidelity = change / linear_change;
+                                success = fidelity > MIN_MODEL_FIDELITY;
+                            }
+                            if change.abs() < settings.relative_error_tol * error {
+                                stop = true;
+                            }
+                        }
                     }
                 }
-                .max(settings.lambda_lower_bound);
-                std::mem::swap(x, &mut ws.trial);
-                *iterations += 1;
-                return Ok((new_error, StepControl::Lambda(lambda)));
+                observer(&Attempt {
+                    iteration: *iterations,
+                    error,
+                    lambda,
+                    new_error,
+                    fidelity,
+                    corrections,
+                    accepted: success,
+                });
+                if success {
+                    lambda = match settings.lambda_policy {
+                        LambdaPolicy::Fixed => lambda / settings.lambda_factor,
+                        LambdaPolicy::Nielsen => {
+                            factor = settings.lambda_factor;
+                            lambda * (1.0f64 / 3.0).max(1.0 - (2.0 * fidelity - 1.0).powi(3))
+                        }
+                    }
+                    .max(settings.lambda_lower_bound);
+                    std::mem::swap(x, &mut ws.trial);
+                    *iterations += 1;
+                    return Ok((new_error, StepControl::Lambda(lambda)));
+                }
+                if stop {
+                    return Ok((error, StepControl::Lambda(lambda)));
+                }
+                lambda *= factor;
+                if settings.lambda_policy == LambdaPolicy::Nielsen {
+                    factor *= 2.0;
+                }
+                if lambda >= settings.lambda_upper_bound {
+                    return Ok((error, StepControl::Lambda(lambda)));
+                }
             }
-            if stop {
-                return Ok((error, StepControl::Lambda(lambda)));
-            }
-            lambda *= factor;
-            if settings.lambda_policy == LambdaPolicy::Nielsen {
-                factor *= 2.0;
-            }
-            if lambda >= settings.lambda_upper_bound {
-                return Ok((error, StepControl::Lambda(lambda)));
-            }
-        }
-    })
+        },
+    )
 }
 
 /// How much of a trial point's excess error (over the current error) a second-order correction
@@ -1203,9 +1228,9 @@ fn correct(
 fn gauss_newton<'a>(
     graph: &'a mut Graph,
     ws: &'a mut Workspace,
-    x: &'a mut DVector<f64>,
-) -> impl FnMut(&mut usize, f64) -> Result<(f64, StepControl), SolverError> + 'a {
-    |iterations: &mut usize, _| {
+) -> impl FnMut(&mut DVector<f64>, &mut usize, f64) -> Result<(f64, StepControl), SolverError> + 'a
+{
+    |x: &mut DVector<f64>, iterations: &mut usize, _| {
         graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
         ws.newton_step(0.0, graph.dof)?;
         *x += &ws.delta;
@@ -1218,10 +1243,11 @@ fn gauss_newton<'a>(
 fn dogleg<'a>(
     graph: &'a mut Graph,
     ws: &'a mut Workspace,
-    x: &'a mut DVector<f64>,
-) -> impl FnMut(&mut usize, f64) -> Result<(f64, StepControl), SolverError> + 'a {
-    let mut radius = DOGLEG_DELTA_INITIAL;
-    move |iterations: &mut usize, error: f64| {
+    delta_initial: f64,
+) -> impl FnMut(&mut DVector<f64>, &mut usize, f64) -> Result<(f64, StepControl), SolverError> + 'a
+{
+    let mut radius = delta_initial;
+    move |x: &mut DVector<f64>, iterations: &mut usize, error: f64| {
         graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
         // The Gauss–Newton point, in ws.delta.
         ws.newton_step(0.0, graph.dof)?;
