@@ -92,9 +92,11 @@ def desk():
 
 
 def test_max_iter_is_returned_as_not_converged(desk):
-    p = clamp.plan("wam", START, GOAL, desk, backend="rust", max_iter=2, **WAM)
-    assert p.failure == "not_converged" and not p.converged and p.iterations == 2
-    assert "did not converge within 2 iterations" in p.failure_message
+    # After 2 of LM's iterations from GPMP2's λ = 100 the arm still touches the desk (failure
+    # in_collision); after 3 it is clear but the error has not settled.
+    p = clamp.plan("wam", START, GOAL, desk, backend="rust", max_iter=3, **WAM)
+    assert p.failure == "not_converged" and not p.converged and p.iterations == 3
+    assert "did not converge within 3 iterations" in p.failure_message
 
 
 def test_bad_input(desk):
