@@ -15,3 +15,7 @@ target_link_libraries(reproduce_skill PRIVATE clamp::factors)
 
 add_executable(check_clearance check_clearance.cpp)
 target_link_libraries(check_clearance PRIVATE clamp::factors)
+
+# GPMP2's WAM example written against GPMP2's names (clamp's compatibility layer).
+add_executable(wam_planner wam_planner.cpp)
+target_link_libraries(wam_planner PRIVATE clamp::factors)

@@ -34,11 +34,24 @@ struct JointSpec {
 };
 
 /// A collision sphere rigidly attached to link frame `link`.
+///
+/// GPMP2 names the link field `link_id`; its constructor order (link, radius, centre) is the
+/// second constructor here, so `BodySphere(0, 0.15, gtsam::Point3(0, 0, 0))` reads as in GPMP2.
 struct BodySphere {
   size_t link = 0;
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
   double radius = 0.0;
+
+  BodySphere() = default;
+  BodySphere(size_t link_, const Eigen::Vector3d& center_, double radius_)
+      : link(link_), center(center_), radius(radius_) {}
+  /// GPMP2's constructor: link id, radius, centre in the link frame.
+  BodySphere(size_t link_id, double radius_, const Eigen::Vector3d& center_)
+      : link(link_id), center(center_), radius(radius_) {}
 };
+
+/// GPMP2's name for a list of body spheres.
+using BodySphereVector = std::vector<BodySphere>;
 
 class RobotModel {
  public:
@@ -53,6 +66,14 @@ class RobotModel {
                            const gtsam::Vector& d, const gtsam::Vector& theta_offset,
                            const Eigen::Isometry3d& base, std::vector<BodySphere> spheres,
                            size_t workspace_dim = 3);
+
+  /// The same robot with its end effector at `point` of link `link` (throws if out of range).
+  RobotModel withEndEffector(size_t link, const Eigen::Vector3d& point) const {
+    return RobotModel(base_, joints_, spheres_, link, point, workspace_dim_);
+  }
+
+  const Eigen::Isometry3d& base() const { return base_; }
+  size_t endEffectorLink() const { return ee_link_; }
 
   size_t dof() const { return joints_.size(); }
   size_t nrSpheres() const { return spheres_.size(); }

@@ -1,0 +1,222 @@
+#include <clamp/planner/BatchTrajOptimizer.h>
+
+#include <clamp/gp/GaussianProcessPriorLinear.h>
+#include <clamp/kinematics/JointLimitFactorVector.h>
+#include <clamp/kinematics/VelocityLimitFactorVector.h>
+#include <clamp/obstacle/ObstaclePlanarSDFFactorArm.h>
+#include <clamp/obstacle/ObstaclePlanarSDFFactorGPArm.h>
+#include <clamp/obstacle/ObstacleSDFFactorArm.h>
+#include <clamp/obstacle/ObstacleSDFFactorGPArm.h>
+
+#include <gtsam/inference/Symbol.h>
+#include <gtsam/nonlinear/DoglegOptimizer.h>
+#include <gtsam/nonlinear/GaussNewtonOptimizer.h>
+#include <gtsam/nonlinear/LevenbergMarquardtOptimizer.h>
+#include <gtsam/nonlinear/PriorFactor.h>
+
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace clamp {
+
+using gtsam::Symbol;
+using gtsam::Values;
+using gtsam::Vector;
+
+namespace {
+
+void need(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("BatchTrajOptimize: " + what);
+}
+
+void checkSetting(const ArmModel& arm, const Vector& start_conf, const Vector& start_vel,
+                  const Vector& end_conf, const Vector& end_vel,
+                  const TrajOptimizerSetting& setting) {
+  const auto n = static_cast<Eigen::Index>(arm.dof());
+  need(setting.total_step >= 1, "setting.total_step must be at least 1");
+  need(setting.total_time > 0.0 && std::isfinite(setting.total_time),
+       "setting.total_time must be finite and > 0");
+  need(setting.conf_prior_model && setting.conf_prior_model->dim() == arm.dof(),
+       "setting.conf_prior_model must have one row per joint");
+  need(setting.vel_prior_model && setting.vel_prior_model->dim() == arm.dof(),
+       "setting.vel_prior_model must have one row per joint");
+  need(setting.Qc_model && setting.Qc_model->dim() == arm.dof(),
+       "setting.Qc_model must have one row per joint");
+  need(start_conf.size() == n && end_conf.size() == n && start_vel.size() == n &&
+           end_vel.size() == n,
+       "start/end configuration and velocity must have one value per joint");
+  if (setting.flag_pos_limit)
+    need(setting.pos_limit_model != nullptr, "setting.pos_limit_model is not set (flag_pos_limit is on)");
+  if (setting.flag_vel_limit)
+    need(setting.vel_limit_model != nullptr, "setting.vel_limit_model is not set (flag_vel_limit is on)");
+}
+
+template <class SDF, class OBS, class OBS_GP>
+gtsam::NonlinearFactorGraph buildGraph(const ArmModel& arm, const SDF& sdf,
+                                       const Vector& start_conf, const Vector& start_vel,
+                                       const Vector& end_conf, const Vector& end_vel,
+                                       const TrajOptimizerSetting& setting) {
+  checkSetting(arm, start_conf, start_vel, end_conf, end_vel, setting);
+  const double delta_t = setting.total_time / static_cast<double>(setting.total_step);
+  const double inter_dt = delta_t / static_cast<double>(setting.obs_check_inter + 1);
+  const gtsam::Matrix Qc = getQc(setting.Qc_model);
+  gtsam::NonlinearFactorGraph graph;
+  for (size_t i = 0; i <= setting.total_step; ++i) {
+    const gtsam::Key x = Symbol('x', i), v = Symbol('v', i);
+    if (i == 0 || i == setting.total_step) {
+      const bool start = i == 0;
+      graph.emplace_shared<gtsam::PriorFactor<Vector>>(x, start ? start_conf : end_conf,
+                                                       setting.conf_prior_model);
+      graph.emplace_shared<gtsam::PriorFactor<Vector>>(v, start ? start_vel : end_vel,
+                                                       setting.vel_prior_model);
+    }
+    if (setting.flag_pos_limit)
+      graph.emplace_shared<JointLimitFactorVector>(x, setting.pos_limit_model,
+                                                   setting.joint_pos_limits_down,
+                                                   setting.joint_pos_limits_up,
+                                                   setting.pos_limit_thresh);
+    if (setting.flag_vel_limit)
+      graph.emplace_shared<VelocityLimitFactorVector>(v, setting.vel_limit_model,
+                                                      setting.vel_limits, setting.vel_limit_thresh);
+    graph.emplace_shared<OBS>(x, arm, sdf, setting.cost_sigma, setting.epsilon);
+    if (i > 0) {
+      const gtsam::Key x0 = Symbol('x', i - 1), v0 = Symbol('v', i - 1);
+      for (size_t j = 1; j <= setting.obs_check_inter; ++j)
+        graph.emplace_shared<OBS_GP>(x0, v0, x, v, arm, sdf, setting.cost_sigma, setting.epsilon,
+                                     setting.Qc_model, delta_t,
+                                     inter_dt * static_cast<double>(j));
+      graph.emplace_shared<GaussianProcessPriorLinear>(x0, v0, x, v, delta_t, Qc);
+    }
+  }
+  return graph;
+}
+
+void checkInitial(const Values& init_values, const TrajOptimizerSetting& setting) {
+  for (size_t i = 0; i <= setting.total_step; ++i) {
+    if (!init_values.exists(Symbol('x', i)) || !init_values.exists(Symbol('v', i))) {
+      std::ostringstream msg;
+      msg << "init_values must hold x(0.." << setting.total_step << ") and v(0.."
+          << setting.total_step << "); state " << i << " is missing";
+      need(false, msg.str());
+    }
+  }
+}
+
+template <class SDF, class OBS>
+double collisionCost(const ArmModel& arm, const SDF& sdf, const Values& result,
+                     const TrajOptimizerSetting& setting) {
+  const OBS factor(Symbol('x', 0), arm, sdf, setting.cost_sigma, 0.0);
+  double cost = 0.0;
+  for (size_t i = 0; i < result.size() / 2; ++i)
+    cost += factor.evaluateError(result.at<Vector>(Symbol('x', i))).sum();
+  return cost;
+}
+
+}  // namespace
+
+gtsam::NonlinearFactorGraph BatchTrajGraph3DArm(const ArmModel& arm, const SignedDistanceField& sdf,
+                                                const Vector& start_conf, const Vector& start_vel,
+                                                const Vector& end_conf, const Vector& end_vel,
+                                                const TrajOptimizerSetting& setting) {
+  return buildGraph<SignedDistanceField, ObstacleSDFFactorArm, ObstacleSDFFactorGPArm>(
+      arm, sdf, start_conf, start_vel, end_conf, end_vel, setting);
+}
+
+gtsam::NonlinearFactorGraph BatchTrajGraph2DArm(const ArmModel& arm, const PlanarSDF& sdf,
+                                                const Vector& start_conf, const Vector& start_vel,
+                                                const Vector& end_conf, const Vector& end_vel,
+                                                const TrajOptimizerSetting& setting) {
+  return buildGraph<PlanarSDF, ObstaclePlanarSDFFactorArm, ObstaclePlanarSDFFactorGPArm>(
+      arm, sdf, start_conf, start_vel, end_conf, end_vel, setting);
+}
+
+Values BatchTrajOptimize3DArm(const ArmModel& arm, const SignedDistanceField& sdf,
+                              const Vector& start_conf, const Vector& start_vel,
+                              const Vector& end_conf, const Vector& end_vel,
+                              const Values& init_values, const TrajOptimizerSetting& setting) {
+  const auto graph =
+      BatchTrajGraph3DArm(arm, sdf, start_conf, start_vel, end_conf, end_vel, setting);
+  checkInitial(init_values, setting);
+  return optimize(graph, init_values, setting, setting.final_iter_no_increase);
+}
+
+Values BatchTrajOptimize2DArm(const ArmModel& arm, const PlanarSDF& sdf, const Vector& start_conf,
+                              const Vector& start_vel, const Vector& end_conf,
+                              const Vector& end_vel, const Values& init_values,
+                              const TrajOptimizerSetting& setting) {
+  const auto graph =
+      BatchTrajGraph2DArm(arm, sdf, start_conf, start_vel, end_conf, end_vel, setting);
+  checkInitial(init_values, setting);
+  return optimize(graph, init_values, setting, setting.final_iter_no_increase);
+}
+
+double CollisionCost2DArm(const ArmModel& arm, const PlanarSDF& sdf, const Values& result,
+                          const TrajOptimizerSetting& setting) {
+  return collisionCost<PlanarSDF, ObstaclePlanarSDFFactorArm>(arm, sdf, result, setting);
+}
+
+double CollisionCost3DArm(const ArmModel& arm, const SignedDistanceField& sdf,
+                          const Values& result, const TrajOptimizerSetting& setting) {
+  return collisionCost<SignedDistanceField, ObstacleSDFFactorArm>(arm, sdf, result, setting);
+}
+
+Values optimize(const gtsam::NonlinearFactorGraph& graph, const Values& init_values,
+                const TrajOptimizerSetting& setting, bool iter_no_increase) {
+  std::unique_ptr<gtsam::NonlinearOptimizer> opt;
+  auto common = [&](gtsam::NonlinearOptimizerParams& p) {
+    p.setMaxIterations(setting.max_iter);
+    p.setRelativeErrorTol(setting.rel_thresh);
+    if (setting.opt_verbosity >= TrajOptimizerSetting::Error) p.setVerbosity("ERROR");
+  };
+  // The stopping tolerances the loop below tests (the optimiser's own copy is not reachable
+  // through the base class).
+  gtsam::NonlinearOptimizerParams stop;
+  common(stop);
+  switch (setting.opt_type) {
+    case TrajOptimizerSetting::Dogleg: {
+      gtsam::DoglegParams p;
+      common(p);
+      p.setDeltaInitial(0.2);  // GPMP2's trust region: 0.2 rad (or m), unwhitened
+      opt = std::make_unique<gtsam::DoglegOptimizer>(graph, init_values, p);
+      break;
+    }
+    case TrajOptimizerSetting::LM: {
+      gtsam::LevenbergMarquardtParams p;
+      common(p);
+      p.setlambdaInitial(100.0);
+      opt = std::make_unique<gtsam::LevenbergMarquardtOptimizer>(graph, init_values, p);
+      break;
+    }
+    case TrajOptimizerSetting::GaussNewton: {
+      gtsam::GaussNewtonParams p;
+      common(p);
+      opt = std::make_unique<gtsam::GaussNewtonOptimizer>(graph, init_values, p);
+      break;
+    }
+    default:
+      throw std::invalid_argument("optimize: unknown setting.opt_type");
+  }
+  const bool verbose = setting.opt_verbosity >= TrajOptimizerSetting::Error;
+  double before = opt->error();
+  if (before <= stop.errorTol || opt->iterations() >= stop.maxIterations) return opt->values();
+  if (verbose) std::cout << "Initial error: " << before << "\n";
+  Values previous;
+  do {
+    before = opt->error();
+    if (iter_no_increase) previous = opt->values();
+    opt->iterate();
+    if (verbose) std::cout << "newError: " << opt->error() << "\n";
+  } while (opt->iterations() < stop.maxIterations &&
+           !gtsam::checkConvergence(stop.relativeErrorTol, stop.absoluteErrorTol, stop.errorTol,
+                                    before, opt->error(), stop.verbosity));
+  if (opt->error() > before && iter_no_increase) {
+    if (verbose) std::cout << "Error increased in the last iteration: its values are dropped\n";
+    return previous;
+  }
+  return opt->values();
+}
+
+}  // namespace clamp
