@@ -220,3 +220,33 @@ fn the_gtsam_backend_makes_one_cpp_twin_per_field_and_it_agrees_with_the_field()
         "a dropped field's twin was kept"
     );
 }
+
+/// 64-bit FNV-1a over the values' bit patterns, little-endian bytes in order: the digest
+/// `clamp::fieldDigest` computes on the C++ side (include/clamp/obstacle/Datasets.h).
+fn field_digest(values: &[f64]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in values {
+        for byte in v.to_bits().to_le_bytes() {
+            h ^= u64::from(byte);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+#[test]
+fn the_cpp_dataset_fields_equal_the_rust_ones_cell_for_cell() {
+    // cpp/tests/testGpmp2Compat.cpp asserts the same digests of the fields C++'s
+    // generate3Ddataset + signedDistanceField3D build: equal digests of all 27 M (8 M) values.
+    for (name, occupied, digest) in [
+        ("WAMDeskDataset", 325_160, 0x1a87_dc20_6efe_f58a_u64),
+        ("SmallDemo", 6_859, 0x0fd6_3b3b_7986_599b),
+    ] {
+        let dataset = clamp::scene::datasets::Dataset::from_name(name).unwrap();
+        assert_eq!(dataset.map().map.occupied_count(), occupied, "{name}");
+        let Field::Spatial(field) = dataset.field(&clamp::progress::Silent).unwrap() else {
+            panic!("{name} is a 3D dataset");
+        };
+        assert_eq!(field_digest(field.data()), digest, "{name}");
+    }
+}
