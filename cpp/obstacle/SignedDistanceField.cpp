@@ -75,6 +75,44 @@ SignedDistanceField::SignedDistanceField(const gtsam::Point3& origin, double cel
   validate();
 }
 
+SignedDistanceField::SignedDistanceField(const gtsam::Point3& origin, double cell_size,
+                                         size_t field_rows, size_t field_cols, size_t field_z)
+    : origin_(origin), nx_(field_cols), ny_(field_rows), nz_(field_z), cell_size_(cell_size) {
+  // Refuse a node count that would wrap round size_t before allocating it.
+  if (nx_ == 0 || ny_ == 0 || nz_ == 0 || nx_ > SIZE_MAX / ny_ || nx_ * ny_ > SIZE_MAX / nz_) {
+    std::ostringstream msg;
+    msg << "SignedDistanceField: grid " << nx_ << " x " << ny_ << " x " << nz_
+        << " has no nodes or too many";
+    throw std::invalid_argument(msg.str());
+  }
+  data_.assign(nx_ * ny_ * nz_, 0.0);
+  validate();
+}
+
+void SignedDistanceField::initFieldData(size_t z_idx, const gtsam::Matrix& field_layer) {
+  if (z_idx >= nz_) {
+    std::ostringstream msg;
+    msg << "SignedDistanceField::initFieldData: z layer " << z_idx << " out of range (the field has "
+        << nz_ << ")";
+    throw std::out_of_range(msg.str());
+  }
+  if (static_cast<size_t>(field_layer.rows()) != ny_ ||
+      static_cast<size_t>(field_layer.cols()) != nx_) {
+    std::ostringstream msg;
+    msg << "SignedDistanceField::initFieldData: layer is " << field_layer.rows() << " x "
+        << field_layer.cols() << ", the field's layers are " << ny_ << " (rows, y) x " << nx_
+        << " (columns, x)";
+    throw std::invalid_argument(msg.str());
+  }
+  if (!field_layer.allFinite())
+    throw std::invalid_argument("SignedDistanceField::initFieldData: non-finite value in layer " +
+                                std::to_string(z_idx));
+  for (size_t r = 0; r < ny_; ++r)
+    for (size_t c = 0; c < nx_; ++c)
+      data_[c + nx_ * (r + ny_ * z_idx)] =
+          field_layer(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c));
+}
+
 void SignedDistanceField::validate() const {
   std::ostringstream msg;
   if (!(std::isfinite(origin_.x()) && std::isfinite(origin_.y()) && std::isfinite(origin_.z())))

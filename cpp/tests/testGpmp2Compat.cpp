@@ -374,6 +374,23 @@ std::vector<double> bruteForce(const std::vector<uint8_t>& m, size_t nx, size_t 
   return out;
 }
 
+void gpmp2FieldConstructor() {
+  // GPMP2's (origin, cell, rows, cols, z) + initFieldData equals the layer-matrix constructor.
+  std::vector<Matrix> layers;
+  for (int z = 0; z < 3; ++z) layers.push_back(Matrix::Random(4, 5));
+  const gtsam::Point3 origin(-0.3, 0.2, 0.1);
+  const SignedDistanceField whole(origin, 0.1, layers);
+  SignedDistanceField filled(origin, 0.1, 4, 5, 3);
+  CHECK(filled.x_count() == 5 && filled.y_count() == 4 && filled.z_count() == 3);
+  for (size_t z = 0; z < 3; ++z) filled.initFieldData(z, layers[z]);
+  CHECK(filled.data() == whole.data());
+  const gtsam::Point3 p(-0.13, 0.41, 0.27);
+  CHECK(filled.getSignedDistance(p) == whole.getSignedDistance(p));
+  CHECK(clamp_test::throwsWith([&] { filled.initFieldData(3, layers[0]); }, "z layer 3 out of range"));
+  CHECK(clamp_test::throwsWith([&] { filled.initFieldData(0, Matrix::Zero(5, 4)); }, "4 (rows, y) x 5"));
+  CHECK(clamp_test::throwsWith([&] { SignedDistanceField(origin, 0.1, 0, 5, 3); }, "no nodes"));
+}
+
 void datasets() {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 6; ++trial) {
@@ -415,6 +432,7 @@ int main() {
   trajUtils();
   batchPlanner();
   optimizeRevertsAnIncrease();
+  gpmp2FieldConstructor();
   datasets();
   return clamp_test::finish("testGpmp2Compat");
 }

@@ -18,6 +18,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
+#include <vector>
 
 using namespace clamp;  // a GPMP2 program says `using namespace gpmp2;`
 using namespace gtsam;
@@ -60,9 +62,22 @@ bool report(const char* what, double value, double expected, int decimals) {
 
 int main() {
   try {
-    // The desk: GPMP2's WAMDeskDataset, 300³ cells of 1 cm.
+    // The desk: GPMP2's WAMDeskDataset, 300³ cells of 1 cm, and its field filled one z layer at
+    // a time as GPMP2's examples do (datasetSDF(dataset) does the same in one call).
     const Dataset3D dataset = generate3Ddataset("WAMDeskDataset");
-    const SignedDistanceField::shared_ptr sdf = datasetSDF(dataset);
+    const std::vector<double> field = signedDistanceField3D(dataset.map, dataset.cols,
+                                                            dataset.rows, dataset.z,
+                                                            dataset.cell_size);
+    const Point3 origin(dataset.origin_x, dataset.origin_y, dataset.origin_z);
+    auto sdf = std::make_shared<SignedDistanceField>(origin, dataset.cell_size, dataset.rows,
+                                                     dataset.cols, dataset.z);
+    for (size_t z = 0; z < dataset.z; ++z) {
+      Matrix layer(dataset.rows, dataset.cols);  // row = y, column = x
+      for (size_t y = 0; y < dataset.rows; ++y)
+        for (size_t x = 0; x < dataset.cols; ++x)
+          layer(y, x) = field[x + dataset.cols * (y + dataset.rows * z)];
+      sdf->initFieldData(z, layer);
+    }
 
     const ArmModel arm = generateWAMArm();
     Vector start_conf(7), end_conf(7);

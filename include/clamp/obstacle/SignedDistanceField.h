@@ -19,7 +19,10 @@
  *   NaN coordinate is clamped to the lower face;
  * - the constructors validate their input (finite origin, positive cell size, at least two nodes
  *   per axis, finite values) and throw std::invalid_argument otherwise;
- * - there is no `initFieldData` (the field is immutable) and the data is one flat array.
+ * - the data is one flat array; GPMP2's MATLAB-wrapper path (the constructor with node counts,
+ *   then `initFieldData` per z layer) is here too, but a field must be complete before a factor
+ *   uses it and must not change while one does;
+ * - `saveSDF` / `loadSDF` (boost archives) are not provided: see docs/gpmp2-migration.md.
  */
 #pragma once
 
@@ -58,6 +61,16 @@ class SignedDistanceField {
   /// From a flat array with x fastest, then y, then z: value(i, j, k) = data[i + nx (j + ny k)].
   SignedDistanceField(const gtsam::Point3& origin, double cell_size, size_t nx, size_t ny,
                       size_t nz, std::vector<double> data);
+
+  /// GPMP2's constructor without data: `field_rows` (y) × `field_cols` (x) × `field_z` nodes,
+  /// all 0, to be filled by `initFieldData` (note the order: rows = y count first, as GPMP2).
+  SignedDistanceField(const gtsam::Point3& origin, double cell_size, size_t field_rows,
+                      size_t field_cols, size_t field_z);
+
+  /// GPMP2's per-layer fill: layer `z_idx` from a matrix with row = y index, column = x index.
+  /// Throws std::out_of_range for a z_idx past the grid and std::invalid_argument for a layer of
+  /// the wrong size or with a non-finite value.
+  void initFieldData(size_t z_idx, const gtsam::Matrix& field_layer);
 
   /// Signed distance at `point` (trilinear); throws SDFQueryOutOfRange outside the grid.
   double getSignedDistance(const gtsam::Point3& point) const;
