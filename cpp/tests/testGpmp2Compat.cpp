@@ -184,7 +184,7 @@ void obstacleFactorsAreClampsFactors() {
   };
   const ArmModel arm = spatialArm();
   const SignedDistanceField field = ballField3(Eigen::Vector3d(0.35, 0.1, 0.3));
-  const auto shared = borrowed(field);
+  const auto shared = shareOrBorrow(field);
   const Matrix Qc = vec({1.0, 0.5, 2.0}).asDiagonal();
   const auto Qc_model = gtsam::noiseModel::Gaussian::Covariance(Qc);
   const ObstacleSDFFactorArm w(Symbol('x', 0), arm, field, 0.1, 0.3);
@@ -194,9 +194,9 @@ void obstacleFactorsAreClampsFactors() {
   const ArmModel flat = planarArm();
   const PlanarSDF field2 = ballField2(Eigen::Vector2d(0.6, 0.5));
   const ObstaclePlanarSDFFactorArm w2(0, flat, field2, 0.05, 0.2);
-  const ObstaclePlanarSDFFactor f2(0, flat.robotModel(), borrowed(field2), 0.05, 0.2);
+  const ObstaclePlanarSDFFactor f2(0, flat.robotModel(), shareOrBorrow(field2), 0.05, 0.2);
   const ObstaclePlanarSDFFactorGPArm w2gp(1, 2, 3, 4, flat, field2, 0.05, 0.2, Qc_model, 0.2, 0.13);
-  const ObstaclePlanarSDFFactorGP f2gp(1, 2, 3, 4, flat.robotModel(), borrowed(field2), 0.05, 0.2, Qc, 0.2, 0.13);
+  const ObstaclePlanarSDFFactorGP f2gp(1, 2, 3, 4, flat.robotModel(), shareOrBorrow(field2), 0.05, 0.2, Qc, 0.2, 0.13);
   size_t active = 0;
   for (int trial = 0; trial < 30; ++trial) {
     const Vector q = random(3), q2 = random(3), v1 = random(3), v2 = random(3);
@@ -207,6 +207,18 @@ void obstacleFactorsAreClampsFactors() {
     sameFourWay(w2gp, f2gp, q, v1, q2, v2, 1e-5);
   }
   CHECK(active > 20);  // the comparisons saw the hinge active, not only zeros
+  // A field a shared_ptr owns is shared by the factor (the graph cannot dangle); a plain one is
+  // only referred to.
+  auto owned = std::make_shared<SignedDistanceField>(ballField3(Eigen::Vector3d(0.35, 0.1, 0.3)));
+  const std::weak_ptr<SignedDistanceField> watch = owned;
+  const Vector q0 = vec({0.3, -0.7, 1.1});
+  const ObstacleSDFFactorArm sharing(0, arm, *owned, 0.1, 0.3);
+  const ObstacleSDFFactorGPArm sharingGP(1, 2, 3, 4, arm, *owned, 0.1, 0.3, Qc_model, 0.2, 0.07);
+  CHECK(owned.use_count() == 3);
+  owned.reset();
+  CHECK(!watch.expired());
+  CHECK(sharing.evaluateError(q0) == w.evaluateError(q0));
+  CHECK(shareOrBorrow(field).use_count() == 0 && shareOrBorrow(field).get() == &field);
   // A clone is the GPMP2-named type and evaluates the same.
   const auto c = w.clone();
   CHECK(dynamic_cast<const ObstacleSDFFactorArm*>(c.get()) != nullptr);
@@ -267,11 +279,11 @@ gtsam::NonlinearFactorGraph handBuilt(const ArmModel& arm, const SignedDistanceF
       g.emplace_shared<gtsam::PriorFactor<Vector>>(Symbol('x', i), i == 0 ? qa : qb, s.conf_prior_model);
       g.emplace_shared<gtsam::PriorFactor<Vector>>(Symbol('v', i), zero, s.vel_prior_model);
     }
-    g.emplace_shared<ObstacleSDFFactor>(Symbol('x', i), arm.robotModel(), borrowed(field), s.cost_sigma, s.epsilon);
+    g.emplace_shared<ObstacleSDFFactor>(Symbol('x', i), arm.robotModel(), shareOrBorrow(field), s.cost_sigma, s.epsilon);
     if (i > 0) {
       for (size_t j = 1; j <= s.obs_check_inter; ++j)
         g.emplace_shared<ObstacleSDFFactorGP>(Symbol('x', i - 1), Symbol('v', i - 1), Symbol('x', i),
-                                              Symbol('v', i), arm.robotModel(), borrowed(field),
+                                              Symbol('v', i), arm.robotModel(), shareOrBorrow(field),
                                               s.cost_sigma, s.epsilon, getQc(s.Qc_model), dt,
                                               j * dt / (s.obs_check_inter + 1));
       g.emplace_shared<GaussianProcessPriorLinear>(Symbol('x', i - 1), Symbol('v', i - 1), Symbol('x', i),
@@ -305,7 +317,7 @@ void batchPlanner() {
   CHECK(result.at<Vector>(Symbol('x', 6)).isApprox(qb, 1e-3));
   // The collision cost is the sum of the ε = 0 hinge errors over the states.
   double cost = 0;
-  const ObstacleSDFFactor eps0(0, arm.robotModel(), borrowed(field), s.cost_sigma, 0.0);
+  const ObstacleSDFFactor eps0(0, arm.robotModel(), shareOrBorrow(field), s.cost_sigma, 0.0);
   for (size_t i = 0; i <= 6; ++i) cost += eps0.evaluateError(init.at<Vector>(Symbol('x', i))).sum();
   CHECK(cost > 0.0 && CollisionCost3DArm(arm, field, init, s) == cost);
   CHECK(clamp_test::throwsWith([&] {

@@ -1,8 +1,8 @@
 /**
  * @file  ObstaclePlanarSDFFactorGPArm.h
  * @brief GPMP2's `ObstaclePlanarSDFFactorGPArm`: clamp::ObstaclePlanarSDFFactorGP (same error
- *        and Jacobians) with GPMP2's constructor; the PlanarSDF is held by reference and must
- *        outlive the factor, Qc is a Gaussian noise model.
+ *        and Jacobians) with GPMP2's constructor; the PlanarSDF is shared or referred to as in
+ *        ObstacleSDFFactorArm.h, Qc is a Gaussian noise model.
  */
 #pragma once
 
@@ -20,7 +20,7 @@ class ObstaclePlanarSDFFactorGPArm : public ObstaclePlanarSDFFactorGP {
                                double cost_sigma, double epsilon,
                                const gtsam::SharedNoiseModel& Qc_model, double delta_t, double tau)
       : ObstaclePlanarSDFFactorGP(pose1Key, vel1Key, pose2Key, vel2Key, arm.robotModel(),
-                                  borrowed(sdf), cost_sigma, epsilon, getQc(Qc_model), delta_t,
+                                  shareOrBorrow(sdf), cost_sigma, epsilon, getQc(Qc_model), delta_t,
                                   tau) {}
 
   gtsam::NonlinearFactor::shared_ptr clone() const override {

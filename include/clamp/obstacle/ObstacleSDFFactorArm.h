@@ -3,10 +3,10 @@
  * @brief GPMP2's `ObstacleSDFFactorArm`: clamp::ObstacleSDFFactor (the same hinge-loss error and
  *        Jacobian) with GPMP2's constructor, an ArmModel and a SignedDistanceField by reference.
  *
- * Lifetime as in GPMP2: the factor keeps a reference to `sdf`, which must outlive the factor
- * (and every copy of the graph holding it). The arm's model is shared, so `arm` itself may go.
- * To have the factor share ownership of the field, use clamp::ObstacleSDFFactor with a
- * `SignedDistanceField::shared_ptr` and `arm.robotModel()`.
+ * Lifetimes: the arm's model is shared, so `arm` itself may go out of scope. A field owned by a
+ * shared_ptr (std::make_shared, loadSignedDistanceField, readSDFvolfile, datasetSDF) is shared
+ * too, so the graph never dangles; a field that is a plain object is referred to, as in GPMP2,
+ * and must outlive the factor and every copy of the graph holding it.
  */
 #pragma once
 
@@ -18,17 +18,19 @@
 
 namespace clamp {
 
-/// A shared pointer to `x` that owns nothing (for GPMP2's by-reference constructors).
-template <class T>
-std::shared_ptr<const T> borrowed(const T& x) {
-  return std::shared_ptr<const T>(std::shared_ptr<const T>(), &x);
+/// For GPMP2's by-reference constructors: a pointer sharing ownership of `field` when a
+/// shared_ptr owns it, else one that owns nothing (then `field` must outlive its users).
+template <class FIELD>
+std::shared_ptr<const FIELD> shareOrBorrow(const FIELD& field) {
+  if (std::shared_ptr<const FIELD> owned = field.weak_from_this().lock()) return owned;
+  return std::shared_ptr<const FIELD>(std::shared_ptr<const FIELD>(), &field);
 }
 
 class ObstacleSDFFactorArm : public ObstacleSDFFactor {
  public:
   ObstacleSDFFactorArm(gtsam::Key poseKey, const ArmModel& arm, const SignedDistanceField& sdf,
                        double cost_sigma, double epsilon)
-      : ObstacleSDFFactor(poseKey, arm.robotModel(), borrowed(sdf), cost_sigma, epsilon) {}
+      : ObstacleSDFFactor(poseKey, arm.robotModel(), shareOrBorrow(sdf), cost_sigma, epsilon) {}
 
   gtsam::NonlinearFactor::shared_ptr clone() const override {
     return gtsam::NonlinearFactor::shared_ptr(new ObstacleSDFFactorArm(*this));

@@ -2,7 +2,8 @@
  * @file  ObstacleSDFFactorGPArm.h
  * @brief GPMP2's `ObstacleSDFFactorGPArm`: clamp::ObstacleSDFFactorGP (the obstacle error at the
  *        GP-interpolated configuration, same Jacobians) with GPMP2's constructor: an ArmModel, a
- *        SignedDistanceField by reference (it must outlive the factor, as in GPMP2) and Qc as a
+ *        SignedDistanceField (shared if a shared_ptr owns it, else referred to, as in GPMP2: see
+ *        ObstacleSDFFactorArm.h) and Qc as a
  *        Gaussian noise model.
  */
 #pragma once
@@ -19,7 +20,7 @@ class ObstacleSDFFactorGPArm : public ObstacleSDFFactorGP {
                          gtsam::Key vel2Key, const ArmModel& arm, const SignedDistanceField& sdf,
                          double cost_sigma, double epsilon, const gtsam::SharedNoiseModel& Qc_model,
                          double delta_t, double tau)
-      : ObstacleSDFFactorGP(pose1Key, vel1Key, pose2Key, vel2Key, arm.robotModel(), borrowed(sdf),
+      : ObstacleSDFFactorGP(pose1Key, vel1Key, pose2Key, vel2Key, arm.robotModel(), shareOrBorrow(sdf),
                             cost_sigma, epsilon, getQc(Qc_model), delta_t, tau) {}
 
   gtsam::NonlinearFactor::shared_ptr clone() const override {

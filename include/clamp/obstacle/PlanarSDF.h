@@ -30,7 +30,9 @@ struct SDFQuery2 {
   bool in_range = false;
 };
 
-class PlanarSDF {
+/// Derives from enable_shared_from_this so that GPMP2-style factors, which take the field by
+/// reference, can share ownership of a field that lives in a shared_ptr.
+class PlanarSDF : public std::enable_shared_from_this<PlanarSDF> {
  public:
   /// Fractional cell index in GPMP2's order (row = y, col = x).
   using float_index = std::tuple<double, double>;

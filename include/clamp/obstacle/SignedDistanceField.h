@@ -48,7 +48,9 @@ struct SDFQuery3 {
   bool in_range = false;
 };
 
-class SignedDistanceField {
+/// Derives from enable_shared_from_this so that GPMP2-style factors, which take the field by
+/// reference, can share ownership of a field that lives in a shared_ptr.
+class SignedDistanceField : public std::enable_shared_from_this<SignedDistanceField> {
  public:
   /// Fractional cell index in GPMP2's order (row = y, col = x, z).
   using float_index = std::tuple<double, double, double>;
