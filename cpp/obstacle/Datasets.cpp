@@ -106,11 +106,14 @@ std::vector<double> squaredEdt(const std::vector<uint8_t>& cells, std::array<siz
   return out;
 }
 
+size_t countOccupied(const std::vector<uint8_t>& cells) {
+  return static_cast<size_t>(
+      std::count_if(cells.begin(), cells.end(), [](uint8_t c) { return c != 0; }));
+}
+
 }  // namespace
 
-size_t Dataset3D::occupiedCount() const {
-  return static_cast<size_t>(std::count_if(map.begin(), map.end(), [](uint8_t c) { return c != 0; }));
-}
+size_t Dataset3D::occupiedCount() const { return countOccupied(map); }
 
 Dataset3D generate3Ddataset(const std::string& name) {
   Dataset3D d;
@@ -120,7 +123,8 @@ Dataset3D generate3Ddataset(const std::string& name) {
     d.origin_x = d.origin_y = d.origin_z = -1.5;
     d.cell_size = 0.01;
     d.map.assign(d.cols * d.rows * d.z, 0);
-    // The desk (top, four legs) and the shelf (three panels, four boards), reference/gpmp2_datasets.md.
+    // The desk (top, four legs) and the shelf (three panels, four boards):
+    // reference/gpmp2_datasets.md.
     const std::array<std::array<long, 6>, 12> boxes{{
         {170, 220, 130, 140, 60, 5},
         {105, 195, 90, 10, 10, 80},
@@ -155,17 +159,18 @@ std::vector<double> signedDistanceField3D(const std::vector<uint8_t>& occupancy,
     throw std::invalid_argument("signedDistanceField3D: occupancy must have nx·ny·nz > 0 cells");
   if (!(cell_size > 0.0) || !std::isfinite(cell_size))
     throw std::invalid_argument("signedDistanceField3D: cell_size must be finite and > 0");
-  const size_t occupied =
-      static_cast<size_t>(std::count_if(occupancy.begin(), occupancy.end(), [](uint8_t c) { return c != 0; }));
+  const size_t occupied = countOccupied(occupancy);
   if (occupied == 0) return std::vector<double>(occupancy.size(), kEmptyMapDistance);
-  if (occupied == occupancy.size()) return std::vector<double>(occupancy.size(), -kEmptyMapDistance);
+  if (occupied == occupancy.size())
+    return std::vector<double>(occupancy.size(), -kEmptyMapDistance);
   const std::array<size_t, 3> dims{nx, ny, nz};
   std::vector<double> field = squaredEdt(occupancy, dims, true);
   const std::vector<double> to_free = squaredEdt(occupancy, dims, false);
   // A free cell is 0 from a free cell and an occupied one 0 from an occupied cell, so one of the
   // two distances is zero: the difference is one square root, as the Rust side computes it.
   for (size_t i = 0; i < field.size(); ++i)
-    field[i] = occupancy[i] != 0 ? -std::sqrt(to_free[i]) * cell_size : std::sqrt(field[i]) * cell_size;
+    field[i] = occupancy[i] != 0 ? -std::sqrt(to_free[i]) * cell_size
+                                 : std::sqrt(field[i]) * cell_size;
   return field;
 }
 

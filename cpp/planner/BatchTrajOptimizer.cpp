@@ -49,9 +49,11 @@ void checkSetting(const ArmModel& arm, const Vector& start_conf, const Vector& s
            end_vel.size() == n,
        "start/end configuration and velocity must have one value per joint");
   if (setting.flag_pos_limit)
-    need(setting.pos_limit_model != nullptr, "setting.pos_limit_model is not set (flag_pos_limit is on)");
+    need(setting.pos_limit_model != nullptr,
+         "setting.pos_limit_model is not set (flag_pos_limit is on)");
   if (setting.flag_vel_limit)
-    need(setting.vel_limit_model != nullptr, "setting.vel_limit_model is not set (flag_vel_limit is on)");
+    need(setting.vel_limit_model != nullptr,
+         "setting.vel_limit_model is not set (flag_vel_limit is on)");
 }
 
 template <class SDF, class OBS, class OBS_GP>

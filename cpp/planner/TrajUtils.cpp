@@ -14,7 +14,8 @@ using gtsam::Vector;
 
 Values initArmTrajStraightLine(const Vector& init_conf, const Vector& end_conf,
                                size_t total_step) {
-  if (total_step == 0) throw std::invalid_argument("initArmTrajStraightLine: total_step must be >= 1");
+  if (total_step == 0)
+    throw std::invalid_argument("initArmTrajStraightLine: total_step must be >= 1");
   if (init_conf.size() != end_conf.size())
     throw std::invalid_argument("initArmTrajStraightLine: init_conf and end_conf differ in size");
   Values values;

@@ -38,8 +38,9 @@ class Arm {
       const gtsam::Pose3& base_pose = gtsam::Pose3(),
       const gtsam::Vector& theta_bias = gtsam::Vector())
       : a_(a), alpha_(alpha), d_(d), base_pose_(base_pose),
-        theta_bias_(theta_bias.size() == 0 ? gtsam::Vector(gtsam::Vector::Zero(static_cast<Eigen::Index>(dof)))
-                                           : theta_bias) {
+        theta_bias_(theta_bias.size() == 0
+                        ? gtsam::Vector(gtsam::Vector::Zero(static_cast<Eigen::Index>(dof)))
+                        : theta_bias) {
     const auto n = static_cast<Eigen::Index>(dof);
     if (dof == 0) throw std::invalid_argument("Arm: dof must be at least 1");
     if (a_.size() != n || alpha_.size() != n || d_.size() != n || theta_bias_.size() != n)
@@ -86,10 +87,11 @@ class Arm {
   }
 
   /// clamp's model of this arm (no spheres; end effector at the origin of the last link).
-  const RobotModel& model() const {
+  const std::shared_ptr<const RobotModel>& robotModel() const {
     if (!model_) throw std::logic_error("Arm: default-constructed arm has no joints");
-    return *model_;
+    return model_;
   }
+  const RobotModel& model() const { return *robotModel(); }
 
  private:
   gtsam::Vector a_, alpha_, d_;

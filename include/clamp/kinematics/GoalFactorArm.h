@@ -18,8 +18,7 @@ class GoalFactorArm : public GaussianPriorWorkspacePosition {
   /// GPMP2's constructor: key, cost model (3-dimensional), arm, destination (m).
   GoalFactorArm(gtsam::Key poseKey, const gtsam::SharedNoiseModel& cost_model, const Arm& arm,
                 const gtsam::Point3& dest_point)
-      : GaussianPriorWorkspacePosition(poseKey, std::make_shared<const RobotModel>(arm.model()),
-                                       dest_point, cost_model) {}
+      : GaussianPriorWorkspacePosition(poseKey, arm.robotModel(), dest_point, cost_model) {}
 
   gtsam::NonlinearFactor::shared_ptr clone() const override {
     return gtsam::NonlinearFactor::shared_ptr(new GoalFactorArm(*this));

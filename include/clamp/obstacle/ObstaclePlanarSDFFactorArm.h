@@ -15,7 +15,8 @@ class ObstaclePlanarSDFFactorArm : public ObstaclePlanarSDFFactor {
  public:
   ObstaclePlanarSDFFactorArm(gtsam::Key poseKey, const ArmModel& arm, const PlanarSDF& sdf,
                              double cost_sigma, double epsilon)
-      : ObstaclePlanarSDFFactor(poseKey, arm.robotModel(), shareOrBorrow(sdf), cost_sigma, epsilon) {}
+      : ObstaclePlanarSDFFactor(poseKey, arm.robotModel(), shareOrBorrow(sdf), cost_sigma,
+                                epsilon) {}
 
   gtsam::NonlinearFactor::shared_ptr clone() const override {
     return gtsam::NonlinearFactor::shared_ptr(new ObstaclePlanarSDFFactorArm(*this));

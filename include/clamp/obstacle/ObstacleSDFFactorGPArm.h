@@ -20,8 +20,9 @@ class ObstacleSDFFactorGPArm : public ObstacleSDFFactorGP {
                          gtsam::Key vel2Key, const ArmModel& arm, const SignedDistanceField& sdf,
                          double cost_sigma, double epsilon, const gtsam::SharedNoiseModel& Qc_model,
                          double delta_t, double tau)
-      : ObstacleSDFFactorGP(pose1Key, vel1Key, pose2Key, vel2Key, arm.robotModel(), shareOrBorrow(sdf),
-                            cost_sigma, epsilon, getQc(Qc_model), delta_t, tau) {}
+      : ObstacleSDFFactorGP(pose1Key, vel1Key, pose2Key, vel2Key, arm.robotModel(),
+                            shareOrBorrow(sdf), cost_sigma, epsilon, getQc(Qc_model), delta_t,
+                            tau) {}
 
   gtsam::NonlinearFactor::shared_ptr clone() const override {
     return gtsam::NonlinearFactor::shared_ptr(new ObstacleSDFFactorGPArm(*this));
