@@ -19,6 +19,75 @@ fn all_robots() -> Vec<RobotModel> {
         .collect()
 }
 
+/// The WAM with its tool frame turned and moved against its last link (as a URDF tip link
+/// through fixed joints would be): a non-identity tool orientation.
+fn wam_with_turned_tool() -> RobotModel {
+    let wam = builtin("wam").unwrap();
+    let mut ee = wam.end_effector().clone();
+    ee.point = Vector3::new(0.02, -0.01, 0.12);
+    ee.orientation = nalgebra::UnitQuaternion::from_euler_angles(0.3, -1.1, 2.0);
+    RobotModel::new(
+        "wam-turned-tool",
+        *wam.base(),
+        wam.joints().to_vec(),
+        wam.spheres().to_vec(),
+        ee,
+        None,
+        3,
+    )
+    .unwrap()
+}
+
+/// Every spatial built-in robot and the turned-tool WAM.
+fn spatial_robots() -> Vec<RobotModel> {
+    let mut robots: Vec<_> = all_robots()
+        .into_iter()
+        .filter(|r| r.workspace_dim() == 3)
+        .collect();
+    robots.push(wam_with_turned_tool());
+    robots
+}
+
+#[test]
+fn tool_pose_jacobians_match_central_differences() {
+    // Ω: R(q + h e_i) R(q − h e_i)ᵀ ≈ Exp(2h Ω_i); J_p: central differences of p.
+    let mut rng = Lcg::new(31);
+    for robot in spatial_robots() {
+        for _ in 0..5 {
+            let q = rng.vector(robot.dof(), -3.0, 3.0);
+            let tool = robot.tool_pose(q.as_slice()).unwrap();
+            let ee = robot.end_effector();
+            let poses = robot.link_poses(q.as_slice()).unwrap();
+            let expected = poses[ee.link].rotation * ee.orientation;
+            assert_relative_eq!(
+                tool.rotation,
+                expected.to_rotation_matrix().into_inner(),
+                epsilon = 1e-12
+            );
+            let h = 1e-6;
+            for i in 0..robot.dof() {
+                let (mut plus, mut minus) = (q.clone(), q.clone());
+                plus[i] += h;
+                minus[i] -= h;
+                let rp = robot.tool_pose(plus.as_slice()).unwrap();
+                let rm = robot.tool_pose(minus.as_slice()).unwrap();
+                let w = clamp::robot::lie::log_so3(&(rp.rotation * rm.rotation.transpose()));
+                assert_relative_eq!(
+                    w / (2.0 * h),
+                    tool.angular.fixed_view::<3, 1>(0, i).into_owned(),
+                    epsilon = 1e-7
+                );
+                let v = (rp.position - rm.position) / (2.0 * h);
+                assert_relative_eq!(
+                    v,
+                    tool.linear.fixed_view::<3, 1>(0, i).into_owned(),
+                    epsilon = 1e-7
+                );
+            }
+        }
+    }
+}
+
 fn random_state(rng: &mut Lcg, robot: &RobotModel) -> (DVector<f64>, DVector<f64>) {
     (
         rng.vector(robot.dof(), -3.0, 3.0),
@@ -309,7 +378,7 @@ mod cpp_twin {
     #[test]
     fn rust_and_cpp_kinematics_agree_to_1e12() {
         let mut rng = Lcg::new(15);
-        for robot in all_robots() {
+        for robot in all_robots().into_iter().chain([wam_with_turned_tool()]) {
             let cpp = CppRobot::new(&robot).unwrap();
             for _ in 0..20 {
                 let (q, qd) = random_state(&mut rng, &robot);
@@ -329,6 +398,16 @@ mod cpp_twin {
                 let (cp, cjp) = cpp.end_effector_position(q.as_slice()).unwrap();
                 assert_relative_eq!(rp, cp, epsilon = 1e-12);
                 assert_relative_eq!(rjp, cjp, epsilon = 1e-12);
+                if robot.workspace_dim() == 3 {
+                    let (rt, ct) = (
+                        robot.tool_pose(q.as_slice()).unwrap(),
+                        cpp.tool_pose(q.as_slice()).unwrap(),
+                    );
+                    assert_relative_eq!(rt.rotation, ct.rotation, epsilon = 1e-12);
+                    assert_relative_eq!(rt.position, ct.position, epsilon = 1e-12);
+                    assert_relative_eq!(rt.angular, ct.angular, epsilon = 1e-12);
+                    assert_relative_eq!(rt.linear, ct.linear, epsilon = 1e-12);
+                }
                 let rl = robot.link_poses(q.as_slice()).unwrap();
                 let cl = cpp.link_poses(q.as_slice()).unwrap();
                 for (a, b) in rl.iter().zip(&cl) {

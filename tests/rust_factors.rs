@@ -7,22 +7,42 @@ mod common;
 
 use clamp::factors::{evaluate_all, FactorModel, Scratch};
 use clamp::problem::{
-    Factor, GaussianPriorWorkspacePosition, GaussianProcessPriorLinear, JointLimitFactorVector,
-    JointPrior, LearnedWorkspacePrior, ObstacleSdfFactor, ObstacleSdfFactorGp, Problem,
-    SelfCollisionArm, StateVariable, VelocityLimitFactorVector, WorkspaceStatePrior,
+    Factor, GaussianPriorWorkspaceOrientation, GaussianPriorWorkspacePose,
+    GaussianPriorWorkspacePosition, GaussianProcessPriorLinear, JointLimitFactorVector, JointPrior,
+    LearnedWorkspacePrior, ObstacleSdfFactor, ObstacleSdfFactorGp, Problem, SelfCollisionArm,
+    StateVariable, VelocityLimitFactorVector, WorkspaceAxisPrior, WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
 use clamp::trajectory::Trajectory;
 use common::{balls_field, central_difference, discs_field, Lcg};
-use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use std::sync::Arc;
 
 const INTERVALS: usize = 3;
 const DT: f64 = 0.2;
 
+/// Built-in robot `name`, or `panda`: the Franka Panda's URDF, whose tool frame
+/// (panda_hand_tcp) is turned against its link frame.
+fn robot_named(name: &str) -> clamp::robot::RobotModel {
+    if name == "panda" {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(
+            "tests/fixtures/robots/example-robot-data/robots/panda_description/urdf/panda.urdf",
+        );
+        let options = clamp::robot::urdf::UrdfChainOptions::default();
+        return clamp::robot::urdf::load_urdf(&path, &options).unwrap();
+    }
+    builtin(name).unwrap()
+}
+
+/// A random rotation (a random rotation vector of norm below 2.5 rad).
+fn random_rotation(rng: &mut Lcg) -> UnitQuaternion<f64> {
+    let v = rng.vector(3, -1.0, 1.0);
+    UnitQuaternion::from_scaled_axis(Vector3::new(v[0], v[1], v[2]) * 1.4)
+}
+
 /// A problem with every factor kind of docs/math.md §4 for built-in robot `name`.
 fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
-    let robot = Arc::new(builtin(name).unwrap());
+    let robot = Arc::new(robot_named(name));
     let (n, k) = (robot.dof(), robot.workspace_dim());
     let robot_spheres = robot.spheres().to_vec();
     // Grids that cover only part of the robots' reach, so that some spheres fall outside.
@@ -92,6 +112,34 @@ fn every_factor(name: &str, rng: &mut Lcg) -> Problem {
             sigma: 1e-3,
         },
     ));
+    if k == 3 {
+        // The tool-frame factors; their targets are random, so the errors are large rotations.
+        add(Factor::GaussianPriorWorkspaceOrientation(
+            GaussianPriorWorkspaceOrientation {
+                state: 1,
+                target: random_rotation(rng),
+                sigma: 0.02,
+            },
+        ));
+        let t = rng.vector(3, -0.6, 0.6);
+        add(Factor::GaussianPriorWorkspacePose(
+            GaussianPriorWorkspacePose {
+                state: 2,
+                target: Isometry3::from_parts(
+                    Translation3::new(t[0], t[1], t[2]),
+                    random_rotation(rng),
+                ),
+                sigmas: [0.02, 0.03, 0.04, 1e-3, 2e-3, 3e-3],
+            },
+        ));
+        let (a, b) = (rng.vector(3, -1.0, 1.0), rng.vector(3, -1.0, 1.0));
+        add(Factor::WorkspaceAxisPrior(WorkspaceAxisPrior {
+            state: INTERVALS,
+            tool_axis: Vector3::new(a[0], a[1], a[2]).normalize(),
+            world_axis: Vector3::new(b[0], b[1], b[2]).normalize(),
+            sigma: 0.05,
+        }));
+    }
     for state in 0..=INTERVALS {
         // Limits narrower than the sampled values, so every hinge branch occurs.
         add(Factor::JointLimitFactorVector(JointLimitFactorVector {
@@ -146,8 +194,9 @@ fn random_trajectory(p: &Problem, rng: &mut Lcg) -> Trajectory {
     .unwrap()
 }
 
-const ROBOTS: [&str; 6] = [
+const ROBOTS: [&str; 7] = [
     "wam",
+    "panda",
     "jaco2",
     "planar-2link",
     "planar-3link",
@@ -381,5 +430,5 @@ fn every_rust_factor_equals_the_cpp_factor() {
             }
         }
     }
-    assert_eq!(compared.len(), 11, "{compared:?}");
+    assert_eq!(compared.len(), 14, "{compared:?}");
 }

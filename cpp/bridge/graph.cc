@@ -4,7 +4,10 @@
 #include <clamp/gp/GaussianProcessPriorLinear.h>
 #include <clamp/gp/LearnedWorkspacePrior.h>
 #include <clamp/gp/WorkspaceStatePrior.h>
+#include <clamp/kinematics/GaussianPriorWorkspaceOrientation.h>
+#include <clamp/kinematics/GaussianPriorWorkspacePose.h>
 #include <clamp/kinematics/GaussianPriorWorkspacePosition.h>
+#include <clamp/kinematics/WorkspaceAxisPrior.h>
 #include <clamp/kinematics/JointLimitFactorVector.h>
 #include <clamp/kinematics/VelocityLimitFactorVector.h>
 #include <clamp/obstacle/ObstacleSDFFactor.h>
@@ -250,6 +253,54 @@ void GraphBuilder::add_workspace_position_prior(size_t state, rust::Slice<const 
   graph_.emplace_shared<GaussianPriorWorkspacePosition>(
       poseKey(state), r, sliceToVector(target),
       gtsam::noiseModel::Isotropic::Sigma(r->workspaceDim(), sigma));
+}
+
+namespace {
+/// A rotation passed as [w, x, y, z]; `what` names it in the error.
+gtsam::Rot3 quaternionSlice(rust::Slice<const double> wxyz, const char* what) {
+  if (wxyz.size() != 4) throw std::invalid_argument(std::string(what) + ": a quaternion has 4 values");
+  const Eigen::Quaterniond q(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+  const double norm = q.norm();
+  if (!(norm > 1e-12) || !std::isfinite(norm))
+    throw std::invalid_argument(std::string(what) + ": not a rotation quaternion");
+  return gtsam::Rot3(q.normalized());
+}
+
+Eigen::Vector3d point3Slice(rust::Slice<const double> v, const char* what) {
+  if (v.size() != 3) throw std::invalid_argument(std::string(what) + ": expected 3 values");
+  return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+}  // namespace
+
+void GraphBuilder::add_workspace_orientation_prior(size_t state,
+                                                   rust::Slice<const double> target_wxyz,
+                                                   double sigma) {
+  checkState(state, "GaussianPriorWorkspaceOrientation");
+  graph_.emplace_shared<GaussianPriorWorkspaceOrientation>(
+      poseKey(state), robot("GaussianPriorWorkspaceOrientation"),
+      quaternionSlice(target_wxyz, "GaussianPriorWorkspaceOrientation target"),
+      gtsam::noiseModel::Isotropic::Sigma(3, sigma));
+}
+
+void GraphBuilder::add_workspace_pose_prior(size_t state, rust::Slice<const double> rotation_wxyz,
+                                            rust::Slice<const double> translation,
+                                            rust::Slice<const double> sigmas) {
+  checkState(state, "GaussianPriorWorkspacePose");
+  if (sigmas.size() != 6)
+    throw std::invalid_argument("GaussianPriorWorkspacePose: 6 sigmas, rotation first");
+  const gtsam::Pose3 target(quaternionSlice(rotation_wxyz, "GaussianPriorWorkspacePose target"),
+                            point3Slice(translation, "GaussianPriorWorkspacePose target"));
+  graph_.emplace_shared<GaussianPriorWorkspacePose>(
+      poseKey(state), robot("GaussianPriorWorkspacePose"), target,
+      gtsam::noiseModel::Diagonal::Sigmas(sliceToVector(sigmas)));
+}
+
+void GraphBuilder::add_workspace_axis_prior(size_t state, rust::Slice<const double> tool_axis,
+                                            rust::Slice<const double> world_axis, double sigma) {
+  checkState(state, "WorkspaceAxisPrior");
+  graph_.emplace_shared<WorkspaceAxisPrior>(
+      poseKey(state), robot("WorkspaceAxisPrior"), point3Slice(tool_axis, "WorkspaceAxisPrior"),
+      point3Slice(world_axis, "WorkspaceAxisPrior"), gtsam::noiseModel::Isotropic::Sigma(3, sigma));
 }
 
 void GraphBuilder::add_joint_limit(size_t state, rust::Slice<const double> lower,

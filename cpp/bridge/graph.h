@@ -42,6 +42,16 @@ class GraphBuilder {
                                  rust::Slice<const double> covariance);
   /// GPMP2's GaussianPriorWorkspacePosition on the end effector of state.
   void add_workspace_position_prior(size_t state, rust::Slice<const double> target, double sigma);
+  /// GPMP2's GaussianPriorWorkspaceOrientation on the tool frame of state (target [w, x, y, z]).
+  void add_workspace_orientation_prior(size_t state, rust::Slice<const double> target_wxyz,
+                                       double sigma);
+  /// GPMP2's GaussianPriorWorkspacePose on the tool frame of state (6 sigmas, rotation first).
+  void add_workspace_pose_prior(size_t state, rust::Slice<const double> rotation_wxyz,
+                                rust::Slice<const double> translation,
+                                rust::Slice<const double> sigmas);
+  /// clamp's WorkspaceAxisPrior on the tool frame of state.
+  void add_workspace_axis_prior(size_t state, rust::Slice<const double> tool_axis,
+                                rust::Slice<const double> world_axis, double sigma);
   /// GPMP2's JointLimitFactorVector on q_state.
   void add_joint_limit(size_t state, rust::Slice<const double> lower,
                        rust::Slice<const double> upper, rust::Slice<const double> threshold,

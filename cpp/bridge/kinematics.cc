@@ -38,7 +38,9 @@ std::unique_ptr<RobotHandle> new_robot(const RobotData& data) {
   }
   auto model = std::make_shared<const RobotModel>(
       toIsometry(data.base), std::move(joints), std::move(spheres), data.ee_link,
-      Eigen::Vector3d(data.ee_point[0], data.ee_point[1], data.ee_point[2]), data.workspace_dim);
+      Eigen::Vector3d(data.ee_point[0], data.ee_point[1], data.ee_point[2]), data.workspace_dim,
+      Eigen::Quaterniond(data.ee_orientation[0], data.ee_orientation[1], data.ee_orientation[2],
+                         data.ee_orientation[3]));
   return std::make_unique<RobotHandle>(std::move(model));
 }
 
@@ -74,6 +76,21 @@ KinematicsOutput workspace_state(const RobotHandle& robot, rust::Slice<const dou
   append(C, out.values);
   append(H_q, out.jacobian_q);
   append(H_qd, out.jacobian_qd);
+  return out;
+}
+
+KinematicsOutput tool_pose(const RobotHandle& robot, rust::Slice<const double> q) {
+  gtsam::Matrix J;
+  const gtsam::Pose3 T = robot.model()->toolPose(toVector(q), &J);
+  const gtsam::Matrix3 R = T.rotation().matrix();
+  KinematicsOutput out;
+  append(R, out.values);
+  append(T.translation(), out.values);
+  // Back to world Jacobians [Ω; J_p], the form Rust's RobotModel::tool_pose returns.
+  gtsam::Matrix world(6, J.cols());
+  world.topRows(3) = R * J.topRows(3);
+  world.bottomRows(3) = R * J.bottomRows(3);
+  append(world, out.jacobian_q);
   return out;
 }
 

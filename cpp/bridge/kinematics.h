@@ -40,5 +40,9 @@ KinematicsOutput end_effector_position(const RobotHandle& robot, rust::Slice<con
 KinematicsOutput workspace_state(const RobotHandle& robot, rust::Slice<const double> q,
                                  rust::Slice<const double> qd);
 
+/// The tool pose: R (9, column-major) then p (3) in values; the world Jacobians [Ω; J_p]
+/// (6 × dof, column-major) in jacobian_q.
+KinematicsOutput tool_pose(const RobotHandle& robot, rust::Slice<const double> q);
+
 }  // namespace bridge
 }  // namespace clamp

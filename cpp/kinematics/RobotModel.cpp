@@ -19,13 +19,18 @@ bool finite(const Eigen::Isometry3d& t) { return t.matrix().allFinite(); }
 
 RobotModel::RobotModel(const Eigen::Isometry3d& base, std::vector<JointSpec> joints,
                        std::vector<BodySphere> spheres, size_t ee_link,
-                       const Eigen::Vector3d& ee_point, size_t workspace_dim)
+                       const Eigen::Vector3d& ee_point, size_t workspace_dim,
+                       const Eigen::Quaterniond& ee_orientation)
     : base_(base),
       joints_(std::move(joints)),
       spheres_(std::move(spheres)),
       ee_link_(ee_link),
       ee_point_(ee_point),
       workspace_dim_(workspace_dim) {
+  const double qnorm = ee_orientation.norm();
+  if (!(qnorm > 1e-12) || !std::isfinite(qnorm))
+    fail("end effector", "orientation is not a rotation quaternion");
+  ee_rotation_ = ee_orientation.normalized().toRotationMatrix();
   const size_t n = joints_.size();
   if (n == 0) fail("joints", "a robot needs at least one joint");
   if (workspace_dim != 2 && workspace_dim != 3) fail("workspace_dim", "must be 2 or 3");
@@ -135,6 +140,24 @@ Vector RobotModel::endEffectorPosition(const Vector& q, Matrix* J) const {
   const auto k = static_cast<Eigen::Index>(workspace_dim_);
   if (J) *J = pointJacobian(f, ee_link_, p).topRows(k);
   return p.head(k);
+}
+
+gtsam::Pose3 RobotModel::toolPose(const Vector& q, Matrix* J) const {
+  const Frames f = frames(q);
+  const Eigen::Matrix3d R = f.links[ee_link_].linear() * ee_rotation_;
+  const Eigen::Vector3d p = f.links[ee_link_] * ee_point_;
+  if (J) {
+    const auto n = static_cast<Eigen::Index>(dof());
+    const Matrix Jp = pointJacobian(f, ee_link_, p);
+    Matrix omega = Matrix::Zero(3, n);
+    for (size_t i = 0; i <= ee_link_; ++i)
+      if (joints_[i].type == JointSpec::Type::Revolute)
+        omega.col(static_cast<Eigen::Index>(i)) = f.axes[i];
+    *J = Matrix(6, n);
+    J->topRows(3) = R.transpose() * omega;
+    J->bottomRows(3) = R.transpose() * Jp;
+  }
+  return gtsam::Pose3(gtsam::Rot3(R), gtsam::Point3(p));
 }
 
 Vector RobotModel::workspaceState(const Vector& q, const Vector& qd, Matrix* H_q,

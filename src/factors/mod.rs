@@ -13,7 +13,8 @@
 //! whitening matrix W, so that GTSAM's graph error is ½ Σ ‖W e‖².
 //!
 //! - [`gp_prior`] holds GaussianProcessPriorLinear;
-//! - [`workspace`] LearnedWorkspacePrior, WorkspaceStatePrior and GaussianPriorWorkspacePosition;
+//! - [`workspace`] LearnedWorkspacePrior, WorkspaceStatePrior, GaussianPriorWorkspacePosition,
+//!   GaussianPriorWorkspaceOrientation, GaussianPriorWorkspacePose and WorkspaceAxisPrior;
 //! - [`joint`] the joint priors, JointLimitFactorVector and VelocityLimitFactorVector;
 //! - [`obstacle`] ObstacleSdfFactor and ObstacleSdfFactorGp, for spatial and planar fields;
 //! - [`self_collision`] SelfCollisionArm.
@@ -25,7 +26,7 @@ pub mod obstacle;
 pub mod self_collision;
 pub mod workspace;
 
-use crate::robot::kinematics::{KinematicsScratch, WorkspaceState};
+use crate::robot::kinematics::{KinematicsScratch, ToolPose, WorkspaceState};
 use crate::robot::{RobotError, RobotModel};
 use crate::scene::field::Field;
 use crate::trajectory::Trajectory;
@@ -105,6 +106,14 @@ factors! {
     /// GPMP2's GaussianPriorWorkspacePosition on the end effector's position.
     GaussianPriorWorkspacePosition(workspace::GaussianPriorWorkspacePosition)
         => OnRobot<workspace::GaussianPriorWorkspacePosition>,
+    /// GPMP2's GaussianPriorWorkspaceOrientation on the tool frame's orientation.
+    GaussianPriorWorkspaceOrientation(workspace::GaussianPriorWorkspaceOrientation)
+        => OnRobot<workspace::GaussianPriorWorkspaceOrientation>,
+    /// GPMP2's GaussianPriorWorkspacePose on the tool frame's pose.
+    GaussianPriorWorkspacePose(workspace::GaussianPriorWorkspacePose)
+        => OnRobot<workspace::GaussianPriorWorkspacePose>,
+    /// CLAMP's prior on the world direction of one axis of the tool frame.
+    WorkspaceAxisPrior(workspace::WorkspaceAxisPrior) => OnRobot<workspace::WorkspaceAxisPrior>,
     /// GPMP2's JointLimitFactorVector.
     JointLimitFactorVector(joint::JointLimitFactorVector) => joint::Hinge,
     /// GPMP2's VelocityLimitFactorVector.
@@ -552,6 +561,8 @@ pub struct Scratch {
     obstacle_jacobian: DMatrix<f64>,
     /// World centres of the body spheres (a SelfCollisionArm's).
     sphere_centers: Vec<nalgebra::Vector3<f64>>,
+    /// The tool frame's pose and Jacobians (the orientation and pose priors').
+    tool: Option<ToolPose>,
 }
 
 impl Scratch {
@@ -568,6 +579,7 @@ impl Scratch {
                 nalgebra::Vector3::zeros();
                 robot.map_or(0, |r| r.spheres().len())
             ],
+            tool: robot.map(|r| ToolPose::zeros(r)),
         }
     }
 }
@@ -832,6 +844,18 @@ fn workspace_buffers(
 ) -> Result<(&mut KinematicsScratch, &mut [WorkspaceState; 2]), FactorError> {
     match (&mut scratch.kinematics, &mut scratch.workspace) {
         (Some(k), Some(w)) => Ok((k, w)),
+        _ => Err(FactorError::Values(
+            "scratch was made for a problem without a robot".into(),
+        )),
+    }
+}
+
+/// The kinematics scratch and the tool-pose buffer, or an error when the problem has no robot.
+fn tool_buffers(
+    scratch: &mut Scratch,
+) -> Result<(&mut KinematicsScratch, &mut ToolPose), FactorError> {
+    match (&mut scratch.kinematics, &mut scratch.tool) {
+        (Some(k), Some(t)) => Ok((k, t)),
         _ => Err(FactorError::Values(
             "scratch was made for a problem without a robot".into(),
         )),

@@ -98,6 +98,26 @@ pub mod bridge {
             target: &[f64],
             sigma: f64,
         ) -> Result<()>;
+        fn add_workspace_orientation_prior(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            target_wxyz: &[f64],
+            sigma: f64,
+        ) -> Result<()>;
+        fn add_workspace_pose_prior(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            rotation_wxyz: &[f64],
+            translation: &[f64],
+            sigmas: &[f64],
+        ) -> Result<()>;
+        fn add_workspace_axis_prior(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            tool_axis: &[f64],
+            world_axis: &[f64],
+            sigma: f64,
+        ) -> Result<()>;
         fn add_joint_limit(
             self: Pin<&mut GraphBuilder>,
             state: usize,

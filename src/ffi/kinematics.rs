@@ -24,6 +24,8 @@ pub mod bridge {
         spheres: Vec<SphereData>,
         ee_link: usize,
         ee_point: [f64; 3],
+        /// The tool frame's orientation in link frame ee_link, [w, x, y, z].
+        ee_orientation: [f64; 4],
         workspace_dim: usize,
     }
 
@@ -43,6 +45,7 @@ pub mod bridge {
         fn sphere_centers(robot: &RobotHandle, q: &[f64]) -> Result<KinematicsOutput>;
         fn end_effector_position(robot: &RobotHandle, q: &[f64]) -> Result<KinematicsOutput>;
         fn workspace_state(robot: &RobotHandle, q: &[f64], qd: &[f64]) -> Result<KinematicsOutput>;
+        fn tool_pose(robot: &RobotHandle, q: &[f64]) -> Result<KinematicsOutput>;
     }
 }
 

@@ -15,7 +15,8 @@ pub use crate::factors::joint::{JointLimitFactorVector, JointPrior, VelocityLimi
 pub use crate::factors::obstacle::{ObstacleSdfFactor, ObstacleSdfFactorGp};
 pub use crate::factors::self_collision::SelfCollisionArm;
 pub use crate::factors::workspace::{
-    GaussianPriorWorkspacePosition, LearnedWorkspacePrior, WorkspaceStatePrior,
+    GaussianPriorWorkspaceOrientation, GaussianPriorWorkspacePose, GaussianPriorWorkspacePosition,
+    LearnedWorkspacePrior, WorkspaceAxisPrior, WorkspaceStatePrior,
 };
 pub use crate::factors::{Context, Factor, StateVariable};
 use crate::robot::RobotModel;

@@ -56,6 +56,10 @@ impl CppRobot {
                 robot.end_effector().point.y,
                 robot.end_effector().point.z,
             ],
+            ee_orientation: {
+                let r = robot.end_effector().orientation;
+                [r.w, r.i, r.j, r.k]
+            },
             workspace_dim: robot.workspace_dim(),
         };
         let handle = ffi::new_robot(&data).map_err(cpp_err)?;
@@ -120,6 +124,22 @@ impl CppRobot {
             state: DVector::from_vec(out.values),
             d_q: DMatrix::from_column_slice(rows, self.dof, &out.jacobian_q),
             d_qd: DMatrix::from_column_slice(rows, self.dof, &out.jacobian_qd),
+        })
+    }
+}
+
+impl CppRobot {
+    /// The tool frame's pose T(q) with its world Jacobians (the C++ RobotModel::toolPose), as
+    /// [`RobotModel::tool_pose`] gives it.
+    pub fn tool_pose(&self, q: &[f64]) -> Result<super::kinematics::ToolPose, RobotError> {
+        let out = ffi::tool_pose(self.handle(), q).map_err(cpp_err)?;
+        // values: R column-major (9), then p (3); jacobian_q: the 6 × n [Ω; J_p], column-major.
+        let jac = DMatrix::from_column_slice(6, self.dof, &out.jacobian_q);
+        Ok(super::kinematics::ToolPose {
+            rotation: nalgebra::Matrix3::from_column_slice(&out.values[..9]),
+            position: Vector3::from_column_slice(&out.values[9..12]),
+            angular: jac.rows(0, 3).into_owned(),
+            linear: jac.rows(3, 3).into_owned(),
         })
     }
 }

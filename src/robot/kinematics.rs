@@ -474,3 +474,64 @@ impl RobotModel {
         Ok(())
     }
 }
+
+/// The tool frame's world pose T(q) = (R, p) and, if asked, its Jacobians: the end-effector point
+/// p with the end effector's orientation ([`super::EndEffector::orientation`]) on top of its link
+/// frame.
+#[derive(Clone, Debug)]
+pub struct ToolPose {
+    /// R(q), the tool frame's orientation in the world.
+    pub rotation: Matrix3<f64>,
+    /// p(q), its origin in the world (m): the end-effector point.
+    pub position: Vector3<f64>,
+    /// ∂ω/∂q (3 × n): the world angular velocity per unit q̇_i, ω_i for i ≤ link, else 0.
+    pub angular: DMatrix<f64>,
+    /// ∂p/∂q (3 × n).
+    pub linear: DMatrix<f64>,
+}
+
+impl ToolPose {
+    /// Identity and zeros sized for `robot`, to be filled by [`RobotModel::tool_pose_into`].
+    pub fn zeros(robot: &RobotModel) -> Self {
+        Self {
+            rotation: Matrix3::identity(),
+            position: Vector3::zeros(),
+            angular: DMatrix::zeros(3, robot.dof()),
+            linear: DMatrix::zeros(3, robot.dof()),
+        }
+    }
+}
+
+impl RobotModel {
+    /// T(q) of the tool frame with its world Jacobians (a perturbation dq turns R into
+    /// Exp([ω dq]×) R and moves p by J_p dq, with ω = `angular`, J_p = `linear`).
+    pub fn tool_pose(&self, q: &[f64]) -> Result<ToolPose, RobotError> {
+        let mut scratch = KinematicsScratch::new(self);
+        let mut out = ToolPose::zeros(self);
+        self.tool_pose_into(q, &mut scratch, &mut out, true)?;
+        Ok(out)
+    }
+
+    /// [`Self::tool_pose`] into `out` (Jacobians 3 × n), the Jacobians only `with_jacobians`.
+    pub fn tool_pose_into(
+        &self,
+        q: &[f64],
+        scratch: &mut KinematicsScratch,
+        out: &mut ToolPose,
+        with_jacobians: bool,
+    ) -> Result<(), RobotError> {
+        let frames = scratch.frames.at(self, q)?;
+        let ee = self.end_effector();
+        out.rotation = frames.rotations[ee.link] * ee.orientation.to_rotation_matrix().into_inner();
+        out.position = self.end_effector_point(frames);
+        if with_jacobians {
+            self.point_jacobian_into(frames, ee.link, &out.position, &mut out.linear);
+            out.angular.as_mut_slice().fill(0.0);
+            for i in 0..=ee.link {
+                let w = self.angular_axis(frames, i);
+                out.angular.fixed_view_mut::<3, 1>(0, i).copy_from(&w);
+            }
+        }
+        Ok(())
+    }
+}

@@ -20,6 +20,7 @@ pub mod cpp;
 pub mod file;
 pub mod fk_report;
 pub mod kinematics;
+pub mod lie;
 pub mod limits;
 pub mod package;
 pub mod self_collision;

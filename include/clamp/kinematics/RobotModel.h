@@ -16,6 +16,7 @@
 #pragma once
 
 #include <gtsam/base/Matrix.h>
+#include <gtsam/geometry/Pose3.h>
 
 #include <Eigen/Geometry>
 
@@ -43,10 +44,12 @@ struct BodySphere {
 class RobotModel {
  public:
   /// Throws std::invalid_argument naming the bad field. `workspace_dim` is 2 (planar: p = (x, y))
-  /// or 3; the end effector is the point `ee_point` of link `ee_link`.
+  /// or 3; the end effector is the point `ee_point` of link `ee_link`, and the tool frame sits
+  /// there with orientation `ee_orientation` in that link's frame (a URDF tip link's).
   RobotModel(const Eigen::Isometry3d& base, std::vector<JointSpec> joints,
              std::vector<BodySphere> spheres, size_t ee_link, const Eigen::Vector3d& ee_point,
-             size_t workspace_dim);
+             size_t workspace_dim,
+             const Eigen::Quaterniond& ee_orientation = Eigen::Quaterniond::Identity());
 
   /// GPMP2's DH arm (Arm + ArmModel), end effector at the origin of the last link.
   static RobotModel fromDH(const gtsam::Vector& a, const gtsam::Vector& alpha,
@@ -70,6 +73,11 @@ class RobotModel {
   /// p(q), k values; with J, J_p (k × dof).
   gtsam::Vector endEffectorPosition(const gtsam::Vector& q, gtsam::Matrix* J = nullptr) const;
 
+  /// The tool frame's world pose T(q); with J, its 6 × dof Jacobian in Pose3's own tangent
+  /// [ω; v] (GTSAM's convention: T(q + dq) ≈ T(q) · Exp(J dq)), i.e. [Rᵀ Ω; Rᵀ J_p] for the world
+  /// angular Jacobian Ω and the point Jacobian J_p.
+  gtsam::Pose3 toolPose(const gtsam::Vector& q, gtsam::Matrix* J = nullptr) const;
+
   /// C(θ) = [p; J_p q̇] (2k); with H_q = ∂C/∂q, H_qd = ∂C/∂q̇ (2k × dof each).
   gtsam::Vector workspaceState(const gtsam::Vector& q, const gtsam::Vector& qd,
                                gtsam::Matrix* H_q = nullptr, gtsam::Matrix* H_qd = nullptr) const;
@@ -89,6 +97,7 @@ class RobotModel {
   size_t ee_link_;
   Eigen::Vector3d ee_point_;
   size_t workspace_dim_;
+  Eigen::Matrix3d ee_rotation_;
 };
 
 }  // namespace clamp
