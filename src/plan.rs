@@ -81,6 +81,11 @@ impl<'a> Planner<'a> {
             Some(robot) => {
                 planning::robot_planning_problem(robot.clone(), field, start, goal, &self.settings)?
             }
+            None if self.settings.workspace.any() => {
+                return Err(Error::invalid(
+                    "a tool goal or orientation hold needs --robot: the tool is the robot's",
+                ))
+            }
             None if field.is_some() => {
                 return Err(Error::invalid(
                     "obstacles need --robot: its body spheres are what avoids them",
@@ -117,11 +122,13 @@ impl<'a> Planner<'a> {
                 let traj = &solution.trajectory;
                 let last = traj.num_states() - 1;
                 report.start_residual = residual(&traj.positions[0], &traj.velocities[0], start);
-                report.goal_residual = Some(residual(
-                    &traj.positions[last],
-                    &traj.velocities[last],
-                    goal,
-                ));
+                report.goal_residual = Some(if self.settings.workspace.free_goal_conf {
+                    // Only the goal velocity is the user's; the configuration was a seed.
+                    (&traj.velocities[last] - &goal.vel).amax()
+                } else {
+                    residual(&traj.positions[last], &traj.velocities[last], goal)
+                });
+                report.check_tool(&problem, solution, &qc, &self.settings.workspace)?;
                 Ok(report)
             },
         )?;
@@ -131,6 +138,22 @@ impl<'a> Planner<'a> {
             solution,
             report,
         })
+    }
+
+    /// The goal boundary for a plan to the tool goal of `settings.workspace` from `start`: at
+    /// rest at a configuration that reaches it by IK from the start configuration (the end of
+    /// the straight initial trajectory; [`crate::problem::planning::WorkspaceGoals::free_goal_conf`]
+    /// leaves it free for the optimiser).
+    pub fn seed_goal(&self, start: &Boundary) -> Result<Boundary> {
+        let (Some(robot), Some(goal)) = (&self.robot, &self.settings.workspace.goal) else {
+            return Err(Error::invalid(
+                "a goal needs --goal-conf, or --goal-pos / --goal-pose with --robot",
+            ));
+        };
+        robot.check_dof("start configuration", start.conf.as_slice())?;
+        let hold = self.settings.workspace.keep_orientation.as_ref();
+        let q = goal.seed_configuration(robot, &start.conf, hold)?;
+        Ok(Boundary::at_rest(q))
     }
 
     /// [`Planner::run_observed`] without watching the iterations.

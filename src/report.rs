@@ -74,6 +74,17 @@ pub struct Report {
     /// The shortest duration that keeps this path's velocities within the robot's limits when
     /// traversed at a uniformly scaled speed; absent for robots without velocity limits.
     pub shortest_duration: Option<f64>,
+    /// With a tool goal: how far the tool's position at the last state is from it, metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal_position_error: Option<f64>,
+    /// With a goal pose: the angle between the tool's orientation at the last state and the
+    /// goal's, degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal_rotation_error_deg: Option<f64>,
+    /// With an orientation hold: the tool's departure from it along the trajectory (as `clamp
+    /// check --keep-orientation` reports it); leaving the tolerance is a [`Failure`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<crate::problem::orientation::OrientationReport>,
     /// What the user should know before trusting the result (the CLI also prints them).
     pub warnings: Vec<String>,
     /// The GTSAM and Rust solutions compared, when asked for.
@@ -148,6 +159,14 @@ pub enum Failure {
         how: String,
         /// How many more violations there are.
         more: usize,
+    },
+    /// The tool's orientation leaves the tolerance of its hold.
+    #[error("{what}: {how}")]
+    OrientationOutsideTolerance {
+        /// The job.
+        what: String,
+        /// Where and by how much ([`crate::problem::orientation::OrientationReport::reason`]).
+        how: String,
     },
     /// The optimiser stopped at its iteration limit.
     #[error("{what}: the optimiser did not converge within {max_iterations} iterations")]
@@ -236,6 +255,9 @@ impl Report {
             self_collision: None,
             limit_violations: Vec::new(),
             shortest_duration: None,
+            goal_position_error: None,
+            goal_rotation_error_deg: None,
+            orientation: None,
             warnings: not_converged(settings, solution).into_iter().collect(),
             cross_check: None,
         }
@@ -387,6 +409,48 @@ impl Report {
     }
 
     /// The robot's limits along the solution (as `clamp check` tests them, to 1e-9).
+    /// The tool goal's residual at the last state and the orientation hold's report over the
+    /// same GP interpolation as the limits, for a spatial robot.
+    pub fn check_tool(
+        &mut self,
+        problem: &Problem,
+        solution: &Solution,
+        qc: &DMatrix<f64>,
+        goals: &crate::problem::planning::WorkspaceGoals,
+    ) -> Result<()> {
+        use crate::problem::orientation::{OrientationReport, ToolGoal};
+        let Some(robot) = problem.robot() else {
+            return Ok(());
+        };
+        let traj = &solution.trajectory;
+        let last = &traj.positions[traj.num_states() - 1];
+        if let Some(goal) = &goals.goal {
+            let k = robot.workspace_dim();
+            let (p, _) = robot.end_effector_position(last.as_slice())?;
+            self.goal_position_error = Some((p - goal.position(k)).norm());
+            if let ToolGoal::Pose(t) = goal {
+                let r = robot.tool_pose(last.as_slice())?.rotation;
+                let target = t.rotation.to_rotation_matrix().into_inner();
+                let angle = crate::robot::lie::angle_so3(&(target.transpose() * r));
+                self.goal_rotation_error_deg = Some(angle.to_degrees());
+            }
+        }
+        if let Some(hold) = &goals.keep_orientation {
+            let Some(states) = crate::gp::interpolate_dense(traj, qc, CHECK_STATES_PER_INTERVAL)
+            else {
+                return Ok(());
+            };
+            let report = OrientationReport::new(robot, hold, &states)?;
+            if let Some(reason) = report.reason() {
+                self.warnings.push(format!(
+                    "{reason}; do not run it if the tool must stay level"
+                ));
+            }
+            self.orientation = Some(report);
+        }
+        Ok(())
+    }
+
     fn check_limits(&mut self, problem: &Problem, solution: &Solution, qc: &DMatrix<f64>) {
         let Some(robot) = problem.robot() else { return };
         let Some(states) =
@@ -443,6 +507,12 @@ impl Report {
                 what: what.to_string(),
                 how: v.to_string(),
                 more: self.limit_violations.len() - 1,
+            });
+        }
+        if let Some(how) = self.orientation.as_ref().and_then(|o| o.reason()) {
+            return Some(Failure::OrientationOutsideTolerance {
+                what: what.to_string(),
+                how,
             });
         }
         if !self.converged {

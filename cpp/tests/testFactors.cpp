@@ -3,7 +3,10 @@
 
 #include <clamp/gp/LearnedWorkspacePrior.h>
 #include <clamp/gp/WorkspaceStatePrior.h>
+#include <clamp/kinematics/GaussianPriorWorkspaceOrientation.h>
+#include <clamp/kinematics/GaussianPriorWorkspacePose.h>
 #include <clamp/kinematics/GaussianPriorWorkspacePosition.h>
+#include <clamp/kinematics/WorkspaceAxisPrior.h>
 #include <clamp/kinematics/JointLimitFactorVector.h>
 #include <clamp/kinematics/VelocityLimitFactorVector.h>
 #include <clamp/obstacle/ObstacleSDFFactor.h>
@@ -145,6 +148,46 @@ int main() {
         0, robot, target, gtsam::noiseModel::Isotropic::Sigma(robot->workspaceDim(), 1e-3));
     CHECK(goal.evaluateError(q2).isZero(1e-12));
     checkUnary(goal, q, 1e-6);
+  }
+
+  // Tool-frame factors on the spatial arm with a turned tool frame: zero at their own target,
+  // analytic Jacobians against central differences at large errors.
+  {
+    const auto& s = *spatial;
+    const auto turned = std::make_shared<const RobotModel>(
+        Eigen::Isometry3d(gtsam::Pose3(gtsam::Rot3::RzRyRx(0.2, -0.4, 0.1), gtsam::Point3(0.1, 0, 0.2)).matrix()),
+        s.joints(), s.spheres(), 2, Eigen::Vector3d(0.05, 0.02, 0.1), 3,
+        Eigen::Quaterniond(Eigen::AngleAxisd(1.3, Eigen::Vector3d(0.3, -0.5, 0.8).normalized())));
+    // The tool pose's tangent Jacobian: T(q + h e_i) ≈ T(q) Exp(h J_i).
+    Matrix J;
+    const gtsam::Pose3 T = turned->toolPose(q, &J);
+    const Matrix numeric = clamp_test::centralDifference(
+        [&](const Vector& x) { return Vector(gtsam::Pose3::Logmap(T.between(turned->toolPose(x)))); }, q);
+    CHECK_NEAR(J, numeric, 1e-7);
+
+    const GaussianPriorWorkspaceOrientation level(0, turned, T.rotation(),
+                                                  gtsam::noiseModel::Isotropic::Sigma(3, 0.01));
+    CHECK(level.evaluateError(q).isZero(1e-12));
+    checkUnary(level, q2, 1e-6);
+    const GaussianPriorWorkspaceOrientation far(0, turned, gtsam::Rot3::RzRyRx(2.0, -1.0, 0.5),
+                                                gtsam::noiseModel::Isotropic::Sigma(3, 0.01));
+    checkUnary(far, q, 1e-6);
+
+    const GaussianPriorWorkspacePose pose(0, turned, T, gtsam::noiseModel::Isotropic::Sigma(6, 0.01));
+    CHECK(pose.evaluateError(q).isZero(1e-12));
+    checkUnary(pose, q2, 1e-6);
+    const GaussianPriorWorkspacePose farPose(
+        0, turned, gtsam::Pose3(gtsam::Rot3::RzRyRx(-1.5, 0.7, 2.2), gtsam::Point3(0.4, -0.3, 0.9)),
+        gtsam::noiseModel::Isotropic::Sigma(6, 0.01));
+    checkUnary(farPose, q, 1e-6);
+
+    const Eigen::Vector3d a = Eigen::Vector3d(0.2, -0.3, 0.9).normalized();
+    const WorkspaceAxisPrior upright(0, turned, a, T.rotation().matrix() * a,
+                                     gtsam::noiseModel::Isotropic::Sigma(3, 0.01));
+    CHECK(upright.evaluateError(q).isZero(1e-12));
+    checkUnary(upright, q2, 1e-6);
+    CHECK(clamp_test::throwsWith([&] { WorkspaceAxisPrior(0, turned, 2 * a, a, gtsam::noiseModel::Isotropic::Sigma(3, 0.01)); }, "unit vectors"));
+    CHECK(clamp_test::throwsWith([&] { GaussianPriorWorkspaceOrientation(0, planar, gtsam::Rot3(), gtsam::noiseModel::Isotropic::Sigma(3, 0.01)); }, "spatial robot"));
   }
 
   // Limit factors: the hinge and its Jacobian, away from the kinks.

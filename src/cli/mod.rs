@@ -17,6 +17,7 @@ mod reproduce;
 mod sdf;
 mod self_collision_args;
 mod solve;
+mod tool_args;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -6,7 +6,9 @@ use super::fk::ChainArgs;
 use super::limit_args::LimitArgs;
 use super::self_collision_args::SelfCollisionArgs;
 use super::solve::{emit, outcome, with_live_line, OptimizerArg, OutputArgs};
+use super::tool_args::{goal_pose, OrientationArgs};
 use crate::plan::Planner;
+use crate::problem::orientation::ToolGoal;
 use crate::problem::planning::{self, PlanningSettings};
 use crate::solver::SolverSettings;
 use clap::Args;
@@ -20,6 +22,12 @@ use std::sync::Arc;
 /// obstacles the answer is the minimum-acceleration trajectory (a cubic per joint). Defaults are
 /// GPMP2's TrajOptimizerSetting. A start or goal configuration in collision is refused before
 /// solving; an optimiser that stops at --max-iter writes its outputs and exits with status 4.
+///
+/// The goal can be the tool's instead of (or as well as) a configuration: --goal-pos puts the
+/// end effector on a point (GPMP2's GoalFactorArm), --goal-pose the tool frame on a pose
+/// (GaussianPriorWorkspacePose); without --goal-conf the straight initial line ends at a
+/// configuration found by IK from the start. --keep-orientation holds the tool's start
+/// orientation on every state; a plan that leaves --orientation-tolerance exits with status 3.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct PlanArgs {
@@ -57,9 +65,42 @@ pub struct PlanArgs {
     self_collision: SelfCollisionArgs,
     #[command(flatten)]
     limits: LimitArgs,
-    /// Goal configuration, same length as --start-conf
-    #[arg(long, value_name = "Q", allow_hyphen_values = true)]
-    goal_conf: String,
+    /// Goal configuration, same length as --start-conf (needed unless --goal-pos or
+    /// --goal-pose gives the tool's goal)
+    #[arg(long, value_name = "Q", allow_hyphen_values = true, required_unless_present_any = ["goal_pos", "goal_pose"])]
+    goal_conf: Option<String>,
+    /// Goal position of the end effector (the tool frame's origin), x,y[,z] metres, held at the
+    /// last state by a workspace prior of σ --goal-sigma (GPMP2's GoalFactorArm); needs --robot
+    #[arg(
+        long,
+        value_name = "P",
+        allow_hyphen_values = true,
+        conflicts_with = "goal_pose"
+    )]
+    goal_pos: Option<String>,
+    /// Goal pose of the tool frame, x,y,z,roll,pitch,yaw (metres; radians, R =
+    /// Rz(yaw)·Ry(pitch)·Rx(roll), the rpy `clamp fk` prints), held at the last state by a
+    /// GaussianPriorWorkspacePose (σ --goal-sigma m, --goal-rotation-sigma rad); needs --robot
+    #[arg(long, value_name = "POSE", allow_hyphen_values = true)]
+    goal_pose: Option<String>,
+    /// σ of the --goal-pos / --goal-pose position prior, metres
+    #[arg(
+        long,
+        default_value_t = crate::problem::orientation::DEFAULT_GOAL_POSITION_SIGMA,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
+    goal_sigma: f64,
+    /// σ of the --goal-pose rotation prior, radians
+    #[arg(
+        long,
+        default_value_t = crate::problem::orientation::DEFAULT_GOAL_ROTATION_SIGMA,
+        value_name = "S",
+        allow_negative_numbers = true
+    )]
+    goal_rotation_sigma: f64,
+    #[command(flatten)]
+    orientation: OrientationArgs,
     /// Start velocity [default: zeros]
     #[arg(long, value_name = "QD", allow_hyphen_values = true)]
     start_vel: Option<String>,
@@ -132,12 +173,30 @@ fn qc_matrix(text: &str, dof: usize) -> anyhow::Result<DMatrix<f64>> {
 pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     a.output.out_path()?; // before any work
     let start_conf = args::vector("--start-conf", &a.start_conf)?;
-    let goal_conf = args::vector("--goal-conf", &a.goal_conf)?;
+    let goal_conf = a
+        .goal_conf
+        .as_deref()
+        .map(|q| args::vector("--goal-conf", q))
+        .transpose()?;
     let dof = start_conf.len();
-    if goal_conf.len() != dof {
+    if let Some(goal_conf) = &goal_conf {
+        if goal_conf.len() != dof {
+            anyhow::bail!(
+                "--goal-conf has {} values, --start-conf has {dof}",
+                goal_conf.len()
+            );
+        }
+    }
+    let tool_goal = match (&a.goal_pos, &a.goal_pose) {
+        (Some(p), _) => Some(ToolGoal::Position(args::vector("--goal-pos", p)?)),
+        (None, Some(p)) => Some(goal_pose(p)?),
+        (None, None) => None,
+    };
+    let keep_orientation = a.orientation.hold()?;
+    if a.robot.is_none() && (tool_goal.is_some() || keep_orientation.is_some()) {
         anyhow::bail!(
-            "--goal-conf has {} values, --start-conf has {dof}",
-            goal_conf.len()
+            "--goal-pos, --goal-pose and --keep-orientation are about the robot's tool: give \
+             --robot too"
         );
     }
     let velocity = |flag: &str, text: &Option<String>| -> anyhow::Result<DVector<f64>> {
@@ -156,10 +215,22 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         conf: start_conf,
         vel: velocity("--start-vel", &a.start_vel)?,
     };
-    let goal = planning::Boundary {
-        conf: goal_conf,
-        vel: velocity("--goal-vel", &a.goal_vel)?,
+    let goal_vel = velocity("--goal-vel", &a.goal_vel)?;
+    let workspace = planning::WorkspaceGoals {
+        goal: tool_goal,
+        free_goal_conf: goal_conf.is_none(),
+        goal_position_sigma: a.goal_sigma,
+        goal_rotation_sigma: a.goal_rotation_sigma,
+        keep_orientation,
     };
+    for (flag, sigma) in [
+        ("--goal-sigma", a.goal_sigma),
+        ("--goal-rotation-sigma", a.goal_rotation_sigma),
+    ] {
+        if !(sigma > 0.0 && sigma.is_finite()) {
+            anyhow::bail!("{flag} must be finite and > 0, got {sigma}");
+        }
+    }
     let settings = planning::PlanningSettings {
         total_step: a.steps,
         total_time: a.total_time,
@@ -171,6 +242,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         obs_check_inter: a.obs_check_inter,
         self_collision: a.self_collision.settings(),
         limits: a.limits.settings(),
+        workspace,
     };
     if a.robot.is_none() && (a.chain.base_link.is_some() || a.chain.tip_link.is_some()) {
         anyhow::bail!("--base-link and --tip-link choose a URDF robot's chain: give --robot too");
@@ -192,6 +264,26 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
             relative_error_tol: a.rel_thresh,
             lambda_initial: a.lambda_initial,
             ..SolverSettings::gpmp2_planning()
+        },
+    };
+    if let (Some(robot), Some(ToolGoal::Position(p))) = (&robot, &planner.settings.workspace.goal) {
+        let k = robot.workspace_dim();
+        if p.len() != k {
+            anyhow::bail!(
+                "--goal-pos has {} values; robot {} works in {k}-D, give {k}",
+                p.len(),
+                robot.name()
+            );
+        }
+    }
+    let goal = match goal_conf {
+        Some(conf) => planning::Boundary {
+            conf,
+            vel: goal_vel,
+        },
+        None => planning::Boundary {
+            vel: goal_vel,
+            ..planner.seed_goal(&start)?
         },
     };
     let plan = with_live_line(&planner.solver, |on_iteration| {

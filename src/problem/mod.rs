@@ -6,6 +6,7 @@
 
 pub mod init;
 pub mod limits;
+pub mod orientation;
 pub mod planning;
 pub mod reproduction;
 pub mod self_collision;

@@ -31,6 +31,45 @@ pub struct PlanningSettings {
     /// The robot's joint and velocity limits as GPMP2's limit factors on every support state
     /// (a robot without finite limits gets none).
     pub limits: super::limits::LimitSettings,
+    /// Goals and holds on the tool frame: a goal position or pose, the orientation kept.
+    pub workspace: WorkspaceGoals,
+}
+
+/// Goals and holds on the tool frame of a robot's plan ([`super::orientation`]); by default
+/// none, and the goal configuration is held.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorkspaceGoals {
+    /// The tool's goal at the last state: a position (GPMP2's GoalFactorArm) or a pose.
+    pub goal: Option<super::orientation::ToolGoal>,
+    /// Whether the goal configuration is free: with a tool goal and no goal configuration of the
+    /// user's, the goal boundary's configuration only ends the straight initial trajectory
+    /// (from [`super::orientation::ToolGoal::seed_configuration`]) and has no joint prior.
+    pub free_goal_conf: bool,
+    /// σ of a goal position and of a goal pose's translation, metres.
+    pub goal_position_sigma: f64,
+    /// σ of a goal pose's rotation, rad.
+    pub goal_rotation_sigma: f64,
+    /// The tool orientation held from the start on every state, and its tolerance.
+    pub keep_orientation: Option<super::orientation::OrientationHold>,
+}
+
+impl Default for WorkspaceGoals {
+    fn default() -> Self {
+        Self {
+            goal: None,
+            free_goal_conf: false,
+            goal_position_sigma: super::orientation::DEFAULT_GOAL_POSITION_SIGMA,
+            goal_rotation_sigma: super::orientation::DEFAULT_GOAL_ROTATION_SIGMA,
+            keep_orientation: None,
+        }
+    }
+}
+
+impl WorkspaceGoals {
+    /// Whether any goal or hold is set (they need a robot).
+    pub fn any(&self) -> bool {
+        self.goal.is_some() || self.keep_orientation.is_some()
+    }
 }
 
 impl Default for PlanningSettings {
@@ -46,6 +85,7 @@ impl Default for PlanningSettings {
             obs_check_inter: 5,
             self_collision: Default::default(),
             limits: Default::default(),
+            workspace: Default::default(),
         }
     }
 }
@@ -165,6 +205,11 @@ pub fn planning_problem(
         ),
     ];
     for (state, variable, mean, sigma) in priors {
+        if settings.workspace.free_goal_conf && state == last && variable == StateVariable::Position
+        {
+            // The tool goal holds the last state instead ([`robot_planning_problem`]).
+            continue;
+        }
         problem.add(Factor::JointPrior(JointPrior {
             state,
             variable,
@@ -208,22 +253,32 @@ pub fn robot_planning_problem(
         problem.add(factor.clone())?;
     }
     problem.add_self_collision_factors(0..=settings.total_step, &settings.self_collision)?;
-    if settings.self_collision.mode.enabled_for(&robot) {
-        for (what, q) in [
+    // A free goal configuration is only the initial trajectory's end, not a place the robot
+    // must reach, so it is not refused.
+    let ends: &[(&str, &DVector<f64>)] = if settings.workspace.free_goal_conf {
+        &[("start configuration", &start.conf)]
+    } else {
+        &[
             ("start configuration", &start.conf),
             ("goal configuration", &goal.conf),
-        ] {
+        ]
+    };
+    if settings.self_collision.mode.enabled_for(&robot) {
+        for (what, q) in ends {
             super::self_collision::refuse_configuration_in_self_collision(what, &robot, q)?;
         }
     }
-    super::limits::refuse_configuration_outside_limits("start configuration", &robot, &start.conf)?;
-    super::limits::refuse_configuration_outside_limits("goal configuration", &robot, &goal.conf)?;
+    for (what, q) in ends {
+        super::limits::refuse_configuration_outside_limits(what, &robot, q)?;
+    }
     super::limits::add_limit_factors(&mut problem, &robot, settings.total_step, &settings.limits)?;
+    add_workspace_goals(&mut problem, &robot, start, settings)?;
     let Some(field) = field else {
         return Ok(problem);
     };
-    super::refuse_configuration_in_collision("start configuration", &robot, &field, &start.conf)?;
-    super::refuse_configuration_in_collision("goal configuration", &robot, &field, &goal.conf)?;
+    for (what, q) in ends {
+        super::refuse_configuration_in_collision(what, &robot, &field, q)?;
+    }
     problem.set_field(field)?;
     let qc = settings
         .qc
@@ -238,6 +293,48 @@ pub fn robot_planning_problem(
         &qc,
     )?;
     Ok(problem)
+}
+
+/// The tool goal on the last state and the orientation hold on every state, as
+/// `settings.workspace` asks; a goal configuration left free with no tool goal is refused.
+fn add_workspace_goals(
+    problem: &mut Problem,
+    robot: &crate::robot::RobotModel,
+    start: &Boundary,
+    settings: &PlanningSettings,
+) -> Result<(), ProblemError> {
+    let w = &settings.workspace;
+    if w.free_goal_conf && w.goal.is_none() {
+        return Err(ProblemError::InvalidSetting {
+            field: "free_goal_conf",
+            value: "true".into(),
+            reason: "a free goal configuration needs a tool goal (position or pose)".into(),
+        });
+    }
+    for (field, sigma) in [
+        ("goal_position_sigma", w.goal_position_sigma),
+        ("goal_rotation_sigma", w.goal_rotation_sigma),
+    ] {
+        if !(sigma > 0.0 && sigma.is_finite()) {
+            return Err(ProblemError::InvalidSetting {
+                field,
+                value: sigma.to_string(),
+                reason: "must be finite and > 0".into(),
+            });
+        }
+    }
+    if let Some(goal) = &w.goal {
+        problem.add(goal.factor(
+            settings.total_step,
+            w.goal_position_sigma,
+            w.goal_rotation_sigma,
+        ))?;
+    }
+    if let Some(hold) = &w.keep_orientation {
+        hold.validate("orientation tolerance")?;
+        hold.add_factors(problem, robot, &start.conf)?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]

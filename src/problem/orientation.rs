@@ -1,0 +1,460 @@
+//! Goals and holds on the tool frame (issue 19): a goal position or pose for the tool, and its
+//! orientation held along the whole trajectory, for `clamp plan` and `clamp reproduce`.
+//!
+//! - A goal position is GPMP2's GoalFactorArm, which clamp writes as a
+//!   [`GaussianPriorWorkspacePosition`] on the last state (the same error p(q) − p*).
+//! - A goal pose is a [`GaussianPriorWorkspacePose`] on the last state.
+//! - `--keep-orientation x|y|z` holds that axis of the tool frame to the world direction it has
+//!   at the start: a [`WorkspaceAxisPrior`] on every state, which leaves the rotation about that
+//!   axis free (a glass kept upright can still turn about the vertical). `all` holds the whole
+//!   start orientation: a [`GaussianPriorWorkspaceOrientation`] on every state.
+//!
+//! σ of the hold is a tenth of the error at the tolerance (2 sin(α/2) for an axis, α for the
+//! whole orientation), so the tolerance is ten standard deviations away: the hold is stiff
+//! against the GP prior's pull yet still a smooth least-squares term for the optimiser.
+
+use super::{
+    Factor, GaussianPriorWorkspaceOrientation, GaussianPriorWorkspacePose,
+    GaussianPriorWorkspacePosition, Problem, ProblemError, WorkspaceAxisPrior,
+};
+use crate::robot::{lie, RobotError, RobotModel};
+use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+
+/// The orientation tolerance when none is given, degrees.
+pub const DEFAULT_ORIENTATION_TOLERANCE_DEG: f64 = 5.0;
+
+/// σ of a goal position (m) and of the translation of a goal pose, by default.
+pub const DEFAULT_GOAL_POSITION_SIGMA: f64 = 1e-4;
+
+/// σ of the rotation of a goal pose (rad), by default.
+pub const DEFAULT_GOAL_ROTATION_SIGMA: f64 = 1e-3;
+
+/// What of the tool frame's start orientation a trajectory keeps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KeepOrientation {
+    /// The world direction of one axis of the tool frame (0 = x, 1 = y, 2 = z); rotation about
+    /// it is free.
+    Axis(usize),
+    /// The whole orientation.
+    All,
+}
+
+impl KeepOrientation {
+    /// "x", "y", "z" or "all".
+    pub fn name(self) -> &'static str {
+        match self {
+            KeepOrientation::Axis(0) => "x",
+            KeepOrientation::Axis(1) => "y",
+            KeepOrientation::Axis(_) => "z",
+            KeepOrientation::All => "all",
+        }
+    }
+
+    /// The unit tool-frame axis an [`KeepOrientation::Axis`] holds.
+    fn tool_axis(self) -> Option<Vector3<f64>> {
+        match self {
+            KeepOrientation::Axis(i) => Some(Vector3::ith(i.min(2), 1.0)),
+            KeepOrientation::All => None,
+        }
+    }
+
+    /// The angle (rad) by which the tool frame at rotation `r` departs from what this keeps of
+    /// `reference`: between the held axis's two world directions, or the whole rotation's
+    /// angle.
+    pub fn error(self, reference: &Matrix3<f64>, r: &Matrix3<f64>) -> f64 {
+        match self.tool_axis() {
+            Some(a) => {
+                let (u, v) = (reference * a, r * a);
+                // atan2 of |u × v| and u · v: accurate at small angles, unlike acos.
+                u.cross(&v).norm().atan2(u.dot(&v))
+            }
+            None => lie::angle_so3(&(reference.transpose() * r)),
+        }
+    }
+}
+
+impl std::str::FromStr for KeepOrientation {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "x" => Ok(KeepOrientation::Axis(0)),
+            "y" => Ok(KeepOrientation::Axis(1)),
+            "z" => Ok(KeepOrientation::Axis(2)),
+            "all" => Ok(KeepOrientation::All),
+            other => Err(format!(
+                "unknown orientation hold {other:?}: give x, y or z (an axis of the tool frame) \
+                 or all"
+            )),
+        }
+    }
+}
+
+/// An orientation held along a trajectory, within a tolerance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrientationHold {
+    /// What is held.
+    pub keep: KeepOrientation,
+    /// The largest departure allowed, degrees (> 0, < 180).
+    pub tolerance_deg: f64,
+}
+
+impl OrientationHold {
+    /// Checks the tolerance; `field` names it in the error.
+    pub fn validate(&self, field: &'static str) -> Result<(), ProblemError> {
+        let t = self.tolerance_deg;
+        if !(t > 0.0 && t < 180.0) {
+            return Err(ProblemError::InvalidSetting {
+                field,
+                value: t.to_string(),
+                reason: "the orientation tolerance must be in (0, 180) degrees".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// σ of the hold's factors: a tenth of their error at the tolerance.
+    pub fn sigma(&self) -> f64 {
+        let alpha = self.tolerance_deg.to_radians();
+        match self.keep {
+            KeepOrientation::Axis(_) => 0.2 * (0.5 * alpha).sin(),
+            KeepOrientation::All => 0.1 * alpha,
+        }
+    }
+
+    /// Adds the hold's factor on every state of `problem`, keeping what the tool frame has at
+    /// `start_conf`.
+    pub fn add_factors(
+        &self,
+        problem: &mut Problem,
+        robot: &RobotModel,
+        start_conf: &DVector<f64>,
+    ) -> Result<(), ProblemError> {
+        let reference = tool_rotation(robot, start_conf)?;
+        let sigma = self.sigma();
+        for state in 0..problem.num_states() {
+            let factor = match self.keep.tool_axis() {
+                Some(a) => Factor::WorkspaceAxisPrior(WorkspaceAxisPrior {
+                    state,
+                    tool_axis: a,
+                    world_axis: reference * a,
+                    sigma,
+                }),
+                None => {
+                    Factor::GaussianPriorWorkspaceOrientation(GaussianPriorWorkspaceOrientation {
+                        state,
+                        target: rotation_quaternion(&reference),
+                        sigma,
+                    })
+                }
+            };
+            problem.add(factor)?;
+        }
+        Ok(())
+    }
+}
+
+/// The tool frame's orientation at `q`; a planar robot has none to hold.
+fn tool_rotation(robot: &RobotModel, q: &DVector<f64>) -> Result<Matrix3<f64>, ProblemError> {
+    if robot.workspace_dim() != 3 {
+        return Err(ProblemError::InvalidSetting {
+            field: "orientation",
+            value: robot.name().to_string(),
+            reason: "a planar robot's tool has no orientation to hold or reach".into(),
+        });
+    }
+    Ok(robot.tool_pose(q.as_slice()).map_err(robot_err)?.rotation)
+}
+
+fn robot_err(e: RobotError) -> ProblemError {
+    ProblemError::InvalidSetting {
+        field: "configuration",
+        value: String::new(),
+        reason: e.to_string(),
+    }
+}
+
+fn rotation_quaternion(r: &Matrix3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_matrix_unchecked(*r))
+}
+
+/// The tool's goal at the last state: where it is, and possibly how it is turned.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ToolGoal {
+    /// A position (k values, m): GPMP2's GoalFactorArm.
+    Position(DVector<f64>),
+    /// A pose of the tool frame in the world.
+    Pose(Isometry3<f64>),
+}
+
+impl ToolGoal {
+    /// A pose from `x,y,z,roll,pitch,yaw` (m, rad; URDF's R = Rz(yaw)·Ry(pitch)·Rx(roll), as
+    /// `clamp fk` prints the tool frame).
+    pub fn pose_from_xyz_rpy(values: &[f64]) -> Result<Self, String> {
+        if values.len() != 6 || values.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "a goal pose is 6 finite values x,y,z,roll,pitch,yaw (m, rad), got {values:?}"
+            ));
+        }
+        Ok(ToolGoal::Pose(Isometry3::from_parts(
+            Translation3::new(values[0], values[1], values[2]),
+            UnitQuaternion::from_euler_angles(values[3], values[4], values[5]),
+        )))
+    }
+
+    /// The goal's position, k values.
+    pub fn position(&self, k: usize) -> DVector<f64> {
+        match self {
+            ToolGoal::Position(p) => p.clone(),
+            ToolGoal::Pose(t) => DVector::from_column_slice(&t.translation.vector.as_slice()[..k]),
+        }
+    }
+
+    /// Its factor on `state` (σ `position_sigma` m, `rotation_sigma` rad).
+    pub fn factor(&self, state: usize, position_sigma: f64, rotation_sigma: f64) -> Factor {
+        match self {
+            ToolGoal::Position(p) => {
+                Factor::GaussianPriorWorkspacePosition(GaussianPriorWorkspacePosition {
+                    state,
+                    target: p.clone(),
+                    sigma: position_sigma,
+                })
+            }
+            ToolGoal::Pose(t) => Factor::GaussianPriorWorkspacePose(GaussianPriorWorkspacePose {
+                state,
+                target: *t,
+                sigmas: [
+                    rotation_sigma,
+                    rotation_sigma,
+                    rotation_sigma,
+                    position_sigma,
+                    position_sigma,
+                    position_sigma,
+                ],
+            }),
+        }
+    }
+
+    /// A configuration near `seed` that puts the tool on the goal, by damped least-squares IK
+    /// within the joint limits (position and, for a pose, orientation): the goal of the
+    /// straight-line initial trajectory. With `hold`, the IK also keeps what the hold keeps of the
+    /// tool's orientation at `seed`, so that the line ends where the hold is met. Not reaching
+    /// the goal is no error here; the optimiser and the report's goal errors decide.
+    pub fn seed_configuration(
+        &self,
+        robot: &RobotModel,
+        seed: &DVector<f64>,
+        hold: Option<&OrientationHold>,
+    ) -> Result<DVector<f64>, ProblemError> {
+        let mut q = seed.clone();
+        robot.clamp_into_limits(&mut q);
+        let n = robot.dof();
+        let k = robot.workspace_dim();
+        let target = self.position(k);
+        if target.len() != k || target.iter().any(|v| !v.is_finite()) {
+            return Err(ProblemError::InvalidSetting {
+                field: "goal position",
+                value: format!("{} values", target.len()),
+                reason: format!(
+                    "robot {} works in {k}-D: give {k} finite values",
+                    robot.name()
+                ),
+            });
+        }
+        // The rotation the IK aims for: the goal pose's, else the start's when all of it is held;
+        // or only the world direction of a held axis.
+        let (mut target_r, mut axis) = (None, None);
+        match (self, hold.map(|h| h.keep)) {
+            (ToolGoal::Pose(t), _) => {
+                tool_rotation(robot, seed)?;
+                target_r = Some(t.rotation.to_rotation_matrix().into_inner());
+            }
+            (ToolGoal::Position(_), Some(KeepOrientation::All)) => {
+                target_r = Some(tool_rotation(robot, seed)?);
+            }
+            (ToolGoal::Position(_), Some(keep)) => {
+                let a = keep.tool_axis().unwrap_or_else(Vector3::z);
+                axis = Some((a, tool_rotation(robot, seed)? * a));
+            }
+            (ToolGoal::Position(_), None) => {}
+        }
+        let lambda2 = 0.05f64 * 0.05;
+        for _ in 0..300 {
+            let tool = robot.tool_pose(q.as_slice()).map_err(robot_err)?;
+            let rows = if target_r.is_some() || axis.is_some() {
+                k + 3
+            } else {
+                k
+            };
+            let mut err = DVector::zeros(rows);
+            let mut jac = nalgebra::DMatrix::zeros(rows, n);
+            for i in 0..k {
+                err[i] = target[i] - tool.position[i];
+            }
+            jac.rows_mut(0, k).copy_from(&tool.linear.rows(0, k));
+            if let Some(r_star) = target_r {
+                // The world rotation from the tool's to the target's, as a rotation vector;
+                // the world angular Jacobian moves it to first order.
+                let w = lie::log_so3(&(r_star * tool.rotation.transpose()));
+                err.rows_mut(k, 3).copy_from(&w);
+                jac.rows_mut(k, 3).copy_from(&tool.angular);
+            }
+            if let Some((a, b)) = axis {
+                // b − R a, which a world rotation ω changes by −ω × (R a) = [R a]× ω.
+                let ra = tool.rotation * a;
+                err.rows_mut(k, 3).copy_from(&(b - ra));
+                jac.rows_mut(k, 3)
+                    .copy_from(&(-ra.cross_matrix() * &tool.angular));
+            }
+            if err.norm() < 1e-10 {
+                break;
+            }
+            let jjt = &jac * jac.transpose() + nalgebra::DMatrix::identity(rows, rows) * lambda2;
+            let Some(step) = jjt.cholesky().map(|c| c.solve(&err)) else {
+                break;
+            };
+            q += jac.transpose() * step;
+            robot.clamp_into_limits(&mut q);
+        }
+        Ok(q)
+    }
+}
+
+/// The tool's departure from what `hold` keeps of its orientation at the first state, along a
+/// trajectory (`clamp check`, and the plan and reproduce reports).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct OrientationReport {
+    /// "x", "y", "z" (an axis of the tool frame) or "all".
+    pub keep: &'static str,
+    /// The tolerance, degrees.
+    pub tolerance_deg: f64,
+    /// The largest departure over the checked states, degrees.
+    pub max_deg: f64,
+    /// When it occurs, seconds.
+    pub max_time: f64,
+    /// The support state at or before it.
+    pub max_state: usize,
+    /// The departure at each support state, degrees.
+    pub per_state_deg: Vec<f64>,
+    /// States checked: the support states and the GP-interpolated ones between them.
+    pub checked_states: usize,
+    /// Checked states beyond the tolerance.
+    pub exceeding_states: usize,
+    /// Whether every checked state is within the tolerance.
+    pub pass: bool,
+}
+
+impl OrientationReport {
+    /// The report of `hold` over `states` (support states and interpolated ones, in time
+    /// order, the first a support state).
+    pub fn new(
+        robot: &RobotModel,
+        hold: &OrientationHold,
+        states: &[crate::gp::DenseState],
+    ) -> Result<Self, RobotError> {
+        let mut per_state_deg = Vec::new();
+        let (mut max_deg, mut max_time, mut max_state, mut exceeding) = (0.0f64, 0.0, 0, 0);
+        let first = states.first();
+        let Some(first) = first.filter(|_| robot.workspace_dim() == 3) else {
+            return Err(RobotError::Invalid {
+                robot: robot.name().to_string(),
+                field: "orientation".into(),
+                reason: "a planar robot's tool has no orientation to check (or no states)".into(),
+            });
+        };
+        let reference = robot.tool_pose(first.position.as_slice())?.rotation;
+        for s in states {
+            let r = robot.tool_pose(s.position.as_slice())?.rotation;
+            let deg = hold.keep.error(&reference, &r).to_degrees();
+            if s.fraction == 0.0 {
+                per_state_deg.push(deg);
+            }
+            if deg > hold.tolerance_deg {
+                exceeding += 1;
+            }
+            if deg > max_deg {
+                (max_deg, max_time, max_state) = (deg, s.time, s.interval);
+            }
+        }
+        Ok(Self {
+            keep: hold.keep.name(),
+            tolerance_deg: hold.tolerance_deg,
+            max_deg,
+            max_time,
+            max_state,
+            per_state_deg,
+            checked_states: states.len(),
+            exceeding_states: exceeding,
+            pass: exceeding == 0,
+        })
+    }
+
+    /// Why it fails, if it does.
+    pub fn reason(&self) -> Option<String> {
+        (!self.pass).then(|| {
+            format!(
+                "orientation: the tool's {} departs {:.2} deg from its start at t = {:.3} s \
+                 (support state {}), beyond the {} deg tolerance ({} of {} checked states)",
+                self.what(),
+                self.max_deg,
+                self.max_time,
+                self.max_state,
+                self.tolerance_deg,
+                self.exceeding_states,
+                self.checked_states
+            )
+        })
+    }
+
+    /// "z axis" or "orientation".
+    pub fn what(&self) -> String {
+        match self.keep {
+            "all" => "orientation".into(),
+            axis => format!("{axis} axis"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn holds_parse_and_bad_names_say_what_is_allowed() {
+        assert_eq!("z".parse(), Ok(KeepOrientation::Axis(2)));
+        assert_eq!(" ALL".parse(), Ok(KeepOrientation::All));
+        let err = "w".parse::<KeepOrientation>().unwrap_err();
+        assert!(err.contains("give x, y or z"), "{err}");
+    }
+
+    #[test]
+    fn the_error_of_an_axis_ignores_rotation_about_it() {
+        let about_z = UnitQuaternion::from_euler_angles(0.0, 0.0, 1.0)
+            .to_rotation_matrix()
+            .into_inner();
+        let tilt = UnitQuaternion::from_euler_angles(0.1, 0.0, 0.0)
+            .to_rotation_matrix()
+            .into_inner();
+        let i = Matrix3::identity();
+        assert!(KeepOrientation::Axis(2).error(&i, &about_z) < 1e-15);
+        assert!((KeepOrientation::All.error(&i, &about_z) - 1.0).abs() < 1e-12);
+        assert!((KeepOrientation::Axis(2).error(&i, &(about_z * tilt)) - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn tolerances_outside_0_to_180_degrees_are_refused() {
+        for t in [0.0, -1.0, 180.0, f64::NAN] {
+            let hold = OrientationHold {
+                keep: KeepOrientation::All,
+                tolerance_deg: t,
+            };
+            assert!(hold.validate("--orientation-tolerance").is_err(), "{t}");
+        }
+    }
+
+    #[test]
+    fn goal_poses_need_six_finite_values() {
+        assert!(ToolGoal::pose_from_xyz_rpy(&[0.0; 6]).is_ok());
+        assert!(ToolGoal::pose_from_xyz_rpy(&[0.0; 5]).is_err());
+        assert!(ToolGoal::pose_from_xyz_rpy(&[0.0, 0.0, 0.0, 0.0, f64::NAN, 0.0]).is_err());
+    }
+}
