@@ -93,12 +93,16 @@ impl<'a> Planner<'a> {
             }
             None => planning::planning_problem(start, goal, &self.settings)?,
         };
-        let initial = init::straight_line(
+        let mut initial = init::straight_line(
             &start.conf,
             &goal.conf,
             self.settings.total_step,
             problem.delta_t(),
         )?;
+        if let (Some(robot), Some(hold)) = (&self.robot, &self.settings.workspace.keep_orientation)
+        {
+            hold.project_initial(robot, &mut initial)?;
+        }
         let qc = self
             .settings
             .qc

@@ -100,6 +100,9 @@ pub struct CheckSettings {
     /// Whether the robot's shapes are checked against each other; by default for robots that
     /// declare a collision model of their own ([`crate::robot::self_collision`]).
     pub self_collision: SelfCollisionMode,
+    /// The tool orientation the trajectory must keep from its first state, within its
+    /// tolerance; `None`: not checked.
+    pub orientation: Option<crate::problem::orientation::OrientationHold>,
 }
 
 impl Default for CheckSettings {
@@ -111,6 +114,7 @@ impl Default for CheckSettings {
             engine: Engine::default_available(),
             limit_tolerance: 1e-9,
             self_collision: SelfCollisionMode::Auto,
+            orientation: None,
         }
     }
 }
@@ -167,6 +171,10 @@ pub struct CheckReport {
     pub limit_violations: Vec<LimitViolation>,
     /// `None` when no skill was given.
     pub success: Option<SuccessReport>,
+    /// The tool's departure from the orientation it starts with, on the same states; `None`
+    /// when no hold was asked for ([`CheckSettings::orientation`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<crate::problem::orientation::OrientationReport>,
 }
 
 impl CheckReport {
@@ -347,6 +355,15 @@ pub fn check_trajectory(
         reasons.push(v.to_string());
     }
 
+    let orientation = match &settings.orientation {
+        None => None,
+        Some(hold) => {
+            let report = crate::problem::orientation::OrientationReport::new(robot, hold, &states)?;
+            reasons.extend(report.reason());
+            Some(report)
+        }
+    };
+
     let success = match skill {
         None => None,
         Some(skill) => {
@@ -400,5 +417,6 @@ pub fn check_trajectory(
         min_clearance: settings.min_clearance,
         limit_violations,
         success,
+        orientation,
     })
 }

@@ -24,6 +24,9 @@ use std::path::PathBuf;
 ///               and pairs already touching with every joint at zero; by default for robots
 ///               with a collision model of their own (URDF), not the built-in sphere arms
 ///   limits      joint position and velocity limits on the same states
+///   orientation with --keep-orientation: the tool frame's departure from the orientation it
+///               has at the first state (the world direction of one of its axes, or all of it),
+///               on the same states; it passes within --orientation-tolerance
 ///   success     with --skill: how closely the end effector's path follows what the
 ///               demonstrations do from the trajectory's own start (the mean log-density of its
 ///               positions under the learned prior conditioned on its first state), against the
@@ -68,6 +71,8 @@ pub struct CheckArgs {
     engine: Option<EngineArg>,
     #[command(flatten)]
     self_collision: SelfCollisionCheckArgs,
+    #[command(flatten)]
+    orientation: super::tool_args::OrientationArgs,
     /// Print the report as JSON on stdout instead of the summary
     #[arg(long)]
     json: bool,
@@ -117,6 +122,7 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
             None => Engine::default_available(),
         },
         self_collision: a.self_collision.mode(),
+        orientation: a.orientation.hold()?,
         ..CheckSettings::default()
     };
     let report = check_trajectory(&robot, &traj, scene.as_ref(), skill.as_ref(), &settings)
@@ -192,6 +198,19 @@ pub fn summary(r: &CheckReport, name: &str) -> String {
                 v.joint, v.name, v.kind, v.value, v.time, v.limit
             );
         }
+    }
+    if let Some(o) = &r.orientation {
+        s += &format!(
+            "  orientation tool {} departs at most {:.2} deg from its start (at t = {:.3} s, support \
+             state {}); tolerance {} deg, {} of {} states beyond it\n",
+            o.what(),
+            o.max_deg,
+            o.max_time,
+            o.max_state,
+            o.tolerance_deg,
+            o.exceeding_states,
+            o.checked_states
+        );
     }
     match &r.success {
         None => s += "  success     not scored (no --skill)\n",

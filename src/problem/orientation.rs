@@ -247,7 +247,6 @@ impl ToolGoal {
     ) -> Result<DVector<f64>, ProblemError> {
         let mut q = seed.clone();
         robot.clamp_into_limits(&mut q);
-        let n = robot.dof();
         let k = robot.workspace_dim();
         let target = self.position(k);
         if target.len() != k || target.iter().any(|v| !v.is_finite()) {
@@ -277,45 +276,98 @@ impl ToolGoal {
             }
             (ToolGoal::Position(_), None) => {}
         }
-        let lambda2 = 0.05f64 * 0.05;
-        for _ in 0..300 {
-            let tool = robot.tool_pose(q.as_slice()).map_err(robot_err)?;
-            let rows = if target_r.is_some() || axis.is_some() {
-                k + 3
-            } else {
-                k
-            };
-            let mut err = DVector::zeros(rows);
-            let mut jac = nalgebra::DMatrix::zeros(rows, n);
+        ik(robot, &mut q, Some(&target), target_r.as_ref(), axis, 300)?;
+        Ok(q)
+    }
+}
+
+/// Damped least-squares IK (λ = 0.05) from `q` into `q`, within the joint limits, towards any of:
+/// the tool's position `target` (k values), its world rotation `target_r`, the world direction b
+/// of its axis a (`axis` = (a, b)); at most `iterations` steps, stopping below 1e-10.
+fn ik(
+    robot: &RobotModel,
+    q: &mut DVector<f64>,
+    target: Option<&DVector<f64>>,
+    target_r: Option<&Matrix3<f64>>,
+    axis: Option<(Vector3<f64>, Vector3<f64>)>,
+    iterations: usize,
+) -> Result<(), ProblemError> {
+    let n = robot.dof();
+    let k = if target.is_some() {
+        robot.workspace_dim()
+    } else {
+        0
+    };
+    let rows = k + if target_r.is_some() || axis.is_some() {
+        3
+    } else {
+        0
+    };
+    let lambda2 = 0.05f64 * 0.05;
+    let mut err = DVector::zeros(rows);
+    let mut jac = nalgebra::DMatrix::zeros(rows, n);
+    for _ in 0..iterations {
+        let tool = robot.tool_pose(q.as_slice()).map_err(robot_err)?;
+        if let Some(target) = target {
             for i in 0..k {
                 err[i] = target[i] - tool.position[i];
             }
             jac.rows_mut(0, k).copy_from(&tool.linear.rows(0, k));
-            if let Some(r_star) = target_r {
-                // The world rotation from the tool's to the target's, as a rotation vector;
-                // the world angular Jacobian moves it to first order.
-                let w = lie::log_so3(&(r_star * tool.rotation.transpose()));
-                err.rows_mut(k, 3).copy_from(&w);
-                jac.rows_mut(k, 3).copy_from(&tool.angular);
-            }
-            if let Some((a, b)) = axis {
-                // b − R a, which a world rotation ω changes by −ω × (R a) = [R a]× ω.
-                let ra = tool.rotation * a;
-                err.rows_mut(k, 3).copy_from(&(b - ra));
-                jac.rows_mut(k, 3)
-                    .copy_from(&(-ra.cross_matrix() * &tool.angular));
-            }
-            if err.norm() < 1e-10 {
-                break;
-            }
-            let jjt = &jac * jac.transpose() + nalgebra::DMatrix::identity(rows, rows) * lambda2;
-            let Some(step) = jjt.cholesky().map(|c| c.solve(&err)) else {
-                break;
-            };
-            q += jac.transpose() * step;
-            robot.clamp_into_limits(&mut q);
         }
-        Ok(q)
+        if let Some(r_star) = target_r {
+            // The world rotation from the tool's to the target's, as a rotation vector; the
+            // world angular Jacobian moves it to first order.
+            let w = lie::log_so3(&(r_star * tool.rotation.transpose()));
+            err.rows_mut(k, 3).copy_from(&w);
+            jac.rows_mut(k, 3).copy_from(&tool.angular);
+        }
+        if let Some((a, b)) = axis {
+            // b − R a, which a world rotation ω changes by −ω × (R a) = [R a]× ω.
+            let ra = tool.rotation * a;
+            err.rows_mut(k, 3).copy_from(&(b - ra));
+            jac.rows_mut(k, 3)
+                .copy_from(&(-ra.cross_matrix() * &tool.angular));
+        }
+        if err.norm() < 1e-10 {
+            break;
+        }
+        let jjt = &jac * jac.transpose() + nalgebra::DMatrix::identity(rows, rows) * lambda2;
+        let Some(step) = jjt.cholesky().map(|c| c.solve(&err)) else {
+            break;
+        };
+        *q += jac.transpose() * step;
+        robot.clamp_into_limits(q);
+    }
+    Ok(())
+}
+
+impl OrientationHold {
+    /// Moves the inner configurations of `traj` onto this hold of the tool's orientation at the
+    /// first (by IK on the orientation alone, a few steps each); the ends and the velocities stay
+    /// as they are. A straight joint line whose middle tilts the tool would start the optimiser
+    /// far from a held solution, where GPMP2's dogleg stalls.
+    pub fn project_initial(
+        &self,
+        robot: &RobotModel,
+        traj: &mut crate::trajectory::Trajectory,
+    ) -> Result<(), ProblemError> {
+        let reference = tool_rotation(robot, &traj.positions[0])?;
+        let (target_r, axis) = match self.keep.tool_axis() {
+            Some(a) => (None, Some((a, reference * a))),
+            None => (Some(reference), None),
+        };
+        let last = traj.num_states() - 1;
+        for i in 1..last {
+            ik(
+                robot,
+                &mut traj.positions[i],
+                None,
+                target_r.as_ref(),
+                axis,
+                30,
+            )?;
+        }
+        Ok(())
     }
 }
 
