@@ -283,7 +283,12 @@ fn bad_input_is_named() {
     ];
     for (args, want) in cases {
         let out = check(&args);
-        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", text(&out));
+        // 1 for a value the command refuses, 2 for one clap's parser refuses; never a panic.
+        assert!(
+            matches!(out.status.code(), Some(1) | Some(2)),
+            "{args:?}: {}",
+            text(&out)
+        );
         let t = text(&out);
         assert!(t.contains(want), "{args:?}: expected {want:?} in:\n{t}");
         assert!(!t.contains("panicked"), "{t}");
@@ -354,4 +359,140 @@ fn the_batch_command_prints_its_table_and_fails_on_an_unsolvable_scenario() {
     .unwrap();
     assert_eq!(scenarios[0]["iterations"], single["iterations"]);
     assert_eq!(scenarios[0]["final_error"], single["final_error"]);
+}
+
+/// GPMP2's WAM start (WAMPlannerExample) and a goal position for its tool.
+const WAM_START: &str = "-0.8,-1.70,1.64,1.29,1.1,-0.106,2.2";
+const WAM_GOAL_POS: &str = "0.5,0.3,0.2";
+
+/// `clamp plan` on the WAM to WAM_GOAL_POS with `extra` flags and `backend`: its output, the
+/// trajectory and the report.
+fn plan_to_position(
+    name: &str,
+    backend: &str,
+    extra: &[&str],
+) -> (Output, String, serde_json::Value) {
+    let dir = scratch();
+    let (traj, report) = (
+        dir.join(format!("{name}.csv")),
+        dir.join(format!("{name}.json")),
+    );
+    let out = clamp()
+        .args(["plan", "--robot", "wam", "--backend", backend])
+        .arg(format!("--start-conf={WAM_START}"))
+        .arg(format!("--goal-pos={WAM_GOAL_POS}"))
+        .args(extra)
+        .arg("--out")
+        .arg(&traj)
+        .arg("--report")
+        .arg(&report)
+        .output()
+        .unwrap();
+    let json = std::fs::read_to_string(&report)
+        .map(|t| serde_json::from_str(&t).unwrap())
+        .unwrap_or(serde_json::Value::Null);
+    (out, traj.display().to_string(), json)
+}
+
+#[test]
+fn a_plan_keeping_the_tool_s_z_axis_passes_check_s_orientation_report_and_one_without_fails() {
+    for backend in ["gtsam", "rust"] {
+        let (out, held, report) = plan_to_position(
+            &format!("held-{backend}"),
+            backend,
+            &["--keep-orientation", "z"],
+        );
+        assert!(out.status.success(), "{}", text(&out));
+        // The goal position is reached within 1 mm, with the tool's z axis kept within 5 deg.
+        let miss = report["goal_position_error"].as_f64().unwrap();
+        assert!(miss < 1e-3, "{backend}: goal missed by {miss} m");
+        assert_eq!(report["orientation"]["pass"], true, "{report}");
+        let out = check(&["--robot", "wam", &held, "--keep-orientation", "z", "--json"]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+        let checked: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let o = &checked["orientation"];
+        assert!(o["max_deg"].as_f64().unwrap() < 5.0, "{o}");
+        assert_eq!(o["per_state_deg"].as_array().unwrap().len(), 11);
+
+        let (out, free, report) = plan_to_position(&format!("free-{backend}"), backend, &[]);
+        assert!(out.status.success(), "{}", text(&out));
+        let miss = report["goal_position_error"].as_f64().unwrap();
+        assert!(miss < 1e-3, "{backend}: goal missed by {miss} m");
+        let out = check(&["--robot", "wam", &free, "--keep-orientation", "z"]);
+        assert_eq!(out.status.code(), Some(3), "{}", text(&out));
+        let said = text(&out);
+        assert!(
+            said.contains("FAIL") && said.contains("orientation: the tool's z axis departs"),
+            "{said}"
+        );
+        // A looser tolerance than the free plan's tilt passes it.
+        let out = check(&[
+            "--robot",
+            "wam",
+            &free,
+            "--keep-orientation",
+            "z",
+            "--orientation-tolerance",
+            "179",
+        ]);
+        assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    }
+}
+
+#[test]
+fn tool_goal_and_orientation_flags_name_their_bad_values() {
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["--goal-pos=0.5,0.3,0.2", "--keep-orientation", "w"],
+            "give x, y or z",
+        ),
+        (
+            &[
+                "--goal-pos=0.5,0.3,0.2",
+                "--keep-orientation",
+                "z",
+                "--orientation-tolerance",
+                "0",
+            ],
+            "--orientation-tolerance must be in (0, 180)",
+        ),
+        (
+            &["--goal-pose=0.5,0.3,0.2,0,0"],
+            "--goal-pose: a goal pose is 6 finite values",
+        ),
+        (
+            &["--goal-pos=0.5,0.3"],
+            "--goal-pos has 2 values; robot wam works in 3-D",
+        ),
+        (
+            &["--goal-pos=0.5,0.3,0.2", "--goal-sigma", "-1"],
+            "--goal-sigma must be finite and > 0",
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = clamp()
+            .args(["plan", "--robot", "wam"])
+            .arg(format!("--start-conf={WAM_START}"))
+            .args(args)
+            .arg("--out")
+            .arg(scratch().join("bad.csv"))
+            .output()
+            .unwrap();
+        // 1 for a value the command refuses, 2 for one clap's parser refuses; never a panic.
+        assert!(
+            matches!(out.status.code(), Some(1) | Some(2)),
+            "{args:?}: {}",
+            text(&out)
+        );
+        assert!(text(&out).contains(expected), "{args:?}: {}", text(&out));
+    }
+    // A tool goal with no robot, and no goal at all.
+    let out = clamp()
+        .args(["plan", "--start-conf=0,0", "--goal-pos=1,1", "--out"])
+        .arg(scratch().join("bad.csv"))
+        .output()
+        .unwrap();
+    assert!(text(&out).contains("give --robot too"), "{}", text(&out));
+    let out = clamp().args(["plan", "--start-conf=0,0"]).output().unwrap();
+    assert!(!out.status.success());
 }
