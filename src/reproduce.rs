@@ -213,6 +213,15 @@ impl<'a> Reproducer<'a> {
         report
             .warnings
             .extend(self.skill.warnings().iter().map(|w| format!("skill: {w}")));
+        if self.settings.keep_orientation.is_some() {
+            let goals = crate::problem::planning::WorkspaceGoals {
+                keep_orientation: self.settings.keep_orientation,
+                ..Default::default()
+            };
+            let qc =
+                nalgebra::DMatrix::identity(self.robot.dof(), self.robot.dof()) * self.settings.qc;
+            report.check_tool(&problem, &solution, &qc, &goals)?;
+        }
         let check = match &options.check {
             None => None,
             Some(settings) => Some(check_trajectory(

@@ -610,6 +610,7 @@ fn reproduce(
         obs_check_inter,
         self_collision: self_collision_settings(self_collision, self_epsilon, self_cost_sigma)?,
         limits: LimitSettings::switched(joint_limits, limit_margin, velocity_limit_margin),
+        keep_orientation: None,
     };
     let solver = reproduction_solver(solver, optimizer, max_iter, lambda_initial)?;
     let backend = self::backend(backend)?;
@@ -867,6 +868,7 @@ fn batch<'py>(
             obs_check_inter,
             self_collision: self_collision_settings(self_collision, self_epsilon, self_cost_sigma)?,
             limits: LimitSettings::switched(joint_limits, limit_margin, velocity_limit_margin),
+            keep_orientation: None,
         },
         solver: reproduction_solver(solver, optimizer, max_iter, lambda_initial)?,
         backend: self::backend(backend)?,

@@ -30,6 +30,9 @@ use std::sync::Arc;
 /// prior-tracking initialisation: damped least-squares IK along the learned mean, shifted to the
 /// new start and (with a goal position) onto the goal.
 ///
+/// --keep-orientation holds the tool's orientation of --start-conf on every state (as plan's);
+/// a reproduction that leaves --orientation-tolerance writes its outputs and exits with status 3.
+///
 /// A start, goal or via-point inside an obstacle is refused before solving. An optimiser that
 /// stops at --max-iter writes its outputs, says so in the report ("converged": false) and exits
 /// with status 4.
@@ -105,6 +108,8 @@ pub struct ReproduceArgs {
     self_collision: SelfCollisionArgs,
     #[command(flatten)]
     limits: LimitArgs,
+    #[command(flatten)]
+    orientation: super::tool_args::OrientationArgs,
     /// Via-point "t:x,y[,z]": the end effector at that position at time t (s); repeatable
     #[arg(long, value_name = "T:P", allow_hyphen_values = true)]
     via: Vec<String>,
@@ -186,6 +191,7 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         obs_check_inter: a.obs_check_inter,
         self_collision: a.self_collision.settings(),
         limits: a.limits.settings(),
+        keep_orientation: a.orientation.hold()?,
     };
     let solver = SolverSettings::profile_with(
         a.solver.into(),

@@ -73,6 +73,9 @@ pub struct ReproductionSettings {
     /// The robot's joint and velocity limits as GPMP2's limit factors on every support state
     /// (a robot without finite limits gets none).
     pub limits: super::limits::LimitSettings,
+    /// The tool orientation of the start configuration held on every state
+    /// ([`super::orientation`]); needs a start configuration.
+    pub keep_orientation: Option<super::orientation::OrientationHold>,
 }
 
 impl Default for ReproductionSettings {
@@ -85,6 +88,7 @@ impl Default for ReproductionSettings {
             obs_check_inter: 0,
             self_collision: Default::default(),
             limits: Default::default(),
+            keep_orientation: None,
         }
     }
 }
@@ -254,6 +258,18 @@ pub fn reproduction_problem(
     problem.add_self_collision_factors(0..=n, &settings.self_collision)?;
     if let Some(robot) = problem.robot().cloned() {
         super::limits::add_limit_factors(&mut problem, &robot, n, &settings.limits)?;
+        if let Some(hold) = &settings.keep_orientation {
+            hold.validate("orientation tolerance")?;
+            let Start::Configuration(q) = &scenario.start else {
+                return Err(bad(
+                    "keep_orientation",
+                    hold.keep.name(),
+                    "holding the tool's orientation needs the start as a configuration \
+                     (--start-conf): a start position leaves the orientation to hold open",
+                ));
+            };
+            hold.add_factors(&mut problem, &robot, q)?;
+        }
     }
     Ok(problem)
 }
