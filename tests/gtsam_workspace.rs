@@ -256,3 +256,64 @@ fn workspace_factors_without_a_robot_or_with_wrong_sizes_are_rejected() {
         "{err}"
     );
 }
+
+/// A WAM plan to a tool goal (GPMP2's WAM start), solved by GTSAM and cross-checked by the Rust
+/// solver: the two agree, and the tool reaches the goal.
+fn wam_tool_plan(
+    goals: clamp::problem::planning::WorkspaceGoals,
+) -> (clamp::plan::Plan, clamp::report::CrossCheck) {
+    let robot = Arc::new(builtin("wam").unwrap());
+    let mut planner = clamp::plan::Planner::new(Some(robot));
+    planner.settings.workspace = goals;
+    let start = Boundary::at_rest(DVector::from_vec(vec![
+        -0.8, -1.70, 1.64, 1.29, 1.1, -0.106, 2.2,
+    ]));
+    let goal = planner.seed_goal(&start).unwrap();
+    let plan = planner
+        .run(&start, &goal, clamp::solver::Backend::Gtsam, true)
+        .unwrap();
+    let cross = plan.report.cross_check.clone().unwrap();
+    assert!(cross.max_abs_dq < 1e-6, "{cross:?}");
+    assert!(cross.final_error_relative_difference < 1e-6, "{cross:?}");
+    (plan, cross)
+}
+
+#[test]
+fn a_goal_pose_and_a_whole_orientation_hold_agree_between_backends() {
+    use clamp::problem::orientation::{KeepOrientation, OrientationHold, ToolGoal};
+    use clamp::problem::planning::WorkspaceGoals;
+    // The tool pose of GPMP2's WAM goal configuration.
+    let wam = builtin("wam").unwrap();
+    let tool = wam
+        .tool_pose(&[0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55])
+        .unwrap();
+    let rotation = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(tool.rotation),
+    );
+    let target = nalgebra::Isometry3::from_parts(tool.position.into(), rotation);
+    let (plan, _) = wam_tool_plan(WorkspaceGoals {
+        goal: Some(ToolGoal::Pose(target)),
+        free_goal_conf: true,
+        ..Default::default()
+    });
+    let r = &plan.report;
+    assert!(r.goal_position_error.unwrap() < 1e-3, "{r:?}");
+    assert!(r.goal_rotation_error_deg.unwrap() < 0.5, "{r:?}");
+    assert!(r.errors.contains_key("GaussianPriorWorkspacePose"));
+
+    // 18 cm from the start's tool position, which the whole start orientation can reach.
+    let (plan, _) = wam_tool_plan(WorkspaceGoals {
+        goal: Some(ToolGoal::Position(DVector::from_vec(vec![-0.06, 0.76, -0.01]))),
+        free_goal_conf: true,
+        keep_orientation: Some(OrientationHold {
+            keep: KeepOrientation::All,
+            tolerance_deg: 5.0,
+        }),
+        ..Default::default()
+    });
+    let r = &plan.report;
+    assert!(r.goal_position_error.unwrap() < 1e-3, "{r:?}");
+    let o = r.orientation.as_ref().unwrap();
+    assert!(o.pass && o.max_deg < 5.0, "{o:?}");
+    assert!(r.errors.contains_key("GaussianPriorWorkspaceOrientation"));
+}
