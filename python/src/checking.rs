@@ -30,7 +30,7 @@ fn engine(name: Option<&str>) -> PyResult<Engine> {
 /// `skill` (a `Skill` or a skill file) adds the success score. A failed check is a result
 /// (`"verdict": "fail"`), not an exception.
 #[pyfunction]
-#[pyo3(signature = (robot, trajectory, *, scene = None, dataset = None, environment = None, skill = None, states_per_interval = CheckSettings::default().states_per_interval, min_clearance = CheckSettings::default().min_clearance, engine = None, self_collision = self_collision_name(CheckSettings::default().self_collision)))]
+#[pyo3(signature = (robot, trajectory, *, scene = None, dataset = None, environment = None, skill = None, states_per_interval = CheckSettings::default().states_per_interval, min_clearance = CheckSettings::default().min_clearance, engine = None, self_collision = self_collision_name(CheckSettings::default().self_collision), keep_orientation = None, orientation_tolerance = clamp::problem::orientation::DEFAULT_ORIENTATION_TOLERANCE_DEG))]
 #[allow(clippy::too_many_arguments)]
 fn check<'py>(
     py: Python<'py>,
@@ -44,6 +44,8 @@ fn check<'py>(
     min_clearance: f64,
     engine: Option<&str>,
     self_collision: &str,
+    keep_orientation: Option<&str>,
+    orientation_tolerance: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let robot = robot_arg(robot)?;
     let traj = trajectory_arg(trajectory)?;
@@ -53,6 +55,7 @@ fn check<'py>(
         min_clearance,
         engine: self::engine(engine)?,
         self_collision: self_collision_mode(self_collision)?,
+        orientation: crate::solving::orientation_hold(keep_orientation, orientation_tolerance)?,
         ..CheckSettings::default()
     };
     let environment = environment.map(|e| e.get().inner.clone());

@@ -15,6 +15,10 @@ use clamp::environment::{Environment, GridSettings, ObstacleSource};
 use clamp::plan::Planner;
 use clamp::plot::{plot_reproduction, ArmMotion, ReproductionFigure};
 use clamp::problem::limits::LimitSettings;
+use clamp::problem::orientation::{
+    KeepOrientation, OrientationHold, ToolGoal, DEFAULT_ORIENTATION_TOLERANCE_DEG,
+};
+use clamp::problem::planning::WorkspaceGoals;
 use clamp::problem::planning::{diagonal_qc, Boundary, PlanningSettings, QcError};
 use clamp::problem::reproduction::{Goal, ReproductionSettings, Scenario, Start, ViaPoint};
 use clamp::problem::SelfCollisionSettings;
@@ -262,6 +266,7 @@ impl PySolve {
         self.failure.as_ref().map(|f| match f {
             Failure::InCollision { .. } => "in_collision",
             Failure::OutsideLimits { .. } => "outside_limits",
+            Failure::OrientationOutsideTolerance { .. } => "orientation_outside_tolerance",
             Failure::NotConverged { .. } => "not_converged",
         })
     }
@@ -543,14 +548,41 @@ fn default_check(
     robot: &RobotModel,
     traj: &Trajectory,
     environment: Option<&Environment>,
+    orientation: Option<OrientationHold>,
 ) -> clamp::Result<CheckReport> {
     Ok(check_trajectory(
         robot,
         traj,
         environment.and_then(|e| e.scene.as_ref()),
         None,
-        &CheckSettings::default(),
+        &CheckSettings {
+            orientation,
+            ..CheckSettings::default()
+        },
     )?)
+}
+
+/// `keep_orientation=` ("x", "y", "z", "all" or None) with `orientation_tolerance=` (degrees),
+/// as the CLI's --keep-orientation and --orientation-tolerance.
+pub(crate) fn orientation_hold(
+    keep: Option<&str>,
+    tolerance_deg: f64,
+) -> PyResult<Option<OrientationHold>> {
+    if !(tolerance_deg > 0.0 && tolerance_deg < 180.0) {
+        return Err(invalid(format!(
+            "orientation_tolerance must be in (0, 180) degrees, got {tolerance_deg}"
+        )));
+    }
+    keep.map(|k| {
+        let keep = k
+            .parse::<KeepOrientation>()
+            .map_err(|e| invalid(format!("keep_orientation: {e}")))?;
+        Ok(OrientationHold {
+            keep,
+            tolerance_deg,
+        })
+    })
+    .transpose()
 }
 
 /// Reproduces a learned skill (a `Skill` or a skill file) with a robot in a new situation, as
@@ -561,7 +593,7 @@ fn default_check(
 /// ("straight", qa, qb). With `check`, the result carries the pre-execution check (default
 /// settings, the skill's success score). `plot=PATH` draws the figure `--plot` draws.
 #[pyfunction]
-#[pyo3(signature = (skill, robot, environment = None, *, start_conf = None, start_pos = None, seed_conf = None, goal_pos = None, goal_conf = None, via = None, init = None, epsilon = ReproductionSettings::default().epsilon, cost_sigma = ReproductionSettings::default().cost_sigma, obs_check_inter = ReproductionSettings::default().obs_check_inter, self_collision = self_collision_name(SelfCollisionSettings::default().mode), self_epsilon = SelfCollisionSettings::default().epsilon, self_cost_sigma = SelfCollisionSettings::default().cost_sigma, joint_limits = LimitSettings::default().position, limit_margin = LimitSettings::default().position_margin, velocity_limit_margin = LimitSettings::default().velocity_margin, qc = ReproductionSettings::default().qc, fix_sigma = ReproductionSettings::default().fix_sigma, solver = SolverProfile::default().name(), optimizer = SolverSettings::profile(SolverProfile::default()).optimizer.name(), max_iter = None, lambda_initial = None, backend = Backend::default().name(), cross_check = false, check = true, scene = None, dataset = None, sdf = None, grid_margin = GridSettings::default().margin, grid_covers_reach = GridSettings::default().covers_reach, plot = None))]
+#[pyo3(signature = (skill, robot, environment = None, *, start_conf = None, start_pos = None, seed_conf = None, goal_pos = None, goal_conf = None, via = None, init = None, keep_orientation = None, orientation_tolerance = DEFAULT_ORIENTATION_TOLERANCE_DEG, epsilon = ReproductionSettings::default().epsilon, cost_sigma = ReproductionSettings::default().cost_sigma, obs_check_inter = ReproductionSettings::default().obs_check_inter, self_collision = self_collision_name(SelfCollisionSettings::default().mode), self_epsilon = SelfCollisionSettings::default().epsilon, self_cost_sigma = SelfCollisionSettings::default().cost_sigma, joint_limits = LimitSettings::default().position, limit_margin = LimitSettings::default().position_margin, velocity_limit_margin = LimitSettings::default().velocity_margin, qc = ReproductionSettings::default().qc, fix_sigma = ReproductionSettings::default().fix_sigma, solver = SolverProfile::default().name(), optimizer = SolverSettings::profile(SolverProfile::default()).optimizer.name(), max_iter = None, lambda_initial = None, backend = Backend::default().name(), cross_check = false, check = true, scene = None, dataset = None, sdf = None, grid_margin = GridSettings::default().margin, grid_covers_reach = GridSettings::default().covers_reach, plot = None))]
 #[allow(clippy::too_many_arguments)]
 fn reproduce(
     py: Python<'_>,
@@ -575,6 +607,8 @@ fn reproduce(
     goal_conf: Option<&Bound<'_, PyAny>>,
     via: Option<&Bound<'_, PyAny>>,
     init: Option<&Bound<'_, PyAny>>,
+    keep_orientation: Option<&str>,
+    orientation_tolerance: f64,
     epsilon: f64,
     cost_sigma: f64,
     obs_check_inter: usize,
@@ -610,7 +644,7 @@ fn reproduce(
         obs_check_inter,
         self_collision: self_collision_settings(self_collision, self_epsilon, self_cost_sigma)?,
         limits: LimitSettings::switched(joint_limits, limit_margin, velocity_limit_margin),
-        keep_orientation: None,
+        keep_orientation: orientation_hold(keep_orientation, orientation_tolerance)?,
     };
     let solver = reproduction_solver(solver, optimizer, max_iter, lambda_initial)?;
     let backend = self::backend(backend)?;
@@ -629,7 +663,10 @@ fn reproduce(
         backend,
         initialization,
         cross_check,
-        check: check.then(CheckSettings::default),
+        check: check.then(|| CheckSettings {
+            orientation: settings.keep_orientation,
+            ..CheckSettings::default()
+        }),
     };
     py.detach(|| -> clamp::Result<PySolve> {
         let reproducer = Reproducer {
@@ -698,14 +735,18 @@ fn qc_matrix(qc: &Bound<'_, PyAny>, dof: usize) -> PyResult<DMatrix<f64>> {
 /// bare joint space (no obstacles then). `qc` is one value or one per joint. With `check` and a
 /// robot, the result carries the pre-execution check against the environment's scene.
 #[pyfunction]
-#[pyo3(signature = (robot, start_conf, goal_conf, environment = None, *, start_vel = None, goal_vel = None, epsilon = PlanningSettings::default().epsilon, cost_sigma = PlanningSettings::default().cost_sigma, obs_check_inter = PlanningSettings::default().obs_check_inter, self_collision = self_collision_name(SelfCollisionSettings::default().mode), self_epsilon = SelfCollisionSettings::default().epsilon, self_cost_sigma = SelfCollisionSettings::default().cost_sigma, joint_limits = LimitSettings::default().position, limit_margin = LimitSettings::default().position_margin, velocity_limit_margin = LimitSettings::default().velocity_margin, total_time = PlanningSettings::default().total_time, steps = PlanningSettings::default().total_step, qc = None, prior_sigma = PlanningSettings::default().conf_prior_sigma, optimizer = SolverSettings::gpmp2_planning().optimizer.name(), max_iter = SolverSettings::gpmp2_planning().max_iterations, rel_thresh = SolverSettings::gpmp2_planning().relative_error_tol, lambda_initial = SolverSettings::gpmp2_planning().lambda_initial, backend = Backend::default().name(), cross_check = false, check = true, scene = None, dataset = None, sdf = None, grid_margin = GridSettings::default().margin, grid_covers_reach = GridSettings::default().covers_reach))]
+#[pyo3(signature = (robot, start_conf, goal_conf = None, environment = None, *, goal_pos = None, goal_pose = None, keep_orientation = None, orientation_tolerance = DEFAULT_ORIENTATION_TOLERANCE_DEG, start_vel = None, goal_vel = None, epsilon = PlanningSettings::default().epsilon, cost_sigma = PlanningSettings::default().cost_sigma, obs_check_inter = PlanningSettings::default().obs_check_inter, self_collision = self_collision_name(SelfCollisionSettings::default().mode), self_epsilon = SelfCollisionSettings::default().epsilon, self_cost_sigma = SelfCollisionSettings::default().cost_sigma, joint_limits = LimitSettings::default().position, limit_margin = LimitSettings::default().position_margin, velocity_limit_margin = LimitSettings::default().velocity_margin, total_time = PlanningSettings::default().total_time, steps = PlanningSettings::default().total_step, qc = None, prior_sigma = PlanningSettings::default().conf_prior_sigma, optimizer = SolverSettings::gpmp2_planning().optimizer.name(), max_iter = SolverSettings::gpmp2_planning().max_iterations, rel_thresh = SolverSettings::gpmp2_planning().relative_error_tol, lambda_initial = SolverSettings::gpmp2_planning().lambda_initial, backend = Backend::default().name(), cross_check = false, check = true, scene = None, dataset = None, sdf = None, grid_margin = GridSettings::default().margin, grid_covers_reach = GridSettings::default().covers_reach))]
 #[allow(clippy::too_many_arguments)]
 fn plan(
     py: Python<'_>,
     robot: Option<&Bound<'_, PyAny>>,
     start_conf: &Bound<'_, PyAny>,
-    goal_conf: &Bound<'_, PyAny>,
+    goal_conf: Option<&Bound<'_, PyAny>>,
     environment: Option<&Bound<'_, PyEnvironment>>,
+    goal_pos: Option<&Bound<'_, PyAny>>,
+    goal_pose: Option<&Bound<'_, PyAny>>,
+    keep_orientation: Option<&str>,
+    orientation_tolerance: f64,
     start_vel: Option<&Bound<'_, PyAny>>,
     goal_vel: Option<&Bound<'_, PyAny>>,
     epsilon: f64,
@@ -751,7 +792,44 @@ fn plan(
     )?;
     let dof = start.len();
     let same = format!("start_conf has {dof} values");
-    let goal = convert::vector("goal_conf", goal_conf, Some((dof, &same)))?;
+    let goal_conf = goal_conf
+        .map(|g| convert::vector("goal_conf", g, Some((dof, &same))))
+        .transpose()?;
+    let tool_goal = match (goal_pos, goal_pose) {
+        (Some(_), Some(_)) => return Err(invalid("give at most one of goal_pos= and goal_pose=")),
+        (Some(p), None) => {
+            let k = robot.as_ref().map_or(3, |r| r.workspace_dim());
+            let what = format!("the robot works in {k}-D");
+            Some(ToolGoal::Position(convert::vector(
+                "goal_pos",
+                p,
+                Some((k, &what)),
+            )?))
+        }
+        (None, Some(p)) => {
+            let v = convert::vector("goal_pose", p, Some((6, "x, y, z, roll, pitch, yaw")))?;
+            Some(
+                ToolGoal::pose_from_xyz_rpy(v.as_slice())
+                    .map_err(|e| invalid(format!("goal_pose: {e}")))?,
+            )
+        }
+        (None, None) => None,
+    };
+    let hold = orientation_hold(keep_orientation, orientation_tolerance)?;
+    if goal_conf.is_none() && tool_goal.is_none() {
+        return Err(invalid("give goal_conf=, goal_pos= or goal_pose="));
+    }
+    if robot.is_none() && (tool_goal.is_some() || hold.is_some()) {
+        return Err(invalid(
+            "goal_pos=, goal_pose= and keep_orientation= are about the robot's tool: give a robot",
+        ));
+    }
+    let workspace = WorkspaceGoals {
+        goal: tool_goal,
+        free_goal_conf: goal_conf.is_none(),
+        keep_orientation: hold,
+        ..WorkspaceGoals::default()
+    };
     let velocity = |name: &str, v: Option<&Bound<'_, PyAny>>| -> PyResult<DVector<f64>> {
         Ok(vector_of(name, v, dof, &same)?.unwrap_or_else(|| DVector::zeros(dof)))
     };
@@ -759,10 +837,7 @@ fn plan(
         conf: start,
         vel: velocity("start_vel", start_vel)?,
     };
-    let goal = Boundary {
-        conf: goal,
-        vel: velocity("goal_vel", goal_vel)?,
-    };
+    let goal_vel = velocity("goal_vel", goal_vel)?;
     let qc = match qc {
         Some(qc) => qc_matrix(qc, dof)?,
         // The CLI's default, --qc 1: Qc = I.
@@ -779,6 +854,7 @@ fn plan(
         obs_check_inter,
         self_collision: self_collision_settings(self_collision, self_epsilon, self_cost_sigma)?,
         limits: LimitSettings::switched(joint_limits, limit_margin, velocity_limit_margin),
+        workspace,
     };
     let solver = SolverSettings {
         optimizer: self::optimizer(optimizer)?,
@@ -800,6 +876,16 @@ fn plan(
             settings,
             solver,
         };
+        let goal = match goal_conf {
+            Some(conf) => Boundary {
+                conf,
+                vel: goal_vel,
+            },
+            None => Boundary {
+                vel: goal_vel,
+                ..planner.seed_goal(&start)?
+            },
+        };
         let p = planner.run(&start, &goal, backend, cross_check)?;
         let failure = p.report.failure("plan", &planner.solver);
         let check = match &robot {
@@ -807,6 +893,7 @@ fn plan(
                 robot,
                 &p.solution.trajectory,
                 environment.as_deref(),
+                hold,
             )?),
             _ => None,
         };
