@@ -442,7 +442,8 @@ class Solve:
         """``(N + 1, k)``; None without a robot."""
     @property
     def failure(self) -> Optional[str]:
-        """None, or "in_collision", "outside_limits" (CLI exit 3), "not_converged" (exit 4)."""
+        """None, or "in_collision", "outside_limits", "orientation_outside_tolerance" (CLI exit
+        3), "not_converged" (exit 4)."""
     @property
     def failure_message(self) -> Optional[str]:
         """The failure as the CLI words it."""
@@ -469,6 +470,8 @@ def reproduce(
     goal_conf: Optional[ArrayLike] = None,
     via: Optional[Sequence[Tuple[float, ArrayLike]]] = None,
     init: Optional[Init] = None,
+    keep_orientation: Optional[str] = None,
+    orientation_tolerance: float = 5.0,
     epsilon: float = 0.05,
     cost_sigma: float = 0.05,
     obs_check_inter: int = 0,
@@ -500,9 +503,13 @@ def reproduce(
 def plan(
     robot: Union[Robot, str, None],
     start_conf: ArrayLike,
-    goal_conf: ArrayLike,
+    goal_conf: Optional[ArrayLike] = None,
     environment: Optional[Environment] = None,
     *,
+    goal_pos: Optional[ArrayLike] = None,
+    goal_pose: Optional[ArrayLike] = None,
+    keep_orientation: Optional[str] = None,
+    orientation_tolerance: float = 5.0,
     start_vel: Optional[ArrayLike] = None,
     goal_vel: Optional[ArrayLike] = None,
     epsilon: float = 0.2,
@@ -531,7 +538,9 @@ def plan(
     grid_margin: float = 0.2,
     grid_covers_reach: bool = False,
 ) -> Solve:
-    """``clamp plan`` with GPMP2's defaults; ``qc`` None is 1 (Qc = I)."""
+    """``clamp plan`` with GPMP2's defaults; ``qc`` None is 1 (Qc = I); the goal is
+    ``goal_conf`` and/or the tool's ``goal_pos`` (k,) or ``goal_pose`` (x, y, z, roll, pitch,
+    yaw); ``keep_orientation`` "x", "y", "z" or "all" holds the start's tool orientation."""
 
 def batch(
     skill: Union[Skill, Path],
@@ -575,6 +584,8 @@ def check(
     min_clearance: float = 0.0,
     engine: Optional[str] = None,
     self_collision: str = "auto",
+    keep_orientation: Optional[str] = None,
+    orientation_tolerance: float = 5.0,
 ) -> Dict[str, Any]:
     """``clamp check``: returns what ``clamp check --json`` prints."""
 

@@ -139,3 +139,37 @@ def test_wam_example_runs(repo):
     )
     assert result.returncode == 0, result.stderr
     assert "error 1.269746e7" in result.stdout
+
+
+# A goal position for the WAM's tool (tests/check_cli.rs uses the same).
+TOOL_GOAL = [0.5, 0.3, 0.2]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_goal_pos_and_keep_orientation(backend):
+    held = clamp.plan("wam", START, goal_pos=TOOL_GOAL, keep_orientation="z", backend=backend)
+    assert held.failure is None, held.failure_message
+    assert held.report["goal_position_error"] < 1e-3
+    assert held.report["orientation"]["pass"]
+    assert held.check["orientation"]["max_deg"] < 5.0
+    assert held.check["verdict"] == "pass"
+    # Without the hold the tool turns; check with the hold fails it.
+    free = clamp.plan("wam", START, goal_pos=TOOL_GOAL, backend=backend)
+    assert free.report["goal_position_error"] < 1e-3
+    checked = clamp.check("wam", free.trajectory, keep_orientation="z")
+    assert checked["verdict"] == "fail"
+    assert checked["orientation"]["max_deg"] > 5.0
+    assert any(r.startswith("orientation:") for r in checked["reasons"])
+
+
+def test_tool_goal_bad_input():
+    with pytest.raises(clamp.InvalidInputError, match="keep_orientation: unknown orientation hold"):
+        clamp.plan("wam", START, goal_pos=TOOL_GOAL, keep_orientation="w")
+    with pytest.raises(clamp.InvalidInputError, match=r"orientation_tolerance must be in \(0, 180\)"):
+        clamp.plan("wam", START, goal_pos=TOOL_GOAL, keep_orientation="z", orientation_tolerance=0)
+    with pytest.raises(clamp.InvalidInputError, match="goal_conf=, goal_pos= or goal_pose="):
+        clamp.plan("wam", START)
+    with pytest.raises(clamp.InvalidInputError, match="goal_pose has shape"):
+        clamp.plan("wam", START, goal_pose=[0.5, 0.3, 0.2])
+    with pytest.raises(clamp.InvalidInputError, match="give a robot"):
+        clamp.plan(None, [0, 0], goal_pos=[1, 1])

@@ -312,3 +312,16 @@ def test_box_closing_example_runs(repo, tmp_path):
     result = subprocess.run(list(map(str, args)), capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     assert "44 iterations" in result.stdout and "verdict pass" in result.stdout
+
+
+def test_keep_orientation_is_reported_and_needs_a_start_configuration(box_closing_skill):
+    r = clamp.reproduce(
+        box_closing_skill, "jaco2", start_conf=[0.5, 3.5, 1.5, -1.0, 1.0, 0.5],
+        keep_orientation="z", orientation_tolerance=170, max_iter=5,
+    )
+    assert r.report["orientation"]["keep"] == "z"
+    assert len(r.report["orientation"]["per_state_deg"]) == 250
+    assert r.check["orientation"]["tolerance_deg"] == 170
+    assert "WorkspaceAxisPrior" in r.report["errors"]
+    with pytest.raises(clamp.ProblemError, match="needs the start as a configuration"):
+        clamp.reproduce(box_closing_skill, "jaco2", start_pos=[0.3, 0.2, 0.4], keep_orientation="z")
