@@ -795,10 +795,16 @@ fn plan(
     let goal_conf = goal_conf
         .map(|g| convert::vector("goal_conf", g, Some((dof, &same))))
         .transpose()?;
+    if robot.is_none() && (goal_pos.is_some() || goal_pose.is_some() || keep_orientation.is_some())
+    {
+        return Err(invalid(
+            "goal_pos=, goal_pose= and keep_orientation= are about the robot's tool: give a robot",
+        ));
+    }
     let tool_goal = match (goal_pos, goal_pose) {
         (Some(_), Some(_)) => return Err(invalid("give at most one of goal_pos= and goal_pose=")),
         (Some(p), None) => {
-            let k = robot.as_ref().map_or(3, |r| r.workspace_dim());
+            let k = robot.as_ref().map_or(0, |r| r.workspace_dim());
             let what = format!("the robot works in {k}-D");
             Some(ToolGoal::Position(convert::vector(
                 "goal_pos",
@@ -818,11 +824,6 @@ fn plan(
     let hold = orientation_hold(keep_orientation, orientation_tolerance)?;
     if goal_conf.is_none() && tool_goal.is_none() {
         return Err(invalid("give goal_conf=, goal_pos= or goal_pose="));
-    }
-    if robot.is_none() && (tool_goal.is_some() || hold.is_some()) {
-        return Err(invalid(
-            "goal_pos=, goal_pose= and keep_orientation= are about the robot's tool: give a robot",
-        ));
     }
     let workspace = WorkspaceGoals {
         goal: tool_goal,
