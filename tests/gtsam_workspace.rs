@@ -303,7 +303,9 @@ fn a_goal_pose_and_a_whole_orientation_hold_agree_between_backends() {
 
     // 18 cm from the start's tool position, which the whole start orientation can reach.
     let (plan, _) = wam_tool_plan(WorkspaceGoals {
-        goal: Some(ToolGoal::Position(DVector::from_vec(vec![-0.06, 0.76, -0.01]))),
+        goal: Some(ToolGoal::Position(DVector::from_vec(vec![
+            -0.06, 0.76, -0.01,
+        ]))),
         free_goal_conf: true,
         keep_orientation: Some(OrientationHold {
             keep: KeepOrientation::All,
