@@ -545,3 +545,40 @@ fn the_rust_and_gtsam_backends_reproduce_box_closing_alike() {
         );
     }
 }
+
+#[test]
+fn a_goal_pose_puts_the_tool_frame_on_it() {
+    // The tool pose where the free reproduction ends, rolled by 0.2 rad: reachable, and not
+    // where the skill alone goes.
+    let start = "--start-conf=0.5,3.5,1.5,-1.0,1.0,0.5";
+    let (rows, _) = reproduce(&["--robot", "jaco2", start], "pose-free");
+    let robot = clamp::robot::builtin::builtin("jaco2").unwrap();
+    let last_q = |rows: &[Vec<f64>]| rows.last().unwrap()[1..7].to_vec();
+    let tool = clamp::robot::fk_report::ToolPose::at(&robot, &last_q(&rows)).unwrap();
+    let [x, y, z] = tool.position;
+    let [roll, pitch, yaw] = tool.rpy;
+    let pose = format!("--goal-pose={x},{y},{z},{},{pitch},{yaw}", roll + 0.2);
+    let (rows, report) = reproduce(&["--robot", "jaco2", start, &pose], "pose-goal");
+    assert!(
+        report["errors"]["GaussianPriorWorkspacePose"].is_number(),
+        "{report}"
+    );
+    let reached = robot.tool_pose(&last_q(&rows)).unwrap();
+    let target = nalgebra::Isometry3::from_parts(
+        nalgebra::Translation3::new(x, y, z),
+        nalgebra::UnitQuaternion::from_euler_angles(roll + 0.2, pitch, yaw),
+    );
+    let miss = (reached.position - target.translation.vector).norm();
+    let turn = clamp::robot::lie::angle_so3(
+        &(target
+            .rotation
+            .to_rotation_matrix()
+            .into_inner()
+            .transpose()
+            * reached.rotation),
+    );
+    assert!(
+        miss < 1e-3 && turn < 1e-3,
+        "missed by {miss} m and {turn} rad"
+    );
+}

@@ -83,6 +83,16 @@ pub struct ReproduceArgs {
     /// Goal configuration at the last state
     #[arg(long, value_name = "Q", allow_hyphen_values = true)]
     goal_conf: Option<String>,
+    /// Goal pose of the tool frame at the last state, x,y,z,roll,pitch,yaw (metres; radians,
+    /// R = Rz(yaw)·Ry(pitch)·Rx(roll), the rpy `clamp fk` prints), held by a
+    /// GaussianPriorWorkspacePose of σ --fix-sigma; spatial robots
+    #[arg(
+        long,
+        value_name = "POSE",
+        allow_hyphen_values = true,
+        conflicts_with_all = ["goal_conf", "goal_pos"]
+    )]
+    goal_pose: Option<String>,
     #[command(flatten)]
     obstacles: FieldArgs,
     /// Obstacle safety distance ε, metres
@@ -161,7 +171,7 @@ pub struct ReproduceArgs {
         long,
         value_name = "FILE",
         requires = "out_dir",
-        conflicts_with_all = ["start_conf", "start_pos", "seed_conf", "goal_pos", "goal_conf", "via", "plot", "out", "report", "init", "dataset", "scene", "sdf"]
+        conflicts_with_all = ["start_conf", "start_pos", "seed_conf", "goal_pos", "goal_conf", "goal_pose", "via", "plot", "out", "report", "init", "dataset", "scene", "sdf"]
     )]
     batch: Option<PathBuf>,
     /// With --batch: the output directory, one <name>.csv, .report.json and .check.json per
@@ -225,9 +235,21 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         (None, Some(p)) => Start::Position(sized("--start-pos", p, k, &workspace)?),
         _ => anyhow::bail!("give the start as --start-conf or --start-pos"),
     };
-    let goal = match (&a.goal_conf, &a.goal_pos) {
-        (Some(q), None) => Some(Goal::Configuration(sized("--goal-conf", q, n, &joints)?)),
-        (None, Some(p)) => Some(Goal::Position(sized("--goal-pos", p, k, &workspace)?)),
+    let goal = match (&a.goal_conf, &a.goal_pos, &a.goal_pose) {
+        (Some(q), None, None) => Some(Goal::Configuration(sized("--goal-conf", q, n, &joints)?)),
+        (None, Some(p), None) => Some(Goal::Position(sized("--goal-pos", p, k, &workspace)?)),
+        (None, None, Some(p)) => {
+            if k != 3 {
+                anyhow::bail!(
+                    "--goal-pose: robot {} is planar; give --goal-pos",
+                    robot.name()
+                );
+            }
+            match super::tool_args::goal_pose(p)? {
+                crate::problem::orientation::ToolGoal::Pose(t) => Some(Goal::Pose(t)),
+                crate::problem::orientation::ToolGoal::Position(p) => Some(Goal::Position(p)),
+            }
+        }
         _ => None,
     };
     let mut via = Vec::new();

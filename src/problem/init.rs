@@ -178,10 +178,8 @@ pub fn track_skill(
         Start::Position(p) => p.clone(),
         Start::Configuration(q) => robot.end_effector_position(q.as_slice()).map_err(shape)?.0,
     };
-    let goal = match &scenario.goal {
-        Some(Goal::Position(p)) => Some(p),
-        _ => None,
-    };
+    let goal_position = scenario.goal.as_ref().and_then(Goal::position);
+    let goal = goal_position.as_ref();
     let mean = skill.mean_positions();
     if mean.nrows() != start.len() {
         return Err(TrajectoryError::Shape(format!(

@@ -33,6 +33,20 @@ pub enum Goal {
     /// An end-effector position (k values, metres), held at state N by a workspace position prior
     /// of σ = `fix_sigma`.
     Position(DVector<f64>),
+    /// A pose of the tool frame (spatial robots), held at state N by a GaussianPriorWorkspacePose
+    /// of σ = `fix_sigma` (rad and m).
+    Pose(nalgebra::Isometry3<f64>),
+}
+
+impl Goal {
+    /// The goal's end-effector position, when it has one.
+    pub fn position(&self) -> Option<DVector<f64>> {
+        match self {
+            Goal::Configuration(_) => None,
+            Goal::Position(p) => Some(p.clone()),
+            Goal::Pose(t) => Some(DVector::from_column_slice(t.translation.vector.as_slice())),
+        }
+    }
 }
 
 /// An end-effector position the reproduction must pass at time `time` (seconds).
@@ -144,7 +158,8 @@ pub fn reproduction_problem(
     if let Start::Position(p) = &scenario.start {
         positions.push(("start", p));
     }
-    if let Some(Goal::Position(p)) = &scenario.goal {
+    let goal_position = scenario.goal.as_ref().and_then(Goal::position);
+    if let Some(p) = &goal_position {
         positions.push(("goal", p));
     }
     positions.extend(scenario.via.iter().map(|v| ("via", &v.position)));
@@ -174,7 +189,7 @@ pub fn reproduction_problem(
     };
     let goal = match &scenario.goal {
         Some(Goal::Configuration(q)) => Some(("goal configuration", q)),
-        Some(Goal::Position(_)) | None => None,
+        Some(Goal::Position(_)) | Some(Goal::Pose(_)) | None => None,
     };
     for (what, q) in start.into_iter().chain(goal) {
         super::limits::refuse_configuration_outside_limits(what, &robot, q)?;
@@ -227,6 +242,13 @@ pub fn reproduction_problem(
     match &scenario.goal {
         Some(Goal::Configuration(q)) => problem.add(conf_prior(n, q))?,
         Some(Goal::Position(p)) => problem.add(position_prior(n, p))?,
+        Some(Goal::Pose(t)) => problem.add(Factor::GaussianPriorWorkspacePose(
+            super::GaussianPriorWorkspacePose {
+                state: n,
+                target: *t,
+                sigmas: [settings.fix_sigma; 6],
+            },
+        ))?,
         None => {}
     }
     let duration = n as f64 * skill.delta_t();
@@ -293,7 +315,12 @@ fn refuse_endpoints_in_obstacles(
         Some(Goal::Configuration(q)) => {
             refuse_configuration_in_collision("goal configuration", robot, field, q)?
         }
-        Some(Goal::Position(p)) => refuse_position_in_obstacle("goal position", field, p)?,
+        Some(goal @ (Goal::Position(_) | Goal::Pose(_))) => {
+            let p = goal
+                .position()
+                .expect("a position or pose goal has a position");
+            refuse_position_in_obstacle("goal position", field, &p)?
+        }
         None => {}
     }
     for via in &scenario.via {
@@ -371,7 +398,10 @@ pub fn check_reproduction(
             traj.positions[last].as_slice(),
             q.as_slice(),
         )),
-        Some(Goal::Position(p)) => {
+        Some(goal @ (Goal::Position(_) | Goal::Pose(_))) => {
+            let p = &goal
+                .position()
+                .expect("a position or pose goal has a position");
             let r = max_abs_difference(ee(last)?.0.as_slice(), p.as_slice());
             if r > ENDPOINT_TOLERANCE {
                 warnings.push(format!(
