@@ -8,11 +8,13 @@
 //! - [`self_collision`]: the robot's shapes against each other, on links that are not
 //!   neighbours and pairs the robot's allowed list does not name.
 //! - [`success`]: the demonstration-based success score (the paper's Section 6).
+//! - [`orientation`]: the tool frame's departure from its start orientation, with a hold.
 //! - Limits are checked here, on the same dense states.
 
 pub mod collision;
 #[cfg(feature = "gtsam")]
 pub mod fcl;
+pub mod orientation;
 pub mod self_collision;
 pub mod success;
 
@@ -102,7 +104,7 @@ pub struct CheckSettings {
     pub self_collision: SelfCollisionMode,
     /// The tool orientation the trajectory must keep from its first state, within its
     /// tolerance; `None`: not checked.
-    pub orientation: Option<crate::problem::orientation::OrientationHold>,
+    pub orientation: Option<orientation::OrientationHold>,
 }
 
 impl Default for CheckSettings {
@@ -174,7 +176,7 @@ pub struct CheckReport {
     /// The tool's departure from the orientation it starts with, on the same states; `None`
     /// when no hold was asked for ([`CheckSettings::orientation`]).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub orientation: Option<crate::problem::orientation::OrientationReport>,
+    pub orientation: Option<orientation::OrientationReport>,
 }
 
 impl CheckReport {
@@ -358,7 +360,7 @@ pub fn check_trajectory(
     let orientation = match &settings.orientation {
         None => None,
         Some(hold) => {
-            let report = crate::problem::orientation::OrientationReport::new(robot, hold, &states)?;
+            let report = orientation::OrientationReport::new(robot, hold, &states)?;
             reasons.extend(report.reason());
             Some(report)
         }
