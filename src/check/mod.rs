@@ -8,11 +8,13 @@
 //! - [`self_collision`]: the robot's shapes against each other, on links that are not
 //!   neighbours and pairs the robot's allowed list does not name.
 //! - [`success`]: the demonstration-based success score (the paper's Section 6).
+//! - [`orientation`]: the tool frame's departure from its start orientation, with a hold.
 //! - Limits are checked here, on the same dense states.
 
 pub mod collision;
 #[cfg(feature = "gtsam")]
 pub mod fcl;
+pub mod orientation;
 pub mod self_collision;
 pub mod success;
 
@@ -100,6 +102,9 @@ pub struct CheckSettings {
     /// Whether the robot's shapes are checked against each other; by default for robots that
     /// declare a collision model of their own ([`crate::robot::self_collision`]).
     pub self_collision: SelfCollisionMode,
+    /// The tool orientation the trajectory must keep from its first state, within its
+    /// tolerance; `None`: not checked.
+    pub orientation: Option<orientation::OrientationHold>,
 }
 
 impl Default for CheckSettings {
@@ -111,6 +116,7 @@ impl Default for CheckSettings {
             engine: Engine::default_available(),
             limit_tolerance: 1e-9,
             self_collision: SelfCollisionMode::Auto,
+            orientation: None,
         }
     }
 }
@@ -167,6 +173,10 @@ pub struct CheckReport {
     pub limit_violations: Vec<LimitViolation>,
     /// `None` when no skill was given.
     pub success: Option<SuccessReport>,
+    /// The tool's departure from the orientation it starts with, on the same states; `None`
+    /// when no hold was asked for ([`CheckSettings::orientation`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<orientation::OrientationReport>,
 }
 
 impl CheckReport {
@@ -347,6 +357,15 @@ pub fn check_trajectory(
         reasons.push(v.to_string());
     }
 
+    let orientation = match &settings.orientation {
+        None => None,
+        Some(hold) => {
+            let report = orientation::OrientationReport::new(robot, hold, &states)?;
+            reasons.extend(report.reason());
+            Some(report)
+        }
+    };
+
     let success = match skill {
         None => None,
         Some(skill) => {
@@ -400,5 +419,6 @@ pub fn check_trajectory(
         min_clearance: settings.min_clearance,
         limit_violations,
         success,
+        orientation,
     })
 }

@@ -6,6 +6,7 @@
 
 pub mod init;
 pub mod limits;
+pub mod orientation;
 pub mod planning;
 pub mod reproduction;
 pub mod self_collision;
@@ -15,7 +16,8 @@ pub use crate::factors::joint::{JointLimitFactorVector, JointPrior, VelocityLimi
 pub use crate::factors::obstacle::{ObstacleSdfFactor, ObstacleSdfFactorGp};
 pub use crate::factors::self_collision::SelfCollisionArm;
 pub use crate::factors::workspace::{
-    GaussianPriorWorkspacePosition, LearnedWorkspacePrior, WorkspaceStatePrior,
+    GaussianPriorWorkspaceOrientation, GaussianPriorWorkspacePose, GaussianPriorWorkspacePosition,
+    LearnedWorkspacePrior, WorkspaceAxisPrior, WorkspaceStatePrior,
 };
 pub use crate::factors::{Context, Factor, StateVariable};
 use crate::robot::RobotModel;
