@@ -23,6 +23,7 @@ mod cpp {
         "src/ffi/field.rs",
         "src/ffi/graph.rs",
         "src/ffi/kinematics.rs",
+        "src/ffi/replan.rs",
     ];
 
     /// Every `.cpp` under `dir`, recursively, sorted, skipping the folders in `skip`.

@@ -501,6 +501,68 @@ pub fn planar_arm_reproduction(skill: &Skill, field: Arc<Field>) -> crate::error
     )
 }
 
+/// The replanning example's scene before the obstacle moves: a ball behind the planar 2-link
+/// arm, far from its path.
+pub const REPLAN_SCENE: &str = include_str!("../data/scenes/replan_planar_arm.json");
+/// The same ball moved into the arm's path: the tip of the original plan passes through it at
+/// t ≈ 1.1 s.
+pub const REPLAN_MOVED_SCENE: &str = include_str!("../data/scenes/replan_planar_arm_moved.json");
+/// The planar 2-link arm's start configuration in the replanning example, rad, at rest.
+pub const REPLAN_START: [f64; 2] = [-0.2, 0.9];
+/// Its goal configuration, rad, at rest.
+pub const REPLAN_GOAL: [f64; 2] = [1.6, 0.3];
+/// When the obstacle is seen to have moved, seconds after the start (the arm is then between
+/// support states 5 and 6).
+pub const REPLAN_AT: f64 = 0.55;
+
+/// An obstacle moves into the path mid-motion: the planar 2-link arm from [`REPLAN_START`] to
+/// [`REPLAN_GOAL`] (20 intervals over 2 s, GPMP2's other settings), planned among
+/// [`REPLAN_SCENE`] and replanned at [`REPLAN_AT`] among [`REPLAN_MOVED_SCENE`].
+#[derive(Clone, Debug)]
+pub struct ReplanningExample {
+    /// The arm.
+    pub robot: Arc<crate::robot::RobotModel>,
+    /// The obstacles it was planned among.
+    pub before: crate::environment::Environment,
+    /// The obstacles after the ball moved.
+    pub moved: crate::environment::Environment,
+    /// Start and goal, at rest.
+    pub start: Boundary,
+    /// The goal.
+    pub goal: Boundary,
+    /// GPMP2's planning settings for it.
+    pub settings: PlanningSettings,
+    /// GPMP2's optimiser settings (dogleg, 50 iterations, relative threshold 10⁻²).
+    pub solver: SolverSettings,
+    /// When to replan, seconds.
+    pub at: f64,
+}
+
+/// The [`ReplanningExample`].
+pub fn replanning_example() -> crate::error::Result<ReplanningExample> {
+    let environment = |json, name| -> crate::error::Result<crate::environment::Environment> {
+        let scene = scene(json, name)?;
+        Ok(crate::environment::Environment {
+            field: Arc::new(scene_field(&scene)?),
+            scene: Some(scene),
+        })
+    };
+    Ok(ReplanningExample {
+        robot: Arc::new(builtin("planar-2link")?),
+        before: environment(REPLAN_SCENE, "replan_planar_arm.json")?,
+        moved: environment(REPLAN_MOVED_SCENE, "replan_planar_arm_moved.json")?,
+        start: Boundary::at_rest(DVector::from_row_slice(&REPLAN_START)),
+        goal: Boundary::at_rest(DVector::from_row_slice(&REPLAN_GOAL)),
+        settings: PlanningSettings {
+            total_step: 20,
+            total_time: 2.0,
+            ..PlanningSettings::default()
+        },
+        solver: SolverSettings::gpmp2_planning(),
+        at: REPLAN_AT,
+    })
+}
+
 /// The progress σ of sample `j` of `samples` (s = j / (samples − 1)) along a synthetic
 /// demonstration whose time runs slightly early or late, σ(s) = s + lead·s(1 − s), and its rate
 /// dσ/dt over `duration` seconds.

@@ -43,7 +43,9 @@
 //!   clearance, self-collision and limits, warnings, the cross-check, and the [`report::Failure`]
 //!   a script acts on.
 //! - [`reproduce`] reproduces a skill in a scenario ([`reproduce::Reproducer`]); [`plan`] plans
-//!   between two states as GPMP2 does ([`plan::Planner`]); [`batch`] runs many scenarios across
+//!   between two states as GPMP2 does ([`plan::Planner`]); [`replan`] replans the rest of a
+//!   trajectory while it runs, incrementally on ISAM2 or by a warm-started Rust solve
+//!   ([`replan::Replanner`]); [`batch`] runs many scenarios across
 //!   all cores; [`demo`] is the built-in example end to end; [`bench`](mod@bench) times the fixed
 //!   benchmark set.
 //! - [`error`] is the crate's one error type, [`Error`]; [`prelude`] has the names most programs
@@ -81,6 +83,7 @@ pub mod plot;
 pub mod prelude;
 pub mod problem;
 pub mod progress;
+pub mod replan;
 pub mod report;
 pub mod reproduce;
 pub mod robot;

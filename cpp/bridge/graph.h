@@ -67,6 +67,10 @@ class GraphBuilder {
   /// error, Jacobians (one per key, in key order, column-major, concatenated) and cost, through
   /// GTSAM's generic NoiseModelFactor interface, so any factor can be compared with Rust's.
   FactorEvaluation evaluate_factor(size_t index) const;
+  /// The factors and initial values added so far, for an incremental solver
+  /// (cpp/bridge/replan.cc) that takes them as its new factors.
+  const gtsam::NonlinearFactorGraph& graph() const { return graph_; }
+  const gtsam::Values& initial() const { return initial_; }
 
  private:
   gtsam::Vector toVector(rust::Slice<const double> values, const char* what) const;

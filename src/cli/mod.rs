@@ -13,6 +13,7 @@ mod learn;
 mod limit_args;
 mod plan;
 mod prior;
+mod replan;
 mod reproduce;
 mod sdf;
 mod self_collision_args;
@@ -31,9 +32,9 @@ use std::process::ExitCode;
                   Levenberg-Marquardt (CLAMP, CoRL 2017; GPMP2).",
     after_help = "Exit status: 0 success; 1 bad input or a failed computation (the message names \
                   the file, field or value); 2 a usage error; 3 a trajectory that failed `clamp \
-                  check`, or a solution of `reproduce` or `plan` in collision, or a batch with a \
+                  check`, or a solution of `reproduce`, `plan` or `replan` in collision, or a batch with a \
                   failed check; 4 an optimiser that stopped at its iteration limit (`reproduce`, \
-                  `plan`, a batch). With 3 and 4 the outputs are still written. docs/errors.md \
+                  `plan`, `replan`, a batch). With 3 and 4 the outputs are still written. docs/errors.md \
                   lists the errors."
 )]
 struct Cli {
@@ -50,6 +51,7 @@ enum Command {
     Learn(learn::LearnArgs),
     Plan(plan::PlanArgs),
     Prior(prior::PriorArgs),
+    Replan(replan::ReplanArgs),
     Reproduce(reproduce::ReproduceArgs),
     Fk(fk::FkArgs),
     Sdf(sdf::SdfArgs),
@@ -68,6 +70,7 @@ pub fn main() -> ExitCode {
         Command::Learn(args) => learn::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Prior(args) => prior::run(args),
+        Command::Replan(args) => replan::run(args),
         Command::Reproduce(args) => reproduce::run(args),
         Command::Fk(args) => fk::run(args),
         Command::Sdf(args) => sdf::run(args),

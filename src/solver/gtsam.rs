@@ -136,7 +136,18 @@ fn build_graph(
     problem: &Problem,
     initial: &Trajectory,
 ) -> Result<cxx::UniquePtr<ffi::GraphBuilder>, SolverError> {
-    check_initial(problem, initial)?;
+    graph_builder(problem, Some(initial))
+}
+
+/// The GTSAM graph of `problem`'s factors, with `initial` as its initial values if given (an
+/// incremental update adds factors on variables that already have values).
+pub(crate) fn graph_builder(
+    problem: &Problem,
+    initial: Option<&Trajectory>,
+) -> Result<cxx::UniquePtr<ffi::GraphBuilder>, SolverError> {
+    if let Some(initial) = initial {
+        check_initial(problem, initial)?;
+    }
     let mut graph =
         ffi::new_graph_builder(problem.dof(), problem.num_states()).map_err(gtsam_err)?;
     // The C++ robot is shared with the factors, which keep it alive as long as the graph.
@@ -157,6 +168,9 @@ fn build_graph(
             .add_to_graph(&mut Graph::new(graph.pin_mut()), &context)
             .map_err(gtsam_err)?;
     }
+    let Some(initial) = initial else {
+        return Ok(graph);
+    };
     for (i, (q, qd)) in initial
         .positions
         .iter()
