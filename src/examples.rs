@@ -516,7 +516,7 @@ pub const REPLAN_GOAL: [f64; 2] = [1.6, 0.3];
 pub const REPLAN_AT: f64 = 0.55;
 
 /// An obstacle moves into the path mid-motion: the planar 2-link arm from [`REPLAN_START`] to
-/// [`REPLAN_GOAL`] (20 intervals over 2 s, GPMP2's other settings), planned among
+/// [`REPLAN_GOAL`] (20 intervals over 2 s, σ_obs = 0.05, GPMP2's other settings), planned among
 /// [`REPLAN_SCENE`] and replanned at [`REPLAN_AT`] among [`REPLAN_MOVED_SCENE`].
 #[derive(Clone, Debug)]
 pub struct ReplanningExample {
@@ -556,6 +556,9 @@ pub fn replanning_example() -> crate::error::Result<ReplanningExample> {
         settings: PlanningSettings {
             total_step: 20,
             total_time: 2.0,
+            // Firmer than GPMP2's default 0.1, which lets the replanned arm pass the ball
+            // within millimetres.
+            cost_sigma: 0.05,
             ..PlanningSettings::default()
         },
         solver: SolverSettings::gpmp2_planning(),

@@ -87,7 +87,7 @@ fn replan_moved_obstacle(backend: Backend) {
     assert!((&traj.positions[20] - &example.goal.conf).amax() < 1e-3);
     let clearance = clearance_in_moved(&example, traj);
     assert!(
-        clearance > 0.0,
+        clearance > 0.05,
         "{backend:?}: the replanned trajectory still collides ({clearance} m)"
     );
 }
@@ -275,7 +275,15 @@ fn clamp_replan_avoids_the_moved_obstacle_and_exits_3_if_it_cannot() {
     std::fs::write(&before, clamp::examples::REPLAN_SCENE).unwrap();
     std::fs::write(&moved, clamp::examples::REPLAN_MOVED_SCENE).unwrap();
     let (plan_csv, new_csv) = (dir.join("plan.csv"), dir.join("new.csv"));
-    let common = ["--robot", "planar-2link", "--backend", "rust"];
+    let backend = default_backend().name();
+    let common = [
+        "--robot",
+        "planar-2link",
+        "--cost-sigma",
+        "0.05",
+        "--backend",
+        backend,
+    ];
     let out = clamp_cli()
         .args(["plan", "--start-conf", "-0.2,0.9", "--goal-conf", "1.6,0.3"])
         .args(["--steps", "20", "--total-time", "2", "--scene"])
@@ -311,7 +319,8 @@ fn clamp_replan_avoids_the_moved_obstacle_and_exits_3_if_it_cannot() {
         String::from_utf8_lossy(&out.stderr)
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(report["min_clearance"].as_f64().unwrap() > 0.0, "{report}");
+    assert!(report["min_clearance"].as_f64().unwrap() > 0.05, "{report}");
+    assert_eq!(report["optimizer"], if cfg!(feature = "gtsam") { "isam2" } else { "dogleg" });
     assert_eq!(report["support_states"], 15);
     let new = Trajectory::load_csv(&new_csv).unwrap();
     assert_eq!(new.num_states(), 21);
@@ -327,14 +336,24 @@ fn clamp_replan_avoids_the_moved_obstacle_and_exits_3_if_it_cannot() {
     let out = replan(&moved, "5", &[]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("nothing remains to replan"));
-    // With one iteration the optimiser cannot get clear: collision, exit status 3.
-    let out = replan(&moved, "0.55", &["--max-iter", "1"]);
-    assert_eq!(
-        out.status.code(),
-        Some(3),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    // With one iteration the Rust optimiser cannot get clear: collision, exit status 3; one
+    // ISAM2 update is an iteration limit reached, 4.
+    let out = clamp_cli()
+        .arg("replan")
+        .arg("--from")
+        .arg(&plan_csv)
+        .args(["--at", "0.55", "--robot", "planar-2link", "--cost-sigma", "0.05"])
+        .args(["--backend", "rust", "--max-iter", "1", "--scene"])
+        .arg(&moved)
+        .arg("--out")
+        .arg(&new_csv)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    if cfg!(feature = "gtsam") {
+        let out = replan(&moved, "0.55", &["--max-iter", "1"]);
+        assert_eq!(out.status.code(), Some(4), "{}", String::from_utf8_lossy(&out.stderr));
+    }
 }
 
 #[test]
