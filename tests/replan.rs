@@ -320,7 +320,14 @@ fn clamp_replan_avoids_the_moved_obstacle_and_exits_3_if_it_cannot() {
     );
     let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(report["min_clearance"].as_f64().unwrap() > 0.05, "{report}");
-    assert_eq!(report["optimizer"], if cfg!(feature = "gtsam") { "isam2" } else { "dogleg" });
+    assert_eq!(
+        report["optimizer"],
+        if cfg!(feature = "gtsam") {
+            "isam2"
+        } else {
+            "dogleg"
+        }
+    );
     assert_eq!(report["support_states"], 15);
     let new = Trajectory::load_csv(&new_csv).unwrap();
     assert_eq!(new.num_states(), 21);
@@ -342,17 +349,34 @@ fn clamp_replan_avoids_the_moved_obstacle_and_exits_3_if_it_cannot() {
         .arg("replan")
         .arg("--from")
         .arg(&plan_csv)
-        .args(["--at", "0.55", "--robot", "planar-2link", "--cost-sigma", "0.05"])
+        .args([
+            "--at",
+            "0.55",
+            "--robot",
+            "planar-2link",
+            "--cost-sigma",
+            "0.05",
+        ])
         .args(["--backend", "rust", "--max-iter", "1", "--scene"])
         .arg(&moved)
         .arg("--out")
         .arg(&new_csv)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     if cfg!(feature = "gtsam") {
         let out = replan(&moved, "0.55", &["--max-iter", "1"]);
-        assert_eq!(out.status.code(), Some(4), "{}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(
+            out.status.code(),
+            Some(4),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
 }
 
@@ -373,4 +397,14 @@ fn clamp_replan_help_explains_time_and_flags() {
         assert!(text.contains(flag), "--help lacks {flag}:\n{text}");
     }
     assert!(text.contains("⌈t/Δt⌉"), "{text}");
+}
+
+/// `examples/replan_moving_obstacle.rs`, compiled in: it fails when the replanned trajectory
+/// collides or the executed part changes.
+#[path = "../examples/replan_moving_obstacle.rs"]
+mod replan_moving_obstacle;
+
+#[test]
+fn the_moving_obstacle_example_runs() {
+    replan_moving_obstacle::main().unwrap();
 }
