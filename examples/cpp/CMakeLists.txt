@@ -15,3 +15,6 @@ target_link_libraries(reproduce_skill PRIVATE clamp::factors)
 
 add_executable(check_clearance check_clearance.cpp)
 target_link_libraries(check_clearance PRIVATE clamp::factors)
+
+add_executable(replan_moving_obstacle replan_moving_obstacle.cpp)
+target_link_libraries(replan_moving_obstacle PRIVATE clamp::factors)

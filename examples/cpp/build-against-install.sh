@@ -15,3 +15,4 @@ cmake --build "$scratch/build" -j 2 >/dev/null
 "$scratch/build/gp_prior_chain"
 "$scratch/build/reproduce_skill"
 "$scratch/build/check_clearance"
+"$scratch/build/replan_moving_obstacle"
