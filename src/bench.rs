@@ -1,8 +1,8 @@
 //! The fixed benchmark set (`clamp bench`), timed on both backends in one run: learning the
 //! box-closing skill; its reproduction on the JACO2 with CLAMP's obstacle, with CLAMP's LM
 //! settings and with the default corrected solver; a 7-dof reaching skill among three boxes;
-//! GPMP2's WAM example in the WAMDeskDataset; and a synthetic 2D point-robot skill at several
-//! sizes. Each problem is solved up to `repeats` times and the median wall time of the solve
+//! GPMP2's WAM example in the WAMDeskDataset; a synthetic 2D point-robot skill at several
+//! sizes; and replanning the planar arm around a moved ball, incrementally and from scratch. Each problem is solved up to `repeats` times and the median wall time of the solve
 //! (no file I/O, no field sampling) is reported with the iterations and the final error.
 
 use crate::error::{Error, Result};
@@ -105,20 +105,30 @@ fn time_solve(example: &Example, backend: Backend, limits: &Limits) -> Timing {
         )?;
         Ok((s.solve_ms, s))
     });
+    timing(&example.name, backend, &example.settings, result)
+}
+
+/// A timing of `solution`s found in `ms` (median) over `runs`, or of the error.
+fn timing(
+    name: &str,
+    backend: Backend,
+    settings: &crate::solver::SolverSettings,
+    result: Result<(f64, usize, Solution)>,
+) -> Timing {
     match result {
         Ok((ms, runs, s)) => Timing {
-            name: example.name.clone(),
+            name: name.to_string(),
             backend: backend.name(),
             median_ms: Some(ms),
             runs,
             iterations: Some(s.iterations),
-            converged: Some(s.converged(&example.settings)),
+            converged: Some(s.converged(settings)),
             ms_per_iteration: Some(ms / s.iterations.max(1) as f64),
             final_error: Some(s.final_error),
             error: None,
         },
         Err(e) => Timing {
-            name: example.name.clone(),
+            name: name.to_string(),
             backend: backend.name(),
             median_ms: None,
             runs: 0,
@@ -129,6 +139,73 @@ fn time_solve(example: &Example, backend: Backend, limits: &Limits) -> Timing {
             error: Some(crate::error::one_line(&e)),
         },
     }
+}
+
+/// The replanning example ([`examples::replanning_example`]): the plan's remaining horizon
+/// (states 6..=20) among the moved ball, solved from scratch (the straight line from the fixed
+/// state to the goal, as `clamp plan` would) and incrementally (an ISAM2 update on GTSAM, the
+/// warm-started solve on Rust; the ISAM2 session's set-up, which loads the plan before the
+/// robot starts, is not timed).
+fn time_replanning(only: Option<Backend>, limits: &Limits) -> Result<Vec<Timing>> {
+    use crate::replan::Replanner;
+    let example = examples::replanning_example()?;
+    let planner = crate::plan::Planner {
+        robot: Some(example.robot.clone()),
+        environment: Some(&example.before),
+        settings: example.settings.clone(),
+        solver: example.solver.clone(),
+    };
+    let plan = planner.run(&example.start, &example.goal, Backend::Rust, false)?;
+    let replanner = |backend| -> Result<Replanner> {
+        let mut r = Replanner::new(
+            Some(example.robot.clone()),
+            Some(&example.before),
+            example.settings.clone(),
+            example.solver.clone(),
+            plan.solution.trajectory.clone(),
+            backend,
+        )?;
+        r.fix_state_at(example.at)?;
+        r.set_environment(Some(&example.moved))?;
+        Ok(r)
+    };
+    let remaining = replanner(Backend::Rust)?;
+    let problem = remaining.remaining_problem()?;
+    let warm = remaining.warm_start()?;
+    let straight = crate::problem::init::straight_line(
+        &warm.positions[0],
+        &example.goal.conf,
+        problem.num_intervals(),
+        problem.delta_t(),
+    )?;
+    let mut out = Vec::new();
+    for backend in [Backend::Gtsam, Backend::Rust] {
+        if only.is_some_and(|b| b != backend) {
+            continue;
+        }
+        let full = repeat(limits, || {
+            let s = solver::solve(backend, &problem, &straight, &example.solver)?;
+            Ok((s.solve_ms, s))
+        });
+        out.push(timing(
+            "replanning, moved ball: full solve of the remaining horizon",
+            backend,
+            &example.solver,
+            full,
+        ));
+        let incremental = repeat(limits, || {
+            let mut r = replanner(backend)?;
+            let s = r.update()?.solution;
+            Ok((s.solve_ms, s))
+        });
+        out.push(timing(
+            "replanning, moved ball: incremental update",
+            backend,
+            &example.solver,
+            incremental,
+        ));
+    }
+    Ok(out)
 }
 
 /// `example` solved with the default reproduction settings instead of its own (CLAMP's).
@@ -262,16 +339,22 @@ pub fn run(a: &BenchSettings, progress: &dyn Progress) -> Result<BenchReport> {
         }
     }
 
+    if wanted("replanning, moved ball") {
+        progress.set_message("replanning the planar arm around the moved ball");
+        problems.extend(time_replanning(a.backend, &limits)?);
+    }
+
     let mut ratios = BTreeMap::new();
-    for example in &set {
+    let names: Vec<String> = problems.iter().map(|t| t.name.clone()).collect();
+    for name in names {
         let ms = |b: &str| {
             problems
                 .iter()
-                .find(|t| t.name == example.name && t.backend == b)
+                .find(|t| t.name == name && t.backend == b)
                 .and_then(|t| t.median_ms)
         };
         if let (Some(g), Some(r)) = (ms("gtsam"), ms("rust")) {
-            ratios.insert(example.name.clone(), g / r);
+            ratios.insert(name.clone(), g / r);
         }
     }
     let report = BenchReport {
