@@ -2,7 +2,8 @@
 //! box-closing skill; its reproduction on the JACO2 with CLAMP's obstacle, with CLAMP's LM
 //! settings and with the default corrected solver; a 7-dof reaching skill among three boxes;
 //! GPMP2's WAM example in the WAMDeskDataset; a synthetic 2D point-robot skill at several
-//! sizes; and replanning the planar arm around a moved ball, incrementally and from scratch. Each problem is solved up to `repeats` times and the median wall time of the solve
+//! sizes; and replanning (the planar arm around a moved ball, the WAM towards a new goal),
+//! incrementally and from scratch. Each problem is solved up to `repeats` times and the median wall time of the solve
 //! (no file I/O, no field sampling) is reported with the iterations and the final error.
 
 use crate::error::{Error, Result};
@@ -141,32 +142,109 @@ fn timing(
     }
 }
 
-/// The replanning example ([`examples::replanning_example`]): the plan's remaining horizon
-/// (states 6..=20) among the moved ball, solved from scratch (the straight line from the fixed
-/// state to the goal, as `clamp plan` would) and incrementally (an ISAM2 update on GTSAM, the
+/// A replanning to time: a plan, and what changes at `at`.
+struct ReplanCase {
+    name: &'static str,
+    robot: Arc<crate::robot::RobotModel>,
+    before: crate::environment::Environment,
+    /// The obstacles after the change, if they change.
+    moved: Option<crate::environment::Environment>,
+    start: crate::problem::planning::Boundary,
+    goal: crate::problem::planning::Boundary,
+    /// The goal after the change, if it changes.
+    new_goal: Option<crate::problem::planning::Boundary>,
+    settings: crate::problem::planning::PlanningSettings,
+    solver: crate::solver::SolverSettings,
+    at: f64,
+}
+
+/// The replanning cases: the moved ball of [`examples::replanning_example`] (a change that
+/// moves the whole remaining horizon), and GPMP2's WAM example in the WAMDeskDataset with the
+/// goal moved by 0.05 rad on three joints at t = 0.7 s (a small change).
+fn replanning_cases(wanted: &dyn Fn(&str) -> bool) -> Result<Vec<ReplanCase>> {
+    let mut cases = Vec::new();
+    if wanted("replanning, planar arm, moved ball") {
+        let e = examples::replanning_example()?;
+        cases.push(ReplanCase {
+            name: "replanning, planar arm, moved ball",
+            robot: e.robot,
+            before: e.before,
+            moved: Some(e.moved),
+            start: e.start,
+            goal: e.goal,
+            new_goal: None,
+            settings: e.settings,
+            solver: e.solver,
+            at: e.at,
+        });
+    }
+    if wanted("replanning, WAM desk, new goal") {
+        let wam = examples::wam_planning(None)?;
+        let field = crate::scene::datasets::Dataset::from_name("WAMDeskDataset")?
+            .field(&crate::progress::Silent)?;
+        let at_rest = |q: &[f64]| {
+            crate::problem::planning::Boundary::at_rest(nalgebra::DVector::from_row_slice(q))
+        };
+        cases.push(ReplanCase {
+            name: "replanning, WAM desk, new goal",
+            robot: wam
+                .problem
+                .robot()
+                .cloned()
+                .ok_or_else(|| Error::invalid("the WAM example has a robot"))?,
+            before: crate::environment::Environment::from_field(Arc::new(field)),
+            moved: None,
+            start: at_rest(&examples::WAM_START),
+            goal: at_rest(&examples::WAM_GOAL),
+            new_goal: Some(at_rest(&[0.05, 0.9, 0.05, 1.6, 0.0, -0.919, 1.55])),
+            settings: crate::problem::planning::PlanningSettings {
+                total_step: 10,
+                total_time: 2.0,
+                epsilon: 0.2,
+                cost_sigma: 0.02,
+                obs_check_inter: 9,
+                ..Default::default()
+            },
+            solver: crate::solver::SolverSettings::gpmp2_planning(),
+            at: 0.7,
+        });
+    }
+    Ok(cases)
+}
+
+/// `case`'s remaining horizon solved from scratch (the straight line from the fixed state to
+/// the goal, as `clamp plan` would) and incrementally (an ISAM2 update on GTSAM, the
 /// warm-started solve on Rust; the ISAM2 session's set-up, which loads the plan before the
 /// robot starts, is not timed).
-fn time_replanning(only: Option<Backend>, limits: &Limits) -> Result<Vec<Timing>> {
+fn time_replanning(
+    case: &ReplanCase,
+    only: Option<Backend>,
+    limits: &Limits,
+) -> Result<Vec<Timing>> {
     use crate::replan::Replanner;
-    let example = examples::replanning_example()?;
     let planner = crate::plan::Planner {
-        robot: Some(example.robot.clone()),
-        environment: Some(&example.before),
-        settings: example.settings.clone(),
-        solver: example.solver.clone(),
+        robot: Some(case.robot.clone()),
+        environment: Some(&case.before),
+        settings: case.settings.clone(),
+        solver: case.solver.clone(),
     };
-    let plan = planner.run(&example.start, &example.goal, Backend::Rust, false)?;
+    let plan = planner.run(&case.start, &case.goal, Backend::Rust, false)?;
     let replanner = |backend| -> Result<Replanner> {
         let mut r = Replanner::new(
-            Some(example.robot.clone()),
-            Some(&example.before),
-            example.settings.clone(),
-            example.solver.clone(),
+            Some(case.robot.clone()),
+            Some(&case.before),
+            case.settings.clone(),
+            case.solver.clone(),
             plan.solution.trajectory.clone(),
             backend,
         )?;
-        r.fix_state_at(example.at)?;
-        r.set_environment(Some(&example.moved))?;
+        r.fix_state_at(case.at)?;
+        if let Some(moved) = &case.moved {
+            r.set_environment(Some(moved))?;
+        }
+        if let Some(goal) = &case.new_goal {
+            r.change_goal(goal.clone())?;
+        }
         Ok(r)
     };
     let remaining = replanner(Backend::Rust)?;
@@ -174,7 +252,7 @@ fn time_replanning(only: Option<Backend>, limits: &Limits) -> Result<Vec<Timing>
     let warm = remaining.warm_start()?;
     let straight = crate::problem::init::straight_line(
         &warm.positions[0],
-        &example.goal.conf,
+        &remaining.goal().conf,
         problem.num_intervals(),
         problem.delta_t(),
     )?;
@@ -184,13 +262,13 @@ fn time_replanning(only: Option<Backend>, limits: &Limits) -> Result<Vec<Timing>
             continue;
         }
         let full = repeat(limits, || {
-            let s = solver::solve(backend, &problem, &straight, &example.solver)?;
+            let s = solver::solve(backend, &problem, &straight, &case.solver)?;
             Ok((s.solve_ms, s))
         });
         out.push(timing(
-            "replanning, moved ball: full solve of the remaining horizon",
+            &format!("{}: full solve of the remaining horizon", case.name),
             backend,
-            &example.solver,
+            &case.solver,
             full,
         ));
         let incremental = repeat(limits, || {
@@ -199,9 +277,9 @@ fn time_replanning(only: Option<Backend>, limits: &Limits) -> Result<Vec<Timing>
             Ok((s.solve_ms, s))
         });
         out.push(timing(
-            "replanning, moved ball: incremental update",
+            &format!("{}: incremental update", case.name),
             backend,
-            &example.solver,
+            &case.solver,
             incremental,
         ));
     }
@@ -339,9 +417,9 @@ pub fn run(a: &BenchSettings, progress: &dyn Progress) -> Result<BenchReport> {
         }
     }
 
-    if wanted("replanning, moved ball") {
-        progress.set_message("replanning the planar arm around the moved ball");
-        problems.extend(time_replanning(a.backend, &limits)?);
+    for case in replanning_cases(&wanted)? {
+        progress.set_message(case.name);
+        problems.extend(time_replanning(&case, a.backend, &limits)?);
     }
 
     let mut ratios = BTreeMap::new();

@@ -26,6 +26,7 @@
 
 use crate::environment::Environment;
 use crate::error::{Error, Result};
+#[cfg(feature = "gtsam")]
 use crate::factors::obstacle::{ObstacleSdfFactor, ObstacleSdfFactorGp};
 use crate::problem::planning::{self, Boundary, PlanningSettings};
 use crate::problem::{Factor, JointPrior, Problem, StateVariable};
