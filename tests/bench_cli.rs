@@ -51,6 +51,58 @@ fn bench_json_lists_every_problem_on_both_backends_with_its_figures() {
 }
 
 #[test]
+fn bench_times_replanning_incrementally_and_from_scratch() {
+    let out = Command::new(env!("CARGO_BIN_EXE_clamp"))
+        .args([
+            "bench",
+            "--json",
+            "--only",
+            "replanning, planar",
+            "--repeats",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let problems = json["problems"].as_array().unwrap();
+    let names: Vec<(&str, &str)> = problems
+        .iter()
+        .map(|p| (p["name"].as_str().unwrap(), p["backend"].as_str().unwrap()))
+        .collect();
+    let case = "replanning, planar arm, moved ball";
+    assert_eq!(
+        names,
+        [
+            (
+                format!("{case}: full solve of the remaining horizon"),
+                "gtsam"
+            ),
+            (format!("{case}: incremental update"), "gtsam"),
+            (
+                format!("{case}: full solve of the remaining horizon"),
+                "rust"
+            ),
+            (format!("{case}: incremental update"), "rust"),
+        ]
+        .iter()
+        .map(|(n, b)| (n.as_str(), *b))
+        .collect::<Vec<_>>()
+    );
+    for p in &problems[2..] {
+        assert!(p["median_ms"].as_f64().unwrap() > 0.0, "{p}");
+        assert!(p["final_error"].as_f64().unwrap().is_finite(), "{p}");
+    }
+    if cfg!(feature = "gtsam") {
+        assert!(problems[1]["error"].is_null(), "{}", problems[1]);
+    }
+}
+
+#[test]
 fn bench_refuses_impossible_settings() {
     let out = Command::new(env!("CARGO_BIN_EXE_clamp"))
         .args(["bench", "--repeats", "0"])
