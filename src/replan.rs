@@ -293,6 +293,11 @@ impl Replanner {
         &self.solver
     }
 
+    /// Replanning's own settings (ISAM2's relinearisation threshold).
+    pub fn replan_settings(&self) -> &ReplanSettings {
+        &self.replan
+    }
+
     /// The support state fixed for a robot at time `t` seconds from the trajectory's start:
     /// k = ⌈t/Δt⌉, the state it is moving towards (module docs). Refused when t is negative or
     /// not a number, or when k = N: at the goal's interval nothing remains to replan.
@@ -600,19 +605,13 @@ impl Replanner {
     fn start_backend(&mut self) -> Result<()> {
         match self.backend {
             Backend::Rust => Ok(()),
-            Backend::Gtsam => Err(crate::solver::SolverError::Unavailable(
-                "incremental replanning on ISAM2 needs the `gtsam` feature: use --backend rust \
-                 (a warm-started solve of the remaining horizon), or rebuild with default features"
-                    .into(),
-            )
-            .into()),
+            Backend::Gtsam => Err(unavailable()),
         }
     }
 
     #[cfg(not(feature = "gtsam"))]
     fn update_isam(&mut self, _problem: &Problem, _warm: &Trajectory) -> Result<Solution> {
-        // `new` refused the backend already; this answers the same should it be reached.
-        self.start_backend().map(|_| unreachable_solution())?
+        Err(unavailable())
     }
 
     /// Sends the pending changes to ISAM2 and iterates; the answer's errors are the remaining
@@ -793,20 +792,15 @@ impl Replanner {
     }
 }
 
+/// Why the GTSAM backend cannot replan in a build without the `gtsam` feature.
 #[cfg(not(feature = "gtsam"))]
-fn unreachable_solution() -> Solution {
-    Solution {
-        trajectory: Trajectory {
-            delta_t: 1.0,
-            positions: Vec::new(),
-            velocities: Vec::new(),
-        },
-        iterations: 0,
-        initial_error: f64::NAN,
-        final_error: f64::NAN,
-        errors: Default::default(),
-        solve_ms: 0.0,
-    }
+fn unavailable() -> Error {
+    crate::solver::SolverError::Unavailable(
+        "incremental replanning on ISAM2 needs the `gtsam` feature: use --backend rust (a \
+         warm-started solve of the remaining horizon), or rebuild with default features"
+            .into(),
+    )
+    .into()
 }
 
 #[cfg(feature = "gtsam")]

@@ -4,9 +4,15 @@
 
 use clamp::examples::{replanning_example, ReplanningExample};
 use clamp::plan::Planner;
-use clamp::problem::planning::{Boundary, PlanningSettings};
-use clamp::replan::{ReplanSettings, Replanner, StateEstimate};
-use clamp::solver::{Backend, SolverSettings};
+use clamp::problem::planning::Boundary;
+#[cfg(feature = "gtsam")]
+use clamp::problem::planning::PlanningSettings;
+#[cfg(feature = "gtsam")]
+use clamp::replan::ReplanSettings;
+use clamp::replan::{Replanner, StateEstimate};
+use clamp::solver::Backend;
+#[cfg(feature = "gtsam")]
+use clamp::solver::SolverSettings;
 use clamp::trajectory::Trajectory;
 use nalgebra::{DMatrix, DVector};
 use std::process::Command;
@@ -54,6 +60,7 @@ fn replanner(example: &ReplanningExample, traj: Trajectory, backend: Backend) ->
     .unwrap()
 }
 
+#[cfg(feature = "gtsam")]
 fn max_diff(a: &[DVector<f64>], b: &[DVector<f64>]) -> f64 {
     assert_eq!(a.len(), b.len());
     a.iter()
@@ -104,6 +111,7 @@ fn an_obstacle_moving_into_the_path_is_avoided_by_isam2() {
 }
 
 /// Tight tolerances for comparing the optima: both optimisers run until the error is flat.
+#[cfg(feature = "gtsam")]
 fn tight() -> SolverSettings {
     SolverSettings {
         max_iterations: 200,
