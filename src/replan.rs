@@ -463,7 +463,9 @@ impl Replanner {
     }
 
     /// Replans the remaining horizon with every change made since the last update (GPMP2's
-    /// `update`); the replanned states become the current trajectory.
+    /// `update`); the replanned states become the current trajectory. After an error the
+    /// trajectory is unchanged; on the GTSAM backend ISAM2 may hold part of the changes, so
+    /// start a new `Replanner` from [`Replanner::trajectory`] to go on.
     pub fn update(&mut self) -> Result<Replan> {
         let problem = self.remaining_problem()?;
         let warm = self.warm_start()?;
