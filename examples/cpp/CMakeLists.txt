@@ -19,3 +19,6 @@ target_link_libraries(check_clearance PRIVATE clamp::factors)
 # GPMP2's WAM example written against GPMP2's names (clamp's compatibility layer).
 add_executable(wam_planner wam_planner.cpp)
 target_link_libraries(wam_planner PRIVATE clamp::factors)
+
+add_executable(replan_moving_obstacle replan_moving_obstacle.cpp)
+target_link_libraries(replan_moving_obstacle PRIVATE clamp::factors)

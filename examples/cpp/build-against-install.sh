@@ -16,3 +16,4 @@ cmake --build "$scratch/build" -j 2 >/dev/null
 "$scratch/build/reproduce_skill"
 "$scratch/build/check_clearance"
 "$scratch/build/wam_planner"
+"$scratch/build/replan_moving_obstacle"
