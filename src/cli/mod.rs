@@ -12,6 +12,7 @@ mod fk;
 mod learn;
 mod limit_args;
 mod plan;
+mod planning_args;
 mod prior;
 mod replan;
 mod reproduce;

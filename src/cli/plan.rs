@@ -3,8 +3,7 @@
 use super::args;
 use super::field_args::FieldArgs;
 use super::fk::ChainArgs;
-use super::limit_args::LimitArgs;
-use super::self_collision_args::SelfCollisionArgs;
+use super::planning_args::PlanningGraphArgs;
 use super::solve::{emit, outcome, with_live_line, OptimizerArg, OutputArgs};
 use super::tool_args::{goal_pose, OrientationArgs};
 use crate::plan::Planner;
@@ -12,7 +11,7 @@ use crate::problem::orientation::ToolGoal;
 use crate::problem::planning::{self, PlanningSettings};
 use crate::solver::SolverSettings;
 use clap::Args;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use std::sync::Arc;
 
 /// Plan a joint-space trajectory from a start to a goal state, as GPMP2's BatchTrajOptimize.
@@ -42,29 +41,8 @@ pub struct PlanArgs {
     chain: ChainArgs,
     #[command(flatten)]
     obstacles: FieldArgs,
-    /// Obstacle safety distance ε, metres (GPMP2 epsilon)
-    #[arg(
-        long,
-        default_value_t = PlanningSettings::default().epsilon,
-        value_name = "E",
-        allow_negative_numbers = true
-    )]
-    epsilon: f64,
-    /// σ_obs of the obstacle factors (GPMP2 cost_sigma)
-    #[arg(
-        long,
-        default_value_t = PlanningSettings::default().cost_sigma,
-        value_name = "S",
-        allow_negative_numbers = true
-    )]
-    cost_sigma: f64,
-    /// GP-interpolated obstacle checks per interval (GPMP2 obs_check_inter)
-    #[arg(long, default_value_t = PlanningSettings::default().obs_check_inter, value_name = "K")]
-    obs_check_inter: usize,
     #[command(flatten)]
-    self_collision: SelfCollisionArgs,
-    #[command(flatten)]
-    limits: LimitArgs,
+    graph: PlanningGraphArgs,
     /// Goal configuration, same length as --start-conf (needed unless --goal-pos or
     /// --goal-pose gives the tool's goal)
     #[arg(long, value_name = "Q", allow_hyphen_values = true, required_unless_present_any = ["goal_pos", "goal_pose"])]
@@ -118,22 +96,6 @@ pub struct PlanArgs {
     /// Number of intervals N; the trajectory has N + 1 support states (GPMP2 total_step)
     #[arg(long, default_value_t = PlanningSettings::default().total_step, value_name = "N")]
     steps: usize,
-    /// GP acceleration PSD: one value for Qc = q·I, or one value per joint for a diagonal Qc
-    #[arg(
-        long,
-        default_value = "1",
-        value_name = "Q",
-        allow_hyphen_values = true
-    )]
-    qc: String,
-    /// σ of the start/goal configuration and velocity priors (GPMP2 conf/vel_prior_model)
-    #[arg(
-        long,
-        default_value_t = PlanningSettings::default().conf_prior_sigma,
-        value_name = "S",
-        allow_negative_numbers = true
-    )]
-    prior_sigma: f64,
     /// Optimiser
     #[arg(long, value_enum, default_value_t = OptimizerArg::from(SolverSettings::gpmp2_planning().optimizer))]
     optimizer: OptimizerArg,
@@ -167,16 +129,6 @@ pub struct PlanArgs {
     delta_initial: f64,
     #[command(flatten)]
     output: OutputArgs,
-}
-
-fn qc_matrix(text: &str, dof: usize) -> anyhow::Result<DMatrix<f64>> {
-    let values = args::vector("--qc", text)?;
-    planning::diagonal_qc(values.as_slice(), dof).map_err(|e| match e {
-        planning::QcError::NotPositive => {
-            anyhow::anyhow!("--qc: every value must be > 0, got {text:?}")
-        }
-        count => anyhow::anyhow!("--qc: {count}"),
-    })
 }
 
 pub fn run(a: PlanArgs) -> anyhow::Result<()> {
@@ -240,19 +192,7 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
             anyhow::bail!("{flag} must be finite and > 0, got {sigma}");
         }
     }
-    let settings = planning::PlanningSettings {
-        total_step: a.steps,
-        total_time: a.total_time,
-        qc: Some(qc_matrix(&a.qc, dof)?),
-        conf_prior_sigma: a.prior_sigma,
-        vel_prior_sigma: a.prior_sigma,
-        epsilon: a.epsilon,
-        cost_sigma: a.cost_sigma,
-        obs_check_inter: a.obs_check_inter,
-        self_collision: a.self_collision.settings(),
-        limits: a.limits.settings(),
-        workspace,
-    };
+    let settings = a.graph.settings(dof, a.steps, a.total_time, workspace)?;
     if a.robot.is_none() && (a.chain.base_link.is_some() || a.chain.tip_link.is_some()) {
         anyhow::bail!("--base-link and --tip-link choose a URDF robot's chain: give --robot too");
     }

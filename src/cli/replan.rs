@@ -4,10 +4,9 @@
 use super::args;
 use super::field_args::FieldArgs;
 use super::fk::ChainArgs;
-use super::limit_args::LimitArgs;
-use super::self_collision_args::SelfCollisionArgs;
+use super::planning_args::PlanningGraphArgs;
 use super::solve::{emit, outcome, OptimizerArg, OutputArgs};
-use crate::problem::planning::{self, Boundary, PlanningSettings};
+use crate::problem::planning::Boundary;
 use crate::replan::{ReplanSettings, Replanner};
 use crate::solver::SolverSettings;
 use crate::trajectory::Trajectory;
@@ -62,45 +61,8 @@ pub struct ReplanArgs {
     chain: ChainArgs,
     #[command(flatten)]
     obstacles: FieldArgs,
-    /// Obstacle safety distance ε, metres (GPMP2 epsilon)
-    #[arg(
-        long,
-        default_value_t = PlanningSettings::default().epsilon,
-        value_name = "E",
-        allow_negative_numbers = true
-    )]
-    epsilon: f64,
-    /// σ_obs of the obstacle factors (GPMP2 cost_sigma)
-    #[arg(
-        long,
-        default_value_t = PlanningSettings::default().cost_sigma,
-        value_name = "S",
-        allow_negative_numbers = true
-    )]
-    cost_sigma: f64,
-    /// GP-interpolated obstacle checks per interval (GPMP2 obs_check_inter)
-    #[arg(long, default_value_t = PlanningSettings::default().obs_check_inter, value_name = "K")]
-    obs_check_inter: usize,
     #[command(flatten)]
-    self_collision: SelfCollisionArgs,
-    #[command(flatten)]
-    limits: LimitArgs,
-    /// GP acceleration PSD: one value for Qc = q·I, or one value per joint for a diagonal Qc
-    #[arg(
-        long,
-        default_value = "1",
-        value_name = "Q",
-        allow_hyphen_values = true
-    )]
-    qc: String,
-    /// σ of the goal priors and of the priors fixing state ⌈t/Δt⌉ (GPMP2 conf/vel_prior_model)
-    #[arg(
-        long,
-        default_value_t = PlanningSettings::default().conf_prior_sigma,
-        value_name = "S",
-        allow_negative_numbers = true
-    )]
-    prior_sigma: f64,
+    graph: PlanningGraphArgs,
     /// Optimiser of the Rust backend's warm-started solve (ISAM2 makes Gauss-Newton updates)
     #[arg(long, value_enum, default_value_t = OptimizerArg::from(SolverSettings::gpmp2_planning().optimizer))]
     optimizer: OptimizerArg,
@@ -142,34 +104,17 @@ pub fn run(a: ReplanArgs) -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("--from {}: {e}", a.from.display()))?;
     let dof = from.dof();
     let n = from.num_states() - 1;
-    let qc = args::vector("--qc", &a.qc)?;
-    let qc = planning::diagonal_qc(qc.as_slice(), dof).map_err(|e| match e {
-        planning::QcError::NotPositive => {
-            anyhow::anyhow!("--qc: every value must be > 0, got {:?}", a.qc)
-        }
-        count => anyhow::anyhow!("--qc: {count}"),
-    })?;
-    if !(a.prior_sigma > 0.0 && a.prior_sigma.is_finite()) {
+    if !(a.graph.prior_sigma > 0.0 && a.graph.prior_sigma.is_finite()) {
         anyhow::bail!(
             "--prior-sigma must be finite and > 0, got {}",
-            a.prior_sigma
+            a.graph.prior_sigma
         );
     }
-    let settings = PlanningSettings {
-        total_step: n,
-        total_time: from.delta_t * n as f64,
-        qc: Some(qc),
-        conf_prior_sigma: a.prior_sigma,
-        vel_prior_sigma: a.prior_sigma,
-        epsilon: a.epsilon,
-        cost_sigma: a.cost_sigma,
-        obs_check_inter: a.obs_check_inter,
-        self_collision: a.self_collision.settings(),
-        limits: a.limits.settings(),
-        // Replanning keeps joint-space goals; tool goals and orientation holds are plan's alone
-        // for now (docs/replanning.md).
-        workspace: Default::default(),
-    };
+    // Replanning keeps joint-space goals; tool goals and orientation holds are plan's alone for
+    // now (docs/replanning.md).
+    let settings = a
+        .graph
+        .settings(dof, n, from.delta_t * n as f64, Default::default())?;
     if a.robot.is_none() && (a.chain.base_link.is_some() || a.chain.tip_link.is_some()) {
         anyhow::bail!("--base-link and --tip-link choose a URDF robot's chain: give --robot too");
     }
