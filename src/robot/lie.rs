@@ -2,7 +2,7 @@
 //! GTSAM build clamp links (GTSAM_ROT3_EXPMAP, GTSAM_POSE3_EXPMAP): a Rot3's or Pose3's local
 //! coordinates around a are Logmap(a⁻¹ b), and a Pose3 tangent is [ω; u] (rotation first).
 //!
-//! With Φ = [φ]× and θ = ‖φ‖, both the inverse right Jacobian of SO(3) and the inverse of the
+//! With Φ = \[φ\]× and θ = ‖φ‖, both the inverse right Jacobian of SO(3) and the inverse of the
 //! SE(3) translation map V are I ± ½Φ + c(θ) Φ², c(θ) = (1 − (θ/2) cot(θ/2)) / θ²:
 //! J_r⁻¹(φ) = I + ½Φ + cΦ², V⁻¹(φ) = I − ½Φ + cΦ².
 
@@ -70,7 +70,7 @@ pub fn log_se3(r: &Matrix3<f64>, t: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64
     (phi, u)
 }
 
-/// ∂(V⁻¹(φ) t)/∂φ at fixed t (3 × 3): ½[t]× + (c′/θ)(Φ²t)φᵀ − c([φ × t]× + Φ[t]×).
+/// ∂(V⁻¹(φ) t)/∂φ at fixed t (3 × 3): ½\[t\]× + (c′/θ)(Φ²t)φᵀ − c([φ × t]× + Φ\[t\]×).
 pub fn d_v_inverse_times(phi: &Vector3<f64>, t: &Vector3<f64>) -> Matrix3<f64> {
     let theta = phi.norm();
     let k = phi.cross_matrix();
