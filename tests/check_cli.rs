@@ -396,7 +396,12 @@ fn plan_to_position(
 
 #[test]
 fn a_plan_keeping_the_tool_s_z_axis_passes_check_s_orientation_report_and_one_without_fails() {
-    for backend in ["gtsam", "rust"] {
+    let backends: &[&str] = if cfg!(feature = "gtsam") {
+        &["gtsam", "rust"]
+    } else {
+        &["rust"]
+    };
+    for &backend in backends {
         let (out, held, report) = plan_to_position(
             &format!("held-{backend}"),
             backend,
