@@ -26,6 +26,18 @@ mod cpp {
         "src/ffi/replan.rs",
     ];
 
+    /// Library sources no bridge function reaches: the GPMP2-compatible batch planner and its
+    /// helpers, and GPMP2's dataset generator, which serve C++ users. `cpp/CMakeLists.txt` builds
+    /// and tests them (ctest); compiling them here too would only add a minute of C++ to every
+    /// Rust build. A bridge that starts to call one must take it off this list (the link fails
+    /// until it does).
+    const CPP_ONLY: &[&str] = &[
+        "cpp/obstacle/Datasets.cpp",
+        "cpp/planner/BatchTrajOptimizer.cpp",
+        "cpp/planner/TrajOptimizerSetting.cpp",
+        "cpp/planner/TrajUtils.cpp",
+    ];
+
     /// Every `.cpp` under `dir`, recursively, sorted, skipping the folders in `skip`.
     /// `cpp/CMakeLists.txt` globs the same library sources for C++ users.
     fn sources(dir: &Path, ext: &str, skip: &[&str], out: &mut Vec<PathBuf>) {
@@ -119,6 +131,7 @@ mod cpp {
             &["tests", "bridge", "cmake"],
             &mut library,
         );
+        library.retain(|p| !CPP_ONLY.iter().any(|skip| p == Path::new(skip)));
         let mut bridge = Vec::new();
         sources(Path::new("cpp/bridge"), "cc", &[], &mut bridge);
 
