@@ -14,6 +14,7 @@
 #include <clamp/obstacle/ObstacleSDFFactorGP.h>
 #include <clamp/obstacle/SelfCollisionArm.h>
 #include <clamp/optimizer/CorrectedLevenbergMarquardtOptimizer.h>
+#include <clamp/optimizer/IterateToEnd.h>
 
 #include <gtsam/inference/Symbol.h>
 #include <gtsam/nonlinear/DoglegOptimizer.h>
@@ -70,29 +71,6 @@ void append(const Vector& v, rust::Vec<double>& out) {
 // What steps an iteration, as ProgressSink::report takes it: 0 λ, 1 trust region, 2 nothing.
 constexpr uint8_t kLambda = 0, kRadius = 1, kUndamped = 2;
 
-// GTSAM's optimize(), or with `revert` GPMP2's loop (its optimize() in
-// gpmp2/planner/BatchTrajOptimizer.cpp): the same stopping rule, but the values before the last
-// iteration are the answer when that iteration raised the error (final_iter_no_increase).
-gtsam::Values iterateToEnd(gtsam::NonlinearOptimizer& opt, const gtsam::NonlinearOptimizerParams& p,
-                           bool revert) {
-  if (!revert) return opt.optimize();
-  double current = opt.error();
-  if (current <= p.errorTol || opt.iterations() >= p.maxIterations) return opt.values();
-  gtsam::Values before;
-  double newError = current;
-  do {
-    current = newError;
-    before = opt.values();
-    opt.iterate();
-    newError = opt.error();
-    if (p.iterationHook) p.iterationHook(opt.iterations(), current, newError);
-  } while (opt.iterations() < p.maxIterations &&
-           !gtsam::checkConvergence(p.relativeErrorTol, p.absoluteErrorTol, p.errorTol, current,
-                                    newError) &&
-           std::isfinite(current));
-  return newError > current ? before : opt.values();
-}
-
 gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam::Values& initial,
                            const SolveSettings& s, ProgressSink& progress, size_t& iterations) {
   // The hook runs after every iteration of NonlinearOptimizer::defaultOptimize; `control` reads
@@ -141,7 +119,7 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
         CorrectedLevenbergMarquardtOptimizer opt(graph, initial, p);
         kind = kLambda;
         control = [&] { return opt.lambda(); };
-        gtsam::Values result = iterateToEnd(opt, p, s.revert_increase);
+        gtsam::Values result = clamp::iterateToEnd(opt, p, s.revert_increase);
         iterations = opt.iterations();
         return result;
       }
@@ -151,7 +129,7 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
       gtsam::LevenbergMarquardtOptimizer opt(graph, initial, p);
       kind = kLambda;
       control = [&] { return opt.lambda(); };
-      gtsam::Values result = iterateToEnd(opt, p, s.revert_increase);
+      gtsam::Values result = clamp::iterateToEnd(opt, p, s.revert_increase);
       iterations = opt.iterations();
       return result;
     }
@@ -159,7 +137,7 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
       gtsam::GaussNewtonParams p;
       common(p);
       gtsam::GaussNewtonOptimizer opt(graph, initial, p);
-      gtsam::Values result = iterateToEnd(opt, p, s.revert_increase);
+      gtsam::Values result = clamp::iterateToEnd(opt, p, s.revert_increase);
       iterations = opt.iterations();
       return result;
     }
@@ -170,7 +148,7 @@ gtsam::Values runOptimizer(const gtsam::NonlinearFactorGraph& graph, const gtsam
       gtsam::DoglegOptimizer opt(graph, initial, p);
       kind = kRadius;
       control = [&] { return opt.getDelta(); };
-      gtsam::Values result = iterateToEnd(opt, p, s.revert_increase);
+      gtsam::Values result = clamp::iterateToEnd(opt, p, s.revert_increase);
       iterations = opt.iterations();
       return result;
     }

@@ -7,6 +7,7 @@
 #include <clamp/obstacle/ObstaclePlanarSDFFactorGPArm.h>
 #include <clamp/obstacle/ObstacleSDFFactorArm.h>
 #include <clamp/obstacle/ObstacleSDFFactorGPArm.h>
+#include <clamp/optimizer/IterateToEnd.h>
 
 #include <gtsam/inference/Symbol.h>
 #include <gtsam/nonlinear/DoglegOptimizer.h>
@@ -167,16 +168,21 @@ double CollisionCost3DArm(const ArmModel& arm, const SignedDistanceField& sdf,
 
 Values optimize(const gtsam::NonlinearFactorGraph& graph, const Values& init_values,
                 const TrajOptimizerSetting& setting, bool iter_no_increase) {
+  const bool verbose = setting.opt_verbosity >= TrajOptimizerSetting::Error;
   std::unique_ptr<gtsam::NonlinearOptimizer> opt;
-  auto common = [&](gtsam::NonlinearOptimizerParams& p) {
-    p.setMaxIterations(setting.max_iter);
-    p.setRelativeErrorTol(setting.rel_thresh);
-    if (setting.opt_verbosity >= TrajOptimizerSetting::Error) p.setVerbosity("ERROR");
-  };
-  // The stopping tolerances the loop below tests (the optimiser's own copy is not reachable
-  // through the base class).
+  // The parameters every optimiser gets, and the loop in iterateToEnd tests.
   gtsam::NonlinearOptimizerParams stop;
-  common(stop);
+  stop.setMaxIterations(setting.max_iter);
+  stop.setRelativeErrorTol(setting.rel_thresh);
+  if (verbose)
+    stop.iterationHook = [](size_t, double, double newError) {
+      std::cout << "newError: " << newError << "\n";
+    };
+  auto common = [&](gtsam::NonlinearOptimizerParams& p) {
+    p.setMaxIterations(stop.maxIterations);
+    p.setRelativeErrorTol(stop.relativeErrorTol);
+    p.iterationHook = stop.iterationHook;
+  };
   switch (setting.opt_type) {
     case TrajOptimizerSetting::Dogleg: {
       gtsam::DoglegParams p;
@@ -201,24 +207,8 @@ Values optimize(const gtsam::NonlinearFactorGraph& graph, const Values& init_val
     default:
       throw std::invalid_argument("optimize: unknown setting.opt_type");
   }
-  const bool verbose = setting.opt_verbosity >= TrajOptimizerSetting::Error;
-  double before = opt->error();
-  if (before <= stop.errorTol || opt->iterations() >= stop.maxIterations) return opt->values();
-  if (verbose) std::cout << "Initial error: " << before << "\n";
-  Values previous;
-  do {
-    before = opt->error();
-    if (iter_no_increase) previous = opt->values();
-    opt->iterate();
-    if (verbose) std::cout << "newError: " << opt->error() << "\n";
-  } while (opt->iterations() < stop.maxIterations &&
-           !gtsam::checkConvergence(stop.relativeErrorTol, stop.absoluteErrorTol, stop.errorTol,
-                                    before, opt->error(), stop.verbosity));
-  if (opt->error() > before && iter_no_increase) {
-    if (verbose) std::cout << "Error increased in the last iteration: its values are dropped\n";
-    return previous;
-  }
-  return opt->values();
+  if (verbose) std::cout << "Initial error: " << opt->error() << "\n";
+  return iterateToEnd(*opt, stop, iter_no_increase);
 }
 
 }  // namespace clamp
