@@ -105,6 +105,7 @@ fn known_system(dt: f64, intervals: usize) -> Skill {
         demo_scores: Vec::new(),
         demonstrations: None,
         warnings: Vec::new(),
+        record: None,
     })
     .unwrap()
 }

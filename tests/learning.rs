@@ -236,6 +236,7 @@ fn small_skill(seed: u64) -> Skill {
         demo_scores: Vec::new(),
         demonstrations: None,
         warnings: Vec::new(),
+        record: None,
     })
     .unwrap()
 }

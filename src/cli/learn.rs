@@ -1,10 +1,10 @@
 //! `clamp learn`: demonstrations in, skill file out.
 
 use crate::demonstration::{self, Alignment, Demonstration, LoadSettings, PrepareSettings};
-use crate::skill::{self, Coupling, LearnSettings};
+use crate::skill::{self, Coupling, LearnSettings, Skill, UpdateSettings};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum AlignArg {
@@ -167,6 +167,10 @@ impl FitArgs {
 ///
 /// --auto first picks λ and the coupling that reproduce held-out demonstrations best (see
 /// `clamp evaluate`).
+///
+/// --update SKILL adds DEMOS to a skill learned before (by Bayesian linear regression on the
+/// statistics the skill file keeps): the result equals learning from all demonstrations at
+/// once. The new demonstrations are aligned and resampled as the skill's were.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct LearnArgs {
@@ -189,13 +193,26 @@ pub struct LearnArgs {
     /// demonstrations' dimension), then learn with the best; --lambda and --coupling are ignored
     #[arg(long)]
     auto: bool,
+    /// Add DEMOS to this skill file instead of learning from DEMOS alone. The learning settings,
+    /// the alignment (method and reference demonstration) and the support states come from the
+    /// skill, so --lambda, --coupling, --variance-floor, --auto, --align, --reference and
+    /// --states cannot be given with it. Needs a skill file of version 2 (learned by this clamp)
+    #[arg(
+        long,
+        value_name = "SKILL",
+        conflicts_with_all = ["lambda", "coupling", "variance_floor", "auto", "align", "reference", "states"]
+    )]
+    update: Option<PathBuf>,
 }
 
 pub fn run(a: LearnArgs) -> anyhow::Result<()> {
+    if let Some(path) = &a.update {
+        return run_update(&a, path);
+    }
     let demos = a.demos.load()?;
     let prepare = a.demos.prepare_settings(None)?;
     let start = std::time::Instant::now();
-    let set = demonstration::prepare(&demos, &prepare)?;
+    let (set, clock) = demonstration::prepare_with_clock(&demos, &prepare)?;
     let prepare_ms = start.elapsed().as_secs_f64() * 1e3;
     let mut settings = LearnSettings {
         leave_one_out: !a.no_leave_one_out,
@@ -209,7 +226,7 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         auto = Some(search);
     }
     let start = std::time::Instant::now();
-    let skill = skill::learn(&set, &settings)?;
+    let skill = skill::learn(&set, &settings)?.with_clock(clock)?;
     let learn_ms = start.elapsed().as_secs_f64() * 1e3;
     skill
         .save(&a.out)
@@ -238,6 +255,62 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
             Alignment::Dtw => "dtw",
             Alignment::None => "none",
         },
+        prepare_ms,
+        learn_ms,
+        if settings.leave_one_out {
+            " (with leave-one-out scores)"
+        } else {
+            ""
+        },
+        a.out.display()
+    );
+    Ok(())
+}
+
+/// `clamp learn --update SKILL DEMOS --out FILE`.
+fn run_update(a: &LearnArgs, path: &Path) -> anyhow::Result<()> {
+    let old = Skill::load(path)?;
+    let context = || format!("cannot add demonstrations to {}", path.display());
+    let clock = old.update_clock().with_context(context)?;
+    let demos = a.demos.load()?;
+    let start = std::time::Instant::now();
+    let new = demonstration::prepare_onto(clock, &demos, PrepareSettings::default().max_dtw_cells)?;
+    let prepare_ms = start.elapsed().as_secs_f64() * 1e3;
+    let start = std::time::Instant::now();
+    let settings = UpdateSettings {
+        leave_one_out: !a.no_leave_one_out,
+    };
+    let skill = skill::update(&old, &new, None, &settings).with_context(context)?;
+    let learn_ms = start.elapsed().as_secs_f64() * 1e3;
+    skill
+        .save(&a.out)
+        .with_context(|| format!("cannot write the skill to {}", a.out.display()))?;
+    for w in skill.warnings() {
+        eprintln!("clamp: warning: {w}");
+    }
+    if a.json {
+        let summary = serde_json::json!({
+            "skill": skill.summary(),
+            "out": a.out.display().to_string(),
+            "updated": path.display().to_string(),
+            "demonstrations_before": old.num_demos(),
+            "alignment_ms": prepare_ms,
+            "learning_ms": learn_ms,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
+    println!(
+        "updated {}: {} → {} demonstrations (added {})",
+        path.display(),
+        old.num_demos(),
+        skill.num_demos(),
+        new.names().join(", ")
+    );
+    println!("learned a skill: {}", super::prior::describe(&skill));
+    println!(
+        "alignment {} {:.2} ms, update {:.2} ms{}; wrote {}",
+        clock.alignment.name(),
         prepare_ms,
         learn_ms,
         if settings.leave_one_out {

@@ -67,6 +67,14 @@ pub fn prepare(
     demos: &[Demonstration],
     settings: &PrepareSettings,
 ) -> Result<TrainingSet, DemonstrationError> {
+    prepare_with_clock(demos, settings).map(|(set, _)| set)
+}
+
+/// Like [`prepare`], and also returns the [`Clock`] the demonstrations were prepared onto.
+pub fn prepare_with_clock(
+    demos: &[Demonstration],
+    settings: &PrepareSettings,
+) -> Result<(TrainingSet, Clock), DemonstrationError> {
     if demos.len() < 2 {
         return Err(DemonstrationError::TooFewDemos { count: demos.len() });
     }
@@ -126,40 +134,116 @@ pub fn prepare(
             ),
         });
     }
-    let duration = reference.duration();
-    let delta_t = duration / (num_states - 1) as f64;
-    let grid: Vec<f64> = (0..num_states).map(|i| i as f64 * delta_t).collect();
-    let k = reference.dims();
-    let mut states = Vec::with_capacity(demos.len());
-    for (m, d) in demos.iter().enumerate() {
-        let s = match settings.alignment {
-            Alignment::None => rescaled(d, duration, &grid),
-            Alignment::Dtw if m == r => rescaled(d, duration, &grid),
-            Alignment::Dtw => {
-                let cells = reference.num_samples().saturating_mul(d.num_samples());
-                if cells > settings.max_dtw_cells {
-                    return Err(DemonstrationError::InvalidSetting {
-                        setting: "align",
-                        value: "dtw".into(),
-                        reason: format!(
-                            "{} × {} samples ({} and {}) exceed the DTW limit of {} cells; \
-                             resample the inputs or use --align none",
-                            reference.num_samples(),
-                            d.num_samples(),
-                            reference.name,
-                            d.name,
-                            settings.max_dtw_cells
-                        ),
-                    });
-                }
-                warped(reference, d, &grid)
-            }
-        };
-        debug_assert_eq!(s.shape(), (2 * k, num_states));
-        states.push(s);
+    let clock = Clock {
+        alignment: settings.alignment,
+        num_states,
+        reference: reference.clone(),
+    };
+    let states = clock.align(demos, Some(r), settings.max_dtw_cells)?;
+    let set = TrainingSet::new(
+        clock.delta_t(),
+        demos.iter().map(|d| d.name.clone()).collect(),
+        states,
+    )?;
+    Ok((set, clock))
+}
+
+/// The clock a [`TrainingSet`] was prepared onto: how demonstrations were aligned, to which
+/// reference recording, onto how many support states. A skill keeps it so that demonstrations
+/// added later ([`prepare_onto`]) land on the same support states.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clock {
+    /// How demonstrations are brought onto the reference's time axis.
+    pub alignment: Alignment,
+    /// N + 1 support states over the reference's duration.
+    pub num_states: usize,
+    /// The reference demonstration as recorded (DTW warps onto its positions; its duration is
+    /// the skill's).
+    pub reference: Demonstration,
+}
+
+impl Clock {
+    /// N·Δt, the reference's duration (s).
+    pub fn duration(&self) -> f64 {
+        self.reference.duration()
     }
-    TrainingSet::new(
-        delta_t,
+
+    /// Δt = duration / N.
+    pub fn delta_t(&self) -> f64 {
+        self.duration() / (self.num_states - 1) as f64
+    }
+
+    /// Every demonstration aligned and resampled onto this clock; `reference_index` is the
+    /// demonstration that is the reference itself (rescaled, not warped onto itself).
+    fn align(
+        &self,
+        demos: &[Demonstration],
+        reference_index: Option<usize>,
+        max_dtw_cells: usize,
+    ) -> Result<Vec<DMatrix<f64>>, DemonstrationError> {
+        let reference = &self.reference;
+        let num_states = self.num_states;
+        let duration = self.duration();
+        let delta_t = self.delta_t();
+        let grid: Vec<f64> = (0..num_states).map(|i| i as f64 * delta_t).collect();
+        let k = reference.dims();
+        let mut states = Vec::with_capacity(demos.len());
+        for (m, d) in demos.iter().enumerate() {
+            let s = match self.alignment {
+                Alignment::None => rescaled(d, duration, &grid),
+                Alignment::Dtw if Some(m) == reference_index => rescaled(d, duration, &grid),
+                Alignment::Dtw => {
+                    let cells = reference.num_samples().saturating_mul(d.num_samples());
+                    if cells > max_dtw_cells {
+                        return Err(DemonstrationError::InvalidSetting {
+                            setting: "align",
+                            value: "dtw".into(),
+                            reason: format!(
+                                "{} × {} samples ({} and {}) exceed the DTW limit of {} cells; \
+                                 resample the inputs or use --align none",
+                                reference.num_samples(),
+                                d.num_samples(),
+                                reference.name,
+                                d.name,
+                                max_dtw_cells
+                            ),
+                        });
+                    }
+                    warped(reference, d, &grid)
+                }
+            };
+            debug_assert_eq!(s.shape(), (2 * k, num_states));
+            states.push(s);
+        }
+        Ok(states)
+    }
+}
+
+/// New demonstrations prepared onto an existing clock (a skill's, to add them to it): aligned to
+/// the same reference by the same method and resampled onto the same N + 1 support states. One
+/// demonstration is enough; each must have the reference's position dimension.
+pub fn prepare_onto(
+    clock: &Clock,
+    demos: &[Demonstration],
+    max_dtw_cells: usize,
+) -> Result<TrainingSet, DemonstrationError> {
+    if demos.is_empty() {
+        return Err(DemonstrationError::TooFewDemos { count: 0 });
+    }
+    for d in demos {
+        d.validate()?;
+        if d.dims() != clock.reference.dims() {
+            return Err(DemonstrationError::DimensionMismatch {
+                name: d.name.clone(),
+                found: d.dims(),
+                first: clock.reference.name.clone(),
+                expected: clock.reference.dims(),
+            });
+        }
+    }
+    let states = clock.align(demos, None, max_dtw_cells)?;
+    TrainingSet::additions(
+        clock.delta_t(),
         demos.iter().map(|d| d.name.clone()).collect(),
         states,
     )

@@ -10,7 +10,7 @@ pub mod align;
 pub mod io;
 pub mod spline;
 
-pub use align::{prepare, Alignment, PrepareSettings};
+pub use align::{prepare, prepare_onto, prepare_with_clock, Alignment, Clock, PrepareSettings};
 pub use io::{load, load_all, LoadSettings};
 
 use nalgebra::{DMatrix, DVectorView};
@@ -261,6 +261,25 @@ impl TrainingSet {
         names: Vec<String>,
         states: Vec<DMatrix<f64>>,
     ) -> Result<Self, DemonstrationError> {
+        Self::validated(delta_t, names, states, 2)
+    }
+
+    /// Like [`TrainingSet::new`] but accepting a single demonstration: demonstrations to add to a
+    /// learned skill ([`crate::skill::update`]), which cannot be learned from on their own.
+    pub fn additions(
+        delta_t: f64,
+        names: Vec<String>,
+        states: Vec<DMatrix<f64>>,
+    ) -> Result<Self, DemonstrationError> {
+        Self::validated(delta_t, names, states, 1)
+    }
+
+    fn validated(
+        delta_t: f64,
+        names: Vec<String>,
+        states: Vec<DMatrix<f64>>,
+        min_demos: usize,
+    ) -> Result<Self, DemonstrationError> {
         if !(delta_t.is_finite() && delta_t > 0.0) {
             return Err(DemonstrationError::InvalidSetting {
                 setting: "delta_t",
@@ -268,7 +287,7 @@ impl TrainingSet {
                 reason: "must be finite and > 0".into(),
             });
         }
-        if states.len() < 2 {
+        if states.len() < min_demos.max(1) {
             return Err(DemonstrationError::TooFewDemos {
                 count: states.len(),
             });
@@ -363,6 +382,33 @@ impl TrainingSet {
             indices.iter().map(|&m| self.names[m].clone()).collect(),
             indices.iter().map(|&m| self.states[m].clone()).collect(),
         )
+    }
+
+    /// These demonstrations followed by `other`'s, on the same support states (Δt equal to a
+    /// relative 1e-9, same k and N).
+    pub fn concat(&self, other: &TrainingSet) -> Result<Self, DemonstrationError> {
+        if (self.delta_t - other.delta_t).abs() > 1e-9 * self.delta_t {
+            return Err(DemonstrationError::InvalidSetting {
+                setting: "delta_t",
+                value: other.delta_t.to_string(),
+                reason: format!("the demonstrations to join have Δt = {}", self.delta_t),
+            });
+        }
+        if other.num_states() != self.num_states() {
+            return Err(DemonstrationError::InvalidSetting {
+                setting: "states",
+                value: other.num_states().to_string(),
+                reason: format!(
+                    "the demonstrations to join have {} support states",
+                    self.num_states()
+                ),
+            });
+        }
+        let mut names = self.names.clone();
+        names.extend(other.names.iter().cloned());
+        let mut states = self.states.clone();
+        states.extend(other.states.iter().cloned());
+        Self::validated(self.delta_t, names, states, 1)
     }
 
     /// All demonstrations but `m` (leave-one-out).

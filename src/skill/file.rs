@@ -3,24 +3,38 @@
 //! covariances) and says which field is wrong.
 //!
 //! ```json
-//! {"format": "clamp-skill", "version": 1, "dims": 3, "delta_t": 0.16, "num_intervals": 249,
+//! {"format": "clamp-skill", "version": 2, "dims": 3, "delta_t": 0.16, "num_intervals": 249,
 //!  "lambda": 1e-10, "coupling": "per-axis", "num_demos": 6, "state": "[p; pdot]",
 //!  "initial_mean": [...], "initial_covariance": [[...], ...],
 //!  "intervals": [{"phi": [[...]], "u": [...], "q": [[...]]}, ...],
 //!  "demo_scores": [{"name": "demo_01.csv", "log_likelihood": 1234.5, "leave_one_out": 1200.1}],
 //!  "demonstrations": [{"name": "demo_01.csv", "states": [[p; pdot at t_0], ...]}],
-//!  "warnings": []}
+//!  "warnings": [],
+//!  "learning": {"jitter": 1e-12, "variance_floor": 1e-6, "weights": [[...]]?,
+//!               "alignment": {"method": "none", "num_states": 250,
+//!                             "reference": {"name": "demo_03.csv", "times": [...], "positions": [[...]]}}?,
+//!               "initial": {"count": 6, "mean": [...], "scatter": [[...]]},
+//!               "coordinates": {"count": 1500, "mean": [...], "scatter": [[...]]},
+//!               "intervals": [[{"weight": 6.0, "weight_squared": 6.0, "positive": 6,
+//!                               "x_mean": [...], "y_mean": [...], "sxx": [[...]], "syx": [[...]],
+//!                               "phi": [[...]], "residual": [[...]]}, ...], ...]}}
 //! ```
+//!
+//! `"learning"` (version 2) holds what adding demonstrations needs (see
+//! [`super::update::LearningRecord`]); version-1 files have none.
 
-use super::{Coupling, DemoScore, Interval, Skill, SkillError, SkillParts};
-use crate::demonstration::TrainingSet;
+use super::update::{Moments, RegressionStatistics};
+use super::{Coupling, DemoScore, Interval, LearningRecord, Skill, SkillError, SkillParts};
+use crate::demonstration::{Alignment, Clock, Demonstration, TrainingSet};
 use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 
 /// The value of a skill file's `"format"` field.
 pub const FORMAT: &str = "clamp-skill";
-/// The skill file version this clamp writes and reads (its `"version"` field).
-pub const VERSION: u32 = 1;
+/// The skill file version this clamp writes (its `"version"` field). Version 2 added
+/// `"learning"`, what adding demonstrations needs; version 1 files are still read (and cannot be
+/// updated).
+pub const VERSION: u32 = 2;
 
 #[derive(serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -59,6 +73,230 @@ struct SkillFile {
     demonstrations: Option<Vec<FileDemo>>,
     #[serde(default)]
     warnings: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    learning: Option<FileLearning>,
+}
+
+/// [`LearningRecord`] in the file.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileLearning {
+    jitter: f64,
+    variance_floor: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    weights: Option<Vec<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    alignment: Option<FileClock>,
+    initial: FileMoments,
+    coordinates: FileMoments,
+    intervals: Vec<Vec<FileBlock>>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileClock {
+    /// "dtw" or "none".
+    method: String,
+    num_states: usize,
+    reference: FileRecording,
+}
+
+/// A demonstration as recorded (positions only: what alignment onto it reads).
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileRecording {
+    name: String,
+    times: Vec<f64>,
+    /// One row per sample.
+    positions: Vec<Vec<f64>>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileMoments {
+    count: usize,
+    mean: Vec<f64>,
+    scatter: Vec<Vec<f64>>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FileBlock {
+    weight: f64,
+    weight_squared: f64,
+    positive: usize,
+    x_mean: Vec<f64>,
+    y_mean: Vec<f64>,
+    sxx: Vec<Vec<f64>>,
+    syx: Vec<Vec<f64>>,
+    phi: Vec<Vec<f64>>,
+    residual: Vec<Vec<f64>>,
+}
+
+fn learning_to_file(r: &LearningRecord) -> FileLearning {
+    let moments = |m: &Moments| FileMoments {
+        count: m.count,
+        mean: m.mean.iter().copied().collect(),
+        scatter: rows(&m.scatter),
+    };
+    FileLearning {
+        jitter: r.jitter,
+        variance_floor: r.variance_floor,
+        weights: r.weights.as_ref().map(rows),
+        alignment: r.clock.as_ref().map(|c| FileClock {
+            method: c.alignment.name().into(),
+            num_states: c.num_states,
+            reference: FileRecording {
+                name: c.reference.name.clone(),
+                times: c.reference.times.clone(),
+                positions: rows(&c.reference.positions.transpose()),
+            },
+        }),
+        initial: moments(&r.initial),
+        coordinates: moments(&r.coordinates),
+        intervals: r
+            .intervals
+            .iter()
+            .map(|iv| {
+                iv.iter()
+                    .map(|b| FileBlock {
+                        weight: b.weight,
+                        weight_squared: b.weight_squared,
+                        positive: b.positive,
+                        x_mean: b.x_mean.iter().copied().collect(),
+                        y_mean: b.y_mean.iter().copied().collect(),
+                        sxx: rows(&b.sxx),
+                        syx: rows(&b.syx),
+                        phi: rows(&b.phi),
+                        residual: rows(&b.residual),
+                    })
+                    .collect()
+            })
+            .collect(),
+    }
+}
+
+/// A `rows` × `cols` matrix from the file, `field` naming it in errors.
+fn sized(
+    m: &[Vec<f64>],
+    rows: usize,
+    cols: usize,
+    field: &str,
+) -> Result<DMatrix<f64>, SkillError> {
+    if m.len() != rows {
+        return Err(invalid(
+            field,
+            format!("has {} rows, expected {rows}", m.len()),
+        ));
+    }
+    matrix(m, cols, field)
+}
+
+fn sized_vector(v: &[f64], len: usize, field: &str) -> Result<DVector<f64>, SkillError> {
+    if v.len() != len {
+        return Err(invalid(
+            field,
+            format!("has {} entries, expected {len}", v.len()),
+        ));
+    }
+    Ok(DVector::from_column_slice(v))
+}
+
+/// The record from the file; shapes against the skill's are checked here, the rest by
+/// [`Skill::from_parts`].
+fn learning_from_file(
+    f: &FileLearning,
+    dims: usize,
+    coupling: Coupling,
+) -> Result<LearningRecord, SkillError> {
+    let n = 2 * dims;
+    let moments = |m: &FileMoments, field: &str| -> Result<Moments, SkillError> {
+        Ok(Moments {
+            count: m.count,
+            mean: sized_vector(&m.mean, n, &format!("learning.{field}.mean"))?,
+            scatter: sized(&m.scatter, n, n, &format!("learning.{field}.scatter"))?,
+        })
+    };
+    let clock = match &f.alignment {
+        None => None,
+        Some(c) => {
+            let alignment = match c.method.as_str() {
+                "dtw" => Alignment::Dtw,
+                "none" => Alignment::None,
+                other => {
+                    return Err(invalid(
+                        "learning.alignment.method",
+                        format!("is {other:?}; expected \"dtw\" or \"none\""),
+                    ))
+                }
+            };
+            let field = "learning.alignment.reference";
+            let positions = sized(
+                &c.reference.positions,
+                c.reference.times.len(),
+                dims,
+                &format!("{field}.positions"),
+            )?
+            .transpose();
+            let reference = Demonstration::new(
+                c.reference.name.clone(),
+                c.reference.times.clone(),
+                positions,
+                None,
+            )
+            .map_err(|e| invalid(field, e.to_string()))?;
+            if c.num_states < 2 {
+                return Err(invalid(
+                    "learning.alignment.num_states",
+                    format!("is {}; expected at least 2", c.num_states),
+                ));
+            }
+            Some(Clock {
+                alignment,
+                num_states: c.num_states,
+                reference,
+            })
+        }
+    };
+    let d = match coupling {
+        Coupling::PerAxis => 2,
+        Coupling::Full => n,
+    };
+    let mut intervals = Vec::with_capacity(f.intervals.len());
+    for (i, iv) in f.intervals.iter().enumerate() {
+        let mut blocks = Vec::with_capacity(iv.len());
+        for (b, s) in iv.iter().enumerate() {
+            let field = |name: &str| format!("learning.intervals[{i}][{b}].{name}");
+            blocks.push(RegressionStatistics {
+                weight: s.weight,
+                weight_squared: s.weight_squared,
+                positive: s.positive,
+                x_mean: sized_vector(&s.x_mean, d, &field("x_mean"))?,
+                y_mean: sized_vector(&s.y_mean, d, &field("y_mean"))?,
+                sxx: sized(&s.sxx, d, d, &field("sxx"))?,
+                syx: sized(&s.syx, d, d, &field("syx"))?,
+                phi: sized(&s.phi, d, d, &field("phi"))?,
+                residual: sized(&s.residual, d, d, &field("residual"))?,
+            });
+        }
+        intervals.push(blocks);
+    }
+    let weights = match &f.weights {
+        None => None,
+        Some(w) => {
+            let cols = w.first().map_or(0, |r| r.len());
+            Some(matrix(w, cols, "learning.weights")?)
+        }
+    };
+    Ok(LearningRecord {
+        jitter: f.jitter,
+        variance_floor: f.variance_floor,
+        weights,
+        clock,
+        initial: moments(&f.initial, "initial")?,
+        coordinates: moments(&f.coordinates, "coordinates")?,
+        intervals,
+    })
 }
 
 fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
@@ -124,6 +362,7 @@ pub fn to_json(skill: &Skill) -> Result<String, SkillError> {
                 .collect()
         }),
         warnings: p.warnings.clone(),
+        learning: p.record.as_ref().map(learning_to_file),
     };
     serde_json::to_string_pretty(&file).map_err(|e| invalid("(skill)", e.to_string()))
 }
@@ -152,11 +391,15 @@ pub fn from_json(text: &str) -> Result<Skill, SkillError> {
             ),
         ));
     }
-    if value.get("version").and_then(|v| v.as_u64()) != Some(u64::from(VERSION)) {
+    if !value
+        .get("version")
+        .and_then(|v| v.as_u64())
+        .is_some_and(|v| (1..=u64::from(VERSION)).contains(&v))
+    {
         return Err(invalid(
             "version",
             format!(
-                "{}; this clamp reads skill files of version {VERSION}",
+                "{}; this clamp reads skill files of versions 1 to {VERSION}",
                 shown("version")
             ),
         ));
@@ -251,7 +494,18 @@ pub fn from_json(text: &str) -> Result<Skill, SkillError> {
             )
         }
     };
+    let record = match &f.learning {
+        Some(l) if f.version >= 2 => Some(learning_from_file(l, f.dims, f.coupling)?),
+        Some(_) => {
+            return Err(invalid(
+                "learning",
+                "appears in a version-1 skill file; it was added in version 2",
+            ))
+        }
+        None => None,
+    };
     Skill::from_parts(SkillParts {
+        record,
         dims: f.dims,
         delta_t: f.delta_t,
         lambda: f.lambda,

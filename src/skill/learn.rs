@@ -8,6 +8,7 @@
 //! velocities millimetres per second. Cost: O(N·k) solves of 2 × 2 systems (per axis) or O(N)
 //! solves of 2k × 2k systems (full coupling).
 
+use super::update::LearningRecord;
 use super::{DemoScore, Interval, Skill, SkillError, SkillParts};
 use crate::demonstration::TrainingSet;
 use nalgebra::{Cholesky, DMatrix, DVector, Matrix2, Vector2};
@@ -94,28 +95,68 @@ fn learn_inner(
     weights: Option<&DMatrix<f64>>,
 ) -> Result<Skill, SkillError> {
     check_settings(settings)?;
+    if set.num_demos() < 2 {
+        return Err(crate::demonstration::DemonstrationError::TooFewDemos {
+            count: set.num_demos(),
+        }
+        .into());
+    }
     if let Some(w) = weights {
         check_weights(set, w)?;
     }
     let full = fit(set, settings, weights, None)?;
-    let mut warnings = full.warnings(set, settings);
-    let skill = Skill::from_parts(SkillParts {
+    let record = LearningRecord::of_fit(set, weights, settings, &full);
+    let shape = SkillShape {
         dims: set.dims(),
         delta_t: set.delta_t(),
+        num_intervals: set.num_intervals(),
+        num_demos: set.num_demos(),
+    };
+    skill_of_fit(&full, &shape, settings, Some((set, weights)), record)
+}
+
+/// The size of a skill being assembled.
+pub(super) struct SkillShape {
+    pub(super) dims: usize,
+    pub(super) delta_t: f64,
+    pub(super) num_intervals: usize,
+    pub(super) num_demos: usize,
+}
+
+/// The skill of a fit, with its learning record, and, when the demonstrations (and their
+/// weights) are given, their in-sample and leave-one-out scores.
+pub(super) fn skill_of_fit(
+    full: &Fit,
+    shape: &SkillShape,
+    settings: &LearnSettings,
+    data: Option<(&TrainingSet, Option<&DMatrix<f64>>)>,
+    record: LearningRecord,
+) -> Result<Skill, SkillError> {
+    let mut warnings = full.warnings(shape.dims, shape.num_intervals, settings);
+    let skill = Skill::from_parts(SkillParts {
+        dims: shape.dims,
+        delta_t: shape.delta_t,
         lambda: settings.lambda,
         coupling: settings.coupling,
-        num_demos: set.num_demos(),
+        num_demos: shape.num_demos,
         initial_mean: full.initial_mean.clone(),
         initial_covariance: full.initial_covariance.clone(),
         intervals: full
             .intervals
             .iter()
-            .map(|f| f.assemble(set.dims()))
+            .map(|f| f.assemble(shape.dims))
             .collect(),
         demo_scores: Vec::new(),
-        demonstrations: Some(set.clone()),
+        demonstrations: data.map(|(set, _)| set.clone()),
         warnings: Vec::new(),
+        record: Some(record),
     })?;
+    let Some((set, weights)) = data else {
+        warnings.push(
+            "the skill does not keep its demonstrations, so it has no demonstration scores".into(),
+        );
+        return Ok(skill.with_scores(Vec::new(), warnings));
+    };
     let loo = settings.leave_one_out && set.num_demos() > 2;
     let mut scores = Vec::with_capacity(set.num_demos());
     for m in 0..set.num_demos() {
@@ -171,7 +212,7 @@ fn learn_inner(
     Ok(skill.with_scores(scores, warnings))
 }
 
-fn check_settings(s: &LearnSettings) -> Result<(), SkillError> {
+pub(super) fn check_settings(s: &LearnSettings) -> Result<(), SkillError> {
     let bad = |setting: &'static str, value: f64, reason: &str| {
         Err(SkillError::InvalidSetting {
             setting,
@@ -232,19 +273,19 @@ fn check_weights(set: &TrainingSet, w: &DMatrix<f64>) -> Result<(), SkillError> 
 }
 
 /// One interval's regression: per axis (2 × 2 blocks of the [p; ṗ] ordering) or coupled.
-enum IntervalFit {
+pub(super) enum IntervalFit {
     PerAxis(Vec<AxisFit>),
     Full(Interval),
 }
 
-struct AxisFit {
-    phi: Matrix2<f64>,
-    u: Vector2<f64>,
-    q: Matrix2<f64>,
+pub(super) struct AxisFit {
+    pub(super) phi: Matrix2<f64>,
+    pub(super) u: Vector2<f64>,
+    pub(super) q: Matrix2<f64>,
 }
 
 impl IntervalFit {
-    fn assemble(&self, k: usize) -> Interval {
+    pub(super) fn assemble(&self, k: usize) -> Interval {
         match self {
             IntervalFit::Full(iv) => iv.clone(),
             IntervalFit::PerAxis(axes) => {
@@ -299,19 +340,19 @@ impl IntervalFit {
     }
 }
 
-struct Fit {
-    initial_mean: DVector<f64>,
-    initial_covariance: DMatrix<f64>,
-    intervals: Vec<IntervalFit>,
-    ridge: Tally,
-    floored: Tally,
-    initial_floored: bool,
-    demos: usize,
+pub(super) struct Fit {
+    pub(super) initial_mean: DVector<f64>,
+    pub(super) initial_covariance: DMatrix<f64>,
+    pub(super) intervals: Vec<IntervalFit>,
+    pub(super) ridge: Tally,
+    pub(super) floored: Tally,
+    pub(super) initial_floored: bool,
+    pub(super) demos: usize,
 }
 
 impl Fit {
     /// The log-likelihood of demonstration m under this fit.
-    fn log_likelihood(&self, set: &TrainingSet, m: usize) -> f64 {
+    pub(super) fn log_likelihood(&self, set: &TrainingSet, m: usize) -> f64 {
         let e = set.state(m, 0) - &self.initial_mean;
         let mut ll = match Cholesky::new(self.initial_covariance.clone()) {
             Some(c) => super::prior::gaussian_log_density(&c, &e),
@@ -323,8 +364,9 @@ impl Fit {
         ll
     }
 
-    fn warnings(&self, set: &TrainingSet, s: &LearnSettings) -> Vec<String> {
-        let n = 2 * set.dims();
+    /// What the fit had to regularise, for a skill of `dims` dimensions over `intervals`.
+    pub(super) fn warnings(&self, dims: usize, intervals: usize, s: &LearnSettings) -> Vec<String> {
+        let n = 2 * dims;
         let demos = self.demos;
         let (params, outputs) = regression_shape(s.coupling, n);
         let mut warnings = Vec::new();
@@ -353,9 +395,9 @@ impl Fit {
                  few demonstrations; raised by {:e} × each coordinate's variance over the \
                  demonstrations",
                 self.floored.count,
-                set.num_intervals()
+                intervals
                     * if s.coupling == Coupling::PerAxis {
-                        set.dims()
+                        dims
                     } else {
                         1
                     },
@@ -378,13 +420,13 @@ impl Fit {
 
 /// Counts a kind of regularisation and remembers where it first happened.
 #[derive(Default)]
-struct Tally {
+pub(super) struct Tally {
     count: usize,
     first: Option<String>,
 }
 
 impl Tally {
-    fn note(&mut self, at: impl FnOnce() -> String) {
+    pub(super) fn note(&mut self, at: impl FnOnce() -> String) {
         self.count += 1;
         if self.first.is_none() {
             self.first = Some(at());
@@ -393,7 +435,7 @@ impl Tally {
 }
 
 /// var_c of every coordinate over all states of the demonstrations `used`.
-fn coordinate_variances(set: &TrainingSet, used: &[usize]) -> Vec<f64> {
+pub(super) fn coordinate_variances(set: &TrainingSet, used: &[usize]) -> Vec<f64> {
     let n = 2 * set.dims();
     let count = (used.len() * set.num_states()) as f64;
     (0..n)
@@ -450,8 +492,125 @@ fn add_diagonal(q: &mut DMatrix<f64>, f: impl Fn(usize) -> f64) {
     }
 }
 
+/// Φ of one axis's regression from the weighted-centred scatters Σ w dx dxᵀ and Σ w dy dxᵀ:
+/// Syx (Sxx + λI)⁻¹, the ridge raised (and `true` returned) where Sxx + λI is too singular.
+pub(super) fn solve_axis(
+    sxx: &Matrix2<f64>,
+    syx: &Matrix2<f64>,
+    lambda: f64,
+) -> (Matrix2<f64>, bool) {
+    let mut g = sxx + Matrix2::identity() * lambda;
+    let mut raised = false;
+    if singular2(&g) {
+        let scale = sxx.trace() / 2.0;
+        g = sxx + Matrix2::identity() * (lambda + 1e-10 * if scale > 0.0 { scale } else { 1.0 });
+        raised = true;
+    }
+    let inv = g.try_inverse().unwrap_or_else(Matrix2::zeros);
+    (syx * inv, raised)
+}
+
+/// Φ of the coupled regression of interval `i`, as [`solve_axis`].
+pub(super) fn solve_full(
+    sxx: &DMatrix<f64>,
+    syx: &DMatrix<f64>,
+    lambda: f64,
+    i: usize,
+) -> Result<(DMatrix<f64>, bool), SkillError> {
+    let n = sxx.nrows();
+    let mut g = sxx + DMatrix::identity(n, n) * lambda;
+    let singular = |g: &DMatrix<f64>| match Cholesky::new(g.clone()) {
+        None => true,
+        Some(c) => {
+            let l = c.l_dirty();
+            (0..n).any(|j| !(l[(j, j)] * l[(j, j)] > 1e-13 * g[(j, j)]))
+        }
+    };
+    let mut raised = false;
+    if singular(&g) {
+        let scale = sxx.trace() / n as f64;
+        g = sxx
+            + DMatrix::identity(n, n) * (lambda + 1e-10 * if scale > 0.0 { scale } else { 1.0 });
+        raised = true;
+    }
+    let chol = Cholesky::new(g).ok_or_else(|| SkillError::InvalidSetting {
+        setting: "lambda",
+        value: lambda.to_string(),
+        reason: format!("the regression of interval {i} cannot be solved"),
+    })?;
+    Ok((chol.solve(&syx.transpose()).transpose(), raised))
+}
+
+/// What turning a normalised residual covariance into a noise covariance Q_i needs: the jitter,
+/// and the variance floor where the demonstrations cannot determine it.
+pub(super) struct NoiseContext<'a> {
+    /// Demonstrations of positive weight in the interval.
+    pub(super) positive: usize,
+    /// var_c of every coordinate over all states ([`coordinate_variances`]).
+    pub(super) variances: &'a [f64],
+    /// `variance_floor` × var_c.
+    pub(super) floors: &'a [f64],
+    pub(super) settings: &'a LearnSettings,
+}
+
+impl NoiseContext<'_> {
+    /// Adds jitter and, for a degenerate covariance, the floor to one axis's 2 × 2 block (of
+    /// coordinates `idx` = [p^a, ṗ^a]); returns whether it was floored.
+    pub(super) fn finish_axis(&self, q: &mut Matrix2<f64>, idx: [usize; 2]) -> bool {
+        let s = self.settings;
+        let (params, outputs) = regression_shape(Coupling::PerAxis, 2);
+        let degenerate =
+            self.positive < params + outputs || agrees_exactly(|j| q[(j, j)], &idx, self.variances);
+        q[(0, 0)] += s.jitter;
+        q[(1, 1)] += s.jitter;
+        let floored = degenerate && s.variance_floor > 0.0;
+        if floored {
+            q[(0, 0)] += self.floors[idx[0]];
+            q[(1, 1)] += self.floors[idx[1]];
+        }
+        floored
+    }
+
+    /// The same for the coupled 2k × 2k covariance (symmetrised first).
+    pub(super) fn finish_full(&self, q: &mut DMatrix<f64>) -> bool {
+        let s = self.settings;
+        let n = q.nrows();
+        *q = (&*q + q.transpose()) * 0.5;
+        let (params, outputs) = regression_shape(Coupling::Full, n);
+        let all: Vec<usize> = (0..n).collect();
+        let degenerate =
+            self.positive < params + outputs || agrees_exactly(|j| q[(j, j)], &all, self.variances);
+        add_diagonal(q, |_| s.jitter);
+        let floored = degenerate && s.variance_floor > 0.0;
+        if floored {
+            add_diagonal(q, |j| self.floors[j]);
+        }
+        floored
+    }
+}
+
+/// Adds jitter and, where `demos` first states cannot determine it, the floor to Q₀; returns
+/// whether it was floored.
+pub(super) fn finish_initial(
+    q0: &mut DMatrix<f64>,
+    demos: usize,
+    variances: &[f64],
+    floors: &[f64],
+    s: &LearnSettings,
+) -> bool {
+    let n = q0.nrows();
+    let all: Vec<usize> = (0..n).collect();
+    let q0_degenerate = demos < n + 1 || agrees_exactly(|j| q0[(j, j)], &all, variances);
+    add_diagonal(q0, |_| s.jitter);
+    let initial_floored = q0_degenerate && s.variance_floor > 0.0;
+    if initial_floored {
+        add_diagonal(q0, |j| floors[j]);
+    }
+    initial_floored
+}
+
 /// Fits every interval and the initial state over the demonstrations, leaving out `exclude`.
-fn fit(
+pub(super) fn fit(
     set: &TrainingSet,
     s: &LearnSettings,
     weights: Option<&DMatrix<f64>>,
@@ -466,7 +625,6 @@ fn fit(
     let weight = |m: usize, i: usize| weights.map_or(1.0, |w| w[(m, i)]);
     let variances = coordinate_variances(set, &used);
     let floors: Vec<f64> = variances.iter().map(|v| v * s.variance_floor).collect();
-    let (params, outputs) = regression_shape(s.coupling, n);
     let mut ridge = Tally::default();
     let mut floored = Tally::default();
     let mut intervals = Vec::with_capacity(set.num_intervals());
@@ -512,16 +670,10 @@ fn fit(
                         sxx += dx * dx.transpose() * w;
                         syx += dy * dx.transpose() * w;
                     }
-                    let mut g = sxx + Matrix2::identity() * s.lambda;
-                    if singular2(&g) {
-                        let scale = sxx.trace() / 2.0;
-                        g = sxx
-                            + Matrix2::identity()
-                                * (s.lambda + 1e-10 * if scale > 0.0 { scale } else { 1.0 });
+                    let (phi, raised) = solve_axis(&sxx, &syx, s.lambda);
+                    if raised {
                         ridge.note(|| format!("interval {i}, axis {a}"));
                     }
-                    let inv = g.try_inverse().unwrap_or_else(Matrix2::zeros);
-                    let phi = syx * inv;
                     let u = ybar - phi * xbar;
                     let mut q = Matrix2::zeros();
                     for &m in &used {
@@ -529,13 +681,13 @@ fn fit(
                         q += r * r.transpose() * weight(m, i);
                     }
                     q /= norm;
-                    let degenerate = positive < params + outputs
-                        || agrees_exactly(|j| q[(j, j)], &idx, &variances);
-                    q[(0, 0)] += s.jitter;
-                    q[(1, 1)] += s.jitter;
-                    if degenerate && s.variance_floor > 0.0 {
-                        q[(0, 0)] += floors[a];
-                        q[(1, 1)] += floors[k + a];
+                    let noise = NoiseContext {
+                        positive,
+                        variances: &variances,
+                        floors: &floors,
+                        settings: s,
+                    };
+                    if noise.finish_axis(&mut q, idx) {
                         floored.note(|| format!("interval {i}, axis {a}"));
                     }
                     axes.push(AxisFit { phi, u, q });
@@ -561,27 +713,10 @@ fn fit(
                     sxx += &dx * dx.transpose() * w;
                     syx += &dy * dx.transpose() * w;
                 }
-                let mut g = &sxx + DMatrix::identity(n, n) * s.lambda;
-                let singular = |g: &DMatrix<f64>| match Cholesky::new(g.clone()) {
-                    None => true,
-                    Some(c) => {
-                        let l = c.l_dirty();
-                        (0..n).any(|j| !(l[(j, j)] * l[(j, j)] > 1e-13 * g[(j, j)]))
-                    }
-                };
-                if singular(&g) {
-                    let scale = sxx.trace() / n as f64;
-                    g = &sxx
-                        + DMatrix::identity(n, n)
-                            * (s.lambda + 1e-10 * if scale > 0.0 { scale } else { 1.0 });
+                let (phi, raised) = solve_full(&sxx, &syx, s.lambda, i)?;
+                if raised {
                     ridge.note(|| format!("interval {i}"));
                 }
-                let chol = Cholesky::new(g).ok_or_else(|| SkillError::InvalidSetting {
-                    setting: "lambda",
-                    value: s.lambda.to_string(),
-                    reason: format!("the regression of interval {i} cannot be solved"),
-                })?;
-                let phi = chol.solve(&syx.transpose()).transpose();
                 let u = &ybar - &phi * &xbar;
                 let mut q = DMatrix::zeros(n, n);
                 for &m in &used {
@@ -589,13 +724,13 @@ fn fit(
                     q += &r * r.transpose() * weight(m, i);
                 }
                 q /= norm;
-                q = (&q + q.transpose()) * 0.5;
-                let all: Vec<usize> = (0..n).collect();
-                let degenerate =
-                    positive < params + outputs || agrees_exactly(|j| q[(j, j)], &all, &variances);
-                add_diagonal(&mut q, |_| s.jitter);
-                if degenerate && s.variance_floor > 0.0 {
-                    add_diagonal(&mut q, |j| floors[j]);
+                let noise = NoiseContext {
+                    positive,
+                    variances: &variances,
+                    floors: &floors,
+                    settings: s,
+                };
+                if noise.finish_full(&mut q) {
                     floored.note(|| format!("interval {i}"));
                 }
                 IntervalFit::Full(Interval {
@@ -620,13 +755,7 @@ fn fit(
         q0 += &d * d.transpose();
     }
     q0 /= (demos - 1) as f64;
-    let all: Vec<usize> = (0..n).collect();
-    let q0_degenerate = demos < n + 1 || agrees_exactly(|j| q0[(j, j)], &all, &variances);
-    add_diagonal(&mut q0, |_| s.jitter);
-    let initial_floored = q0_degenerate && s.variance_floor > 0.0;
-    if initial_floored {
-        add_diagonal(&mut q0, |j| floors[j]);
-    }
+    let initial_floored = finish_initial(&mut q0, demos, &variances, &floors, s);
     Ok(Fit {
         initial_mean: mu0,
         initial_covariance: q0,

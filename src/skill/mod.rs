@@ -10,9 +10,11 @@
 pub mod file;
 pub mod learn;
 mod prior;
+pub mod update;
 
 pub use learn::{learn, learn_weighted, Coupling, LearnSettings};
 pub use prior::{StandardNormal, SymmetricBlockTridiagonal};
+pub use update::{update, LearningRecord, UpdateSettings};
 
 use crate::demonstration::{DemonstrationError, TrainingSet};
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
@@ -149,6 +151,9 @@ pub struct SkillParts {
     pub demonstrations: Option<TrainingSet>,
     /// What learning had to regularise, as told to the user.
     pub warnings: Vec<String>,
+    /// What adding demonstrations needs ([`update()`]); `None` for a version-1 skill file or a
+    /// hand-made prior.
+    pub record: Option<LearningRecord>,
 }
 
 /// A validated learned prior. Cheap queries; the Cholesky factors of Q₀ and every Q_i are kept.
@@ -265,6 +270,9 @@ impl Skill {
                     ),
                 ));
             }
+        }
+        if let Some(r) = &parts.record {
+            r.validate(k, parts.coupling, parts.intervals.len(), parts.num_demos)?;
         }
         Ok(Self {
             parts,
