@@ -742,3 +742,210 @@ fn a_skill_file_round_trips_bit_for_bit() {
         "a loaded skill differs from the saved one"
     );
 }
+
+/// max |a − b| over max |b|, for comparing learned matrices.
+fn rel_diff(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).amax() / b.amax().max(f64::MIN_POSITIVE)
+}
+
+/// Φ_i, u_i, Q_i, μ₀ and Q₀ of `a` equal `b`'s to a relative `tol`: each matrix against its
+/// largest entry, u_i against the size of the states it moves (u_i = ȳ − Φ_i x̄ is a difference
+/// of state-sized numbers, and rounds as they do).
+fn assert_same_model(a: &Skill, b: &Skill, tol: f64, what: &str) {
+    let vec = |v: &DVector<f64>| DMatrix::from_column_slice(v.len(), 1, v.as_slice());
+    let state_scale = b.demonstrations().map_or(0.0, |set| {
+        set.demos().iter().map(|d| d.amax()).fold(0.0, f64::max)
+    });
+    let mut worst = [0.0f64; 5];
+    worst[0] = rel_diff(&vec(a.initial_mean()), &vec(b.initial_mean()));
+    worst[1] = rel_diff(a.initial_covariance(), b.initial_covariance());
+    for (x, y) in a.intervals().iter().zip(b.intervals()) {
+        worst[2] = worst[2].max(rel_diff(&x.transition, &y.transition));
+        worst[3] = worst[3].max((&x.bias - &y.bias).amax() / y.bias.amax().max(state_scale));
+        worst[4] = worst[4].max(rel_diff(&x.noise, &y.noise));
+    }
+    assert_eq!(a.num_intervals(), b.num_intervals(), "{what}");
+    assert!(
+        worst.iter().all(|w| *w <= tol),
+        "{what}: relative differences μ₀ {:e}, Q₀ {:e}, Φ {:e}, u {:e}, Q {:e} exceed {tol:e}",
+        worst[0],
+        worst[1],
+        worst[2],
+        worst[3],
+        worst[4]
+    );
+}
+
+/// With the flat prior, adding demonstrations to a skill is learning from all of them at once:
+/// box_closing's 3 + 3 per axis, and 6 + 6 simulated 2D demonstrations coupled (box_closing's 6
+/// cannot determine a coupled fit in 3D, whose Φ_i would then be set by the ridge alone), with
+/// equal weights and with per-sample weights; the scores, warnings and the statistics kept for
+/// the next update agree too.
+#[test]
+fn an_update_with_the_flat_prior_equals_batch_learning_on_the_union() {
+    let mut rng = Lcg::new(20);
+    let (mu0, q0, truth) = known_system(2, 30, false, &mut rng);
+    let simulated = simulate(&mu0, &q0, &truth, 12, &mut rng);
+    for (set, coupling) in [
+        (box_closing(), Coupling::PerAxis),
+        (simulated, Coupling::Full),
+    ] {
+        let half = set.num_demos() / 2;
+        let first = set.subset(&(0..half).collect::<Vec<_>>()).unwrap();
+        let added = set
+            .subset(&(half..set.num_demos()).collect::<Vec<_>>())
+            .unwrap();
+        let weights = DMatrix::from_fn(set.num_demos(), set.num_intervals(), |_, _| {
+            rng.uniform(0.2, 1.5)
+        });
+        let top = weights.rows(0, half).into_owned();
+        let bottom = weights.rows(half, half).into_owned();
+        let settings = LearnSettings {
+            coupling,
+            ..LearnSettings::default()
+        };
+        let update = skill::UpdateSettings::default();
+        // Equal weights.
+        let batch = skill::learn(&set, &settings).unwrap();
+        let updated = skill::learn(&first, &settings)
+            .unwrap()
+            .update(&added, None, &update)
+            .unwrap();
+        let what = format!("{} coupling, equal weights", coupling.name());
+        assert_same_model(&updated, &batch, 1e-9, &what);
+        assert_eq!(updated.num_demos(), set.num_demos());
+        assert_eq!(updated.demonstrations(), batch.demonstrations());
+        assert_eq!(updated.warnings(), batch.warnings(), "{what}");
+        for (u, b) in updated.demo_scores().iter().zip(batch.demo_scores()) {
+            assert_eq!(u.name, b.name);
+            assert!((u.log_likelihood - b.log_likelihood).abs() < 1e-9 * b.log_likelihood.abs());
+            // Leave-one-out scores are fitted from the kept demonstrations, as batch does.
+            assert_eq!(u.leave_one_out, b.leave_one_out, "{what}");
+        }
+        let (ru, rb) = (updated.record().unwrap(), batch.record().unwrap());
+        assert_eq!(ru.initial.count, set.num_demos());
+        for (iu, ib) in ru.intervals.iter().zip(&rb.intervals) {
+            for (u, b) in iu.iter().zip(ib) {
+                assert_eq!(u.positive, b.positive);
+                assert!(rel_diff(&u.sxx(), &b.sxx()) < 1e-9 && rel_diff(&u.syx(), &b.syx()) < 1e-9);
+            }
+        }
+        // Per-sample weights.
+        let batch = skill::learn_weighted(&set, &settings, &weights).unwrap();
+        let updated = skill::learn_weighted(&first, &settings, &top)
+            .unwrap()
+            .update(&added, Some(&bottom), &update)
+            .unwrap();
+        let what = format!("{} coupling, weighted", coupling.name());
+        assert_same_model(&updated, &batch, 1e-9, &what);
+        assert_eq!(updated.record().unwrap().weights.as_ref(), Some(&weights));
+        for (u, b) in updated.demo_scores().iter().zip(batch.demo_scores()) {
+            assert!((u.log_likelihood - b.log_likelihood).abs() < 1e-9 * b.log_likelihood.abs());
+        }
+    }
+}
+
+/// Updates commute: A then B, B then A, and A ∪ B at once give the same model, and so does
+/// adding demonstrations one at a time (as CLAMP's mainIncrementalCLAMP does) from a skill of 2.
+#[test]
+fn the_order_of_updates_does_not_matter() {
+    let set = box_closing();
+    let settings = LearnSettings {
+        leave_one_out: false,
+        ..LearnSettings::default()
+    };
+    let update = skill::UpdateSettings {
+        leave_one_out: false,
+    };
+    let start = skill::learn(&set.subset(&[0, 1]).unwrap(), &settings).unwrap();
+    let a = set.subset(&[2, 3]).unwrap();
+    let b = set.subset(&[4, 5]).unwrap();
+    let ab = start
+        .update(&a, None, &update)
+        .unwrap()
+        .update(&b, None, &update)
+        .unwrap();
+    let ba = start
+        .update(&b, None, &update)
+        .unwrap()
+        .update(&a, None, &update)
+        .unwrap();
+    let union = start
+        .update(&set.subset(&[2, 3, 4, 5]).unwrap(), None, &update)
+        .unwrap();
+    assert_same_model(&ab, &union, 1e-9, "A then B against A ∪ B");
+    assert_same_model(&ba, &union, 1e-9, "B then A against A ∪ B");
+    assert_eq!(ba.demonstrations().unwrap().names()[2], set.names()[4]);
+    let mut one_at_a_time = start.clone();
+    for m in 2..6 {
+        let one = TrainingSet::additions(
+            set.delta_t(),
+            vec![set.names()[m].clone()],
+            vec![set.demo(m).clone()],
+        )
+        .unwrap();
+        one_at_a_time = one_at_a_time.update(&one, None, &update).unwrap();
+    }
+    let batch = skill::learn(&set, &settings).unwrap();
+    assert_same_model(&one_at_a_time, &batch, 1e-9, "one at a time against batch");
+    assert_same_model(&union, &batch, 1e-9, "A ∪ B against batch");
+}
+
+/// What cannot be updated says why: a skill without learning statistics (a version-1 file),
+/// demonstrations of another dimension or on other support states, bad weights.
+#[test]
+fn updates_refuse_what_does_not_fit_the_skill() {
+    let set = box_closing();
+    let update = skill::UpdateSettings::default();
+    let learned =
+        skill::learn(&set.subset(&[0, 1, 2]).unwrap(), &LearnSettings::default()).unwrap();
+    let old = Skill::load(Path::new("tests/fixtures/small.skill.json")).unwrap();
+    assert!(old.record().is_none());
+    let err = old.update(&set, None, &update).unwrap_err().to_string();
+    assert!(
+        err.contains("version-1 skill file") && err.contains("learn it again"),
+        "{err}"
+    );
+    let flat = |k: usize, states: usize| {
+        TrainingSet::additions(
+            0.16,
+            vec!["two.csv".into()],
+            vec![DMatrix::from_element(2 * k, states, 0.1)],
+        )
+        .unwrap()
+    };
+    let err = learned
+        .update(&flat(2, set.num_states()), None, &update)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("2 position dimension(s)") && err.contains("the skill has 3"),
+        "{err}"
+    );
+    let err = learned
+        .update(&flat(3, 40), None, &update)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("40 support states"), "{err}");
+    let added = set.subset(&[3, 4]).unwrap();
+    let wrong = DMatrix::from_element(3, set.num_intervals(), 1.0);
+    let err = learned
+        .update(&added, Some(&wrong), &update)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("3 × 249") && err.contains("2 × 249"), "{err}");
+    let mut negative = DMatrix::from_element(2, set.num_intervals(), 1.0);
+    negative[(1, 7)] = -1.0;
+    let err = learned
+        .update(&added, Some(&negative), &update)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("[1][7] = -1"), "{err}");
+    // A learned skill's record survives its file, and a loaded skill updates as the original.
+    let text = clamp::skill::file::to_json(&learned).unwrap();
+    let back = clamp::skill::file::from_json(&text).unwrap();
+    assert!(back.parts() == learned.parts());
+    let a = back.update(&added, None, &update).unwrap();
+    let b = learned.update(&added, None, &update).unwrap();
+    assert!(a.parts() == b.parts());
+}

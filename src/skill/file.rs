@@ -16,8 +16,7 @@
 //!               "initial": {"count": 6, "mean": [...], "scatter": [[...]]},
 //!               "coordinates": {"count": 1500, "mean": [...], "scatter": [[...]]},
 //!               "intervals": [[{"weight": 6.0, "weight_squared": 6.0, "positive": 6,
-//!                               "x_mean": [...], "y_mean": [...], "sxx": [[...]], "syx": [[...]],
-//!                               "phi": [[...]], "residual": [[...]]}, ...], ...]}}
+//!                               "x_mean": [...], "y_mean": [...], "root": [[...]]}, ...], ...]}}
 //! ```
 //!
 //! `"learning"` (version 2) holds what adding demonstrations needs (see
@@ -127,10 +126,8 @@ struct FileBlock {
     positive: usize,
     x_mean: Vec<f64>,
     y_mean: Vec<f64>,
-    sxx: Vec<Vec<f64>>,
-    syx: Vec<Vec<f64>>,
-    phi: Vec<Vec<f64>>,
-    residual: Vec<Vec<f64>>,
+    /// R, upper triangular, RᵀR = the joint scatter of [x; y] about the means.
+    root: Vec<Vec<f64>>,
 }
 
 fn learning_to_file(r: &LearningRecord) -> FileLearning {
@@ -165,10 +162,7 @@ fn learning_to_file(r: &LearningRecord) -> FileLearning {
                         positive: b.positive,
                         x_mean: b.x_mean.iter().copied().collect(),
                         y_mean: b.y_mean.iter().copied().collect(),
-                        sxx: rows(&b.sxx),
-                        syx: rows(&b.syx),
-                        phi: rows(&b.phi),
-                        residual: rows(&b.residual),
+                        root: rows(&b.root),
                     })
                     .collect()
             })
@@ -273,10 +267,7 @@ fn learning_from_file(
                 positive: s.positive,
                 x_mean: sized_vector(&s.x_mean, d, &field("x_mean"))?,
                 y_mean: sized_vector(&s.y_mean, d, &field("y_mean"))?,
-                sxx: sized(&s.sxx, d, d, &field("sxx"))?,
-                syx: sized(&s.syx, d, d, &field("syx"))?,
-                phi: sized(&s.phi, d, d, &field("phi"))?,
-                residual: sized(&s.residual, d, d, &field("residual"))?,
+                root: sized(&s.root, 2 * d, 2 * d, &field("root"))?,
             });
         }
         intervals.push(blocks);

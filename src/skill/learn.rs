@@ -105,7 +105,7 @@ fn learn_inner(
         check_weights(set, w)?;
     }
     let full = fit(set, settings, weights, None)?;
-    let record = LearningRecord::of_fit(set, weights, settings, &full);
+    let record = LearningRecord::of_set(set, weights, settings);
     let shape = SkillShape {
         dims: set.dims(),
         delta_t: set.delta_t(),

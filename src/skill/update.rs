@@ -9,9 +9,9 @@
 //! S is its residual scatter Σ w r rᵀ, so an update equals learning from all demonstrations at
 //! once. What a skill keeps for this ([`LearningRecord`]) are the sums these need, per block, in
 //! a form that stays well conditioned when positions are metres and velocities millimetres per
-//! second: the weighted means of x and y, the scatters about them, and the residual scatter
-//! about a stored Φ (not Σ w y yᵀ, from which the small residuals would be a difference of large
-//! numbers).
+//! second: Σw, Σw², the weighted means of x and y, and the square root R of their joint scatter
+//! about the means (RᵀR = Σ w [dx; dy][dx; dy]ᵀ), from which the residual scatter of any Φ is a
+//! sum of squares rather than a difference of large numbers.
 
 use super::learn::{
     finish_initial, solve_axis, solve_full, AxisFit, Fit, IntervalFit, LearnSettings, SkillShape,
@@ -22,7 +22,7 @@ use crate::demonstration::{Clock, TrainingSet};
 use nalgebra::{DMatrix, DVector, Matrix2, Vector2};
 
 /// The weighted sums of one regression block over the demonstrations of one interval: inputs x
-/// (the block's coordinates of state i), outputs y (of state i + 1), weights w.
+/// (the block's d coordinates of state i), outputs y (of state i + 1), weights w.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RegressionStatistics {
     /// Σ w.
@@ -35,30 +35,27 @@ pub struct RegressionStatistics {
     pub x_mean: DVector<f64>,
     /// ȳ = Σ w y / Σ w.
     pub y_mean: DVector<f64>,
-    /// Σ w (x − x̄)(x − x̄)ᵀ.
-    pub sxx: DMatrix<f64>,
-    /// Σ w (y − ȳ)(x − x̄)ᵀ.
-    pub syx: DMatrix<f64>,
-    /// The Φ the residuals are taken about (the skill's, for its own record).
-    pub phi: DMatrix<f64>,
-    /// Σ w r rᵀ with r = (y − ȳ) − Φ (x − x̄).
-    pub residual: DMatrix<f64>,
+    /// R, 2d × 2d upper triangular, with RᵀR = Σ w [x − x̄; y − ȳ][x − x̄; y − ȳ]ᵀ: the square
+    /// root of the joint scatter, from which the residual scatter of any Φ follows without the
+    /// cancellation of Σ w y yᵀ − ….
+    pub root: DMatrix<f64>,
+}
+
+/// The 2d × 2d triangular factor R of the QR decomposition of `rows` (at least 2d of them).
+fn triangular(rows: DMatrix<f64>) -> DMatrix<f64> {
+    rows.qr().r()
 }
 
 impl RegressionStatistics {
-    /// The sums over samples (x, y, w), residuals about `phi`.
-    pub fn of_samples(samples: &[(DVector<f64>, DVector<f64>, f64)], phi: DMatrix<f64>) -> Self {
-        let d = phi.nrows();
+    /// The sums over samples (x, y, w) of d coordinates each.
+    pub fn of_samples(samples: &[(DVector<f64>, DVector<f64>, f64)], d: usize) -> Self {
         let mut s = Self {
             weight: 0.0,
             weight_squared: 0.0,
             positive: 0,
             x_mean: DVector::zeros(d),
             y_mean: DVector::zeros(d),
-            sxx: DMatrix::zeros(d, d),
-            syx: DMatrix::zeros(d, d),
-            residual: DMatrix::zeros(d, d),
-            phi,
+            root: DMatrix::zeros(2 * d, 2 * d),
         };
         for (x, y, w) in samples {
             s.weight += w;
@@ -68,71 +65,83 @@ impl RegressionStatistics {
             s.y_mean += y * *w;
         }
         if s.weight <= 0.0 {
-            return Self {
-                x_mean: DVector::zeros(d),
-                y_mean: DVector::zeros(d),
-                ..s
-            };
+            s.x_mean.fill(0.0);
+            s.y_mean.fill(0.0);
+            return s;
         }
         s.x_mean /= s.weight;
         s.y_mean /= s.weight;
-        for (x, y, w) in samples {
-            let dx = x - &s.x_mean;
-            let dy = y - &s.y_mean;
-            s.sxx += &dx * dx.transpose() * *w;
-            s.syx += &dy * dx.transpose() * *w;
-            let r = &dy - &s.phi * &dx;
-            s.residual += &r * r.transpose() * *w;
+        // √w_m [x_m − x̄; y_m − ȳ]ᵀ as rows, above 2d zero rows so that R is square.
+        let mut rows = DMatrix::zeros(samples.len() + 2 * d, 2 * d);
+        for (m, (x, y, w)) in samples.iter().enumerate() {
+            let sw = w.sqrt();
+            for c in 0..d {
+                rows[(m, c)] = sw * (x[c] - s.x_mean[c]);
+                rows[(m, d + c)] = sw * (y[c] - s.y_mean[c]);
+            }
         }
+        s.root = triangular(rows);
         s
     }
 
-    /// Σ w r rᵀ about another Φ′: with D = Φ − Φ′ and C = Σ w r dxᵀ = Syx − Φ Sxx, the residuals
-    /// about Φ′ are r + D dx, so their scatter is E + C Dᵀ + D Cᵀ + D Sxx Dᵀ; every term is small
-    /// when Φ′ is near Φ.
-    pub fn residual_at(&self, phi: &DMatrix<f64>) -> DMatrix<f64> {
-        let d = &self.phi - phi;
-        let c = &self.syx - &self.phi * &self.sxx;
-        let e = &self.residual
-            + &c * d.transpose()
-            + &d * c.transpose()
-            + &d * &self.sxx * d.transpose();
-        (&e + e.transpose()) * 0.5
+    fn dim(&self) -> usize {
+        self.x_mean.len()
     }
 
-    /// The sums over both sets of samples (the parallel-variance formula: the scatters add, plus
-    /// the between-means term Σw_a Σw_b / (Σw_a + Σw_b) · δ δᵀ), residuals about `self.phi`.
+    /// Σ w (x − x̄)(x − x̄)ᵀ.
+    pub fn sxx(&self) -> DMatrix<f64> {
+        let r = self.root.columns(0, self.dim());
+        r.transpose() * r
+    }
+
+    /// Σ w (y − ȳ)(x − x̄)ᵀ.
+    pub fn syx(&self) -> DMatrix<f64> {
+        let d = self.dim();
+        self.root.columns(d, d).transpose() * self.root.columns(0, d)
+    }
+
+    /// Σ w r rᵀ with r = (y − ȳ) − Φ (x − x̄): GᵀG with G = R [−Φᵀ; I], a sum of squares.
+    pub fn residual_at(&self, phi: &DMatrix<f64>) -> DMatrix<f64> {
+        let d = self.dim();
+        let g = self.root.columns(d, d) - self.root.columns(0, d) * phi.transpose();
+        g.transpose() * g
+    }
+
+    /// The sums over both sets of samples: the scatters add, plus the between-means term
+    /// Σw_a Σw_b / (Σw_a + Σw_b) · δ δᵀ (the parallel-variance formula), all in square-root form.
     pub fn merged(&self, other: &Self) -> Self {
+        let positive = self.positive + other.positive;
         if other.weight <= 0.0 {
             return Self {
-                positive: self.positive + other.positive,
+                positive,
                 ..self.clone()
             };
         }
         if self.weight <= 0.0 {
-            let mut s = other.clone();
-            s.residual = other.residual_at(&self.phi);
-            s.phi = self.phi.clone();
-            s.positive += self.positive;
-            return s;
+            return Self {
+                positive,
+                ..other.clone()
+            };
         }
+        let d = self.dim();
         let weight = self.weight + other.weight;
         let dx = &other.x_mean - &self.x_mean;
         let dy = &other.y_mean - &self.y_mean;
-        let f = self.weight * other.weight / weight;
-        let between = &dy - &self.phi * &dx;
+        let f = (self.weight * other.weight / weight).sqrt();
+        let mut rows = DMatrix::zeros(4 * d + 1, 2 * d);
+        rows.rows_mut(0, 2 * d).copy_from(&self.root);
+        rows.rows_mut(2 * d, 2 * d).copy_from(&other.root);
+        for c in 0..d {
+            rows[(4 * d, c)] = f * dx[c];
+            rows[(4 * d, d + c)] = f * dy[c];
+        }
         Self {
             weight,
             weight_squared: self.weight_squared + other.weight_squared,
-            positive: self.positive + other.positive,
+            positive,
             x_mean: &self.x_mean + &dx * (other.weight / weight),
             y_mean: &self.y_mean + &dy * (other.weight / weight),
-            sxx: &self.sxx + &other.sxx + &dx * dx.transpose() * f,
-            syx: &self.syx + &other.syx + &dy * dx.transpose() * f,
-            residual: &self.residual
-                + other.residual_at(&self.phi)
-                + &between * between.transpose() * f,
-            phi: self.phi.clone(),
+            root: triangular(rows),
         }
     }
 }
@@ -224,13 +233,12 @@ fn num_blocks(coupling: Coupling, dims: usize) -> usize {
     }
 }
 
-/// The statistics of `set` (weights `weights`, all 1 when `None`), residuals about
-/// `phi(i, b)`: intervals, first states and all states.
+/// The statistics of `set` (weights `weights`, all 1 when `None`): intervals, first states and
+/// all states.
 fn accumulate(
     set: &TrainingSet,
     weights: Option<&DMatrix<f64>>,
     coupling: Coupling,
-    phi: impl Fn(usize, usize) -> DMatrix<f64>,
 ) -> (Vec<Vec<RegressionStatistics>>, Moments, Moments) {
     let k = set.dims();
     let n = 2 * k;
@@ -254,7 +262,7 @@ fn accumulate(
                             )
                         })
                         .collect();
-                    RegressionStatistics::of_samples(&samples, phi(i, b))
+                    RegressionStatistics::of_samples(&samples, coords.len())
                 })
                 .collect()
         })
@@ -271,22 +279,13 @@ fn accumulate(
 }
 
 impl LearningRecord {
-    /// The record of a batch fit of `set`: its statistics with residuals about the fitted Φ.
-    pub(super) fn of_fit(
+    /// The record of learning from `set`.
+    pub(super) fn of_set(
         set: &TrainingSet,
         weights: Option<&DMatrix<f64>>,
         settings: &LearnSettings,
-        fit: &Fit,
     ) -> Self {
-        let (intervals, initial, coordinates) =
-            accumulate(set, weights, settings.coupling, |i, b| {
-                match &fit.intervals[i] {
-                    IntervalFit::PerAxis(axes) => {
-                        DMatrix::from_fn(2, 2, |r, c| axes[b].phi[(r, c)])
-                    }
-                    IntervalFit::Full(iv) => iv.transition.clone(),
-                }
-            });
+        let (intervals, initial, coordinates) = accumulate(set, weights, settings.coupling);
         Self {
             jitter: settings.jitter,
             variance_floor: settings.variance_floor,
@@ -401,11 +400,8 @@ impl LearningRecord {
             }
             for (b, s) in iv.iter().enumerate() {
                 let field = format!("intervals[{i}][{b}]");
-                let shapes_ok = s.x_mean.len() == d
-                    && s.y_mean.len() == d
-                    && [&s.sxx, &s.syx, &s.phi, &s.residual]
-                        .iter()
-                        .all(|m| m.shape() == (d, d));
+                let shapes_ok =
+                    s.x_mean.len() == d && s.y_mean.len() == d && s.root.shape() == (2 * d, 2 * d);
                 if !shapes_ok {
                     return bad(field, format!("expected {d} coordinates per block"));
                 }
@@ -413,10 +409,7 @@ impl LearningRecord {
                     .into_iter()
                     .chain(s.x_mean.iter().copied())
                     .chain(s.y_mean.iter().copied())
-                    .chain(s.sxx.iter().copied())
-                    .chain(s.syx.iter().copied())
-                    .chain(s.phi.iter().copied())
-                    .chain(s.residual.iter().copied());
+                    .chain(s.root.iter().copied());
                 if values.into_iter().any(|v| !v.is_finite()) || s.weight < 0.0 {
                     return bad(field, "has a non-finite or negative weight entry".into());
                 }
@@ -536,9 +529,7 @@ pub fn update(
         variance_floor: record.variance_floor,
         leave_one_out: settings.leave_one_out,
     };
-    let (added, initial, coordinates) = accumulate(new, weights, learn.coupling, |i, b| {
-        record.intervals[i][b].phi.clone()
-    });
+    let (added, initial, coordinates) = accumulate(new, weights, learn.coupling);
     let merged: Vec<Vec<RegressionStatistics>> = record
         .intervals
         .iter()
@@ -547,7 +538,7 @@ pub fn update(
         .collect();
     let initial = record.initial.merged(&initial);
     let coordinates = record.coordinates.merged(&coordinates);
-    let (fit, intervals) = solve(&merged, &initial, &coordinates, &learn, skill.dims())?;
+    let fit = solve(&merged, &initial, &coordinates, &learn, skill.dims())?;
     let num_demos = skill.num_demos() + new.num_demos();
     let all_weights = match (&record.weights, weights) {
         (None, None) => None,
@@ -579,7 +570,7 @@ pub fn update(
         clock: record.clock.clone(),
         initial,
         coordinates,
-        intervals,
+        intervals: merged,
     };
     let shape = SkillShape {
         dims: skill.dims(),
@@ -593,14 +584,14 @@ pub fn update(
 }
 
 /// Φ_i, u_i, Q_i, μ₀ and Q₀ from summed statistics, as [`super::learn`]'s batch fit computes
-/// them from the data; also the statistics with their residuals re-expressed about the new Φ_i.
+/// them from the data.
 fn solve(
     blocks: &[Vec<RegressionStatistics>],
     initial: &Moments,
     coordinates: &Moments,
     s: &LearnSettings,
     k: usize,
-) -> Result<(Fit, Vec<Vec<RegressionStatistics>>), SkillError> {
+) -> Result<Fit, SkillError> {
     let variances: Vec<f64> = (0..2 * k)
         .map(|c| coordinates.scatter[(c, c)] / coordinates.count as f64)
         .collect();
@@ -608,7 +599,6 @@ fn solve(
     let mut ridge = Tally::default();
     let mut floored = Tally::default();
     let mut fits = Vec::with_capacity(blocks.len());
-    let mut restated = Vec::with_capacity(blocks.len());
     for (i, iv) in blocks.iter().enumerate() {
         let positive = iv[0].positive;
         if positive < 2 {
@@ -627,13 +617,12 @@ fn solve(
             floors: &floors,
             settings: s,
         };
-        let mut restated_iv = Vec::with_capacity(iv.len());
         let fitted = match s.coupling {
             Coupling::PerAxis => {
                 let mut axes = Vec::with_capacity(k);
                 for (a, b) in iv.iter().enumerate() {
                     let m2 = |m: &DMatrix<f64>| Matrix2::from_fn(|r, c| m[(r, c)]);
-                    let (phi, raised) = solve_axis(&m2(&b.sxx), &m2(&b.syx), s.lambda);
+                    let (phi, raised) = solve_axis(&m2(&b.sxx()), &m2(&b.syx()), s.lambda);
                     if raised {
                         ridge.note(|| format!("interval {i}, axis {a}"));
                     }
@@ -647,17 +636,12 @@ fn solve(
                         floored.note(|| format!("interval {i}, axis {a}"));
                     }
                     axes.push(AxisFit { phi, u, q });
-                    restated_iv.push(RegressionStatistics {
-                        phi: phi_d,
-                        residual,
-                        ..b.clone()
-                    });
                 }
                 IntervalFit::PerAxis(axes)
             }
             Coupling::Full => {
                 let b = &iv[0];
-                let (phi, raised) = solve_full(&b.sxx, &b.syx, s.lambda, i)?;
+                let (phi, raised) = solve_full(&b.sxx(), &b.syx(), s.lambda, i)?;
                 if raised {
                     ridge.note(|| format!("interval {i}"));
                 }
@@ -667,11 +651,6 @@ fn solve(
                 if noise.finish_full(&mut q) {
                     floored.note(|| format!("interval {i}"));
                 }
-                restated_iv.push(RegressionStatistics {
-                    phi: phi.clone(),
-                    residual,
-                    ..b.clone()
-                });
                 IntervalFit::Full(Interval {
                     transition: phi,
                     bias: u,
@@ -680,23 +659,19 @@ fn solve(
             }
         };
         fits.push(fitted);
-        restated.push(restated_iv);
     }
     let demos = initial.count;
     let mut q0 = &initial.scatter / (demos - 1) as f64;
     let initial_floored = finish_initial(&mut q0, demos, &variances, &floors, s);
-    Ok((
-        Fit {
-            initial_mean: initial.mean.clone(),
-            initial_covariance: q0,
-            intervals: fits,
-            ridge,
-            floored,
-            initial_floored,
-            demos,
-        },
-        restated,
-    ))
+    Ok(Fit {
+        initial_mean: initial.mean.clone(),
+        initial_covariance: q0,
+        intervals: fits,
+        ridge,
+        floored,
+        initial_floored,
+        demos,
+    })
 }
 
 impl Skill {
