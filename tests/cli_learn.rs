@@ -281,6 +281,7 @@ fn help_explains_the_learn_and_prior_commands() {
         "--dt",
         "--pos-columns",
         "--vel-columns",
+        "--update",
     ] {
         assert!(text.contains(flag), "learn --help lacks {flag}");
     }
@@ -308,4 +309,144 @@ fn learn_and_prior_print_json_summaries() {
     let prior = json(clamp(&["prior", s(&skill), "--json"]));
     assert_eq!(prior, learned["skill"]);
     assert_eq!(prior["demo_scores"].as_array().unwrap().len(), 6);
+}
+
+/// `learn --update` adds demonstrations: learning 3 and adding 3 writes the skill that learning
+/// all 6 writes, to rounding; what cannot be updated fails with a message and status.
+#[test]
+fn learn_update_adds_demonstrations_as_batch_learning_would() {
+    use clamp::skill::Skill;
+    let dir = scratch("update");
+    let d = |m: usize| format!("data/box_closing/demo_0{m}.csv");
+    let (first, updated, batch) = (dir.join("3.json"), dir.join("6.json"), dir.join("all.json"));
+    let mut args = vec![
+        "learn",
+        "--align",
+        "none",
+        "--dt",
+        "0.16",
+        "--out",
+        s(&first),
+    ];
+    let first_demos: Vec<String> = (1..=3).map(d).collect();
+    args.extend(first_demos.iter().map(|p| p.as_str()));
+    assert!(clamp(&args).status.success());
+    let added: Vec<String> = (4..=6).map(d).collect();
+    let mut args = vec![
+        "learn",
+        "--update",
+        s(&first),
+        "--dt",
+        "0.16",
+        "--out",
+        s(&updated),
+    ];
+    args.extend(added.iter().map(|p| p.as_str()));
+    let out = clamp(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("3 → 6 demonstrations"), "{text}");
+    let all: Vec<String> = (1..=6).map(d).collect();
+    let mut args = vec![
+        "learn",
+        "--align",
+        "none",
+        "--dt",
+        "0.16",
+        "--out",
+        s(&batch),
+    ];
+    args.extend(all.iter().map(|p| p.as_str()));
+    assert!(clamp(&args).status.success());
+    let (u, b) = (Skill::load(&updated).unwrap(), Skill::load(&batch).unwrap());
+    assert_eq!(u.num_demos(), 6);
+    assert_eq!(u.demonstrations(), b.demonstrations());
+    assert_eq!(u.warnings(), b.warnings());
+    let close = |x: &nalgebra::DMatrix<f64>, y: &nalgebra::DMatrix<f64>, scale: f64| {
+        (x - y).amax() <= 1e-9 * scale.max(y.amax())
+    };
+    assert!(close(u.initial_covariance(), b.initial_covariance(), 0.0));
+    for (x, y) in u.intervals().iter().zip(b.intervals()) {
+        assert!(close(&x.transition, &y.transition, 0.0));
+        assert!(close(&x.noise, &y.noise, 0.0));
+        // u_i = ȳ − Φ_i x̄ rounds as the states do (box_closing's are below 1 m).
+        assert!((&x.bias - &y.bias).amax() <= 1e-9);
+    }
+    for (x, y) in u.demo_scores().iter().zip(b.demo_scores()) {
+        assert!((x.log_likelihood - y.log_likelihood).abs() <= 1e-9 * y.log_likelihood.abs());
+    }
+    // The updated file can be updated again, and says how many demonstrations it had.
+    let again = dir.join("7.json");
+    let out = clamp(&[
+        "learn",
+        "--update",
+        s(&updated),
+        "--dt",
+        "0.16",
+        &d(1),
+        "--out",
+        s(&again),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["demonstrations_before"], 6);
+    assert_eq!(summary["skill"]["demonstrations"], 7);
+
+    // A version-1 file cannot be updated; the message says to learn again.
+    let out = clamp(&[
+        "learn",
+        "--update",
+        "tests/fixtures/small.skill.json",
+        &d(4),
+        "--out",
+        s(&again),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("version-1 skill file") && err.contains("learn it again"),
+        "{err}"
+    );
+    // Demonstrations of another dimension, and settings that belong to the skill.
+    let out = clamp(&[
+        "learn",
+        "--update",
+        s(&first),
+        "tests/fixtures/bad/demo_2d.csv",
+        "--out",
+        s(&again),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("2 position dimension(s)"), "{err}");
+    for flag in [
+        ["--lambda", "1"],
+        ["--coupling", "full"],
+        ["--align", "dtw"],
+        ["--states", "9"],
+    ] {
+        let out = clamp(&[
+            "learn",
+            "--update",
+            s(&first),
+            &d(4),
+            flag[0],
+            flag[1],
+            "--out",
+            s(&again),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{flag:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("cannot be used with"), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
