@@ -203,6 +203,20 @@ class Skill:
         """The motion's log-likelihood without the first state's term (the check's score)."""
     def summary(self) -> Dict[str, Any]:
         """What ``clamp prior --json`` prints."""
+    def update(
+        self,
+        demos: Demos,
+        *,
+        dt: Optional[float] = None,
+        time_column: str = "t",
+        pos_columns: Optional[Sequence[str]] = None,
+        vel_columns: Optional[Sequence[str]] = None,
+        weights: Optional[ArrayLike] = None,
+        leave_one_out: bool = True,
+    ) -> "Skill":
+        """The skill with ``demos`` added, as ``clamp learn --update``: equal to learning from
+        all demonstrations at once. ``weights`` ``(M, N)`` weighs each new demonstration per
+        interval."""
     def plot(
         self,
         path: Path,

@@ -5,10 +5,10 @@
 use crate::convert::{self, shape_text};
 use crate::errors::{invalid, OrRaise};
 use clamp::demonstration::{
-    self, Alignment, Demonstration, LoadSettings, PrepareSettings, TrainingSet,
+    self, Alignment, Clock, Demonstration, LoadSettings, PrepareSettings, TrainingSet,
 };
 use clamp::plot::{figure_size, plot_prior};
-use clamp::skill::{self, Coupling, LearnSettings, Skill, StandardNormal};
+use clamp::skill::{self, Coupling, LearnSettings, Skill, StandardNormal, UpdateSettings};
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
@@ -408,14 +408,25 @@ impl DemoInput<'_> {
 
     /// `demos` as a training set.
     pub fn training_set(&self, demos: &Bound<'_, PyAny>) -> PyResult<TrainingSet> {
+        Ok(self.training_set_with_clock(demos)?.0)
+    }
+
+    /// `demos` as a training set, with the clock it was prepared onto (`None` for a
+    /// `TrainingSet` given as it is).
+    pub fn training_set_with_clock(
+        &self,
+        demos: &Bound<'_, PyAny>,
+    ) -> PyResult<(TrainingSet, Option<Clock>)> {
         let py = demos.py();
         if let Ok(set) = demos.cast::<PyTrainingSet>() {
-            return Ok(set.get().inner.clone());
+            return Ok((set.get().inner.clone(), None));
         }
         let prepare = self.prepare_settings()?;
         let recorded = self.demonstrations(demos)?;
-        py.detach(|| demonstration::prepare(&recorded, &prepare))
-            .or_raise()
+        let (set, clock) = py
+            .detach(|| demonstration::prepare_with_clock(&recorded, &prepare))
+            .or_raise()?;
+        Ok((set, Some(clock)))
     }
 
     /// `demos` as recorded demonstrations.
@@ -529,7 +540,7 @@ fn learn(
         pos_columns,
         vel_columns,
     };
-    let set = input.training_set(demos)?;
+    let (set, clock) = input.training_set_with_clock(demos)?;
     let mut settings = LearnSettings {
         leave_one_out,
         ..learn_settings(lambda_, coupling, variance_floor)?
@@ -541,7 +552,11 @@ fn learn(
                 settings.lambda = search.best.lambda;
                 settings.coupling = search.best.coupling;
             }
-            Ok(skill::learn(&set, &settings)?)
+            let skill = skill::learn(&set, &settings)?;
+            Ok(match clock {
+                Some(clock) => skill.with_clock(clock)?,
+                None => skill,
+            })
         })
         .or_raise()?;
     Ok(PySkill {
@@ -773,6 +788,69 @@ impl PySkill {
     }
     /// Draws the prior (the paper's Figure 4) to `path`, .png or .svg, as `clamp prior --plot`,
     /// with `samples` trajectories drawn with `seed`.
+    /// The skill with `demos` added, as `clamp learn --update` (Bayesian linear regression on
+    /// the statistics the skill keeps; equal to learning from all demonstrations at once).
+    /// `demos`: paths, a list of Demonstration or an `(M, T, k)` array with `dt`, prepared onto
+    /// the skill's support states as its own demonstrations were; or a TrainingSet already on
+    /// them. `weights` `(M, N)` weighs new demonstration m in interval i (default: all 1).
+    #[pyo3(signature = (demos, *, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None, weights = None, leave_one_out = UpdateSettings::default().leave_one_out))]
+    #[allow(clippy::too_many_arguments)]
+    fn update(
+        &self,
+        demos: &Bound<'_, PyAny>,
+        dt: Option<f64>,
+        time_column: String,
+        pos_columns: Option<Vec<String>>,
+        vel_columns: Option<Vec<String>>,
+        weights: Option<&Bound<'_, PyAny>>,
+        leave_one_out: bool,
+    ) -> PyResult<PySkill> {
+        let py = demos.py();
+        let new = match demos.cast::<PyTrainingSet>() {
+            Ok(set) => set.get().inner.clone(),
+            Err(_) => {
+                let clock = self.inner.update_clock().or_raise()?.clone();
+                let input = DemoInput {
+                    align: clock.alignment.name(),
+                    reference: None,
+                    states: None,
+                    dt,
+                    time_column,
+                    pos_columns,
+                    vel_columns,
+                };
+                let recorded = input.demonstrations(demos)?;
+                py.detach(|| {
+                    demonstration::prepare_onto(
+                        &clock,
+                        &recorded,
+                        PrepareSettings::default().max_dtw_cells,
+                    )
+                })
+                .or_raise()?
+            }
+        };
+        let weights = match weights {
+            None => None,
+            Some(w) => Some(
+                convert::rows_as_columns(
+                    "weights",
+                    w,
+                    Some((self.inner.num_intervals(), "one weight per interval")),
+                    1,
+                )?
+                .transpose(),
+            ),
+        };
+        let settings = UpdateSettings { leave_one_out };
+        let skill = py
+            .detach(|| skill::update(&self.inner, &new, weights.as_ref(), &settings))
+            .or_raise()?;
+        Ok(PySkill {
+            inner: Arc::new(skill),
+        })
+    }
+
     #[pyo3(signature = (path, *, samples = 0, seed = 1, width = 1800, height = None))]
     fn plot(
         &self,

@@ -275,3 +275,27 @@ def test_auto_is_learn_auto(data, cli, tmp_path):
     assert skill.to_json() + "\n" == out.read_text()
     assert skill.lambda_ == printed["auto"]["best"]["lambda"]
     assert skill.coupling == printed["auto"]["best"]["coupling"]
+
+
+def test_update_adds_demonstrations_as_learning_from_all_does(data, cli, tmp_path):
+    demos = sorted((data / "box_closing").glob("demo_*.csv"))
+    first = clamp.learn(demos[:3], align="none", dt=0.16)
+    updated = first.update(demos[3:], dt=0.16)
+    batch = clamp.learn(demos, align="none", dt=0.16)
+    assert (first.num_demos, updated.num_demos) == (3, 6)
+    for got, want in [
+        (updated.transitions(), batch.transitions()),
+        (updated.noise_covariances(), batch.noise_covariances()),
+        (updated.biases(), batch.biases()),
+        (updated.initial_covariance(), batch.initial_covariance()),
+    ]:
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * np.abs(want).max())
+    # The same skill as `clamp learn --update` writes.
+    first.save(tmp_path / "3.json")
+    out = tmp_path / "6.json"
+    cli.run("learn", "--update", tmp_path / "3.json", *demos[3:], "--dt", "0.16", "--out", out)
+    assert updated.to_json() + "\n" == out.read_text()
+    with pytest.raises(clamp.ClampError, match="weights"):
+        first.update(demos[3:], dt=0.16, weights=np.ones((2, first.num_intervals)))
+    with pytest.raises(clamp.ClampError, match="version-1 skill file"):
+        clamp.Skill.load(data.parent / "tests" / "fixtures" / "small.skill.json").update(demos[3:])
