@@ -265,7 +265,7 @@ impl TrainingSet {
     }
 
     /// Like [`TrainingSet::new`] but accepting a single demonstration: demonstrations to add to a
-    /// learned skill ([`crate::skill::update`]), which cannot be learned from on their own.
+    /// learned skill ([`crate::skill::update()`]), which cannot be learned from on their own.
     pub fn additions(
         delta_t: f64,
         names: Vec<String>,
