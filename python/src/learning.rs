@@ -285,6 +285,9 @@ pub fn path_list(name: &str, value: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>>
 #[derive(Clone)]
 pub struct PyTrainingSet {
     pub inner: TrainingSet,
+    /// How it was prepared, when `prepare` made it: a skill learned from it keeps this, so
+    /// that demonstrations can be added to it later (`Skill.update`).
+    pub clock: Option<Clock>,
 }
 
 #[pymethods]
@@ -307,6 +310,7 @@ impl PyTrainingSet {
             names.unwrap_or_else(|| (0..states.len()).map(|d| format!("demo {d}")).collect());
         Ok(Self {
             inner: TrainingSet::new(dt, names, states).or_raise()?,
+            clock: None,
         })
     }
     /// Δt between support states, seconds.
@@ -412,14 +416,15 @@ impl DemoInput<'_> {
     }
 
     /// `demos` as a training set, with the clock it was prepared onto (`None` for a
-    /// `TrainingSet` given as it is).
+    /// `TrainingSet` built from arrays).
     pub fn training_set_with_clock(
         &self,
         demos: &Bound<'_, PyAny>,
     ) -> PyResult<(TrainingSet, Option<Clock>)> {
         let py = demos.py();
         if let Ok(set) = demos.cast::<PyTrainingSet>() {
-            return Ok((set.get().inner.clone(), None));
+            let set = set.get();
+            return Ok((set.inner.clone(), set.clock.clone()));
         }
         let prepare = self.prepare_settings()?;
         let recorded = self.demonstrations(demos)?;
@@ -489,9 +494,8 @@ fn prepare(
         pos_columns,
         vel_columns,
     };
-    Ok(PyTrainingSet {
-        inner: input.training_set(demos)?,
-    })
+    let (inner, clock) = input.training_set_with_clock(demos)?;
+    Ok(PyTrainingSet { inner, clock })
 }
 
 /// The learning settings of `--lambda`, `--coupling`, `--variance-floor`.
@@ -685,9 +689,10 @@ impl PySkill {
     /// The aligned demonstrations it was learned from, or None (a hand-made prior).
     #[getter]
     fn demonstrations(&self) -> Option<PyTrainingSet> {
-        self.inner
-            .demonstrations()
-            .map(|set| PyTrainingSet { inner: set.clone() })
+        self.inner.demonstrations().map(|set| PyTrainingSet {
+            inner: set.clone(),
+            clock: self.inner.record().and_then(|r| r.clock.clone()),
+        })
     }
     /// μ₀, `(2k,)`.
     #[getter]

@@ -246,9 +246,16 @@ def test_load_demonstrations_and_prepare(data):
     # Learning the prepared set is learning the demonstrations.
     skill = clamp.learn(prepared)
     assert skill.to_json() == clamp.learn(demos, align="none").to_json()
-    # A TrainingSet from its own states is the same set.
+    # A TrainingSet from its own states is the same set; only how it was aligned is not known.
     again = clamp.TrainingSet(prepared.states, prepared.delta_t, names=prepared.names)
-    assert clamp.learn(again).to_json() == skill.to_json()
+
+    def without_alignment(learned):
+        contents = json.loads(learned.to_json())
+        contents["learning"].pop("alignment", None)
+        return contents
+
+    assert "alignment" not in json.loads(clamp.learn(again).to_json())["learning"]
+    assert without_alignment(clamp.learn(again)) == without_alignment(skill)
     # --states resamples.
     assert clamp.prepare(demos, align="none", states=40).num_states == 40
 
@@ -284,10 +291,10 @@ def test_update_adds_demonstrations_as_learning_from_all_does(data, cli, tmp_pat
     batch = clamp.learn(demos, align="none", dt=0.16)
     assert (first.num_demos, updated.num_demos) == (3, 6)
     for got, want in [
-        (updated.transitions(), batch.transitions()),
-        (updated.noise_covariances(), batch.noise_covariances()),
-        (updated.biases(), batch.biases()),
-        (updated.initial_covariance(), batch.initial_covariance()),
+        (updated.transitions, batch.transitions),
+        (updated.noise_covariances, batch.noise_covariances),
+        (updated.biases, batch.biases),
+        (updated.initial_covariance, batch.initial_covariance),
     ]:
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * np.abs(want).max())
     # The same skill as `clamp learn --update` writes.
