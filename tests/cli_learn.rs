@@ -379,6 +379,28 @@ fn learn_update_adds_demonstrations_as_batch_learning_would() {
     for (x, y) in u.demo_scores().iter().zip(b.demo_scores()) {
         assert!((x.log_likelihood - y.log_likelihood).abs() <= 1e-9 * y.log_likelihood.abs());
     }
+    // With DTW the new demonstrations are warped onto the skill's reference (demo_02, the median
+    // of the first 3): learning all 6 onto that reference gives the same skill.
+    let (dtw3, dtw6, dtw_all) = (
+        dir.join("d3.json"),
+        dir.join("d6.json"),
+        dir.join("dall.json"),
+    );
+    let mut args = vec!["learn", "--out", s(&dtw3)];
+    args.extend(first_demos.iter().map(|p| p.as_str()));
+    assert!(clamp(&args).status.success());
+    let mut args = vec!["learn", "--update", s(&dtw3), "--out", s(&dtw6)];
+    args.extend(added.iter().map(|p| p.as_str()));
+    assert!(clamp(&args).status.success());
+    let mut args = vec!["learn", "--reference", "1", "--out", s(&dtw_all)];
+    args.extend(all.iter().map(|p| p.as_str()));
+    assert!(clamp(&args).status.success());
+    let (u, b) = (Skill::load(&dtw6).unwrap(), Skill::load(&dtw_all).unwrap());
+    assert_eq!(u.demonstrations(), b.demonstrations());
+    for (x, y) in u.intervals().iter().zip(b.intervals()) {
+        assert!(close(&x.transition, &y.transition, 0.0) && close(&x.noise, &y.noise, 0.0));
+    }
+
     // The updated file can be updated again, and says how many demonstrations it had.
     let again = dir.join("7.json");
     let out = clamp(&[
