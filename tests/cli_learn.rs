@@ -52,7 +52,7 @@ fn learn_box_closing_writes_a_skill_and_prior_plots_it() {
         assert!(stdout.contains(w), "summary lacks {w:?}: {stdout}");
     }
     let text = std::fs::read_to_string(&skill).unwrap();
-    assert!(text.contains("\"format\": \"clamp-skill\"") && text.contains("\"version\": 1"));
+    assert!(text.contains("\"format\": \"clamp-skill\"") && text.contains("\"version\": 2"));
     assert!(text.contains("\"leave_one_out\""));
     let loaded = clamp::skill::Skill::load(&skill).unwrap();
     assert_eq!(
@@ -230,7 +230,15 @@ fn a_corrupted_skill_file_is_rejected_with_the_field_named() {
     // An edit that breaks the skill file, and what the error must name.
     type Corruption<'a> = (Box<dyn Fn(&mut serde_json::Value)>, &'a str);
     let cases: Vec<Corruption> = vec![
-        (Box::new(|v| v["version"] = 2.into()), "version"),
+        (Box::new(|v| v["version"] = 3.into()), "version"),
+        (
+            Box::new(|v| v["learning"]["intervals"][2][1]["root"][1] = serde_json::json!([1, 2])),
+            "learning.intervals[2][1].root[1]",
+        ),
+        (
+            Box::new(|v| v["learning"]["initial"]["count"] = 5.into()),
+            "learning.initial.count",
+        ),
         (Box::new(|v| v["format"] = "other".into()), "format"),
         (
             Box::new(|v| v["intervals"][7]["q"][0][0] = (-1.0).into()),
