@@ -410,11 +410,6 @@ impl DemoInput<'_> {
         })
     }
 
-    /// `demos` as a training set.
-    pub fn training_set(&self, demos: &Bound<'_, PyAny>) -> PyResult<TrainingSet> {
-        Ok(self.training_set_with_clock(demos)?.0)
-    }
-
     /// `demos` as a training set, with the clock it was prepared onto (`None` for a
     /// `TrainingSet` built from arrays).
     pub fn training_set_with_clock(
