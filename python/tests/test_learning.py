@@ -246,9 +246,16 @@ def test_load_demonstrations_and_prepare(data):
     # Learning the prepared set is learning the demonstrations.
     skill = clamp.learn(prepared)
     assert skill.to_json() == clamp.learn(demos, align="none").to_json()
-    # A TrainingSet from its own states is the same set.
+    # A TrainingSet from its own states is the same set; only how it was aligned is not known.
     again = clamp.TrainingSet(prepared.states, prepared.delta_t, names=prepared.names)
-    assert clamp.learn(again).to_json() == skill.to_json()
+
+    def without_alignment(learned):
+        contents = json.loads(learned.to_json())
+        contents["learning"].pop("alignment", None)
+        return contents
+
+    assert "alignment" not in json.loads(clamp.learn(again).to_json())["learning"]
+    assert without_alignment(clamp.learn(again)) == without_alignment(skill)
     # --states resamples.
     assert clamp.prepare(demos, align="none", states=40).num_states == 40
 
@@ -275,3 +282,27 @@ def test_auto_is_learn_auto(data, cli, tmp_path):
     assert skill.to_json() + "\n" == out.read_text()
     assert skill.lambda_ == printed["auto"]["best"]["lambda"]
     assert skill.coupling == printed["auto"]["best"]["coupling"]
+
+
+def test_update_adds_demonstrations_as_learning_from_all_does(data, cli, tmp_path):
+    demos = sorted((data / "box_closing").glob("demo_*.csv"))
+    first = clamp.learn(demos[:3], align="none", dt=0.16)
+    updated = first.update(demos[3:], dt=0.16)
+    batch = clamp.learn(demos, align="none", dt=0.16)
+    assert (first.num_demos, updated.num_demos) == (3, 6)
+    for got, want in [
+        (updated.transitions, batch.transitions),
+        (updated.noise_covariances, batch.noise_covariances),
+        (updated.biases, batch.biases),
+        (updated.initial_covariance, batch.initial_covariance),
+    ]:
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * np.abs(want).max())
+    # The same skill as `clamp learn --update` writes.
+    first.save(tmp_path / "3.json")
+    out = tmp_path / "6.json"
+    cli.run("learn", "--update", tmp_path / "3.json", *demos[3:], "--dt", "0.16", "--out", out)
+    assert updated.to_json() + "\n" == out.read_text()
+    with pytest.raises(clamp.ClampError, match="weights"):
+        first.update(demos[3:], dt=0.16, weights=np.ones((2, first.num_intervals)))
+    with pytest.raises(clamp.ClampError, match="version-1 skill file"):
+        clamp.Skill.load(data.parent / "tests" / "fixtures" / "small.skill.json").update(demos[3:])
