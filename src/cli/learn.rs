@@ -165,6 +165,11 @@ impl FitArgs {
 /// files ({"dt"?: f, "demos": [{"t"?: [...], "pos": [[...]], "vel"?: [[...]]}]}) or NPY arrays
 /// (M × T × D positions, with --dt).
 ///
+/// How many demonstrations: 2 suffice to learn, but the data determine the noise covariances Q_i
+/// only from 5 demonstrations on with --coupling per-axis (4k + 1 with full), and the
+/// first-state covariance Q₀ from 2k + 1 on (7 for 3-D demonstrations). With fewer, those
+/// covariances come from --variance-floor and learning warns, stating both numbers.
+///
 /// --auto first picks λ and the coupling that reproduce held-out demonstrations best (see
 /// `clamp evaluate`).
 ///

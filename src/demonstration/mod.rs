@@ -86,7 +86,7 @@ pub enum DemonstrationError {
         found: usize,
     },
     /// Fewer than 2 demonstrations to learn from.
-    #[error("{count} demonstration(s) given; learning needs at least 2 (3 or more for a non-degenerate covariance)")]
+    #[error("{count} demonstration(s) given; learning needs at least 2, and the data determine the skill's covariances only from 5 per axis (Q_i) and 2k + 1 (Q₀) on (`clamp learn --help`)")]
     TooFewDemos {
         /// The number given.
         count: usize,

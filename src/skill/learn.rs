@@ -370,15 +370,15 @@ impl Fit {
         let demos = self.demos;
         let (params, outputs) = regression_shape(s.coupling, n);
         let mut warnings = Vec::new();
+        let needed = demonstrations_needed(s.coupling, dims);
         if demos < params + outputs {
             warnings.push(format!(
-                "{demos} demonstrations leave the residuals of each {} regression ({params} \
-                 parameters per output) {} degree(s) of freedom for {outputs} outputs: the noise \
-                 covariances Q_i are not identifiable from the data and come from the variance \
-                 floor; give at least {} demonstrations",
-                s.coupling.name(),
+                "{demos} demonstrations: the noise covariances Q_i are not identifiable from the \
+                 data ({} residual degree(s) of freedom in each {} regression for {outputs} \
+                 outputs) and come from the variance floor; {}",
                 demos.saturating_sub(params),
-                params + outputs
+                s.coupling.name(),
+                needed.describe()
             ));
         }
         if self.ridge.count > 0 {
@@ -406,13 +406,24 @@ impl Fit {
             ));
         }
         if self.initial_floored {
-            warnings.push(format!(
-                "Q₀ was singular: {demos} first states do not span {n} dimensions (identical or \
-                 fewer than {} demonstrations); raised by {:e} × each coordinate's variance over \
-                 the demonstrations",
-                n + 1,
-                s.variance_floor
-            ));
+            warnings.push(if demos < needed.initial {
+                format!(
+                    "{demos} demonstrations: the first-state covariance Q₀ is not identifiable \
+                     from the data ({demos} first states span at most {} of its {n} dimensions) \
+                     and was raised by {:e} × each coordinate's variance over the \
+                     demonstrations; {}",
+                    demos - 1,
+                    s.variance_floor,
+                    needed.describe()
+                )
+            } else {
+                format!(
+                    "Q₀ was singular: the demonstrations' first states agree exactly in some \
+                     coordinate; raised by {:e} × each coordinate's variance over the \
+                     demonstrations",
+                    s.variance_floor
+                )
+            });
         }
         warnings
     }
@@ -453,6 +464,49 @@ pub(super) fn coordinate_variances(set: &TrainingSet, used: &[usize]) -> Vec<f64
                 / count
         })
         .collect()
+}
+
+/// How many demonstrations a fit needs before the data determine its covariances; with fewer,
+/// learning still works but takes those covariances from the variance floor and warns. Every
+/// message about the number of demonstrations states these two numbers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct DemonstrationsNeeded {
+    /// The coupling the numbers are for.
+    pub coupling: Coupling,
+    /// k, the workspace dimension.
+    pub dims: usize,
+    /// For the noise covariances Q_i: parameters + outputs of one regression
+    /// ([`regression_shape`]), 5 per axis, 4k + 1 with full coupling.
+    pub noise: usize,
+    /// For the first-state covariance Q₀ (2k × 2k, whatever the coupling): 2k + 1.
+    pub initial: usize,
+}
+
+impl DemonstrationsNeeded {
+    /// "a per-axis fit of 3-D demonstrations needs at least 5 demonstrations for its noise
+    /// covariances Q_i and at least 7 (2k + 1) for its first-state covariance Q₀".
+    pub fn describe(&self) -> String {
+        format!(
+            "a {} fit of {}-D demonstrations needs at least {} demonstrations for its noise \
+             covariances Q_i and at least {} (2k + 1) for its first-state covariance Q₀",
+            self.coupling.name(),
+            self.dims,
+            self.noise,
+            self.initial
+        )
+    }
+}
+
+/// The demonstrations a fit of `dims`-D demonstrations with `coupling` needs
+/// ([`DemonstrationsNeeded`]).
+pub fn demonstrations_needed(coupling: Coupling, dims: usize) -> DemonstrationsNeeded {
+    let (params, outputs) = regression_shape(coupling, 2 * dims);
+    DemonstrationsNeeded {
+        coupling,
+        dims,
+        noise: params + outputs,
+        initial: 2 * dims + 1,
+    }
 }
 
 /// (parameters, outputs) of one interval's regression: [1, p^a, ṗ^a] → [p^a, ṗ^a] per axis, or

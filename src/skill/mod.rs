@@ -12,7 +12,9 @@ pub mod learn;
 mod prior;
 pub mod update;
 
-pub use learn::{learn, learn_weighted, Coupling, LearnSettings};
+pub use learn::{
+    demonstrations_needed, learn, learn_weighted, Coupling, DemonstrationsNeeded, LearnSettings,
+};
 pub use prior::{StandardNormal, SymmetricBlockTridiagonal};
 pub use update::{update, LearningRecord, UpdateSettings};
 
