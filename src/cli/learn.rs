@@ -8,7 +8,10 @@ use std::path::PathBuf;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum AlignArg {
-    /// Dynamic time warping onto the reference demonstration
+    /// Dynamic time warping onto the reference demonstration, applied as a smooth strictly
+    /// increasing time map fitted to the warping path (a monotone cubic through its ~20 window
+    /// means): positions are resampled through it and velocities follow by the chain rule, with
+    /// no repeated samples or steps
     Dtw,
     /// None: the demonstrations are already aligned (time spans are scaled to the reference's)
     None,
@@ -166,7 +169,9 @@ impl FitArgs {
 /// (M × T × D positions, with --dt).
 ///
 /// --auto first picks λ and the coupling that reproduce held-out demonstrations best (see
-/// `clamp evaluate`).
+/// `clamp evaluate`), keeping --lambda and --coupling (the defaults unless given) unless another
+/// setting is at least 5 % better and better on most folds; `clamp evaluate --nested` shows how
+/// the choice does on demonstrations it did not see.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct LearnArgs {
@@ -186,7 +191,9 @@ pub struct LearnArgs {
     no_leave_one_out: bool,
     /// Choose λ and the coupling by leave-one-out reproduction (`clamp evaluate --grid
     /// lambda=1e-10,1e-6,1e-3 --grid coupling=per-axis,full` on a point robot of the
-    /// demonstrations' dimension), then learn with the best; --lambda and --coupling are ignored
+    /// demonstrations' dimension), then learn with the choice; --lambda and --coupling are the
+    /// default it keeps unless another setting is at least 5 % better on average and on most
+    /// folds
     #[arg(long)]
     auto: bool,
 }

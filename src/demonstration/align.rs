@@ -9,9 +9,11 @@ use nalgebra::DMatrix;
 /// How demonstrations are brought onto one clock.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Alignment {
-    /// Dynamic time warping of every demonstration's positions onto the reference's. The warped
-    /// demonstrations take the reference's duration; their velocities are the spline derivative of
-    /// the warped positions (recorded velocities would belong to the unwarped clock).
+    /// Dynamic time warping of every demonstration's positions onto the reference's, applied as
+    /// a smooth strictly increasing time map fitted to the warping path ([`TimeWarp`]). The
+    /// warped demonstrations take the reference's duration; their velocities follow from the
+    /// same map by the chain rule (recorded velocities, or the position spline's derivative,
+    /// times τ').
     Dtw,
     /// No warping: each demonstration's time span is scaled linearly onto the reference's
     /// (recorded velocities scaled to match), for demonstrations that are already aligned.
@@ -217,35 +219,130 @@ fn rescaled(d: &Demonstration, duration: f64, grid: &[f64]) -> DMatrix<f64> {
     out
 }
 
-/// `query` warped onto the reference's clock by DTW and sampled at `grid` (seconds from the
-/// reference's start), velocities from the spline of the warped positions.
+/// `query` warped onto the reference's clock and sampled at `grid` (seconds from the reference's
+/// start): a smooth time map τ fitted to the DTW path ([`TimeWarp`]), positions p_q(τ(t)) from the
+/// query's position spline and velocities by the chain rule, v_q(τ(t))·τ'(t), with v_q the
+/// recorded velocities' spline or else the position spline's derivative. Nothing is re-splined
+/// after warping, so the warped velocities are as smooth as the query's and τ'.
 fn warped(reference: &Demonstration, query: &Demonstration, grid: &[f64]) -> DMatrix<f64> {
     let k = reference.dims();
     let path = dtw_path(&reference.positions, &query.positions);
-    let warp = warping_function(&path, reference.num_samples(), &query.times);
-    // Positions of the query at the warped times, on the reference's sample times.
-    let qs = splines(&query.positions, &query.times);
     let ref_times: Vec<f64> = reference
         .times
         .iter()
         .map(|t| t - reference.times[0])
         .collect();
-    let mut aligned = DMatrix::zeros(k, ref_times.len());
-    for (j, w) in warp.iter().enumerate() {
-        for c in 0..k {
-            aligned[(c, j)] = qs[c].value(*w);
-        }
-    }
-    let ps = splines(&aligned, &ref_times);
+    let warp = TimeWarp::fit(&path, &ref_times, &query.times);
+    let pos = splines(&query.positions, &query.times);
+    let vel = query.velocities.as_ref().map(|v| splines(v, &query.times));
     let mut out = DMatrix::zeros(2 * k, grid.len());
     for (i, g) in grid.iter().enumerate() {
+        let (tau, rate) = (warp.time(*g), warp.rate(*g));
         for c in 0..k {
-            let (p, dp) = ps[c].evaluate(*g);
+            let (p, dp) = pos[c].evaluate(tau);
             out[(c, i)] = p;
-            out[(k + c, i)] = dp;
+            out[(k + c, i)] = rate
+                * match &vel {
+                    Some(v) => v[c].value(tau),
+                    None => dp,
+                };
         }
     }
     out
+}
+
+/// A smooth, strictly increasing map τ from the reference's clock to a query's, fitted to a DTW
+/// path, with the reference's ends mapped to the query's ends.
+///
+/// A discrete path is a staircase: it repeats a sample wherever one sequence is faster than the
+/// other, and a warp that follows it steps. The path is therefore smoothed first: both of its
+/// coordinates (reference time, query time), as functions of the position s along the path,
+/// are fitted by local linear regression with a Gaussian kernel of [`TimeWarp::bandwidth`] path
+/// points (a kernel smoother that stays unbiased at the ends and on straight stretches), at
+/// knots every half bandwidth. The smoothed points, thinned to strictly increasing ones and
+/// framed by the two ends, are the knots of a monotone piecewise cubic
+/// ([`CubicSpline::monotone`]). τ is C¹ and τ' > 0 everywhere: the warped demonstration repeats no
+/// sample and its velocities do not step.
+#[derive(Clone, Debug)]
+pub struct TimeWarp {
+    map: CubicSpline,
+    first: f64,
+    last: f64,
+}
+
+impl TimeWarp {
+    /// The smoothing scale as a fraction of the path: a path of L points is smoothed with a
+    /// kernel of standard deviation max(3, L / 10) points. A staircase's steps are one sample
+    /// high, so its centre line is only recovered over several steps; L / 10 spans them for
+    /// paces that differ by 10 % or more, and still follows a pace that changes a few times per
+    /// motion (a wider kernel smooths such changes away, a narrower one lets the steps through).
+    pub const SCALE: usize = 10;
+
+    /// Kernel standard deviation, in path points, for a path of `path_len` points.
+    pub fn bandwidth(path_len: usize) -> f64 {
+        (path_len as f64 / Self::SCALE as f64).max(3.0)
+    }
+
+    /// The map fitted to `path` ((reference index, query index) pairs from (0, 0) to both ends,
+    /// as [`dtw_path`] returns), with `reference_times` the reference's sample times on the
+    /// skill's clock and `query_times` the query's (both strictly increasing).
+    pub fn fit(path: &[(usize, usize)], reference_times: &[f64], query_times: &[f64]) -> Self {
+        let (r0, r1) = (
+            reference_times[0],
+            reference_times[reference_times.len() - 1],
+        );
+        let (q0, q1) = (query_times[0], query_times[query_times.len() - 1]);
+        let h = Self::bandwidth(path.len());
+        let step = ((h / 2.0).ceil() as usize).max(1);
+        let reach = (3.0 * h).ceil() as usize;
+        let mut xs = vec![r0];
+        let mut ys = vec![q0];
+        for centre in (step..path.len().saturating_sub(1)).step_by(step) {
+            let lo = centre.saturating_sub(reach);
+            let hi = (centre + reach).min(path.len() - 1);
+            // Weighted least squares of x and y on (1, s − centre): the intercepts.
+            let (mut sw, mut sws, mut swss) = (0.0, 0.0, 0.0);
+            let (mut swx, mut swsx, mut swy, mut swsy) = (0.0, 0.0, 0.0, 0.0);
+            for (s, &(i, j)) in path.iter().enumerate().take(hi + 1).skip(lo) {
+                let d = s as f64 - centre as f64;
+                let w = (-0.5 * (d / h).powi(2)).exp();
+                let (x, y) = (reference_times[i], query_times[j]);
+                sw += w;
+                sws += w * d;
+                swss += w * d * d;
+                swx += w * x;
+                swsx += w * d * x;
+                swy += w * y;
+                swsy += w * d * y;
+            }
+            let det = sw * swss - sws * sws;
+            let x = (swss * swx - sws * swsx) / det;
+            let y = (swss * swy - sws * swsy) / det;
+            let (px, py) = (xs[xs.len() - 1], ys[ys.len() - 1]);
+            if x > px && y > py && x < r1 && y < q1 {
+                xs.push(x);
+                ys.push(y);
+            }
+        }
+        xs.push(r1);
+        ys.push(q1);
+        TimeWarp {
+            map: CubicSpline::monotone(&xs, &ys),
+            first: q0,
+            last: q1,
+        }
+    }
+
+    /// τ(t): the query time matching reference time `t` (held within the query's span where
+    /// rounding puts `t` a hair beyond the reference's).
+    pub fn time(&self, t: f64) -> f64 {
+        self.map.value(t).clamp(self.first, self.last)
+    }
+
+    /// τ'(t) > 0: query seconds per reference second at `t`.
+    pub fn rate(&self, t: f64) -> f64 {
+        self.map.derivative(t)
+    }
 }
 
 /// The DTW path between the columns of `a` (reference) and `b` under the Euclidean distance, with
@@ -300,39 +397,125 @@ pub fn dtw_path(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Vec<(usize, usize)> {
     path
 }
 
-/// For every reference sample, the query time it corresponds to: the mean time of the query
-/// samples the path matches to it, smoothed by a centred 5-sample moving average. Both steps keep
-/// the warp monotone; the smoothing removes the plateaus a discrete path has where the query is
-/// faster than the reference. The ends stay at the query's first and last times.
-pub fn warping_function(
-    path: &[(usize, usize)],
-    reference_len: usize,
-    query_times: &[f64],
-) -> Vec<f64> {
-    let mut sum = vec![0.0; reference_len];
-    let mut count = vec![0usize; reference_len];
-    for &(i, j) in path {
-        sum[i] += query_times[j];
-        count[i] += 1;
-    }
-    let raw: Vec<f64> = sum.iter().zip(&count).map(|(s, c)| s / *c as f64).collect();
-    let n = raw.len();
-    let half = 2usize;
-    let mut w: Vec<f64> = (0..n)
-        .map(|i| {
-            let lo = i.saturating_sub(half);
-            let hi = (i + half).min(n - 1);
-            raw[lo..=hi].iter().sum::<f64>() / (hi - lo + 1) as f64
-        })
-        .collect();
-    w[0] = query_times[0];
-    w[n - 1] = query_times[query_times.len() - 1];
-    w
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A smooth 2D motion that never revisits a place, and its velocity.
+    fn motion(t: f64) -> ([f64; 2], [f64; 2]) {
+        let p = [
+            0.3 * t + 0.05 * (1.3 * t).sin(),
+            0.2 * (0.6 * t).sin() + 0.02 * t * t,
+        ];
+        let v = [
+            0.3 + 0.065 * (1.3 * t).cos(),
+            0.12 * (0.6 * t).cos() + 0.04 * t,
+        ];
+        (p, v)
+    }
+
+    /// The motion recorded at `n` equally spaced times over [0, T] on the clock `s`, where the
+    /// motion's own time is w(s) = s + 0.1·sin(πs/T)·T/π (a smooth warp: w' ∈ [0.9, 1.1], ends
+    /// fixed); `warped` false records it on its own clock.
+    fn recording(
+        name: &str,
+        n: usize,
+        duration: f64,
+        warped: bool,
+        with_velocities: bool,
+    ) -> Demonstration {
+        let times: Vec<f64> = (0..n)
+            .map(|j| duration * j as f64 / (n - 1) as f64)
+            .collect();
+        let pi = std::f64::consts::PI;
+        let mut pos = DMatrix::zeros(2, n);
+        let mut vel = DMatrix::zeros(2, n);
+        for (j, &s) in times.iter().enumerate() {
+            let (w, dw) = if warped {
+                (
+                    s + 0.1 * (pi * s / duration).sin() * duration / pi,
+                    1.0 + 0.1 * (pi * s / duration).cos(),
+                )
+            } else {
+                (s, 1.0)
+            };
+            let (p, v) = motion(w);
+            for c in 0..2 {
+                pos[(c, j)] = p[c];
+                vel[(c, j)] = v[c] * dw;
+            }
+        }
+        Demonstration::new(name, times, pos, with_velocities.then_some(vel)).unwrap()
+    }
+
+    #[test]
+    fn a_time_warped_copy_aligns_back_to_its_own_smooth_positions_and_velocities() {
+        let duration = 6.0;
+        let reference = recording("reference", 121, duration, false, true);
+        for with_velocities in [true, false] {
+            let query = recording("warped", 121, duration, true, with_velocities);
+            let settings = PrepareSettings {
+                reference: Some(0),
+                ..PrepareSettings::default()
+            };
+            let set = prepare(&[reference.clone(), query], &settings).unwrap();
+            let (own, aligned) = (set.demo(0), set.demo(1));
+            let dt = set.delta_t();
+            let (mut dp, mut dv) = (0.0f64, 0.0f64);
+            for i in 0..set.num_states() {
+                let (p, v) = motion(i as f64 * dt);
+                for c in 0..2 {
+                    dp = dp.max((aligned[(c, i)] - p[c]).abs());
+                    dv = dv.max((aligned[(2 + c, i)] - v[c]).abs());
+                    assert_eq!(own[(c, i)], reference.positions[(c, i)]);
+                }
+            }
+            // The motion spans about 2 m at up to 0.4 m/s, a sample is 0.05 s: within 0.2 % of
+            // the extent and 3 % of the speed (a DTW path is only exact to a sample; a repeated
+            // sample would put a velocity off by its whole value).
+            assert!(
+                dp < 4e-3,
+                "velocities recorded {with_velocities}: position error {dp}"
+            );
+            assert!(
+                dv < 1e-2,
+                "velocities recorded {with_velocities}: velocity error {dv}"
+            );
+            // No steps: the second differences of the aligned velocities stay near the motion's
+            // own (|v''|·Δt² ≈ 2e-4 here), hundreds of times below a repeated sample's jump
+            // (of the order of the speed, 0.3 m/s).
+            for c in 0..2 {
+                let v: Vec<f64> = (0..set.num_states()).map(|i| aligned[(2 + c, i)]).collect();
+                let worst = v
+                    .windows(3)
+                    .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+                    .fold(0.0, f64::max);
+                assert!(worst < 1.5e-3, "axis {c}: second difference {worst}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_time_warp_is_strictly_increasing_and_maps_the_ends_to_the_ends() {
+        let duration = 6.0;
+        let reference = recording("reference", 121, duration, false, true);
+        // A query of another length and a strong warp: the path has long plateaus.
+        let query = recording("warped", 77, duration * 1.3, true, true);
+        let path = dtw_path(&reference.positions, &query.positions);
+        let warp = TimeWarp::fit(&path, &reference.times, &query.times);
+        assert_eq!(warp.time(0.0), 0.0);
+        assert!((warp.time(duration) - duration * 1.3).abs() < 1e-12);
+        let mut last = f64::NEG_INFINITY;
+        for k in 0..=6000 {
+            let t = duration * k as f64 / 6000.0;
+            let (tau, rate) = (warp.time(t), warp.rate(t));
+            assert!(
+                rate > 0.0 && tau > last,
+                "t {t}: τ {tau} after {last}, τ' {rate}"
+            );
+            last = tau;
+        }
+    }
 
     #[test]
     fn dtw_path_of_identical_sequences_is_the_diagonal() {

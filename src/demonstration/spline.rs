@@ -40,6 +40,44 @@ impl CubicSpline {
         }
     }
 
+    /// A C¹ strictly increasing piecewise cubic through points whose `x` and `y` both strictly
+    /// increase (at least 2): the Fritsch–Butland slopes of MATLAB's `pchip`, a weighted harmonic
+    /// mean of the neighbouring secants inside, a one-sided three-point estimate at the ends held
+    /// within half and twice the end secant. Every knot slope then lies strictly between 0 and
+    /// three times both adjacent secants, the region where a Hermite cubic's derivative is
+    /// positive throughout (Fritsch & Carlson 1980), so the curve never stalls or turns back.
+    pub fn monotone(x: &[f64], y: &[f64]) -> Self {
+        debug_assert_eq!(x.len(), y.len());
+        debug_assert!(x.len() >= 2);
+        debug_assert!(x.windows(2).all(|w| w[1] > w[0]));
+        debug_assert!(y.windows(2).all(|w| w[1] > w[0]));
+        let n = x.len() - 1;
+        let h: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).collect();
+        let d: Vec<f64> = (0..n).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
+        if n == 1 {
+            return Self {
+                x: x.to_vec(),
+                y: y.to_vec(),
+                slopes: vec![d[0], d[0]],
+            };
+        }
+        let mut slopes = vec![0.0; n + 1];
+        for i in 1..n {
+            let (w1, w2) = (2.0 * h[i] + h[i - 1], h[i] + 2.0 * h[i - 1]);
+            slopes[i] = (w1 + w2) / (w1 / d[i - 1] + w2 / d[i]);
+        }
+        let end = |h0: f64, h1: f64, d0: f64, d1: f64| {
+            (((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1)).clamp(0.5 * d0, 2.0 * d0)
+        };
+        slopes[0] = end(h[0], h[1], d[0], d[1]);
+        slopes[n] = end(h[n - 1], h[n - 2], d[n - 1], d[n - 2]);
+        Self {
+            x: x.to_vec(),
+            y: y.to_vec(),
+            slopes,
+        }
+    }
+
     /// The knot slopes s_i = y'(x_i).
     pub fn knot_slopes(&self) -> &[f64] {
         &self.slopes
@@ -163,6 +201,30 @@ mod tests {
             assert!((s.value(t) - q(t)).abs() < 1e-13);
             assert!((s.derivative(t) - (2.0 - 6.0 * t)).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn monotone_spline_interpolates_and_strictly_increases_through_sharp_turns() {
+        // A staircase-like set of increasing points: a not-a-knot spline would overshoot.
+        let x = [0.0, 1.0, 1.1, 3.0, 3.2, 6.0];
+        let y = [0.0, 0.01, 2.0, 2.05, 5.0, 5.1];
+        let s = CubicSpline::monotone(&x, &y);
+        for (xi, yi) in x.iter().zip(&y) {
+            assert!((s.value(*xi) - yi).abs() < 1e-14);
+        }
+        let mut last = f64::NEG_INFINITY;
+        for k in 0..=6000 {
+            let (v, dv) = s.evaluate(k as f64 * 1e-3);
+            assert!(
+                dv > 0.0 && v > last,
+                "at {}: {v} after {last}, slope {dv}",
+                k as f64 * 1e-3
+            );
+            last = v;
+        }
+        // A straight line is reproduced exactly.
+        let line = CubicSpline::monotone(&[0.0, 0.5, 2.0, 2.5], &[1.0, 2.0, 5.0, 6.0]);
+        assert!((line.derivative(1.3) - 2.0).abs() < 1e-14);
     }
 
     #[test]
