@@ -181,11 +181,14 @@ fn evaluate_prints_folds_searches_a_grid_and_learn_auto_uses_the_best() {
             .as_f64()
             .unwrap()
     };
-    let best = evaluations
-        .iter()
-        .min_by(|a, b| error(a).total_cmp(&error(b)))
-        .unwrap();
-    assert_eq!(best["settings"], v["best"]);
+    // The default (the flags' settings) is kept unless another setting is clearly better.
+    let of = |c: &serde_json::Value| evaluations.iter().find(|e| e["settings"] == *c).unwrap();
+    let (best, default) = (of(&v["best"]), of(&v["default"]));
+    assert_eq!(v["default"]["lambda"], 1e-10);
+    assert!(
+        v["best"] == v["default"] || error(best) <= 0.95 * error(default),
+        "{v}"
+    );
     assert_eq!(
         evaluations[0]["evaluation"]["folds"]
             .as_array()
@@ -215,6 +218,48 @@ fn evaluate_prints_folds_searches_a_grid_and_learn_auto_uses_the_best() {
     assert_eq!(learned["auto"]["results"].as_array().unwrap().len(), 6);
     assert_eq!(learned["skill"]["lambda"], chosen["lambda"]);
     assert_eq!(learned["skill"]["coupling"], chosen["coupling"]);
+
+    // Nested leave-one-out of the choice, on few states to stay quick.
+    let out = clamp_cli(&[
+        "evaluate",
+        &data,
+        "--nested",
+        "--states",
+        "12",
+        "--grid",
+        "lambda=1e-10,1e-3",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let nested: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(nested["candidates"].as_array().unwrap().len(), 2);
+    let folds = nested["folds"].as_array().unwrap();
+    assert_eq!(folds.len(), 6);
+    for f in folds {
+        assert!(f["chosen"]["lambda"].is_number() && f["auto"]["mean_position_error"].is_number());
+    }
+    let mean = folds
+        .iter()
+        .map(|f| f["default"]["mean_position_error"].as_f64().unwrap())
+        .sum::<f64>()
+        / 6.0;
+    let reported = nested["default_mean"]["mean_position_error"]
+        .as_f64()
+        .unwrap();
+    assert!((mean - reported).abs() < 1e-12);
+    let out = clamp_cli(&[
+        "evaluate",
+        &format!("{data}/demo_01.csv"),
+        &format!("{data}/demo_02.csv"),
+        &format!("{data}/demo_03.csv"),
+        "--nested",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 4 demonstrations"));
 
     // Bad grids are named.
     for (grid, want) in [
@@ -292,4 +337,122 @@ fn grid_axes_read_the_text_of_grid_flags() {
     }
     // A refused axis leaves the grid as it was.
     assert_eq!(axes.lambdas, vec![1.0]);
+}
+
+/// Eight 2D demonstrations of one reaching motion, deterministic: each from its own start (up to
+/// 5 cm apart, the offset carried through the motion as a demonstrator who starts elsewhere
+/// does), with its own small bend (±1 cm) and pace (±15 %), recorded at 61 samples over 3 s
+/// without velocities. `varied`: the start's offset fades out instead, towards an end that
+/// varies by ±5 cm, and the bends vary by ±10 cm: little of a demonstration follows from its
+/// start, and every setting generalises about equally badly (the few-demonstrations case where
+/// the lowest leave-one-out mean is noise).
+fn synthetic_2d(varied: bool) -> Vec<clamp::demonstration::Demonstration> {
+    let pi = std::f64::consts::PI;
+    (0..8)
+        .map(|m| {
+            let f = |k: usize| ((m * k + 3) % 11) as f64 / 10.0 - 0.5; // in [-0.5, 0.5]
+            let (dx, dy, warp) = (0.1 * f(3), 0.1 * f(5), 0.3 * f(1));
+            let (bend, end) = if varied {
+                (0.2 * f(2), 0.1 * f(4))
+            } else {
+                (0.02 * f(2), 0.0)
+            };
+            let n = 61;
+            let times: Vec<f64> = (0..n).map(|j| 3.0 * j as f64 / (n - 1) as f64).collect();
+            let positions = DMatrix::from_fn(2, n, |r, j| {
+                let s = j as f64 / (n - 1) as f64;
+                let u = s + warp * (pi * s).sin() / pi; // the demonstrator's own pace
+                let fade = if varied { 1.0 - u } else { 1.0 };
+                match r {
+                    0 => dx * fade + (1.0 + end) * u,
+                    _ => dy * fade + (0.4 + bend) * (pi * u).sin() + 0.3 * end * u,
+                }
+            });
+            clamp::demonstration::Demonstration::new(
+                format!("synthetic {m}"),
+                times,
+                positions,
+                None,
+            )
+            .unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn nested_leave_one_out_the_auto_choice_is_within_2_percent_of_the_defaults() {
+    use clamp::evaluation::grid::{nested_leave_one_out, point_robot, Candidate, GridAxes};
+    use clamp::progress::Silent;
+    use clamp::skill::LearnSettings;
+    let states = Some(25);
+    for (name, demos) in [
+        (
+            "box closing",
+            clamp::examples::box_closing_demonstrations().unwrap(),
+        ),
+        ("synthetic 2D", synthetic_2d(false)),
+        ("synthetic 2D, varied", synthetic_2d(true)),
+    ] {
+        let prepare = PrepareSettings {
+            num_states: states,
+            ..PrepareSettings::default()
+        };
+        let base = LearnSettings::default();
+        let settings = EvaluationSettings::new(Arc::new(point_robot(demos[0].dims()).unwrap()));
+        let default = Candidate::of(&base, states);
+        let candidates = GridAxes::auto(&base, states).candidates_with(&default);
+        let nested =
+            nested_leave_one_out(&demos, &prepare, &settings, &candidates, &default, &Silent)
+                .unwrap();
+        println!("{name}:\n{}", nested.describe());
+        assert_eq!(nested.folds.len(), demos.len());
+        assert!(
+            nested.relative_difference <= 0.02,
+            "{name}: {}",
+            nested.describe()
+        );
+        // The reported means are the folds' means.
+        let mean = nested
+            .folds
+            .iter()
+            .map(|f| f.auto.mean_position_error)
+            .sum::<f64>()
+            / demos.len() as f64;
+        assert!((mean - nested.auto_mean.mean_position_error).abs() < 1e-15);
+    }
+}
+
+#[test]
+fn a_clearly_better_setting_than_a_bad_default_is_still_chosen() {
+    use clamp::evaluation::grid::auto_settings;
+    use clamp::skill::LearnSettings;
+    // A ridge of λ = 10 shrinks every transition toward zero: the skill forgets where it starts
+    // and reproduces the demonstrations' mean, centimetres off for a start elsewhere.
+    let base = LearnSettings {
+        lambda: 10.0,
+        ..LearnSettings::default()
+    };
+    let prepare = PrepareSettings {
+        num_states: Some(25),
+        ..PrepareSettings::default()
+    };
+    let set = demonstration::prepare(&synthetic_2d(false), &prepare).unwrap();
+    let search = auto_settings(&set, &base).unwrap();
+    println!("{}", search.describe());
+    assert_eq!(search.default.lambda, 10.0);
+    assert_ne!(search.best.lambda, 10.0, "{}", search.describe());
+    let error = |c| {
+        search
+            .results
+            .iter()
+            .find(|(x, _)| x == c)
+            .unwrap()
+            .1
+            .mean_position_error
+    };
+    assert!(
+        error(&search.best) < 0.5 * error(&search.default),
+        "{}",
+        search.describe()
+    );
 }

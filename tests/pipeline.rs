@@ -3,7 +3,9 @@
 //! demo comes out as expected, and the grid search finds the best learning settings.
 
 use clamp::batch::{self, BatchJob, ScenarioVerdict};
-use clamp::evaluation::grid::{auto_settings, evaluate_grid, point_robot, GridAxes, GridSearch};
+use clamp::evaluation::grid::{
+    auto_settings, evaluate_grid, point_robot, Candidate, GridAxes, GridSearch,
+};
 use clamp::evaluation::EvaluationSettings;
 use clamp::prelude::*;
 use clamp::{examples, solver};
@@ -213,34 +215,49 @@ fn the_grid_search_scores_every_candidate_and_names_the_best() {
         evaluate_grid(&demos, &prepare, &base, &settings, &candidates, &Silent).unwrap();
     assert_eq!(evaluations.len(), 4);
     assert!(evaluations.iter().all(|(_, e)| e.folds.len() == 6));
-    let grid = GridSearch::new(
-        evaluations
-            .iter()
-            .map(|(c, e)| (c.clone(), e.clamp.clone()))
-            .collect(),
-    )
-    .unwrap();
-    let lowest = evaluations
+    let default = Candidate::of(&base, None);
+    let grid = GridSearch::new(&evaluations, &default).unwrap();
+    // The rule, restated: a non-default candidate must be 5 % better on average and better on
+    // most folds; the lowest such mean wins, else the default stays.
+    let error = |c: &Candidate| {
+        let e = &evaluations.iter().find(|(x, _)| x == c).unwrap().1;
+        (
+            e.clamp.mean_position_error,
+            e.folds
+                .iter()
+                .map(|f| f.clamp.mean_position_error)
+                .collect::<Vec<_>>(),
+        )
+    };
+    let (default_mean, default_folds) = error(&default);
+    let expected = evaluations
         .iter()
+        .filter(|(c, e)| {
+            let won = e
+                .folds
+                .iter()
+                .zip(&default_folds)
+                .filter(|(f, d)| f.clamp.mean_position_error < **d)
+                .count();
+            *c != default && 2 * won > 6 && e.clamp.mean_position_error <= 0.95 * default_mean
+        })
         .min_by(|a, b| {
             a.1.clamp
                 .mean_position_error
                 .total_cmp(&b.1.clamp.mean_position_error)
         })
-        .unwrap();
-    assert_eq!(grid.best, lowest.0);
+        .map_or(default.clone(), |(c, _)| c.clone());
+    assert_eq!(grid.best, expected);
+    assert_eq!(grid.default, default);
     assert!(grid.describe().contains("best: lambda"));
-    assert!(GridSearch::new(Vec::new()).is_err());
+    assert!(GridSearch::new(&[], &default).is_err());
 
     // `learn --auto`'s search: six candidates on the prepared set.
     let set = clamp::demonstration::prepare(&demos, &prepare).unwrap();
     let auto = auto_settings(&set, &base).unwrap();
     assert_eq!(auto.results.len(), 6);
-    let best_error = auto
-        .results
-        .iter()
-        .map(|(_, m)| m.mean_position_error)
-        .fold(f64::INFINITY, f64::min);
+    // The default is among them, and the choice is never worse on average than the default.
+    let default_result = auto.results.iter().find(|(c, _)| *c == default).unwrap();
     let chosen = auto.results.iter().find(|(c, _)| *c == auto.best).unwrap();
-    assert_eq!(chosen.1.mean_position_error, best_error);
+    assert!(chosen.1.mean_position_error <= default_result.1.mean_position_error);
 }

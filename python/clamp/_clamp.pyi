@@ -611,9 +611,13 @@ def evaluate(
     loo: bool = False,
     basis: int = 30,
     grid: Union[Mapping[str, Sequence[Any]], Sequence[str], None] = None,
+    nested: bool = False,
 ) -> Dict[str, Any]:
     """Leave-one-out evaluation with the mean and ProMP baselines, as ``clamp evaluate --json``:
-    the dict with robot, goal, promp_basis, evaluations ([{settings, evaluation}]) and best."""
+    the dict with robot, goal, promp_basis, evaluations ([{settings, evaluation}]), default and
+    best. ``nested=True``: nested leave-one-out of the settings search, as ``clamp evaluate
+    --nested --json`` (default, candidates, margin, folds, auto_mean, default_mean,
+    relative_difference)."""
 
 def demo(
     out: Path = "clamp-demo",

@@ -7,7 +7,9 @@ use crate::learning::{learn_settings, DemoInput, PyTrainingSet};
 use crate::robots::robot_arg;
 use clamp::demo::DemoSettings;
 use clamp::demonstration::{LoadSettings, PrepareSettings};
-use clamp::evaluation::grid::{evaluate_grid, point_robot, GridAxes, GridEvaluation};
+use clamp::evaluation::grid::{
+    evaluate_grid, nested_leave_one_out, point_robot, Candidate, GridAxes, GridEvaluation,
+};
 use clamp::evaluation::promp::PrompSettings;
 use clamp::evaluation::{EvaluationError, EvaluationSettings};
 // Python callers get the result, not a spinner.
@@ -78,11 +80,15 @@ fn grid_error(err: EvaluationError) -> PyErr {
 /// the same folds. `demos` and the preparation and learning keywords are `learn`'s; `robot` (a
 /// Robot, a name or a path; default the point robot of the demonstrations' dimension)
 /// reproduces, with `seed_conf` as an arm's IK seed. `grid` ({"lambda": [...], "coupling":
-/// [...], "states": [...]} or ["KEY=V1,V2,.."] as `--grid`) evaluates every combination. Returns
-/// the dict `clamp evaluate --json` prints: robot, goal, promp_basis, evaluations (each
-/// {settings, evaluation}) and best.
+/// [...], "states": [...]} or ["KEY=V1,V2,.."] as `--grid`) evaluates every combination, the
+/// default settings (`lambda_`, `coupling`, `states`) always among them. Returns the dict
+/// `clamp evaluate --json` prints: robot, goal, promp_basis, evaluations (each {settings,
+/// evaluation}), default and best. `nested` runs nested leave-one-out of the settings search
+/// instead (over `grid`, or `learn(auto=True)`'s grid), as `clamp evaluate --nested --json`:
+/// default, candidates, margin, folds (each {held_out, chosen, auto, default}), auto_mean,
+/// default_mean and relative_difference.
 #[pyfunction]
-#[pyo3(signature = (demos, *, align = PrepareSettings::default().alignment.name(), reference = None, states = None, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None, lambda_ = LearnSettings::default().lambda, coupling = LearnSettings::default().coupling.name(), variance_floor = LearnSettings::default().variance_floor, robot = None, seed_conf = None, goal = false, loo = false, basis = PrompSettings::default().basis, grid = None))]
+#[pyo3(signature = (demos, *, align = PrepareSettings::default().alignment.name(), reference = None, states = None, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None, lambda_ = LearnSettings::default().lambda, coupling = LearnSettings::default().coupling.name(), variance_floor = LearnSettings::default().variance_floor, robot = None, seed_conf = None, goal = false, loo = false, basis = PrompSettings::default().basis, grid = None, nested = false))]
 #[allow(clippy::too_many_arguments)]
 fn evaluate<'py>(
     py: Python<'py>,
@@ -103,6 +109,7 @@ fn evaluate<'py>(
     loo: bool,
     basis: usize,
     grid: Option<&Bound<'py, PyAny>>,
+    nested: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     // Leave-one-out is the only protocol; `loo` is accepted for explicitness, as `--loo`.
     let _ = loo;
@@ -123,7 +130,12 @@ fn evaluate<'py>(
     let prepare = input.prepare_settings()?;
     let base = learn_settings(lambda_, coupling, variance_floor)?;
     // The grid is read before the demonstrations, as the CLI reads its flags before any file.
-    let mut axes = GridAxes::single(&base, states);
+    let default = Candidate::of(&base, states);
+    let mut axes = if nested && grid.is_none() {
+        GridAxes::auto(&base, states)
+    } else {
+        GridAxes::single(&base, states)
+    };
     if let Some(grid) = grid {
         for axis in grid_texts(grid)? {
             axes.set_axis(&axis).map_err(grid_error)?;
@@ -144,18 +156,36 @@ fn evaluate<'py>(
         None => Arc::new(point_robot(dims).or_raise()?),
     };
     let mut settings = EvaluationSettings::new(robot.clone());
+    settings.learn = base.clone();
     settings.goal = goal;
     settings.promp.basis = basis;
     if let Some(q) = seed_conf {
         let what = format!("robot {} has {} joints", robot.name(), robot.dof());
         settings.seed = Some(convert::vector("seed_conf", q, Some((robot.dof(), &what)))?);
     }
-    let candidates = axes.candidates();
+    let candidates = axes.candidates_with(&default);
+    if nested {
+        let result = py
+            .detach(|| {
+                nested_leave_one_out(
+                    &recorded,
+                    &prepare,
+                    &settings,
+                    &candidates,
+                    &default,
+                    &Silent,
+                )
+            })
+            .or_raise()?;
+        let json = serde_json::to_value(&result)
+            .map_err(|e| invalid(format!("nested evaluation: {e}")))?;
+        return convert::to_python(py, &json);
+    }
     let result = py
         .detach(|| -> Result<GridEvaluation, EvaluationError> {
             let evaluations =
                 evaluate_grid(&recorded, &prepare, &base, &settings, &candidates, &Silent)?;
-            GridEvaluation::new(evaluations)
+            GridEvaluation::new(evaluations, &default)
         })
         .or_raise()?;
     convert::to_python(py, &result.to_json(&settings))

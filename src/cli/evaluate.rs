@@ -4,7 +4,9 @@
 use super::args;
 use super::fk::ChainArgs;
 use super::learn::{DemoArgs, FitArgs};
-use crate::evaluation::grid::{evaluate_grid, point_robot, GridAxes, GridEvaluation};
+use crate::evaluation::grid::{
+    evaluate_grid, nested_leave_one_out, point_robot, Candidate, GridAxes, GridEvaluation,
+};
 use crate::evaluation::{Evaluation, EvaluationSettings, Metrics};
 use clap::Args;
 use std::sync::Arc;
@@ -22,7 +24,16 @@ use std::sync::Arc;
 /// forgiving timing), velocity RMSE (m/s) and, in 2D, the area swept between the paths (m²).
 ///
 /// --grid KEY=V1,V2,.. (repeatable; keys lambda, coupling, states) evaluates every combination
-/// and names the one with the lowest mean position error; `clamp learn --auto` learns with it.
+/// (the flags' settings, the default, always among them) and chooses by leave-one-out mean
+/// position error: the default stays unless another setting is at least 5 % better on average
+/// and better on most folds. `clamp learn --auto` chooses the same way.
+///
+/// --nested checks that choice on unseen data (nested leave-one-out): for each demonstration in
+/// turn, the choice is made from the others alone (their own leave-one-out), a skill is learned
+/// from them with it and reproduces the held-out one. It prints, per held-out demonstration, the
+/// settings chosen and the held-out error with them next to the default's. It searches the grid
+/// of `learn --auto` unless --grid is given, and needs 4 or more demonstrations; it costs about
+/// M × settings × (M − 1) reproductions, so few --states keep it quick.
 /// The reproduction is clamp's MAP inference on a point robot of the demonstrations' dimension
 /// unless --robot names an arm (then give --seed-conf for its inverse kinematics).
 #[derive(Args, Debug)]
@@ -52,6 +63,10 @@ pub struct EvaluateArgs {
     /// A grid axis KEY=V1,V2,..: lambda, coupling (per-axis, full) or states; repeatable
     #[arg(long, value_name = "KEY=VALUES")]
     grid: Vec<String>,
+    /// Nested leave-one-out of the settings search (the `learn --auto` grid unless --grid):
+    /// held-out error of the chosen settings next to the default's
+    #[arg(long)]
+    nested: bool,
     /// Print the evaluation as JSON on stdout
     #[arg(long)]
     json: bool,
@@ -85,12 +100,32 @@ pub fn run(a: EvaluateArgs) -> anyhow::Result<()> {
         settings.seed = Some(q);
     }
     let base = a.fit.settings()?;
+    settings.learn = base.clone();
     let prepare = a.demos.prepare_settings(None)?;
-    let candidates = grid_axes(&a)?.candidates();
+    let default = Candidate::of(&base, a.demos.states);
+    if a.nested {
+        let axes = if a.grid.is_empty() {
+            GridAxes::auto(&base, a.demos.states)
+        } else {
+            grid_axes(&a)?
+        };
+        let candidates = axes.candidates_with(&default);
+        let bar = super::progress_spinner();
+        let nested =
+            nested_leave_one_out(&demos, &prepare, &settings, &candidates, &default, &bar)?;
+        bar.finish_and_clear();
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&nested)?);
+        } else {
+            println!("{}", nested.describe());
+        }
+        return Ok(());
+    }
+    let candidates = grid_axes(&a)?.candidates_with(&default);
     let bar = super::progress_spinner();
     let evaluations = evaluate_grid(&demos, &prepare, &base, &settings, &candidates, &bar)?;
     bar.finish_and_clear();
-    let grid = GridEvaluation::new(evaluations)?;
+    let grid = GridEvaluation::new(evaluations, &default)?;
     if a.json {
         println!(
             "{}",

@@ -82,7 +82,7 @@ impl Metrics {
         }
     }
 
-    fn mean(all: &[&Metrics]) -> Metrics {
+    pub(crate) fn mean(all: &[&Metrics]) -> Metrics {
         let m = all.len() as f64;
         let avg = |f: &dyn Fn(&Metrics) -> f64| all.iter().map(|x| f(x)).sum::<f64>() / m;
         Metrics {
