@@ -18,26 +18,39 @@ fn scratch() -> PathBuf {
 /// The box-closing skill, learned once per test run.
 fn skill() -> &'static Path {
     static SKILL: OnceLock<PathBuf> = OnceLock::new();
-    SKILL.get_or_init(|| {
-        let path = scratch().join("box_closing.json");
-        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/box_closing");
-        let out = clamp()
-            .arg("learn")
-            .arg(&data)
-            .arg("--out")
-            .arg(&path)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        path
-    })
+    SKILL.get_or_init(|| learn("box_closing.json", &[]))
+}
+
+/// The box-closing skill as CLAMP's code learns it (`--align none`: no time warping).
+fn clamp_reference_skill() -> &'static Path {
+    static SKILL: OnceLock<PathBuf> = OnceLock::new();
+    SKILL.get_or_init(|| learn("box_closing_align_none.json", &["--align", "none"]))
+}
+
+fn learn(name: &str, args: &[&str]) -> PathBuf {
+    let path = scratch().join(name);
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/box_closing");
+    let out = clamp()
+        .arg("learn")
+        .arg(&data)
+        .args(args)
+        .arg("--out")
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    path
 }
 
 fn reproduce(args: &[&str], name: &str) -> (Vec<Vec<f64>>, serde_json::Value) {
+    reproduce_with(skill(), args, name)
+}
+
+fn reproduce_with(skill: &Path, args: &[&str], name: &str) -> (Vec<Vec<f64>>, serde_json::Value) {
     let dir = scratch();
     let (csv, report) = (
         dir.join(format!("{name}.csv")),
@@ -46,7 +59,7 @@ fn reproduce(args: &[&str], name: &str) -> (Vec<Vec<f64>>, serde_json::Value) {
     let out = clamp()
         .arg("reproduce")
         .arg("--skill")
-        .arg(skill())
+        .arg(skill)
         .args(args)
         .arg("--out")
         .arg(&csv)
@@ -507,8 +520,9 @@ fn plot_draws_the_reproduction_figure() {
 
 #[test]
 fn the_rust_and_gtsam_backends_reproduce_box_closing_alike() {
-    // CLAMP's JACO2 reproduction without and with the new obstacle, solved by both backends
-    // (--cross-check) with CLAMP's settings, which walk the same path on both. With the
+    // CLAMP's JACO2 reproduction without and with the new obstacle, of the skill as CLAMP
+    // learns it (--align none), solved by both backends (--cross-check) with CLAMP's settings,
+    // which walk the same path on both. With the
     // obstacle LM runs to its 500-iteration limit, too slow for a debug build; 150 iterations
     // still walk both backends through the obstacle's push.
     let scene = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -533,11 +547,13 @@ fn the_rust_and_gtsam_backends_reproduce_box_closing_alike() {
         ("jaco2-obstacle-both", &obstacle[..]),
     ] {
         let args: Vec<&str> = jaco2.iter().chain(extra).copied().collect();
-        let (_, report) = reproduce(&args, name);
+        let (_, report) = reproduce_with(clamp_reference_skill(), &args, name);
         assert_eq!(report["backend"], "rust");
         let c = &report["cross_check"];
         assert_eq!(c["gtsam_iterations"], c["rust_iterations"], "{name}: {c}");
-        assert!(c["rust_iterations"].as_u64().unwrap() >= 10, "{name}: {c}");
+        // Several iterations, so that the two backends are compared step by step (the free
+        // reproduction converges in 3, the one around the obstacle in 43).
+        assert!(c["rust_iterations"].as_u64().unwrap() >= 3, "{name}: {c}");
         assert!(c["max_abs_dq"].as_f64().unwrap() < 1e-5, "{name}: {c}");
         assert!(
             c["final_error_relative_difference"].as_f64().unwrap() < 1e-6,
@@ -551,14 +567,20 @@ fn a_goal_pose_puts_the_tool_frame_on_it() {
     // The tool pose where the free reproduction ends, rolled by 0.2 rad: reachable, and not
     // where the skill alone goes.
     let start = "--start-conf=0.5,3.5,1.5,-1.0,1.0,0.5";
-    let (rows, _) = reproduce(&["--robot", "jaco2", start], "pose-free");
+    // From this start LM needs more than its default 200 iterations: 229 with CLAMP's own
+    // preprocessing (--align none), 292 with the default smooth DTW alignment.
+    let start = &[start, "--max-iter", "400"];
+    let (rows, _) = reproduce(&[&["--robot", "jaco2"][..], start].concat(), "pose-free");
     let robot = clamp::robot::builtin::builtin("jaco2").unwrap();
     let last_q = |rows: &[Vec<f64>]| rows.last().unwrap()[1..7].to_vec();
     let tool = clamp::robot::fk_report::ToolPose::at(&robot, &last_q(&rows)).unwrap();
     let [x, y, z] = tool.position;
     let [roll, pitch, yaw] = tool.rpy;
     let pose = format!("--goal-pose={x},{y},{z},{},{pitch},{yaw}", roll + 0.2);
-    let (rows, report) = reproduce(&["--robot", "jaco2", start, &pose], "pose-goal");
+    let (rows, report) = reproduce(
+        &[&["--robot", "jaco2", &pose][..], start].concat(),
+        "pose-goal",
+    );
     assert!(
         report["errors"]["GaussianPriorWorkspacePose"].is_number(),
         "{report}"
