@@ -21,7 +21,7 @@ def default_evaluation(cli, data):
 def test_evaluate_is_the_clis_json(data, default_evaluation):
     result = clamp.evaluate(data / "box_closing", **README)
     assert result == default_evaluation
-    assert set(result) == {"robot", "goal", "promp_basis", "evaluations", "best"}
+    assert set(result) == {"robot", "goal", "promp_basis", "evaluations", "default", "best"}
     assert result["robot"] == "point3d" and result["goal"] is False
     (only,) = result["evaluations"]
     folds = only["evaluation"]["folds"]
@@ -70,19 +70,38 @@ def test_grid_as_dict_and_as_strings_is_the_clis(data, cli):
     )
     assert as_strings == theirs
     assert as_dict == theirs
-    assert len(theirs["evaluations"]) == 8
-    best_error = min(
-        e["evaluation"]["clamp"]["mean_position_error"] for e in theirs["evaluations"]
-    )
-    (best,) = [
-        e["settings"]
+    # The 8 combinations and the default (lambda 1e-10, per-axis, no --states), always searched.
+    assert len(theirs["evaluations"]) == 9
+    default = {"lambda": 1e-10, "coupling": "per-axis", "states": None}
+    assert theirs["default"] == default
+    error = {
+        json.dumps(e["settings"], sort_keys=True): e["evaluation"]["clamp"]["mean_position_error"]
         for e in theirs["evaluations"]
-        if e["evaluation"]["clamp"]["mean_position_error"] == best_error
-    ]
-    assert theirs["best"] == best
+    }
+    key = lambda c: json.dumps(c, sort_keys=True)  # noqa: E731
+    # The default stays unless another setting is clearly (at least 5 %) better.
+    assert theirs["best"] == default or error[key(theirs["best"])] <= 0.95 * error[key(default)]
     # One value alone is a one-value axis; numpy numbers are numbers.
     single = clamp.evaluate(data / "box_closing", grid={"lambda": np.float64(1e-3)}, **README)
-    assert single["best"]["lambda"] == 1e-3
+    assert [e["settings"]["lambda"] for e in single["evaluations"]] == [1e-10, 1e-3]
+
+
+def test_nested_is_the_clis(data, cli):
+    flags = ("--states", "12", "--grid", "lambda=1e-10,1e-3")
+    theirs = cli.json("evaluate", data / "box_closing", "--nested", *flags)
+    mine = clamp.evaluate(data / "box_closing", states=12, grid=["lambda=1e-10,1e-3"], nested=True)
+    assert mine == theirs
+    assert set(mine) == {
+        "default",
+        "candidates",
+        "margin",
+        "folds",
+        "auto_mean",
+        "default_mean",
+        "relative_difference",
+    }
+    assert len(mine["folds"]) == 6 and mine["margin"] == 0.05
+    assert {f["chosen"]["lambda"] for f in mine["folds"]} <= {1e-10, 1e-3}
 
 
 def _curves_2d(m=4, t=30):
