@@ -522,9 +522,8 @@ fn plot_draws_the_reproduction_figure() {
 fn the_rust_and_gtsam_backends_reproduce_box_closing_alike() {
     // CLAMP's JACO2 reproduction without and with the new obstacle, of the skill as CLAMP
     // learns it (--align none), solved by both backends (--cross-check) with CLAMP's settings,
-    // which walk the same path on both. With the
-    // obstacle LM runs to its 500-iteration limit, too slow for a debug build; 150 iterations
-    // still walk both backends through the obstacle's push.
+    // which walk the same path on both. With the obstacle LM converges in 43 iterations; the
+    // limit of 150 keeps a debug build quick should that change.
     let scene = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("data/scenes/box_closing_obstacle.json")
         .display()

@@ -9,9 +9,9 @@ use std::path::PathBuf;
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum AlignArg {
     /// Dynamic time warping onto the reference demonstration, applied as a smooth strictly
-    /// increasing time map fitted to the warping path (a monotone cubic through its ~20 window
-    /// means): positions are resampled through it and velocities follow by the chain rule, with
-    /// no repeated samples or steps
+    /// increasing time map fitted to the warping path (the path smoothed over 1/15 of its
+    /// length, then a monotone cubic through it): positions are resampled through the map and
+    /// velocities follow by the chain rule, with no repeated samples or steps
     Dtw,
     /// None: the demonstrations are already aligned (time spans are scaled to the reference's)
     None,
