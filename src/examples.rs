@@ -22,6 +22,8 @@ use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 use std::sync::Arc;
 
+pub mod obstacle_weighted;
+
 /// The recorded sample period of the box-closing demonstrations (their time column is rounded
 /// to 0.08 s), as CLAMP learns them.
 pub const BOX_CLOSING_DT: f64 = 0.16;

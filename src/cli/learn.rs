@@ -1,7 +1,7 @@
 //! `clamp learn`: demonstrations in, skill file out.
 
 use crate::demonstration::{self, Alignment, Demonstration, LoadSettings, PrepareSettings};
-use crate::skill::{self, Coupling, LearnSettings};
+use crate::skill::{Coupling, LearnSettings};
 use anyhow::Context;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -174,6 +174,8 @@ pub struct LearnArgs {
     demos: DemoArgs,
     #[command(flatten)]
     fit: FitArgs,
+    #[command(flatten)]
+    obstacles: super::obstacle_weight_args::ObstacleWeightArgs,
     /// Print a summary of the learned skill as JSON on stdout (as `clamp prior --json`, plus
     /// timings)
     #[arg(long)]
@@ -209,7 +211,7 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         auto = Some(search);
     }
     let start = std::time::Instant::now();
-    let skill = skill::learn(&set, &settings)?;
+    let skill = a.obstacles.learn(&set, &settings)?;
     let learn_ms = start.elapsed().as_secs_f64() * 1e3;
     skill
         .save(&a.out)

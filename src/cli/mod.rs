@@ -11,6 +11,7 @@ mod field_args;
 mod fk;
 mod learn;
 mod limit_args;
+mod obstacle_weight_args;
 mod plan;
 mod planning_args;
 mod prior;

@@ -441,6 +441,28 @@ impl Scene {
         })
     }
 
+    /// The exact signed distance from `p` (the scene's 2 or 3 coordinates) to the union of its
+    /// obstacles, metres: the least of their signed distances, as the `"exact"` field holds at
+    /// its nodes; +∞ for a scene without obstacles. `None` when `p` has the wrong number of
+    /// coordinates.
+    pub fn signed_distance(&self, p: &[f64]) -> Option<f64> {
+        match (self.dim, p.len()) {
+            (2, 2) => Some(
+                self.obstacles_2d
+                    .iter()
+                    .map(|o| o.signed_distance(&v2(p)))
+                    .fold(f64::INFINITY, f64::min),
+            ),
+            (3, 3) => Some(
+                self.obstacles
+                    .iter()
+                    .map(|o| o.signed_distance(&v3(p)))
+                    .fold(f64::INFINITY, f64::min),
+            ),
+            _ => None,
+        }
+    }
+
     /// The number of obstacles.
     pub fn obstacle_count(&self) -> usize {
         self.obstacles.len() + self.obstacles_2d.len()

@@ -4,14 +4,21 @@
 //! [`Skill`] is that model and the Gaussian-process prior it defines over the support states:
 //! mean, marginal covariances, the exactly block-tridiagonal precision K⁻¹ = A⁻ᵀQ⁻¹A⁻¹,
 //! sampling and log-likelihood. [`mod@file`] stores it as versioned JSON.
+//! [`mod@obstacle_weights`] learns from demonstrations recorded among obstacles, down-weighting
+//! the samples near them (CLAMP's obstacle-weighted prior).
 //!
 //! States are x = [p; ṗ] ∈ R²ᵏ (docs/math.md §1), support states i = 0..=N at t_i = i·Δt.
 
 pub mod file;
 pub mod learn;
+pub mod obstacle_weights;
 mod prior;
 
 pub use learn::{learn, learn_weighted, Coupling, LearnSettings};
+pub use obstacle_weights::{
+    learn_obstacle_weighted, obstacle_weights, DemoScenes, ObstacleWeighting, ObstacleWeights,
+    RecordedScene,
+};
 pub use prior::{StandardNormal, SymmetricBlockTridiagonal};
 
 use crate::demonstration::{DemonstrationError, TrainingSet};

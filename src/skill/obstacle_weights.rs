@@ -1,0 +1,496 @@
+//! Obstacle-weighted learning (CLAMP's IROS 2018 follow-up, `mainBatchCLAMP_ObstacleWeightedPrior`
+//! and `findWeights`): demonstrations recorded among obstacles bend around them, and a skill
+//! should not learn those bends as part of the motion. Each sample is weighted by
+//!
+//! w(d) = exp(−½·max(0, ε − d)²/σ),
+//!
+//! d being the signed distance from its position (the first k rows of its state) to the obstacles
+//! of the scene its demonstration was recorded in, and the skill is learned by the weighted fit
+//! ([`learn_weighted`]), per axis or coupled. Samples farther than ε from every obstacle weigh 1.
+//!
+//! Where clamp had to decide beyond the reference (docs/learning.md explains them for users):
+//! - Interval i regresses state i + 1 on state i, so its weight is the smaller of the two states'
+//!   weights: a transition with either end near an obstacle counts less.
+//! - Within an interval only the ratios of the weights matter to the fit (apart from the ridge λ,
+//!   which is absolute). Each interval's weights are therefore scaled so that its largest is 1 —
+//!   computed from the exponents, so an interval whose every sample is close to an obstacle keeps
+//!   its ratios instead of underflowing (exp(−45) at an obstacle's surface with the defaults, 0 in
+//!   floating point a metre inside) — and raised to at least [`RELATIVE_WEIGHT_FLOOR`]. So every
+//!   demonstration keeps a positive weight in every interval, as the fit needs, and the noise
+//!   covariance's normalisation ((Σw)² − Σw²)/Σw cannot cancel to zero.
+//! - An interval in which fewer than two demonstrations carry real weight (Kish's effective number
+//!   (Σw)²/Σw² below 2) follows mostly one demonstration, its noise coming from the spread of the
+//!   down-weighted others: learning warns and names the intervals.
+//! - The initial state (μ₀, Q₀) stays unweighted, as in [`learn_weighted`].
+//! - A sample outside a field's grid counts as free of obstacles (the obstacle factors' rule);
+//!   learning says how many there were.
+
+use super::{learn_weighted, LearnSettings, Skill, SkillError};
+use crate::demonstration::TrainingSet;
+use crate::scene::{Field, Scene, SceneError};
+use nalgebra::DMatrix;
+use std::path::Path;
+
+/// The least weight of a sample relative to the largest in its interval (see the module docs):
+/// small enough that a demonstration at an obstacle moves the interval's mean by a millionth of
+/// its detour, large enough that the weighted sums keep ten significant digits.
+pub const RELATIVE_WEIGHT_FLOOR: f64 = 1e-6;
+
+/// The weighting's settings; `Default` is the reference's (ε = 0.3 m, σ = 0.001).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleWeighting {
+    /// ε, metres, ≥ 0: samples closer than this to an obstacle are down-weighted.
+    pub epsilon: f64,
+    /// σ, m², > 0: how fast the weight falls inside ε (w = exp(−½·(ε − d)²/σ)).
+    pub sigma: f64,
+}
+
+impl Default for ObstacleWeighting {
+    fn default() -> Self {
+        Self {
+            epsilon: 0.3,
+            sigma: 0.001,
+        }
+    }
+}
+
+impl ObstacleWeighting {
+    /// ln w(d) = −½·max(0, ε − d)²/σ; 0 for d = +∞ (no obstacle).
+    pub fn log_weight(&self, distance: f64) -> f64 {
+        let gap = (self.epsilon - distance).max(0.0);
+        -0.5 * gap * gap / self.sigma
+    }
+
+    /// w(d) = exp(−½·max(0, ε − d)²/σ), the reference's weight (it underflows to 0 deep inside
+    /// an obstacle; learning uses [`ObstacleWeighting::log_weight`]).
+    pub fn weight(&self, distance: f64) -> f64 {
+        self.log_weight(distance).exp()
+    }
+
+    fn check(&self) -> Result<(), SkillError> {
+        let bad = |setting: &'static str, value: f64, reason: &str| {
+            Err(SkillError::InvalidSetting {
+                setting,
+                value: value.to_string(),
+                reason: reason.into(),
+            })
+        };
+        if !(self.epsilon.is_finite() && self.epsilon >= 0.0) {
+            return bad(
+                "obstacle_epsilon",
+                self.epsilon,
+                "must be finite and ≥ 0 (metres)",
+            );
+        }
+        if !(self.sigma.is_finite() && self.sigma > 0.0) {
+            return bad("obstacle_sigma", self.sigma, "must be finite and > 0");
+        }
+        Ok(())
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Obstacles {
+    Exact(Scene),
+    Field(Field),
+}
+
+/// The obstacles a demonstration was recorded among: a scene (exact distances to its
+/// primitives and meshes) or a signed distance field (interpolated as the obstacle factors do).
+#[derive(Clone, Debug)]
+pub struct RecordedScene {
+    name: String,
+    obstacles: Obstacles,
+}
+
+impl RecordedScene {
+    /// Reads a scene file (a path ending in `.json`, docs/scenes.md) or a field file (anything
+    /// else: `clamp sdf --out`'s binary format, NPY, GPMP2's `.vol`).
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let is_scene = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        let obstacles = if is_scene {
+            Obstacles::Exact(Scene::load(path)?)
+        } else {
+            Obstacles::Field(crate::scene::io::load_field(path)?)
+        };
+        Ok(Self {
+            name: path.display().to_string(),
+            obstacles,
+        })
+    }
+
+    /// A scene in memory, called `name` in messages.
+    pub fn from_scene(name: impl Into<String>, scene: Scene) -> Self {
+        Self {
+            name: name.into(),
+            obstacles: Obstacles::Exact(scene),
+        }
+    }
+
+    /// A field in memory, called `name` in messages.
+    pub fn from_field(name: impl Into<String>, field: Field) -> Self {
+        Self {
+            name: name.into(),
+            obstacles: Obstacles::Field(field),
+        }
+    }
+
+    /// Its name in messages (the path it was read from).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// 2 or 3.
+    pub fn dim(&self) -> usize {
+        match &self.obstacles {
+            Obstacles::Exact(s) => s.dim,
+            Obstacles::Field(f) => f.dim(),
+        }
+    }
+
+    /// The signed distance from `p` (of [`RecordedScene::dim`] coordinates) to the obstacles,
+    /// metres; +∞ without obstacles; `None` outside a field's grid or for a point of the wrong
+    /// dimension.
+    pub fn signed_distance(&self, p: &[f64]) -> Option<f64> {
+        match &self.obstacles {
+            Obstacles::Exact(s) => s.signed_distance(p),
+            Obstacles::Field(f) => f.probe(p).ok().filter(|q| q.in_range).map(|q| q.distance),
+        }
+    }
+}
+
+/// Which scene each demonstration was recorded in.
+#[derive(Clone, Copy, Debug)]
+pub enum DemoScenes<'a> {
+    /// One scene for all of them.
+    Shared(&'a RecordedScene),
+    /// One per demonstration, in the training set's order.
+    PerDemo(&'a [RecordedScene]),
+}
+
+/// The weights of a training set's samples and what they came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObstacleWeights {
+    /// The settings they were computed with.
+    pub settings: ObstacleWeighting,
+    /// d of every state, M × (N + 1), metres: +∞ where the scene has no obstacle or the state is
+    /// outside a field's grid.
+    pub distances: DMatrix<f64>,
+    /// What the fit gets, M × N: weight (m, i) of demonstration m in interval i, the smaller of
+    /// its states' weights, scaled so that each interval's largest is 1 and raised to at least
+    /// [`RELATIVE_WEIGHT_FLOOR`].
+    pub weights: DMatrix<f64>,
+    /// How many states lay outside a field's grid (counted as free).
+    pub outside_grid: usize,
+}
+
+impl ObstacleWeights {
+    /// How many samples (demonstration, interval) have either state closer than ε to an obstacle.
+    pub fn down_weighted(&self) -> usize {
+        let (m, n) = self.weights.shape();
+        let near = |d: f64| d < self.settings.epsilon;
+        (0..m)
+            .flat_map(|a| (0..n).map(move |i| (a, i)))
+            .filter(|&(a, i)| near(self.distances[(a, i)]) || near(self.distances[(a, i + 1)]))
+            .count()
+    }
+
+    /// How many samples were raised to [`RELATIVE_WEIGHT_FLOOR`].
+    pub fn floored(&self) -> usize {
+        self.weights
+            .iter()
+            .filter(|&&w| w <= RELATIVE_WEIGHT_FLOOR)
+            .count()
+    }
+
+    /// Kish's effective number of demonstrations of interval i, (Σw)²/Σw²: M for equal weights,
+    /// near 1 when one demonstration carries all the weight.
+    pub fn effective_demos(&self, i: usize) -> f64 {
+        let c = self.weights.column(i);
+        c.sum().powi(2) / c.norm_squared()
+    }
+
+    /// The intervals whose effective number of demonstrations is below 2.
+    pub fn thin_intervals(&self) -> Vec<usize> {
+        (0..self.weights.ncols())
+            .filter(|&i| self.effective_demos(i) < 2.0)
+            .collect()
+    }
+
+    /// What learning tells the user (stored in the skill's warnings): how much was
+    /// down-weighted, and which intervals rest on fewer than two demonstrations.
+    pub fn notes(&self) -> Vec<String> {
+        let (m, n) = self.weights.shape();
+        let mut notes = vec![format!(
+            "obstacle-weighted learning (epsilon {} m, sigma {}): {} of {} samples \
+             (demonstration × interval) come within epsilon of an obstacle and weigh less, {} \
+             of them at the floor of {:e} × their interval's largest weight",
+            self.settings.epsilon,
+            self.settings.sigma,
+            self.down_weighted(),
+            m * n,
+            self.floored(),
+            RELATIVE_WEIGHT_FLOOR
+        )];
+        if self.outside_grid > 0 {
+            notes.push(format!(
+                "{} demonstration state(s) lie outside their field's grid and count as free of \
+                 obstacles",
+                self.outside_grid
+            ));
+        }
+        let thin = self.thin_intervals();
+        if let (Some(first), Some(last)) = (thin.first(), thin.last()) {
+            notes.push(format!(
+                "{} interval(s) (from {first} to {last}) have fewer than 2 demonstrations of \
+                 substantial weight (effective number (Σw)²/Σw² below 2): there the skill follows \
+                 mostly one demonstration; record demonstrations that pass those states farther \
+                 from obstacles",
+                thin.len()
+            ));
+        }
+        notes
+    }
+}
+
+/// The weights of every sample of `set` (see [`ObstacleWeights`] and the module docs). Refuses
+/// bad settings, a number of per-demonstration scenes other than the number of demonstrations,
+/// and a scene whose dimension is not the demonstrations'.
+pub fn obstacle_weights(
+    set: &TrainingSet,
+    scenes: DemoScenes,
+    settings: &ObstacleWeighting,
+) -> Result<ObstacleWeights, SkillError> {
+    settings.check()?;
+    let (demos, states, k) = (set.num_demos(), set.num_states(), set.dims());
+    if let DemoScenes::PerDemo(list) = scenes {
+        if list.len() != demos {
+            return Err(SkillError::InvalidSetting {
+                setting: "demo_scenes",
+                value: format!("{} scene(s)", list.len()),
+                reason: format!(
+                    "expected one per demonstration ({demos}), in the demonstrations' order, or \
+                     a single scene for all"
+                ),
+            });
+        }
+    }
+    let scene_of = |m: usize| match scenes {
+        DemoScenes::Shared(s) => s,
+        DemoScenes::PerDemo(list) => &list[m],
+    };
+    for m in 0..demos {
+        let scene = scene_of(m);
+        if scene.dim() != k {
+            return Err(SkillError::InvalidSetting {
+                setting: "demo_scenes",
+                value: scene.name().to_string(),
+                reason: format!(
+                    "a {}D scene, but demonstration {} has {k} position dimension(s)",
+                    scene.dim(),
+                    set.names()[m]
+                ),
+            });
+        }
+    }
+    let mut distances = DMatrix::from_element(demos, states, f64::INFINITY);
+    let mut outside_grid = 0;
+    for m in 0..demos {
+        let demo = set.demo(m);
+        for i in 0..states {
+            let p: Vec<f64> = demo.column(i).rows(0, k).iter().copied().collect();
+            match scene_of(m).signed_distance(&p) {
+                Some(d) => distances[(m, i)] = d,
+                None => outside_grid += 1,
+            }
+        }
+    }
+    let intervals = set.num_intervals();
+    let mut weights = DMatrix::zeros(demos, intervals);
+    for i in 0..intervals {
+        let log: Vec<f64> = (0..demos)
+            .map(|m| {
+                settings
+                    .log_weight(distances[(m, i)])
+                    .min(settings.log_weight(distances[(m, i + 1)]))
+            })
+            .collect();
+        let top = log.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        for (m, l) in log.iter().enumerate() {
+            weights[(m, i)] = (l - top).exp().max(RELATIVE_WEIGHT_FLOOR);
+        }
+    }
+    Ok(ObstacleWeights {
+        settings: *settings,
+        distances,
+        weights,
+        outside_grid,
+    })
+}
+
+/// Learns a skill from demonstrations recorded among obstacles: [`obstacle_weights`], then
+/// [`learn_weighted`]; the skill's warnings say what was down-weighted
+/// ([`ObstacleWeights::notes`]). Returns the weights too, for reports and plots.
+pub fn learn_obstacle_weighted(
+    set: &TrainingSet,
+    settings: &LearnSettings,
+    scenes: DemoScenes,
+    weighting: &ObstacleWeighting,
+) -> Result<(Skill, ObstacleWeights), SkillError> {
+    let weights = obstacle_weights(set, scenes, weighting)?;
+    let skill = learn_weighted(set, settings, &weights.weights)?;
+    let mut parts = skill.into_parts();
+    parts.warnings.extend(weights.notes());
+    Ok((Skill::from_parts(parts)?, weights))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    fn disc_scene() -> RecordedScene {
+        let scene = Scene::from_json(
+            r#"{"spheres": [{"center": [0.5, 0.0], "radius": 0.1}]}"#,
+            "disc.json",
+            Path::new("."),
+        )
+        .unwrap();
+        RecordedScene::from_scene("disc.json", scene)
+    }
+
+    /// Three straight 2D demonstrations along x at heights 0.05, 0.5 and 1.0, 11 states.
+    fn set() -> TrainingSet {
+        let demos = [0.05, 0.5, 1.0]
+            .iter()
+            .map(|&y| {
+                DMatrix::from_fn(4, 11, |r, c| match r {
+                    0 => c as f64 * 0.1,
+                    1 => y,
+                    2 => 1.0,
+                    _ => 0.0,
+                })
+            })
+            .collect();
+        TrainingSet::new(
+            0.1,
+            vec!["low".into(), "middle".into(), "high".into()],
+            demos,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn the_weight_is_the_references_and_one_beyond_epsilon() {
+        let w = ObstacleWeighting::default();
+        assert_eq!(w.weight(0.3), 1.0);
+        assert_eq!(w.weight(f64::INFINITY), 1.0);
+        assert!((w.weight(0.25) - (-0.5f64 * 0.05 * 0.05 / 0.001).exp()).abs() < 1e-15);
+        assert!(w.weight(0.0) < 1e-19 && w.weight(0.0) > 0.0);
+        assert_eq!(w.weight(-1.0), 0.0, "the reference's weight underflows");
+        assert!(w.log_weight(-1.0).is_finite());
+    }
+
+    #[test]
+    fn intervals_take_the_smaller_weight_scaled_to_their_largest() {
+        let set = set();
+        let scene = disc_scene();
+        let w = obstacle_weights(&set, DemoScenes::Shared(&scene), &Default::default()).unwrap();
+        // The low demonstration passes through the disc at x = 0.5 (state 5): intervals 4 and 5
+        // touch that state and are at the floor; the high one is always free.
+        assert_eq!(w.weights[(0, 4)], RELATIVE_WEIGHT_FLOOR);
+        assert_eq!(w.weights[(0, 5)], RELATIVE_WEIGHT_FLOOR);
+        assert!((w.distances[(0, 5)] + 0.05).abs() < 1e-12);
+        for i in 0..10 {
+            assert_eq!(w.weights[(2, i)], 1.0);
+        }
+        // The middle one is 0.4 m from the disc's surface: free.
+        assert_eq!(w.weights[(1, 5)], 1.0);
+        assert!(w.down_weighted() >= 2 && w.floored() >= 2);
+        assert!(w.thin_intervals().is_empty());
+    }
+
+    #[test]
+    fn an_interval_whose_every_sample_is_deep_inside_keeps_its_ratios() {
+        let set = set();
+        let scene = RecordedScene::from_scene(
+            "big.json",
+            Scene::from_json(
+                r#"{"boxes": [{"center": [0.5, 0.5], "size": [4, 4]}]}"#,
+                "big.json",
+                Path::new("."),
+            )
+            .unwrap(),
+        );
+        let w = obstacle_weights(&set, DemoScenes::Shared(&scene), &Default::default()).unwrap();
+        // Every raw weight is 0 in floating point, yet each interval has a weight of 1.
+        for i in 0..10 {
+            let top = w.weights.column(i).max();
+            assert_eq!(top, 1.0, "interval {i}");
+            assert!(w
+                .weights
+                .column(i)
+                .iter()
+                .all(|&v| v >= RELATIVE_WEIGHT_FLOOR));
+        }
+        assert!(!w.thin_intervals().is_empty());
+        let (skill, _) = learn_obstacle_weighted(
+            &set,
+            &LearnSettings::default(),
+            DemoScenes::Shared(&scene),
+            &Default::default(),
+        )
+        .unwrap();
+        assert!(skill
+            .warnings()
+            .iter()
+            .any(|n| n.contains("fewer than 2 demonstrations of substantial weight")));
+    }
+
+    #[test]
+    fn bad_settings_counts_and_dimensions_are_refused_by_name() {
+        let set = set();
+        let scene = disc_scene();
+        let message = |r: Result<ObstacleWeights, SkillError>| r.unwrap_err().to_string();
+        let bad = ObstacleWeighting {
+            epsilon: -0.1,
+            ..Default::default()
+        };
+        assert!(
+            message(obstacle_weights(&set, DemoScenes::Shared(&scene), &bad))
+                .contains("obstacle_epsilon = -0.1")
+        );
+        let bad = ObstacleWeighting {
+            sigma: 0.0,
+            ..Default::default()
+        };
+        assert!(
+            message(obstacle_weights(&set, DemoScenes::Shared(&scene), &bad))
+                .contains("obstacle_sigma = 0")
+        );
+        let two = [disc_scene(), disc_scene()];
+        assert!(message(obstacle_weights(
+            &set,
+            DemoScenes::PerDemo(&two),
+            &Default::default()
+        ))
+        .contains("2 scene(s): expected one per demonstration (3)"));
+        let spatial = RecordedScene::from_scene(
+            "ball.json",
+            Scene::from_json(
+                r#"{"spheres": [{"center": [0, 0, 0], "radius": 0.1}]}"#,
+                "ball.json",
+                Path::new("."),
+            )
+            .unwrap(),
+        );
+        assert!(message(obstacle_weights(
+            &set,
+            DemoScenes::Shared(&spatial),
+            &Default::default()
+        ))
+        .contains("ball.json: a 3D scene, but demonstration low has 2 position dimension(s)"));
+    }
+}
