@@ -22,29 +22,14 @@ fn main() -> anyhow::Result<()> {
     let study = obstacle_weighted::run()?;
 
     // The inputs, as files `clamp learn` reads.
-    let mut demo_files = Vec::new();
-    let mut scene_files = Vec::new();
-    for (m, demo) in study.demonstrations.iter().enumerate() {
-        let mut csv = String::from("t,x,y,vx,vy\n");
-        let v = demo.velocities.as_ref().expect("synthetic velocities");
-        for (j, t) in demo.times.iter().enumerate() {
-            writeln!(
-                csv,
-                "{t},{},{},{},{}",
-                demo.positions[(0, j)],
-                demo.positions[(1, j)],
-                v[(0, j)],
-                v[(1, j)]
-            )?;
-        }
-        let demo_file = out.join(format!("demo_{}.csv", m + 1));
-        std::fs::write(&demo_file, csv)?;
-        let scene_file = out.join(format!("scene_{}.json", m + 1));
-        std::fs::write(&scene_file, &study.scene_files[m])?;
-        demo_files.push(demo_file.display().to_string());
-        scene_files.push(scene_file.display().to_string());
-    }
-    std::fs::write(out.join("moved_disc.json"), &study.moved_scene_file)?;
+    let (demo_files, scene_files) = study.write_inputs(&out)?;
+    let list = |files: &[PathBuf], sep: &str| {
+        files
+            .iter()
+            .map(|f| f.display().to_string())
+            .collect::<Vec<_>>()
+            .join(sep)
+    };
 
     // The skills, the reproductions and the figures.
     let mut paths = String::from(
@@ -108,8 +93,8 @@ fn main() -> anyhow::Result<()> {
     println!(
         "learn the weighted skill from the files:\n  clamp learn {} --align none --demo-scenes {} \
          --out {}",
-        demo_files.join(" "),
-        scene_files.join(","),
+        list(&demo_files, " "),
+        list(&scene_files, ","),
         out.join("skill.json").display()
     );
     println!("wrote {}", out.display());

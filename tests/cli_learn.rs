@@ -309,3 +309,53 @@ fn learn_and_prior_print_json_summaries() {
     assert_eq!(prior, learned["skill"]);
     assert_eq!(prior["demo_scores"].as_array().unwrap().len(), 6);
 }
+
+#[test]
+fn learn_with_demo_scenes_writes_the_librarys_obstacle_weighted_skill() {
+    let dir = scratch("obstacles");
+    let study = clamp::examples::obstacle_weighted::run().unwrap();
+    let (demos, scenes) = study.write_inputs(&dir).unwrap();
+    let skill = dir.join("skill.json");
+    let scene_list = scenes
+        .iter()
+        .map(|p| s(p).to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    let mut args = vec!["learn", "--align", "none", "--out", s(&skill)];
+    args.extend(demos.iter().map(|p| s(p)));
+    args.extend(["--demo-scenes", &scene_list]);
+    let out = clamp(&args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("obstacle-weighted learning (epsilon 0.3 m, sigma 0.001)"),
+        "{stderr}"
+    );
+    let learned = clamp::skill::Skill::load(&skill).unwrap();
+    let expected = study.weighted.skill.mean();
+    let difference = (learned.mean() - &expected).amax();
+    assert!(difference < 1e-12, "{difference}");
+
+    // One scene for all, with another ε: learned, and a different skill.
+    let shared = dir.join("shared.json");
+    let mut args = vec!["learn", "--align", "none", "--out", s(&shared)];
+    args.extend(demos.iter().map(|p| s(p)));
+    args.extend(["--demo-scene", s(&scenes[3]), "--obstacle-epsilon", "0.2"]);
+    let out = clamp(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let other = clamp::skill::Skill::load(&shared).unwrap();
+    assert!((other.mean() - &expected).amax() > 1e-3);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("epsilon 0.2 m"));
+
+    // ε without a scene is refused rather than ignored.
+    let mut args = vec!["learn", "--align", "none", "--out", s(&shared)];
+    args.extend(demos.iter().map(|p| s(p)));
+    args.extend(["--obstacle-sigma", "0.01"]);
+    let out = clamp(&args);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("give --demo-scene or --demo-scenes"));
+}

@@ -741,3 +741,119 @@ fn a_skill_file_round_trips_bit_for_bit() {
         "a loaded skill differs from the saved one"
     );
 }
+
+/// The mean distance of a skill's mean positions to `reference` (k × (N + 1)), metres.
+fn mean_distance(skill: &Skill, reference: &DMatrix<f64>) -> f64 {
+    let mean = skill.mean();
+    let k = skill.dims();
+    (0..skill.num_states())
+        .map(|i| (mean.column(i).rows(0, k) - reference.column(i)).norm())
+        .sum::<f64>()
+        / skill.num_states() as f64
+}
+
+#[test]
+fn obstacle_weighted_learning_follows_the_unobstructed_demonstrations_not_their_detours() {
+    use clamp::examples::obstacle_weighted;
+    let study = obstacle_weighted::run().unwrap();
+    let (u, w) = (&study.unweighted, &study.weighted);
+    let report = format!(
+        "unweighted {:?} {:?} {:+.4}; weighted {:?} {:?} {:+.4}",
+        u.free, u.moved, u.moved_clearance, w.free, w.moved, w.moved_clearance
+    );
+    // (a) No obstacle (measured: mean 0.0053 m weighted, 0.0265 m unweighted; max 0.0150 and
+    // 0.0486 m): the unweighted skill keeps an eighth of every detour, the weighted one not.
+    assert!(w.free.mean < 0.4 * u.free.mean, "{report}");
+    assert!(w.free.max < 0.5 * u.free.max, "{report}");
+    // (b) Around a disc no demonstration had (measured: 0.0103 and 0.0278 m away from it), and
+    // both clear it (by 0.028 and 0.095 m).
+    assert!(w.moved.mean < 0.6 * u.moved.mean, "{report}");
+    assert!(
+        w.moved_clearance > 0.0 && u.moved_clearance > 0.0,
+        "{report}"
+    );
+    // Every sample near its disc weighs less, and every interval keeps two demonstrations.
+    assert!(study.weights.down_weighted() > 100, "{report}");
+    // Where fewer than 5 demonstrations (a per-axis regression's parameters plus outputs) keep
+    // their weight, the weights are tempered; the skill says so.
+    assert!(study.weights.tempered_intervals().len() < 15, "{report}");
+    assert!(w
+        .skill
+        .warnings()
+        .iter()
+        .any(|n| n.starts_with("obstacle-weighted learning (epsilon 0.3 m, sigma 0.001)")));
+    assert!(!u
+        .skill
+        .warnings()
+        .iter()
+        .any(|n| n.contains("obstacle-weighted")));
+
+    // The coupled fit gets the weights too, but 8 demonstrations are fewer than the 4k + 1 = 9
+    // its regression needs: tempering makes it (nearly) the unweighted fit, instead of a mean
+    // that interpolates the few free demonstrations and runs off (0.55 m with a 2k + 2 = 6
+    // threshold, 330 m untempered, measured).
+    let full = LearnSettings {
+        coupling: Coupling::Full,
+        leave_one_out: false,
+        ..LearnSettings::default()
+    };
+    let scenes: Vec<_> = study
+        .scene_files
+        .iter()
+        .map(|json| {
+            skill::RecordedScene::from_scene(
+                "disc",
+                clamp::scene::Scene::from_json(json, "disc", Path::new(".")).unwrap(),
+            )
+        })
+        .collect();
+    let (weighted_full, full_weights) = skill::learn_obstacle_weighted(
+        &study.set,
+        &full,
+        skill::DemoScenes::PerDemo(&scenes),
+        &Default::default(),
+    )
+    .unwrap();
+    let unweighted_full = skill::learn(&study.set, &full).unwrap();
+    let (dw, du) = (
+        mean_distance(&weighted_full, &study.unobstructed_mean),
+        mean_distance(&unweighted_full, &study.unobstructed_mean),
+    );
+    assert!(dw <= 1.01 * du, "coupled: weighted {dw}, unweighted {du}");
+    assert!(!full_weights.tempered_intervals().is_empty());
+    assert!(weighted_full
+        .warnings()
+        .iter()
+        .any(|n| n.contains("were tempered to w^α")));
+}
+
+#[test]
+fn a_scene_without_obstacles_weighs_every_sample_alike_and_learns_the_unweighted_skill() {
+    let set = box_closing();
+    let empty = skill::RecordedScene::from_scene(
+        "empty.json",
+        clamp::scene::Scene::from_json(
+            r#"{"grid": {"origin": [-1, -1, -1], "cell_size": 0.5, "dims": [5, 5, 5]}}"#,
+            "empty.json",
+            Path::new("."),
+        )
+        .unwrap(),
+    );
+    for coupling in [Coupling::PerAxis, Coupling::Full] {
+        let settings = LearnSettings {
+            coupling,
+            ..LearnSettings::default()
+        };
+        let (weighted, weights) = skill::learn_obstacle_weighted(
+            &set,
+            &settings,
+            skill::DemoScenes::Shared(&empty),
+            &Default::default(),
+        )
+        .unwrap();
+        assert!(weights.weights.iter().all(|&v| v == 1.0));
+        let plain = skill::learn(&set, &settings).unwrap();
+        assert_eq!(weighted.intervals(), plain.intervals(), "{coupling:?}");
+        assert_eq!(weighted.demo_scores(), plain.demo_scores(), "{coupling:?}");
+    }
+}

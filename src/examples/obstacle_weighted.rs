@@ -21,7 +21,7 @@ use crate::skill::{
 use crate::solver::{self, Backend, SolverSettings};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// How many demonstrations.
@@ -39,6 +39,12 @@ pub const DISC_RADIUS: f64 = 0.12;
 /// The disc of reproduction (b), on the unobstructed path at progress 0.5, between the discs of
 /// the two middle demonstrations.
 pub const MOVED_DISC: [f64; 2] = [0.5 * REACH, ARC];
+
+/// σ_obs of reproduction (b)'s obstacle factors, as [`super::BOX_CLOSING_BLOCKED_COST_SIGMA`]:
+/// the obstacle-weighted skill is confident where the demonstrations agree (its covariances no
+/// longer hold their detours), and with CLAMP's 0.05 its reproduction goes through the disc
+/// (measured: 9 cm deep), so the obstacle factors must weigh more.
+pub const MOVED_COST_SIGMA: f64 = 0.01;
 
 /// Where the disc of demonstration m stood: on the unobstructed path, at progress 0.2 to 0.8.
 pub fn disc_center(m: usize) -> [f64; 2] {
@@ -145,6 +151,41 @@ pub struct Study {
     pub weighted: Outcome,
 }
 
+impl Study {
+    /// Writes the inputs as `clamp learn` reads them into `dir`: `demo_<m>.csv` (t, x, y, vx,
+    /// vy) and `scene_<m>.json` for m = 1..=[`DEMOS`], and `moved_disc.json`. Returns the
+    /// demonstration and scene paths, in order.
+    pub fn write_inputs(&self, dir: &Path) -> std::io::Result<(Vec<PathBuf>, Vec<PathBuf>)> {
+        use std::fmt::Write as _;
+        let (mut demos, mut scenes) = (Vec::new(), Vec::new());
+        for (m, demo) in self.demonstrations.iter().enumerate() {
+            let mut csv = String::from("t,x,y,vx,vy\n");
+            let p = &demo.positions;
+            if let Some(v) = &demo.velocities {
+                for (j, t) in demo.times.iter().enumerate() {
+                    // Rust prints the shortest text that reads back to the same number.
+                    let _ = writeln!(
+                        csv,
+                        "{t},{},{},{},{}",
+                        p[(0, j)],
+                        p[(1, j)],
+                        v[(0, j)],
+                        v[(1, j)]
+                    );
+                }
+            }
+            let demo_file = dir.join(format!("demo_{}.csv", m + 1));
+            std::fs::write(&demo_file, csv)?;
+            let scene_file = dir.join(format!("scene_{}.json", m + 1));
+            std::fs::write(&scene_file, &self.scene_files[m])?;
+            demos.push(demo_file);
+            scenes.push(scene_file);
+        }
+        std::fs::write(dir.join("moved_disc.json"), &self.moved_scene_file)?;
+        Ok((demos, scenes))
+    }
+}
+
 /// Runs the study: learning, four point-robot reproductions with the Rust solver, the scores.
 pub fn run() -> crate::error::Result<Study> {
     let demonstrations = demonstrations()?;
@@ -190,8 +231,8 @@ pub fn run() -> crate::error::Result<Study> {
     let all: Vec<usize> = (0..set.num_states()).collect();
     let outcome = |skill: Skill| -> crate::error::Result<Outcome> {
         let start = unobstructed_mean.column(0).into_owned();
-        let free_path = reproduce(&skill, &start, None)?;
-        let moved_path = reproduce(&skill, &start, Some(moved_field.clone()))?;
+        let free_path = reproduce(&skill, &start, None, MOVED_COST_SIGMA)?;
+        let moved_path = reproduce(&skill, &start, Some(moved_field.clone()), MOVED_COST_SIGMA)?;
         let moved_clearance = (0..moved_path.ncols())
             .map(|i| {
                 moved_scene
@@ -252,12 +293,14 @@ fn deviation(path: &DMatrix<f64>, reference: &DMatrix<f64>, states: &[usize]) ->
     }
 }
 
-/// The point robot's reproduction of `skill` from `start` (no goal), among `obstacle`, with
-/// CLAMP's settings and the Rust solver: positions, 2 × (N + 1).
+/// The point robot's reproduction of `skill` from `start` (no goal), among `obstacle` with
+/// obstacle factors of σ_obs `cost_sigma`, with CLAMP's other settings and the Rust solver:
+/// positions, 2 × (N + 1).
 fn reproduce(
     skill: &Skill,
     start: &DVector<f64>,
     obstacle: Option<Arc<Field>>,
+    cost_sigma: f64,
 ) -> crate::error::Result<DMatrix<f64>> {
     let robot = Arc::new(builtin("point2d")?);
     let scenario = Scenario {
@@ -270,7 +313,10 @@ fn reproduce(
         robot.clone(),
         obstacle,
         &scenario,
-        &ReproductionSettings::default(),
+        &ReproductionSettings {
+            cost_sigma,
+            ..ReproductionSettings::default()
+        },
     )?;
     let initial = init::track_skill(skill, &robot, &scenario, None, &TrackingSettings::default())?;
     let solution = solver::solve(Backend::Rust, &problem, &initial, &SolverSettings::clamp())?;

@@ -18,14 +18,20 @@
 //!   floating point a metre inside) — and raised to at least [`RELATIVE_WEIGHT_FLOOR`]. So every
 //!   demonstration keeps a positive weight in every interval, as the fit needs, and the noise
 //!   covariance's normalisation ((Σw)² − Σw²)/Σw cannot cancel to zero.
-//! - An interval in which fewer than two demonstrations carry real weight (Kish's effective number
-//!   (Σw)²/Σw² below 2) follows mostly one demonstration, its noise coming from the spread of the
-//!   down-weighted others: learning warns and names the intervals.
+//! - A regression needs enough demonstrations of real weight: with fewer than its parameters
+//!   plus outputs (5 per axis, 4k + 1 coupled; [`super::learn::regression_shape`]) its noise
+//!   covariance is not identifiable and its transition Φ_i follows the few closely — a coupled
+//!   fit left with 2k + 1 heavy demonstrations interpolates them and sends the mean off by
+//!   hundreds of metres. Where Kish's effective number of demonstrations (Σw)²/Σw² falls below
+//!   that (or below M, when M is smaller), the interval's weights are tempered to w^α with the
+//!   largest α in [0, 1] that reaches it (α = 0 is the unweighted fit), and learning warns and
+//!   names the intervals. So with few demonstrations the coupled fit is barely weighted at all.
 //! - The initial state (μ₀, Q₀) stays unweighted, as in [`learn_weighted`].
 //! - A sample outside a field's grid counts as free of obstacles (the obstacle factors' rule);
 //!   learning says how many there were.
 
-use super::{learn_weighted, LearnSettings, Skill, SkillError};
+use super::learn::regression_shape;
+use super::{learn_weighted, Coupling, LearnSettings, Skill, SkillError};
 use crate::demonstration::TrainingSet;
 use crate::scene::{Field, Scene, SceneError};
 use nalgebra::DMatrix;
@@ -184,6 +190,11 @@ pub struct ObstacleWeights {
     pub weights: DMatrix<f64>,
     /// How many states lay outside a field's grid (counted as free).
     pub outside_grid: usize,
+    /// The effective number of demonstrations every interval must keep (see the module docs).
+    pub needed: f64,
+    /// α of every interval: 1 where the weights are the reference's, less where they were
+    /// tempered to w^α to keep [`ObstacleWeights::needed`] demonstrations.
+    pub tempering: Vec<f64>,
 }
 
 impl ObstacleWeights {
@@ -208,14 +219,13 @@ impl ObstacleWeights {
     /// Kish's effective number of demonstrations of interval i, (Σw)²/Σw²: M for equal weights,
     /// near 1 when one demonstration carries all the weight.
     pub fn effective_demos(&self, i: usize) -> f64 {
-        let c = self.weights.column(i);
-        c.sum().powi(2) / c.norm_squared()
+        effective(self.weights.column(i).as_slice())
     }
 
-    /// The intervals whose effective number of demonstrations is below 2.
-    pub fn thin_intervals(&self) -> Vec<usize> {
-        (0..self.weights.ncols())
-            .filter(|&i| self.effective_demos(i) < 2.0)
+    /// The intervals whose weights were tempered (α < 1).
+    pub fn tempered_intervals(&self) -> Vec<usize> {
+        (0..self.tempering.len())
+            .filter(|&i| self.tempering[i] < 1.0)
             .collect()
     }
 
@@ -241,27 +251,34 @@ impl ObstacleWeights {
                 self.outside_grid
             ));
         }
-        let thin = self.thin_intervals();
-        if let (Some(first), Some(last)) = (thin.first(), thin.last()) {
+        let tempered = self.tempered_intervals();
+        if let (Some(first), Some(last)) = (tempered.first(), tempered.last()) {
+            let least = tempered
+                .iter()
+                .map(|&i| self.tempering[i])
+                .fold(1.0, f64::min);
             notes.push(format!(
-                "{} interval(s) (from {first} to {last}) have fewer than 2 demonstrations of \
-                 substantial weight (effective number (Σw)²/Σw² below 2): there the skill follows \
-                 mostly one demonstration; record demonstrations that pass those states farther \
-                 from obstacles",
-                thin.len()
+                "{} interval(s) (from {first} to {last}) had fewer than {} demonstrations of \
+                 substantial weight (Kish's (Σw)²/Σw²), fewer than the regression needs: their \
+                 weights were tempered to w^α (least α {least:.3}; 0 is unweighted) so that the \
+                 obstacles' influence there is only partly removed; record demonstrations that \
+                 pass those states farther from obstacles",
+                tempered.len(),
+                self.needed
             ));
         }
         notes
     }
 }
 
-/// The weights of every sample of `set` (see [`ObstacleWeights`] and the module docs). Refuses
-/// bad settings, a number of per-demonstration scenes other than the number of demonstrations,
-/// and a scene whose dimension is not the demonstrations'.
+/// The weights of every sample of `set` for a fit of `coupling` (see [`ObstacleWeights`] and the
+/// module docs). Refuses bad settings, a number of per-demonstration scenes other than the
+/// number of demonstrations, and a scene whose dimension is not the demonstrations'.
 pub fn obstacle_weights(
     set: &TrainingSet,
     scenes: DemoScenes,
     settings: &ObstacleWeighting,
+    coupling: Coupling,
 ) -> Result<ObstacleWeights, SkillError> {
     settings.check()?;
     let (demos, states, k) = (set.num_demos(), set.num_states(), set.dims());
@@ -308,7 +325,10 @@ pub fn obstacle_weights(
         }
     }
     let intervals = set.num_intervals();
+    let (params, outputs) = regression_shape(coupling, 2 * k);
+    let needed = ((params + outputs) as f64).min(demos as f64);
     let mut weights = DMatrix::zeros(demos, intervals);
+    let mut tempering = Vec::with_capacity(intervals);
     for i in 0..intervals {
         let log: Vec<f64> = (0..demos)
             .map(|m| {
@@ -318,16 +338,48 @@ pub fn obstacle_weights(
             })
             .collect();
         let top = log.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        for (m, l) in log.iter().enumerate() {
-            weights[(m, i)] = (l - top).exp().max(RELATIVE_WEIGHT_FLOOR);
+        let tempered = |alpha: f64| -> Vec<f64> {
+            log.iter()
+                .map(|l| (alpha * (l - top)).exp().max(RELATIVE_WEIGHT_FLOOR))
+                .collect()
+        };
+        // Rounding keeps equal weights from reaching exactly M.
+        let enough = |w: &[f64]| effective(w) >= needed * (1.0 - 1e-9);
+        let alpha = if enough(&tempered(1.0)) {
+            1.0
+        } else {
+            // The effective number falls as α grows (the Rényi entropy of softmax(α·l)), and
+            // α = 0 has all M: bisect for the largest α that keeps enough.
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..50 {
+                let mid = 0.5 * (lo + hi);
+                if enough(&tempered(mid)) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        for (m, w) in tempered(alpha).into_iter().enumerate() {
+            weights[(m, i)] = w;
         }
+        tempering.push(alpha);
     }
     Ok(ObstacleWeights {
         settings: *settings,
         distances,
         weights,
         outside_grid,
+        needed,
+        tempering,
     })
+}
+
+/// Kish's effective number of samples, (Σw)²/Σw².
+fn effective(w: &[f64]) -> f64 {
+    let (sum, squares) = w.iter().fold((0.0, 0.0), |(s, q), &v| (s + v, q + v * v));
+    sum * sum / squares
 }
 
 /// Learns a skill from demonstrations recorded among obstacles: [`obstacle_weights`], then
@@ -339,7 +391,7 @@ pub fn learn_obstacle_weighted(
     scenes: DemoScenes,
     weighting: &ObstacleWeighting,
 ) -> Result<(Skill, ObstacleWeights), SkillError> {
-    let weights = obstacle_weights(set, scenes, weighting)?;
+    let weights = obstacle_weights(set, scenes, weighting, settings.coupling)?;
     let skill = learn_weighted(set, settings, &weights.weights)?;
     let mut parts = skill.into_parts();
     parts.warnings.extend(weights.notes());
@@ -361,9 +413,11 @@ mod tests {
         RecordedScene::from_scene("disc.json", scene)
     }
 
-    /// Three straight 2D demonstrations along x at heights 0.05, 0.5 and 1.0, 11 states.
+    const HEIGHTS: [f64; 6] = [0.05, 0.5, 1.0, 1.5, 2.0, 2.5];
+
+    /// Six straight 2D demonstrations along x at [`HEIGHTS`], 11 states.
     fn set() -> TrainingSet {
-        let demos = [0.05, 0.5, 1.0]
+        let demos = HEIGHTS
             .iter()
             .map(|&y| {
                 DMatrix::from_fn(4, 11, |r, c| match r {
@@ -374,12 +428,8 @@ mod tests {
                 })
             })
             .collect();
-        TrainingSet::new(
-            0.1,
-            vec!["low".into(), "middle".into(), "high".into()],
-            demos,
-        )
-        .unwrap()
+        let names = ["low", "middle", "high", "higher", "higher still", "top"];
+        TrainingSet::new(0.1, names.map(String::from).to_vec(), demos).unwrap()
     }
 
     #[test]
@@ -397,9 +447,16 @@ mod tests {
     fn intervals_take_the_smaller_weight_scaled_to_their_largest() {
         let set = set();
         let scene = disc_scene();
-        let w = obstacle_weights(&set, DemoScenes::Shared(&scene), &Default::default()).unwrap();
+        let w = obstacle_weights(
+            &set,
+            DemoScenes::Shared(&scene),
+            &Default::default(),
+            Coupling::PerAxis,
+        )
+        .unwrap();
         // The low demonstration passes through the disc at x = 0.5 (state 5): intervals 4 and 5
-        // touch that state and are at the floor; the high one is always free.
+        // touch that state and are at the floor; the high one is always free. Five others keep
+        // the 5 a per-axis fit needs, so nothing is tempered.
         assert_eq!(w.weights[(0, 4)], RELATIVE_WEIGHT_FLOOR);
         assert_eq!(w.weights[(0, 5)], RELATIVE_WEIGHT_FLOOR);
         assert!((w.distances[(0, 5)] + 0.05).abs() < 1e-12);
@@ -409,11 +466,12 @@ mod tests {
         // The middle one is 0.4 m from the disc's surface: free.
         assert_eq!(w.weights[(1, 5)], 1.0);
         assert!(w.down_weighted() >= 2 && w.floored() >= 2);
-        assert!(w.thin_intervals().is_empty());
+        assert!(w.tempered_intervals().is_empty());
+        assert!((w.effective_demos(4) - 5.0).abs() < 1e-4);
     }
 
     #[test]
-    fn an_interval_whose_every_sample_is_deep_inside_keeps_its_ratios() {
+    fn an_interval_whose_every_sample_is_deep_inside_is_tempered_not_lost() {
         let set = set();
         let scene = RecordedScene::from_scene(
             "big.json",
@@ -424,8 +482,15 @@ mod tests {
             )
             .unwrap(),
         );
-        let w = obstacle_weights(&set, DemoScenes::Shared(&scene), &Default::default()).unwrap();
-        // Every raw weight is 0 in floating point, yet each interval has a weight of 1.
+        let w = obstacle_weights(
+            &set,
+            DemoScenes::Shared(&scene),
+            &Default::default(),
+            Coupling::PerAxis,
+        )
+        .unwrap();
+        // Every raw weight is 0 in floating point, yet each interval has a weight of 1, and the
+        // weights are tempered until 5 demonstrations count.
         for i in 0..10 {
             let top = w.weights.column(i).max();
             assert_eq!(top, 1.0, "interval {i}");
@@ -434,8 +499,9 @@ mod tests {
                 .column(i)
                 .iter()
                 .all(|&v| v >= RELATIVE_WEIGHT_FLOOR));
+            assert!(w.effective_demos(i) >= 5.0 - 1e-6, "interval {i}");
+            assert!(w.tempering[i] < 1.0);
         }
-        assert!(!w.thin_intervals().is_empty());
         let (skill, _) = learn_obstacle_weighted(
             &set,
             &LearnSettings::default(),
@@ -446,7 +512,7 @@ mod tests {
         assert!(skill
             .warnings()
             .iter()
-            .any(|n| n.contains("fewer than 2 demonstrations of substantial weight")));
+            .any(|n| n.contains("were tempered to w^α")));
     }
 
     #[test]
@@ -458,25 +524,32 @@ mod tests {
             epsilon: -0.1,
             ..Default::default()
         };
-        assert!(
-            message(obstacle_weights(&set, DemoScenes::Shared(&scene), &bad))
-                .contains("obstacle_epsilon = -0.1")
-        );
+        assert!(message(obstacle_weights(
+            &set,
+            DemoScenes::Shared(&scene),
+            &bad,
+            Coupling::PerAxis
+        ))
+        .contains("obstacle_epsilon = -0.1"));
         let bad = ObstacleWeighting {
             sigma: 0.0,
             ..Default::default()
         };
-        assert!(
-            message(obstacle_weights(&set, DemoScenes::Shared(&scene), &bad))
-                .contains("obstacle_sigma = 0")
-        );
+        assert!(message(obstacle_weights(
+            &set,
+            DemoScenes::Shared(&scene),
+            &bad,
+            Coupling::PerAxis
+        ))
+        .contains("obstacle_sigma = 0"));
         let two = [disc_scene(), disc_scene()];
         assert!(message(obstacle_weights(
             &set,
             DemoScenes::PerDemo(&two),
-            &Default::default()
+            &Default::default(),
+            Coupling::PerAxis
         ))
-        .contains("2 scene(s): expected one per demonstration (3)"));
+        .contains("2 scene(s): expected one per demonstration (6)"));
         let spatial = RecordedScene::from_scene(
             "ball.json",
             Scene::from_json(
@@ -489,7 +562,8 @@ mod tests {
         assert!(message(obstacle_weights(
             &set,
             DemoScenes::Shared(&spatial),
-            &Default::default()
+            &Default::default(),
+            Coupling::PerAxis
         ))
         .contains("ball.json: a 3D scene, but demonstration low has 2 position dimension(s)"));
     }
