@@ -83,9 +83,15 @@ fn main() -> anyhow::Result<()> {
     println!("distance to the demonstrations' unobstructed mean, metres (mean / max):");
     let row = |name: &str, o: &Outcome| {
         println!(
-            "  {name:<10}  (a) no obstacle {:.4} / {:.4}   (b) moved disc, away from it {:.4} / \
-             {:.4}, clearance {:+.4}",
-            o.free.mean, o.free.max, o.moved.mean, o.moved.max, o.moved_clearance
+            "  {name:<10}  prior mean {:.4} / {:.4}   (a) no obstacle {:.4} / {:.4}   (b) moved \
+             disc, away from it {:.4} / {:.4}, clearance {:+.4}",
+            o.prior_mean.mean,
+            o.prior_mean.max,
+            o.free.mean,
+            o.free.max,
+            o.moved.mean,
+            o.moved.max,
+            o.moved_clearance
         );
     };
     row("unweighted", u);

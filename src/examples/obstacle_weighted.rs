@@ -62,7 +62,8 @@ pub fn disc_scene_json(center: [f64; 2]) -> String {
 }
 
 /// The demonstrations: progress s(t) with its own timing per demonstration, x = REACH·s,
-/// y = ARC·sin(π s) plus a start offset that fades out, plus a bump over the demonstration's disc
+/// y = ARC·sin(π s) scaled by ±15 %, plus a sway of up to ±3 cm·sin(2π s), plus a start offset
+/// that fades out, plus a bump over the demonstration's disc
 /// clearing it by 5 to 10 cm, plus small deterministic jitter (velocities: the exact derivative
 /// plus jitter).
 pub fn demonstrations() -> crate::error::Result<Vec<Demonstration>> {
@@ -70,11 +71,19 @@ pub fn demonstrations() -> crate::error::Result<Vec<Demonstration>> {
     let mut jitter = Jitter(0x5851_f42d_4c95_7f2d);
     (0..DEMOS)
         .map(|m| {
-            let (a, b) = (
-                ((3 * m) % DEMOS) as f64 / (DEMOS - 1) as f64 - 0.5,
-                ((5 * m + 2) % DEMOS) as f64 / (DEMOS - 1) as f64 - 0.5,
+            // Start offset, timing, arc height and a sideways sway vary independently across
+            // the demonstrations (the index permutations keep them from being collinear), so
+            // that the demonstrations free of their disc at a state still span its position and
+            // velocity: a weighted fit rests on them alone.
+            let centred = |i: usize| (i % DEMOS) as f64 / (DEMOS - 1) as f64 - 0.5;
+            let (a, b, c, e) = (
+                centred(3 * m),
+                centred(5 * m + 2),
+                centred(7 * m + 3),
+                centred(3 * m + 5),
             );
             let (x0, y0, lead) = (0.04 * a, 0.04 * b, 0.1 * a);
+            let (arc, sway) = (ARC * (1.0 + 0.3 * c), 0.06 * e);
             let [cx, _] = disc_center(m);
             let clearance = 0.05 + 0.05 * (b + 0.5);
             let (height, width) = (DISC_RADIUS + clearance, 0.25);
@@ -88,11 +97,16 @@ pub fn demonstrations() -> crate::error::Result<Vec<Demonstration>> {
                 let bump = height * (-u * u).exp();
                 let dbump = bump * (-2.0 * u / width) * dx;
                 positions[(0, j)] = x + jitter.next() * 1e-3;
-                positions[(1, j)] =
-                    y0 * (1.0 - s) + ARC * (PI * s).sin() + bump + jitter.next() * 1e-3;
+                positions[(1, j)] = y0 * (1.0 - s)
+                    + arc * (PI * s).sin()
+                    + sway * (2.0 * PI * s).sin()
+                    + bump
+                    + jitter.next() * 1e-3;
                 velocities[(0, j)] = dx + jitter.next() * 1e-2;
                 velocities[(1, j)] =
-                    (-y0 + ARC * PI * (PI * s).cos()) * ds + dbump + jitter.next() * 1e-2;
+                    (-y0 + arc * PI * (PI * s).cos() + sway * 2.0 * PI * (2.0 * PI * s).cos()) * ds
+                        + dbump
+                        + jitter.next() * 1e-2;
             }
             synthetic_demonstration(format!("detour demo {}", m + 1), DT, positions, velocities)
         })
@@ -126,6 +140,8 @@ pub struct Outcome {
     pub moved: Deviation,
     /// (b)'s least signed distance to the moved disc, metres.
     pub moved_clearance: f64,
+    /// The skill's prior mean against the unobstructed mean, every state.
+    pub prior_mean: Deviation,
 }
 
 /// The whole study.
@@ -240,7 +256,9 @@ pub fn run() -> crate::error::Result<Study> {
                     .unwrap_or(f64::INFINITY)
             })
             .fold(f64::INFINITY, f64::min);
+        let mean = skill.mean().rows(0, 2).into_owned();
         Ok(Outcome {
+            prior_mean: deviation(&mean, &unobstructed_mean, &all),
             free: deviation(&free_path, &unobstructed_mean, &all),
             moved: deviation(&moved_path, &unobstructed_mean, &scored),
             skill,

@@ -26,15 +26,24 @@
 //!   that (or below M, when M is smaller), the interval's weights are tempered to w^α with the
 //!   largest α in [0, 1] that reaches it (α = 0 is the unweighted fit), and learning warns and
 //!   names the intervals. So with few demonstrations the coupled fit is barely weighted at all.
+//! - The weighted fit centres interval i on its own weighted means of states i and i + 1, and as
+//!   a state's weight differs between the two intervals it belongs to, the skill's mean — the
+//!   chain x_{i+1} = Φ_i x_i + u_i — drifts from interval to interval (each detour's
+//!   down-weighting adds the same velocity on its way in and out: 0.07 m on average in the
+//!   example of docs/learning.md). So the biases are re-anchored, u_i = m_{i+1} − Φ_i m_i with
+//!   m_i state i's own weighted mean, and the noise Q_i takes the shift (it stays the weighted
+//!   residual covariance about the new bias): the mean then passes through the weighted means.
 //! - The initial state (μ₀, Q₀) stays unweighted, as in [`learn_weighted`].
+//! - Scores are of the skill learned: every demonstration's log-likelihood under it, and under
+//!   the same learning without it (leave-one-out).
 //! - A sample outside a field's grid counts as free of obstacles (the obstacle factors' rule);
 //!   learning says how many there were.
 
 use super::learn::regression_shape;
-use super::{learn_weighted, Coupling, LearnSettings, Skill, SkillError};
+use super::{learn_weighted, Coupling, DemoScore, LearnSettings, Skill, SkillError, SkillParts};
 use crate::demonstration::TrainingSet;
 use crate::scene::{Field, Scene, SceneError};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use std::path::Path;
 
 /// The least weight of a sample relative to the largest in its interval (see the module docs):
@@ -188,6 +197,9 @@ pub struct ObstacleWeights {
     /// its states' weights, scaled so that each interval's largest is 1 and raised to at least
     /// [`RELATIVE_WEIGHT_FLOOR`].
     pub weights: DMatrix<f64>,
+    /// Weight (m, i) of demonstration m at state i alone, scaled and floored as `weights`: what
+    /// the skill's mean at state i is anchored to (see the module docs).
+    pub state_weights: DMatrix<f64>,
     /// How many states lay outside a field's grid (counted as free).
     pub outside_grid: usize,
     /// The effective number of demonstrations every interval must keep (see the module docs).
@@ -324,7 +336,19 @@ pub fn obstacle_weights(
             }
         }
     }
-    let intervals = set.num_intervals();
+    Ok(weigh(distances, outside_grid, *settings, coupling, k))
+}
+
+/// The weights of samples at `distances` (M × (N + 1)) for a fit of `coupling` on k dimensions.
+fn weigh(
+    distances: DMatrix<f64>,
+    outside_grid: usize,
+    settings: ObstacleWeighting,
+    coupling: Coupling,
+    k: usize,
+) -> ObstacleWeights {
+    let (demos, states) = distances.shape();
+    let intervals = states - 1;
     let (params, outputs) = regression_shape(coupling, 2 * k);
     let needed = ((params + outputs) as f64).min(demos as f64);
     let mut weights = DMatrix::zeros(demos, intervals);
@@ -366,14 +390,28 @@ pub fn obstacle_weights(
         }
         tempering.push(alpha);
     }
-    Ok(ObstacleWeights {
-        settings: *settings,
+    // State i's own weights, for the mean it anchors (see `anchor_means`), tempered as the
+    // more tempered of the intervals it belongs to.
+    let mut state_weights = DMatrix::zeros(demos, states);
+    for i in 0..states {
+        let alpha = tempering[i.saturating_sub(1)].min(tempering[i.min(intervals - 1)]);
+        let log: Vec<f64> = (0..demos)
+            .map(|m| settings.log_weight(distances[(m, i)]))
+            .collect();
+        let top = log.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        for (m, l) in log.iter().enumerate() {
+            state_weights[(m, i)] = (alpha * (l - top)).exp().max(RELATIVE_WEIGHT_FLOOR);
+        }
+    }
+    ObstacleWeights {
+        settings,
         distances,
         weights,
+        state_weights,
         outside_grid,
         needed,
         tempering,
-    })
+    }
 }
 
 /// Kish's effective number of samples, (Σw)²/Σw².
@@ -382,8 +420,10 @@ fn effective(w: &[f64]) -> f64 {
     sum * sum / squares
 }
 
-/// Learns a skill from demonstrations recorded among obstacles: [`obstacle_weights`], then
-/// [`learn_weighted`]; the skill's warnings say what was down-weighted
+/// Learns a skill from demonstrations recorded among obstacles: [`obstacle_weights`], the
+/// weighted fit ([`learn_weighted`]) with its means anchored to every state's weighted mean (see
+/// the module docs), and every demonstration scored under it (leave-one-out: under the same
+/// learning without it). The skill's warnings say what was down-weighted
 /// ([`ObstacleWeights::notes`]). Returns the weights too, for reports and plots.
 pub fn learn_obstacle_weighted(
     set: &TrainingSet,
@@ -392,10 +432,88 @@ pub fn learn_obstacle_weighted(
     weighting: &ObstacleWeighting,
 ) -> Result<(Skill, ObstacleWeights), SkillError> {
     let weights = obstacle_weights(set, scenes, weighting, settings.coupling)?;
-    let skill = learn_weighted(set, settings, &weights.weights)?;
-    let mut parts = skill.into_parts();
+    let mut parts = anchored_fit(set, settings, &weights)?;
+    let demos = set.num_demos();
+    let loo = settings.leave_one_out && demos > 2;
+    let skill = Skill::from_parts(parts.clone())?;
+    let mut scores = Vec::with_capacity(demos);
+    for m in 0..demos {
+        let log_likelihood = skill.log_likelihood(set.demo(m))?;
+        let leave_one_out = if loo {
+            let rest = set.without(m)?;
+            let distances = weights.distances.clone().remove_row(m);
+            let rest_weights = weigh(distances, 0, *weighting, settings.coupling, set.dims());
+            anchored_fit(&rest, settings, &rest_weights)
+                .and_then(Skill::from_parts)
+                .and_then(|s| s.log_likelihood(set.demo(m)))
+                .ok()
+                .filter(|v| v.is_finite())
+        } else {
+            None
+        };
+        scores.push(DemoScore {
+            name: set.names()[m].clone(),
+            log_likelihood,
+            leave_one_out,
+        });
+    }
+    parts.demo_scores = scores;
+    if settings.leave_one_out && !loo {
+        parts.warnings.push(format!(
+            "leave-one-out scores need at least 3 demonstrations; with {demos} only in-sample \
+             log-likelihoods are stored"
+        ));
+    }
     parts.warnings.extend(weights.notes());
     Ok((Skill::from_parts(parts)?, weights))
+}
+
+/// The weighted fit of `set` (without scores) with its biases re-anchored: u_i = m_{i+1} − Φ_i m_i,
+/// m_i being state i's weighted mean (m_0 = μ₀), so that the skill's mean passes through them.
+/// The weighted fit alone centres interval i on its own weighted means, and as the weights of a
+/// state differ between the two intervals it belongs to, the chained mean drifts (each detour's
+/// down-weighting adds velocity the same way on its way in and out). The noise takes the shift:
+/// Q_i + n/(n − 1)·δu δuᵀ (n the interval's effective number of demonstrations), within each axis'
+/// block for the per-axis fit, which keeps it the weighted residual covariance about the new bias.
+fn anchored_fit(
+    set: &TrainingSet,
+    settings: &LearnSettings,
+    weights: &ObstacleWeights,
+) -> Result<SkillParts, SkillError> {
+    let fit = LearnSettings {
+        leave_one_out: false,
+        ..settings.clone()
+    };
+    let mut parts = learn_weighted(set, &fit, &weights.weights)?.into_parts();
+    let k = set.dims();
+    let n = 2 * k;
+    let state_mean = |i: usize| -> DVector<f64> {
+        let w = weights.state_weights.column(i);
+        let mut mean = DVector::zeros(n);
+        for m in 0..set.num_demos() {
+            mean += set.state(m, i) * w[m];
+        }
+        mean / w.sum()
+    };
+    let mut from = parts.initial_mean.clone();
+    for (i, iv) in parts.intervals.iter_mut().enumerate() {
+        let to = state_mean(i + 1);
+        let bias = &to - &iv.transition * &from;
+        let shift = &bias - &iv.bias;
+        let effective = weights.effective_demos(i);
+        let scale = effective / (effective - 1.0);
+        for r in 0..n {
+            for c in 0..n {
+                let same_axis = r % k == c % k;
+                if settings.coupling == Coupling::Full || same_axis {
+                    iv.noise[(r, c)] += scale * shift[r] * shift[c];
+                }
+            }
+        }
+        iv.bias = bias;
+        from = to;
+    }
+    Ok(parts)
 }
 
 #[cfg(test)]
