@@ -73,12 +73,15 @@ fn main() -> anyhow::Result<()> {
     }
 
     println!(
-        "{} demonstrations, {} support states; {} of {} samples down-weighted ({} at the floor)",
+        "{} demonstrations, {} support states; {} of {} samples down-weighted ({} at the floor), \
+         {} interval(s) tempered; (b) scored on {} states",
         study.set.num_demos(),
         study.set.num_states(),
         study.weights.down_weighted(),
         study.weights.weights.len(),
-        study.weights.floored()
+        study.weights.floored(),
+        study.weights.tempered_intervals().len(),
+        w.moved.states
     );
     println!("distance to the demonstrations' unobstructed mean, metres (mean / max):");
     let row = |name: &str, o: &Outcome| {

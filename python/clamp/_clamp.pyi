@@ -125,10 +125,16 @@ def learn(
     variance_floor: float = 1e-6,
     leave_one_out: bool = True,
     auto: bool = False,
+    demo_scenes: Optional[Union[Path, Sequence[Path]]] = None,
+    obstacle_epsilon: Optional[float] = None,
+    obstacle_sigma: Optional[float] = None,
 ) -> "Skill":
     """Learns a skill, as ``clamp learn``. ``demos``: paths, a list of Demonstration, an
     ``(M, T, k)`` array with ``dt``, or a TrainingSet. ``auto`` chooses λ and the coupling by
-    leave-one-out reproduction."""
+    leave-one-out reproduction. ``demo_scenes``: the scene (or field) file every demonstration
+    was recorded in, or a list with one per demonstration; samples closer than
+    ``obstacle_epsilon`` (default 0.3 m) to its obstacles weigh less (σ ``obstacle_sigma``,
+    default 0.001), as ``clamp learn --demo-scene(s)``."""
 
 class Skill:
     """A learned skill: CLAMP's Gaussian-process prior over the end effector's trajectory.

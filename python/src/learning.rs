@@ -8,7 +8,10 @@ use clamp::demonstration::{
     self, Alignment, Demonstration, LoadSettings, PrepareSettings, TrainingSet,
 };
 use clamp::plot::{figure_size, plot_prior};
-use clamp::skill::{self, Coupling, LearnSettings, Skill, StandardNormal};
+use clamp::skill::{
+    self, Coupling, DemoScenes, LearnSettings, ObstacleWeighting, RecordedScene, Skill,
+    StandardNormal,
+};
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
@@ -500,9 +503,11 @@ pub fn learn_settings(
 /// Learns a skill from demonstrations, as `clamp learn`: `demos` are paths (files or folders),
 /// a list of `Demonstration`, an `(M, T, k)` array with `dt`, or a `TrainingSet`. With `auto`,
 /// λ and the coupling are chosen by leave-one-out reproduction (`clamp learn --auto`) and
-/// `lambda_` and `coupling` are ignored.
+/// `lambda_` and `coupling` are ignored. With `demo_scenes` (one scene or field file for all,
+/// or a list with one per demonstration) samples near the obstacles weigh less
+/// (`clamp learn --demo-scene(s)`, docs/learning.md).
 #[pyfunction]
-#[pyo3(signature = (demos, *, align = PrepareSettings::default().alignment.name(), reference = None, states = None, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None, lambda_ = LearnSettings::default().lambda, coupling = LearnSettings::default().coupling.name(), variance_floor = LearnSettings::default().variance_floor, leave_one_out = LearnSettings::default().leave_one_out, auto = false))]
+#[pyo3(signature = (demos, *, align = PrepareSettings::default().alignment.name(), reference = None, states = None, dt = None, time_column = LoadSettings::default().time_column, pos_columns = None, vel_columns = None, lambda_ = LearnSettings::default().lambda, coupling = LearnSettings::default().coupling.name(), variance_floor = LearnSettings::default().variance_floor, leave_one_out = LearnSettings::default().leave_one_out, auto = false, demo_scenes = None, obstacle_epsilon = None, obstacle_sigma = None))]
 #[allow(clippy::too_many_arguments)]
 fn learn(
     demos: &Bound<'_, PyAny>,
@@ -518,8 +523,42 @@ fn learn(
     variance_floor: f64,
     leave_one_out: bool,
     auto: bool,
+    demo_scenes: Option<&Bound<'_, PyAny>>,
+    obstacle_epsilon: Option<f64>,
+    obstacle_sigma: Option<f64>,
 ) -> PyResult<PySkill> {
     let py = demos.py();
+    // One path: the scene of every demonstration; a list: one per demonstration.
+    let scenes = match demo_scenes {
+        None => None,
+        Some(v) => match v.extract::<PathBuf>() {
+            Ok(one) => Some((true, vec![one])),
+            Err(_) => Some((
+                false,
+                v.extract::<Vec<PathBuf>>().map_err(|_| {
+                    invalid(
+                        "demo_scenes must be a path, or a list of paths (one per demonstration)",
+                    )
+                })?,
+            )),
+        },
+    };
+    if scenes.is_none() && (obstacle_epsilon.is_some() || obstacle_sigma.is_some()) {
+        return Err(invalid(
+            "obstacle_epsilon and obstacle_sigma weigh samples by their distance to the scene \
+             they were recorded in: give demo_scenes",
+        ));
+    }
+    if scenes.is_some() && auto {
+        return Err(invalid(
+            "auto chooses settings without obstacle weighting: give auto or demo_scenes, not both",
+        ));
+    }
+    let defaults = ObstacleWeighting::default();
+    let weighting = ObstacleWeighting {
+        epsilon: obstacle_epsilon.unwrap_or(defaults.epsilon),
+        sigma: obstacle_sigma.unwrap_or(defaults.sigma),
+    };
     let input = DemoInput {
         align,
         reference,
@@ -540,6 +579,17 @@ fn learn(
                 let search = clamp::evaluation::grid::auto_settings(&set, &settings)?;
                 settings.lambda = search.best.lambda;
                 settings.coupling = search.best.coupling;
+            }
+            if let Some((shared, paths)) = &scenes {
+                let loaded = paths
+                    .iter()
+                    .map(|p| RecordedScene::load(p))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let which = match (shared, loaded.as_slice()) {
+                    (true, [one]) => DemoScenes::Shared(one),
+                    _ => DemoScenes::PerDemo(&loaded),
+                };
+                return Ok(skill::learn_obstacle_weighted(&set, &settings, which, &weighting)?.0);
             }
             Ok(skill::learn(&set, &settings)?)
         })

@@ -275,3 +275,36 @@ def test_auto_is_learn_auto(data, cli, tmp_path):
     assert skill.to_json() + "\n" == out.read_text()
     assert skill.lambda_ == printed["auto"]["best"]["lambda"]
     assert skill.coupling == printed["auto"]["best"]["coupling"]
+
+
+def test_demo_scenes_weigh_samples_near_obstacles_as_clamp_learn_does(tmp_path, cli):
+    positions = _curves(m=6)
+    dt = 0.1
+    # A disc on the first demonstrations' start, far from the others.
+    scene = tmp_path / "disc.json"
+    x, y = positions[0, 0]
+    scene.write_text(json.dumps({"spheres": [{"center": [float(x), float(y)], "radius": 0.02}]}))
+    plain = clamp.learn(positions, dt=dt, align="none")
+    weighted = clamp.learn(positions, dt=dt, align="none", demo_scenes=scene)
+    assert not np.allclose(plain.mean, weighted.mean)
+    assert any(w.startswith("obstacle-weighted learning") for w in weighted.summary()["warnings"])
+    # One scene per demonstration, all the same, is the shared scene; ε and σ are passed on.
+    per_demo = clamp.learn(positions, dt=dt, align="none", demo_scenes=[scene] * 6)
+    np.testing.assert_array_equal(per_demo.mean, weighted.mean)
+    narrow = clamp.learn(
+        positions, dt=dt, align="none", demo_scenes=scene, obstacle_epsilon=0.05, obstacle_sigma=0.01
+    )
+    assert not np.allclose(narrow.mean, weighted.mean)
+    # The same skill as the command line's.
+    folder = tmp_path / "demos"
+    folder.mkdir()
+    for d, p in enumerate(positions):
+        _write_csv(folder / f"demo_{d}.csv", [j * dt for j in range(len(p))], p)
+    out = tmp_path / "cli.json"
+    cli.run("learn", folder, "--align", "none", "--demo-scene", scene, "--out", out)
+    np.testing.assert_allclose(clamp.Skill.load(out).mean, weighted.mean, rtol=0, atol=1e-12)
+    # Bad input is refused by name.
+    with pytest.raises(clamp.errors.SkillError, match=r"2 scene\(s\): expected one per demonstration \(6\)"):
+        clamp.learn(positions, dt=dt, align="none", demo_scenes=[scene, scene])
+    with pytest.raises(clamp.errors.InvalidInputError, match="give demo_scenes"):
+        clamp.learn(positions, dt=dt, align="none", obstacle_epsilon=0.1)
