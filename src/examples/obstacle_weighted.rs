@@ -1,7 +1,7 @@
 //! The obstacle-weighted learning example (docs/learning.md): a 2D reach demonstrated
 //! [`DEMOS`] times, each time with a disc in the way at another place along it, so each
 //! demonstration detours somewhere else. The skill is learned unweighted and obstacle-weighted
-//! ([`crate::skill::obstacle_weights`], one scene per demonstration) and reproduced by the point
+//! ([`mod@crate::skill::obstacle_weights`], one scene per demonstration) and reproduced by the point
 //! robot from the demonstrations' mean start (a) with no obstacle and (b) with a disc where no
 //! demonstration had one ([`MOVED_DISC`]). Each reproduction is scored by how far it strays from
 //! the demonstrations' unobstructed mean: at every state, the mean of the demonstrations that are
