@@ -949,3 +949,148 @@ fn updates_refuse_what_does_not_fit_the_skill() {
     let b = learned.update(&added, None, &update).unwrap();
     assert!(a.parts() == b.parts());
 }
+
+/// The mean distance of a skill's mean positions to `reference` (k × (N + 1)), metres.
+fn mean_distance(skill: &Skill, reference: &DMatrix<f64>) -> f64 {
+    let mean = skill.mean();
+    let k = skill.dims();
+    (0..skill.num_states())
+        .map(|i| (mean.column(i).rows(0, k) - reference.column(i)).norm())
+        .sum::<f64>()
+        / skill.num_states() as f64
+}
+
+#[test]
+fn obstacle_weighted_learning_follows_the_unobstructed_demonstrations_not_their_detours() {
+    use clamp::examples::obstacle_weighted;
+    let study = obstacle_weighted::run().unwrap();
+    let (u, w) = (&study.unweighted, &study.weighted);
+    let report = format!(
+        "unweighted {:?} {:?} {:?} {:+.4}; weighted {:?} {:?} {:?} {:+.4}",
+        u.prior_mean,
+        u.free,
+        u.moved,
+        u.moved_clearance,
+        w.prior_mean,
+        w.free,
+        w.moved,
+        w.moved_clearance
+    );
+    // The prior mean itself (measured: 0.0016 m weighted, 0.0266 m unweighted, on average).
+    assert!(w.prior_mean.mean < 0.2 * u.prior_mean.mean, "{report}");
+    // (a) No obstacle (measured: mean 0.0064 m weighted, 0.0245 m unweighted; max 0.0236 and
+    // 0.0506 m): the unweighted skill keeps an eighth of every detour, the weighted one not.
+    assert!(w.free.mean < 0.4 * u.free.mean, "{report}");
+    assert!(w.free.max < 0.6 * u.free.max, "{report}");
+    // (b) Around a disc no demonstration had, both clear it (measured: by 0.062 and 0.093 m).
+    // Away from it the weighted reproduction strays more (0.143 against 0.026 m): once pushed
+    // off, it returns slowly, its demonstrations having never shown a return from a detour
+    // (docs/learning.md).
+    assert!(
+        w.moved_clearance > 0.0 && u.moved_clearance > 0.0,
+        "{report}"
+    );
+    // Every sample near its disc weighs less, and every interval keeps two demonstrations.
+    assert!(study.weights.down_weighted() > 100, "{report}");
+    // Where fewer than 5 demonstrations (a per-axis regression's parameters plus outputs) keep
+    // their weight, the weights are tempered; the skill says so.
+    assert!(study.weights.tempered_intervals().len() < 15, "{report}");
+    assert!(w
+        .skill
+        .warnings()
+        .iter()
+        .any(|n| n.starts_with("obstacle-weighted learning (epsilon 0.3 m, sigma 0.001)")));
+    assert!(!u
+        .skill
+        .warnings()
+        .iter()
+        .any(|n| n.contains("obstacle-weighted")));
+
+    // The coupled fit gets the weights too, but 8 demonstrations are fewer than the 4k + 1 = 9
+    // its regression needs: tempering makes it (nearly) the unweighted fit, instead of a mean
+    // that interpolates the few free demonstrations and runs off (0.55 m with a 2k + 2 = 6
+    // threshold, 330 m untempered, measured).
+    let full = LearnSettings {
+        coupling: Coupling::Full,
+        leave_one_out: false,
+        ..LearnSettings::default()
+    };
+    let scenes: Vec<_> = study
+        .scene_files
+        .iter()
+        .map(|json| {
+            skill::RecordedScene::from_scene(
+                "disc",
+                clamp::scene::Scene::from_json(json, "disc", Path::new(".")).unwrap(),
+            )
+        })
+        .collect();
+    let (weighted_full, full_weights) = skill::learn_obstacle_weighted(
+        &study.set,
+        &full,
+        skill::DemoScenes::PerDemo(&scenes),
+        &Default::default(),
+    )
+    .unwrap();
+    let unweighted_full = skill::learn(&study.set, &full).unwrap();
+    let (dw, du) = (
+        mean_distance(&weighted_full, &study.unobstructed_mean),
+        mean_distance(&unweighted_full, &study.unobstructed_mean),
+    );
+    assert!(dw <= 1.01 * du, "coupled: weighted {dw}, unweighted {du}");
+    assert!(!full_weights.tempered_intervals().is_empty());
+    assert!(weighted_full
+        .warnings()
+        .iter()
+        .any(|n| n.contains("were tempered to w^α")));
+}
+
+#[test]
+fn a_scene_without_obstacles_weighs_every_sample_alike_and_learns_the_unweighted_skill() {
+    let set = box_closing();
+    let empty = skill::RecordedScene::from_scene(
+        "empty.json",
+        clamp::scene::Scene::from_json(
+            r#"{"grid": {"origin": [-1, -1, -1], "cell_size": 0.5, "dims": [5, 5, 5]}}"#,
+            "empty.json",
+            Path::new("."),
+        )
+        .unwrap(),
+    );
+    for coupling in [Coupling::PerAxis, Coupling::Full] {
+        let settings = LearnSettings {
+            coupling,
+            ..LearnSettings::default()
+        };
+        let (weighted, weights) = skill::learn_obstacle_weighted(
+            &set,
+            &settings,
+            skill::DemoScenes::Shared(&empty),
+            &Default::default(),
+        )
+        .unwrap();
+        assert!(weights.weights.iter().all(|&v| v == 1.0));
+        // Equal weights: the same regression, and re-anchoring the biases to the states' plain
+        // means changes them only by rounding.
+        let plain = skill::learn(&set, &settings).unwrap();
+        for (a, b) in weighted.intervals().iter().zip(plain.intervals()) {
+            assert_eq!(a.transition, b.transition, "{coupling:?}");
+            assert!((&a.bias - &b.bias).amax() <= 1e-12 * b.bias.amax().max(1.0));
+            assert!((&a.noise - &b.noise).amax() <= 1e-12 * b.noise.amax());
+        }
+        // Its anchored biases are not a function of the summed statistics: adding
+        // demonstrations to it is refused, not done as if it were the plain fit.
+        let err = skill::update(&weighted, &set, None, &Default::default())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("obstacle-weighted skill"), "{err}");
+        for (a, b) in weighted.demo_scores().iter().zip(plain.demo_scores()) {
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-6 * y.abs().max(1.0);
+            assert!(close(a.log_likelihood, b.log_likelihood), "{a:?} {b:?}");
+            match (a.leave_one_out, b.leave_one_out) {
+                (Some(x), Some(y)) => assert!(close(x, y), "{a:?} {b:?}"),
+                (x, y) => assert_eq!(x.is_some(), y.is_some()),
+            }
+        }
+    }
+}

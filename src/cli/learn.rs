@@ -188,6 +188,8 @@ pub struct LearnArgs {
     demos: DemoArgs,
     #[command(flatten)]
     fit: FitArgs,
+    #[command(flatten)]
+    obstacles: super::obstacle_weight_args::ObstacleWeightArgs,
     /// Print a summary of the learned skill as JSON on stdout (as `clamp prior --json`, plus
     /// timings)
     #[arg(long)]
@@ -208,11 +210,12 @@ pub struct LearnArgs {
     /// Add DEMOS to this skill file instead of learning from DEMOS alone. The learning settings,
     /// the alignment (method and reference demonstration) and the support states come from the
     /// skill, so --lambda, --coupling, --variance-floor, --auto, --align, --reference and
-    /// --states cannot be given with it. Needs a skill file of version 2 (learned by this clamp)
+    /// --states cannot be given with it, nor the --demo-scene flags (an obstacle-weighted skill
+    /// cannot be updated). Needs a skill file of version 2 (learned by this clamp)
     #[arg(
         long,
         value_name = "SKILL",
-        conflicts_with_all = ["lambda", "coupling", "variance_floor", "auto", "align", "reference", "states"]
+        conflicts_with_all = ["lambda", "coupling", "variance_floor", "auto", "align", "reference", "states", "demo_scene", "demo_scenes", "obstacle_epsilon", "obstacle_sigma"]
     )]
     update: Option<PathBuf>,
 }
@@ -238,7 +241,7 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         auto = Some(search);
     }
     let start = std::time::Instant::now();
-    let skill = skill::learn(&set, &settings)?.with_clock(clock)?;
+    let skill = a.obstacles.learn(&set, &settings)?.with_clock(clock)?;
     let learn_ms = start.elapsed().as_secs_f64() * 1e3;
     skill
         .save(&a.out)

@@ -448,9 +448,9 @@ impl Default for UpdateSettings {
 fn not_updatable() -> SkillError {
     super::invalid(
         "learning",
-        "the skill has no learning statistics (a version-1 skill file, or a prior not learned by \
-         clamp), so demonstrations cannot be added to it; learn it again from all its \
-         demonstrations with this clamp",
+        "the skill has no learning statistics (a version-1 skill file, an obstacle-weighted \
+         skill, or a prior not learned by clamp), so demonstrations cannot be added to it; learn \
+         it again from all its demonstrations with this clamp",
     )
 }
 
