@@ -9,8 +9,8 @@ use clamp::demonstration::{
 };
 use clamp::plot::{figure_size, plot_prior};
 use clamp::skill::{
-    self, Coupling, DemoScenes, LearnSettings, ObstacleWeighting, RecordedScene, Skill,
-    StandardNormal, UpdateSettings,
+    self, Coupling, DemoSceneFiles, LearnSettings, ObstacleWeighting, Skill, StandardNormal,
+    UpdateSettings,
 };
 use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2, PyArray3};
@@ -542,9 +542,8 @@ fn learn(
     let scenes = match demo_scenes {
         None => None,
         Some(v) => match v.extract::<PathBuf>() {
-            Ok(one) => Some((true, vec![one])),
-            Err(_) => Some((
-                false,
+            Ok(one) => Some(DemoSceneFiles::Shared(one)),
+            Err(_) => Some(DemoSceneFiles::PerDemo(
                 v.extract::<Vec<PathBuf>>().map_err(|_| {
                     invalid(
                         "demo_scenes must be a path, or a list of paths (one per demonstration)",
@@ -590,16 +589,8 @@ fn learn(
                 settings.lambda = search.best.lambda;
                 settings.coupling = search.best.coupling;
             }
-            let skill = if let Some((shared, paths)) = &scenes {
-                let loaded = paths
-                    .iter()
-                    .map(|p| RecordedScene::load(p))
-                    .collect::<Result<Vec<_>, _>>()?;
-                let which = match (shared, loaded.as_slice()) {
-                    (true, [one]) => DemoScenes::Shared(one),
-                    _ => DemoScenes::PerDemo(&loaded),
-                };
-                skill::learn_obstacle_weighted(&set, &settings, which, &weighting)?.0
+            let skill = if let Some(files) = &scenes {
+                skill::learn_recorded_in(&set, &settings, files, &weighting)?.0
             } else {
                 skill::learn(&set, &settings)?
             };

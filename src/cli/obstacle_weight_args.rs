@@ -2,10 +2,7 @@
 //! the weight's ε and σ (docs/learning.md).
 
 use crate::demonstration::TrainingSet;
-use crate::skill::{
-    self, learn_obstacle_weighted, DemoScenes, LearnSettings, ObstacleWeighting, RecordedScene,
-    Skill,
-};
+use crate::skill::{self, DemoSceneFiles, LearnSettings, ObstacleWeighting, Skill};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -40,9 +37,9 @@ impl ObstacleWeightArgs {
     /// Learns `set` with `settings`: obstacle-weighted when the flags name a scene, as
     /// [`skill::learn`] otherwise.
     pub fn learn(&self, set: &TrainingSet, settings: &LearnSettings) -> anyhow::Result<Skill> {
-        let paths: Vec<PathBuf> = match (&self.demo_scene, &self.demo_scenes) {
-            (Some(one), _) => vec![one.clone()],
-            (None, Some(list)) => list.clone(),
+        let files = match (&self.demo_scene, &self.demo_scenes) {
+            (Some(one), _) => DemoSceneFiles::Shared(one.clone()),
+            (None, Some(list)) => DemoSceneFiles::PerDemo(list.clone()),
             (None, None) => {
                 if self.obstacle_epsilon.is_some() || self.obstacle_sigma.is_some() {
                     anyhow::bail!(
@@ -58,15 +55,7 @@ impl ObstacleWeightArgs {
             epsilon: self.obstacle_epsilon.unwrap_or(defaults.epsilon),
             sigma: self.obstacle_sigma.unwrap_or(defaults.sigma),
         };
-        let scenes = paths
-            .iter()
-            .map(|p| RecordedScene::load(p))
-            .collect::<Result<Vec<_>, _>>()?;
-        let which = match (&self.demo_scene, scenes.as_slice()) {
-            (Some(_), [one]) => DemoScenes::Shared(one),
-            _ => DemoScenes::PerDemo(&scenes),
-        };
-        let (skill, _) = learn_obstacle_weighted(set, settings, which, &weighting)?;
+        let (skill, _) = skill::learn_recorded_in(set, settings, &files, &weighting)?;
         Ok(skill)
     }
 }

@@ -19,8 +19,8 @@ pub use learn::{
     demonstrations_needed, learn, learn_weighted, Coupling, DemonstrationsNeeded, LearnSettings,
 };
 pub use obstacle_weights::{
-    learn_obstacle_weighted, obstacle_weights, DemoScenes, ObstacleWeighting, ObstacleWeights,
-    RecordedScene,
+    learn_obstacle_weighted, learn_recorded_in, obstacle_weights, DemoSceneFiles, DemoScenes,
+    ObstacleWeighting, ObstacleWeights, RecordedScene,
 };
 pub use prior::{StandardNormal, SymmetricBlockTridiagonal};
 pub use update::{update, LearningRecord, UpdateSettings};

@@ -44,7 +44,7 @@ use super::{learn_weighted, Coupling, DemoScore, LearnSettings, Skill, SkillErro
 use crate::demonstration::TrainingSet;
 use crate::scene::{Field, Scene, SceneError};
 use nalgebra::{DMatrix, DVector};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The least weight of a sample relative to the largest in its interval (see the module docs):
 /// small enough that a demonstration at an obstacle moves the interval's mean by a millionth of
@@ -470,6 +470,40 @@ pub fn learn_obstacle_weighted(
     // an update is refused instead of silently undoing the anchoring.
     parts.record = None;
     Ok((Skill::from_parts(parts)?, weights))
+}
+
+/// The scene files demonstrations were recorded in: `clamp learn --demo-scene` (one for all),
+/// `--demo-scenes` (one per demonstration, in input order), Python's `demo_scenes`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DemoSceneFiles {
+    /// One scene for every demonstration.
+    Shared(PathBuf),
+    /// One scene per demonstration, in the training set's order.
+    PerDemo(Vec<PathBuf>),
+}
+
+/// Loads the scene files ([`RecordedScene::load`]) and learns from the demonstrations recorded in
+/// them ([`learn_obstacle_weighted`]).
+pub fn learn_recorded_in(
+    set: &TrainingSet,
+    settings: &LearnSettings,
+    files: &DemoSceneFiles,
+    weighting: &ObstacleWeighting,
+) -> crate::Result<(Skill, ObstacleWeights)> {
+    let learned = match files {
+        DemoSceneFiles::Shared(path) => {
+            let scene = RecordedScene::load(path)?;
+            learn_obstacle_weighted(set, settings, DemoScenes::Shared(&scene), weighting)?
+        }
+        DemoSceneFiles::PerDemo(paths) => {
+            let scenes = paths
+                .iter()
+                .map(|p| RecordedScene::load(p))
+                .collect::<Result<Vec<_>, _>>()?;
+            learn_obstacle_weighted(set, settings, DemoScenes::PerDemo(&scenes), weighting)?
+        }
+    };
+    Ok(learned)
 }
 
 /// The weighted fit of `set` (without scores) with its biases re-anchored: u_i = m_{i+1} − Φ_i m_i,
