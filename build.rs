@@ -149,7 +149,14 @@ mod cpp {
             .flag_if_supported("-Wno-maybe-uninitialized")
             // GTSAM is built with NDEBUG; matching it keeps inline code identical on both sides.
             .define("NDEBUG", None)
-            .opt_level(2);
+            .opt_level(2)
+            // cc turns any debuginfo into a full -g, which over GTSAM's templates made
+            // libclamp_cpp.a 230 MB and every test binary slow to link; line tables (-g1) match
+            // the dev profile's `debug = "line-tables-only"` and keep C++ frames in backtraces.
+            .debug(false);
+        if std::env::var("DEBUG").is_ok_and(|v| v != "false" && v != "0") {
+            build.flag_if_supported("-g1");
+        }
         build.compile("clamp_cpp");
 
         println!("cargo:rustc-link-search=native={}", gtsam_lib.display());

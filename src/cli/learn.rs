@@ -243,12 +243,7 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
     let start = std::time::Instant::now();
     let skill = a.obstacles.learn(&set, &settings)?.with_clock(clock)?;
     let learn_ms = start.elapsed().as_secs_f64() * 1e3;
-    skill
-        .save(&a.out)
-        .with_context(|| format!("cannot write the skill to {}", a.out.display()))?;
-    for w in skill.warnings() {
-        eprintln!("clamp: warning: {w}");
-    }
+    save_and_warn(&skill, &a.out)?;
     if a.json {
         let summary = serde_json::json!({
             "skill": skill.summary(),
@@ -264,20 +259,13 @@ pub fn run(a: LearnArgs) -> anyhow::Result<()> {
         println!("{}", search.describe());
     }
     println!("learned a skill: {}", super::prior::describe(&skill));
-    println!(
-        "alignment {} {:.2} ms, learning {:.2} ms{}; wrote {}",
-        match prepare.alignment {
-            Alignment::Dtw => "dtw",
-            Alignment::None => "none",
-        },
+    print_timing(
+        prepare.alignment,
         prepare_ms,
+        "learning",
         learn_ms,
-        if settings.leave_one_out {
-            " (with leave-one-out scores)"
-        } else {
-            ""
-        },
-        a.out.display()
+        settings.leave_one_out,
+        &a.out,
     );
     Ok(())
 }
@@ -297,12 +285,7 @@ fn run_update(a: &LearnArgs, path: &Path) -> anyhow::Result<()> {
     };
     let skill = skill::update(&old, &new, None, &settings).with_context(context)?;
     let learn_ms = start.elapsed().as_secs_f64() * 1e3;
-    skill
-        .save(&a.out)
-        .with_context(|| format!("cannot write the skill to {}", a.out.display()))?;
-    for w in skill.warnings() {
-        eprintln!("clamp: warning: {w}");
-    }
+    save_and_warn(&skill, &a.out)?;
     if a.json {
         let summary = serde_json::json!({
             "skill": skill.summary(),
@@ -323,17 +306,45 @@ fn run_update(a: &LearnArgs, path: &Path) -> anyhow::Result<()> {
         new.names().join(", ")
     );
     println!("learned a skill: {}", super::prior::describe(&skill));
-    println!(
-        "alignment {} {:.2} ms, update {:.2} ms{}; wrote {}",
-        clock.alignment.name(),
+    print_timing(
+        clock.alignment,
         prepare_ms,
+        "update",
         learn_ms,
-        if settings.leave_one_out {
+        settings.leave_one_out,
+        &a.out,
+    );
+    Ok(())
+}
+
+/// Writes the skill file and prints learning's warnings on stderr.
+fn save_and_warn(skill: &Skill, out: &Path) -> anyhow::Result<()> {
+    skill
+        .save(out)
+        .with_context(|| format!("cannot write the skill to {}", out.display()))?;
+    for w in skill.warnings() {
+        eprintln!("clamp: warning: {w}");
+    }
+    Ok(())
+}
+
+/// "alignment dtw 15.67 ms, learning 2.25 ms (with leave-one-out scores); wrote skill.json".
+fn print_timing(
+    alignment: Alignment,
+    prepare_ms: f64,
+    step: &str,
+    step_ms: f64,
+    leave_one_out: bool,
+    out: &Path,
+) {
+    println!(
+        "alignment {} {prepare_ms:.2} ms, {step} {step_ms:.2} ms{}; wrote {}",
+        alignment.name(),
+        if leave_one_out {
             " (with leave-one-out scores)"
         } else {
             ""
         },
-        a.out.display()
+        out.display()
     );
-    Ok(())
 }

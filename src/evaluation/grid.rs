@@ -393,6 +393,30 @@ impl GridEvaluation {
     }
 }
 
+/// The training set prepared for the candidates of one number of states. Candidates come grouped
+/// by it ([`GridAxes::candidates`]), so keeping the last one prepares each group once.
+#[derive(Default)]
+struct PreparedSet(Option<(Option<usize>, TrainingSet)>);
+
+impl PreparedSet {
+    /// `demos` prepared with `prepare`, its `num_states` replaced by `states` where given.
+    fn get(
+        &mut self,
+        demos: &[Demonstration],
+        prepare: &PrepareSettings,
+        states: Option<usize>,
+    ) -> Result<&TrainingSet, EvaluationError> {
+        if self.0.as_ref().is_none_or(|(s, _)| *s != states) {
+            let group = PrepareSettings {
+                num_states: states.or(prepare.num_states),
+                ..prepare.clone()
+            };
+            self.0 = Some((states, demonstration::prepare(demos, &group)?));
+        }
+        Ok(&self.0.as_ref().expect("prepared above").1)
+    }
+}
+
 /// Evaluates every candidate by leave-one-out on `demos`, prepared with `prepare` (its
 /// `num_states` replaced by the candidate's where it has one); `progress` names the candidate.
 pub fn evaluate_grid(
@@ -405,20 +429,10 @@ pub fn evaluate_grid(
 ) -> Result<Vec<(Candidate, Evaluation)>, EvaluationError> {
     let mut evaluations = Vec::with_capacity(candidates.len());
     // Candidates come grouped by their number of states: prepare once per group.
-    let mut prepared: Option<(Option<usize>, TrainingSet)> = None;
+    let mut prepared = PreparedSet::default();
     for (i, c) in candidates.iter().enumerate() {
         progress.set_message(&format!("setting {} of {}", i + 1, candidates.len()));
-        if prepared
-            .as_ref()
-            .is_none_or(|(states, _)| *states != c.states)
-        {
-            let group = PrepareSettings {
-                num_states: c.states.or(prepare.num_states),
-                ..prepare.clone()
-            };
-            prepared = Some((c.states, demonstration::prepare(demos, &group)?));
-        }
-        let set = &prepared.as_ref().expect("prepared above").1;
+        let set = prepared.get(demos, prepare, c.states)?;
         let mut s = settings.clone();
         s.learn = c.learn_settings(base);
         evaluations.push((c.clone(), leave_one_out(set, &s)?));
@@ -559,19 +573,9 @@ pub fn nested_leave_one_out(
     // leave-one-out on the others.
     let mut outer: Vec<Evaluation> = Vec::with_capacity(candidates.len());
     let mut inner: Vec<Vec<(Candidate, Evaluation)>> = vec![Vec::new(); m];
-    let mut prepared: Option<(Option<usize>, TrainingSet)> = None;
+    let mut prepared = PreparedSet::default();
     for (ci, c) in candidates.iter().enumerate() {
-        if prepared
-            .as_ref()
-            .is_none_or(|(states, _)| *states != c.states)
-        {
-            let group = PrepareSettings {
-                num_states: c.states.or(prepare.num_states),
-                ..prepare.clone()
-            };
-            prepared = Some((c.states, demonstration::prepare(demos, &group)?));
-        }
-        let set = &prepared.as_ref().expect("prepared above").1;
+        let set = prepared.get(demos, prepare, c.states)?;
         let mut s = settings.clone();
         s.learn = c.learn_settings(&settings.learn);
         progress.set_message(&format!(
