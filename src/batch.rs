@@ -47,6 +47,32 @@ pub struct BatchJob {
     pub cross_check: bool,
     /// How scenes without a grid of their own are sampled.
     pub grid: GridSettings,
+    /// Also write each solution for a controller (retimed, at a rate) as
+    /// `<name>.export.<csv|json|yaml|ros.json>`; `None`: only the support states.
+    pub export: Option<BatchExport>,
+}
+
+/// What a batch writes for a controller next to each solution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BatchExport {
+    /// Retiming and rate.
+    pub settings: crate::trajectory::ExportSettings,
+    /// The file format.
+    pub format: crate::trajectory::TrajectoryFormat,
+}
+
+impl BatchExport {
+    /// The file name of scenario `name`'s export.
+    pub fn file_name(&self, name: &str) -> String {
+        use crate::trajectory::TrajectoryFormat as F;
+        let ext = match self.format {
+            F::Csv => "csv",
+            F::Json => "json",
+            F::RosYaml => "yaml",
+            F::RosJson => "ros.json",
+        };
+        format!("{name}.export.{ext}")
+    }
 }
 
 #[derive(Deserialize)]
@@ -408,6 +434,19 @@ fn run_one(
         &dir.join(format!("{}.csv", s.name)),
     )?;
     write_json(&dir.join(format!("{}.report.json", s.name)), &r.report)?;
+    if let Some(export) = &job.export {
+        let prepared = crate::trajectory::export::prepare(
+            &job.robot,
+            &r.solution.trajectory,
+            &export.settings,
+        )?;
+        crate::trajectory::format::save(
+            &prepared.dense,
+            &crate::trajectory::export::joint_names(&job.robot),
+            export.format,
+            &dir.join(export.file_name(&s.name)),
+        )?;
+    }
     let check = r.check.expect("asked for");
     write_json(&dir.join(format!("{}.check.json", s.name)), &check)?;
     let mut warnings = r.report.warnings.clone();

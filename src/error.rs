@@ -37,6 +37,9 @@ pub enum Error {
     /// A trajectory file or a trajectory that does not fit its problem.
     #[error(transparent)]
     Trajectory(#[from] crate::trajectory::TrajectoryError),
+    /// Retiming or sampling a trajectory for a controller.
+    #[error(transparent)]
+    Export(#[from] crate::trajectory::ExportError),
     /// The pre-execution check.
     #[error(transparent)]
     Check(#[from] crate::check::CheckError),

@@ -78,6 +78,14 @@ fn a_batch_solves_every_scenario_checks_it_and_summarises() {
         backend: Backend::Rust,
         cross_check: false,
         grid: GridSettings::default(),
+        // Each solution also for a controller: a ROS JointTrajectory at 50 Hz.
+        export: Some(batch::BatchExport {
+            settings: clamp::trajectory::ExportSettings {
+                rate: Some(50.0),
+                retime: None,
+            },
+            format: clamp::trajectory::TrajectoryFormat::RosYaml,
+        }),
     };
     let scenarios = batch::read_scenarios(&job, &file).unwrap();
     assert_eq!(scenarios.len(), 3);
@@ -129,6 +137,14 @@ fn a_batch_solves_every_scenario_checks_it_and_summarises() {
         summary.scenarios[0].final_error.map(f64::to_bits),
         Some(single.solution.final_error.to_bits())
     );
+    // Its export is the single solution sampled at 50 Hz.
+    let exported = clamp::trajectory::format::load(&out.join("clamp-start.export.yaml")).unwrap();
+    let want = single.solution.trajectory.sample(50.0).unwrap();
+    assert_eq!(exported.trajectory.positions, want.positions);
+    assert_eq!(exported.trajectory.accelerations, want.accelerations);
+    assert!((exported.trajectory.rate().unwrap() - 50.0).abs() < 1e-6);
+    assert_eq!(exported.joint_names.len(), 6);
+    assert!(!out.join("unreachable.export.yaml").exists());
 
     // Bad scenario files are named.
     for (body, want) in [

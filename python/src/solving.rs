@@ -964,6 +964,7 @@ fn batch<'py>(
         backend: self::backend(backend)?,
         cross_check,
         grid: GridSettings {
+            export: None,
             margin: grid_margin,
             covers_reach: grid_covers_reach,
         },

@@ -158,8 +158,11 @@ pub struct CheckReport {
     pub reasons: Vec<String>,
     /// The robot's name.
     pub robot: String,
-    /// The trajectory's support states, N + 1.
+    /// The trajectory's support states, N + 1 (a dense trajectory's samples, see `dense`).
     pub support_states: usize,
+    /// Whether the trajectory checked was a dense one ([`check_dense`]): its states are samples
+    /// at a controller's rate rather than a solution's support states.
+    pub dense: bool,
     /// The time of the last support state, N·Δt, seconds.
     pub duration: f64,
     /// `None` when no scene was given.
@@ -261,7 +264,8 @@ pub fn workspace_states(robot: &RobotModel, traj: &Trajectory) -> Result<DMatrix
 
 /// Checks `traj` of `robot` against `scene` (collisions), the robot's limits, and `skill` (the
 /// success score). The trajectory must have one value per joint; with a skill, the skill's
-/// number of support states and Δt.
+/// number of support states and Δt. Accelerations are checked exactly on the continuous GP mean
+/// ([`crate::trajectory::peak_rates`]).
 pub fn check_trajectory(
     robot: &RobotModel,
     traj: &Trajectory,
@@ -275,97 +279,14 @@ pub fn check_trajectory(
     let qc = DMatrix::identity(n, n) * settings.qc;
     let states = gp::interpolate_dense(traj, &qc, settings.states_per_interval)
         .expect("a positive multiple of the identity is a valid Qc");
-    let mut reasons = Vec::new();
-    // The engine loaded for the scene has the robot's shapes, so the self-collision sweep reuses it.
-    let mut loaded: Option<Box<dyn DistanceEngine>> = None;
-
-    let collision = match scene {
-        None => None,
-        Some(scene) => {
-            if (scene.dim == 2) != (robot.workspace_dim() == 2) {
-                return Err(CheckError::Geometry(format!(
-                    "the scene is {}-D but robot {} works in {}-D",
-                    scene.dim,
-                    robot.name(),
-                    robot.workspace_dim()
-                )));
-            }
-            let shapes = robot.collision_shapes();
-            let obstacles = collision::scene_obstacles(scene);
-            let engine = make_engine(settings.engine, &shapes, &obstacles, scene.dim == 2)?;
-            let report = collision::sweep(robot, &shapes, &obstacles, &states, engine.as_ref())?;
-            if let Some(c) = &report.closest {
-                if c.distance <= 0.0 {
-                    reasons.push(format!(
-                        "collision: {} of link {} {} {} at t = {:.3} s ({} of {} checked states \
-                         collide)",
-                        c.robot_shape,
-                        c.link,
-                        contact(c.distance),
-                        c.obstacle,
-                        c.time,
-                        report.colliding_states,
-                        report.checked_states
-                    ));
-                } else if c.distance <= settings.min_clearance {
-                    reasons.push(format!(
-                        "clearance: {} of link {} comes within {:.4} m of {} at t = {:.3} s, \
-                         less than the required {} m",
-                        c.robot_shape,
-                        c.link,
-                        c.distance,
-                        c.obstacle,
-                        c.time,
-                        settings.min_clearance
-                    ));
-                }
-            }
-            loaded = Some(engine);
-            Some(report)
-        }
-    };
-
-    let self_collision = if settings.self_collision.enabled_for(robot) {
-        let shapes = robot.collision_shapes();
-        let engine = match loaded {
-            Some(engine) => engine,
-            None => make_engine(settings.engine, &shapes, &[], robot.workspace_dim() == 2)?,
-        };
-        let report = self_collision::sweep_self(robot, &shapes, &states, engine.as_ref())?;
-        if let Some(c) = report.closest.as_ref().filter(|c| c.distance <= 0.0) {
-            let depth = contact(c.distance);
-            let at = if c.fraction == 0.0 {
-                format!("support state {}", c.state)
-            } else {
-                format!("between support states {} and {}", c.state, c.state + 1)
-            };
-            reasons.push(format!(
-                "self-collision: {} ({at}; {} of {} checked states collide)",
-                c.describe(&depth),
-                report.colliding_states,
-                report.checked_states
-            ));
-        }
-        Some(report)
-    } else {
-        None
-    };
-
-    let limit_violations =
-        crate::robot::limits::violations(robot, &states, settings.limit_tolerance);
-    for v in &limit_violations {
-        reasons.push(v.to_string());
-    }
-
-    let orientation = match &settings.orientation {
-        None => None,
-        Some(hold) => {
-            let report = orientation::OrientationReport::new(robot, hold, &states)?;
-            reasons.extend(report.reason());
-            Some(report)
-        }
-    };
-
+    let peaks = crate::trajectory::peak_rates(traj);
+    let MotionChecks {
+        mut reasons,
+        collision,
+        self_collision,
+        limit_violations,
+        orientation,
+    } = check_motion(robot, &states, &peaks, scene, settings)?;
     let success = match skill {
         None => None,
         Some(skill) => {
@@ -413,12 +334,177 @@ pub fn check_trajectory(
         reasons,
         robot: robot.name().to_string(),
         support_states: traj.num_states(),
+        dense: false,
         duration: traj.time(traj.num_states() - 1),
         collision,
         self_collision,
         min_clearance: settings.min_clearance,
         limit_violations,
         success,
+        orientation,
+    })
+}
+
+/// Checks a dense trajectory (a controller's samples, e.g. from `clamp export`) as
+/// [`check_trajectory`] does, with `settings.states_per_interval` states interpolated between
+/// samples by the same GP mean. Accelerations are the samples' own. The success score needs
+/// the support states of a reproduction and is not computed here.
+pub fn check_dense(
+    robot: &RobotModel,
+    traj: &crate::trajectory::DenseTrajectory,
+    scene: Option<&Scene>,
+    settings: &CheckSettings,
+) -> Result<CheckReport, CheckError> {
+    check_settings(settings)?;
+    robot.check_dof("trajectory", traj.positions[0].as_slice())?;
+    let states = traj.states(settings.states_per_interval);
+    let MotionChecks {
+        reasons,
+        collision,
+        self_collision,
+        limit_violations,
+        orientation,
+    } = check_motion(robot, &states, &traj.peaks(), scene, settings)?;
+    Ok(CheckReport {
+        verdict: if reasons.is_empty() {
+            Verdict::Pass
+        } else {
+            Verdict::Fail
+        },
+        reasons,
+        robot: robot.name().to_string(),
+        support_states: traj.len(),
+        dense: true,
+        duration: traj.duration(),
+        collision,
+        self_collision,
+        min_clearance: settings.min_clearance,
+        limit_violations,
+        success: None,
+        orientation,
+    })
+}
+
+/// What the checks that need no skill found.
+struct MotionChecks {
+    reasons: Vec<String>,
+    collision: Option<CollisionReport>,
+    self_collision: Option<self_collision::SelfCollisionReport>,
+    limit_violations: Vec<LimitViolation>,
+    orientation: Option<orientation::OrientationReport>,
+}
+
+/// Collisions, self-collisions, limits and orientation on `states`, with `peaks` the exact
+/// acceleration peaks.
+fn check_motion(
+    robot: &RobotModel,
+    states: &[gp::DenseState],
+    peaks: &crate::trajectory::PeakRates,
+    scene: Option<&Scene>,
+    settings: &CheckSettings,
+) -> Result<MotionChecks, CheckError> {
+    let mut reasons = Vec::new();
+    // The engine loaded for the scene has the robot's shapes, so the self-collision sweep reuses it.
+    let mut loaded: Option<Box<dyn DistanceEngine>> = None;
+
+    let collision = match scene {
+        None => None,
+        Some(scene) => {
+            if (scene.dim == 2) != (robot.workspace_dim() == 2) {
+                return Err(CheckError::Geometry(format!(
+                    "the scene is {}-D but robot {} works in {}-D",
+                    scene.dim,
+                    robot.name(),
+                    robot.workspace_dim()
+                )));
+            }
+            let shapes = robot.collision_shapes();
+            let obstacles = collision::scene_obstacles(scene);
+            let engine = make_engine(settings.engine, &shapes, &obstacles, scene.dim == 2)?;
+            let report = collision::sweep(robot, &shapes, &obstacles, states, engine.as_ref())?;
+            if let Some(c) = &report.closest {
+                if c.distance <= 0.0 {
+                    reasons.push(format!(
+                        "collision: {} of link {} {} {} at t = {:.3} s ({} of {} checked states \
+                         collide)",
+                        c.robot_shape,
+                        c.link,
+                        contact(c.distance),
+                        c.obstacle,
+                        c.time,
+                        report.colliding_states,
+                        report.checked_states
+                    ));
+                } else if c.distance <= settings.min_clearance {
+                    reasons.push(format!(
+                        "clearance: {} of link {} comes within {:.4} m of {} at t = {:.3} s, \
+                         less than the required {} m",
+                        c.robot_shape,
+                        c.link,
+                        c.distance,
+                        c.obstacle,
+                        c.time,
+                        settings.min_clearance
+                    ));
+                }
+            }
+            loaded = Some(engine);
+            Some(report)
+        }
+    };
+
+    let self_collision = if settings.self_collision.enabled_for(robot) {
+        let shapes = robot.collision_shapes();
+        let engine = match loaded {
+            Some(engine) => engine,
+            None => make_engine(settings.engine, &shapes, &[], robot.workspace_dim() == 2)?,
+        };
+        let report = self_collision::sweep_self(robot, &shapes, states, engine.as_ref())?;
+        if let Some(c) = report.closest.as_ref().filter(|c| c.distance <= 0.0) {
+            let depth = contact(c.distance);
+            let at = if c.fraction == 0.0 {
+                format!("support state {}", c.state)
+            } else {
+                format!("between support states {} and {}", c.state, c.state + 1)
+            };
+            reasons.push(format!(
+                "self-collision: {} ({at}; {} of {} checked states collide)",
+                c.describe(&depth),
+                report.colliding_states,
+                report.checked_states
+            ));
+        }
+        Some(report)
+    } else {
+        None
+    };
+
+    let mut limit_violations =
+        crate::robot::limits::violations(robot, states, settings.limit_tolerance);
+    limit_violations.extend(crate::robot::limits::acceleration_violations(
+        robot,
+        peaks,
+        settings.limit_tolerance,
+    ));
+    limit_violations.sort_by_key(|v| v.joint);
+    for v in &limit_violations {
+        reasons.push(v.to_string());
+    }
+
+    let orientation = match &settings.orientation {
+        None => None,
+        Some(hold) => {
+            let report = orientation::OrientationReport::new(robot, hold, states)?;
+            reasons.extend(report.reason());
+            Some(report)
+        }
+    };
+
+    Ok(MotionChecks {
+        reasons,
+        collision,
+        self_collision,
+        limit_violations,
         orientation,
     })
 }

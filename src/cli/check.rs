@@ -33,12 +33,16 @@ use std::path::PathBuf;
 ///               demonstrations' own scores; it passes at or above the worst demonstration
 ///
 /// The verdict is "pass" only if all tests pass. Exit status: 0 pass, 3 fail, 1 bad input.
-/// The trajectory is the CSV that `clamp reproduce` and `clamp plan` write (t, q1.., qd1..).
+/// The trajectory is the CSV that `clamp reproduce` and `clamp plan` write (t, q1.., qd1..),
+/// or a dense trajectory that `--export` wrote (.csv with qdd1.. columns, .json, .yaml): its
+/// samples are checked, with --states-per-interval GP-interpolated states between two samples,
+/// and its accelerations against the limits; the success score needs the support states.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment, after_help = robot_help())]
 pub struct CheckArgs {
-    /// The trajectory CSV (t, q1..qn, qd1..qdn; other columns are ignored)
-    #[arg(value_name = "TRAJ.csv")]
+    /// The trajectory: a solution's CSV (t, q1..qn, qd1..qdn; other columns are ignored) or an
+    /// exported one (.csv with qdd1..qddn, .json, .yaml)
+    #[arg(value_name = "TRAJ")]
     trajectory: PathBuf,
     /// A built-in robot name, a robot file (.json) or a URDF (.urdf); docs/robots.md
     #[arg(long, value_name = "R")]
@@ -93,7 +97,14 @@ pub struct CheckFailed;
 
 pub fn run(a: CheckArgs) -> anyhow::Result<()> {
     let robot = a.chain.robot(&a.robot)?;
-    let traj = Trajectory::load_csv(&a.trajectory)?;
+    let dense = super::export_args::is_dense_file(&a.trajectory)?;
+    if dense && a.skill.is_some() {
+        anyhow::bail!(
+            "{}: the success score (--skill) compares a reproduction's support states with the \
+             skill's; check the CSV that `clamp reproduce --out` wrote",
+            a.trajectory.display()
+        );
+    }
     let scene = if let Some(path) = &a.scene {
         Some(Scene::load(path)?)
     } else if let Some(name) = &a.dataset {
@@ -125,8 +136,14 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
         orientation: a.orientation.hold()?,
         ..CheckSettings::default()
     };
-    let report = check_trajectory(&robot, &traj, scene.as_ref(), skill.as_ref(), &settings)
-        .with_context(|| format!("checking {}", a.trajectory.display()))?;
+    let report = if dense {
+        let loaded = crate::trajectory::format::load(&a.trajectory)?;
+        crate::check::check_dense(&robot, &loaded.trajectory, scene.as_ref(), &settings)
+    } else {
+        let traj = Trajectory::load_csv(&a.trajectory)?;
+        check_trajectory(&robot, &traj, scene.as_ref(), skill.as_ref(), &settings)
+    }
+    .with_context(|| format!("checking {}", a.trajectory.display()))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
@@ -142,8 +159,11 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
 /// The human-readable report.
 pub fn summary(r: &CheckReport, name: &str) -> String {
     let mut s = format!(
-        "{name}: robot {}, {} support states over {:.2} s\n",
-        r.robot, r.support_states, r.duration
+        "{name}: robot {}, {} {} over {:.2} s\n",
+        r.robot,
+        r.support_states,
+        if r.dense { "samples" } else { "support states" },
+        r.duration
     );
     match &r.collision {
         None => s += "  collisions  not checked (no --scene or --dataset)\n",
@@ -190,7 +210,7 @@ pub fn summary(r: &CheckReport, name: &str) -> String {
         }
     }
     if r.limit_violations.is_empty() {
-        s += "  limits      within every joint's position and velocity limits\n";
+        s += "  limits      within every joint's position, velocity and acceleration limits\n";
     } else {
         for v in &r.limit_violations {
             s += &format!(

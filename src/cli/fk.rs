@@ -41,7 +41,8 @@ pub fn robot_help() -> String {
     text
 }
 
-/// The URDF chain flags every command with `--robot` takes.
+/// The flags every command with `--robot` takes: the URDF chain, and limits that replace the
+/// description's.
 #[derive(clap::Args, Debug)]
 pub struct ChainArgs {
     /// URDF only: the chain's base link [default: the tree's root]
@@ -59,6 +60,31 @@ pub struct ChainArgs {
     /// (docs/robots.md)
     #[arg(long = "package", value_name = "NAME=DIR", value_parser = parse_package)]
     pub packages: Vec<(String, std::path::PathBuf)>,
+    /// Replace the robot's velocity limits |q̇| (rad/s, m/s): one value for every joint or one
+    /// per joint, e.g. a controller's. The planners' velocity-limit factors, retiming and the
+    /// check use them
+    #[arg(long, value_name = "V[,V..]")]
+    pub max_velocity: Option<String>,
+    /// Set the robot's acceleration limits |q̈| (rad/s², m/s²): one value for every joint or
+    /// one per joint. URDF has no field for them; retiming (--retime) and the check use them
+    #[arg(long, value_name = "A[,A..]")]
+    pub max_acceleration: Option<String>,
+}
+
+/// A limit flag's values for `n` joints: one value repeated, or one per joint, each > 0.
+fn per_joint(flag: &str, text: &str, n: usize) -> anyhow::Result<Vec<f64>> {
+    let v = super::args::vector(flag, text)?;
+    let values = match v.len() {
+        1 => vec![v[0]; n],
+        len if len == n => v.as_slice().to_vec(),
+        len => {
+            anyhow::bail!("{flag} has {len} values; give one for every joint or {n}, one per joint")
+        }
+    };
+    if let Some(bad) = values.iter().find(|x| **x <= 0.0) {
+        anyhow::bail!("{flag}: {bad} is not a limit; every value must be > 0");
+    }
+    Ok(values)
 }
 
 fn parse_package(text: &str) -> Result<(String, std::path::PathBuf), String> {
@@ -100,7 +126,18 @@ impl ChainArgs {
             // The one place the CLI reads ROS_PACKAGE_PATH and AMENT_PREFIX_PATH.
             package_env: Some(crate::robot::package::PackageEnv::from_process()),
         };
-        let model = load_robot(robot, &options)?;
+        let mut model = load_robot(robot, &options)?;
+        if self.max_velocity.is_some() || self.max_acceleration.is_some() {
+            let n = model.dof();
+            let mut limits = model.limits().clone();
+            if let Some(text) = &self.max_velocity {
+                limits.velocity = per_joint("--max-velocity", text, n)?;
+            }
+            if let Some(text) = &self.max_acceleration {
+                limits.acceleration = per_joint("--max-acceleration", text, n)?;
+            }
+            model = model.with_limits(limits)?;
+        }
         for w in model.warnings() {
             eprintln!("clamp: warning: robot {}: {w}", model.name());
         }

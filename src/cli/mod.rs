@@ -7,6 +7,8 @@ mod bench;
 mod check;
 mod demo;
 mod evaluate;
+mod export;
+mod export_args;
 mod field_args;
 mod fk;
 mod learn;
@@ -51,6 +53,7 @@ enum Command {
     Check(check::CheckArgs),
     Demo(demo::DemoArgs),
     Evaluate(evaluate::EvaluateArgs),
+    Export(export::ExportCommandArgs),
     Learn(learn::LearnArgs),
     Plan(plan::PlanArgs),
     Prior(prior::PriorArgs),
@@ -70,6 +73,7 @@ pub fn main() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::Demo(args) => demo::run(args),
         Command::Evaluate(args) => evaluate::run(args),
+        Command::Export(args) => export::run(args),
         Command::Learn(args) => learn::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Prior(args) => prior::run(args),

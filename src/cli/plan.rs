@@ -129,10 +129,18 @@ pub struct PlanArgs {
     delta_initial: f64,
     #[command(flatten)]
     output: OutputArgs,
+    #[command(flatten)]
+    export: super::export_args::ExportArgs,
 }
 
 pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     a.output.out_path()?; // before any work
+    a.export.validate()?;
+    if a.export.requested() && a.robot.is_none() {
+        anyhow::bail!(
+            "--export, --animate and --view write the robot's trajectory: give --robot too"
+        );
+    }
     let start_conf = args::vector("--start-conf", &a.start_conf)?;
     let goal_conf = a
         .goal_conf
@@ -257,5 +265,14 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         a.output.out_path()?,
         a.output.json,
     )?;
+    if let Some(robot) = &robot {
+        a.export.write(
+            robot,
+            &plan.solution.trajectory,
+            environment.as_ref().and_then(|e| e.scene.as_ref()),
+            &format!("plan for {}", robot.name()),
+            a.output.json,
+        )?;
+    }
     outcome(&plan.report, "plan", &planner.solver)
 }

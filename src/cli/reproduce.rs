@@ -171,15 +171,18 @@ pub struct ReproduceArgs {
         long,
         value_name = "FILE",
         requires = "out_dir",
-        conflicts_with_all = ["start_conf", "start_pos", "seed_conf", "goal_pos", "goal_conf", "goal_pose", "via", "plot", "out", "report", "init", "dataset", "scene", "sdf"]
+        conflicts_with_all = ["start_conf", "start_pos", "seed_conf", "goal_pos", "goal_conf", "goal_pose", "via", "plot", "out", "report", "init", "dataset", "scene", "sdf", "export", "animate", "view"]
     )]
     batch: Option<PathBuf>,
     /// With --batch: the output directory, one <name>.csv, .report.json and .check.json per
-    /// scenario and summary.json
+    /// scenario and summary.json; with --rate, --retime or --export-format also
+    /// <name>.export.<csv|json|yaml|ros.json>, the solution for a controller
     #[arg(long, value_name = "DIR", requires = "batch")]
     out_dir: Option<PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
+    #[command(flatten)]
+    export: super::export_args::ExportArgs,
 }
 
 fn sized(flag: &str, text: &str, len: usize, what: &str) -> anyhow::Result<DVector<f64>> {
@@ -218,11 +221,13 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
             backend: a.output.backend.into(),
             cross_check: a.output.cross_check,
             grid: a.obstacles.grid(),
+            export: a.export.batch()?,
         };
         return super::batch::run(&job, file, dir, a.output.json);
     }
     // Before any work: where the outputs go, and a figure format that can be written.
     let out = a.output.out_path()?;
+    a.export.validate()?;
     if let Some(path) = &a.plot {
         crate::plot::Format::of(path)?;
     }
@@ -332,6 +337,13 @@ pub fn run(a: ReproduceArgs) -> anyhow::Result<()> {
         "reproduced skill",
         a.output.report.as_deref(),
         out,
+        a.output.json,
+    )?;
+    a.export.write(
+        &robot,
+        &r.solution.trajectory,
+        environment.as_ref().and_then(|e| e.scene.as_ref()),
+        &format!("{} reproduced by {}", a.skill.display(), robot.name()),
         a.output.json,
     )?;
     outcome(&r.report, "reproduce", &reproducer.solver)

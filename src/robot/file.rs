@@ -120,6 +120,7 @@ struct LimitsEntry {
     lower: Option<Vec<f64>>,
     upper: Option<Vec<f64>>,
     velocity: Option<Vec<f64>>,
+    acceleration: Option<Vec<f64>>,
 }
 
 fn file_err(path: &Path, reason: impl Into<String>) -> RobotError {
@@ -292,6 +293,10 @@ fn robot_from_file(
             .unwrap_or_else(|| vec![f64::NEG_INFINITY; n]),
         upper: l.upper.clone().unwrap_or_else(|| vec![f64::INFINITY; n]),
         velocity: l.velocity.clone().unwrap_or_else(|| vec![f64::INFINITY; n]),
+        acceleration: l
+            .acceleration
+            .clone()
+            .unwrap_or_else(|| vec![f64::INFINITY; n]),
     });
     let base = f
         .base

@@ -14,6 +14,8 @@ pub enum LimitKind {
     Position,
     /// Its velocity limit on |q̇|.
     Velocity,
+    /// Its acceleration limit on |q̈|.
+    Acceleration,
 }
 
 impl std::fmt::Display for LimitKind {
@@ -21,6 +23,7 @@ impl std::fmt::Display for LimitKind {
         f.write_str(match self {
             LimitKind::Position => "position",
             LimitKind::Velocity => "velocity",
+            LimitKind::Acceleration => "acceleration",
         })
     }
 }
@@ -96,6 +99,32 @@ pub fn violations(
         out.extend(worst.into_iter().flatten().map(|(_, v)| v));
     }
     out
+}
+
+/// Every joint's peak |q̈| in `peaks` where it exceeds its acceleration limit by more than
+/// `tolerance`.
+pub fn acceleration_violations(
+    robot: &RobotModel,
+    peaks: &crate::trajectory::PeakRates,
+    tolerance: f64,
+) -> Vec<LimitViolation> {
+    let limits = &robot.limits().acceleration;
+    robot
+        .joints()
+        .iter()
+        .zip(&peaks.acceleration)
+        .zip(limits)
+        .enumerate()
+        .filter(|(_, ((_, (peak, _)), limit))| peak - **limit > tolerance)
+        .map(|(j, ((joint, &(peak, time)), &limit))| LimitViolation {
+            joint: j,
+            name: joint.name.clone(),
+            kind: LimitKind::Acceleration,
+            value: peak,
+            limit,
+            time,
+        })
+        .collect()
 }
 
 /// The shortest duration within which the same path, traversed at a uniformly scaled speed,

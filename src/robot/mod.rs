@@ -141,7 +141,7 @@ pub struct HeldJoint {
     pub value: f64,
 }
 
-/// Per-joint position and velocity limits; ±∞ where a joint has none.
+/// Per-joint position, velocity and acceleration limits; ±∞ where a joint has none.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointLimits {
     /// Lowest position of each joint (rad or m), one per joint.
@@ -150,6 +150,70 @@ pub struct JointLimits {
     pub upper: Vec<f64>,
     /// Largest speed |q̇| of each joint (rad/s or m/s), > 0, one per joint.
     pub velocity: Vec<f64>,
+    /// Largest |q̈| of each joint (rad/s² or m/s²), > 0, one per joint. URDF has no field for it
+    /// (MoveIt keeps it in joint_limits.yaml); robot files give it as `limits.acceleration`.
+    /// Only retiming and the pre-execution check use it: the planners' factors bound position
+    /// and velocity.
+    pub acceleration: Vec<f64>,
+}
+
+impl JointLimits {
+    /// No limit on any of `n` joints.
+    pub fn unlimited(n: usize) -> Self {
+        JointLimits {
+            lower: vec![f64::NEG_INFINITY; n],
+            upper: vec![f64::INFINITY; n],
+            velocity: vec![f64::INFINITY; n],
+            acceleration: vec![f64::INFINITY; n],
+        }
+    }
+}
+
+/// Limits fit for `n` joints: one entry per joint in each list, no NaN, lower ≤ upper, velocity
+/// and acceleration limits > 0.
+fn check_limits(name: &str, n: usize, limits: &JointLimits) -> Result<(), RobotError> {
+    let bad = |field: String, reason: String| RobotError::Invalid {
+        robot: name.to_string(),
+        field,
+        reason,
+    };
+    for (what, v) in [
+        ("lower", &limits.lower),
+        ("upper", &limits.upper),
+        ("velocity", &limits.velocity),
+        ("acceleration", &limits.acceleration),
+    ] {
+        if v.len() != n {
+            return Err(bad(
+                format!("limits.{what}"),
+                format!("{} values for {n} joints", v.len()),
+            ));
+        }
+        if v.iter().any(|x| x.is_nan()) {
+            return Err(bad(format!("limits.{what}"), "NaN".into()));
+        }
+    }
+    for i in 0..n {
+        if limits.lower[i] > limits.upper[i] {
+            return Err(bad(
+                format!("limits of joint {i}"),
+                format!("lower {} > upper {}", limits.lower[i], limits.upper[i]),
+            ));
+        }
+        if limits.velocity[i] <= 0.0 {
+            return Err(bad(
+                format!("limits.velocity of joint {i}"),
+                "must be > 0".into(),
+            ));
+        }
+        if limits.acceleration[i] <= 0.0 {
+            return Err(bad(
+                format!("limits.acceleration of joint {i}"),
+                "must be > 0".into(),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A checked robot: base pose, joint chain, body spheres, end effector, limits and, for URDF
@@ -258,40 +322,8 @@ impl RobotModel {
         if end_effector.point.iter().any(|v| !v.is_finite()) {
             return Err(bad("end_effector".into(), "non-finite point".into()));
         }
-        let limits = limits.unwrap_or_else(|| JointLimits {
-            lower: vec![f64::NEG_INFINITY; n],
-            upper: vec![f64::INFINITY; n],
-            velocity: vec![f64::INFINITY; n],
-        });
-        for (what, v) in [
-            ("lower", &limits.lower),
-            ("upper", &limits.upper),
-            ("velocity", &limits.velocity),
-        ] {
-            if v.len() != n {
-                return Err(bad(
-                    format!("limits.{what}"),
-                    format!("{} values for {n} joints", v.len()),
-                ));
-            }
-            if v.iter().any(|x| x.is_nan()) {
-                return Err(bad(format!("limits.{what}"), "NaN".into()));
-            }
-        }
-        for i in 0..n {
-            if limits.lower[i] > limits.upper[i] {
-                return Err(bad(
-                    format!("limits of joint {i}"),
-                    format!("lower {} > upper {}", limits.lower[i], limits.upper[i]),
-                ));
-            }
-            if limits.velocity[i] <= 0.0 {
-                return Err(bad(
-                    format!("limits.velocity of joint {i}"),
-                    "must be > 0".into(),
-                ));
-            }
-        }
+        let limits = limits.unwrap_or_else(|| JointLimits::unlimited(n));
+        check_limits(&name, n, &limits)?;
         let chain = kinematics::Chain::new(&base, &joints);
         Ok(Self {
             name,
@@ -345,6 +377,13 @@ impl RobotModel {
     /// move with the chain, joints it cannot hold); the CLI prints these as warnings.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+    /// The same robot with other joint limits (e.g. a controller's velocity and acceleration
+    /// limits in place of the description's), checked as [`RobotModel::new`] checks them.
+    pub fn with_limits(mut self, limits: JointLimits) -> Result<Self, RobotError> {
+        check_limits(&self.name, self.dof(), &limits)?;
+        self.limits = limits;
+        Ok(self)
     }
     /// The same robot with the joints it holds recorded.
     pub fn with_held_joints(mut self, held: Vec<HeldJoint>) -> Self {

@@ -467,10 +467,13 @@ pub fn urdf_from_str(
         orientation: ee_frame.rotation,
         frame: Some(tip.to_string()),
     };
+    // URDF's <limit> has no acceleration; a robot file or --max-acceleration gives it.
+    let acceleration = vec![f64::INFINITY; velocity.len()];
     let limits = JointLimits {
         lower,
         upper,
         velocity,
+        acceleration,
     };
     RobotModel::new(
         urdf.name.clone(),
