@@ -280,15 +280,20 @@ fn ros_yaml(m: &JointTrajectoryMsg) -> String {
     s
 }
 
-/// Reads a dense trajectory: the format from the file name (`.csv`, `.yaml`/`.yml`), and for
-/// `.json` from the content (a ROS message has `points`, clamp's has `"format":
+/// Reads a dense trajectory: the format from the file name (`.csv`, `.yaml`/`.yml`; another
+/// name is read as CSV if its header has `qdd1`), and for `.json` from the content (a ROS message has `points`, clamp's has `"format":
 /// "clamp-trajectory"`).
 pub fn load(path: &Path) -> Result<LoadedTrajectory, TrajectoryError> {
-    let format = TrajectoryFormat::of(path)?;
     let text = crate::input_file::read_to_string(path).map_err(|e| TrajectoryError::Read {
         path: path.display().to_string(),
         reason: e.to_string(),
     })?;
+    // Another extension is read as CSV when its header is a dense trajectory's.
+    let format = match TrajectoryFormat::of(path) {
+        Ok(format) => format,
+        Err(_) if csv_is_dense(&text) => TrajectoryFormat::Csv,
+        Err(e) => return Err(e),
+    };
     parse(&text, format).map_err(|reason| TrajectoryError::Read {
         path: path.display().to_string(),
         reason,
@@ -330,7 +335,7 @@ pub fn parse(text: &str, format: TrajectoryFormat) -> Result<LoadedTrajectory, S
                     vectors("velocities", f.velocities)?,
                     vectors("accelerations", f.accelerations)?,
                 )
-                .map_err(|e| e.to_string())?;
+                .map_err(reason)?;
                 named(traj, f.joint_names)
             }
         }
@@ -388,7 +393,7 @@ fn from_message(m: JointTrajectoryMsg) -> Result<LoadedTrajectory, String> {
         qd.push(DVector::from_vec(p.velocities));
         qdd.push(DVector::from_vec(p.accelerations));
     }
-    let traj = DenseTrajectory::new(times, q, qd, qdd).map_err(|e| e.to_string())?;
+    let traj = DenseTrajectory::new(times, q, qd, qdd).map_err(reason)?;
     named(traj, m.joint_names)
 }
 
@@ -454,11 +459,20 @@ fn parse_csv(text: &str) -> Result<LoadedTrajectory, String> {
         }
     }
     let [q, qd, qdd] = parts;
-    let traj = DenseTrajectory::new(times, q, qd, qdd).map_err(|e| e.to_string())?;
+    let traj = DenseTrajectory::new(times, q, qd, qdd).map_err(reason)?;
     Ok(LoadedTrajectory {
         trajectory: traj,
         joint_names: Vec::new(),
     })
+}
+
+/// What is wrong with a file's samples, without the "trajectory: " that a shape error's
+/// message starts with (the file error names the file already).
+fn reason(e: TrajectoryError) -> String {
+    match e {
+        TrajectoryError::Shape(message) => message,
+        other => other.to_string(),
+    }
 }
 
 /// Whether a CSV header (its first non-empty line) has acceleration columns, i.e. is a dense
