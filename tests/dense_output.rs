@@ -233,7 +233,7 @@ fn every_format_reads_back_what_was_written() {
 
 /// A number written like `1e-5` (no point) or `2.5e5` (unsigned exponent), if any.
 fn yaml_1_1_unreadable_number(text: &str) -> Option<String> {
-    text.split(|c: char| c == ' ' || c == ',' || c == '[' || c == ']' || c == '\n')
+    text.split([' ', ',', '[', ']', '\n'])
         .filter(|w| w.contains('e') && w.parse::<f64>().is_ok())
         .find(|w| {
             let (m, e) = w.split_once('e').unwrap();

@@ -964,10 +964,10 @@ fn batch<'py>(
         backend: self::backend(backend)?,
         cross_check,
         grid: GridSettings {
-            export: None,
             margin: grid_margin,
             covers_reach: grid_covers_reach,
         },
+        export: None,
     };
     // A list is given to the library as the file's text, so that it is checked as a file is.
     let (file, listed): (PathBuf, Option<String>) = match scenarios.extract::<PathBuf>() {

@@ -149,7 +149,7 @@ impl ExportArgs {
     pub fn settings(&self) -> ExportSettings {
         ExportSettings {
             rate: self.rate,
-            retime: self.retime.then(|| RetimeSettings {
+            retime: self.retime.then_some(RetimeSettings {
                 velocity_scaling: self.velocity_scaling,
                 acceleration_scaling: self.acceleration_scaling,
                 allow_speedup: self.allow_speedup,
