@@ -1,7 +1,8 @@
 //! The names most programs need, in one `use clamp::prelude::*;`: learning, robots, obstacles,
-//! scenarios, reproduction and planning, the check, and the crate's error.
+//! scenarios, reproduction and planning, the check, dense output and retiming for a controller,
+//! and the crate's error.
 
-pub use crate::check::{check_trajectory, CheckReport, CheckSettings, Verdict};
+pub use crate::check::{check_dense, check_trajectory, CheckReport, CheckSettings, Verdict};
 pub use crate::demonstration::{
     Alignment, Demonstration, LoadSettings, PrepareSettings, TrainingSet,
 };
@@ -17,4 +18,5 @@ pub use crate::robot::file::load_robot;
 pub use crate::robot::RobotModel;
 pub use crate::skill::{Coupling, LearnSettings, Skill};
 pub use crate::solver::{Backend, SolverSettings};
-pub use crate::trajectory::Trajectory;
+pub use crate::trajectory::export::{prepare as prepare_export, Export, ExportSettings};
+pub use crate::trajectory::{retime, DenseTrajectory, RetimeSettings, Trajectory, TrajectoryFormat};
