@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the system packages clamp builds against (README.md, "Building"): cmake, pkg-config, a C++ compiler,
-# Eigen 3.4, FCL 0.7, GTSAM 4.2 and the Boost/TBB headers GTSAM's headers include, and a python3 with venv
-# and pip for the Python package.
+# Eigen 3.4, FCL 0.7, GTSAM 4.2 and the Boost/TBB headers GTSAM's headers include, a python3 with venv
+# and pip for the Python package, and the tools the tests use (Chromium, for the HTML viewer's test).
 #
 # - Debian 13 (trixie) and newer, Ubuntu 24.04 and newer: everything from the distribution's archive.
 # - Debian 12 (bookworm): GTSAM is not in bookworm, so Debian 13's archive is added at pin priority
@@ -97,8 +97,24 @@ if ! python_venv_works; then
   missing+=(python3 python3-venv)
 fi
 
+# Tools the tests use: tests/viewer.rs opens the HTML viewer (docs/animation.md) in headless
+# Chromium. Checked by what is on PATH (or CLAMP_CHROMIUM, which the test also honours), so a
+# Chromium from elsewhere counts. Ubuntu ships it as chromium-browser.
+TEST_PKGS=(chromium)
+if [ "$OS_ID" = ubuntu ]; then TEST_PKGS=(chromium-browser); fi
+chromium_present() {
+  if [ -n "${CLAMP_CHROMIUM:-}" ]; then
+    [ -x "$CLAMP_CHROMIUM" ]
+    return
+  fi
+  command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1
+}
+if ! chromium_present; then
+  missing+=("${TEST_PKGS[@]}")
+fi
+
 if [ ${#missing[@]} -eq 0 ]; then
-  say "all system dependencies are present ($OS_ID $OS_VERSION): ${BASE_PKGS[*]} ${GTSAM_PKGS[*]}"
+  say "all system dependencies are present ($OS_ID $OS_VERSION): ${BASE_PKGS[*]} ${GTSAM_PKGS[*]} ${TEST_PKGS[*]}"
   exit 0
 fi
 

@@ -61,6 +61,7 @@
 //! the FFI column-major.
 
 #![warn(missing_docs)]
+pub mod animation;
 pub mod batch;
 pub mod bench;
 pub mod check;

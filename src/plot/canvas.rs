@@ -53,7 +53,7 @@ pub fn figure_size(dims: usize) -> (u32, u32) {
 
 /// plotters draws text through ab_glyph from the font registered here; registered once per
 /// process.
-fn register_font() -> Result<(), PlotError> {
+pub(crate) fn register_font() -> Result<(), PlotError> {
     static DONE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     let ok = *DONE
         .get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());

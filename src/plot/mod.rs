@@ -20,6 +20,8 @@ mod slice;
 pub mod style;
 
 pub use canvas::{equal_axes, figure_size, Format, MIN_SIZE};
+// The animation module draws its frame captions with the same font.
+pub(crate) use canvas::register_font;
 pub use paths::{arm_instants, arm_points};
 pub use prior::plot_prior;
 pub use reproduction::{plot_reproduction, ArmMotion, ReproductionFigure, ARM_INSTANTS};
