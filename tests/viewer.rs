@@ -78,10 +78,10 @@ fn is_link(p: [u8; 3]) -> bool {
     r > 90 && r > g + 35 && g > b + 20 && g > r / 3
 }
 
-/// A pixel in a shade of the obstacles' blue.
+/// A pixel in a shade of the obstacles' blue (they are translucent: over white it is lighter).
 fn is_obstacle(p: [u8; 3]) -> bool {
     let [r, g, b] = p.map(i32::from);
-    b > 90 && b > r + 60 && b > g + 40
+    b > 90 && b > r + 40 && b > g + 25
 }
 
 #[test]
@@ -484,4 +484,36 @@ fn a_urdf_robot_is_drawn_as_its_collision_meshes() {
     let viewer = write_viewer(&m, &dir.join("panda.html")).unwrap();
     assert_eq!(viewer.frames, 101);
     assert_eq!(viewer.robot_geometry, "exact shapes");
+}
+
+#[test]
+fn a_gpmp2_dataset_is_drawn_as_its_boxes() {
+    let desk = clamp::scene::datasets::Dataset::from_name("WAMDeskDataset")
+        .unwrap()
+        .map()
+        .scene();
+    let robot = builtin("wam").unwrap();
+    let (times, q) = line(
+        &[-0.8, -1.70, 1.64, 1.29, 1.1, -0.106, 2.2],
+        &[-0.0, 0.94, 0.0, 1.6, 0.0, -0.919, 1.55],
+        1.0,
+    );
+    let out = scratch("dataset").join("desk.gif");
+    let settings = AnimationSettings {
+        fps: 2.0,
+        width: 480,
+        height: 360,
+        max_frames: 400,
+    };
+    let summary = animate(&motion(&robot, &times, &q, Some(&desk)), &settings, &out).unwrap();
+    assert_eq!(summary.frames, 3);
+    let (w, h, frames, _) = decode_gif(&out);
+    let area = (w * h) as usize;
+    for f in &frames {
+        let desk = count(f, is_obstacle);
+        assert!(desk > area / 20, "the desk: {desk} pixels");
+        // The arm is small beside the desk and partly behind it (seen through it, bluish).
+        let arm = count(f, is_link);
+        assert!(arm > area / 1000, "the arm: {arm} pixels");
+    }
 }

@@ -4,7 +4,7 @@
 
 use super::raster::{
     AZIMUTH, BACKGROUND_COLOUR, BASE_COLOUR, ELEVATION, LINK_COLOUR, OBSTACLE_COLOUR,
-    PATH_AHEAD_COLOUR, PATH_COLOUR,
+    OBSTACLE_OPACITY, PATH_AHEAD_COLOUR, PATH_COLOUR,
 };
 use super::stage::{Role, Solid, Stage};
 use nalgebra::Vector3;
@@ -87,6 +87,7 @@ pub(crate) fn data(stage: &Stage) -> Value {
         "path": stage.path.iter().flat_map(xyz).collect::<Vec<f64>>(),
         "base": xyz(&stage.base),
         "skeleton": stage.skeleton,
+        "obstacleOpacity": OBSTACLE_OPACITY,
         "bounds": [xyz(&stage.bounds.0), xyz(&stage.bounds.1)],
         "warnings": stage.warnings,
     })
@@ -118,8 +119,9 @@ html, body {{ margin: 0; height: 100%; overflow: hidden; background: #fff;
   border-bottom: 1px solid #ddd; white-space: nowrap; }}
 #bar h1 {{ font-size: 15px; margin: 0 8px 0 0; overflow: hidden; text-overflow: ellipsis; }}
 #slider {{ flex: 1; min-width: 80px; }}
-#readout {{ font-variant-numeric: tabular-nums; min-width: 170px; }}
+#readout {{ font-variant-numeric: tabular-nums; min-width: 200px; }}
 #hint, #status {{ color: #888; font-size: 12px; }}
+#hint {{ position: absolute; left: 10px; bottom: 6px; }}
 canvas {{ display: block; cursor: grab; }}
 </style>
 </head>
@@ -129,9 +131,9 @@ canvas {{ display: block; cursor: grab; }}
 <button id="play" type="button">play</button>
 <input id="slider" type="range" min="0" max="0" step="1" value="0" aria-label="frame">
 <span id="readout"></span>
-<span id="hint">drag: orbit · wheel: zoom · space: play</span>
 <span id="status">loading</span>
 </div>
+<span id="hint">drag: orbit · wheel: zoom · space: play · ←/→: step</span>
 <canvas id="view" width="800" height="560"></canvas>
 <script type="application/json" id="clamp-data">{json}</script>
 <script>

@@ -23,7 +23,10 @@ use nalgebra::DVector;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-pub use raster::{BACKGROUND_COLOUR, BASE_COLOUR, LINK_COLOUR, OBSTACLE_COLOUR, PATH_COLOUR};
+pub use raster::{
+    BACKGROUND_COLOUR, BASE_COLOUR, LINK_COLOUR, OBSTACLE_COLOUR, OBSTACLE_OPACITY,
+    PATH_AHEAD_COLOUR, PATH_COLOUR,
+};
 
 /// What is animated: a robot's dense joint-space motion and, optionally, the obstacles around it.
 #[derive(Clone, Debug)]

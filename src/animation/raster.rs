@@ -1,8 +1,9 @@
 //! The stage painted frame by frame: a fixed orthographic camera fitted to the stage's bounds,
 //! the solids sorted far to near and filled (painter's algorithm), balls as shaded discs, faces
 //! shaded by their angle to a light, then the end effector's path, the base and the captions on
-//! top. Frames go to an animated GIF (the `gif` crate, a fixed palette, so the same motion gives
-//! the same bytes) or, as raw RGB, to `ffmpeg`.
+//! top. Obstacles of 3D stages are translucent, so that the robot shows through them. Frames go
+//! to an animated GIF (the `gif` crate; one palette, of the colours most used in a sample of the
+//! frames, so the same motion gives the same bytes) or, as raw RGB, to `ffmpeg`.
 
 use super::stage::{Role, Solid, Stage};
 use super::{AnimationError, AnimationSettings};
@@ -129,15 +130,29 @@ impl Camera {
 
 /// One filled thing to paint, with its depth.
 enum Item {
-    Polygon(Vec<(i32, i32)>, [u8; 3]),
-    /// Centre (pixels), radius (pixels), base colour.
-    Ball((f64, f64), f64, [u8; 3]),
+    /// Corners (pixels), colour, opacity.
+    Polygon(Vec<(i32, i32)>, [u8; 3], f64),
+    /// Centre (pixels), radius (pixels), base colour, opacity.
+    Ball((f64, f64), f64, [u8; 3], f64),
     /// A line segment of the skeleton: its ends (pixels).
     Segment((i32, i32), (i32, i32)),
 }
 
 /// Width of the skeleton's lines, pixels.
 const SKELETON_WIDTH: u32 = 3;
+
+/// Opacity of the obstacles in 3D, so that the robot shows through them.
+pub const OBSTACLE_OPACITY: f64 = 0.6;
+
+/// How opaque `role`'s solids are: obstacles of a 3D stage are translucent (in a planar stage
+/// they lie under the robot anyway).
+fn opacity(stage: &Stage, role: Role) -> f64 {
+    if role == Role::Obstacle && !stage.planar {
+        OBSTACLE_OPACITY
+    } else {
+        1.0
+    }
+}
 
 /// The solids of `frame`, sorted far to near (in a planar stage, obstacles under the links).
 fn items(stage: &Stage, camera: &Camera, frame: usize) -> Vec<Item> {
@@ -148,7 +163,12 @@ fn items(stage: &Stage, camera: &Camera, frame: usize) -> Vec<Item> {
         match solid {
             Solid::Sphere { center, radius } => {
                 let (x, y, d) = camera.project(&center);
-                keyed.push((d, layer, Item::Ball((x, y), radius * camera.scale, colour)));
+                let alpha = opacity(stage, role);
+                keyed.push((
+                    d,
+                    layer,
+                    Item::Ball((x, y), radius * camera.scale, colour, alpha),
+                ));
             }
             Solid::Faces {
                 vertices,
@@ -182,7 +202,11 @@ fn items(stage: &Stage, camera: &Camera, frame: usize) -> Vec<Item> {
                         .iter()
                         .map(|&i| camera.pixel(&vertices[i as usize]))
                         .collect();
-                    keyed.push((depth, layer, Item::Polygon(points, shade(colour, level))));
+                    keyed.push((
+                        depth,
+                        layer,
+                        Item::Polygon(points, shade(colour, level), opacity(stage, role)),
+                    ));
                 }
             }
         }
@@ -216,8 +240,8 @@ fn paint(
     root.fill(&rgb(BACKGROUND_COLOUR)).map_err(e)?;
     for item in items(stage, camera, frame) {
         match item {
-            Item::Polygon(points, colour) => {
-                root.draw(&Polygon::new(points, rgb(colour).filled()))
+            Item::Polygon(points, colour, alpha) => {
+                root.draw(&Polygon::new(points, rgb(colour).mix(alpha).filled()))
                     .map_err(e)?;
             }
             Item::Segment(a, b) => {
@@ -227,9 +251,21 @@ fn paint(
                 ))
                 .map_err(e)?;
             }
-            Item::Ball((x, y), r, colour) => {
+            Item::Ball((x, y), r, colour, alpha) => {
                 // A rim, a lit body and a highlight towards the light (up and to the left).
                 let r = r.max(1.0);
+                if alpha < 1.0 {
+                    // A translucent ball: one disc and its highlight, so that overlapping
+                    // discs do not darken it.
+                    let centre = (x.round() as i32, y.round() as i32);
+                    root.draw(&Circle::new(
+                        centre,
+                        r.round().max(1.0) as i32,
+                        rgb(shade(colour, 5)).mix(alpha).filled(),
+                    ))
+                    .map_err(e)?;
+                    continue;
+                }
                 let discs = [
                     (0.0, 1.0, shade(colour, 2)),
                     (0.1, 0.8, shade(colour, 5)),
@@ -305,6 +341,17 @@ fn frames(
     stage: &Stage,
     settings: &AnimationSettings,
     path: &Path,
+    sink: impl FnMut(&[u8]) -> Result<(), AnimationError>,
+) -> Result<usize, AnimationError> {
+    frames_every(stage, settings, path, 1, sink)
+}
+
+/// Every `step`-th frame (and the last) as RGB, handed to `sink` in order; how many.
+fn frames_every(
+    stage: &Stage,
+    settings: &AnimationSettings,
+    path: &Path,
+    step: usize,
     mut sink: impl FnMut(&[u8]) -> Result<(), AnimationError>,
 ) -> Result<usize, AnimationError> {
     crate::plot::register_font().map_err(|e| AnimationError::Draw {
@@ -314,7 +361,10 @@ fn frames(
     let size = (settings.width, settings.height);
     let camera = Camera::fit(stage, size.0, size.1);
     let mut buffer = vec![0u8; size.0 as usize * size.1 as usize * 3];
-    for frame in 0..stage.times.len() {
+    let n = stage.times.len();
+    let mut count = 0;
+    for frame in (0..n).filter(|k| k % step == 0 || k + 1 == n) {
+        count += 1;
         paint(stage, &camera, frame, size, &mut buffer).map_err(|message| {
             AnimationError::Draw {
                 path: path.to_path_buf(),
@@ -323,71 +373,72 @@ fn frames(
         })?;
         sink(&buffer)?;
     }
-    Ok(stage.times.len())
+    Ok(count)
 }
 
-/// The GIF palette: every shade the solids are drawn in, exactly, then a 6 × 6 × 6 colour cube
-/// for what lies between (the edges of text and lines).
+/// Frames sampled to choose the GIF palette from, at most.
+const PALETTE_FRAMES: usize = 12;
+
+/// The GIF palette: the 256 colours most used in a sample of the frames (ties broken by the
+/// colour, so the palette is deterministic), which holds every shade of a solid and most blends
+/// of the translucent obstacles exactly; any other colour (edges of text and lines) maps to its
+/// nearest palette entry.
 struct Palette {
     rgb: Vec<u8>,
     exact: HashMap<[u8; 3], u8>,
-    cube_start: usize,
 }
 
 impl Palette {
-    fn new() -> Palette {
-        let mut colours = vec![
-            BACKGROUND_COLOUR,
-            TEXT_COLOUR,
-            BASE_COLOUR,
-            PATH_COLOUR,
-            PATH_AHEAD_COLOUR,
-        ];
-        for c in [LINK_COLOUR, OBSTACLE_COLOUR] {
-            colours.extend((0..LEVELS).map(|l| shade(c, l)));
-            colours.push(highlight(c));
+    fn from_counts(counts: &HashMap<[u8; 3], u64>) -> Palette {
+        let mut colours: Vec<([u8; 3], u64)> = counts.iter().map(|(c, n)| (*c, *n)).collect();
+        colours.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        colours.truncate(256);
+        if colours.is_empty() {
+            colours.push((BACKGROUND_COLOUR, 1));
         }
         let mut exact = HashMap::new();
         let mut rgb = Vec::new();
-        for c in colours {
-            if let std::collections::hash_map::Entry::Vacant(v) = exact.entry(c) {
-                v.insert((rgb.len() / 3) as u8);
-                rgb.extend_from_slice(&c);
-            }
+        for (c, _) in colours {
+            exact.insert(c, (rgb.len() / 3) as u8);
+            rgb.extend_from_slice(&c);
         }
-        let cube_start = rgb.len() / 3;
-        for r in 0..6 {
-            for g in 0..6 {
-                for b in 0..6 {
-                    rgb.extend_from_slice(&[r * 51, g * 51, b * 51]);
-                }
-            }
-        }
-        assert!(rgb.len() / 3 <= 256);
-        Palette {
-            rgb,
-            exact,
-            cube_start,
-        }
+        Palette { rgb, exact }
     }
 
-    fn index(&self, c: [u8; 3]) -> u8 {
-        if let Some(&i) = self.exact.get(&c) {
-            return i;
+    fn nearest(&self, c: [u8; 3]) -> u8 {
+        let d = |p: &[u8]| -> i32 { (0..3).map(|i| (p[i] as i32 - c[i] as i32).pow(2)).sum() };
+        let mut best = (i32::MAX, 0u8);
+        for (i, p) in self.rgb.chunks_exact(3).enumerate() {
+            let e = d(p);
+            if e < best.0 {
+                best = (e, i as u8);
+            }
         }
-        let q = |v: u8| (v as usize * 5 + 127) / 255;
-        (self.cube_start + q(c[0]) * 36 + q(c[1]) * 6 + q(c[2])) as u8
+        best.1
     }
 
-    fn indices(&self, buffer: &[u8], out: &mut Vec<u8>) {
+    fn indices(&mut self, buffer: &[u8], out: &mut Vec<u8>) {
         out.clear();
-        let mut last = ([0u8, 0, 0], self.index([0, 0, 0]));
+        let mut last: Option<([u8; 3], u8)> = None;
         for p in buffer.chunks_exact(3) {
             let c = [p[0], p[1], p[2]];
-            if c != last.0 {
-                last = (c, self.index(c));
-            }
-            out.push(last.1);
+            let index = match last {
+                Some((l, i)) if l == c => i,
+                _ => {
+                    let i = match self.exact.get(&c) {
+                        Some(&i) => i,
+                        None => {
+                            // Remembered: the next pixel of this colour is a lookup.
+                            let i = self.nearest(c);
+                            self.exact.insert(c, i);
+                            i
+                        }
+                    };
+                    last = Some((c, i));
+                    i
+                }
+            };
+            out.push(index);
         }
     }
 }
@@ -411,7 +462,15 @@ pub(crate) fn write_gif(
             message: other.to_string(),
         },
     };
-    let palette = Palette::new();
+    let mut counts: HashMap<[u8; 3], u64> = HashMap::new();
+    let step = stage.times.len().div_ceil(PALETTE_FRAMES).max(1);
+    frames_every(stage, settings, path, step, |rgb| {
+        for p in rgb.chunks_exact(3) {
+            *counts.entry([p[0], p[1], p[2]]).or_default() += 1;
+        }
+        Ok(())
+    })?;
+    let mut palette = Palette::from_counts(&counts);
     let file = std::fs::File::create(path).map_err(write_err)?;
     let (w, h) = (settings.width as u16, settings.height as u16);
     let mut encoder =
@@ -443,7 +502,18 @@ pub(crate) fn write_mp4(
     fps: f64,
     path: &Path,
 ) -> Result<usize, AnimationError> {
-    let spawned = Command::new("ffmpeg")
+    pipe_frames("ffmpeg".as_ref(), stage, settings, fps, path)
+}
+
+/// [`write_mp4`] with `program` as ffmpeg (the tests hand it stand-ins).
+fn pipe_frames(
+    program: &std::ffi::OsStr,
+    stage: &Stage,
+    settings: &AnimationSettings,
+    fps: f64,
+    path: &Path,
+) -> Result<usize, AnimationError> {
+    let spawned = Command::new(program)
         .args(["-hide_banner", "-loglevel", "error", "-nostdin", "-y"])
         .args(["-f", "rawvideo", "-pixel_format", "rgb24"])
         .arg("-video_size")
@@ -512,19 +582,83 @@ pub(crate) fn write_mp4(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::animation::Motion;
+    use nalgebra::DVector;
+
+    fn stage() -> Stage {
+        let robot = crate::robot::builtin::builtin("planar-2link").unwrap();
+        let times = [0.0, 1.0];
+        let q = [DVector::zeros(2), DVector::from_vec(vec![1.0, 1.0])];
+        let motion = Motion {
+            robot: &robot,
+            times: &times,
+            positions: &q,
+            scene: None,
+            title: "pipe".into(),
+        };
+        Stage::build(&motion, &[0.0, 0.5, 1.0], Path::new("x.mp4")).unwrap()
+    }
+
+    fn script(dir: &Path, name: &str, body: &str) -> std::path::PathBuf {
+        use std::os::unix::fs::PermissionsExt;
+        let path = dir.join(name);
+        std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).unwrap();
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+        path
+    }
 
     #[test]
-    fn every_shade_is_in_the_palette_exactly() {
-        let p = Palette::new();
-        assert!(p.rgb.len() / 3 <= 256);
-        for c in [LINK_COLOUR, OBSTACLE_COLOUR] {
-            for l in 0..LEVELS {
-                let i = p.index(shade(c, l)) as usize;
-                assert_eq!(&p.rgb[3 * i..3 * i + 3], &shade(c, l));
-            }
+    fn frames_are_piped_whole_and_a_failing_ffmpeg_is_reported() {
+        let dir = std::env::temp_dir().join(format!("clamp-animation-pipe-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let settings = AnimationSettings {
+            fps: 2.0,
+            width: 80,
+            height: 64,
+            max_frames: 10,
+        };
+        // A stand-in that stores its input in the last argument, the output file.
+        let cat = script(
+            &dir,
+            "cat-ffmpeg",
+            r#"for a; do out="$a"; done; cat > "$out""#,
+        );
+        let out = dir.join("raw.mp4");
+        let n = pipe_frames(cat.as_os_str(), &stage(), &settings, 2.0, &out).unwrap();
+        assert_eq!(n, 3);
+        assert_eq!(std::fs::metadata(&out).unwrap().len(), 3 * 80 * 64 * 3);
+        let fail = script(&dir, "bad-ffmpeg", "echo 'Unknown encoder' >&2; exit 1");
+        let e = pipe_frames(fail.as_os_str(), &stage(), &settings, 2.0, &out)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("ffmpeg failed") && e.contains("Unknown encoder"),
+            "{e}"
+        );
+        assert!(e.contains("a .gif needs no ffmpeg"), "{e}");
+        let none = dir.join("no-such-ffmpeg");
+        let e = pipe_frames(none.as_os_str(), &stage(), &settings, 2.0, &out).unwrap_err();
+        assert!(matches!(e, AnimationError::FfmpegMissing { .. }), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn the_palette_is_the_most_used_colours_and_maps_the_rest_to_the_nearest() {
+        let mut counts = HashMap::new();
+        counts.insert(BACKGROUND_COLOUR, 1000);
+        counts.insert(LINK_COLOUR, 10);
+        for i in 0..300u32 {
+            counts.insert([(i % 256) as u8, 7, (i / 256) as u8], 1);
         }
-        // Anything else goes to the nearest cube colour.
-        let i = p.index([250, 3, 3]) as usize;
-        assert_eq!(&p.rgb[3 * i..3 * i + 3], &[255, 0, 0]);
+        let mut p = Palette::from_counts(&counts);
+        assert_eq!(p.rgb.len(), 3 * 256);
+        assert_eq!(&p.rgb[0..3], &BACKGROUND_COLOUR);
+        assert_eq!(&p.rgb[3..6], &LINK_COLOUR);
+        let mut out = Vec::new();
+        p.indices(
+            &[255, 255, 255, 232, 119, 34, 250, 250, 250, 230, 120, 30],
+            &mut out,
+        );
+        assert_eq!(out, vec![0, 1, 0, 1]);
     }
 }

@@ -77,9 +77,11 @@
       var T = part.link === null ? identity : poses[part.link];
       var colour = part.role === "link" ? D.colours.link : D.colours.obstacle;
       var layer = D.planar && part.role === "link" ? 1 : 0;
+      // Obstacles of a 3D stage are translucent, so that the robot shows through them.
+      var alpha = !D.planar && part.role === "obstacle" ? D.obstacleOpacity : 1;
       if (part.sphere) {
         var q = cam.project(T(part.sphere.slice(0, 3)));
-        items.push({ d: q[2], layer: layer, ball: [q[0], q[1], Math.max(1, part.sphere[3] * cam.s)], colour: colour });
+        items.push({ d: q[2], layer: layer, ball: [q[0], q[1], Math.max(1, part.sphere[3] * cam.s)], colour: colour, alpha: alpha });
         return;
       }
       var v = [];
@@ -96,7 +98,7 @@
         lit = part.closed ? Math.max(0, lit) : Math.abs(lit);
         var pts = f.map(function (i) { return cam.project(v[i]); });
         var d = pts.reduce(function (acc, p) { return acc + p[2]; }, 0) / pts.length;
-        items.push({ d: d, layer: layer, poly: pts, fill: rgb(colour, 0.5 + 0.5 * (0.3 + 0.7 * lit)) });
+        items.push({ d: d, layer: layer, poly: pts, fill: rgb(colour, 0.5 + 0.5 * (0.3 + 0.7 * lit)), alpha: alpha });
       });
     });
     if (D.skeleton) {
@@ -115,6 +117,7 @@
     ctx.fillStyle = rgb(D.colours.background);
     ctx.fillRect(0, 0, canvas.width, canvas.height);
     items.forEach(function (it) {
+      ctx.globalAlpha = it.alpha === undefined ? 1 : it.alpha;
       if (it.seg) {
         ctx.beginPath();
         ctx.moveTo(it.seg[0][0], it.seg[0][1]);
@@ -145,6 +148,8 @@
         ctx.fill();
       }
     });
+
+    ctx.globalAlpha = 1;
 
     // The end effector's path: all of it thin and grey, the part travelled thick and green.
     var path = [];
