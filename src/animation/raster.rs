@@ -214,10 +214,10 @@ fn items(stage: &Stage, camera: &Camera, frame: usize) -> Vec<Item> {
     if stage.skeleton {
         let layer = u8::from(stage.planar);
         let points = stage.skeleton_at(frame);
+        // Under every solid: it shows thin links and hides in thick ones.
         for w in points.windows(2) {
-            let depth = 0.5 * (camera.project(&w[0]).2 + camera.project(&w[1]).2);
             keyed.push((
-                depth,
+                f64::NEG_INFINITY,
                 layer,
                 Item::Segment(camera.pixel(&w[0]), camera.pixel(&w[1])),
             ));

@@ -109,7 +109,8 @@
       chain.push(D.path.slice(3 * frame, 3 * frame + 3));
       chain = chain.map(cam.project);
       for (var s = 0; s + 1 < chain.length; s++) {
-        items.push({ d: 0.5 * (chain[s][2] + chain[s + 1][2]), layer: D.planar ? 1 : 0, seg: [chain[s], chain[s + 1]] });
+        // Under every solid: it shows thin links and hides in thick ones.
+        items.push({ d: -1e300, layer: D.planar ? 1 : 0, seg: [chain[s], chain[s + 1]] });
       }
     }
     items.sort(function (a, b) { return a.layer - b.layer || a.d - b.d; });
