@@ -399,6 +399,9 @@ fn the_html_viewer_draws_the_arm_and_the_box_in_a_headless_browser() {
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
+    for i in 0..jobs.len() {
+        let _ = std::fs::remove_dir_all(dir.join(format!("profile-{i}")));
+    }
     let dom = &outputs[0];
     assert_eq!(attribute(dom, "data-frames"), Some("201"), "{dom:.2000}");
     assert_eq!(attribute(dom, "data-frame"), Some("7"));

@@ -2,11 +2,11 @@
 //! scene's obstacles) drawn as an animation (GIF in pure Rust, MP4 through `ffmpeg`) or as a
 //! self-contained HTML viewer the user can orbit, zoom and scrub.
 //!
-//! Both outputs share one step, [`stage`]: the robot's collision geometry
+//! Both outputs share one step, the stage: the robot's collision geometry
 //! ([`RobotModel::collision_shapes`](crate::robot::RobotModel::collision_shapes)) posed by the
 //! forward kinematics at every frame, the scene's obstacles as their shapes, the robot's base
-//! and the end effector's path. [`raster`] paints that stage frame by frame with a fixed
-//! orthographic camera (painter's algorithm); [`html`] embeds it as JSON in a page with a small
+//! and the end effector's path. The animation paints that stage frame by frame with a fixed
+//! orthographic camera (painter's algorithm); the viewer embeds it as JSON in a page with a small
 //! canvas renderer of our own. docs/animation.md describes what is drawn and the controls.
 //!
 //! Frames are sampled from the motion's own time at `fps`, linearly between its samples, the
