@@ -49,6 +49,9 @@ pub enum Error {
     /// A figure.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+    /// An animation or a viewer of a motion.
+    #[error(transparent)]
+    Animation(#[from] crate::animation::AnimationError),
     /// A file could not be read or written.
     #[error("{what} {}: {source}", path.display())]
     Io {

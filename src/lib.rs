@@ -24,13 +24,17 @@
 //! - [`scene`] holds the obstacles (scene files, primitives, meshes, GPMP2's named datasets) and
 //!   the signed distance fields the obstacle factors query, 2D and 3D, with GPMP2's
 //!   interpolation; `scene::cpp` reaches the C++ fields for cross-checks.
-//! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form.
+//! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form; the
+//!   same trajectory sampled at a controller's rate, retimed within joint limits, and written as
+//!   controllers read it ([`trajectory::export`]).
 //! - [`clearance`] checks a solved trajectory against the obstacles along a dense GP
 //!   interpolation (the report's `min_clearance`, `collision_cost`, `out_of_grid`).
 //! - [`progress`] is how long computations report how far they have got (a callback trait; the
 //!   command line draws it as a bar).
 //! - [`plot`] draws the figures as PNG or SVG: the learned prior, a reproduction (3D paths
 //!   with equal axes, the obstacles' shapes, the arm at a few instants) and a field slice.
+//! - [`animation`] shows the robot moving along a trajectory among the obstacles: a GIF or MP4,
+//!   and a self-contained HTML viewer.
 //! - [`check`] is the pre-execution check: exact collisions (FCL or the Rust engine), the
 //!   robot's limits and the demonstration-based success score, with a verdict.
 //! - [`evaluation`] scores learning by leave-one-out against the mean and ProMP baselines, and

@@ -19,4 +19,6 @@ pub use crate::robot::RobotModel;
 pub use crate::skill::{Coupling, LearnSettings, Skill};
 pub use crate::solver::{Backend, SolverSettings};
 pub use crate::trajectory::export::{prepare as prepare_export, Export, ExportSettings};
-pub use crate::trajectory::{retime, DenseTrajectory, RetimeSettings, Trajectory, TrajectoryFormat};
+pub use crate::trajectory::{
+    retime, DenseTrajectory, RetimeSettings, Trajectory, TrajectoryFormat,
+};

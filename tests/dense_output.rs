@@ -279,18 +279,28 @@ fn the_cli_retimes_samples_exports_and_checks() {
         "--max-acceleration",
         WAM_ACCELERATION,
     ];
+    let (gif, html) = (dir.join("wam.gif"), dir.join("wam.html"));
     let out = clamp()
         .arg("export")
         .arg(plan)
         .args(["--robot", "wam", "--retime", "--rate", "100", "--export"])
         .arg(&exported)
         .args(limits)
+        .args(["--dataset", "WAMDeskDataset", "--fps", "10", "--animate"])
+        .arg(&gif)
+        .arg("--view")
+        .arg(&html)
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", text(&out));
     let t = text(&out);
     assert!(t.contains("retimed: 2.000 s -> "), "{t}");
     assert!(t.contains("exported: "), "{t}");
+    // The animation and the viewer of the retimed motion (tests/viewer.rs looks at what they draw).
+    assert!(t.contains("animated: ") && t.contains("viewer: "), "{t}");
+    assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("<canvas"), "the viewer draws on a canvas");
     // The same as the library.
     let robot = limited_wam();
     let names: Vec<String> = robot.joints().iter().map(|j| j.name.clone()).collect();
@@ -433,6 +443,15 @@ fn bad_flags_are_refused_before_any_work() {
         ),
         (
             vec![
+                "--animate".into(),
+                dir.join("x.gif").display().to_string(),
+                "--fps".into(),
+                "-1".into(),
+            ],
+            "--fps -1: the frame rate must be a number in (0, 1000]",
+        ),
+        (
+            vec![
                 "--export".into(),
                 dir.join("x.yaml").display().to_string(),
                 "--joint-names".into(),
@@ -458,4 +477,76 @@ fn bad_flags_are_refused_before_any_work() {
         assert!(t.contains(want), "{args:?}: expected {want:?} in:\n{t}");
         assert!(!t.contains("panicked"), "{t}");
     }
+}
+
+/// The README's tutorial runs as written: every `clamp` command of its shell blocks, in order,
+/// in a scratch folder where `data/` is the repository's, and every line of a `text` block that
+/// follows a command's block is in that command's output. (With GTSAM only: the check's lines name
+/// the FCL engine.)
+#[cfg(feature = "gtsam")]
+#[test]
+fn the_readme_tutorial_runs_as_written() {
+    let readme = std::fs::read_to_string(repo("README.md")).unwrap();
+    let start = readme.find("## Tutorial").expect("the tutorial");
+    let end = start + readme[start..].find("\n## ").unwrap();
+    let tutorial = &readme[start..end];
+    let dir = scratch("readme");
+    let data = dir.join("data");
+    if !data.exists() {
+        std::os::unix::fs::symlink(repo("data"), &data).unwrap();
+    }
+    // The blocks in order: ("sh" | "text", body).
+    let mut blocks = Vec::new();
+    let mut rest = tutorial;
+    while let Some(open) = rest.find("```") {
+        let after = &rest[open + 3..];
+        let kind_end = after.find('\n').unwrap();
+        let kind = after[..kind_end].trim().to_string();
+        let body_end = after.find("```").unwrap();
+        let body = after[kind_end + 1..body_end].to_string();
+        blocks.push((kind, body));
+        rest = &after[body_end + 3..];
+    }
+    let mut checked = 0;
+    let mut last_output = String::new();
+    for (kind, body) in &blocks {
+        match kind.as_str() {
+            "sh" => {
+                let joined = body.replace("\\\n", " ");
+                for line in joined.lines().map(str::trim) {
+                    let Some(args) = line.strip_prefix("clamp ") else {
+                        continue;
+                    };
+                    let out = clamp()
+                        .args(args.split_whitespace())
+                        .current_dir(&dir)
+                        .output()
+                        .unwrap();
+                    last_output = text(&out);
+                    assert!(
+                        matches!(out.status.code(), Some(0) | Some(3)),
+                        "README: clamp {args}: {last_output}"
+                    );
+                }
+            }
+            "text" => {
+                for want in body.lines().map(str::trim).filter(|l| !l.is_empty()) {
+                    assert!(
+                        last_output.contains(want),
+                        "README: {want:?} is not in the output:\n{last_output}"
+                    );
+                    checked += 1;
+                }
+            }
+            _ => {}
+        }
+    }
+    assert!(
+        checked >= 10,
+        "only {checked} lines of the tutorial checked"
+    );
+    // What the export step wrote, and that `check` took it.
+    assert!(dir.join("reproduction.yaml").is_file());
+    assert!(dir.join("reproduction.gif").is_file());
+    assert!(dir.join("reproduction.html").is_file());
 }

@@ -22,7 +22,7 @@ pub struct ExportArgs {
     /// Sample the exported, animated and viewed trajectory at HZ: the GP mean between support
     /// states (positions, velocities, accelerations), at t = k/HZ and at the last state [default:
     /// the support states]
-    #[arg(long, value_name = "HZ")]
+    #[arg(long, value_name = "HZ", allow_negative_numbers = true)]
     pub rate: Option<f64>,
     /// Retime first: the same path, uniformly slowed so that every joint's velocity and
     /// acceleration stay within the robot's limits (robot file, URDF, --max-velocity,
@@ -30,10 +30,10 @@ pub struct ExportArgs {
     #[arg(long)]
     pub retime: bool,
     /// With --retime: the fraction of each velocity limit to use, in (0, 1]
-    #[arg(long, value_name = "F", default_value_t = RetimeSettings::default().velocity_scaling, requires = "retime")]
+    #[arg(long, value_name = "F", default_value_t = RetimeSettings::default().velocity_scaling, requires = "retime", allow_negative_numbers = true)]
     pub velocity_scaling: f64,
     /// With --retime: the fraction of each acceleration limit to use, in (0, 1]
-    #[arg(long, value_name = "F", default_value_t = RetimeSettings::default().acceleration_scaling, requires = "retime")]
+    #[arg(long, value_name = "F", default_value_t = RetimeSettings::default().acceleration_scaling, requires = "retime", allow_negative_numbers = true)]
     pub acceleration_scaling: f64,
     /// With --retime: also speed up a trajectory that is well within its limits, until one is
     /// reached [default: a solution is only ever slowed down]
@@ -47,6 +47,10 @@ pub struct ExportArgs {
     /// geometry, the obstacles, the end effector's path; docs/animation.md
     #[arg(long, value_name = "FILE")]
     pub animate: Option<PathBuf>,
+    /// Frames per second of the animation, in the motion's own time; a motion longer than 400
+    /// frames is drawn at a lower rate, which the command says
+    #[arg(long, value_name = "F", default_value_t = crate::animation::AnimationSettings::default().fps, requires = "animate", allow_negative_numbers = true)]
+    pub fps: f64,
     /// Write a self-contained HTML viewer of the motion to FILE.html: orbit, zoom and scrub in a
     /// browser, no server; docs/animation.md
     #[arg(long, value_name = "FILE.html")]
@@ -100,6 +104,12 @@ impl ExportArgs {
                 .and_then(|e| e.to_str())
                 .is_some_and(|e| accepted.iter().any(|a| e.eq_ignore_ascii_case(a)))
         };
+        if self.animate.is_some() && !(self.fps > 0.0 && self.fps <= 1000.0) {
+            anyhow::bail!(
+                "--fps {}: the frame rate must be a number in (0, 1000]",
+                self.fps
+            );
+        }
         if let Some(path) = &self.animate {
             if !extension_in(path, &["gif", "mp4"]) {
                 anyhow::bail!(
@@ -283,7 +293,6 @@ impl ExportArgs {
         if self.animate.is_none() && self.view.is_none() {
             return Ok(());
         }
-        #[cfg(any())] // MERGE: the animation module lands with branch `viewer`.
         let motion = crate::animation::Motion {
             robot,
             times: &dense.times,
@@ -291,31 +300,43 @@ impl ExportArgs {
             scene,
             title: title.to_string(),
         };
-        #[cfg(any())]
         if let Some(path) = &self.animate {
-            let summary = crate::animation::animate(
-                &motion,
-                &crate::animation::AnimationSettings::default(),
-                path,
-            )?;
+            let settings = crate::animation::AnimationSettings {
+                fps: self.fps,
+                ..crate::animation::AnimationSettings::default()
+            };
+            let summary = crate::animation::animate(&motion, &settings, path)?;
+            for w in &summary.warnings {
+                eprintln!("clamp: warning: {w}");
+            }
+            let lowered = summary.fps_lowered_from.map_or(String::new(), |asked| {
+                format!(
+                    " (lowered from {asked} fps to keep {} frames)",
+                    settings.max_frames
+                )
+            });
             say(format!(
-                "animated: {} frames at {} fps ({:.2} s) to {}",
+                "animated: {} frames at {:.2} fps{lowered} over {:.2} s, the robot as {}, to {}",
                 summary.frames,
                 summary.fps,
                 summary.duration,
+                summary.robot_geometry,
                 path.display()
             ));
         }
-        #[cfg(any())]
         if let Some(path) = &self.view {
             let summary = crate::animation::write_viewer(&motion, path)?;
+            for w in &summary.warnings {
+                eprintln!("clamp: warning: {w}");
+            }
             say(format!(
-                "viewer: {} frames to {} (open it in a browser)",
+                "viewer: {} frames over {:.2} s, {} KB, to {} (open it in a browser)",
                 summary.frames,
+                summary.duration,
+                summary.bytes / 1024,
                 path.display()
             ));
         }
-        let _ = (robot, dense, scene, title, say);
         Ok(())
     }
 }

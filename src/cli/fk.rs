@@ -63,11 +63,11 @@ pub struct ChainArgs {
     /// Replace the robot's velocity limits |q̇| (rad/s, m/s): one value for every joint or one
     /// per joint, e.g. a controller's. The planners' velocity-limit factors, retiming and the
     /// check use them
-    #[arg(long, value_name = "V[,V..]")]
+    #[arg(long, value_name = "V[,V..]", allow_hyphen_values = true)]
     pub max_velocity: Option<String>,
     /// Set the robot's acceleration limits |q̈| (rad/s², m/s²): one value for every joint or
     /// one per joint. URDF has no field for them; retiming (--retime) and the check use them
-    #[arg(long, value_name = "A[,A..]")]
+    #[arg(long, value_name = "A[,A..]", allow_hyphen_values = true)]
     pub max_acceleration: Option<String>,
 }
 
