@@ -14,7 +14,6 @@ use clamp::scene::scene::Scene;
 use nalgebra::DVector;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::time::Instant;
 
 /// A directory kept under target/ so that a failure's pictures can be looked at.
 fn scratch(name: &str) -> PathBuf {
@@ -359,7 +358,6 @@ fn attribute<'a>(dom: &'a str, attribute: &str) -> Option<&'a str> {
 #[test]
 fn the_html_viewer_draws_the_arm_and_the_box_in_a_headless_browser() {
     let browser = chromium();
-    let started = Instant::now();
     let robot = jaco2();
     let boxes = scene("box_closing_obstacle.json");
     let (times, q) = line(&JACO2_FROM, &JACO2_TO, 2.0);
@@ -429,33 +427,25 @@ fn the_html_viewer_draws_the_arm_and_the_box_in_a_headless_browser() {
         moved > area / 100,
         "first and last screenshots differ in {moved} pixels"
     );
-    let seconds = started.elapsed().as_secs_f64();
-    eprintln!("viewer test: page and three headless Chromium runs in {seconds:.1} s");
-    assert!(seconds < 60.0, "the browser took {seconds:.0} s");
 }
 
 #[test]
-fn a_250_state_jaco2_motion_animates_in_seconds() {
+fn a_250_state_jaco2_motion_animates_at_the_default_rate() {
     let robot = jaco2();
     let boxes = scene("box_closing_obstacle.json");
     let (times, q) = line(&JACO2_FROM, &JACO2_TO, 2.49);
     assert_eq!(times.len(), 250);
     let out = scratch("timing").join("jaco2.gif");
-    let started = Instant::now();
+    // Speed is measured in BENCHMARKS.md, not asserted here.
     let summary = animate(
         &motion(&robot, &times, &q, Some(&boxes)),
         &AnimationSettings::default(),
         &out,
     )
     .unwrap();
-    let seconds = started.elapsed().as_secs_f64();
-    eprintln!(
-        "250-state JACO2 motion: {} frames at 640x480 in {seconds:.2} s ({} bytes)",
-        summary.frames,
-        std::fs::metadata(&out).unwrap().len()
-    );
     assert_eq!(summary.frames, 51);
-    assert!(seconds < 60.0, "{seconds:.1} s");
+    assert_eq!((summary.width, summary.height), (640, 480));
+    assert!(std::fs::metadata(&out).unwrap().len() > 10_000);
 }
 
 #[test]

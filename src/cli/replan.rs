@@ -87,6 +87,8 @@ pub struct ReplanArgs {
     relinearize_threshold: f64,
     #[command(flatten)]
     output: OutputArgs,
+    #[command(flatten)]
+    export: super::export_args::ExportArgs,
 }
 
 /// `flag`'s vector, which must have `dof` values.
@@ -100,6 +102,12 @@ fn state_vector(flag: &str, text: &str, dof: usize) -> anyhow::Result<DVector<f6
 
 pub fn run(a: ReplanArgs) -> anyhow::Result<()> {
     let out_path = a.output.out_path()?; // before any work
+    a.export.validate()?;
+    if a.export.requested() && a.robot.is_none() {
+        anyhow::bail!(
+            "--export, --animate and --view write the robot's trajectory: give --robot too"
+        );
+    }
     let from = Trajectory::load_csv(&a.from)
         .map_err(|e| anyhow::anyhow!("--from {}: {e}", a.from.display()))?;
     let dof = from.dof();
@@ -184,5 +192,14 @@ pub fn run(a: ReplanArgs) -> anyhow::Result<()> {
         out_path,
         a.output.json,
     )?;
+    if let Some(robot) = &robot {
+        a.export.write(
+            robot,
+            &replan.trajectory,
+            environment.as_ref().and_then(|e| e.scene.as_ref()),
+            &format!("replan for {}", robot.name()),
+            a.output.json,
+        )?;
+    }
     outcome(&report, "replan", &solver)
 }
