@@ -56,7 +56,7 @@ pub struct BatchJob {
 #[derive(Clone, Debug, PartialEq)]
 pub struct BatchExport {
     /// Retiming and rate.
-    pub settings: crate::trajectory::ExportSettings,
+    pub settings: crate::export::ExportSettings,
     /// The file format.
     pub format: crate::trajectory::TrajectoryFormat,
 }
@@ -435,14 +435,11 @@ fn run_one(
     )?;
     write_json(&dir.join(format!("{}.report.json", s.name)), &r.report)?;
     if let Some(export) = &job.export {
-        let prepared = crate::trajectory::export::prepare(
-            &job.robot,
-            &r.solution.trajectory,
-            &export.settings,
-        )?;
+        let prepared =
+            crate::export::prepare(&job.robot, &r.solution.trajectory, &export.settings)?;
         crate::trajectory::format::save(
             &prepared.dense,
-            &crate::trajectory::export::joint_names(&job.robot),
+            &crate::export::joint_names(&job.robot),
             export.format,
             &dir.join(export.file_name(&s.name)),
         )?;

@@ -39,7 +39,7 @@ pub enum Error {
     Trajectory(#[from] crate::trajectory::TrajectoryError),
     /// Retiming or sampling a trajectory for a controller.
     #[error(transparent)]
-    Export(#[from] crate::trajectory::ExportError),
+    Export(#[from] crate::export::ExportError),
     /// The pre-execution check.
     #[error(transparent)]
     Check(#[from] crate::check::CheckError),

@@ -140,6 +140,47 @@ pub fn interpolate_dense(
     Some(out)
 }
 
+/// A dense trajectory's samples as states for the checks, with `per_interval` states between
+/// two samples interpolated by the same GP mean (the cubic Hermite through the two samples'
+/// positions and velocities, whatever their spacing). A state's `interval` is its sample's index.
+pub fn interpolate_samples(
+    traj: &crate::trajectory::DenseTrajectory,
+    per_interval: usize,
+) -> Vec<DenseState> {
+    let n = traj.len();
+    let mut out = Vec::with_capacity((n - 1) * (per_interval + 1) + 1);
+    for k in 0..n {
+        out.push(DenseState {
+            time: traj.times[k],
+            interval: k,
+            fraction: 0.0,
+            position: traj.positions[k].clone(),
+            velocity: traj.velocities[k].clone(),
+        });
+        if k + 1 == n {
+            break;
+        }
+        let h = traj.times[k + 1] - traj.times[k];
+        for j in 1..=per_interval {
+            let s = j as f64 / (per_interval + 1) as f64;
+            let (q, qd, _) = crate::trajectory::dense::hermite(
+                h,
+                s,
+                (&traj.positions[k], &traj.velocities[k]),
+                (&traj.positions[k + 1], &traj.velocities[k + 1]),
+            );
+            out.push(DenseState {
+                time: traj.times[k] + s * h,
+                interval: k,
+                fraction: s,
+                position: q,
+                velocity: qd,
+            });
+        }
+    }
+    out
+}
+
 /// The GP prior's unwhitened error between consecutive states, Φ(Δt)[q1; q̇1] − [q2; q̇2].
 pub fn prior_error(
     delta_t: f64,

@@ -26,7 +26,9 @@
 //!   interpolation; `scene::cpp` reaches the C++ fields for cross-checks.
 //! - [`trajectory`] is the joint-space result (q, q̇ per support state) and its CSV form; the
 //!   same trajectory sampled at a controller's rate, retimed within joint limits, and written as
-//!   controllers read it ([`trajectory::export`]).
+//!   controllers read it.
+//! - [`export`] makes a robot's solution ready for its controller: retimed within the robot's
+//!   limits and sampled at the controller's rate ([`export::prepare`]).
 //! - [`clearance`] checks a solved trajectory against the obstacles along a dense GP
 //!   interpolation (the report's `min_clearance`, `collision_cost`, `out_of_grid`).
 //! - [`progress`] is how long computations report how far they have got (a callback trait; the
@@ -77,6 +79,7 @@ pub mod environment;
 pub mod error;
 pub mod evaluation;
 pub mod examples;
+pub mod export;
 pub mod factors;
 #[cfg(feature = "gtsam")]
 pub(crate) mod ffi;

@@ -8,6 +8,7 @@ pub use crate::demonstration::{
 };
 pub use crate::environment::{Environment, GridSettings, ObstacleSource};
 pub use crate::error::{Error, Result};
+pub use crate::export::{prepare as prepare_export, Export, ExportSettings};
 pub use crate::plan::{Plan, Planner};
 pub use crate::problem::planning::{Boundary, PlanningSettings};
 pub use crate::problem::reproduction::{Goal, ReproductionSettings, Scenario, Start, ViaPoint};
@@ -18,7 +19,6 @@ pub use crate::robot::file::load_robot;
 pub use crate::robot::RobotModel;
 pub use crate::skill::{Coupling, LearnSettings, Skill};
 pub use crate::solver::{Backend, SolverSettings};
-pub use crate::trajectory::export::{prepare as prepare_export, Export, ExportSettings};
 pub use crate::trajectory::{
     retime, DenseTrajectory, RetimeSettings, Trajectory, TrajectoryFormat,
 };

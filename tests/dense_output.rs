@@ -134,7 +134,14 @@ fn retiming_keeps_the_path_and_brings_the_solution_within_the_limits() {
         .any(|v| v.kind == LimitKind::Acceleration));
 
     let names: Vec<String> = robot.joints().iter().map(|j| j.name.clone()).collect();
-    let r = retime(traj, robot.limits(), &names, &RetimeSettings::default()).unwrap();
+    let r = retime(
+        traj,
+        &robot.limits().velocity,
+        &robot.limits().acceleration,
+        &names,
+        &RetimeSettings::default(),
+    )
+    .unwrap();
     assert!(r.factor > 1.0, "{}", r.factor);
     assert!((r.duration - 2.0 * r.factor).abs() < 1e-12);
     assert_eq!(r.trajectory.positions, traj.positions, "the same path");
@@ -304,7 +311,14 @@ fn the_cli_retimes_samples_exports_and_checks() {
     // The same as the library.
     let robot = limited_wam();
     let names: Vec<String> = robot.joints().iter().map(|j| j.name.clone()).collect();
-    let r = retime(traj, robot.limits(), &names, &RetimeSettings::default()).unwrap();
+    let r = retime(
+        traj,
+        &robot.limits().velocity,
+        &robot.limits().acceleration,
+        &names,
+        &RetimeSettings::default(),
+    )
+    .unwrap();
     let want = r.trajectory.sample(100.0).unwrap();
     let got = format::load(&exported).unwrap();
     assert_eq!(got.trajectory.positions, want.positions);

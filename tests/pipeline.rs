@@ -80,7 +80,7 @@ fn a_batch_solves_every_scenario_checks_it_and_summarises() {
         grid: GridSettings::default(),
         // Each solution also for a controller: a ROS JointTrajectory at 50 Hz.
         export: Some(batch::BatchExport {
-            settings: clamp::trajectory::ExportSettings {
+            settings: clamp::export::ExportSettings {
                 rate: Some(50.0),
                 retime: None,
             },

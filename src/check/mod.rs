@@ -357,7 +357,7 @@ pub fn check_dense(
 ) -> Result<CheckReport, CheckError> {
     check_settings(settings)?;
     robot.check_dof("trajectory", traj.positions[0].as_slice())?;
-    let states = traj.states(settings.states_per_interval);
+    let states = gp::interpolate_samples(traj, settings.states_per_interval);
     let MotionChecks {
         reasons,
         collision,

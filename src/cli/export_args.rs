@@ -1,10 +1,10 @@
 //! The flags that take a solution to a controller, shared by `reproduce`, `plan` and `export`:
 //! retiming within the robot's limits, sampling at a rate, the file a controller reads, and the
-//! animation and viewer ([`crate::trajectory::export`], [`crate::animation`]).
+//! animation and viewer ([`crate::export`], [`crate::animation`]).
 
+use crate::export::{joint_names, prepare, Export, ExportSettings};
 use crate::robot::RobotModel;
 use crate::scene::scene::Scene;
-use crate::trajectory::export::{joint_names, prepare, Export, ExportSettings};
 use crate::trajectory::{format, RetimeSettings, Trajectory, TrajectoryFormat};
 use clap::Args;
 use std::path::{Path, PathBuf};

@@ -6,27 +6,7 @@
 use super::RobotModel;
 use crate::gp::DenseState;
 
-/// The range a joint leaves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LimitKind {
-    /// Its position range (URDF `lower`/`upper`).
-    Position,
-    /// Its velocity limit on |q̇|.
-    Velocity,
-    /// Its acceleration limit on |q̈|.
-    Acceleration,
-}
-
-impl std::fmt::Display for LimitKind {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            LimitKind::Position => "position",
-            LimitKind::Velocity => "velocity",
-            LimitKind::Acceleration => "acceleration",
-        })
-    }
-}
+pub use crate::trajectory::LimitKind;
 
 /// A joint that leaves its position or velocity range; the worst excess along the trajectory.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]

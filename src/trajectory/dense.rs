@@ -11,7 +11,6 @@
 //! starts there (of the last interval at the last state).
 
 use super::{Trajectory, TrajectoryError};
-use crate::gp::DenseState;
 use nalgebra::DVector;
 
 /// The most samples a dense trajectory may have: 1 kHz for over 16 minutes. A typo such as
@@ -133,44 +132,6 @@ impl DenseTrajectory {
         (uniform && last <= step + 1e-9).then_some(1.0 / step)
     }
 
-    /// The samples as states for the checks, with `per_interval` states between two samples
-    /// interpolated by the same cubic Hermite (GP mean) rule. A state's `interval` is its sample
-    /// index.
-    pub fn states(&self, per_interval: usize) -> Vec<DenseState> {
-        let n = self.len();
-        let mut out = Vec::with_capacity((n - 1) * (per_interval + 1) + 1);
-        for k in 0..n {
-            out.push(DenseState {
-                time: self.times[k],
-                interval: k,
-                fraction: 0.0,
-                position: self.positions[k].clone(),
-                velocity: self.velocities[k].clone(),
-            });
-            if k + 1 == n {
-                break;
-            }
-            let h = self.times[k + 1] - self.times[k];
-            for j in 1..=per_interval {
-                let s = j as f64 / (per_interval + 1) as f64;
-                let (q, qd, _) = hermite(
-                    h,
-                    s,
-                    (&self.positions[k], &self.velocities[k]),
-                    (&self.positions[k + 1], &self.velocities[k + 1]),
-                );
-                out.push(DenseState {
-                    time: self.times[k] + s * h,
-                    interval: k,
-                    fraction: s,
-                    position: q,
-                    velocity: qd,
-                });
-            }
-        }
-        out
-    }
-
     /// Every joint's largest |q̇| and |q̈| among the samples, with when they happen: what a
     /// controller is given. (A cubic through two samples that straddle a support state would
     /// have to jump the mean's acceleration within one step, so it is no measure of the
@@ -232,7 +193,7 @@ impl PeakRates {
 
 /// The cubic Hermite polynomial through (q0, v0) and (q1, v1) over an interval of `h` seconds,
 /// at s = τ/h ∈ [0, 1]: position, velocity and acceleration.
-fn hermite(
+pub(crate) fn hermite(
     h: f64,
     s: f64,
     (q0, v0): (&DVector<f64>, &DVector<f64>),
@@ -384,7 +345,6 @@ fn hermite_peaks(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::DMatrix;
 
     fn two_joint() -> Trajectory {
         let q = |a: f64, b: f64| DVector::from_vec(vec![a, b]);
@@ -397,16 +357,16 @@ mod tests {
     }
 
     #[test]
-    fn samples_agree_with_the_gp_interpolation_of_the_library() {
+    fn samples_interpolate_the_support_states() {
         let traj = two_joint();
-        // 9 states between support states, 0.04 s apart: 25 Hz hits every one of them.
-        let gp = crate::gp::interpolate_dense(&traj, &DMatrix::identity(2, 2), 9).unwrap();
-        let dense = traj.sample(25.0).unwrap();
-        assert_eq!(dense.len(), gp.len());
-        for (s, g) in dense.states(0).iter().zip(&gp) {
-            assert!((s.time - g.time).abs() < 1e-12);
-            assert!((&s.position - &g.position).amax() < 1e-12, "{}", s.time);
-            assert!((&s.velocity - &g.velocity).amax() < 1e-12, "{}", s.time);
+        // tests/dense_output.rs compares with the library's GP interpolation; here, the ends
+        // and the midpoint of an interval: (q0 + q1)/2 + h(v0 − v1)/8.
+        let dense = traj.sample(5.0).unwrap(); // 0.2 s steps, the midpoints of 0.4 s intervals
+        for i in 0..3 {
+            assert_eq!(dense.positions[2 * i], traj.positions[i]);
+            let mid = (&traj.positions[i] + &traj.positions[i + 1]) * 0.5
+                + (&traj.velocities[i] - &traj.velocities[i + 1]) * (0.4 / 8.0);
+            assert!((&dense.positions[2 * i + 1] - mid).amax() < 1e-12);
         }
         // The acceleration is the velocity's derivative.
         let e = 1e-6;

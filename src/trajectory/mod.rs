@@ -1,16 +1,15 @@
 //! A joint-space trajectory on the support states: (q_i, q̇_i) at t_i = i·Δt, and its CSV form;
 //! the same trajectory at a controller's rate ([`dense`]), retimed within joint limits
-//! ([`retime`]), and in the files controllers read ([`format`]).
+//! ([`mod@retime`]), and in the files controllers read ([`mod@format`]). [`crate::export`] puts
+//! these together for a robot.
 
 pub mod dense;
-pub mod export;
 pub mod format;
 pub mod retime;
 
 pub use dense::{peak_rates, DenseTrajectory, PeakRates, MAX_DENSE_SAMPLES};
-pub use export::{Export, ExportError, ExportSettings};
 pub use format::{LoadedTrajectory, TrajectoryFormat};
-pub use retime::{retime, RetimeError, RetimeSettings, Retiming};
+pub use retime::{retime, LimitKind, RetimeError, RetimeSettings, Retiming};
 
 use nalgebra::DVector;
 use std::io::Write;

@@ -9,7 +9,28 @@
 //! that keeps every peak within its limit is found in closed form.
 
 use super::{peak_rates, Trajectory};
-use crate::robot::JointLimits;
+
+/// The range of a joint a trajectory may leave: its position, velocity or acceleration limit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LimitKind {
+    /// Its position range (URDF `lower`/`upper`).
+    Position,
+    /// Its velocity limit on |q̇|.
+    Velocity,
+    /// Its acceleration limit on |q̈|.
+    Acceleration,
+}
+
+impl std::fmt::Display for LimitKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LimitKind::Position => "position",
+            LimitKind::Velocity => "velocity",
+            LimitKind::Acceleration => "acceleration",
+        })
+    }
+}
 
 /// How [`retime`] scales. `Default`: the full limits, and never faster than the solution.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,7 +63,7 @@ pub struct LimitingJoint {
     /// The joint's name.
     pub name: String,
     /// `velocity` or `acceleration`.
-    pub kind: crate::robot::limits::LimitKind,
+    pub kind: LimitKind,
     /// Its peak |q̇| or |q̈| before retiming.
     pub peak: f64,
     /// The limit it is held to (the robot's limit times the scaling).
@@ -97,11 +118,14 @@ pub enum RetimeError {
 }
 
 /// `traj` uniformly time-scaled so that every joint's |q̇| stays within
-/// `velocity_scaling`·limit and |q̈| within `acceleration_scaling`·limit, along the continuous GP
-/// mean. `names` name the joints in the report (index names where missing).
+/// `velocity_scaling`·`velocity_limits` and |q̈| within `acceleration_scaling`·
+/// `acceleration_limits` (one per joint, ∞ for none: a robot's `JointLimits::velocity` and
+/// `acceleration`), along the continuous GP mean. `names` name the joints in the report (index
+/// names where missing).
 pub fn retime(
     traj: &Trajectory,
-    limits: &JointLimits,
+    velocity_limits: &[f64],
+    acceleration_limits: &[f64],
     names: &[String],
     settings: &RetimeSettings,
 ) -> Result<Retiming, RetimeError> {
@@ -114,16 +138,15 @@ pub fn retime(
         }
     }
     let n = traj.dof();
-    if limits.velocity.len() != n || limits.acceleration.len() != n {
+    if velocity_limits.len() != n || acceleration_limits.len() != n {
         return Err(RetimeError::Dof {
-            limits: limits.velocity.len(),
+            limits: velocity_limits.len().max(acceleration_limits.len()),
             dof: n,
         });
     }
-    if !limits
-        .velocity
+    if !velocity_limits
         .iter()
-        .chain(&limits.acceleration)
+        .chain(acceleration_limits)
         .any(|l| l.is_finite())
     {
         return Err(RetimeError::NoLimits);
@@ -133,22 +156,22 @@ pub fn retime(
     let mut limiting = None;
     for j in 0..n {
         let name = names.get(j).cloned().unwrap_or_else(|| format!("joint{j}"));
-        let v_limit = limits.velocity[j] * settings.velocity_scaling;
-        let a_limit = limits.acceleration[j] * settings.acceleration_scaling;
+        let v_limit = velocity_limits[j] * settings.velocity_scaling;
+        let a_limit = acceleration_limits[j] * settings.acceleration_scaling;
         let (v_peak, v_time) = peaks.velocity[j];
         let (a_peak, a_time) = peaks.acceleration[j];
         // Velocities scale as 1/k, accelerations as 1/k².
         let candidates = [
             (
                 v_peak / v_limit,
-                crate::robot::limits::LimitKind::Velocity,
+                LimitKind::Velocity,
                 v_peak,
                 v_limit,
                 v_time,
             ),
             (
                 (a_peak / a_limit).sqrt(),
-                crate::robot::limits::LimitKind::Acceleration,
+                LimitKind::Acceleration,
                 a_peak,
                 a_limit,
                 a_time,
@@ -217,12 +240,9 @@ mod tests {
         Trajectory::new(1.0 / (n - 1) as f64, q, qd).unwrap()
     }
 
-    fn limits(v: [f64; 2], a: [f64; 2]) -> JointLimits {
-        JointLimits {
-            velocity: v.to_vec(),
-            acceleration: a.to_vec(),
-            ..JointLimits::unlimited(2)
-        }
+    /// Velocity and acceleration limits of two joints.
+    fn limits(v: [f64; 2], a: [f64; 2]) -> (Vec<f64>, Vec<f64>) {
+        (v.to_vec(), a.to_vec())
     }
 
     #[test]
@@ -230,7 +250,7 @@ mod tests {
         let traj = sweep();
         for (v, a) in [([0.5, 10.0], [100.0, 100.0]), ([10.0, 10.0], [1.0, 0.5])] {
             let l = limits(v, a);
-            let r = retime(&traj, &l, &[], &RetimeSettings::default()).unwrap();
+            let r = retime(&traj, &l.0, &l.1, &[], &RetimeSettings::default()).unwrap();
             assert!(r.factor > 1.0);
             let p = peak_rates(&r.trajectory);
             let mut tight: f64 = 0.0;
@@ -251,23 +271,23 @@ mod tests {
     fn a_slow_trajectory_keeps_its_timing_unless_speedup_is_allowed() {
         let traj = sweep();
         let l = limits([100.0, 100.0], [1e4, 1e4]);
-        let kept = retime(&traj, &l, &[], &RetimeSettings::default()).unwrap();
+        let kept = retime(&traj, &l.0, &l.1, &[], &RetimeSettings::default()).unwrap();
         assert_eq!(kept.factor, 1.0);
         assert_eq!(kept.trajectory, traj);
         let settings = RetimeSettings {
             allow_speedup: true,
             ..RetimeSettings::default()
         };
-        let fast = retime(&traj, &l, &[], &settings).unwrap();
+        let fast = retime(&traj, &l.0, &l.1, &[], &settings).unwrap();
         assert!(fast.factor < 1.0 && fast.factor == fast.shortest_factor);
     }
 
     #[test]
     fn bad_settings_and_missing_limits_are_errors() {
         let traj = sweep();
-        let none = JointLimits::unlimited(2);
+        let none = vec![f64::INFINITY; 2];
         assert!(matches!(
-            retime(&traj, &none, &[], &RetimeSettings::default()),
+            retime(&traj, &none, &none, &[], &RetimeSettings::default()),
             Err(RetimeError::NoLimits)
         ));
         let l = limits([1.0, 1.0], [1.0, 1.0]);
@@ -276,16 +296,11 @@ mod tests {
             ..RetimeSettings::default()
         };
         assert!(matches!(
-            retime(&traj, &l, &[], &bad),
+            retime(&traj, &l.0, &l.1, &[], &bad),
             Err(RetimeError::Scaling { .. })
         ));
         assert!(matches!(
-            retime(
-                &traj,
-                &JointLimits::unlimited(3),
-                &[],
-                &RetimeSettings::default()
-            ),
+            retime(&traj, &[1.0; 3], &[1.0; 3], &[], &RetimeSettings::default()),
             Err(RetimeError::Dof { .. })
         ));
     }

@@ -1,11 +1,12 @@
 //! From a solution to what a controller runs: optionally retimed within the robot's velocity and
-//! acceleration limits ([`super::retime`]), then sampled at the controller's rate
-//! ([`Trajectory::sample`]), ready to be written in any [`super::TrajectoryFormat`]. The CLI's
-//! `--rate`/`--retime`/`--export` flags and `clamp export` are this one call ([`prepare`]).
+//! acceleration limits ([`crate::trajectory::retime()`]), then sampled at the controller's rate
+//! ([`Trajectory::sample`]), ready to be written in any [`crate::trajectory::TrajectoryFormat`]
+//! ([`crate::trajectory::format`]). The CLI's `--rate`/`--retime`/`--export` flags and `clamp
+//! export` are this one call ([`prepare`]).
 
-use super::{retime, DenseTrajectory, RetimeError, RetimeSettings, Retiming, Trajectory};
-use super::{PeakRates, TrajectoryError};
 use crate::robot::RobotModel;
+use crate::trajectory::{retime, DenseTrajectory, RetimeError, RetimeSettings, Retiming};
+use crate::trajectory::{PeakRates, Trajectory, TrajectoryError};
 
 /// What [`prepare`] does with a solution.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -53,7 +54,10 @@ pub fn prepare(
     robot.check_dof("trajectory", traj.positions[0].as_slice())?;
     let names = joint_names(robot);
     let retiming = match &settings.retime {
-        Some(r) => Some(retime(traj, robot.limits(), &names, r)?),
+        Some(r) => {
+            let l = robot.limits();
+            Some(retime(traj, &l.velocity, &l.acceleration, &names, r)?)
+        }
         None => None,
     };
     let support = retiming
@@ -67,7 +71,7 @@ pub fn prepare(
         }
     };
     Ok(Export {
-        peaks: super::peak_rates(&support),
+        peaks: crate::trajectory::peak_rates(&support),
         support,
         dense,
         retiming,
