@@ -145,7 +145,7 @@ pub struct DemoRun {
 
 /// Runs the demo, writing into `dir` (created if missing) the skill, the prior figure and, per
 /// scene, the trajectory (.csv), the solve report (.report.json), the check (.check.json) and
-/// the figure (.png), then `summary.json`. What is being done goes to `progress`.
+/// the figure (.png) and the HTML viewer of the motion (.html), then `summary.json`. What is being done goes to `progress`.
 pub fn run(settings: &DemoSettings, dir: &Path, progress: &dyn Progress) -> Result<DemoRun> {
     std::fs::create_dir_all(dir)
         .map_err(|e| crate::error::Error::io("cannot create the output directory", dir, e))?;
@@ -228,6 +228,20 @@ pub fn run(settings: &DemoSettings, dir: &Path, progress: &dyn Progress) -> Resu
             &figure_path,
         )?;
 
+        // The motion to watch before running it: the viewer of the solution at 50 Hz.
+        let viewer_path = file(&format!("{stem}.html"));
+        let motion = r.solution.trajectory.sample(50.0)?;
+        crate::animation::write_viewer(
+            &crate::animation::Motion {
+                robot: &robot,
+                times: &motion.times,
+                positions: &motion.positions,
+                scene: environment.as_ref().and_then(|e| e.scene.as_ref()),
+                title: format!("box closing on the JACO2 {}: {}", case.what, check.verdict),
+            },
+            &viewer_path,
+        )?;
+
         scenes.push(DemoScene {
             scene: case.name,
             description: case.what,
@@ -245,7 +259,7 @@ pub fn run(settings: &DemoSettings, dir: &Path, progress: &dyn Progress) -> Resu
             verdict: check.verdict,
             expected: case.expected,
             reasons: check.reasons.clone(),
-            files: [&csv, &report_path, &check_path, &figure_path]
+            files: [&csv, &report_path, &check_path, &figure_path, &viewer_path]
                 .iter()
                 .map(|p| p.display().to_string())
                 .collect(),

@@ -189,7 +189,7 @@ fn the_demo_comes_out_as_expected_and_writes_every_file() {
     let blocked = &summary.scenes[2];
     assert!(blocked.success_score.unwrap() < blocked.success_threshold.unwrap());
     for scene in &summary.scenes {
-        assert_eq!(scene.files.len(), 4);
+        assert_eq!(scene.files.len(), 5);
         for f in &scene.files {
             assert!(Path::new(f).is_file(), "missing {f}");
         }

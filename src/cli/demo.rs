@@ -28,7 +28,8 @@ use std::path::{Path, PathBuf};
 ///
 /// Files written into DIR: box_closing.skill.json, box_closing-prior.png and, per scene,
 /// box_closing-<scene>.csv (trajectory), .report.json (solve), .check.json (check), .png
-/// (figure), plus summary.json.
+/// (figure), .html (the motion in a viewer to open in a browser; docs/animation.md), plus
+/// summary.json.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 // The doc comment is `clamp demo --help` verbatim: the scene table is indented as a table under
@@ -127,7 +128,8 @@ fn print_table(summary: &DemoSummary, checks: &[(String, CheckReport)], dir: &Pa
     }
     println!(
         "\nwrote into {}: the skill, the prior figure and, per scene, the trajectory (.csv), the \
-         solve report (.report.json), the check (.check.json) and the figure (.png); summary.json",
+         solve report (.report.json), the check (.check.json), the figure (.png) and the motion \
+         to watch in a browser (.html); summary.json",
         dir.display()
     );
 }
