@@ -280,13 +280,7 @@ pub fn check_trajectory(
     let states = gp::interpolate_dense(traj, &qc, settings.states_per_interval)
         .expect("a positive multiple of the identity is a valid Qc");
     let peaks = crate::trajectory::peak_rates(traj);
-    let MotionChecks {
-        mut reasons,
-        collision,
-        self_collision,
-        limit_violations,
-        orientation,
-    } = check_motion(robot, &states, &peaks, scene, settings)?;
+    let mut motion = check_motion(robot, &states, &peaks, scene, settings)?;
     let success = match skill {
         None => None,
         Some(skill) => {
@@ -311,6 +305,7 @@ pub fn check_trajectory(
                 )));
             }
             let report = success::success(skill, &workspace_states(robot, traj)?)?;
+            let reasons = &mut motion.reasons;
             if !report.pass {
                 let t = &report.trajectory;
                 reasons.push(format!(
@@ -325,24 +320,8 @@ pub fn check_trajectory(
         }
     };
 
-    Ok(CheckReport {
-        verdict: if reasons.is_empty() {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
-        reasons,
-        robot: robot.name().to_string(),
-        support_states: traj.num_states(),
-        dense: false,
-        duration: traj.time(traj.num_states() - 1),
-        collision,
-        self_collision,
-        min_clearance: settings.min_clearance,
-        limit_violations,
-        success,
-        orientation,
-    })
+    let duration = traj.time(traj.num_states() - 1);
+    Ok(motion.report(robot, traj.num_states(), false, duration, success, settings))
 }
 
 /// Checks a dense trajectory (a controller's samples, e.g. from `clamp export`) as
@@ -358,31 +337,8 @@ pub fn check_dense(
     check_settings(settings)?;
     robot.check_dof("trajectory", traj.positions[0].as_slice())?;
     let states = gp::interpolate_samples(traj, settings.states_per_interval);
-    let MotionChecks {
-        reasons,
-        collision,
-        self_collision,
-        limit_violations,
-        orientation,
-    } = check_motion(robot, &states, &traj.peaks(), scene, settings)?;
-    Ok(CheckReport {
-        verdict: if reasons.is_empty() {
-            Verdict::Pass
-        } else {
-            Verdict::Fail
-        },
-        reasons,
-        robot: robot.name().to_string(),
-        support_states: traj.len(),
-        dense: true,
-        duration: traj.duration(),
-        collision,
-        self_collision,
-        min_clearance: settings.min_clearance,
-        limit_violations,
-        success: None,
-        orientation,
-    })
+    let motion = check_motion(robot, &states, &traj.peaks(), scene, settings)?;
+    Ok(motion.report(robot, traj.len(), true, traj.duration(), None, settings))
 }
 
 /// What the checks that need no skill found.
@@ -392,6 +348,39 @@ struct MotionChecks {
     self_collision: Option<self_collision::SelfCollisionReport>,
     limit_violations: Vec<LimitViolation>,
     orientation: Option<orientation::OrientationReport>,
+}
+
+impl MotionChecks {
+    /// The report of these checks and the success score, if any, on `count` states or samples
+    /// over `duration` seconds.
+    fn report(
+        self,
+        robot: &RobotModel,
+        count: usize,
+        dense: bool,
+        duration: f64,
+        success: Option<SuccessReport>,
+        settings: &CheckSettings,
+    ) -> CheckReport {
+        CheckReport {
+            verdict: if self.reasons.is_empty() {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            },
+            reasons: self.reasons,
+            robot: robot.name().to_string(),
+            support_states: count,
+            dense,
+            duration,
+            collision: self.collision,
+            self_collision: self.self_collision,
+            min_clearance: settings.min_clearance,
+            limit_violations: self.limit_violations,
+            success,
+            orientation: self.orientation,
+        }
+    }
 }
 
 /// Collisions, self-collisions, limits and orientation on `states`, with `peaks` the exact

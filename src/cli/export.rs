@@ -64,7 +64,7 @@ pub fn run(a: ExportCommandArgs) -> anyhow::Result<()> {
         None
     };
     let title = format!("{} on {}", a.trajectory.display(), robot.name());
-    if is_dense_file(&a.trajectory)? {
+    if is_dense_file(&a.trajectory) {
         if a.export.rate.is_some() || a.export.retime {
             anyhow::bail!(
                 "{} is an exported (dense) trajectory: --rate and --retime work on a solution's \

@@ -398,67 +398,7 @@ fn from_message(m: JointTrajectoryMsg) -> Result<LoadedTrajectory, String> {
 }
 
 fn parse_csv(text: &str) -> Result<LoadedTrajectory, String> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines.next().ok_or("the file is empty")?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    let column = |name: &str| names.iter().position(|c| *c == name);
-    let t_col = column("t").ok_or("the header has no column `t`")?;
-    let mut cols: [Vec<usize>; 3] = Default::default();
-    for j in 1.. {
-        let found: Vec<Option<usize>> = ["q", "qd", "qdd"]
-            .iter()
-            .map(|p| column(&format!("{p}{j}")))
-            .collect();
-        match found.as_slice() {
-            [None, None, None] => break,
-            [Some(a), Some(b), Some(c)] => {
-                cols[0].push(*a);
-                cols[1].push(*b);
-                cols[2].push(*c);
-            }
-            _ => {
-                return Err(format!(
-                    "the header needs q{j}, qd{j} and qdd{j} together (a dense trajectory has \
-                     accelerations; a support-state CSV without qdd columns is read by `clamp \
-                     check` and `clamp export` as support states)"
-                ))
-            }
-        }
-    }
-    if cols[0].is_empty() {
-        return Err("the header has no joint columns q1.., qd1.., qdd1..".into());
-    }
-    let (mut times, mut parts) = (Vec::new(), [Vec::new(), Vec::new(), Vec::new()]);
-    for (line_no, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != names.len() {
-            return Err(format!(
-                "line {}: {} values, the header has {}",
-                line_no + 1,
-                fields.len(),
-                names.len()
-            ));
-        }
-        let value = |c: usize| -> Result<f64, String> {
-            fields[c].parse::<f64>().map_err(|_| {
-                format!(
-                    "line {}, column {}: {:?} is not a number",
-                    line_no + 1,
-                    names[c],
-                    fields[c]
-                )
-            })
-        };
-        times.push(value(t_col)?);
-        for (part, c) in parts.iter_mut().zip(&cols) {
-            let v: Result<Vec<f64>, String> = c.iter().map(|&c| value(c)).collect();
-            part.push(DVector::from_vec(v?));
-        }
-    }
-    let [q, qd, qdd] = parts;
+    let (times, [q, qd, qdd]) = super::csv_columns(text, ["q", "qd", "qdd"])?;
     let traj = DenseTrajectory::new(times, q, qd, qdd).map_err(reason)?;
     Ok(LoadedTrajectory {
         trajectory: traj,

@@ -185,66 +185,7 @@ impl Trajectory {
 
     /// [`Trajectory::load_csv`] on text held in memory.
     pub fn parse_csv(text: &str) -> Result<Self, String> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty());
-        let (_, header) = lines.next().ok_or("the file is empty")?;
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        let column = |name: &str| names.iter().position(|n| *n == name);
-        let t_col = column("t").ok_or("the header has no column `t`")?;
-        let mut q_cols = Vec::new();
-        let mut qd_cols = Vec::new();
-        for j in 1.. {
-            match (column(&format!("q{j}")), column(&format!("qd{j}"))) {
-                (Some(q), Some(qd)) => {
-                    q_cols.push(q);
-                    qd_cols.push(qd);
-                }
-                (None, None) => break,
-                _ => return Err(format!("the header has only one of q{j} and qd{j}")),
-            }
-        }
-        if q_cols.is_empty() {
-            return Err("the header has no joint columns q1.., qd1..".into());
-        }
-        let mut times = Vec::new();
-        let (mut positions, mut velocities) = (Vec::new(), Vec::new());
-        for (line_no, line) in lines {
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            if fields.len() != names.len() {
-                return Err(format!(
-                    "line {}: {} values, the header has {}",
-                    line_no + 1,
-                    fields.len(),
-                    names.len()
-                ));
-            }
-            let value = |c: usize| -> Result<f64, String> {
-                let v: f64 = fields[c].parse().map_err(|_| {
-                    format!(
-                        "line {}, column {}: {:?} is not a number",
-                        line_no + 1,
-                        names[c],
-                        fields[c]
-                    )
-                })?;
-                if v.is_finite() {
-                    Ok(v)
-                } else {
-                    Err(format!(
-                        "line {}, column {}: {v} is not finite",
-                        line_no + 1,
-                        names[c]
-                    ))
-                }
-            };
-            times.push(value(t_col)?);
-            let q: Result<Vec<f64>, String> = q_cols.iter().map(|&c| value(c)).collect();
-            let qd: Result<Vec<f64>, String> = qd_cols.iter().map(|&c| value(c)).collect();
-            positions.push(DVector::from_vec(q?));
-            velocities.push(DVector::from_vec(qd?));
-        }
+        let (times, [positions, velocities]) = csv_columns(text, ["q", "qd"])?;
         if times.len() < 2 {
             return Err(format!(
                 "{} state(s); a trajectory needs at least 2",
@@ -264,6 +205,88 @@ impl Trajectory {
         }
         Trajectory::new(delta_t, positions, velocities).map_err(|e| e.to_string())
     }
+}
+
+/// The rows of a trajectory CSV: its `t` column, and for each of `prefixes` (`q`, `qd`, `qdd`)
+/// the columns `<prefix>1..<prefix>n` as one vector per row. Other columns are ignored; every
+/// value must be a finite number. Errors name the line and the column.
+pub(crate) fn csv_columns<const K: usize>(
+    text: &str,
+    prefixes: [&str; K],
+) -> Result<(Vec<f64>, [Vec<DVector<f64>>; K]), String> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines.next().ok_or("the file is empty")?;
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let column = |name: &str| names.iter().position(|n| *n == name);
+    let t_col = column("t").ok_or("the header has no column `t`")?;
+    let mut cols: [Vec<usize>; K] = std::array::from_fn(|_| Vec::new());
+    for j in 1.. {
+        let found: Vec<Option<usize>> = prefixes
+            .iter()
+            .map(|p| column(&format!("{p}{j}")))
+            .collect();
+        if found.iter().all(Option::is_none) {
+            break;
+        }
+        if found.iter().any(Option::is_none) {
+            let wanted: Vec<String> = prefixes.iter().map(|p| format!("{p}{j}")).collect();
+            return Err(match wanted.as_slice() {
+                [a, b] => format!("the header has only one of {a} and {b}"),
+                _ => format!("the header needs {} together", wanted.join(", ")),
+            });
+        }
+        for (c, f) in cols.iter_mut().zip(found) {
+            c.push(f.expect("all found"));
+        }
+    }
+    if cols[0].is_empty() {
+        let first: Vec<String> = prefixes.iter().map(|p| format!("{p}1..")).collect();
+        return Err(format!(
+            "the header has no joint columns {}",
+            first.join(", ")
+        ));
+    }
+    let mut times = Vec::new();
+    let mut parts: [Vec<DVector<f64>>; K] = std::array::from_fn(|_| Vec::new());
+    for (line_no, line) in lines {
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != names.len() {
+            return Err(format!(
+                "line {}: {} values, the header has {}",
+                line_no + 1,
+                fields.len(),
+                names.len()
+            ));
+        }
+        let value = |c: usize| -> Result<f64, String> {
+            let v: f64 = fields[c].parse().map_err(|_| {
+                format!(
+                    "line {}, column {}: {:?} is not a number",
+                    line_no + 1,
+                    names[c],
+                    fields[c]
+                )
+            })?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(format!(
+                    "line {}, column {}: {v} is not finite",
+                    line_no + 1,
+                    names[c]
+                ))
+            }
+        };
+        times.push(value(t_col)?);
+        for (part, c) in parts.iter_mut().zip(&cols) {
+            let row: Result<Vec<f64>, String> = c.iter().map(|&c| value(c)).collect();
+            part.push(DVector::from_vec(row?));
+        }
+    }
+    Ok((times, parts))
 }
 
 #[cfg(test)]
