@@ -281,6 +281,17 @@ class Robot:
     def velocity_limits(self) -> Optional[Array]:
         """``(n,)``, inf for a joint without; None when no joint has one."""
     @property
+    def acceleration_limits(self) -> Optional[Array]:
+        """``(n,)``, inf for a joint without; None when no joint has one (URDF has no field)."""
+    def with_limits(
+        self,
+        *,
+        velocity: Union[float, ArrayLike, None] = None,
+        acceleration: Union[float, ArrayLike, None] = None,
+    ) -> "Robot":
+        """The robot with its velocity and/or acceleration limits replaced, as ``--max-velocity``
+        and ``--max-acceleration``: one value for every joint or one per joint, each > 0."""
+    @property
     def held_joints(self) -> Dict[str, float]:
         """Joints not planned, {joint: value held at}."""
     @property
@@ -441,6 +452,101 @@ class Trajectory:
     @property
     def dof(self) -> int: ...
     def __len__(self) -> int: ...
+    @property
+    def duration(self) -> float:
+        """N·Δt, seconds."""
+    def sample(self, rate: float) -> "DenseTrajectory":
+        """The GP mean at ``rate`` Hz (t = k / rate and the last state), as ``--rate``."""
+    def sample_at(self, times: ArrayLike) -> "DenseTrajectory":
+        """The GP mean at ``times`` (s, increasing, within [0, duration])."""
+    def retime(
+        self,
+        robot: Union[Robot, str],
+        *,
+        velocity_scaling: float = 1.0,
+        acceleration_scaling: float = 1.0,
+        allow_speedup: bool = False,
+    ) -> "Retiming":
+        """Uniformly slowed (or sped up) to the robot's limits on the GP mean, as ``--retime``."""
+    def peaks(self) -> Dict[str, Array]:
+        """Exact peak |q̇| and |q̈| per joint on the GP mean: ``velocity``, ``velocity_time``,
+        ``acceleration``, ``acceleration_time``, each ``(n,)``."""
+
+class DenseTrajectory:
+    """Positions, velocities and accelerations at increasing times (a controller's samples)."""
+
+    def __init__(
+        self,
+        times: ArrayLike,
+        positions: ArrayLike,
+        velocities: ArrayLike,
+        accelerations: ArrayLike,
+        *,
+        joint_names: Optional[Sequence[str]] = None,
+    ) -> None:
+        """From ``times`` ``(T,)`` and three ``(T, n)`` arrays, T ≥ 2."""
+    @staticmethod
+    def load(path: Path) -> "DenseTrajectory":
+        """Reads .csv, .json (clamp's or ROS) or .yaml/.yml (ROS), with the file's joint names."""
+    @staticmethod
+    def from_string(text: str, format: str) -> "DenseTrajectory":
+        """Parses ``to_string``'s text; ``format`` is "csv", "json", "ros-yaml" or "ros-json"."""
+    def save(
+        self, path: Path, format: Optional[str] = None, joint_names: Optional[Sequence[str]] = None
+    ) -> None:
+        """Writes what ``--export`` writes; the format from the file name by default."""
+    def to_string(self, format: str, joint_names: Optional[Sequence[str]] = None) -> str:
+        """The text ``save`` writes in ``format``."""
+    def with_joint_names(self, joint_names: Sequence[str]) -> "DenseTrajectory":
+        """The same samples with the joints named."""
+    def peaks(self) -> Dict[str, Array]:
+        """Peak |q̇| and |q̈| per joint among the samples: ``velocity``, ``velocity_time``,
+        ``acceleration``, ``acceleration_time``, each ``(n,)``."""
+    @property
+    def times(self) -> Array:
+        """``(T,)``, seconds."""
+    @property
+    def positions(self) -> Array:
+        """``(T, n)``."""
+    @property
+    def velocities(self) -> Array:
+        """``(T, n)``."""
+    @property
+    def accelerations(self) -> Array:
+        """``(T, n)``."""
+    @property
+    def rate(self) -> Optional[float]:
+        """Hz when the samples are equally spaced (but a shorter last step), else None."""
+    @property
+    def duration(self) -> float:
+        """The last sample's time, seconds."""
+    @property
+    def dof(self) -> int: ...
+    @property
+    def joint_names(self) -> List[str]:
+        """One per joint, or empty."""
+    def __len__(self) -> int: ...
+
+class Retiming:
+    """What ``Trajectory.retime`` did."""
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The retimed support states."""
+    @property
+    def factor(self) -> float:
+        """New duration / old duration."""
+    @property
+    def duration_before(self) -> float: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def shortest_factor(self) -> float:
+        """The smallest factor within every limit."""
+    @property
+    def limiting(self) -> Optional[Dict[str, Any]]:
+        """``joint``, ``name``, ``kind`` ("velocity"/"acceleration"), ``peak``, ``limit``,
+        ``time``; None for a trajectory that does not move."""
 
 class Solve:
     """One reproduction or plan: the trajectory, the report, the check and any failure."""
@@ -595,7 +701,7 @@ def batch(
 
 def check(
     robot: Union[Robot, str],
-    trajectory: Union[Trajectory, Path],
+    trajectory: Union[Trajectory, DenseTrajectory, Path],
     *,
     scene: Optional[Path] = None,
     dataset: Optional[str] = None,
@@ -608,7 +714,8 @@ def check(
     keep_orientation: Optional[str] = None,
     orientation_tolerance: float = 5.0,
 ) -> Dict[str, Any]:
-    """``clamp check``: returns what ``clamp check --json`` prints."""
+    """``clamp check``: returns what ``clamp check --json`` prints. A ``DenseTrajectory`` (or an
+    exported file) is checked sample by sample; ``skill`` is then refused."""
 
 # ---- evaluate, batch (python/src/evaluating.rs) ----
 

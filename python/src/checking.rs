@@ -3,14 +3,17 @@
 
 use crate::convert;
 use crate::errors::{invalid, OrRaise};
+use crate::exporting::dense_arg;
 use crate::obstacles::PyEnvironment;
 use crate::robots::robot_arg;
 use crate::solving::{self_collision_mode, self_collision_name, skill_arg, trajectory_arg};
-use clamp::check::{check_trajectory, CheckReport, CheckSettings, Engine};
+use clamp::check::{check_dense, check_trajectory, CheckReport, CheckSettings, Engine};
 use clamp::scene::datasets::Dataset;
 use clamp::scene::scene::Scene;
+use clamp::trajectory::{DenseTrajectory, Trajectory};
 use pyo3::prelude::*;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// "fcl" or "rust", as `--engine`; None: FCL when the build has the C++ side, else Rust.
 fn engine(name: Option<&str>) -> PyResult<Engine> {
@@ -24,8 +27,16 @@ fn engine(name: Option<&str>) -> PyResult<Engine> {
     }
 }
 
-/// Checks `trajectory` (a `Trajectory` or a trajectory CSV) before `robot` runs it, as
-/// `clamp check`, and returns what `clamp check --json` prints. Obstacles are one of `scene`
+/// What `check` checks: a solution's support states, or a dense trajectory's samples.
+enum Checked {
+    Support(Arc<Trajectory>),
+    Dense(Arc<DenseTrajectory>),
+}
+
+/// Checks `trajectory` (a `Trajectory` or a trajectory CSV; or a `DenseTrajectory` or an
+/// exported file, .json, .yaml or a .csv with qdd columns, checked sample by sample with its own
+/// accelerations) before `robot` runs it, as `clamp check`, and returns what `clamp check
+/// --json` prints. Obstacles are one of `scene`
 /// (a scene file), `dataset` (a GPMP2 dataset by name, as boxes) or `environment` (its scene);
 /// `skill` (a `Skill` or a skill file) adds the success score. A failed check is a result
 /// (`"verdict": "fail"`), not an exception.
@@ -48,7 +59,20 @@ fn check<'py>(
     orientation_tolerance: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let robot = robot_arg(robot)?;
-    let traj = trajectory_arg(trajectory)?;
+    // A dense trajectory (a `DenseTrajectory` or an exported file) is checked sample by sample;
+    // the success score needs a reproduction's support states.
+    let dense = dense_arg(trajectory)?;
+    if dense.is_some() && skill.is_some() {
+        return Err(invalid(
+            "the success score (skill=) compares a reproduction's support states with the \
+             skill's; check the Trajectory (or the CSV that `clamp reproduce --out` wrote), not a \
+             DenseTrajectory",
+        ));
+    }
+    let traj = match dense {
+        Some(dense) => Checked::Dense(dense),
+        None => Checked::Support(trajectory_arg(trajectory)?),
+    };
     let skill = skill.map(skill_arg).transpose()?;
     let settings = CheckSettings {
         states_per_interval,
@@ -80,13 +104,12 @@ fn check<'py>(
                     ))
                 }
             };
-            Ok(check_trajectory(
-                &robot,
-                &traj,
-                scene.as_ref(),
-                skill.as_deref(),
-                &settings,
-            )?)
+            Ok(match &traj {
+                Checked::Support(traj) => {
+                    check_trajectory(&robot, traj, scene.as_ref(), skill.as_deref(), &settings)?
+                }
+                Checked::Dense(dense) => check_dense(&robot, dense, scene.as_ref(), &settings)?,
+            })
         })
         .or_raise()?;
     convert::to_python(py, &report)

@@ -18,6 +18,10 @@ fn class_name(err: &Error) -> &'static str {
         Error::Problem(_) | Error::Factor(_) => "ProblemError",
         Error::Solver(_) => "SolverError",
         Error::Trajectory(_) => "TrajectoryError",
+        // Retiming and sampling for a controller; a trajectory that does not fit the robot is
+        // the robot's error, as everywhere else.
+        Error::Export(clamp::trajectory::ExportError::Robot(_)) => "RobotError",
+        Error::Export(_) => "TrajectoryError",
         Error::Check(_) => "CheckError",
         Error::Evaluation(_) => "EvaluationError",
         Error::Plot(_) => "PlotError",

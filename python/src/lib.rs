@@ -16,6 +16,7 @@ mod checking;
 mod convert;
 mod errors;
 mod evaluating;
+mod exporting;
 mod learning;
 mod obstacles;
 mod robots;
@@ -30,6 +31,7 @@ fn _clamp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     robots::register(m)?;
     obstacles::register(m)?;
     solving::register(m)?;
+    exporting::register(m)?;
     checking::register(m)?;
     evaluating::register(m)?;
     Ok(())

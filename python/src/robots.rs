@@ -37,6 +37,30 @@ impl PyRobot {
         convert::vector(name, q, Some((self.inner.dof(), &what)))
     }
 
+    /// A limit argument of `with_limits` for this robot's n joints: one number repeated, or n,
+    /// each > 0 (the CLI's --max-velocity/--max-acceleration rule and words).
+    fn per_joint(&self, name: &str, value: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        let n = self.inner.dof();
+        let v = convert::vector(name, value, None)?;
+        let values = match v.len() {
+            1 => vec![v[0]; n],
+            len if len == n => v.as_slice().to_vec(),
+            len => {
+                return Err(invalid(format!(
+                    "{name} has {len} values; give one for every joint or {n}, one per joint \
+                     (robot {} has {n} joints)",
+                    self.inner.name()
+                )))
+            }
+        };
+        if let Some(bad) = values.iter().find(|x| **x <= 0.0) {
+            return Err(invalid(format!(
+                "{name}: {bad} is not a limit; every value must be > 0"
+            )));
+        }
+        Ok(values)
+    }
+
     /// A position limit as an array, or None when no joint has one.
     fn limit_out<'py>(py: Python<'py>, values: &[f64]) -> Option<Bound<'py, PyArray1<f64>>> {
         values
@@ -140,6 +164,36 @@ impl PyRobot {
     fn velocity_limits<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         Self::limit_out(py, &self.inner.limits().velocity)
     }
+    /// Largest |q̈| of each joint, `(n,)`, inf for a joint without; None when no joint has an
+    /// acceleration limit (URDF has no field for it: give it with `with_limits`).
+    #[getter]
+    fn acceleration_limits<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        Self::limit_out(py, &self.inner.limits().acceleration)
+    }
+
+    /// The same robot with its velocity limits |q̇| (rad/s, m/s) and/or acceleration limits
+    /// |q̈| (rad/s², m/s²) replaced, as `--max-velocity` and `--max-acceleration`: one number
+    /// for every joint or one per joint, each > 0. The planners' velocity-limit factors,
+    /// `Trajectory.retime` and `check` use them.
+    #[pyo3(signature = (*, velocity = None, acceleration = None))]
+    fn with_limits(
+        &self,
+        velocity: Option<&Bound<'_, PyAny>>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let mut limits = self.inner.limits().clone();
+        if let Some(v) = velocity {
+            limits.velocity = self.per_joint("velocity", v)?;
+        }
+        if let Some(a) = acceleration {
+            limits.acceleration = self.per_joint("acceleration", a)?;
+        }
+        let model = self.inner.as_ref().clone().with_limits(limits).or_raise()?;
+        Ok(Self {
+            inner: Arc::new(model),
+        })
+    }
+
     /// The joints of the description that are not planned: {joint: value held at}.
     #[getter]
     fn held_joints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

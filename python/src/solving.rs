@@ -6,6 +6,7 @@
 
 use crate::convert::{self, shape_text};
 use crate::errors::{invalid, OrRaise};
+use crate::exporting::{self, PyDenseTrajectory, PyRetiming};
 use crate::learning::PySkill;
 use crate::obstacles::PyEnvironment;
 use crate::robots::robot_arg;
@@ -29,7 +30,7 @@ use clamp::robot::self_collision::SelfCollisionMode;
 use clamp::robot::RobotModel;
 use clamp::skill::Skill;
 use clamp::solver::{Backend, Optimizer, SolverProfile, SolverSettings};
-use clamp::trajectory::Trajectory;
+use clamp::trajectory::{RetimeSettings, Trajectory};
 use nalgebra::{DMatrix, DVector};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -146,6 +147,54 @@ impl PyTrajectory {
     fn dof(&self) -> usize {
         self.inner.dof()
     }
+    /// The duration N·Δt, seconds.
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    /// The GP posterior mean at `rate` Hz, as `--rate`: a `DenseTrajectory` of samples at
+    /// t = k / rate from 0 to the duration, and the last support state itself when the duration
+    /// is not a whole number of steps; positions, velocities and accelerations (the cubic
+    /// Hermite between support states, GPMP2's interpolateArmTraj).
+    fn sample(&self, py: Python<'_>, rate: f64) -> PyResult<PyDenseTrajectory> {
+        exporting::sample(py, &self.inner, rate)
+    }
+
+    /// The GP posterior mean at the given `times` (seconds, increasing, within [0, duration]),
+    /// as a `DenseTrajectory`.
+    fn sample_at(&self, py: Python<'_>, times: &Bound<'_, PyAny>) -> PyResult<PyDenseTrajectory> {
+        exporting::sample_at(py, &self.inner, times)
+    }
+
+    /// The same path uniformly slowed (or, with `allow_speedup`, sped up) until every joint's
+    /// |q̇| and |q̈| on the continuous GP mean are within `velocity_scaling` and
+    /// `acceleration_scaling` (each in (0, 1]) of `robot`'s limits, as `--retime`: a
+    /// `Retiming`, whose `trajectory` is the retimed one. The limits are the robot's (its file,
+    /// its URDF, or `Robot.with_limits`).
+    #[pyo3(signature = (robot, *, velocity_scaling = RetimeSettings::default().velocity_scaling, acceleration_scaling = RetimeSettings::default().acceleration_scaling, allow_speedup = RetimeSettings::default().allow_speedup))]
+    fn retime(
+        &self,
+        py: Python<'_>,
+        robot: &Bound<'_, PyAny>,
+        velocity_scaling: f64,
+        acceleration_scaling: f64,
+        allow_speedup: bool,
+    ) -> PyResult<PyRetiming> {
+        let settings = RetimeSettings {
+            velocity_scaling,
+            acceleration_scaling,
+            allow_speedup,
+        };
+        exporting::retime_within(py, &self.inner, robot, settings)
+    }
+
+    /// Every joint's exact largest |q̇| and |q̈| along the continuous GP mean and when they
+    /// occur: {"velocity", "velocity_time", "acceleration", "acceleration_time"}, each `(n,)`.
+    fn peaks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        exporting::support_peaks(py, &self.inner)
+    }
+
     fn __len__(&self) -> usize {
         self.inner.num_states()
     }
@@ -160,7 +209,7 @@ impl PyTrajectory {
 }
 
 /// A trajectory of the robot's joint count, or an `InvalidInputError` saying both counts.
-fn fits_robot(traj: &Trajectory, robot: &RobotModel) -> PyResult<()> {
+pub fn fits_robot(traj: &Trajectory, robot: &RobotModel) -> PyResult<()> {
     if traj.dof() != robot.dof() {
         return Err(invalid(format!(
             "the trajectory has {} joints, robot {} has {}",
