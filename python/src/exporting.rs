@@ -30,20 +30,21 @@ pub struct PyDenseTrajectory {
     pub joint_names: Vec<String>,
 }
 
-/// "csv", "json", "ros-yaml" or "ros-json", as `--export-format`; None: from the file name.
-fn format_arg(name: Option<&str>, path: Option<&Path>) -> PyResult<TrajectoryFormat> {
-    match (name, path) {
-        (Some(name), _) => TrajectoryFormat::from_name(name).ok_or_else(|| {
-            invalid(format!(
-                "format={name:?}: expected one of {}",
-                TrajectoryFormat::NAMES
-            ))
-        }),
-        (None, Some(path)) => TrajectoryFormat::of(path).or_raise(),
-        (None, None) => Err(invalid(format!(
-            "give the format: one of {}",
+/// "csv", "json", "ros-yaml" or "ros-json", as `--export-format`.
+fn format_arg(name: &str) -> PyResult<TrajectoryFormat> {
+    TrajectoryFormat::from_name(name).ok_or_else(|| {
+        invalid(format!(
+            "format={name:?}: expected one of {}",
             TrajectoryFormat::NAMES
-        ))),
+        ))
+    })
+}
+
+/// `format_arg(name)`, or without a name the format `path`'s extension implies.
+fn format_for(name: Option<&str>, path: &Path) -> PyResult<TrajectoryFormat> {
+    match name {
+        Some(name) => format_arg(name),
+        None => TrajectoryFormat::of(path).or_raise(),
     }
 }
 
@@ -196,10 +197,13 @@ impl PyDenseTrajectory {
     /// "ros-json"): the inverse of `to_string`.
     #[staticmethod]
     fn from_string(text: &str, format: &str) -> PyResult<Self> {
-        let format = format_arg(Some(format), None)?;
-        let loaded = format::parse(text, format).map_err(|reason| {
-            crate::errors::to_py(clamp::trajectory::TrajectoryError::Shape(reason))
-        })?;
+        let format = format_arg(format)?;
+        let loaded = format::parse(text, format)
+            .map_err(|reason| clamp::trajectory::TrajectoryError::Read {
+                path: format!("({} text)", format_name(format)),
+                reason,
+            })
+            .or_raise()?;
         Ok(Self::wrap(loaded.trajectory, loaded.joint_names))
     }
 
@@ -214,7 +218,7 @@ impl PyDenseTrajectory {
         format: Option<&str>,
         joint_names: Option<Vec<String>>,
     ) -> PyResult<()> {
-        let format = format_arg(format, Some(&path))?;
+        let format = format_for(format, &path)?;
         let names = self.names_for(joint_names, format)?;
         let traj = self.inner.clone();
         py.detach(|| format::save(&traj, &names, format, &path))
@@ -224,7 +228,7 @@ impl PyDenseTrajectory {
     /// The text `save` writes in `format` ("csv", "json", "ros-yaml", "ros-json").
     #[pyo3(signature = (format, joint_names = None))]
     fn to_string(&self, format: &str, joint_names: Option<Vec<String>>) -> PyResult<String> {
-        let format = format_arg(Some(format), None)?;
+        let format = format_arg(format)?;
         let names = self.names_for(joint_names, format)?;
         format::to_string(&self.inner, &names, format).or_raise()
     }

@@ -1013,10 +1013,11 @@ fn batch<'py>(
         backend: self::backend(backend)?,
         cross_check,
         grid: GridSettings {
-            export: None,
             margin: grid_margin,
             covers_reach: grid_covers_reach,
         },
+        // Python chains `solve.trajectory.retime(...).trajectory.sample(...).save(...)`.
+        export: None,
     };
     // A list is given to the library as the file's text, so that it is checked as a file is.
     let (file, listed): (PathBuf, Option<String>) = match scenarios.extract::<PathBuf>() {

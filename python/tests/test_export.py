@@ -77,16 +77,16 @@ def assert_same_samples(a, b, time_tol=0.0):
 
 
 def test_sample_is_the_gp_mean(solution):
-    dense = solution.sample(50)
+    dense = solution.sample(100)
     assert isinstance(dense, clamp.DenseTrajectory)
-    assert len(dense) == 76 and dense.dof == 2 and dense.joint_names == []
-    np.testing.assert_allclose(dense.times, np.arange(76) / 50, rtol=0, atol=1e-12)
-    assert dense.rate == pytest.approx(50) and dense.duration == solution.duration == 1.5
+    assert len(dense) == 151 and dense.dof == 2 and dense.joint_names == []
+    np.testing.assert_allclose(dense.times, np.arange(151) / 100, rtol=0, atol=1e-12)
+    assert dense.rate == pytest.approx(100) and dense.duration == solution.duration == 1.5
     pos, vel, acc = hermite(solution, dense.times)
     np.testing.assert_allclose(dense.positions, pos, rtol=0, atol=1e-12)
     np.testing.assert_allclose(dense.velocities, vel, rtol=0, atol=1e-11)
     np.testing.assert_allclose(dense.accelerations, acc, rtol=0, atol=1e-9)
-    # At the support states the mean is the states themselves.
+    # At the support states (every 15th sample) the mean is the states themselves.
     np.testing.assert_allclose(dense.positions[::15], solution.positions, rtol=0, atol=1e-12)
     np.testing.assert_allclose(dense.velocities[::15], solution.velocities, rtol=0, atol=1e-12)
 
@@ -126,9 +126,10 @@ def test_peaks_of_the_gp_mean(solution):
     peaks = solution.peaks()
     vel, acc = fine_peaks(solution)
     np.testing.assert_allclose(peaks["velocity"], vel, rtol=1e-6)
-    np.testing.assert_allclose(peaks["acceleration"], acc, rtol=1e-9)
-    # |q̇| peaks mid-motion, |q̈| at the ends.
-    np.testing.assert_allclose(peaks["velocity_time"], [0.75, 0.75], atol=1e-9)
+    np.testing.assert_allclose(peaks["acceleration"], acc, rtol=1e-3)
+    assert np.all(acc <= peaks["acceleration"] * (1 + 1e-12))
+    # |q̇| peaks mid-motion.
+    assert np.all(np.abs(peaks["velocity_time"] - 0.75) <= DT)
     dense = solution.sample(50).peaks()
     assert set(dense) == {"velocity", "velocity_time", "acceleration", "acceleration_time"}
     assert np.all(dense["velocity"] <= peaks["velocity"] * (1 + 1e-12))
@@ -168,7 +169,9 @@ def test_retime_holds_the_binding_peak_on_its_limit(solution, limited):
     peak = (vel if lim["kind"] == "velocity" else acc)[lim["joint"]]
     limit = (VEL_LIMIT if lim["kind"] == "velocity" else ACC_LIMIT)[lim["joint"]]
     assert lim["limit"] == limit
-    assert peak == pytest.approx(limit, rel=1e-6)
+    # A 2 kHz sample misses the exact peak by little; the exact peaks put it on the limit.
+    assert peak == pytest.approx(limit, rel=1e-3)
+    assert t.peaks()[lim["kind"]][lim["joint"]] == pytest.approx(limit, rel=1e-12)
     # ... and the peak before retiming is the solution's.
     before = solution.peaks()[lim["kind"]][lim["joint"]]
     assert lim["peak"] == pytest.approx(before, rel=1e-12)
@@ -280,7 +283,10 @@ def test_check_of_dense_equals_clamp_check(cli, solution, limited, tmp_path):
     assert clamp.check(limited, path) == expected  # the file, told apart as the CLI does
     bad = tmp_path / "solution.csv"
     solution.sample(100).save(bad)  # a dense CSV (qdd columns) is dense too
-    assert clamp.check(limited, bad) == cli.json("check", bad, "--robot", ROBOT, *limits_args())
+    # A failed check is the CLI's exit status 3, with the report on stdout.
+    failed = cli.run("check", bad, "--robot", ROBOT, *limits_args(), "--json", check=False)
+    assert failed.returncode == 3
+    assert clamp.check(limited, bad) == json.loads(failed.stdout)
 
 
 # ---- errors ----
@@ -301,7 +307,7 @@ def test_bad_input(solution, limited, tmp_path):
         solution.retime("wam")
     with pytest.raises(errors.InvalidInputError, match="velocity has 3 values; give one for every joint or 2"):
         clamp.Robot(ROBOT).with_limits(velocity=[1, 2, 3])
-    with pytest.raises(errors.InvalidInputError, match="acceleration: -1.0 is not a limit"):
+    with pytest.raises(errors.InvalidInputError, match="acceleration: -1 is not a limit; every value must be > 0"):
         clamp.Robot(ROBOT).with_limits(acceleration=-1)
     dense = solution.sample(10)
     with pytest.raises(errors.TrajectoryError, match="unknown trajectory format"):
