@@ -353,13 +353,11 @@ impl PyRetiming {
             .transpose()
     }
     fn __repr__(&self) -> String {
-        let by = self.inner.limiting.as_ref().map_or_else(String::new, |l| {
-            let kind = serde_json::to_value(&l.kind)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default();
-            format!(", set by {} {kind}", l.name)
-        });
+        let by = self
+            .inner
+            .limiting
+            .as_ref()
+            .map_or_else(String::new, |l| format!(", set by {} {}", l.name, l.kind));
         format!(
             "Retiming({} s -> {} s, factor {}{by})",
             self.inner.duration_before, self.inner.duration, self.inner.factor
