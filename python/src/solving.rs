@@ -1016,7 +1016,6 @@ fn batch<'py>(
             margin: grid_margin,
             covers_reach: grid_covers_reach,
         },
-        // Python chains `solve.trajectory.retime(...).trajectory.sample(...).save(...)`.
         export: None,
     };
     // A list is given to the library as the file's text, so that it is checked as a file is.
