@@ -502,6 +502,30 @@ class DenseTrajectory:
     def peaks(self) -> Dict[str, Array]:
         """Peak |q̇| and |q̈| per joint among the samples: ``velocity``, ``velocity_time``,
         ``acceleration``, ``acceleration_time``, each ``(n,)``."""
+    def animate(
+        self,
+        robot: Union[Robot, str],
+        path: Path,
+        *,
+        scene: Union[Scene, Path, None] = None,
+        dataset: Optional[str] = None,
+        title: Optional[str] = None,
+        fps: float = 20.0,
+        width: int = 640,
+        height: int = 480,
+        max_frames: int = 400,
+    ) -> Dict[str, Any]:
+        """A GIF (or an MP4, through ffmpeg) of the robot moving, as ``--animate``."""
+    def view(
+        self,
+        robot: Union[Robot, str],
+        path: Path,
+        *,
+        scene: Union[Scene, Path, None] = None,
+        dataset: Optional[str] = None,
+        title: Optional[str] = None,
+    ) -> Dict[str, Any]:
+        """A self-contained HTML page to orbit and scrub the motion, as ``--view``."""
     @property
     def times(self) -> Array:
         """``(T,)``, seconds."""

@@ -57,7 +57,7 @@ class EvaluationError(ClampError):
 
 
 class PlotError(ClampError):
-    """A figure that could not be drawn or written."""
+    """A figure, an animation or a viewer page that could not be drawn or written."""
 
 
 __all__ = [

@@ -51,6 +51,12 @@ pub fn to_py(err: impl Into<Error>) -> PyErr {
     raise(class_name(&err), clamp::error::one_line(&err))
 }
 
+/// An animation or viewer that could not be drawn or written, as a `PlotError` (the library's
+/// `AnimationError` is not one of `clamp::Error`'s kinds).
+pub fn animation(err: clamp::animation::AnimationError) -> PyErr {
+    raise("PlotError", clamp::error::one_line(&err))
+}
+
 /// An argument the binding itself refuses (a wrong shape, an unknown name): `InvalidInputError`,
 /// which is also a `ValueError`.
 pub fn invalid(message: impl Into<String>) -> PyErr {

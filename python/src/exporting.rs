@@ -6,8 +6,13 @@
 
 use crate::convert::{self, shape_text};
 use crate::errors::{invalid, OrRaise};
+use crate::obstacles::PyScene;
 use crate::robots::robot_arg;
 use crate::solving::PyTrajectory;
+use clamp::animation::{self, AnimationSettings, Motion};
+use clamp::robot::RobotModel;
+use clamp::scene::datasets::Dataset;
+use clamp::scene::scene::Scene;
 use clamp::trajectory::export::joint_names;
 use clamp::trajectory::format::{self, TrajectoryFormat};
 use clamp::trajectory::{
@@ -102,6 +107,19 @@ impl PyDenseTrajectory {
             inner: Arc::new(inner),
             joint_names,
         }
+    }
+
+    /// This trajectory of the robot's joint count, or an `InvalidInputError` saying both.
+    fn fits(&self, robot: &RobotModel) -> PyResult<()> {
+        if self.inner.dof() != robot.dof() {
+            return Err(invalid(format!(
+                "the trajectory has {} joints, robot {} has {}",
+                self.inner.dof(),
+                robot.name(),
+                robot.dof()
+            )));
+        }
+        Ok(())
     }
 
     /// The names the file gets: `given`, else this trajectory's own; a CSV names no joint, so
@@ -248,6 +266,86 @@ impl PyDenseTrajectory {
         peaks_out(py, &self.inner.peaks())
     }
 
+    /// Draws the robot moving through these samples (among `scene`'s obstacles: a `Scene` or
+    /// a scene file; or `dataset`, a GPMP2 dataset by name) into `path`: an animated GIF
+    /// (`.gif`) or an MP4 (`.mp4`, through `ffmpeg`), as `--animate`. Frames are sampled at
+    /// `fps` of the motion's time, at most `max_frames` (the frame rate is lowered to fit).
+    /// Returns what was written: {"path", "format", "frames", "fps", "fps_lowered_from",
+    /// "duration", "width", "height", "robot_geometry", "warnings"}.
+    #[pyo3(signature = (robot, path, *, scene = None, dataset = None, title = None, fps = AnimationSettings::default().fps, width = AnimationSettings::default().width, height = AnimationSettings::default().height, max_frames = AnimationSettings::default().max_frames))]
+    #[allow(clippy::too_many_arguments)]
+    fn animate<'py>(
+        &self,
+        py: Python<'py>,
+        robot: &Bound<'py, PyAny>,
+        path: PathBuf,
+        scene: Option<&Bound<'py, PyAny>>,
+        dataset: Option<String>,
+        title: Option<String>,
+        fps: f64,
+        width: u32,
+        height: u32,
+        max_frames: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = robot_arg(robot)?;
+        self.fits(&robot)?;
+        let scene = drawn_scene(py, scene, dataset)?;
+        let settings = AnimationSettings {
+            fps,
+            width,
+            height,
+            max_frames,
+        };
+        let traj = self.inner.clone();
+        let title = title.unwrap_or_else(|| robot.name().to_string());
+        let summary = py
+            .detach(|| {
+                let motion = Motion {
+                    robot: &robot,
+                    times: &traj.times,
+                    positions: &traj.positions,
+                    scene: scene.as_deref(),
+                    title,
+                };
+                animation::animate(&motion, &settings, &path)
+            })
+            .map_err(crate::errors::animation)?;
+        convert::to_python(py, &summary)
+    }
+
+    /// Writes a self-contained HTML page (`.html`) to orbit, zoom and scrub the robot moving
+    /// through these samples among `scene`'s (or `dataset`'s) obstacles, as `--view`. Returns
+    /// what was written: {"path", "frames", "duration", "bytes", "robot_geometry", "warnings"}.
+    #[pyo3(signature = (robot, path, *, scene = None, dataset = None, title = None))]
+    fn view<'py>(
+        &self,
+        py: Python<'py>,
+        robot: &Bound<'py, PyAny>,
+        path: PathBuf,
+        scene: Option<&Bound<'py, PyAny>>,
+        dataset: Option<String>,
+        title: Option<String>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let robot = robot_arg(robot)?;
+        self.fits(&robot)?;
+        let scene = drawn_scene(py, scene, dataset)?;
+        let traj = self.inner.clone();
+        let title = title.unwrap_or_else(|| robot.name().to_string());
+        let summary = py
+            .detach(|| {
+                let motion = Motion {
+                    robot: &robot,
+                    times: &traj.times,
+                    positions: &traj.positions,
+                    scene: scene.as_deref(),
+                    title,
+                };
+                animation::write_viewer(&motion, &path)
+            })
+            .map_err(crate::errors::animation)?;
+        convert::to_python(py, &summary)
+    }
+
     /// Sample times t_k, seconds, `(T,)`.
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -362,6 +460,35 @@ impl PyRetiming {
             "Retiming({} s -> {} s, factor {}{by})",
             self.inner.duration_before, self.inner.duration, self.inner.factor
         )
+    }
+}
+
+/// The obstacles an animation or a viewer draws: `scene` (a `Scene` or a scene file) or
+/// `dataset` (a GPMP2 dataset by name, as boxes), as `clamp export --scene/--dataset`.
+fn drawn_scene(
+    py: Python<'_>,
+    scene: Option<&Bound<'_, PyAny>>,
+    dataset: Option<String>,
+) -> PyResult<Option<Arc<Scene>>> {
+    match (scene, dataset) {
+        (None, None) => Ok(None),
+        (Some(_), Some(_)) => Err(invalid("give scene= or dataset=, not both")),
+        (None, Some(name)) => {
+            let scene = py
+                .detach(|| -> clamp::Result<Scene> { Ok(Dataset::from_name(&name)?.map().scene()) })
+                .or_raise()?;
+            Ok(Some(Arc::new(scene)))
+        }
+        (Some(s), None) => {
+            if let Ok(s) = s.cast::<PyScene>() {
+                return Ok(Some(s.get().inner.clone()));
+            }
+            let path: PathBuf = s
+                .extract()
+                .map_err(|_| invalid("scene must be a Scene or the path of a scene file"))?;
+            let scene = py.detach(|| Scene::load(&path)).or_raise()?;
+            Ok(Some(Arc::new(scene)))
+        }
     }
 }
 

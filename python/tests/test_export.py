@@ -289,6 +289,24 @@ def test_check_of_dense_equals_clamp_check(cli, solution, limited, tmp_path):
     assert clamp.check(limited, bad) == json.loads(failed.stdout)
 
 
+# ---- animation and viewer ----
+
+
+def test_animate_and_view(solution, tmp_path):
+    dense = solution.sample(20)
+    gif = tmp_path / "motion.gif"
+    summary = dense.animate(ROBOT, gif, dataset="OneObstacleDataset", fps=10, width=128, height=96)
+    assert gif.read_bytes()[:6] == b"GIF89a"
+    assert summary["format"] == "gif" and summary["frames"] == 16  # 1.5 s at 10 fps, and the end
+    assert (summary["width"], summary["height"]) == (128, 96)
+    assert summary["duration"] == pytest.approx(1.5)
+    page = tmp_path / "motion.html"
+    viewed = dense.view(clamp.Robot(ROBOT), page, title="two links")
+    text = page.read_text()
+    assert "<html" in text.lower() and "two links" in text
+    assert viewed["frames"] == len(dense) and viewed["bytes"] == len(text.encode())
+
+
 # ---- errors ----
 
 
@@ -328,3 +346,11 @@ def test_bad_input(solution, limited, tmp_path):
         clamp.DenseTrajectory.load(tmp_path / "missing.json")
     with pytest.raises(errors.TrajectoryError):
         clamp.DenseTrajectory.from_string("not a trajectory", "json")
+    with pytest.raises(errors.PlotError, match=r"d\.png: unknown extension"):
+        dense.animate(ROBOT, tmp_path / "d.png")
+    with pytest.raises(errors.PlotError, match=r"d\.gif: unknown extension"):
+        dense.view(ROBOT, tmp_path / "d.gif")
+    with pytest.raises(errors.InvalidInputError, match="the trajectory has 2 joints, robot .* has 7"):
+        dense.view("wam", tmp_path / "d.html")
+    with pytest.raises(errors.InvalidInputError, match="scene= or dataset=, not both"):
+        dense.view(ROBOT, tmp_path / "d.html", scene="s.json", dataset="OneObstacleDataset")
