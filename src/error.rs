@@ -39,7 +39,7 @@ pub enum Error {
     Trajectory(#[from] crate::trajectory::TrajectoryError),
     /// Retiming or sampling a trajectory for a controller.
     #[error(transparent)]
-    Export(#[from] crate::trajectory::ExportError),
+    Export(#[from] crate::export::ExportError),
     /// The pre-execution check.
     #[error(transparent)]
     Check(#[from] crate::check::CheckError),
@@ -49,6 +49,9 @@ pub enum Error {
     /// A figure.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
+    /// An animation or a viewer of a motion.
+    #[error(transparent)]
+    Animation(#[from] crate::animation::AnimationError),
     /// A file could not be read or written.
     #[error("{what} {}: {source}", path.display())]
     Io {

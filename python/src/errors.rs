@@ -17,14 +17,10 @@ fn class_name(err: &Error) -> &'static str {
         Error::Scene(_) => "SceneError",
         Error::Problem(_) | Error::Factor(_) => "ProblemError",
         Error::Solver(_) => "SolverError",
-        Error::Trajectory(_) => "TrajectoryError",
-        // Retiming and sampling for a controller; a trajectory that does not fit the robot is
-        // the robot's error, as everywhere else.
-        Error::Export(clamp::trajectory::ExportError::Robot(_)) => "RobotError",
-        Error::Export(_) => "TrajectoryError",
+        Error::Trajectory(_) | Error::Export(_) => "TrajectoryError",
         Error::Check(_) => "CheckError",
         Error::Evaluation(_) => "EvaluationError",
-        Error::Plot(_) => "PlotError",
+        Error::Plot(_) | Error::Animation(_) => "PlotError",
         Error::Io { .. } => "FileError",
         Error::Invalid(_) => "InvalidInputError",
         _ => "ClampError",
@@ -49,12 +45,6 @@ fn raise(class: &str, message: String) -> PyErr {
 pub fn to_py(err: impl Into<Error>) -> PyErr {
     let err = err.into();
     raise(class_name(&err), clamp::error::one_line(&err))
-}
-
-/// An animation or viewer that could not be drawn or written, as a `PlotError` (the library's
-/// `AnimationError` is not one of `clamp::Error`'s kinds).
-pub fn animation(err: clamp::animation::AnimationError) -> PyErr {
-    raise("PlotError", clamp::error::one_line(&err))
 }
 
 /// An argument the binding itself refuses (a wrong shape, an unknown name): `InvalidInputError`,

@@ -10,14 +10,12 @@ use crate::obstacles::PyScene;
 use crate::robots::robot_arg;
 use crate::solving::PyTrajectory;
 use clamp::animation::{self, AnimationSettings, Motion};
+use clamp::export::{joint_names, ExportError};
 use clamp::robot::RobotModel;
 use clamp::scene::datasets::Dataset;
 use clamp::scene::scene::Scene;
-use clamp::trajectory::export::joint_names;
 use clamp::trajectory::format::{self, TrajectoryFormat};
-use clamp::trajectory::{
-    retime, DenseTrajectory, ExportError, PeakRates, RetimeSettings, Retiming, Trajectory,
-};
+use clamp::trajectory::{retime, DenseTrajectory, PeakRates, RetimeSettings, Retiming, Trajectory};
 use nalgebra::{DMatrix, DVector};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -309,7 +307,7 @@ impl PyDenseTrajectory {
                 };
                 animation::animate(&motion, &settings, &path)
             })
-            .map_err(crate::errors::animation)?;
+            .or_raise()?;
         convert::to_python(py, &summary)
     }
 
@@ -342,7 +340,7 @@ impl PyDenseTrajectory {
                 };
                 animation::write_viewer(&motion, &path)
             })
-            .map_err(crate::errors::animation)?;
+            .or_raise()?;
         convert::to_python(py, &summary)
     }
 
@@ -526,9 +524,11 @@ pub fn retime_within(
     let traj = traj.clone();
     let retiming = py
         .detach(|| -> Result<Retiming, ExportError> {
+            let limits = robot.limits();
             Ok(retime(
                 &traj,
-                robot.limits(),
+                &limits.velocity,
+                &limits.acceleration,
                 &joint_names(&robot),
                 &settings,
             )?)
