@@ -552,16 +552,7 @@ pub fn dense_arg(trajectory: &Bound<'_, PyAny>) -> PyResult<Option<Arc<DenseTraj
     let Ok(path) = trajectory.extract::<PathBuf>() else {
         return Ok(None);
     };
-    let dense = match TrajectoryFormat::of(&path) {
-        Ok(TrajectoryFormat::Csv) => match std::fs::read_to_string(&path) {
-            Ok(text) => format::csv_is_dense(&text),
-            // Trajectory.load says why it cannot be read.
-            Err(_) => false,
-        },
-        Ok(_) => true,
-        Err(_) => false,
-    };
-    if !dense {
+    if !format::is_dense_file(&path) {
         return Ok(None);
     }
     Ok(Some(PyDenseTrajectory::load(trajectory.py(), path)?.inner))

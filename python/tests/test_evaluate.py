@@ -224,7 +224,7 @@ def test_demo_writes_the_clis_files(demo_runs):
     (theirs_dir, _), (mine_dir, mine) = demo_runs
     names = sorted(p.name for p in theirs_dir.iterdir())
     assert sorted(p.name for p in mine_dir.iterdir()) == names
-    assert len(names) == 2 + 3 * 4 + 1
+    assert len(names) == 2 + 3 * 5 + 1  # per scene: csv, report, check, figure, viewer
     for scene in mine["scenes"]:
         for f in scene["files"]:
             assert (mine_dir / f.rsplit("/", 1)[-1]).stat().st_size > 0

@@ -97,7 +97,7 @@ pub struct CheckFailed;
 
 pub fn run(a: CheckArgs) -> anyhow::Result<()> {
     let robot = a.chain.robot(&a.robot)?;
-    let dense = super::export_args::is_dense_file(&a.trajectory);
+    let dense = crate::trajectory::format::is_dense_file(&a.trajectory);
     if dense && a.skill.is_some() {
         anyhow::bail!(
             "{}: the success score (--skill) compares a reproduction's support states with the \

@@ -1,6 +1,6 @@
 //! `clamp export`: a solution made ready for a robot, from its trajectory file.
 
-use super::export_args::{is_dense_file, ExportArgs};
+use super::export_args::ExportArgs;
 use super::fk::{robot_help, ChainArgs};
 use crate::scene::datasets::Dataset;
 use crate::scene::scene::Scene;
@@ -64,7 +64,7 @@ pub fn run(a: ExportCommandArgs) -> anyhow::Result<()> {
         None
     };
     let title = format!("{} on {}", a.trajectory.display(), robot.name());
-    if is_dense_file(&a.trajectory) {
+    if crate::trajectory::format::is_dense_file(&a.trajectory) {
         if a.export.rate.is_some() || a.export.retime {
             anyhow::bail!(
                 "{} is an exported (dense) trajectory: --rate and --retime work on a solution's \

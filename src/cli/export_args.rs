@@ -343,14 +343,3 @@ impl ExportArgs {
 
 /// Samples per second of the motion drawn when the export keeps the support states.
 const DRAWING_RATE: f64 = 50.0;
-
-/// Whether `path` names a dense trajectory (an exported file) rather than a solution's
-/// support-state CSV: .json, .yaml and .yml always, another file when its CSV header has
-/// acceleration columns (whatever its extension, as a solution's CSV may have any name).
-pub fn is_dense_file(path: &Path) -> bool {
-    match TrajectoryFormat::of(path) {
-        Ok(TrajectoryFormat::Json | TrajectoryFormat::RosYaml | TrajectoryFormat::RosJson) => true,
-        // A file that cannot be read is left to the loader, whose error names it.
-        _ => crate::input_file::read_to_string(path).is_ok_and(|text| format::csv_is_dense(&text)),
-    }
-}

@@ -415,6 +415,17 @@ fn reason(e: TrajectoryError) -> String {
     }
 }
 
+/// Whether `path` names a dense trajectory (an exported file) rather than a solution's
+/// support-state CSV: .json, .yaml and .yml always, another file when its CSV header has
+/// acceleration columns (whatever its extension, as a solution's CSV may have any name). A file
+/// that cannot be read is not dense: its loader then says why it cannot be read.
+pub fn is_dense_file(path: &Path) -> bool {
+    match TrajectoryFormat::of(path) {
+        Ok(TrajectoryFormat::Json | TrajectoryFormat::RosYaml | TrajectoryFormat::RosJson) => true,
+        _ => crate::input_file::read_to_string(path).is_ok_and(|text| csv_is_dense(&text)),
+    }
+}
+
 /// Whether a CSV header (its first non-empty line) has acceleration columns, i.e. is a dense
 /// trajectory rather than support states.
 pub fn csv_is_dense(text: &str) -> bool {
