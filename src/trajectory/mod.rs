@@ -207,13 +207,16 @@ impl Trajectory {
     }
 }
 
+/// One quantity of every row of a trajectory CSV (positions, say), one vector per row.
+pub(crate) type Columns = Vec<DVector<f64>>;
+
 /// The rows of a trajectory CSV: its `t` column, and for each of `prefixes` (`q`, `qd`, `qdd`)
 /// the columns `<prefix>1..<prefix>n` as one vector per row. Other columns are ignored; every
 /// value must be a finite number. Errors name the line and the column.
 pub(crate) fn csv_columns<const K: usize>(
     text: &str,
     prefixes: [&str; K],
-) -> Result<(Vec<f64>, [Vec<DVector<f64>>; K]), String> {
+) -> Result<(Vec<f64>, [Columns; K]), String> {
     let mut lines = text
         .lines()
         .enumerate()
@@ -250,7 +253,7 @@ pub(crate) fn csv_columns<const K: usize>(
         ));
     }
     let mut times = Vec::new();
-    let mut parts: [Vec<DVector<f64>>; K] = std::array::from_fn(|_| Vec::new());
+    let mut parts: [Columns; K] = std::array::from_fn(|_| Vec::new());
     for (line_no, line) in lines {
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() != names.len() {
