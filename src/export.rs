@@ -6,7 +6,7 @@
 
 use crate::robot::RobotModel;
 use crate::trajectory::{retime, DenseTrajectory, RetimeError, RetimeSettings, Retiming};
-use crate::trajectory::{PeakRates, Trajectory, TrajectoryError};
+use crate::trajectory::{Trajectory, TrajectoryError};
 
 /// What [`prepare`] does with a solution.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -27,8 +27,6 @@ pub struct Export {
     pub dense: DenseTrajectory,
     /// What retiming did, if it was asked for.
     pub retiming: Option<Retiming>,
-    /// Every joint's peak |q̇| and |q̈| along the exported trajectory (exact on the GP mean).
-    pub peaks: PeakRates,
 }
 
 /// Why a solution could not be exported.
@@ -71,7 +69,6 @@ pub fn prepare(
         }
     };
     Ok(Export {
-        peaks: crate::trajectory::peak_rates(&support),
         support,
         dense,
         retiming,

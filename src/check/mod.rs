@@ -320,8 +320,14 @@ pub fn check_trajectory(
         }
     };
 
-    let duration = traj.time(traj.num_states() - 1);
-    Ok(motion.report(robot, traj.num_states(), false, duration, success, settings))
+    Ok(motion.report(
+        robot,
+        traj.num_states(),
+        false,
+        traj.duration(),
+        success,
+        settings,
+    ))
 }
 
 /// Checks a dense trajectory (a controller's samples, e.g. from `clamp export`) as

@@ -105,13 +105,7 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
             a.trajectory.display()
         );
     }
-    let scene = if let Some(path) = &a.scene {
-        Some(Scene::load(path)?)
-    } else if let Some(name) = &a.dataset {
-        Some(Dataset::from_name(name)?.map().scene())
-    } else {
-        None
-    };
+    let scene = exact_scene(a.scene.as_deref(), a.dataset.as_deref())?;
     let skill = match &a.skill {
         Some(path) => {
             Some(Skill::load(path).with_context(|| format!("loading skill {}", path.display()))?)
@@ -154,6 +148,19 @@ pub fn run(a: CheckArgs) -> anyhow::Result<()> {
     } else {
         Err(CheckFailed.into())
     }
+}
+
+/// The obstacles of `--scene FILE` or `--dataset NAME` (as boxes), as they are; `None` for
+/// neither.
+pub fn exact_scene(
+    scene: Option<&std::path::Path>,
+    dataset: Option<&str>,
+) -> anyhow::Result<Option<Scene>> {
+    Ok(match (scene, dataset) {
+        (Some(path), _) => Some(Scene::load(path)?),
+        (None, Some(name)) => Some(Dataset::from_name(name)?.map().scene()),
+        (None, None) => None,
+    })
 }
 
 /// The human-readable report.

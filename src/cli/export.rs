@@ -2,8 +2,6 @@
 
 use super::export_args::ExportArgs;
 use super::fk::{robot_help, ChainArgs};
-use crate::scene::datasets::Dataset;
-use crate::scene::scene::Scene;
 use crate::trajectory::{format, Trajectory};
 use clap::Args;
 use std::path::PathBuf;
@@ -56,13 +54,7 @@ pub fn run(a: ExportCommandArgs) -> anyhow::Result<()> {
     }
     a.export.validate()?;
     let robot = a.chain.robot(&a.robot)?;
-    let scene = if let Some(path) = &a.scene {
-        Some(Scene::load(path)?)
-    } else if let Some(name) = &a.dataset {
-        Some(Dataset::from_name(name)?.map().scene())
-    } else {
-        None
-    };
+    let scene = super::check::exact_scene(a.scene.as_deref(), a.dataset.as_deref())?;
     let title = format!("{} on {}", a.trajectory.display(), robot.name());
     if crate::trajectory::format::is_dense_file(&a.trajectory) {
         if a.export.rate.is_some() || a.export.retime {

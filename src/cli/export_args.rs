@@ -81,18 +81,9 @@ impl ExportArgs {
                  --animate FILE or --view FILE.html"
             );
         }
-        if let Some(rate) = self.rate {
-            if !(rate.is_finite() && rate > 0.0) {
-                anyhow::bail!("--rate {rate}: the rate must be finite and > 0 Hz");
-            }
-        }
+        self.check_rate()?;
         let format = match (&self.export, &self.export_format) {
-            (Some(_), Some(name)) => Some(TrajectoryFormat::from_name(name).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "--export-format {name:?}: expected one of {}",
-                    TrajectoryFormat::NAMES
-                )
-            })?),
+            (Some(_), Some(name)) => Some(format_named(name)?),
             (Some(path), None) => Some(TrajectoryFormat::of(path)?),
             (None, Some(_)) => {
                 anyhow::bail!("--export-format is the format of --export FILE: give it")
@@ -137,22 +128,23 @@ impl ExportArgs {
         }
         let format = match &self.export_format {
             None => TrajectoryFormat::Csv,
-            Some(name) => TrajectoryFormat::from_name(name).ok_or_else(|| {
-                anyhow::anyhow!(
-                    "--export-format {name:?}: expected one of {}",
-                    TrajectoryFormat::NAMES
-                )
-            })?,
+            Some(name) => format_named(name)?,
         };
-        if let Some(rate) = self.rate {
-            if !(rate.is_finite() && rate > 0.0) {
-                anyhow::bail!("--rate {rate}: the rate must be finite and > 0 Hz");
-            }
-        }
+        self.check_rate()?;
         Ok(Some(crate::batch::BatchExport {
             settings: self.settings(),
             format,
         }))
+    }
+
+    /// `--rate`, if given, is a rate (before any solving; sampling checks it again).
+    fn check_rate(&self) -> anyhow::Result<()> {
+        match self.rate {
+            Some(rate) if !(rate.is_finite() && rate > 0.0) => {
+                anyhow::bail!("--rate {rate}: the rate must be finite and > 0 Hz")
+            }
+            _ => Ok(()),
+        }
     }
 
     /// The library's settings for these flags.
@@ -209,11 +201,17 @@ impl ExportArgs {
             let names = self.names(robot, &[])?;
             self.save(&export.dense, &names, format, path, &say)?;
         }
-        let drawn = match self.rate {
-            Some(_) => export.dense.clone(),
-            None => export.support.sample(DRAWING_RATE)?,
-        };
-        self.draw(robot, &drawn, scene, title, &say)?;
+        if self.animate.is_some() || self.view.is_some() {
+            let support_drawn;
+            let drawn = match self.rate {
+                Some(_) => &export.dense,
+                None => {
+                    support_drawn = export.support.sample(DRAWING_RATE)?;
+                    &support_drawn
+                }
+            };
+            self.draw(robot, drawn, scene, title, &say)?;
+        }
         Ok(Some(export))
     }
 
@@ -339,6 +337,16 @@ impl ExportArgs {
         }
         Ok(())
     }
+}
+
+/// The format `--export-format NAME` names.
+fn format_named(name: &str) -> anyhow::Result<TrajectoryFormat> {
+    TrajectoryFormat::from_name(name).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--export-format {name:?}: expected one of {}",
+            TrajectoryFormat::NAMES
+        )
+    })
 }
 
 /// Samples per second of the motion drawn when the export keeps the support states.

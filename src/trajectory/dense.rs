@@ -143,23 +143,6 @@ impl DenseTrajectory {
         }
         peaks
     }
-
-    /// The support-state trajectory with these samples as its states, when they are equally
-    /// spaced (a dense trajectory is then also a trajectory of support states 1/rate apart);
-    /// the accelerations are dropped.
-    pub fn to_support_states(&self) -> Option<Trajectory> {
-        let m = self.len();
-        let step = self.times[1] - self.times[0];
-        let uniform = self
-            .times
-            .windows(2)
-            .all(|w| (w[1] - w[0] - step).abs() <= 1e-9 * step.max(1.0));
-        if !uniform || self.times[0] != 0.0 {
-            return None;
-        }
-        let delta_t = self.times[m - 1] / (m - 1) as f64;
-        Trajectory::new(delta_t, self.positions.clone(), self.velocities.clone()).ok()
-    }
 }
 
 /// Each joint's largest |q̇| and |q̈| and the time it occurs (the earliest where it ties).

@@ -420,9 +420,17 @@ fn reason(e: TrajectoryError) -> String {
 /// acceleration columns (whatever its extension, as a solution's CSV may have any name). A file
 /// that cannot be read is not dense: its loader then says why it cannot be read.
 pub fn is_dense_file(path: &Path) -> bool {
+    use std::io::BufRead;
     match TrajectoryFormat::of(path) {
         Ok(TrajectoryFormat::Json | TrajectoryFormat::RosYaml | TrajectoryFormat::RosJson) => true,
-        _ => crate::input_file::read_to_string(path).is_ok_and(|text| csv_is_dense(&text)),
+        // The header is enough: the loader reads the file.
+        _ => crate::input_file::open(path).is_ok_and(|file| {
+            std::io::BufReader::new(file)
+                .lines()
+                .map_while(Result::ok)
+                .find(|l| !l.trim().is_empty())
+                .is_some_and(|header| csv_is_dense(&header))
+        }),
     }
 }
 
