@@ -39,9 +39,14 @@ pub struct Plan {
     pub report: Report,
 }
 
-/// Largest absolute difference of a state (q, q̇) from a boundary.
-fn residual(q: &DVector<f64>, qd: &DVector<f64>, b: &Boundary) -> f64 {
-    (q - &b.conf).amax().max((qd - &b.vel).amax())
+/// Largest absolute difference of a state (q, q̇) from a boundary; a mobile base's heading
+/// compared modulo whole turns.
+fn residual(q: &DVector<f64>, qd: &DVector<f64>, b: &Boundary, mobile: bool) -> f64 {
+    let mut dq = q - &b.conf;
+    if mobile {
+        dq[2] = crate::robot::pose2::wrap_angle(dq[2]);
+    }
+    dq.amax().max((qd - &b.vel).amax())
 }
 
 impl<'a> Planner<'a> {
@@ -93,7 +98,13 @@ impl<'a> Planner<'a> {
             }
             None => planning::planning_problem(start, goal, &self.settings)?,
         };
-        let mut initial = init::straight_line(
+        let mobile = self.robot.as_ref().is_some_and(|r| r.planar_base());
+        let line = if mobile {
+            init::pose2_vector_straight_line
+        } else {
+            init::straight_line
+        };
+        let mut initial = line(
             &start.conf,
             &goal.conf,
             self.settings.total_step,
@@ -125,12 +136,13 @@ impl<'a> Planner<'a> {
                 report.check_solution(&problem, solution, &qc)?;
                 let traj = &solution.trajectory;
                 let last = traj.num_states() - 1;
-                report.start_residual = residual(&traj.positions[0], &traj.velocities[0], start);
+                report.start_residual =
+                    residual(&traj.positions[0], &traj.velocities[0], start, mobile);
                 report.goal_residual = Some(if self.settings.workspace.free_goal_conf {
                     // Only the goal velocity is the user's; the configuration was a seed.
                     (&traj.velocities[last] - &goal.vel).amax()
                 } else {
-                    residual(&traj.positions[last], &traj.velocities[last], goal)
+                    residual(&traj.positions[last], &traj.velocities[last], goal, mobile)
                 });
                 report.check_tool(&problem, solution, &qc, &self.settings.workspace)?;
                 Ok(report)

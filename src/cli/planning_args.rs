@@ -49,6 +49,11 @@ pub struct PlanningGraphArgs {
         allow_negative_numbers = true
     )]
     pub prior_sigma: f64,
+    /// Robots on a mobile base: a base that cannot move sideways (differential drive, car-like),
+    /// as GPMP2's VehicleDynamicsFactorPose2Vector with this σ on every support state (GPMP2's
+    /// examples: 0.001) [default: off, the base may move in any direction]
+    #[arg(long, value_name = "SIGMA", allow_negative_numbers = true)]
+    pub vehicle_dynamics: Option<f64>,
 }
 
 impl PlanningGraphArgs {
@@ -80,6 +85,7 @@ impl PlanningGraphArgs {
             self_collision: self.self_collision.settings(),
             limits: self.limits.settings(),
             workspace,
+            vehicle_dynamics: self.vehicle_dynamics,
         })
     }
 }

@@ -7,6 +7,7 @@
 //!   are lo = −limit, hi = limit.
 
 use super::checks::{check_sigma, check_vector};
+use super::mobile::{on_mobile_robot, Pose2VectorPrior};
 #[cfg(feature = "gtsam")]
 use super::Graph;
 use super::{
@@ -57,14 +58,17 @@ impl FactorSpec for JointPrior {
         check_sigma(self.sigma)
     }
 
-    /// The prior is its own model.
+    /// The prior is its own model; a mobile robot's position prior is on its Pose2Vector.
     fn model(&self, problem: &Context, _: &mut Shared) -> Result<Built, String> {
         let noise = Noise::isotropic(self.sigma);
-        Ok(Built::new(
-            problem.dof,
-            noise,
-            Model::JointPrior(self.clone()),
-        ))
+        let model = if self.variable == StateVariable::Position && on_mobile_robot(problem) {
+            PriorModel::Pose2Vector(Pose2VectorPrior {
+                mean: self.mean.clone(),
+            })
+        } else {
+            PriorModel::Vector(self.clone())
+        };
+        Ok(Built::new(problem.dof, noise, Model::JointPrior(model)))
     }
 
     #[cfg(feature = "gtsam")]
@@ -77,7 +81,30 @@ impl FactorSpec for JointPrior {
     }
 }
 
-impl Evaluate for JointPrior {
+/// The Rust model of a JointPrior: on a vector, or on a mobile robot's Pose2Vector position.
+#[derive(Clone, Debug)]
+pub enum PriorModel {
+    /// e = v − v*.
+    Vector(JointPrior),
+    /// GTSAM's PriorFactor<Pose2Vector> ([`super::mobile`]).
+    Pose2Vector(Pose2VectorPrior),
+}
+
+impl Evaluate for PriorModel {
+    fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        match self {
+            PriorModel::Vector(p) => p.evaluate(io),
+            PriorModel::Pose2Vector(p) => p.evaluate(io),
+        }
+    }
+
+    /// GTSAM takes the Pose2Vector prior's Jacobian as I too.
+    fn has_constant_jacobians(&self) -> bool {
+        true
+    }
+}
+
+impl JointPrior {
     fn evaluate(&self, io: Io) -> Result<(), FactorError> {
         let (x, error, jacobians) = (io.x, io.error, io.jacobians);
         let v = x[0];
@@ -88,10 +115,6 @@ impl Evaluate for JointPrior {
             h[0].fill_with_identity();
         }
         Ok(())
-    }
-
-    fn has_constant_jacobians(&self) -> bool {
-        true
     }
 }
 

@@ -13,6 +13,8 @@
 //! whitening matrix W, so that GTSAM's graph error is ½ Σ ‖W e‖².
 //!
 //! - [`gp_prior`] holds GaussianProcessPriorLinear;
+//! - [`mobile`] GaussianProcessPriorPose2Vector, VehicleDynamicsFactorPose2Vector and the
+//!   Pose2Vector forms of the position prior and the GP interpolation, for mobile robots;
 //! - [`workspace`] LearnedWorkspacePrior, WorkspaceStatePrior, GaussianPriorWorkspacePosition,
 //!   GaussianPriorWorkspaceOrientation, GaussianPriorWorkspacePose and WorkspaceAxisPrior;
 //! - [`joint`] the joint priors, JointLimitFactorVector and VelocityLimitFactorVector;
@@ -22,6 +24,7 @@
 mod checks;
 pub mod gp_prior;
 pub mod joint;
+pub mod mobile;
 pub mod obstacle;
 pub mod self_collision;
 pub mod workspace;
@@ -95,9 +98,14 @@ macro_rules! factors {
 
 factors! {
     /// GTSAM's PriorFactor on q or q̇ of one state (GPMP2's PriorFactorConf, PriorFactorVel).
-    JointPrior(joint::JointPrior) => joint::JointPrior,
+    JointPrior(joint::JointPrior) => joint::PriorModel,
     /// GPMP2's constant-velocity GP prior between two consecutive states.
     GaussianProcessPriorLinear(gp_prior::GaussianProcessPriorLinear) => gp_prior::GpPrior,
+    /// GPMP2's constant-velocity GP prior on SE(2) × ℝⁿ, for a robot on a mobile base.
+    GaussianProcessPriorPose2Vector(mobile::GaussianProcessPriorPose2Vector) => mobile::LieGpPrior,
+    /// GPMP2's non-holonomic constraint on a mobile base: no sideways body velocity.
+    VehicleDynamicsFactorPose2Vector(mobile::VehicleDynamicsFactorPose2Vector)
+        => mobile::VehicleDynamics,
     /// CLAMP's learned prior on the end effector's workspace states of an interval.
     LearnedWorkspacePrior(workspace::LearnedWorkspacePrior)
         => OnRobot<workspace::LearnedWorkspacePrior>,
@@ -800,7 +808,9 @@ pub struct Evaluation {
     pub cost: f64,
 }
 
-/// Every factor of `problem` evaluated at `at` (for tests and diagnostics; it allocates).
+/// Every factor of `problem` evaluated at `at` (for tests and diagnostics; it allocates). A
+/// mobile robot's velocities in `at` are dq/dt, as in every trajectory, and are given to its
+/// factors as the body twists its solver variables are.
 pub fn evaluate_all(problem: &Context, at: &Trajectory) -> Result<Vec<Evaluation>, FactorError> {
     if at.num_states() != problem.num_states() || at.dof() != problem.dof {
         return Err(FactorError::Values(format!(
@@ -811,6 +821,14 @@ pub fn evaluate_all(problem: &Context, at: &Trajectory) -> Result<Vec<Evaluation
             problem.dof
         )));
     }
+    // A mobile robot's factors see its velocities as body twists, as the solvers do.
+    let converted;
+    let at = if mobile::on_mobile_robot(problem) {
+        converted = crate::robot::mobile::to_solver_variables(at);
+        &converted
+    } else {
+        at
+    };
     let mut scratch = Scratch::new(problem);
     let mut out = Vec::with_capacity(problem.factors.len());
     for model in FactorModel::all(problem)? {

@@ -18,6 +18,7 @@
 //! of the identity whatever Qc is ([`InterpolationBlocks`]).
 
 use super::checks::{check_covariance, check_sigma};
+use super::mobile::{on_mobile_robot, LieInterpolator};
 #[cfg(feature = "gtsam")]
 use super::Graph;
 use super::{
@@ -109,7 +110,12 @@ impl FactorSpec for ObstacleSdfFactorGp {
         let obstacle = ObstacleModel::new(problem, self.epsilon)?;
         let dim = obstacle.dim();
         let blocks = InterpolationBlocks::new(problem.delta_t, self.tau);
-        let model = Model::ObstacleSdfFactorGp(ObstacleGpModel { obstacle, blocks });
+        let lie = on_mobile_robot(problem).then(|| LieInterpolator::new(problem.delta_t, self.tau));
+        let model = Model::ObstacleSdfFactorGp(ObstacleGpModel {
+            obstacle,
+            blocks,
+            lie,
+        });
         Ok(Built::new(dim, Noise::isotropic(self.cost_sigma), model))
     }
 
@@ -190,18 +196,25 @@ impl Evaluate for ObstacleModel {
         }
     }
 
+    /// On a mobile robot the Jacobian is with respect to the base's tangent δ.
     fn evaluate(&self, io: Io) -> Result<(), FactorError> {
         let kin = kinematics_buffer(io.scratch)?;
+        let q = io.x[0];
+        let mut jacobian = io.jacobians.map(|h| &mut h[0]);
         sphere_errors(
             &self.robot,
             &self.field,
             self.epsilon,
-            io.x[0],
+            q,
             io.error,
-            io.jacobians.map(|h| &mut h[0]),
+            jacobian.as_deref_mut(),
             kin,
             io.memo,
-        )
+        )?;
+        if let (Some(h), true) = (jacobian, self.robot.planar_base()) {
+            super::mobile::to_tangent(q, h);
+        }
+        Ok(())
     }
 }
 
@@ -226,6 +239,8 @@ impl Anchor {
 pub struct ObstacleGpModel {
     obstacle: ObstacleModel,
     blocks: InterpolationBlocks,
+    /// On a mobile robot, the interpolation on SE(2) × ℝⁿ that replaces `blocks`.
+    lie: Option<LieInterpolator>,
 }
 
 /// ∂q(τ)/∂(q1, q̇1, q2, q̇2) = [β₁ I, β₂ I, β₃ I, β₄ I]: GP interpolation's Λ₁₁, Λ₁₂, Ψ₁₁,
@@ -296,13 +311,20 @@ impl Evaluate for ObstacleGpModel {
         self.obstacle.memo()
     }
 
-    /// The interpolation map B = [Λ₁₁ Λ₁₂ Ψ₁₁ Ψ₁₂]: q(τ) = B [q1; q̇1; q2; q̇2].
+    /// The interpolation map B = [Λ₁₁ Λ₁₂ Ψ₁₁ Ψ₁₂]: q(τ) = B [q1; q̇1; q2; q̇2]; none on a
+    /// mobile robot, whose interpolation is not linear.
     fn interpolation(&self) -> Option<&InterpolationBlocks> {
-        Some(&self.blocks)
+        match self.lie {
+            Some(_) => None,
+            None => Some(&self.blocks),
+        }
     }
 
     /// x = [q1, q̇1, q2, q̇2]; the Jacobians J_k = H B_k with H = ∂e/∂q(τ).
     fn evaluate(&self, io: Io) -> Result<(), FactorError> {
+        if let Some(lie) = &self.lie {
+            return self.evaluate_on_group(lie, io);
+        }
         let n = self.obstacle.robot.dof();
         let Some(jac) = io.jacobians else {
             return self.evaluate_interpolated(io);
@@ -347,6 +369,50 @@ impl Evaluate for ObstacleGpModel {
 }
 
 impl ObstacleGpModel {
+    /// A mobile robot's error at x(τ) on SE(2) × ℝⁿ and its Jacobians
+    /// ∂e/∂δ(τ) · ∂δ(τ)/∂(δ₁, v₁, δ₂, v₂).
+    fn evaluate_on_group(&self, lie: &LieInterpolator, io: Io) -> Result<(), FactorError> {
+        let (x, error, scratch, memo) = (io.x, io.error, io.scratch, io.memo);
+        let Scratch {
+            kinematics,
+            q_tau,
+            obstacle_jacobian: h,
+            ..
+        } = scratch;
+        let kin = kinematics.as_mut().ok_or_else(|| {
+            FactorError::Values("scratch was made for a problem without a robot".into())
+        })?;
+        let n = self.obstacle.robot.dof();
+        let mut parts: Option<[DMatrix<f64>; 4]> = io
+            .jacobians
+            .is_some()
+            .then(|| std::array::from_fn(|_| DMatrix::zeros(n, n)));
+        lie.interpolate(
+            [x[0], x[1], x[2], x[3]],
+            q_tau.as_mut_slice(),
+            parts.as_mut(),
+        );
+        let o = &self.obstacle;
+        let want = io.jacobians.is_some();
+        sphere_errors(
+            &o.robot,
+            &o.field,
+            o.epsilon,
+            q_tau.as_slice(),
+            error,
+            want.then_some(&mut *h),
+            kin,
+            memo,
+        )?;
+        if let (Some(jac), Some(parts)) = (io.jacobians, parts) {
+            super::mobile::to_tangent(q_tau.as_slice(), h);
+            for (j, part) in jac.iter_mut().zip(&parts) {
+                h.mul_to(part, j);
+            }
+        }
+        Ok(())
+    }
+
     /// The errors at q(τ) = B x and, if asked, ∂e/∂q(τ) into `h`.
     fn errors_at(
         &self,

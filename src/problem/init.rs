@@ -37,9 +37,74 @@ pub fn straight_line(
     Trajectory::new(delta_t, positions, velocities)
 }
 
+/// GPMP2's `initPose2VectorTrajStraightLine` for a robot on a mobile base, q = (x, y, θ, arm…):
+/// the base on the geodesic of SE(2) from `start` to `goal` (GTSAM's `interpolate<Pose2>`,
+/// s ↦ p₀ · Exp(s · Log(p₀⁻¹ p₁))), the arm on the straight line, and as every state's velocity
+/// GPMP2's (goal − start)/N, which GPMP2 inserts as the solver's velocity variable, the body
+/// twist. The trajectory holds dq/dt, so that body twist is stored converted
+/// ([`crate::robot::mobile::body_to_world`]); the solver sees exactly GPMP2's initial values. The
+/// headings are continuous from the start's.
+pub fn pose2_vector_straight_line(
+    start: &DVector<f64>,
+    goal: &DVector<f64>,
+    num_intervals: usize,
+    delta_t: f64,
+) -> Result<Trajectory, TrajectoryError> {
+    use crate::robot::mobile::{body_to_world, unwrap_heading, BASE_DOF};
+    use crate::robot::pose2::Pose2;
+    let mut line = straight_line(start, goal, num_intervals, delta_t)?;
+    if start.len() < BASE_DOF {
+        return Err(TrajectoryError::Shape(format!(
+            "a mobile base's straight line needs (x, y, θ, …), got {} values",
+            start.len()
+        )));
+    }
+    let (p0, p1) = (
+        Pose2::from_slice(start.as_slice()),
+        Pose2::from_slice(goal.as_slice()),
+    );
+    let xi = p0.between(&p1).logmap();
+    let mut previous = start[2];
+    for (i, (q, v)) in line
+        .positions
+        .iter_mut()
+        .zip(line.velocities.iter_mut())
+        .enumerate()
+    {
+        let s = i as f64 / num_intervals as f64;
+        let p = p0.compose(&Pose2::expmap(&(xi * s)));
+        q[0] = p.x;
+        q[1] = p.y;
+        q[2] = unwrap_heading(previous, p.theta);
+        previous = q[2];
+        body_to_world(q[2], v.as_mut_slice());
+    }
+    Ok(line)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_mobile_straight_line_follows_the_geodesic_and_ends_on_the_goal() {
+        let a = DVector::from_vec(vec![-1.0, 0.0, 3.0, 0.2]);
+        let b = DVector::from_vec(vec![1.0, 0.5, -3.0, -0.2]);
+        let t = pose2_vector_straight_line(&a, &b, 4, 0.5).unwrap();
+        let last = &t.positions[4];
+        assert!((last[0] - 1.0).abs() < 1e-12 && (last[1] - 0.5).abs() < 1e-12);
+        // Through ±π, the short way: 3 → 2π − 3, not back through 0.
+        assert!(
+            (last[2] - (2.0 * std::f64::consts::PI - 3.0)).abs() < 1e-12,
+            "{last}"
+        );
+        assert!((t.positions[2][3]).abs() < 1e-15);
+        // The solver's velocity is GPMP2's (goal − start)/N as a body twist.
+        let mut v = t.velocities[1].clone();
+        crate::robot::mobile::world_to_body(t.positions[1][2], v.as_mut_slice());
+        assert!((v[0] - 0.5).abs() < 1e-12 && (v[1] - 0.125).abs() < 1e-12);
+        assert!((v[2] + 1.5).abs() < 1e-12 && (v[3] + 0.1).abs() < 1e-12);
+    }
 
     #[test]
     fn straight_line_hits_both_ends_with_gpmp2_velocities() {

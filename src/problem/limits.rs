@@ -96,7 +96,15 @@ pub fn add_limit_factors(
     settings: &LimitSettings,
 ) -> Result<(), ProblemError> {
     settings.validate()?;
-    let l = robot.limits();
+    let mut l = robot.limits().clone();
+    if robot.planar_base() {
+        // GPMP2's JointLimitFactorPose2Vector limits the arm only: a mobile base's x, y and θ
+        // are a Pose2, not joints with a range (the check still reports limits it leaves).
+        for j in 0..crate::robot::mobile::BASE_DOF {
+            l.lower[j] = f64::NEG_INFINITY;
+            l.upper[j] = f64::INFINITY;
+        }
+    }
     let n = robot.dof();
     let position = settings.position && l.lower.iter().chain(&l.upper).any(|v| v.is_finite());
     let velocity = settings.velocity && l.velocity.iter().any(|v| v.is_finite());

@@ -296,7 +296,10 @@ impl Problem {
     /// Adds a factor after checking it against the problem's dimensions
     /// ([`crate::factors::FactorSpec::validate`]; the only time it is checked).
     pub fn add(&mut self, factor: Factor) -> Result<(), ProblemError> {
-        if let Err(reason) = factor.spec().validate(&self.context()) {
+        let checked = self
+            .mobile_refusal(&factor)
+            .map_or_else(|| factor.spec().validate(&self.context()), Err);
+        if let Err(reason) = checked {
             return Err(ProblemError::InvalidFactor {
                 index: self.factors.len(),
                 kind: factor.kind(),
@@ -305,6 +308,41 @@ impl Problem {
         }
         self.factors.push(factor);
         Ok(())
+    }
+}
+
+impl Problem {
+    /// Why `factor` cannot join a problem on a robot with a mobile base, if it cannot: the
+    /// factors whose variables are the base's Pose2 and body twist exist in their mobile forms
+    /// only (docs/mobile.md).
+    fn mobile_refusal(&self, factor: &Factor) -> Option<String> {
+        let robot = self.robot.as_ref().filter(|r| r.planar_base())?;
+        let base = crate::robot::mobile::BASE_DOF;
+        match factor {
+            Factor::GaussianProcessPriorLinear(_) => Some(
+                "a robot on a mobile base takes GaussianProcessPriorPose2Vector, the GP prior on SE(2) × ℝⁿ"
+                    .into(),
+            ),
+            Factor::JointLimitFactorVector(f)
+                if (0..base).any(|j| f.lower[j].is_finite() || f.upper[j].is_finite()) =>
+            {
+                Some(format!(
+                    "robot {}: the mobile base's x, y and θ take no position limits (GPMP2's JointLimitFactorPose2Vector limits the arm only)",
+                    robot.name()
+                ))
+            }
+            Factor::LearnedWorkspacePrior(_)
+            | Factor::WorkspaceStatePrior(_)
+            | Factor::GaussianPriorWorkspacePosition(_)
+            | Factor::GaussianPriorWorkspaceOrientation(_)
+            | Factor::GaussianPriorWorkspacePose(_)
+            | Factor::WorkspaceAxisPrior(_)
+            | Factor::SelfCollisionArm(_) => Some(format!(
+                "not available for robot {} on a mobile base yet (docs/mobile.md)",
+                robot.name()
+            )),
+            _ => None,
+        }
     }
 }
 

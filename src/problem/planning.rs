@@ -33,6 +33,10 @@ pub struct PlanningSettings {
     pub limits: super::limits::LimitSettings,
     /// Goals and holds on the tool frame: a goal position or pose, the orientation kept.
     pub workspace: WorkspaceGoals,
+    /// For a robot on a mobile base: σ of GPMP2's VehicleDynamicsFactorPose2Vector on every
+    /// support state (no sideways body velocity, a differential-drive or car-like base; GPMP2's
+    /// examples use 0.001), or `None` for a base that may move in any direction (holonomic).
+    pub vehicle_dynamics: Option<f64>,
 }
 
 /// Goals and holds on the tool frame of a robot's plan ([`super::orientation`]); by default
@@ -86,6 +90,7 @@ impl Default for PlanningSettings {
             self_collision: Default::default(),
             limits: Default::default(),
             workspace: Default::default(),
+            vehicle_dynamics: None,
         }
     }
 }
@@ -250,7 +255,30 @@ pub fn robot_planning_problem(
     let dt = free.delta_t();
     let mut problem = Problem::for_robot(robot.clone(), settings.total_step, dt)?;
     for factor in free.factors() {
-        problem.add(factor.clone())?;
+        problem.add(for_robot(
+            &robot,
+            factor.clone(),
+            start,
+            goal,
+            settings.total_step,
+        ))?;
+    }
+    if let Some(sigma) = settings.vehicle_dynamics {
+        if !robot.planar_base() {
+            return Err(ProblemError::InvalidSetting {
+                field: "vehicle_dynamics",
+                value: sigma.to_string(),
+                reason: format!("robot {} has no mobile base", robot.name()),
+            });
+        }
+        for state in 0..=settings.total_step {
+            problem.add(Factor::VehicleDynamicsFactorPose2Vector(
+                crate::factors::mobile::VehicleDynamicsFactorPose2Vector {
+                    state,
+                    cost_sigma: sigma,
+                },
+            ))?;
+        }
     }
     problem.add_self_collision_factors(0..=settings.total_step, &settings.self_collision)?;
     // A free goal configuration is only the initial trajectory's end, not a place the robot
@@ -293,6 +321,39 @@ pub fn robot_planning_problem(
         &qc,
     )?;
     Ok(problem)
+}
+
+/// A factor of the robot-free planning graph as it applies to `robot`: on a mobile base the GP
+/// prior is the one on SE(2) × ℝⁿ and the boundary velocities, given as dq/dt like every
+/// trajectory's, become the body twists the solver's velocity variables are
+/// ([`crate::robot::mobile`]).
+fn for_robot(
+    robot: &crate::robot::RobotModel,
+    factor: Factor,
+    start: &Boundary,
+    goal: &Boundary,
+    last: usize,
+) -> Factor {
+    if !robot.planar_base() {
+        return factor;
+    }
+    match factor {
+        Factor::GaussianProcessPriorLinear(GaussianProcessPriorLinear { from_state, qc }) => {
+            Factor::GaussianProcessPriorPose2Vector(
+                crate::factors::mobile::GaussianProcessPriorPose2Vector { from_state, qc },
+            )
+        }
+        Factor::JointPrior(mut prior) if prior.variable == StateVariable::Velocity => {
+            let conf = if prior.state == last {
+                &goal.conf
+            } else {
+                &start.conf
+            };
+            crate::robot::mobile::world_to_body(conf[2], prior.mean.as_mut_slice());
+            Factor::JointPrior(prior)
+        }
+        other => other,
+    }
 }
 
 /// The tool goal on the last state and the orientation hold on every state, as

@@ -33,6 +33,21 @@ pub const BUILTIN_ROBOTS: &[(&str, &str, &str)] = &[
         "planar 3-link arm, links 0.5 m (GPMP2's SimpleThreeLinksArm)",
     ),
     ("point2d", "", "point robot in the plane, q = (x, y)"),
+    (
+        "mobile-base",
+        "Pose2MobileBase",
+        "planar mobile base, q = (x, y, θ), one sphere r 0.2 m (GPMP2's MobileBaseFactorGraphExample)",
+    ),
+    (
+        "mobile-2link",
+        "Pose2MobileArm",
+        "2-link arm (0.3 m links) on a 0.4 × 0.2 m planar base, q = (x, y, θ, q1, q2) (GPMP2's generateMobileArm('SimpleTwoLinksArm'))",
+    ),
+    (
+        "mobile-2link-large",
+        "2DMobileArm2",
+        "2-link arm (1 m links) on a 1.0 × 0.7 m planar base, q = (x, y, θ, q1, q2) (GPMP2's generateMobileArm('2DMobileArm2'))",
+    ),
     ("point3d", "", "point robot in space, q = (x, y, z)"),
 ];
 
@@ -82,6 +97,7 @@ pub fn builtin(name: &str) -> Result<RobotModel, RobotError> {
     match cli_name {
         "point2d" => Ok(point_robot(2)),
         "point3d" => Ok(point_robot(3)),
+        "mobile-base" | "mobile-2link" | "mobile-2link-large" => mobile(cli_name),
         _ => arm(cli_name, model_name),
     }
 }
@@ -140,6 +156,29 @@ fn arm(cli_name: &str, model_name: &str) -> Result<RobotModel, RobotError> {
         None,
         if planar { 2 } else { 3 },
     )
+}
+
+/// GPMP2's mobile robots, with the geometry of its `MobileBaseFactorGraphExample` and
+/// `generateMobileArm` (spheres as (GPMP2 link, centre, radius); link 0 is the base).
+fn mobile(cli_name: &str) -> Result<RobotModel, RobotError> {
+    use super::mobile::mobile_robot;
+    let two_links = |a: f64| super::dh_joints(&[a, a], &[0.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]);
+    let row = |link: usize, x: f64, r: f64| (link, [x, 0.0, 0.0], r);
+    match cli_name {
+        "mobile-base" => mobile_robot(cli_name, Vec::new(), &[row(0, 0.0, 0.2)], (0, [0.0; 3]), 2),
+        "mobile-2link" => {
+            let mut spheres = vec![row(0, -0.1, 0.12), row(0, 0.0, 0.12), row(0, 0.1, 0.12)];
+            spheres.extend([-0.3, -0.2, -0.1].map(|x| row(1, x, 0.05)));
+            spheres.extend([-0.3, -0.2, -0.1, 0.0].map(|x| row(2, x, 0.05)));
+            mobile_robot(cli_name, two_links(0.3), &spheres, (2, [0.0; 3]), 2)
+        }
+        _ => {
+            let mut spheres = vec![(0, [0.2, 0.0, 0.0], 0.35), (0, [-0.2, 0.0, 0.0], 0.35)];
+            spheres.extend([-0.05, -0.25, -0.45].map(|x| row(1, x, 0.1)));
+            spheres.extend([-0.05, -0.25, -0.45, -0.65, -0.85].map(|x| row(2, x, 0.1)));
+            mobile_robot(cli_name, two_links(1.0), &spheres, (2, [0.0; 3]), 2)
+        }
+    }
 }
 
 /// A point robot of dimension `dim`: prismatic joints along x, y (, z), one sphere at the point.

@@ -22,7 +22,9 @@ pub mod fk_report;
 pub mod kinematics;
 pub mod lie;
 pub mod limits;
+pub mod mobile;
 pub mod package;
+pub mod pose2;
 pub mod self_collision;
 pub mod spheres;
 pub mod urdf;
@@ -236,6 +238,9 @@ pub struct RobotModel {
     held: Vec<HeldJoint>,
     /// What of the description the model leaves out or could not honour, for the user.
     warnings: Vec<String>,
+    /// Whether the first three joints are a planar mobile base (x, y, θ) whose pose the
+    /// planners treat as a Pose2 ([`mobile`]).
+    planar_base: bool,
     /// The base and joints as matrices, for the forward kinematics (derived from the above).
     chain: kinematics::Chain,
 }
@@ -337,6 +342,7 @@ impl RobotModel {
             self_collision: Default::default(),
             held: Vec::new(),
             warnings: Vec::new(),
+            planar_base: false,
             chain,
         })
     }
@@ -383,6 +389,19 @@ impl RobotModel {
     pub fn with_limits(mut self, limits: JointLimits) -> Result<Self, RobotError> {
         check_limits(&self.name, self.dof(), &limits)?;
         self.limits = limits;
+        Ok(self)
+    }
+    /// Whether the robot stands on a planar mobile base: its first three joints are x, y and θ
+    /// ([`RobotModel::with_planar_base`]).
+    pub fn planar_base(&self) -> bool {
+        self.planar_base
+    }
+    /// The same robot with its first three joints marked as a planar mobile base, after
+    /// checking that they are one ([`mobile::check_planar_base`]): the planners then give the
+    /// base a Pose2 variable and its velocity as a body twist (docs/mobile.md).
+    pub fn with_planar_base(mut self) -> Result<Self, RobotError> {
+        mobile::check_planar_base(&self)?;
+        self.planar_base = true;
         Ok(self)
     }
     /// The same robot with the joints it holds recorded.

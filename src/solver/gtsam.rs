@@ -110,11 +110,12 @@ pub fn solve_with_progress(
             .map(DVector::from_column_slice)
             .collect::<Vec<_>>()
     };
-    let trajectory = Trajectory::new(
+    let variables = Trajectory::new(
         problem.delta_t(),
         states(&out.positions),
         states(&out.velocities),
     )?;
+    let trajectory = super::from_solver_variables(problem, variables, initial);
     let mut errors = BTreeMap::new();
     for (factor, e) in problem.factors().iter().zip(&out.factor_errors) {
         *errors.entry(factor.kind().to_string()).or_insert(0.0) += e;
@@ -152,6 +153,11 @@ pub(crate) fn graph_builder(
     }
     let mut graph =
         ffi::new_graph_builder(problem.dof(), problem.num_states()).map_err(gtsam_err)?;
+    let mobile = problem.robot().is_some_and(|r| r.planar_base());
+    if mobile {
+        // Positions become Pose2Vectors, velocities body twists (crate::robot::mobile).
+        graph.pin_mut().set_mobile_base().map_err(gtsam_err)?;
+    }
     // The C++ robot is shared with the factors, which keep it alive as long as the graph.
     if let Some(robot) = problem.robot() {
         let cpp = CppRobot::new(robot).map_err(|e| SolverError::Gtsam(e.to_string()))?;
@@ -173,6 +179,7 @@ pub(crate) fn graph_builder(
     let Some(initial) = initial else {
         return Ok(graph);
     };
+    let initial = super::solver_variables(problem, initial);
     for (i, (q, qd)) in initial
         .positions
         .iter()

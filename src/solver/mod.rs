@@ -542,6 +542,31 @@ pub fn check_initial(problem: &Problem, initial: &Trajectory) -> Result<(), Solv
     Ok(())
 }
 
+/// `trajectory` as `problem`'s variables: itself, or for a robot on a mobile base its
+/// velocities as body twists ([`crate::robot::mobile::to_solver_variables`]). Both backends
+/// start from this.
+pub(crate) fn solver_variables(problem: &Problem, trajectory: &Trajectory) -> Trajectory {
+    match problem.robot() {
+        Some(r) if r.planar_base() => crate::robot::mobile::to_solver_variables(trajectory),
+        _ => trajectory.clone(),
+    }
+}
+
+/// The inverse of [`solver_variables`] for a solution: a mobile robot's velocities back to
+/// dq/dt and its headings continuous from `initial`'s first one.
+pub(crate) fn from_solver_variables(
+    problem: &Problem,
+    variables: Trajectory,
+    initial: &Trajectory,
+) -> Trajectory {
+    match problem.robot() {
+        Some(r) if r.planar_base() => {
+            crate::robot::mobile::from_solver_variables(variables, initial.positions[0][2])
+        }
+        _ => variables,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -72,7 +72,7 @@ pub fn solve_observed(
     check_initial(problem, initial)?;
     let started = Instant::now();
     let mut graph = Graph::new(problem)?;
-    let mut x = graph.flatten(initial);
+    let mut x = graph.flatten(&super::solver_variables(problem, initial));
     let initial_error = graph.error(&x)?;
     let mut optimizer = Workspace::new(&graph);
     let iterations = match settings.optimizer {
@@ -105,8 +105,9 @@ pub fn solve_observed(
     let final_error = factor_errors.iter().sum();
     let solve_ms = started.elapsed().as_secs_f64() * 1e3;
     let errors = errors_by_kind(&graph.factors, &factor_errors);
+    let variables = graph.unflatten(&x, problem.delta_t())?;
     Ok(Solution {
-        trajectory: graph.unflatten(&x, problem.delta_t())?,
+        trajectory: super::from_solver_variables(problem, variables, initial),
         iterations,
         initial_error,
         final_error,
@@ -119,7 +120,7 @@ pub fn solve_observed(
 pub fn errors_at(problem: &Problem, at: &Trajectory) -> Result<BTreeMap<String, f64>, SolverError> {
     check_initial(problem, at)?;
     let mut graph = Graph::new(problem)?;
-    let x = graph.flatten(at);
+    let x = graph.flatten(&super::solver_variables(problem, at));
     let costs = graph.factor_errors(&x)?;
     Ok(errors_by_kind(&graph.factors, &costs))
 }
@@ -246,6 +247,8 @@ impl Costs {
 struct Graph {
     dof: usize,
     num_states: usize,
+    /// Whether the positions are a mobile robot's Pose2Vectors, moved by retraction.
+    mobile: bool,
     factors: Vec<FactorModel>,
     buffers: Vec<Linearized>,
     stacked: Stacked,
@@ -334,6 +337,7 @@ impl Graph {
         Ok(Self {
             dof: n,
             num_states: problem.num_states(),
+            mobile: problem.robot().is_some_and(|r| r.planar_base()),
             factors,
             buffers,
             stacked: Stacked {
@@ -358,6 +362,36 @@ impl Graph {
     /// The number of unknowns, 2n(N + 1).
     fn dim(&self) -> usize {
         2 * self.dof * self.num_states
+    }
+
+    /// out ← x ⊕ δ: x + δ, except that a mobile robot's positions are retracted on SE(2) × ℝⁿ
+    /// ([`crate::robot::mobile::retract`]).
+    fn retract_into(&self, out: &mut DVector<f64>, x: &DVector<f64>, delta: &DVector<f64>) {
+        if !self.mobile {
+            add_into(out.as_mut_slice(), x.as_slice(), delta.as_slice());
+            return;
+        }
+        out.copy_from(x);
+        self.retract_in_place(out, delta);
+    }
+
+    /// x ← x ⊕ δ ([`Graph::retract_into`]).
+    fn retract_in_place(&self, x: &mut DVector<f64>, delta: &DVector<f64>) {
+        if !self.mobile {
+            *x += delta;
+            return;
+        }
+        let n = self.dof;
+        for i in 0..self.num_states {
+            let (q, v) = (2 * n * i, 2 * n * i + n);
+            crate::robot::mobile::retract(
+                &mut x.as_mut_slice()[q..q + n],
+                &delta.as_slice()[q..q + n],
+            );
+            for j in v..v + n {
+                x[j] += delta[j];
+            }
+        }
     }
 
     fn flatten(&self, t: &Trajectory) -> DVector<f64> {
@@ -1104,7 +1138,7 @@ fn levenberg_marquardt(
                     let new_linear = graph.linear_error(&ws.delta);
                     let linear_change = old_linear - new_linear;
                     if linear_change >= 0.0 {
-                        add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.delta.as_slice());
+                        graph.retract_into(&mut ws.trial, x, &ws.delta);
                         if settings.restore_position_priors {
                             graph.restore_position_priors(&mut ws.trial)?;
                         }
@@ -1202,7 +1236,7 @@ fn correct(
         graph.project_miss(&mut ws.miss);
         negate_into(ws.step.as_mut_slice(), ws.miss.as_slice());
         ws.system.solve_in_place(&mut ws.step);
-        ws.trial += &ws.step;
+        graph.retract_in_place(&mut ws.trial, &ws.step);
         if settings.restore_position_priors {
             graph.restore_position_priors(&mut ws.trial)?;
         }
@@ -1233,7 +1267,7 @@ fn gauss_newton<'a>(
     |x: &mut DVector<f64>, iterations: &mut usize, _| {
         graph.linearize(x, &mut ws.system, &mut ws.gradient)?;
         ws.newton_step(0.0, graph.dof)?;
-        *x += &ws.delta;
+        graph.retract_in_place(x, &ws.delta);
         *iterations += 1;
         Ok((graph.error(x)?, StepControl::None))
     }
@@ -1262,7 +1296,7 @@ fn dogleg<'a>(
             dogleg_point(radius, &ws.steepest, &ws.delta, &mut ws.step);
             let decrease =
                 model_decrease(&ws.system, &ws.gradient, &ws.step, &mut ws.hessian_times);
-            add_into(ws.trial.as_mut_slice(), x.as_slice(), ws.step.as_slice());
+            graph.retract_into(&mut ws.trial, x, &ws.step);
             let new_error = graph.error(&ws.trial)?;
             let rho = if (error - new_error).abs() < 1e-15 || decrease.abs() < 1e-15 {
                 0.5
@@ -1285,7 +1319,7 @@ fn dogleg<'a>(
             }
             break new_error;
         };
-        *x += &ws.step;
+        graph.retract_in_place(x, &ws.step);
         *iterations += 1;
         Ok((new_error, StepControl::Radius(radius)))
     }

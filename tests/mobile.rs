@@ -1,0 +1,531 @@
+//! Mobile robots (docs/mobile.md): GPMP2's planar base and mobile arm as chains whose base is a
+//! Pose2. Their factors' Jacobians against central differences along GTSAM's retraction, the
+//! free-space plans against the cubic they must be, GPMP2's MobileBase and MobileArm example
+//! set-ups on MobileMap1 planned collision-free and checked, and (feature `gtsam`) every factor
+//! against its C++ twin and the two backends against each other.
+
+mod common;
+
+use clamp::environment::Environment;
+use clamp::factors::mobile::{GaussianProcessPriorPose2Vector, VehicleDynamicsFactorPose2Vector};
+use clamp::factors::{FactorModel, Scratch};
+use clamp::plan::{Plan, Planner};
+use clamp::problem::planning::Boundary;
+use clamp::problem::{
+    Factor, GaussianProcessPriorLinear, JointPrior, ObstacleSdfFactor, ObstacleSdfFactorGp,
+    Problem, StateVariable, WorkspaceStatePrior,
+};
+use clamp::robot::builtin::builtin;
+use clamp::robot::mobile::{self, body_to_world, world_to_body};
+use clamp::robot::pose2::wrap_angle;
+use clamp::scene::datasets::Dataset;
+use clamp::solver::Backend;
+use clamp::trajectory::Trajectory;
+use common::{balls_field, discs_field, Lcg};
+use nalgebra::{DMatrix, DVector, Vector2, Vector3};
+use std::f64::consts::FRAC_PI_2;
+use std::sync::Arc;
+
+const MOBILE_ROBOTS: [&str; 3] = ["mobile-base", "mobile-2link", "mobile-2link-large"];
+
+/// Every factor a mobile robot takes, on a short problem whose field puts obstacles where the
+/// random states below reach them.
+fn every_mobile_factor(name: &str, planar: bool) -> Problem {
+    let r = builtin(name).unwrap();
+    // The built-in mobile robots are planar; in a 3D field the same chain moves in 3D, its
+    // spheres at z = 0.
+    let robot = if planar {
+        r
+    } else {
+        clamp::robot::RobotModel::new(
+            r.name(),
+            *r.base(),
+            r.joints().to_vec(),
+            r.spheres().to_vec(),
+            r.end_effector().clone(),
+            None,
+            3,
+        )
+        .unwrap()
+        .with_planar_base()
+        .unwrap()
+    };
+    let n = robot.dof();
+    let (intervals, dt) = (3, 0.4);
+    let mut p = Problem::for_robot(Arc::new(robot), intervals, dt).unwrap();
+    let field = if planar {
+        discs_field(
+            &[
+                (Vector2::new(0.3, 0.2), 0.4),
+                (Vector2::new(-0.8, -0.6), 0.3),
+            ],
+            Vector2::new(-2.0, -2.0),
+            0.05,
+            [80, 80],
+        )
+    } else {
+        balls_field(
+            &[(Vector3::new(0.3, 0.2, 0.0), 0.4)],
+            Vector3::new(-2.0123, -2.0123, -0.6123),
+            0.05,
+            [80, 80, 24],
+        )
+    };
+    p.set_field(Arc::new(field)).unwrap();
+    let qc = {
+        let mut rng = Lcg::new(5);
+        rng.spd(n)
+    };
+    for state in 0..=intervals {
+        for variable in [StateVariable::Position, StateVariable::Velocity] {
+            p.add(Factor::JointPrior(JointPrior {
+                state,
+                variable,
+                mean: DVector::from_fn(n, |i, _| 0.1 * i as f64 - 0.2),
+                sigma: 0.1,
+            }))
+            .unwrap();
+        }
+        p.add(Factor::ObstacleSdfFactor(ObstacleSdfFactor {
+            state,
+            epsilon: 0.3,
+            cost_sigma: 0.1,
+        }))
+        .unwrap();
+        p.add(Factor::VehicleDynamicsFactorPose2Vector(
+            VehicleDynamicsFactorPose2Vector {
+                state,
+                cost_sigma: 0.01,
+            },
+        ))
+        .unwrap();
+    }
+    for from_state in 0..intervals {
+        p.add(Factor::GaussianProcessPriorPose2Vector(
+            GaussianProcessPriorPose2Vector {
+                from_state,
+                qc: qc.clone(),
+            },
+        ))
+        .unwrap();
+        for tau in [0.1, 0.25] {
+            p.add(Factor::ObstacleSdfFactorGp(ObstacleSdfFactorGp {
+                from_state,
+                tau,
+                epsilon: 0.3,
+                cost_sigma: 0.1,
+                qc: qc.clone(),
+            }))
+            .unwrap();
+        }
+    }
+    p
+}
+
+/// Random solver variables: base poses anywhere in the field with any heading (±π included),
+/// body twists and arm states.
+fn random_variables(p: &Problem, rng: &mut Lcg) -> Trajectory {
+    let n = p.dof();
+    let states = p.num_states();
+    let position = |rng: &mut Lcg| {
+        let mut q = rng.vector(n, -1.2, 1.2);
+        q[2] = rng.uniform(-3.14, 3.14);
+        q
+    };
+    Trajectory::new(
+        p.delta_t(),
+        (0..states).map(|_| position(rng)).collect(),
+        (0..states).map(|_| rng.vector(n, -1.5, 1.5)).collect(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn every_mobile_factor_s_jacobians_match_central_differences_along_the_retraction() {
+    let mut rng = Lcg::new(3);
+    let mut active = 0;
+    let h = 1e-6;
+    for (name, planar) in MOBILE_ROBOTS.iter().flat_map(|n| [(*n, true), (*n, false)]) {
+        let problem = every_mobile_factor(name, planar);
+        let context = problem.context();
+        let mut scratch = Scratch::new(&context);
+        let n = problem.dof();
+        for _ in 0..4 {
+            let t = random_variables(&problem, &mut rng);
+            for index in 0..problem.factors().len() {
+                let model = FactorModel::new(&context, index).unwrap();
+                let values: Vec<DVector<f64>> = model
+                    .variables()
+                    .iter()
+                    .map(|v| match v.kind {
+                        StateVariable::Position => t.positions[v.state].clone(),
+                        StateVariable::Velocity => t.velocities[v.state].clone(),
+                    })
+                    .collect();
+                let slices: Vec<&[f64]> = values.iter().map(|x| x.as_slice()).collect();
+                let mut error = DVector::zeros(model.dim());
+                let mut jacobians = vec![DMatrix::zeros(model.dim(), n); values.len()];
+                model
+                    .evaluate(&slices, &mut error, Some(&mut jacobians), &mut scratch)
+                    .unwrap();
+                if model.kind().starts_with("Obstacle") {
+                    active += error.iter().filter(|e| **e > 0.0).count();
+                }
+                for (v, var) in model.variables().iter().enumerate() {
+                    let mut numeric = DMatrix::zeros(model.dim(), n);
+                    for j in 0..n {
+                        let at = |step: f64, scratch: &mut Scratch| {
+                            let mut vals = values.clone();
+                            let mut delta = vec![0.0; n];
+                            delta[j] = step;
+                            match var.kind {
+                                StateVariable::Position => {
+                                    mobile::retract(vals[v].as_mut_slice(), &delta)
+                                }
+                                StateVariable::Velocity => vals[v][j] += step,
+                            }
+                            let slices: Vec<&[f64]> = vals.iter().map(|x| x.as_slice()).collect();
+                            let mut e = DVector::zeros(model.dim());
+                            model.evaluate(&slices, &mut e, None, scratch).unwrap();
+                            e
+                        };
+                        let column = (at(h, &mut scratch) - at(-h, &mut scratch)) / (2.0 * h);
+                        numeric.set_column(j, &column);
+                    }
+                    // The position prior's Jacobian is GTSAM's I, exact only at the mean.
+                    if model.kind() == "PriorFactorConf" {
+                        continue;
+                    }
+                    let worst = (&jacobians[v] - &numeric).amax();
+                    assert!(
+                        worst < 1e-6 * jacobians[v].amax().max(1.0),
+                        "{name} ({}), factor {index} ({}), variable {v}: off by {worst}\n\
+                         analytic {}numeric {numeric}difference {}",
+                        if planar { "planar" } else { "3D" },
+                        model.kind(),
+                        jacobians[v],
+                        &jacobians[v] - &numeric
+                    );
+                }
+            }
+        }
+    }
+    assert!(active > 50, "{active} active obstacle errors");
+}
+
+#[test]
+fn body_twists_and_world_rates_convert_both_ways() {
+    let mut v = [0.3, -0.2, 0.7, 0.1];
+    world_to_body(2.5, &mut v);
+    body_to_world(2.5, &mut v);
+    assert!((v[0] - 0.3).abs() < 1e-15 && (v[1] + 0.2).abs() < 1e-15);
+    // Facing +y, driving forwards is moving along world y.
+    let mut forward = [1.0, 0.0, 0.0];
+    body_to_world(FRAC_PI_2, &mut forward);
+    assert!(forward[0].abs() < 1e-15 && (forward[1] - 1.0).abs() < 1e-15);
+}
+
+#[test]
+fn the_built_in_mobile_robots_mirror_gpmp2_s_and_wrong_bases_are_refused() {
+    for name in MOBILE_ROBOTS {
+        let r = builtin(name).unwrap();
+        assert!(r.planar_base(), "{name}");
+        assert_eq!(&r.joints()[2].name, "base_theta");
+    }
+    let base = builtin("mobile-2link").unwrap();
+    assert_eq!(base.dof(), 5);
+    assert_eq!(base.spheres().len(), 10);
+    // GPMP2's sphere 0 of link 0 is the base's, 0.1 m behind its centre.
+    let centers = base
+        .sphere_centers(&[1.0, 2.0, FRAC_PI_2, 0.0, 0.0])
+        .unwrap();
+    assert!((centers[0] - Vector3::new(1.0, 1.9, 0.0)).norm() < 1e-12);
+    // The arm's tip: two 0.3 m links straight along the base's heading.
+    let tip = centers.last().unwrap();
+    assert!((tip - Vector3::new(1.0, 2.6, 0.0)).norm() < 1e-12, "{tip}");
+    // A planar arm is not a mobile base: its first joint turns, it does not slide.
+    let err = builtin("planar-3link")
+        .unwrap()
+        .with_planar_base()
+        .unwrap_err();
+    assert!(err.to_string().contains("planar mobile base"), "{err}");
+}
+
+#[test]
+fn factors_without_a_mobile_form_are_refused_with_a_reason() {
+    let robot = Arc::new(builtin("mobile-2link").unwrap());
+    let mut p = Problem::for_robot(robot, 2, 0.5).unwrap();
+    let err = p
+        .add(Factor::GaussianProcessPriorLinear(
+            GaussianProcessPriorLinear {
+                from_state: 0,
+                qc: DMatrix::identity(5, 5),
+            },
+        ))
+        .unwrap_err();
+    assert!(
+        err.to_string().contains("GaussianProcessPriorPose2Vector"),
+        "{err}"
+    );
+    let err = p
+        .add(Factor::WorkspaceStatePrior(WorkspaceStatePrior {
+            state: 0,
+            mean: DVector::zeros(4),
+            covariance: DMatrix::identity(4, 4),
+        }))
+        .unwrap_err();
+    assert!(err.to_string().contains("mobile base"), "{err}");
+    let mut fixed = Problem::for_robot(Arc::new(builtin("planar-2link").unwrap()), 2, 0.5).unwrap();
+    let err = fixed
+        .add(Factor::VehicleDynamicsFactorPose2Vector(
+            VehicleDynamicsFactorPose2Vector {
+                state: 0,
+                cost_sigma: 0.001,
+            },
+        ))
+        .unwrap_err();
+    assert!(err.to_string().contains("planar mobile base"), "{err}");
+}
+
+fn backends() -> Vec<Backend> {
+    if cfg!(feature = "gtsam") {
+        vec![Backend::Rust, Backend::Gtsam]
+    } else {
+        vec![Backend::Rust]
+    }
+}
+
+fn conf(v: &[f64]) -> DVector<f64> {
+    DVector::from_column_slice(v)
+}
+
+/// A plan of `robot` from `start` to `goal` at rest, GPMP2's planner settings with `edit`.
+fn plan(
+    robot: &str,
+    environment: Option<&Environment>,
+    start: &[f64],
+    goal: &[f64],
+    backend: Backend,
+    edit: impl FnOnce(&mut Planner),
+) -> Plan {
+    let mut planner = Planner::new(Some(Arc::new(builtin(robot).unwrap())));
+    planner.environment = environment;
+    edit(&mut planner);
+    planner
+        .run(
+            &Boundary::at_rest(conf(start)),
+            &Boundary::at_rest(conf(goal)),
+            backend,
+            false,
+        )
+        .unwrap()
+}
+
+#[test]
+fn in_free_space_the_base_drives_the_minimum_acceleration_cubic_along_its_heading() {
+    // Rest to rest along the heading, 2 m in 2 s: the Lie prior's optimum is the linear one's,
+    // x(s) = 2 (3s² − 2s³) along the heading, no sideways motion, no turn; at θ0 = π/3 the
+    // motion runs along (cos, sin)(π/3), which exercises the body/world conversions.
+    for backend in backends() {
+        for heading in [0.0, std::f64::consts::FRAC_PI_3, -3.0] {
+            let (c, s) = (heading.cos(), heading.sin());
+            let start = [0.5, -0.5, heading];
+            let goal = [0.5 + 2.0 * c, -0.5 + 2.0 * s, heading];
+            let p = plan("mobile-base", None, &start, &goal, backend, |planner| {
+                planner.settings.total_time = 2.0;
+                planner.settings.total_step = 10;
+            });
+            let t = &p.solution.trajectory;
+            for (i, (q, qd)) in t.positions.iter().zip(&t.velocities).enumerate() {
+                let s_ = i as f64 / 10.0;
+                let along = 2.0 * (3.0 * s_ * s_ - 2.0 * s_.powi(3));
+                let speed = 2.0 * 6.0 * s_ * (1.0 - s_) / 2.0;
+                let expected = [0.5 + along * c, -0.5 + along * s, heading];
+                for j in 0..2 {
+                    assert!(
+                        (q[j] - expected[j]).abs() < 1e-5,
+                        "{backend:?} θ0 {heading}: state {i} q {q} vs {expected:?}"
+                    );
+                }
+                assert!(wrap_angle(q[2] - heading).abs() < 1e-5, "{backend:?} {q}");
+                assert!((qd[0] - speed * c).abs() < 1e-5 && (qd[1] - speed * s).abs() < 1e-5);
+            }
+        }
+    }
+}
+
+fn mobile_map() -> Environment {
+    let map = Dataset::from_name("MobileMap1").unwrap().map();
+    let field = map.field(&clamp::progress::Silent).unwrap();
+    Environment {
+        field: Arc::new(field),
+        scene: Some(map.scene()),
+    }
+}
+
+/// GPMP2's MobileBaseFactorGraphExample: from (−1, 0, π/2) to (1, 0, π/2) around MobileMap1's
+/// central wall in 2 s, 10 intervals, 5 checks per interval, ε 0.2, σ_obs 0.01, the vehicle
+/// dynamics at σ 0.001, Dogleg.
+fn mobile_base_example(environment: &Environment, backend: Backend) -> Plan {
+    plan(
+        "mobile-base",
+        Some(environment),
+        &[-1.0, 0.0, FRAC_PI_2],
+        &[1.0, 0.0, FRAC_PI_2],
+        backend,
+        |p| {
+            p.settings.total_time = 2.0;
+            p.settings.total_step = 10;
+            p.settings.obs_check_inter = 5;
+            p.settings.epsilon = 0.2;
+            p.settings.cost_sigma = 0.01;
+            p.settings.vehicle_dynamics = Some(0.001);
+        },
+    )
+}
+
+/// GPMP2's MobileArm2FactorGraphExample: the 2-link mobile arm from (−1, 0, π/2, 0, 0) to
+/// (1, 0, π/2, 0, 0) in 5 s, 50 intervals, no GP checks, ε 0.1, σ_obs 0.1, vehicle dynamics.
+fn mobile_arm_example(environment: &Environment, backend: Backend) -> Plan {
+    plan(
+        "mobile-2link",
+        Some(environment),
+        &[-1.0, 0.0, FRAC_PI_2, 0.0, 0.0],
+        &[1.0, 0.0, FRAC_PI_2, 0.0, 0.0],
+        backend,
+        |p| {
+            p.settings.total_time = 5.0;
+            p.settings.total_step = 50;
+            p.settings.obs_check_inter = 0;
+            p.settings.epsilon = 0.1;
+            p.settings.cost_sigma = 0.1;
+            p.settings.vehicle_dynamics = Some(0.001);
+        },
+    )
+}
+
+#[test]
+fn gpmp2_s_mobile_examples_plan_around_the_wall_without_sliding_and_pass_the_check() {
+    let environment = mobile_map();
+    let scene = environment.scene.as_ref().unwrap();
+    for backend in backends() {
+        for (what, p) in [
+            ("MobileBase", mobile_base_example(&environment, backend)),
+            ("MobileArm2", mobile_arm_example(&environment, backend)),
+        ] {
+            let t = &p.solution.trajectory;
+            let robot = p.problem.robot().unwrap();
+            let report = clamp::check::check_trajectory(
+                robot,
+                t,
+                Some(scene),
+                None,
+                &clamp::check::CheckSettings::default(),
+            )
+            .unwrap();
+            assert_eq!(
+                report.verdict,
+                clamp::check::Verdict::Pass,
+                "{what} {backend:?}: {:?}",
+                report.reasons
+            );
+            // Around the wall (x = 0 is blocked for |y| < 2.5 + the base's reach).
+            let crossing = t
+                .positions
+                .windows(2)
+                .find(|w| w[0][0] < 0.0 && w[1][0] >= 0.0)
+                .unwrap();
+            assert!(
+                crossing.iter().all(|q| q[1].abs() > 2.5),
+                "{what} {backend:?}: crosses x = 0 between {} and {}",
+                crossing[0],
+                crossing[1]
+            );
+            // No sideways body velocity anywhere (σ 0.001 against speeds of metres a second).
+            for (q, qd) in t.positions.iter().zip(&t.velocities) {
+                let mut v = qd.clone();
+                world_to_body(q[2], v.as_mut_slice());
+                assert!(v[1].abs() < 0.05, "{what} {backend:?}: sideways {}", v[1]);
+            }
+            assert!(p.report.start_residual < 1e-3 && p.report.goal_residual.unwrap() < 1e-3);
+        }
+    }
+}
+
+#[cfg(feature = "gtsam")]
+#[test]
+fn the_backends_agree_on_gpmp2_s_mobile_examples() {
+    let environment = mobile_map();
+    for (what, example) in [
+        (
+            "MobileBase",
+            mobile_base_example as fn(&Environment, Backend) -> Plan,
+        ),
+        ("MobileArm2", mobile_arm_example),
+    ] {
+        let rust = example(&environment, Backend::Rust).solution;
+        let gtsam = example(&environment, Backend::Gtsam).solution;
+        let worst = rust
+            .trajectory
+            .positions
+            .iter()
+            .zip(&gtsam.trajectory.positions)
+            .map(|(a, b)| (a - b).amax())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-6,
+            "{what}: the backends' paths differ by {worst}"
+        );
+        let relative = (rust.final_error - gtsam.final_error).abs() / gtsam.final_error;
+        assert!(
+            relative < 1e-6,
+            "{what}: {} vs {}",
+            rust.final_error,
+            gtsam.final_error
+        );
+        assert_eq!(rust.iterations, gtsam.iterations, "{what}");
+    }
+}
+
+#[cfg(feature = "gtsam")]
+#[test]
+fn every_mobile_factor_equals_the_cpp_factor() {
+    let mut rng = Lcg::new(17);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
+    for (name, planar) in MOBILE_ROBOTS.iter().flat_map(|n| [(*n, true), (*n, false)]) {
+        let problem = every_mobile_factor(name, planar);
+        for _ in 0..3 {
+            // evaluate_all and evaluate_factors take dq/dt and convert it as the solvers do.
+            let t = random_variables(&problem, &mut rng);
+            let rust = clamp::factors::evaluate_all(&problem.context(), &t).unwrap();
+            let cpp = clamp::solver::gtsam::evaluate_factors(&problem, &t).unwrap();
+            for (index, (r, c)) in rust.iter().zip(&cpp).enumerate() {
+                let what = format!(
+                    "{name}, factor {index} ({})",
+                    problem.factors()[index].kind()
+                );
+                assert!(
+                    r.error
+                        .iter()
+                        .zip(c.error.iter())
+                        .all(|(a, b)| close(*a, *b)),
+                    "{what}: error {} vs C++ {}",
+                    r.error,
+                    c.error
+                );
+                assert!(
+                    close(r.cost, c.cost),
+                    "{what}: cost {} vs {}",
+                    r.cost,
+                    c.cost
+                );
+                for (v, (a, b)) in r.jacobians.iter().zip(&c.jacobians).enumerate() {
+                    assert!(
+                        a.iter().zip(b.iter()).all(|(x, y)| close(*x, *y)),
+                        "{what}, variable {v}: {a} vs C++ {b}"
+                    );
+                }
+            }
+        }
+    }
+}
