@@ -529,3 +529,76 @@ fn every_mobile_factor_equals_the_cpp_factor() {
         }
     }
 }
+
+#[test]
+fn a_robot_file_and_a_urdf_describe_the_same_mobile_arm_as_the_built_in() {
+    let builtin_arm = builtin("mobile-2link").unwrap();
+    let file = r#"{"name": "my-mobile-arm", "mobile_base": true, "workspace_dim": 2,
+        "dh": {"a": [0.3, 0.3], "alpha": [0, 0], "d": [0, 0]},
+        "spheres": [
+            {"link": "base", "center": [-0.1, 0, 0], "radius": 0.12},
+            {"link": 0, "center": [0, 0, 0], "radius": 0.12},
+            {"link": 0, "center": [0.1, 0, 0], "radius": 0.12},
+            {"link": 1, "center": [-0.3, 0, 0], "radius": 0.05},
+            {"link": 1, "center": [-0.2, 0, 0], "radius": 0.05},
+            {"link": 1, "center": [-0.1, 0, 0], "radius": 0.05},
+            {"link": 2, "center": [-0.3, 0, 0], "radius": 0.05},
+            {"link": 2, "center": [-0.2, 0, 0], "radius": 0.05},
+            {"link": "joint2", "center": [-0.1, 0, 0], "radius": 0.05},
+            {"link": 2, "center": [0, 0, 0], "radius": 0.05}],
+        "limits": {"lower": [-2, -2], "upper": [2, 2]}}"#;
+    let from_file =
+        clamp::robot::file::robot_from_json(file, std::path::Path::new("my-mobile-arm.json"))
+            .unwrap();
+    assert!(from_file.planar_base());
+    // The base takes no position limits; the arm keeps its own.
+    assert_eq!(from_file.limits().lower[..3], [f64::NEG_INFINITY; 3]);
+    assert_eq!(from_file.limits().upper[3..], [2.0, 2.0]);
+    let urdf = r#"<robot name="planar-mobile-arm">
+        <link name="world"/><link name="base"/><link name="l1"/><link name="l2"/>
+        <joint name="drive" type="planar"><parent link="world"/><child link="base"/>
+            <axis xyz="0 0 1"/></joint>
+        <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
+            <axis xyz="0 0 1"/></joint>
+        <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/>
+            <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/></joint>
+        </robot>"#;
+    let from_urdf = clamp::robot::urdf::urdf_from_str(
+        urdf,
+        "planar-mobile-arm.urdf",
+        std::path::Path::new("."),
+        &clamp::robot::urdf::UrdfChainOptions::default(),
+    )
+    .unwrap();
+    assert!(from_urdf.planar_base());
+    assert_eq!(from_urdf.dof(), 5);
+    let mut rng = Lcg::new(9);
+    for _ in 0..5 {
+        let q = rng.vector(5, -3.0, 3.0);
+        let a = builtin_arm.sphere_centers(q.as_slice()).unwrap();
+        let b = from_file.sphere_centers(q.as_slice()).unwrap();
+        assert!(a.iter().zip(&b).all(|(a, b)| (a - b).norm() < 1e-12), "{q}");
+        // The URDF's l2 frame is the DH arm's link-1 frame end: 0.3 m out along link 1.
+        let urdf_frames = from_urdf.link_poses(q.as_slice()).unwrap();
+        let dh_frames = builtin_arm.link_poses(q.as_slice()).unwrap();
+        let (u, d) = (
+            urdf_frames[4].translation.vector,
+            dh_frames[3].translation.vector,
+        );
+        assert!((u - d).norm() < 1e-12, "{q}: {u} vs {d}");
+    }
+    let elsewhere = urdf.replace(
+        r#"<joint name="drive" type="planar"><parent link="world"/><child link="base"/>
+            <axis xyz="0 0 1"/></joint>"#,
+        r#"<joint name="drive" type="planar"><parent link="world"/><child link="base"/>
+            <origin xyz="0 0 0.2"/><axis xyz="0 0 1"/></joint>"#,
+    );
+    let err = clamp::robot::urdf::urdf_from_str(
+        &elsewhere,
+        "raised.urdf",
+        std::path::Path::new("."),
+        &clamp::robot::urdf::UrdfChainOptions::default(),
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("mobile base"), "{err}");
+}

@@ -20,6 +20,13 @@
 //! `"packages": {"my_robot_description": "../my_robot_description"}` says where the URDF's
 //! `package://NAME/...` meshes are (folders relative to the robot file; `--package` overrides).
 //!
+//! `"mobile_base": true` puts a `dh` or `joints` chain on a planar mobile base (GPMP2's
+//! `Pose2MobileArm`, [`super::mobile`]): the configuration becomes (x, y, θ, arm…), `base` is the
+//! arm's mount on the base (GPMP2's `base_T_arm`), a sphere's or the end effector's `link` 0 (or
+//! `"base"`) is the base and k the arm's link k, as in GPMP2's sphere tables, and `limits` lists
+//! the arm's joints only, or 3 + n values with the base's first (the planners leave x, y and θ
+//! unbounded). A URDF's mobile base is a planar joint at its root (docs/mobile.md).
+//!
 //! Either kind may list link pairs that never need a self-collision check,
 //! `"allowed_collisions": [["link_a", "link_b"], ...]`, and name an SRDF whose
 //! `<disable_collisions>` join them, `"srdf": "arm.srdf"` (see [`super::self_collision`]).
@@ -56,6 +63,9 @@ struct RobotFile {
     end_effector: Option<EndEffectorEntry>,
     limits: Option<LimitsEntry>,
     workspace_dim: Option<usize>,
+    /// The chain (`dh` or `joints`) is an arm on a planar mobile base: GPMP2's
+    /// `Pose2MobileArm` (robot::mobile). `base` is then the arm's mount on the base.
+    mobile_base: Option<bool>,
 }
 
 #[derive(Deserialize, Default)]
@@ -193,6 +203,12 @@ fn robot_from_file(
                 "give one of \"urdf\", \"dh\" and \"joints\", not several",
             ));
         }
+        if f.mobile_base.is_some() {
+            return Err(file_err(
+                path,
+                "\"mobile_base\" applies to \"dh\" and \"joints\"; a URDF's mobile base is a planar joint at its root (docs/mobile.md)",
+            ));
+        }
         let full = path.parent().unwrap_or(Path::new(".")).join(urdf_path);
         let mut hold = f.hold.clone().unwrap_or_default();
         hold.extend(overrides.hold.iter().map(|(k, v)| (k.clone(), *v)));
@@ -263,6 +279,9 @@ fn robot_from_file(
             ))
         }
     };
+    if f.mobile_base == Some(true) {
+        return mobile_from_file(path, &f, name, joints);
+    }
     if f.base_link.is_some() || f.tip_link.is_some() || f.hold.is_some() || f.packages.is_some() {
         return Err(file_err(
             path,
@@ -313,6 +332,84 @@ fn robot_from_file(
     )
     .map_err(|e| file_err(path, e.to_string()))
     .and_then(|robot| with_allowed_collisions(path, &f, robot))
+}
+
+/// A robot file's chain `arm` on a planar mobile base (`"mobile_base": true`).
+fn mobile_from_file(
+    path: &Path,
+    f: &RobotFile,
+    name: String,
+    mut arm: Vec<Joint>,
+) -> Result<RobotModel, RobotError> {
+    use super::mobile::BASE_DOF;
+    if f.allowed_collisions.is_some() || f.srdf.is_some() {
+        return Err(file_err(
+            path,
+            "\"allowed_collisions\" and \"srdf\" are not supported with \"mobile_base\" yet",
+        ));
+    }
+    if let (Some(mount), Some(first)) = (&f.base, arm.first_mut()) {
+        first.origin = pose_xyz_rpy(mount.xyz, mount.rpy) * first.origin;
+    }
+    // GPMP2's link numbering: 0 (or "base") is the base, k the arm's link k.
+    let mut names = vec!["base".to_string()];
+    names.extend(arm.iter().map(|j| j.name.clone()));
+    let to_chain = |k: usize| k + BASE_DOF - 1;
+    let spheres = convert_spheres(path, f.spheres.as_deref().unwrap_or(&[]), &names, None)?
+        .into_iter()
+        .map(|s| BodySphere {
+            link: to_chain(s.link),
+            ..s
+        })
+        .collect();
+    let n = arm.len();
+    let ee_link = match &f.end_effector {
+        Some(e) => resolve_link(path, &e.link, &names, None)?,
+        None => n,
+    };
+    let ee_point = f.end_effector.as_ref().map_or([0.0; 3], |e| e.point);
+    let total = n + BASE_DOF;
+    let limit = |v: &Option<Vec<f64>>, what: &str, none: f64| -> Result<Vec<f64>, RobotError> {
+        match v {
+            None => Ok(vec![none; total]),
+            Some(v) if v.len() == total => Ok(v.clone()),
+            Some(v) if v.len() == n => Ok([vec![none; BASE_DOF], v.clone()].concat()),
+            Some(v) => Err(file_err(
+                path,
+                format!(
+                    "limits.{what} has {} values: give the arm's {n} joints, or 3 + {n} with the base's x, y and θ first",
+                    v.len()
+                ),
+            )),
+        }
+    };
+    let limits = match &f.limits {
+        None => None,
+        Some(l) => Some(JointLimits {
+            lower: limit(&l.lower, "lower", f64::NEG_INFINITY)?,
+            upper: limit(&l.upper, "upper", f64::INFINITY)?,
+            velocity: limit(&l.velocity, "velocity", f64::INFINITY)?,
+            acceleration: limit(&l.acceleration, "acceleration", f64::INFINITY)?,
+        }),
+    };
+    let mut joints = super::mobile::planar_base_joints();
+    joints.append(&mut arm);
+    RobotModel::new(
+        name,
+        Isometry3::identity(),
+        joints,
+        spheres,
+        EndEffector {
+            link: to_chain(ee_link),
+            point: Vector3::from(ee_point),
+            orientation: UnitQuaternion::identity(),
+            frame: None,
+        },
+        limits,
+        f.workspace_dim.unwrap_or(3),
+    )
+    .and_then(RobotModel::with_planar_base)
+    .map_err(|e| file_err(path, e.to_string()))
 }
 
 /// `robot` with the file's allowed self-collision pairs, its own and its SRDF's (a path relative

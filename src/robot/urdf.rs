@@ -3,7 +3,10 @@
 //!
 //! - Revolute, continuous and prismatic joints between the base and the tip are planned; fixed
 //!   joints fold into the next joint's origin (or, past the last movable joint, into the tool
-//!   frame). Floating, planar and spherical joints on the chain are refused.
+//!   frame). A planar joint first on the chain, at the base link's origin with the plane's normal
+//!   along z, is a mobile base: it becomes the joints x, y and θ of [`super::mobile`] (a
+//!   `Pose2` to the planners). Floating and spherical joints, and planar ones elsewhere, are
+//!   refused.
 //! - The base link defaults to the tree's root; the tip link to the only leaf below the base, or
 //!   of several leaves the only bare frame (a TCP without geometry).
 //! - Every other link below the base rides on the chain link it branches from: links behind
@@ -222,8 +225,41 @@ pub fn urdf_from_str(
     let mut attached: BTreeMap<&str, (Option<usize>, Isometry3<f64>)> = BTreeMap::new();
     attached.insert(base, (None, Isometry3::identity()));
     let mut pending = Isometry3::identity();
+    let mut planar_base = false;
     for j in &chain {
         let origin = pose_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
+        if matches!(j.joint_type, urdf_rs::JointType::Planar) {
+            let normal = Vector3::from(j.axis.xyz.0);
+            let at_root = joints.is_empty()
+                && ((pending * origin).to_homogeneous() - nalgebra::Matrix4::identity()).amax()
+                    < 1e-12;
+            if !at_root || (normal.normalize() - Vector3::z()).amax() > 1e-9 {
+                return Err(err(source, format!("joint {:?} is planar; clamp takes a planar joint only as a mobile base: first on the chain, at the base link's origin (no xyz or rpy), its axis (the plane's normal) along z", j.name)));
+            }
+            for mut base_joint in super::mobile::planar_base_joints() {
+                base_joint.name =
+                    format!("{}_{}", j.name, base_joint.name.trim_start_matches("base_"));
+                base_joint.link_name = j.child.link.clone();
+                joints.push(base_joint);
+                lower.push(f64::NEG_INFINITY);
+                upper.push(f64::INFINITY);
+                velocity.push(if j.limit.velocity > 0.0 {
+                    j.limit.velocity
+                } else {
+                    f64::INFINITY
+                });
+            }
+            for k in 0..2 {
+                joints[k].link_name = format!("{}_{}", j.child.link, ["x", "y"][k]);
+            }
+            pending = Isometry3::identity();
+            attached.insert(
+                j.child.link.as_str(),
+                (Some(joints.len() - 1), Isometry3::identity()),
+            );
+            planar_base = true;
+            continue;
+        }
         let kind = match j.joint_type {
             urdf_rs::JointType::Fixed => {
                 pending *= origin;
@@ -486,6 +522,10 @@ pub fn urdf_from_str(
     )
     .and_then(|model| model.with_collision_shapes(shapes))
     .and_then(|model| model.with_body_names(sphere_bodies, shape_bodies))
+    .and_then(|model| match planar_base {
+        true => model.with_planar_base(),
+        false => Ok(model),
+    })
     .map(|model| model.with_held_joints(held).with_warnings(warnings))
     .map_err(|e| err(source, e.to_string()))
 }
