@@ -27,6 +27,12 @@ use std::sync::Arc;
 /// (GaussianPriorWorkspacePose); without --goal-conf the straight initial line ends at a
 /// configuration found by IK from the start. --keep-orientation holds the tool's start
 /// orientation on every state; a plan that leaves --orientation-tolerance exits with status 3.
+///
+/// A robot on a mobile base (mobile-base, mobile-2link, a robot file with "mobile_base", a URDF
+/// whose root joint is planar; docs/mobile.md) is planned as GPMP2 plans it: a configuration is
+/// x,y,θ then the arm's joints, the base a Pose2 with GPMP2's GP prior on SE(2), and
+/// --vehicle-dynamics keeps a differential-drive base from sliding sideways. Velocities given or
+/// written are d/dt of (x, y, θ, …), the world rates.
 #[derive(Args, Debug)]
 #[command(verbatim_doc_comment)]
 pub struct PlanArgs {
@@ -127,6 +133,10 @@ pub struct PlanArgs {
         allow_negative_numbers = true
     )]
     delta_initial: f64,
+    /// Draw the plan from above into FILE (.png or .svg): the obstacles, the end effector's
+    /// path, and the robot at its states (a mobile base's footprint and heading); needs --robot
+    #[arg(long, value_name = "FILE")]
+    plot: Option<std::path::PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
     #[command(flatten)]
@@ -136,6 +146,12 @@ pub struct PlanArgs {
 pub fn run(a: PlanArgs) -> anyhow::Result<()> {
     a.output.out_path()?; // before any work
     a.export.validate()?;
+    if let Some(plot) = &a.plot {
+        crate::plot::Format::of(plot)?;
+        if a.robot.is_none() {
+            anyhow::bail!("--plot draws the robot: give --robot too");
+        }
+    }
     if a.export.requested() && a.robot.is_none() {
         anyhow::bail!(
             "--export, --animate and --view write the robot's trajectory: give --robot too"
@@ -265,6 +281,20 @@ pub fn run(a: PlanArgs) -> anyhow::Result<()> {
         a.output.out_path()?,
         a.output.json,
     )?;
+    if let (Some(robot), Some(plot)) = (&robot, &a.plot) {
+        crate::plot::plot_plan(
+            &crate::plot::PlanFigure {
+                robot,
+                trajectory: &plan.solution.trajectory,
+                field: environment.as_ref().map(|e| e.field.as_ref()),
+                title: format!("plan for {}", robot.name()),
+            },
+            plot,
+        )?;
+        if !a.output.json {
+            eprintln!("plot: {}", plot.display());
+        }
+    }
     if let Some(robot) = &robot {
         a.export.write(
             robot,

@@ -1,6 +1,7 @@
 //! The figures, drawn as PNG or SVG on one canvas in one style: the learned prior (the paper's
 //! Figure 4, `clamp prior --plot`), a reproduction (Figure 5, `clamp reproduce --plot` and
-//! `clamp demo`) and a slice of a signed distance field (`clamp sdf --plot`).
+//! `clamp demo`), a plan seen from above with a mobile base's footprint and heading
+//! (`clamp plan --plot`) and a slice of a signed distance field (`clamp sdf --plot`).
 //!
 //! The file name's extension picks the format, `.png` or `.svg` (any case), and nothing else is
 //! accepted ([`PlotError::UnknownFormat`]). Text is drawn from the DejaVu Sans font compiled in
@@ -14,6 +15,7 @@
 mod canvas;
 mod obstacles;
 mod paths;
+mod plan;
 mod prior;
 mod reproduction;
 mod slice;
@@ -23,6 +25,7 @@ pub use canvas::{equal_axes, figure_size, Format, MIN_SIZE};
 // The animation module draws its frame captions with the same font.
 pub(crate) use canvas::register_font;
 pub use paths::{arm_instants, arm_points};
+pub use plan::{plot_plan, PlanFigure};
 pub use prior::plot_prior;
 pub use reproduction::{plot_reproduction, ArmMotion, ReproductionFigure, ARM_INSTANTS};
 pub use slice::{plot_slice, Axis};

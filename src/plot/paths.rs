@@ -13,13 +13,20 @@ use plotters::prelude::*;
 use std::ops::Range;
 
 /// The arm as a polyline at configuration `q`, world frame: the base frame's origin, every link
-/// frame's origin in chain order, and the end-effector point (`dof + 2` points).
+/// frame's origin in chain order, and the end-effector point (`dof + 2` points). On a mobile
+/// base the polyline starts at the base's pose instead: the world origin and the frames the base
+/// slides through are not parts of the robot (`dof` points).
 pub fn arm_points(robot: &RobotModel, q: &[f64]) -> Result<Vec<Vector3<f64>>, RobotError> {
     let poses = robot.link_poses(q)?;
     let ee = robot.end_effector();
     let mut points = Vec::with_capacity(poses.len() + 2);
-    points.push(robot.base().translation.vector);
-    points.extend(poses.iter().map(|t| t.translation.vector));
+    let skip = if robot.planar_base() {
+        crate::robot::mobile::BASE_DOF - 1
+    } else {
+        points.push(robot.base().translation.vector);
+        0
+    };
+    points.extend(poses.iter().skip(skip).map(|t| t.translation.vector));
     points.push(poses[ee.link].transform_point(&ee.point.into()).coords);
     Ok(points)
 }
@@ -226,7 +233,7 @@ where
 
 /// Fills the obstacles' inside and outlines their surface ([`shapes`]). Returns whether a legend
 /// entry was added.
-fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<DB>, shapes: Shapes) -> Result<bool, String>
+pub(crate) fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<DB>, shapes: Shapes) -> Result<bool, String>
 where
     DB::ErrorType: 'static,
 {
@@ -275,6 +282,12 @@ mod tests {
             assert!(has_links(&robot));
         }
         assert!(!has_links(&point_robot(3)));
+        // A mobile arm's polyline starts at its base's pose, not at the world origin.
+        let mobile = builtin("mobile-2link").unwrap();
+        let points = arm_points(&mobile, &[1.0, 2.0, 0.0, 0.0, 0.0]).unwrap();
+        assert_eq!(points.len(), 5);
+        assert_eq!(points[0], Vector3::new(1.0, 2.0, 0.0));
+        assert!((points[4] - Vector3::new(1.6, 2.0, 0.0)).norm() < 1e-12);
         assert!(arm_points(&builtin("wam").unwrap(), &[0.0; 3]).is_err());
     }
 
