@@ -220,6 +220,12 @@ impl Replanner {
             )));
         }
         if let Some(robot) = &robot {
+            if robot.planar_base() {
+                return Err(Error::invalid(format!(
+                    "robot {} stands on a mobile base, which replanning does not support yet; plan it again with `clamp plan` (docs/mobile.md)",
+                    robot.name()
+                )));
+            }
             if robot.dof() != trajectory.dof() {
                 return Err(Error::invalid(format!(
                     "the trajectory has {} joints, robot {} has {}",

@@ -233,7 +233,10 @@ where
 
 /// Fills the obstacles' inside and outlines their surface ([`shapes`]). Returns whether a legend
 /// entry was added.
-pub(crate) fn draw_obstacles<DB: DrawingBackend>(chart: &mut Chart<DB>, shapes: Shapes) -> Result<bool, String>
+pub(crate) fn draw_obstacles<DB: DrawingBackend>(
+    chart: &mut Chart<DB>,
+    shapes: Shapes,
+) -> Result<bool, String>
 where
     DB::ErrorType: 'static,
 {

@@ -183,7 +183,10 @@ impl Draw for Drawing<'_> {
                         })
                         .collect();
                     chart
-                        .draw_series(std::iter::once(PathElement::new(ring, colour.stroke_width(2))))
+                        .draw_series(std::iter::once(PathElement::new(
+                            ring,
+                            colour.stroke_width(2),
+                        )))
                         .map_err(err)?;
                 }
                 // The heading: an arrow from the base's centre as long as its footprint.
@@ -200,7 +203,10 @@ impl Draw for Drawing<'_> {
                 };
                 let arrow = vec![(*px, *py), tip, barb(1.0), tip, barb(-1.0)];
                 let series = chart
-                    .draw_series(std::iter::once(PathElement::new(arrow, colour.stroke_width(2))))
+                    .draw_series(std::iter::once(PathElement::new(
+                        arrow,
+                        colour.stroke_width(2),
+                    )))
                     .map_err(err)?;
                 if last {
                     series
