@@ -1,6 +1,9 @@
 #include "clamp/cpp/bridge/graph.h"
 #include "clamp/src/ffi/graph.rs.h"
 
+#include <clamp/dynamics/VehicleDynamicsFactorPose2Vector.h>
+#include <clamp/geometry/Pose2Vector.h>
+#include <clamp/gp/GaussianProcessPriorLie.h>
 #include <clamp/gp/GaussianProcessPriorLinear.h>
 #include <clamp/gp/LearnedWorkspacePrior.h>
 #include <clamp/gp/WorkspaceStatePrior.h>
@@ -8,10 +11,13 @@
 #include <clamp/kinematics/GaussianPriorWorkspacePose.h>
 #include <clamp/kinematics/GaussianPriorWorkspacePosition.h>
 #include <clamp/kinematics/WorkspaceAxisPrior.h>
+#include <clamp/kinematics/JointLimitFactorPose2Vector.h>
 #include <clamp/kinematics/JointLimitFactorVector.h>
+#include <clamp/kinematics/MobileBase.h>
 #include <clamp/kinematics/VelocityLimitFactorVector.h>
 #include <clamp/obstacle/ObstacleSDFFactor.h>
 #include <clamp/obstacle/ObstacleSDFFactorGP.h>
+#include <clamp/obstacle/ObstacleSDFFactorMobile.h>
 #include <clamp/obstacle/SelfCollisionArm.h>
 #include <clamp/optimizer/CorrectedLevenbergMarquardtOptimizer.h>
 #include <clamp/optimizer/IterateToEnd.h>
@@ -163,6 +169,25 @@ GraphBuilder::GraphBuilder(size_t dof, size_t num_states)
   if (num_states < 2) throw std::invalid_argument("GraphBuilder: at least 2 support states needed");
 }
 
+void GraphBuilder::set_mobile_base() {
+  if (!graph_.empty() || !initial_.empty())
+    throw std::invalid_argument(
+        "set_mobile_base: call it before adding any factor or initial value");
+  if (dof_ < 3) {
+    std::ostringstream msg;
+    msg << "set_mobile_base: a mobile robot has at least 3 dofs (x, y, theta of the base), the "
+           "graph has "
+        << dof_;
+    throw std::invalid_argument(msg.str());
+  }
+  if (robot_) checkPlanarBase(*robot_);
+  mobile_ = true;
+}
+
+void GraphBuilder::fixedBaseOnly(const char* factor) const {
+  if (mobile_) throw std::invalid_argument(std::string(factor) + " is not available for a mobile robot");
+}
+
 Vector GraphBuilder::toVector(rust::Slice<const double> values, const char* what) const {
   if (values.size() != dof_) {
     std::ostringstream msg;
@@ -198,8 +223,13 @@ void GraphBuilder::add_joint_prior(bool velocity, size_t state, rust::Slice<cons
   }
   const Vector mu = toVector(mean, what);
   const gtsam::Key key = velocity ? velKey(state) : poseKey(state);
-  graph_.emplace_shared<gtsam::PriorFactor<Vector>>(
-      key, mu, gtsam::noiseModel::Isotropic::Sigma(static_cast<size_t>(mu.size()), sigma));
+  const auto noise = gtsam::noiseModel::Isotropic::Sigma(static_cast<size_t>(mu.size()), sigma);
+  if (mobile_ && !velocity) {
+    // The error is Local(mean, x): body-frame (x, y) and θ differences, then the arm's.
+    graph_.emplace_shared<gtsam::PriorFactor<Pose2Vector>>(key, fromConfiguration(mu), noise);
+    return;
+  }
+  graph_.emplace_shared<gtsam::PriorFactor<Vector>>(key, mu, noise);
 }
 
 void GraphBuilder::add_gp_prior_linear(size_t from_state, double delta_t,
@@ -207,6 +237,12 @@ void GraphBuilder::add_gp_prior_linear(size_t from_state, double delta_t,
   checkState(from_state + 1, "GaussianProcessPriorLinear");
   const Matrix Qc = columnMajorSquare(qc, "GaussianProcessPriorLinear Qc");
   checkQc(Qc, dof_, "GaussianProcessPriorLinear");
+  if (mobile_) {
+    graph_.emplace_shared<GaussianProcessPriorPose2Vector>(poseKey(from_state), velKey(from_state),
+                                                           poseKey(from_state + 1),
+                                                           velKey(from_state + 1), delta_t, Qc);
+    return;
+  }
   graph_.emplace_shared<GaussianProcessPriorLinear>(poseKey(from_state), velKey(from_state),
                                                     poseKey(from_state + 1),
                                                     velKey(from_state + 1), delta_t, Qc);
@@ -227,12 +263,14 @@ void GraphBuilder::set_robot(const RobotHandle& robot) {
     msg << "set_robot: the robot has " << robot.model()->dof() << " joints, the graph " << dof_;
     throw std::invalid_argument(msg.str());
   }
+  if (mobile_) checkPlanarBase(*robot.model());
   robot_ = robot.model();
 }
 
 void GraphBuilder::add_learned_workspace_prior(size_t from_state, rust::Slice<const double> phi,
                                                rust::Slice<const double> u,
                                                rust::Slice<const double> q) {
+  fixedBaseOnly("LearnedWorkspacePrior");
   checkState(from_state + 1, "LearnedWorkspacePrior");
   graph_.emplace_shared<LearnedWorkspacePrior>(
       poseKey(from_state), velKey(from_state), poseKey(from_state + 1), velKey(from_state + 1),
@@ -242,6 +280,7 @@ void GraphBuilder::add_learned_workspace_prior(size_t from_state, rust::Slice<co
 
 void GraphBuilder::add_workspace_state_prior(size_t state, rust::Slice<const double> mean,
                                              rust::Slice<const double> covariance) {
+  fixedBaseOnly("WorkspaceStatePrior");
   checkState(state, "WorkspaceStatePrior");
   graph_.emplace_shared<WorkspaceStatePrior>(
       poseKey(state), velKey(state), robot("WorkspaceStatePrior"), sliceToVector(mean),
@@ -250,6 +289,7 @@ void GraphBuilder::add_workspace_state_prior(size_t state, rust::Slice<const dou
 
 void GraphBuilder::add_workspace_position_prior(size_t state, rust::Slice<const double> target,
                                                 double sigma) {
+  fixedBaseOnly("GaussianPriorWorkspacePosition");
   checkState(state, "GaussianPriorWorkspacePosition");
   const auto& r = robot("GaussianPriorWorkspacePosition");
   graph_.emplace_shared<GaussianPriorWorkspacePosition>(
@@ -277,6 +317,7 @@ Eigen::Vector3d point3Slice(rust::Slice<const double> v, const char* what) {
 void GraphBuilder::add_workspace_orientation_prior(size_t state,
                                                    rust::Slice<const double> target_wxyz,
                                                    double sigma) {
+  fixedBaseOnly("GaussianPriorWorkspaceOrientation");
   checkState(state, "GaussianPriorWorkspaceOrientation");
   graph_.emplace_shared<GaussianPriorWorkspaceOrientation>(
       poseKey(state), robot("GaussianPriorWorkspaceOrientation"),
@@ -287,6 +328,7 @@ void GraphBuilder::add_workspace_orientation_prior(size_t state,
 void GraphBuilder::add_workspace_pose_prior(size_t state, rust::Slice<const double> rotation_wxyz,
                                             rust::Slice<const double> translation,
                                             rust::Slice<const double> sigmas) {
+  fixedBaseOnly("GaussianPriorWorkspacePose");
   checkState(state, "GaussianPriorWorkspacePose");
   if (sigmas.size() != 6)
     throw std::invalid_argument("GaussianPriorWorkspacePose: 6 sigmas, rotation first");
@@ -299,6 +341,7 @@ void GraphBuilder::add_workspace_pose_prior(size_t state, rust::Slice<const doub
 
 void GraphBuilder::add_workspace_axis_prior(size_t state, rust::Slice<const double> tool_axis,
                                             rust::Slice<const double> world_axis, double sigma) {
+  fixedBaseOnly("WorkspaceAxisPrior");
   checkState(state, "WorkspaceAxisPrior");
   graph_.emplace_shared<WorkspaceAxisPrior>(
       poseKey(state), robot("WorkspaceAxisPrior"), point3Slice(tool_axis, "WorkspaceAxisPrior"),
@@ -309,6 +352,13 @@ void GraphBuilder::add_joint_limit(size_t state, rust::Slice<const double> lower
                                    rust::Slice<const double> upper,
                                    rust::Slice<const double> threshold, double sigma) {
   checkState(state, "JointLimitFactorVector");
+  if (mobile_) {
+    // Limits for all 3 + n entries, as GPMP2's factor takes them; the base's are ignored.
+    graph_.emplace_shared<JointLimitFactorPose2Vector>(
+        poseKey(state), gtsam::noiseModel::Isotropic::Sigma(dof_, sigma), sliceToVector(lower),
+        sliceToVector(upper), sliceToVector(threshold));
+    return;
+  }
   graph_.emplace_shared<JointLimitFactorVector>(
       poseKey(state), gtsam::noiseModel::Isotropic::Sigma(dof_, sigma), sliceToVector(lower),
       sliceToVector(upper), sliceToVector(threshold));
@@ -316,6 +366,7 @@ void GraphBuilder::add_joint_limit(size_t state, rust::Slice<const double> lower
 
 void GraphBuilder::add_velocity_limit(size_t state, rust::Slice<const double> limit,
                                       rust::Slice<const double> threshold, double sigma) {
+  fixedBaseOnly("VelocityLimitFactorVector");
   checkState(state, "VelocityLimitFactorVector");
   graph_.emplace_shared<VelocityLimitFactorVector>(
       velKey(state), gtsam::noiseModel::Isotropic::Sigma(dof_, sigma), sliceToVector(limit),
@@ -335,6 +386,18 @@ void GraphBuilder::set_field2(const Sdf2& field) {
 void GraphBuilder::add_obstacle(size_t state, double epsilon, double cost_sigma) {
   checkState(state, "ObstacleSDFFactor");
   const auto& r = robot("ObstacleSDFFactor");
+  if (mobile_) {
+    if (field3_) {
+      graph_.emplace_shared<ObstacleSDFFactorPose2MobileArm>(poseKey(state), r, field3_, cost_sigma,
+                                                             epsilon);
+    } else if (field2_) {
+      graph_.emplace_shared<ObstaclePlanarSDFFactorPose2MobileArm>(poseKey(state), r, field2_,
+                                                                   cost_sigma, epsilon);
+    } else {
+      throw std::invalid_argument("ObstacleSDFFactor: the graph has no field (set_field first)");
+    }
+    return;
+  }
   if (field3_) {
     graph_.emplace_shared<ObstacleSDFFactor>(poseKey(state), r, field3_, cost_sigma, epsilon);
   } else if (field2_) {
@@ -347,6 +410,7 @@ void GraphBuilder::add_obstacle(size_t state, double epsilon, double cost_sigma)
 void GraphBuilder::add_self_collision(size_t state, rust::Slice<const size_t> sphere_a,
                                       rust::Slice<const size_t> sphere_b, double epsilon,
                                       double cost_sigma) {
+  fixedBaseOnly("SelfCollisionArm");
   checkState(state, "SelfCollisionArm");
   if (sphere_a.size() != sphere_b.size())
     throw std::invalid_argument("SelfCollisionArm: sphere_a and sphere_b differ in length");
@@ -364,6 +428,20 @@ void GraphBuilder::add_obstacle_gp(size_t from_state, double delta_t, double tau
   const Matrix Qc = columnMajorSquare(qc, "ObstacleSDFFactorGP Qc");
   const gtsam::Key x1 = poseKey(from_state), v1 = velKey(from_state);
   const gtsam::Key x2 = poseKey(from_state + 1), v2 = velKey(from_state + 1);
+  if (mobile_) {
+    if (field3_) {
+      graph_.emplace_shared<ObstacleSDFFactorGPPose2MobileArm>(x1, v1, x2, v2, r, field3_,
+                                                               cost_sigma, epsilon, Qc, delta_t,
+                                                               tau);
+    } else if (field2_) {
+      graph_.emplace_shared<ObstaclePlanarSDFFactorGPPose2MobileArm>(x1, v1, x2, v2, r, field2_,
+                                                                     cost_sigma, epsilon, Qc,
+                                                                     delta_t, tau);
+    } else {
+      throw std::invalid_argument("ObstacleSDFFactorGP: the graph has no field (set_field first)");
+    }
+    return;
+  }
   if (field3_) {
     graph_.emplace_shared<ObstacleSDFFactorGP>(x1, v1, x2, v2, r, field3_, cost_sigma, epsilon, Qc,
                                                delta_t, tau);
@@ -375,12 +453,26 @@ void GraphBuilder::add_obstacle_gp(size_t from_state, double delta_t, double tau
   }
 }
 
+void GraphBuilder::add_vehicle_dynamics(size_t state, double cost_sigma) {
+  checkState(state, "VehicleDynamicsFactorPose2Vector");
+  if (!mobile_)
+    throw std::invalid_argument(
+        "VehicleDynamicsFactorPose2Vector is only available for a mobile robot (set_mobile_base "
+        "first)");
+  graph_.emplace_shared<VehicleDynamicsFactorPose2Vector>(poseKey(state), velKey(state),
+                                                          cost_sigma);
+}
+
 void GraphBuilder::set_initial(size_t state, rust::Slice<const double> q,
                                rust::Slice<const double> qd) {
   checkState(state, "initial values");
   const Vector qv = toVector(q, "initial q");
   const Vector qdv = toVector(qd, "initial qd");
-  initial_.insert_or_assign(poseKey(state), qv);
+  if (mobile_) {
+    initial_.insert_or_assign(poseKey(state), fromConfiguration(qv));
+  } else {
+    initial_.insert_or_assign(poseKey(state), qv);
+  }
   initial_.insert_or_assign(velKey(state), qdv);
   initialised_[state] = true;
 }
@@ -404,7 +496,11 @@ SolveOutput GraphBuilder::optimize(const SolveSettings& settings, ProgressSink& 
   out.iterations = iterations;
   out.final_error = graph_.error(result);
   for (size_t i = 0; i < num_states_; ++i) {
-    append(result.at<Vector>(poseKey(i)), out.positions);
+    if (mobile_) {
+      append(toConfiguration(result.at<Pose2Vector>(poseKey(i))), out.positions);
+    } else {
+      append(result.at<Vector>(poseKey(i)), out.positions);
+    }
     append(result.at<Vector>(velKey(i)), out.velocities);
   }
   for (const auto& factor : graph_) out.factor_errors.push_back(factor->error(result));
@@ -435,6 +531,32 @@ FactorEvaluation evaluate_gp_prior_linear(double delta_t, rust::Slice<const doub
   values.insert(poseKey(0), sliceToVector(x1));
   values.insert(velKey(0), sliceToVector(v1));
   values.insert(poseKey(1), sliceToVector(x2));
+  values.insert(velKey(1), sliceToVector(v2));
+  out.cost = factor.error(values);
+  return out;
+}
+
+FactorEvaluation evaluate_gp_prior_pose2_vector(double delta_t, rust::Slice<const double> qc,
+                                                rust::Slice<const double> x1,
+                                                rust::Slice<const double> v1,
+                                                rust::Slice<const double> x2,
+                                                rust::Slice<const double> v2) {
+  const Matrix Qc = columnMajorSquare(qc, "GaussianProcessPriorPose2Vector Qc");
+  const GaussianProcessPriorPose2Vector factor(poseKey(0), velKey(0), poseKey(1), velKey(1),
+                                               delta_t, Qc);
+  const Pose2Vector p1 = fromConfiguration(sliceToVector(x1));
+  const Pose2Vector p2 = fromConfiguration(sliceToVector(x2));
+  Matrix H1, H2, H3, H4;
+  const Vector e =
+      factor.evaluateError(p1, sliceToVector(v1), p2, sliceToVector(v2), H1, H2, H3, H4);
+  FactorEvaluation out;
+  append(e, out.error);
+  append(factor.noiseModel()->whiten(e), out.whitened_error);
+  for (const Matrix* H : {&H1, &H2, &H3, &H4}) appendColumnMajor(*H, out.jacobians);
+  gtsam::Values values;
+  values.insert(poseKey(0), p1);
+  values.insert(velKey(0), sliceToVector(v1));
+  values.insert(poseKey(1), p2);
   values.insert(velKey(1), sliceToVector(v2));
   out.cost = factor.error(values);
   return out;

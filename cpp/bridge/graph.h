@@ -28,6 +28,14 @@ class GraphBuilder {
  public:
   GraphBuilder(size_t dof, size_t num_states);
 
+  /// Makes this a mobile robot's graph: from now on the position variables are Pose2Vector
+  /// (q = (x, y, θ, arm…) flattened at the bridge, velocities the base's body twist then the arm's
+  /// rates). Call before any factor or initial value; needs dof ≥ 3. A mobile graph's robot must
+  /// pass checkPlanarBase, and the workspace, self-collision and velocity-limit factors are not
+  /// available on it.
+  void set_mobile_base();
+  bool mobile() const { return mobile_; }
+
   /// Isotropic Gaussian prior on q_state (velocity = false) or q̇_state (velocity = true).
   void add_joint_prior(bool velocity, size_t state, rust::Slice<const double> mean, double sigma);
   /// GaussianProcessPriorLinear between states from_state and from_state + 1; qc column-major.
@@ -70,6 +78,8 @@ class GraphBuilder {
   /// GPMP2's ObstacleSDFFactorGP at tau inside interval from_state (Qc column-major).
   void add_obstacle_gp(size_t from_state, double delta_t, double tau, double epsilon,
                        double cost_sigma, rust::Slice<const double> qc);
+  /// GPMP2's VehicleDynamicsFactorPose2Vector on (x_state, v_state) of a mobile graph.
+  void add_vehicle_dynamics(size_t state, double cost_sigma);
   void set_initial(size_t state, rust::Slice<const double> q, rust::Slice<const double> qd);
   /// Optimises with `settings`, reporting to `progress` after every iteration.
   SolveOutput optimize(const SolveSettings& settings, ProgressSink& progress) const;
@@ -86,6 +96,8 @@ class GraphBuilder {
   gtsam::Vector toVector(rust::Slice<const double> values, const char* what) const;
   void checkState(size_t state, const char* what) const;
   const std::shared_ptr<const RobotModel>& robot(const char* what) const;
+  /// Throws "<factor> is not available for a mobile robot" on a mobile graph.
+  void fixedBaseOnly(const char* factor) const;
 
   size_t dof_;
   size_t num_states_;
@@ -95,6 +107,7 @@ class GraphBuilder {
   std::shared_ptr<const SignedDistanceField> field3_;
   std::shared_ptr<const PlanarSDF> field2_;
   std::vector<bool> initialised_;
+  bool mobile_ = false;
 };
 
 std::unique_ptr<GraphBuilder> new_graph_builder(size_t dof, size_t num_states);
@@ -106,6 +119,14 @@ FactorEvaluation evaluate_gp_prior_linear(double delta_t, rust::Slice<const doub
                                           rust::Slice<const double> v1,
                                           rust::Slice<const double> x2,
                                           rust::Slice<const double> v2);
+
+/// The same for GaussianProcessPriorPose2Vector, x1 and x2 given as (x, y, θ, arm…) and v1, v2
+/// as body twists then arm rates; the Jacobians are in Pose2Vector's tangent spaces.
+FactorEvaluation evaluate_gp_prior_pose2_vector(double delta_t, rust::Slice<const double> qc,
+                                                rust::Slice<const double> x1,
+                                                rust::Slice<const double> v1,
+                                                rust::Slice<const double> x2,
+                                                rust::Slice<const double> v2);
 
 }  // namespace bridge
 }  // namespace clamp

@@ -38,6 +38,11 @@ Isam2Output Isam2Session::update(const GraphBuilder& builder, rust::Slice<const 
                                  uint32_t max_iterations, double relative_error_tol,
                                  double absolute_error_tol) {
   if (max_iterations == 0) throw std::invalid_argument("ISAM2: max_iterations must be at least 1");
+  // The session reads positions back as gtsam::Vector; a mobile graph's are Pose2Vector.
+  if (builder.mobile())
+    throw std::invalid_argument(
+        "ISAM2: replanning does not support mobile robots (the graph was made with "
+        "set_mobile_base); use the batch optimiser");
   // As GraphBuilder::optimize: the chain's cliques are too small for TBB to pay.
   tbb::global_control oneThread(tbb::global_control::max_allowed_parallelism, 1);
   const size_t held = isam_.getFactorsUnsafe().size();

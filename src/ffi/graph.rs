@@ -70,6 +70,13 @@ pub mod bridge {
         type Sdf2 = crate::ffi::field::Sdf2;
 
         fn new_graph_builder(dof: usize, num_states: usize) -> Result<UniquePtr<GraphBuilder>>;
+        /// Makes the graph a mobile robot's: its positions become `Pose2Vector`s, passed and
+        /// returned as (x, y, θ, arm…), its velocities the base's body twist then the arm's
+        /// rates. Call before any factor or initial value; needs dof ≥ 3, and the robot must
+        /// have the planar base (x, y prismatic, z revolute) as its first three joints.
+        // Called by the mobile-robot solver (issue 21), on the Rust side.
+        #[allow(dead_code)]
+        fn set_mobile_base(self: Pin<&mut GraphBuilder>) -> Result<()>;
         fn add_joint_prior(
             self: Pin<&mut GraphBuilder>,
             velocity: bool,
@@ -163,6 +170,15 @@ pub mod bridge {
             cost_sigma: f64,
             qc: &[f64],
         ) -> Result<()>;
+        /// GPMP2's `VehicleDynamicsFactorPose2Vector` on state `state` of a mobile graph: the
+        /// base's sideways body velocity, whitened by `cost_sigma`.
+        // Called by the mobile-robot solver (issue 21), on the Rust side.
+        #[allow(dead_code)]
+        fn add_vehicle_dynamics(
+            self: Pin<&mut GraphBuilder>,
+            state: usize,
+            cost_sigma: f64,
+        ) -> Result<()>;
         fn set_initial(
             self: Pin<&mut GraphBuilder>,
             state: usize,
@@ -176,6 +192,20 @@ pub mod bridge {
         ) -> Result<SolveOutput>;
 
         fn evaluate_gp_prior_linear(
+            delta_t: f64,
+            qc: &[f64],
+            x1: &[f64],
+            v1: &[f64],
+            x2: &[f64],
+            v2: &[f64],
+        ) -> Result<FactorEvaluation>;
+        /// One `GaussianProcessPriorPose2Vector` evaluated at (x1, v1, x2, v2), positions as
+        /// (x, y, θ, arm…) and velocities as body twist then arm rates: raw and whitened error,
+        /// its four Jacobians (in `Pose2Vector`'s tangent spaces, column-major, concatenated) and
+        /// GTSAM's cost.
+        // Called by the mobile-robot solver (issue 21), on the Rust side.
+        #[allow(dead_code)]
+        fn evaluate_gp_prior_pose2_vector(
             delta_t: f64,
             qc: &[f64],
             x1: &[f64],
