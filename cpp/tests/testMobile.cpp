@@ -568,6 +568,47 @@ void freeSpaceMobileBase() {
   }
 }
 
+/// The same for a mobile arm (Pose2Vector, Qc = I₅) with the non-holonomic and joint-limit
+/// factors the bridge adds: the base drives straight along x, so the constraint holds on the
+/// cubic, the arm's joints follow their own cubics, and the limits are not reached.
+void freeSpaceMobileArm() {
+  const size_t N = 10;
+  const double T = 2.0, dt = T / N;
+  const Pose2Vector start(Pose2(0, 0, 0), vec({0.0, 0.0})), goal(Pose2(2, 0, 0), vec({0.5, -0.5}));
+  const auto pin = gtsam::noiseModel::Isotropic::Sigma(kDim, 1e-4);
+  const Vector rest = Vector::Zero(kDim);
+  gtsam::NonlinearFactorGraph graph;
+  graph.emplace_shared<gtsam::PriorFactor<Pose2Vector>>(Symbol('x', 0), start, pin);
+  graph.emplace_shared<gtsam::PriorFactor<Vector>>(Symbol('v', 0), rest, pin);
+  graph.emplace_shared<gtsam::PriorFactor<Pose2Vector>>(Symbol('x', N), goal, pin);
+  graph.emplace_shared<gtsam::PriorFactor<Vector>>(Symbol('v', N), rest, pin);
+  const Vector down = vec({0, 0, 0, -1.0, -1.0}), up = vec({0, 0, 0, 1.0, 1.0});
+  for (size_t i = 0; i <= N; ++i) {
+    if (i < N)
+      graph.emplace_shared<GaussianProcessPriorPose2Vector>(
+          Symbol('x', i), Symbol('v', i), Symbol('x', i + 1), Symbol('v', i + 1), dt,
+          Matrix(Matrix::Identity(kDim, kDim)));
+    graph.emplace_shared<VehicleDynamicsFactorPose2Vector>(Symbol('x', i), Symbol('v', i), 0.01);
+    graph.emplace_shared<JointLimitFactorPose2Vector>(
+        Symbol('x', i), gtsam::noiseModel::Isotropic::Sigma(kDim, 0.01), down, up,
+        Vector(Vector::Constant(kDim, 0.1)));
+  }
+  const gtsam::Values init = initPose2VectorTrajStraightLine(start.pose(), start.configuration(),
+                                                             goal.pose(), goal.configuration(), N);
+  gtsam::LevenbergMarquardtParams params;
+  params.setRelativeErrorTol(1e-12);
+  params.setAbsoluteErrorTol(1e-14);
+  const gtsam::Values result = gtsam::LevenbergMarquardtOptimizer(graph, init, params).optimize();
+  for (size_t i = 0; i <= N; ++i) {
+    const double s = static_cast<double>(i) / N, c = 3 * s * s - 2 * s * s * s;
+    const double rate = (6 * s - 6 * s * s) / T;
+    const Vector q = toConfiguration(result.at<Pose2Vector>(Symbol('x', i)));
+    CHECK_NEAR(q, vec({2.0 * c, 0.0, 0.0, 0.5 * c, -0.5 * c}), kTol);
+    CHECK_NEAR(result.at<Vector>(Symbol('v', i)), vec({2.0 * rate, 0.0, 0.0, 0.5 * rate, -0.5 * rate}),
+               kTol);
+  }
+}
+
 }  // namespace
 
 int main() {
@@ -578,5 +619,6 @@ int main() {
   obstacles();
   trajUtils();
   freeSpaceMobileBase();
+  freeSpaceMobileArm();
   return clamp_test::finish("testMobile");
 }
