@@ -206,6 +206,14 @@ class Pose2Vector {
 };
 
 /// Log of a Lie-group element with its Jacobian, for the GP factors: Pose2 through pose2Logmap,
+/// so both position types share its accuracy; any other GTSAM Lie group through its traits.
+template <class T>
+gtsam::Vector lieLogmap(const T& p, gtsam::Matrix* H = nullptr) {
+  if (!H) return gtsam::traits<T>::Logmap(p);
+  return gtsam::traits<T>::Logmap(p, *H);
+}
+
+/// Log of a Lie-group element with its Jacobian, for the GP factors: Pose2 through pose2Logmap,
 /// so both position types share its accuracy.
 inline gtsam::Vector lieLogmap(const gtsam::Pose2& p, gtsam::Matrix* H = nullptr) {
   if (!H) return pose2Logmap(p);
