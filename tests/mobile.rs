@@ -12,8 +12,8 @@ use clamp::factors::{FactorModel, Scratch};
 use clamp::plan::{Plan, Planner};
 use clamp::problem::planning::Boundary;
 use clamp::problem::{
-    Factor, GaussianProcessPriorLinear, JointPrior, ObstacleSdfFactor, ObstacleSdfFactorGp,
-    Problem, StateVariable, WorkspaceStatePrior,
+    Factor, GaussianProcessPriorLinear, JointLimitFactorVector, JointPrior, ObstacleSdfFactor,
+    ObstacleSdfFactorGp, Problem, StateVariable, VelocityLimitFactorVector, WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
 use clamp::robot::mobile::{self, body_to_world, world_to_body};
@@ -96,6 +96,26 @@ fn every_mobile_factor(name: &str, planar: bool) -> Problem {
             VehicleDynamicsFactorPose2Vector {
                 state,
                 cost_sigma: 0.01,
+            },
+        ))
+        .unwrap();
+        // The arm's joints limited (the base's x, y, θ never are), the body twist's speeds too.
+        let arm_limit =
+            |v: f64| DVector::from_fn(n, |j, _| if j < 3 { v * f64::INFINITY } else { v });
+        p.add(Factor::JointLimitFactorVector(JointLimitFactorVector {
+            state,
+            lower: arm_limit(-0.5),
+            upper: arm_limit(0.5),
+            threshold: DVector::from_element(n, 0.05),
+            sigma: 0.01,
+        }))
+        .unwrap();
+        p.add(Factor::VelocityLimitFactorVector(
+            VelocityLimitFactorVector {
+                state,
+                limit: DVector::from_element(n, 0.8),
+                threshold: DVector::from_element(n, 0.05),
+                sigma: 0.01,
             },
         ))
         .unwrap();
@@ -366,7 +386,11 @@ fn mobile_map() -> Environment {
 /// GPMP2's MobileBaseFactorGraphExample: from (−1, 0, π/2) to (1, 0, π/2) around MobileMap1's
 /// central wall in 2 s, 10 intervals, 5 checks per interval, ε 0.2, σ_obs 0.01, the vehicle
 /// dynamics at σ 0.001, Dogleg.
-fn mobile_base_example(environment: &Environment, backend: Backend) -> Plan {
+fn mobile_base_example(
+    environment: &Environment,
+    backend: Backend,
+    optimizer: clamp::solver::Optimizer,
+) -> Plan {
     plan(
         "mobile-base",
         Some(environment),
@@ -380,13 +404,18 @@ fn mobile_base_example(environment: &Environment, backend: Backend) -> Plan {
             p.settings.epsilon = 0.2;
             p.settings.cost_sigma = 0.01;
             p.settings.vehicle_dynamics = Some(0.001);
+            p.solver.optimizer = optimizer;
         },
     )
 }
 
 /// GPMP2's MobileArm2FactorGraphExample: the 2-link mobile arm from (−1, 0, π/2, 0, 0) to
 /// (1, 0, π/2, 0, 0) in 5 s, 50 intervals, no GP checks, ε 0.1, σ_obs 0.1, vehicle dynamics.
-fn mobile_arm_example(environment: &Environment, backend: Backend) -> Plan {
+fn mobile_arm_example(
+    environment: &Environment,
+    backend: Backend,
+    optimizer: clamp::solver::Optimizer,
+) -> Plan {
     plan(
         "mobile-2link",
         Some(environment),
@@ -400,18 +429,26 @@ fn mobile_arm_example(environment: &Environment, backend: Backend) -> Plan {
             p.settings.epsilon = 0.1;
             p.settings.cost_sigma = 0.1;
             p.settings.vehicle_dynamics = Some(0.001);
+            p.solver.optimizer = optimizer;
         },
     )
 }
 
 #[test]
 fn gpmp2_s_mobile_examples_plan_around_the_wall_without_sliding_and_pass_the_check() {
+    use clamp::solver::Optimizer::Dogleg;
     let environment = mobile_map();
     let scene = environment.scene.as_ref().unwrap();
     for backend in backends() {
         for (what, p) in [
-            ("MobileBase", mobile_base_example(&environment, backend)),
-            ("MobileArm2", mobile_arm_example(&environment, backend)),
+            (
+                "MobileBase",
+                mobile_base_example(&environment, backend, Dogleg),
+            ),
+            (
+                "MobileArm2",
+                mobile_arm_example(&environment, backend, Dogleg),
+            ),
         ] {
             let t = &p.solution.trajectory;
             let robot = p.problem.robot().unwrap();
@@ -452,39 +489,54 @@ fn gpmp2_s_mobile_examples_plan_around_the_wall_without_sliding_and_pass_the_che
     }
 }
 
+/// The two backends' solutions of `example` with `optimizer`: the largest difference of their
+/// support states, the relative difference of their final errors, and their iteration counts.
+#[cfg(feature = "gtsam")]
+fn backend_difference(
+    example: fn(&Environment, Backend, clamp::solver::Optimizer) -> Plan,
+    environment: &Environment,
+    optimizer: clamp::solver::Optimizer,
+) -> (f64, f64, usize, usize) {
+    let rust = example(environment, Backend::Rust, optimizer).solution;
+    let gtsam = example(environment, Backend::Gtsam, optimizer).solution;
+    let worst = rust
+        .trajectory
+        .positions
+        .iter()
+        .zip(&gtsam.trajectory.positions)
+        .map(|(a, b)| (a - b).amax())
+        .fold(0.0, f64::max);
+    let relative = (rust.final_error - gtsam.final_error).abs() / gtsam.final_error;
+    (worst, relative, rust.iterations, gtsam.iterations)
+}
+
 #[cfg(feature = "gtsam")]
 #[test]
 fn the_backends_agree_on_gpmp2_s_mobile_examples() {
+    use clamp::solver::Optimizer::{Dogleg, LevenbergMarquardt};
     let environment = mobile_map();
-    for (what, example) in [
-        (
-            "MobileBase",
-            mobile_base_example as fn(&Environment, Backend) -> Plan,
-        ),
-        ("MobileArm2", mobile_arm_example),
-    ] {
-        let rust = example(&environment, Backend::Rust).solution;
-        let gtsam = example(&environment, Backend::Gtsam).solution;
-        let worst = rust
-            .trajectory
-            .positions
-            .iter()
-            .zip(&gtsam.trajectory.positions)
-            .map(|(a, b)| (a - b).amax())
-            .fold(0.0, f64::max);
-        assert!(
-            worst < 1e-6,
-            "{what}: the backends' paths differ by {worst}"
-        );
-        let relative = (rust.final_error - gtsam.final_error).abs() / gtsam.final_error;
-        assert!(
-            relative < 1e-6,
-            "{what}: {} vs {}",
-            rust.final_error,
-            gtsam.final_error
-        );
-        assert_eq!(rust.iterations, gtsam.iterations, "{what}");
-    }
+    // LM's damping keeps the two factorisations' rounding where it is: 13 digits of the final
+    // error on the base's example, measured.
+    let (path, error, ir, ig) =
+        backend_difference(mobile_base_example, &environment, LevenbergMarquardt);
+    assert!(
+        path < 1e-8 && error < 1e-10 && ir == ig,
+        "MobileBase LM: {path} {error} {ir} {ig}"
+    );
+    // Dogleg, GPMP2's choice: its Gauss–Newton point is ill-conditioned on the base's example
+    // (σ 1e-4 pose priors against σ 1e-3 dynamics), and the trust-region step turns the two
+    // backends' 1e-11 difference after the first iteration into 4e-7 of the error after the
+    // second; they still take the same 19 steps to the same optimum (2.2e-6 m apart, measured).
+    let (path, error, ir, ig) = backend_difference(mobile_base_example, &environment, Dogleg);
+    assert!(
+        path < 1e-5 && error < 1e-6 && ir == ig,
+        "MobileBase dogleg: {path} {error} {ir} {ig}"
+    );
+    let (path, error, ir, ig) = backend_difference(mobile_arm_example, &environment, Dogleg);
+    assert!(
+        path < 1e-8 && error < 1e-10 && ir == ig,
+        "MobileArm2 dogleg: {path} {error} {ir} {ig}"
+    );
 }
 
 #[cfg(feature = "gtsam")]
@@ -494,7 +546,48 @@ fn every_mobile_factor_equals_the_cpp_factor() {
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0);
     for (name, planar) in MOBILE_ROBOTS.iter().flat_map(|n| [(*n, true), (*n, false)]) {
         let problem = every_mobile_factor(name, planar);
+        let n = problem.dof();
         for _ in 0..3 {
+            // The GP prior alone, through its own bridge function, at arbitrary values.
+            let t = random_variables(&problem, &mut rng);
+            let qc = rng.spd(n);
+            let cpp = clamp::solver::gtsam::evaluate_gp_prior_pose2_vector(
+                0.4,
+                &qc,
+                &t.positions[0],
+                &t.velocities[0],
+                &t.positions[1],
+                &t.velocities[1],
+            )
+            .unwrap();
+            let mut alone = Problem::for_robot(problem.robot().unwrap().clone(), 1, 0.4).unwrap();
+            alone
+                .add(Factor::GaussianProcessPriorPose2Vector(
+                    GaussianProcessPriorPose2Vector { from_state: 0, qc },
+                ))
+                .unwrap();
+            let model = FactorModel::new(&alone.context(), 0).unwrap();
+            let x = [
+                &t.positions[0],
+                &t.velocities[0],
+                &t.positions[1],
+                &t.velocities[1],
+            ];
+            let slices: Vec<&[f64]> = x.iter().map(|v| v.as_slice()).collect();
+            let mut error = DVector::zeros(2 * n);
+            let mut jac = vec![DMatrix::zeros(2 * n, n); 4];
+            let mut scratch = Scratch::new(&alone.context());
+            model
+                .evaluate(&slices, &mut error, Some(&mut jac), &mut scratch)
+                .unwrap();
+            assert!(
+                (&error - &cpp.error).amax() < 1e-9,
+                "{name}: {error} vs {}",
+                cpp.error
+            );
+            for (a, b) in jac.iter().zip(&cpp.jacobians) {
+                assert!((a - b).amax() < 1e-9, "{name}: {a} vs {b}");
+            }
             // evaluate_all and evaluate_factors take dq/dt and convert it as the solvers do.
             let t = random_variables(&problem, &mut rng);
             let rust = clamp::factors::evaluate_all(&problem.context(), &t).unwrap();

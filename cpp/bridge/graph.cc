@@ -366,7 +366,8 @@ void GraphBuilder::add_joint_limit(size_t state, rust::Slice<const double> lower
 
 void GraphBuilder::add_velocity_limit(size_t state, rust::Slice<const double> limit,
                                       rust::Slice<const double> threshold, double sigma) {
-  fixedBaseOnly("VelocityLimitFactorVector");
+  // A mobile robot's velocity variable is a plain vector too (the base's body twist, then the
+  // arm's rates), so GPMP2's factor applies as it is, as in its mobile planners.
   checkState(state, "VelocityLimitFactorVector");
   graph_.emplace_shared<VelocityLimitFactorVector>(
       velKey(state), gtsam::noiseModel::Isotropic::Sigma(dof_, sigma), sliceToVector(limit),

@@ -74,8 +74,6 @@ pub mod bridge {
         /// returned as (x, y, θ, arm…), its velocities the base's body twist then the arm's
         /// rates. Call before any factor or initial value; needs dof ≥ 3, and the robot must
         /// have the planar base (x, y prismatic, z revolute) as its first three joints.
-        // Called by the mobile-robot solver (issue 21), on the Rust side.
-        #[allow(dead_code)]
         fn set_mobile_base(self: Pin<&mut GraphBuilder>) -> Result<()>;
         fn add_joint_prior(
             self: Pin<&mut GraphBuilder>,
@@ -172,8 +170,6 @@ pub mod bridge {
         ) -> Result<()>;
         /// GPMP2's `VehicleDynamicsFactorPose2Vector` on state `state` of a mobile graph: the
         /// base's sideways body velocity, whitened by `cost_sigma`.
-        // Called by the mobile-robot solver (issue 21), on the Rust side.
-        #[allow(dead_code)]
         fn add_vehicle_dynamics(
             self: Pin<&mut GraphBuilder>,
             state: usize,
@@ -203,8 +199,6 @@ pub mod bridge {
         /// (x, y, θ, arm…) and velocities as body twist then arm rates: raw and whitened error,
         /// its four Jacobians (in `Pose2Vector`'s tangent spaces, column-major, concatenated) and
         /// GTSAM's cost.
-        // Called by the mobile-robot solver (issue 21), on the Rust side.
-        #[allow(dead_code)]
         fn evaluate_gp_prior_pose2_vector(
             delta_t: f64,
             qc: &[f64],

@@ -223,6 +223,32 @@ pub fn evaluate_gp_prior_linear(
     )
 }
 
+/// Evaluates the C++ `clamp::GaussianProcessPriorPose2Vector` at (x1, v1, x2, v2): positions as
+/// (x, y, θ, arm…), velocities as the solver's body twists ([`crate::robot::mobile`]).
+pub fn evaluate_gp_prior_pose2_vector(
+    delta_t: f64,
+    qc: &DMatrix<f64>,
+    x1: &DVector<f64>,
+    v1: &DVector<f64>,
+    x2: &DVector<f64>,
+    v2: &DVector<f64>,
+) -> Result<FactorEvaluation, SolverError> {
+    let out = ffi::evaluate_gp_prior_pose2_vector(
+        delta_t,
+        qc.as_slice(),
+        x1.as_slice(),
+        v1.as_slice(),
+        x2.as_slice(),
+        v2.as_slice(),
+    )
+    .map_err(gtsam_err)?;
+    from_ffi(
+        "GaussianProcessPriorPose2Vector",
+        out,
+        &[x1.len(), v1.len(), x2.len(), v2.len()],
+    )
+}
+
 /// A bridge evaluation with its Jacobians split into blocks of `cols` columns each.
 fn from_ffi(
     kind: &str,
