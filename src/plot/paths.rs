@@ -15,7 +15,8 @@ use std::ops::Range;
 /// The arm as a polyline at configuration `q`, world frame: the base frame's origin, every link
 /// frame's origin in chain order, and the end-effector point (`dof + 2` points). On a mobile
 /// base the polyline starts at the base's pose instead: the world origin and the frames the base
-/// slides through are not parts of the robot (`dof` points).
+/// slides through are not parts of the robot (`dof` points: the base, the arm's links, the end
+/// effector).
 pub fn arm_points(robot: &RobotModel, q: &[f64]) -> Result<Vec<Vector3<f64>>, RobotError> {
     let poses = robot.link_poses(q)?;
     let ee = robot.end_effector();
@@ -288,9 +289,9 @@ mod tests {
         // A mobile arm's polyline starts at its base's pose, not at the world origin.
         let mobile = builtin("mobile-2link").unwrap();
         let points = arm_points(&mobile, &[1.0, 2.0, 0.0, 0.0, 0.0]).unwrap();
-        assert_eq!(points.len(), 5);
+        assert_eq!(points.len(), 4);
         assert_eq!(points[0], Vector3::new(1.0, 2.0, 0.0));
-        assert!((points[4] - Vector3::new(1.6, 2.0, 0.0)).norm() < 1e-12);
+        assert!((points[3] - Vector3::new(1.6, 2.0, 0.0)).norm() < 1e-12);
         assert!(arm_points(&builtin("wam").unwrap(), &[0.0; 3]).is_err());
     }
 

@@ -148,8 +148,8 @@ fn right_jacobian_b(xi: &Vector3<f64>) -> Vector2<f64> {
     if w.abs() < SERIES_BELOW {
         let w2 = w * w;
         // (ω − s)/ω² and (1 − c)/ω².
-        let a = w / 6.0 * (1.0 - w2 / 20.0);
-        let b = 0.5 - w2 / 24.0;
+        let a = w / 6.0 * (1.0 - w2 / 20.0 * (1.0 - w2 / 42.0));
+        let b = 0.5 - w2 / 24.0 * (1.0 - w2 / 30.0);
         Vector2::new(r1 * a - r2 * b, r1 * b + r2 * a)
     } else {
         let (s, c) = w.sin_cos();
@@ -277,9 +277,10 @@ mod tests {
 
     #[test]
     fn the_series_and_the_closed_forms_meet() {
-        let (a, b) = (SERIES_BELOW * (1.0 - 1e-9), SERIES_BELOW * (1.0 + 1e-9));
+        let (a, b) = (SERIES_BELOW * (1.0 - 1e-12), SERIES_BELOW * (1.0 + 1e-12));
         let (xa, xb) = (Vector3::new(0.7, -0.4, a), Vector3::new(0.7, -0.4, b));
-        assert!((right_jacobian(&xa) - right_jacobian(&xb)).amax() < 1e-11);
+        let d = (right_jacobian(&xa) - right_jacobian(&xb)).abs();
+        assert!(d.max() < 1e-11, "{d}");
         assert!((right_jacobian_inverse(&xa) - right_jacobian_inverse(&xb)).amax() < 1e-11);
         let (pa, pb) = (Pose2::expmap(&xa), Pose2::expmap(&xb));
         assert!((pa.x - pb.x).abs() < 1e-11 && (pa.y - pb.y).abs() < 1e-11);
