@@ -78,8 +78,14 @@ struct Case {
     seed: u64,
 }
 
+/// The fixed-base built-ins: the workspace and self-collision factors every case carries are
+/// refused on a mobile base, whose factors tests/mobile.rs checks.
 fn robot_names() -> Vec<&'static str> {
-    BUILTIN_ROBOTS.iter().map(|(name, _, _)| *name).collect()
+    BUILTIN_ROBOTS
+        .iter()
+        .map(|(name, _, _)| *name)
+        .filter(|name| !builtin(name).unwrap().planar_base())
+        .collect()
 }
 
 fn case() -> impl Strategy<Value = Case> {
