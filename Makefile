@@ -42,11 +42,13 @@ test: deps lint test-rust test-python test-rust-nogtsam test-cpp
 # The habits CI holds the code to: formatted, no clippy warning in either feature set, every
 # public item documented and every doc link resolving. One clippy run per feature set covers the
 # library and the Python crate: run separately, the library would be checked twice.
+# CLAMP_LINT_ONLY=1: clippy and rustdoc link nothing, so build.rs skips the C++ library, which
+# the tests' build then compiles once.
 lint:
 	$(CARGO) fmt --all --check
-	$(CARGO) clippy --locked --workspace --all-targets -- -D warnings
+	CLAMP_LINT_ONLY=1 $(CARGO) clippy --locked --workspace --all-targets -- -D warnings
 	$(CARGO) clippy --locked --workspace --all-targets --no-default-features -- -D warnings
-	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --locked --no-deps
+	CLAMP_LINT_ONLY=1 RUSTDOCFLAGS="-D warnings" $(CARGO) doc --locked --no-deps
 
 test-rust:
 	$(CARGO) test --locked

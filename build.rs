@@ -8,8 +8,15 @@ fn main() {
     println!("cargo:rerun-if-env-changed=GTSAM_LIB_DIR");
     println!("cargo:rerun-if-env-changed=EIGEN_INCLUDE_DIR");
     println!("cargo:rerun-if-env-changed=FCL_INCLUDE_DIR");
+    println!("cargo:rerun-if-env-changed=CLAMP_LINT_ONLY");
+    // `make lint` sets CLAMP_LINT_ONLY=1 for clippy and rustdoc, which link nothing and need only
+    // the bridge's Rust half: the C++ library (minutes on two cores) is then compiled once, by
+    // the build that links it, instead of also for clippy (whose wrapper gives it a build-script
+    // run of its own). Anything built with it set fails to link.
     #[cfg(feature = "gtsam")]
-    cpp::build();
+    if std::env::var_os("CLAMP_LINT_ONLY").is_none_or(|v| v != "1") {
+        cpp::build();
+    }
 }
 
 #[cfg(feature = "gtsam")]

@@ -149,7 +149,8 @@ fn random_variables(p: &Problem, rng: &mut Lcg) -> Trajectory {
     let states = p.num_states();
     let position = |rng: &mut Lcg| {
         let mut q = rng.vector(n, -1.2, 1.2);
-        q[2] = rng.uniform(-3.14, 3.14);
+        // Up to a milliradian from ±π, where Log(p₁⁻¹p₂) may jump by 2π.
+        q[2] = rng.uniform(-std::f64::consts::PI + 1e-3, std::f64::consts::PI - 1e-3);
         q
     };
     Trajectory::new(

@@ -4,6 +4,10 @@
 //!
 //! Chromium is a test dependency: `scripts/install-deps.sh` installs it, `CLAMP_CHROMIUM=/path`
 //! picks another binary. Without one the viewer test fails and says so.
+//!
+//! Nothing here depends on GTSAM, so it runs in the default feature set only: running it again
+//! without GTSAM would only build and link one more binary and start Chromium again.
+#![cfg(feature = "gtsam")]
 
 use clamp::animation::{
     animate, write_viewer, AnimationError, AnimationSettings, Motion, LINK_COLOUR, OBSTACLE_COLOUR,

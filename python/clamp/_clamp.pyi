@@ -688,10 +688,13 @@ def plan(
     sdf: Optional[Path] = None,
     grid_margin: float = 0.2,
     grid_covers_reach: bool = False,
+    vehicle_dynamics: Optional[float] = None,
 ) -> Solve:
     """``clamp plan`` with GPMP2's defaults; ``qc`` None is 1 (Qc = I); the goal is
     ``goal_conf`` and/or the tool's ``goal_pos`` (k,) or ``goal_pose`` (x, y, z, roll, pitch,
-    yaw); ``keep_orientation`` "x", "y", "z" or "all" holds the start's tool orientation."""
+    yaw); ``keep_orientation`` "x", "y", "z" or "all" holds the start's tool orientation.
+    A robot on a mobile base (docs/mobile.md) takes x, y, θ then its arm's joints;
+    ``vehicle_dynamics`` σ keeps it from sliding sideways (GPMP2's VehicleDynamicsFactor)."""
 
 def batch(
     skill: Union[Skill, Path],

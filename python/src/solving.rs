@@ -784,7 +784,7 @@ fn qc_matrix(qc: &Bound<'_, PyAny>, dof: usize) -> PyResult<DMatrix<f64>> {
 /// bare joint space (no obstacles then). `qc` is one value or one per joint. With `check` and a
 /// robot, the result carries the pre-execution check against the environment's scene.
 #[pyfunction]
-#[pyo3(signature = (robot, start_conf, goal_conf = None, environment = None, *, goal_pos = None, goal_pose = None, keep_orientation = None, orientation_tolerance = DEFAULT_ORIENTATION_TOLERANCE_DEG, start_vel = None, goal_vel = None, epsilon = PlanningSettings::default().epsilon, cost_sigma = PlanningSettings::default().cost_sigma, obs_check_inter = PlanningSettings::default().obs_check_inter, self_collision = self_collision_name(SelfCollisionSettings::default().mode), self_epsilon = SelfCollisionSettings::default().epsilon, self_cost_sigma = SelfCollisionSettings::default().cost_sigma, joint_limits = LimitSettings::default().position, limit_margin = LimitSettings::default().position_margin, velocity_limit_margin = LimitSettings::default().velocity_margin, total_time = PlanningSettings::default().total_time, steps = PlanningSettings::default().total_step, qc = None, prior_sigma = PlanningSettings::default().conf_prior_sigma, optimizer = SolverSettings::gpmp2_planning().optimizer.name(), max_iter = SolverSettings::gpmp2_planning().max_iterations, rel_thresh = SolverSettings::gpmp2_planning().relative_error_tol, lambda_initial = SolverSettings::gpmp2_planning().lambda_initial, delta_initial = SolverSettings::gpmp2_planning().delta_initial, backend = Backend::default().name(), cross_check = false, check = true, scene = None, dataset = None, sdf = None, grid_margin = GridSettings::default().margin, grid_covers_reach = GridSettings::default().covers_reach))]
+#[pyo3(signature = (robot, start_conf, goal_conf = None, environment = None, *, goal_pos = None, goal_pose = None, keep_orientation = None, orientation_tolerance = DEFAULT_ORIENTATION_TOLERANCE_DEG, start_vel = None, goal_vel = None, epsilon = PlanningSettings::default().epsilon, cost_sigma = PlanningSettings::default().cost_sigma, obs_check_inter = PlanningSettings::default().obs_check_inter, self_collision = self_collision_name(SelfCollisionSettings::default().mode), self_epsilon = SelfCollisionSettings::default().epsilon, self_cost_sigma = SelfCollisionSettings::default().cost_sigma, joint_limits = LimitSettings::default().position, limit_margin = LimitSettings::default().position_margin, velocity_limit_margin = LimitSettings::default().velocity_margin, total_time = PlanningSettings::default().total_time, steps = PlanningSettings::default().total_step, qc = None, prior_sigma = PlanningSettings::default().conf_prior_sigma, optimizer = SolverSettings::gpmp2_planning().optimizer.name(), max_iter = SolverSettings::gpmp2_planning().max_iterations, rel_thresh = SolverSettings::gpmp2_planning().relative_error_tol, lambda_initial = SolverSettings::gpmp2_planning().lambda_initial, delta_initial = SolverSettings::gpmp2_planning().delta_initial, backend = Backend::default().name(), cross_check = false, check = true, scene = None, dataset = None, sdf = None, grid_margin = GridSettings::default().margin, grid_covers_reach = GridSettings::default().covers_reach, vehicle_dynamics = None))]
 #[allow(clippy::too_many_arguments)]
 fn plan(
     py: Python<'_>,
@@ -824,6 +824,7 @@ fn plan(
     sdf: Option<PathBuf>,
     grid_margin: f64,
     grid_covers_reach: bool,
+    vehicle_dynamics: Option<f64>,
 ) -> PyResult<PySolve> {
     let robot = robot.map(robot_arg).transpose()?;
     let start = convert::vector(
@@ -906,6 +907,7 @@ fn plan(
         self_collision: self_collision_settings(self_collision, self_epsilon, self_cost_sigma)?,
         limits: LimitSettings::switched(joint_limits, limit_margin, velocity_limit_margin),
         workspace,
+        vehicle_dynamics,
     };
     let solver = SolverSettings {
         optimizer: self::optimizer(optimizer)?,

@@ -78,18 +78,17 @@ pub fn plot_plan(figure: &PlanFigure, path: &Path) -> Result<(), PlotError> {
     render(&drawing, path, (900, 800))
 }
 
+/// A mobile base at one state: its body spheres (world centre, radius) and its pose (x, y, θ).
+type Footprint = (Vec<(Vector3<f64>, f64)>, [f64; 3]);
+
 /// The robot at one state.
 struct Pose {
     arm: Vec<Vector3<f64>>,
-    /// A mobile base's body spheres (world centre, radius) and its pose (x, y, θ).
-    footprint: Option<(Vec<(Vector3<f64>, f64)>, [f64; 3])>,
+    footprint: Option<Footprint>,
 }
 
 /// A mobile base's footprint at `q`: its base link's spheres and its pose.
-fn footprint(
-    robot: &RobotModel,
-    q: &[f64],
-) -> Result<Option<(Vec<(Vector3<f64>, f64)>, [f64; 3])>, PlotError> {
+fn footprint(robot: &RobotModel, q: &[f64]) -> Result<Option<Footprint>, PlotError> {
     if !robot.planar_base() {
         return Ok(None);
     }
