@@ -86,7 +86,7 @@ impl FactorSpec for JointPrior {
 pub enum PriorModel {
     /// e = v − v*.
     Vector(JointPrior),
-    /// GTSAM's PriorFactor<Pose2Vector> ([`super::mobile`]).
+    /// GTSAM's `PriorFactor<Pose2Vector>` ([`super::mobile`]).
     Pose2Vector(Pose2VectorPrior),
 }
 

@@ -7,7 +7,7 @@
 //! Jacobian is J_r(ξ) = [[A, b], [0, 1]] with A = [[s, 1 − c], [c − 1, s]] / ω and
 //! b = ((ωρ₁ − ρ₂ + ρ₂c − ρ₁s), (ρ₁ + ωρ₂ − ρ₁c − ρ₂s)) / ω², so that
 //! Exp(ξ + δ) ≈ Exp(ξ) Exp(J_r δ); its inverse is [[A⁻¹, −A⁻¹b], [0, 1]] with
-//! A⁻¹ = [[k, −ω/2], [ω/2, k]], k = (ω/2) cot(ω/2). Below [`SERIES_BELOW`] the ratios come from
+//! A⁻¹ = [[k, −ω/2], [ω/2, k]], k = (ω/2) cot(ω/2). Below |ω| = 10⁻² the ratios come from
 //! their Taylor series.
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
