@@ -176,3 +176,31 @@ def test_tool_goal_bad_input():
         clamp.plan("wam", START, goal_pose=[0.5, 0.3, 0.2])
     with pytest.raises(clamp.InvalidInputError, match="give a robot"):
         clamp.plan(None, [0, 0], goal_pos=[1, 1])
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_gpmp2s_mobile_base_example_equals_the_cli(cli, tmp_path, backend):
+    # GPMP2's MobileBaseFactorGraphExample (docs/mobile.md): a differential-drive base around
+    # MobileMap1's wall; configurations are (x, y, θ).
+    start, goal = [-1, 0, np.pi / 2], [1, 0, np.pi / 2]
+    out = tmp_path / "base.csv"
+    report = cli.json(
+        "plan", "--robot", "mobile-base", "--dataset", "MobileMap1",
+        f"--start-conf={csv_list(start)}", f"--goal-conf={csv_list(goal)}",
+        "--total-time", "2", "--cost-sigma", "0.01", "--vehicle-dynamics", "0.001",
+        "--backend", backend, "--out", out,
+    )
+    p = clamp.plan(
+        "mobile-base", start, goal, dataset="MobileMap1", total_time=2, cost_sigma=0.01,
+        vehicle_dynamics=0.001, backend=backend,
+    )
+    assert without_timings(p.report) == without_timings(report)
+    assert p.check["verdict"] == "pass"
+    positions, velocities = p.trajectory.positions, p.trajectory.velocities
+    # Around the wall, below it, and never sideways: the body's lateral speed stays near zero.
+    assert positions[:, 1].min() < -2.5
+    theta = positions[:, 2]
+    lateral = -np.sin(theta) * velocities[:, 0] + np.cos(theta) * velocities[:, 1]
+    assert np.abs(lateral).max() < 0.05
+    with pytest.raises(clamp.ProblemError, match="has no mobile base"):
+        clamp.plan("planar-2link", [0, 0], [1, 0], vehicle_dynamics=0.001, backend="rust")
