@@ -1,6 +1,7 @@
 //! The plan figure (`clamp plan --plot`): the motion seen from above (x, y) with equal axes, the
 //! obstacles as their shapes, the end effector's path, and the robot at every support state
-//! from the start (light) to the goal (dark). A robot on a mobile base is drawn as its footprint
+//! from the start (light) to the goal (dark). A robot on a mobile base is drawn, at up to twelve
+//! states, as its footprint
 //! (the circles of the base's body spheres) with an arrow along its heading, its arm as a
 //! polyline, and its base's path; a fixed arm as its polyline at a few instants.
 
@@ -31,8 +32,12 @@ pub struct PlanFigure<'a> {
     pub title: String,
 }
 
-/// How many instants of a fixed arm the figure draws (a mobile robot is drawn at every state).
+/// How many instants of a fixed arm the figure draws.
 const ARM_INSTANTS: usize = 6;
+
+/// How many instants of a mobile robot the figure draws at most: every support state of a
+/// short plan, fewer of a long one, so that the footprints do not cover each other.
+const BASE_INSTANTS: usize = 12;
 
 /// Sides of the polygon a footprint circle is drawn as.
 const CIRCLE_SIDES: usize = 32;
@@ -41,7 +46,7 @@ const CIRCLE_SIDES: usize = 32;
 pub fn plot_plan(figure: &PlanFigure, path: &Path) -> Result<(), PlotError> {
     let (robot, t) = (figure.robot, figure.trajectory);
     let states: Vec<usize> = if robot.planar_base() {
-        (0..t.num_states()).collect()
+        arm_instants(t.num_states(), BASE_INSTANTS)
     } else if has_links(robot) {
         arm_instants(t.num_states(), ARM_INSTANTS)
     } else {
