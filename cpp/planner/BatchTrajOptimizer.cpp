@@ -1,12 +1,15 @@
 #include <clamp/planner/BatchTrajOptimizer.h>
 
+#include <clamp/gp/GaussianProcessPriorLie.h>
 #include <clamp/gp/GaussianProcessPriorLinear.h>
+#include <clamp/kinematics/JointLimitFactorPose2Vector.h>
 #include <clamp/kinematics/JointLimitFactorVector.h>
 #include <clamp/kinematics/VelocityLimitFactorVector.h>
 #include <clamp/obstacle/ObstaclePlanarSDFFactorArm.h>
 #include <clamp/obstacle/ObstaclePlanarSDFFactorGPArm.h>
 #include <clamp/obstacle/ObstacleSDFFactorArm.h>
 #include <clamp/obstacle/ObstacleSDFFactorGPArm.h>
+#include <clamp/obstacle/ObstacleSDFFactorMobile.h>
 #include <clamp/optimizer/IterateToEnd.h>
 
 #include <gtsam/inference/Symbol.h>
@@ -33,20 +36,25 @@ void need(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("BatchTrajOptimize: " + what);
 }
 
-void checkSetting(const ArmModel& arm, const Vector& start_conf, const Vector& start_vel,
-                  const Vector& end_conf, const Vector& end_vel,
+size_t poseDim(const Vector& p) { return static_cast<size_t>(p.size()); }
+size_t poseDim(const Pose2Vector& p) { return p.dim(); }
+
+/// `dof` is the robot's; every model, configuration and velocity must match it.
+template <class POSE>
+void checkSetting(size_t dof, const POSE& start_conf, const Vector& start_vel,
+                  const POSE& end_conf, const Vector& end_vel,
                   const TrajOptimizerSetting& setting) {
-  const auto n = static_cast<Eigen::Index>(arm.dof());
+  const auto n = static_cast<Eigen::Index>(dof);
   need(setting.total_step >= 1, "setting.total_step must be at least 1");
   need(setting.total_time > 0.0 && std::isfinite(setting.total_time),
        "setting.total_time must be finite and > 0");
-  need(setting.conf_prior_model && setting.conf_prior_model->dim() == arm.dof(),
+  need(setting.conf_prior_model && setting.conf_prior_model->dim() == dof,
        "setting.conf_prior_model must have one row per joint");
-  need(setting.vel_prior_model && setting.vel_prior_model->dim() == arm.dof(),
+  need(setting.vel_prior_model && setting.vel_prior_model->dim() == dof,
        "setting.vel_prior_model must have one row per joint");
-  need(setting.Qc_model && setting.Qc_model->dim() == arm.dof(),
+  need(setting.Qc_model && setting.Qc_model->dim() == dof,
        "setting.Qc_model must have one row per joint");
-  need(start_conf.size() == n && end_conf.size() == n && start_vel.size() == n &&
+  need(poseDim(start_conf) == dof && poseDim(end_conf) == dof && start_vel.size() == n &&
            end_vel.size() == n,
        "start/end configuration and velocity must have one value per joint");
   if (setting.flag_pos_limit)
@@ -57,12 +65,14 @@ void checkSetting(const ArmModel& arm, const Vector& start_conf, const Vector& s
          "setting.vel_limit_model is not set (flag_vel_limit is on)");
 }
 
-template <class SDF, class OBS, class OBS_GP>
-gtsam::NonlinearFactorGraph buildGraph(const ArmModel& arm, const SDF& sdf,
-                                       const Vector& start_conf, const Vector& start_vel,
-                                       const Vector& end_conf, const Vector& end_vel,
-                                       const TrajOptimizerSetting& setting) {
-  checkSetting(arm, start_conf, start_vel, end_conf, end_vel, setting);
+/// GPMP2's graph (see the header) for any robot: `obs(graph, x)` adds the obstacle factor of
+/// state x, `obs_gp(graph, x0, v0, x1, v1, delta_t, tau)` the interpolated one.
+template <class POSE, class LIMIT_POS, class GP, class OBS, class OBS_GP>
+gtsam::NonlinearFactorGraph buildGraph(size_t dof, const POSE& start_conf,
+                                       const Vector& start_vel, const POSE& end_conf,
+                                       const Vector& end_vel, const TrajOptimizerSetting& setting,
+                                       const OBS& obs, const OBS_GP& obs_gp) {
+  checkSetting(dof, start_conf, start_vel, end_conf, end_vel, setting);
   const double delta_t = setting.total_time / static_cast<double>(setting.total_step);
   const double inter_dt = delta_t / static_cast<double>(setting.obs_check_inter + 1);
   const gtsam::Matrix Qc = getQc(setting.Qc_model);
@@ -71,30 +81,65 @@ gtsam::NonlinearFactorGraph buildGraph(const ArmModel& arm, const SDF& sdf,
     const gtsam::Key x = Symbol('x', i), v = Symbol('v', i);
     if (i == 0 || i == setting.total_step) {
       const bool start = i == 0;
-      graph.emplace_shared<gtsam::PriorFactor<Vector>>(x, start ? start_conf : end_conf,
-                                                       setting.conf_prior_model);
+      graph.emplace_shared<gtsam::PriorFactor<POSE>>(x, start ? start_conf : end_conf,
+                                                     setting.conf_prior_model);
       graph.emplace_shared<gtsam::PriorFactor<Vector>>(v, start ? start_vel : end_vel,
                                                        setting.vel_prior_model);
     }
     if (setting.flag_pos_limit)
-      graph.emplace_shared<JointLimitFactorVector>(x, setting.pos_limit_model,
-                                                   setting.joint_pos_limits_down,
-                                                   setting.joint_pos_limits_up,
-                                                   setting.pos_limit_thresh);
+      graph.emplace_shared<LIMIT_POS>(x, setting.pos_limit_model, setting.joint_pos_limits_down,
+                                      setting.joint_pos_limits_up, setting.pos_limit_thresh);
     if (setting.flag_vel_limit)
       graph.emplace_shared<VelocityLimitFactorVector>(v, setting.vel_limit_model,
                                                       setting.vel_limits, setting.vel_limit_thresh);
-    graph.emplace_shared<OBS>(x, arm, sdf, setting.cost_sigma, setting.epsilon);
+    obs(graph, x);
     if (i > 0) {
       const gtsam::Key x0 = Symbol('x', i - 1), v0 = Symbol('v', i - 1);
       for (size_t j = 1; j <= setting.obs_check_inter; ++j)
-        graph.emplace_shared<OBS_GP>(x0, v0, x, v, arm, sdf, setting.cost_sigma, setting.epsilon,
-                                     setting.Qc_model, delta_t,
-                                     inter_dt * static_cast<double>(j));
-      graph.emplace_shared<GaussianProcessPriorLinear>(x0, v0, x, v, delta_t, Qc);
+        obs_gp(graph, x0, v0, x, v, delta_t, inter_dt * static_cast<double>(j));
+      graph.emplace_shared<GP>(x0, v0, x, v, delta_t, Qc);
     }
   }
   return graph;
+}
+
+/// The arm planners' graph: GPMP2's by-reference arm factors.
+template <class SDF, class OBS, class OBS_GP>
+gtsam::NonlinearFactorGraph armGraph(const ArmModel& arm, const SDF& sdf,
+                                     const Vector& start_conf, const Vector& start_vel,
+                                     const Vector& end_conf, const Vector& end_vel,
+                                     const TrajOptimizerSetting& setting) {
+  return buildGraph<Vector, JointLimitFactorVector, GaussianProcessPriorLinear>(
+      arm.dof(), start_conf, start_vel, end_conf, end_vel, setting,
+      [&](gtsam::NonlinearFactorGraph& g, gtsam::Key x) {
+        g.emplace_shared<OBS>(x, arm, sdf, setting.cost_sigma, setting.epsilon);
+      },
+      [&](gtsam::NonlinearFactorGraph& g, gtsam::Key x0, gtsam::Key v0, gtsam::Key x1,
+          gtsam::Key v1, double delta_t, double tau) {
+        g.emplace_shared<OBS_GP>(x0, v0, x1, v1, arm, sdf, setting.cost_sigma, setting.epsilon,
+                                 setting.Qc_model, delta_t, tau);
+      });
+}
+
+/// The mobile-arm planners' graph: clamp's mobile factors on the model's shared chain.
+template <class SDF, class OBS, class OBS_GP>
+gtsam::NonlinearFactorGraph mobileArmGraph(const Pose2MobileArmModel& marm, const SDF& sdf,
+                                           const Pose2Vector& start_conf, const Vector& start_vel,
+                                           const Pose2Vector& end_conf, const Vector& end_vel,
+                                           const TrajOptimizerSetting& setting) {
+  const std::shared_ptr<const RobotModel> robot = marm.robotModel();
+  const std::shared_ptr<const SDF> field = shareOrBorrow(sdf);
+  const gtsam::Matrix Qc = getQc(setting.Qc_model);
+  return buildGraph<Pose2Vector, JointLimitFactorPose2Vector, GaussianProcessPriorPose2Vector>(
+      marm.dof(), start_conf, start_vel, end_conf, end_vel, setting,
+      [&](gtsam::NonlinearFactorGraph& g, gtsam::Key x) {
+        g.emplace_shared<OBS>(x, robot, field, setting.cost_sigma, setting.epsilon);
+      },
+      [&](gtsam::NonlinearFactorGraph& g, gtsam::Key x0, gtsam::Key v0, gtsam::Key x1,
+          gtsam::Key v1, double delta_t, double tau) {
+        g.emplace_shared<OBS_GP>(x0, v0, x1, v1, robot, field, setting.cost_sigma,
+                                 setting.epsilon, Qc, delta_t, tau);
+      });
 }
 
 void checkInitial(const Values& init_values, const TrajOptimizerSetting& setting) {
@@ -118,13 +163,25 @@ double collisionCost(const ArmModel& arm, const SDF& sdf, const Values& result,
   return cost;
 }
 
+/// The same for a mobile robot (MODEL a Pose2MobileBaseModel or Pose2MobileArmModel).
+template <class MODEL, class SDF, class OBS>
+double mobileCollisionCost(const MODEL& robot, const SDF& sdf, const Values& result,
+                           const TrajOptimizerSetting& setting) {
+  const OBS factor(Symbol('x', 0), robot.robotModel(), shareOrBorrow(sdf), setting.cost_sigma,
+                   0.0);
+  double cost = 0.0;
+  for (size_t i = 0; i < result.size() / 2; ++i)
+    cost += factor.evaluateError(result.at<typename MODEL::Pose>(Symbol('x', i))).sum();
+  return cost;
+}
+
 }  // namespace
 
 gtsam::NonlinearFactorGraph BatchTrajGraph3DArm(const ArmModel& arm, const SignedDistanceField& sdf,
                                                 const Vector& start_conf, const Vector& start_vel,
                                                 const Vector& end_conf, const Vector& end_vel,
                                                 const TrajOptimizerSetting& setting) {
-  return buildGraph<SignedDistanceField, ObstacleSDFFactorArm, ObstacleSDFFactorGPArm>(
+  return armGraph<SignedDistanceField, ObstacleSDFFactorArm, ObstacleSDFFactorGPArm>(
       arm, sdf, start_conf, start_vel, end_conf, end_vel, setting);
 }
 
@@ -132,7 +189,7 @@ gtsam::NonlinearFactorGraph BatchTrajGraph2DArm(const ArmModel& arm, const Plana
                                                 const Vector& start_conf, const Vector& start_vel,
                                                 const Vector& end_conf, const Vector& end_vel,
                                                 const TrajOptimizerSetting& setting) {
-  return buildGraph<PlanarSDF, ObstaclePlanarSDFFactorArm, ObstaclePlanarSDFFactorGPArm>(
+  return armGraph<PlanarSDF, ObstaclePlanarSDFFactorArm, ObstaclePlanarSDFFactorGPArm>(
       arm, sdf, start_conf, start_vel, end_conf, end_vel, setting);
 }
 
@@ -164,6 +221,73 @@ double CollisionCost2DArm(const ArmModel& arm, const PlanarSDF& sdf, const Value
 double CollisionCost3DArm(const ArmModel& arm, const SignedDistanceField& sdf,
                           const Values& result, const TrajOptimizerSetting& setting) {
   return collisionCost<SignedDistanceField, ObstacleSDFFactorArm>(arm, sdf, result, setting);
+}
+
+gtsam::NonlinearFactorGraph BatchTrajGraphPose2MobileArm2D(
+    const Pose2MobileArmModel& marm, const PlanarSDF& sdf, const Pose2Vector& start_conf,
+    const Vector& start_vel, const Pose2Vector& end_conf, const Vector& end_vel,
+    const TrajOptimizerSetting& setting) {
+  return mobileArmGraph<PlanarSDF, ObstaclePlanarSDFFactorPose2MobileArm,
+                        ObstaclePlanarSDFFactorGPPose2MobileArm>(marm, sdf, start_conf, start_vel,
+                                                                 end_conf, end_vel, setting);
+}
+
+gtsam::NonlinearFactorGraph BatchTrajGraphPose2MobileArm3D(
+    const Pose2MobileArmModel& marm, const SignedDistanceField& sdf,
+    const Pose2Vector& start_conf, const Vector& start_vel, const Pose2Vector& end_conf,
+    const Vector& end_vel, const TrajOptimizerSetting& setting) {
+  return mobileArmGraph<SignedDistanceField, ObstacleSDFFactorPose2MobileArm,
+                        ObstacleSDFFactorGPPose2MobileArm>(marm, sdf, start_conf, start_vel,
+                                                           end_conf, end_vel, setting);
+}
+
+Values BatchTrajOptimizePose2MobileArm2D(const Pose2MobileArmModel& marm, const PlanarSDF& sdf,
+                                         const Pose2Vector& start_conf, const Vector& start_vel,
+                                         const Pose2Vector& end_conf, const Vector& end_vel,
+                                         const Values& init_values,
+                                         const TrajOptimizerSetting& setting) {
+  const auto graph = BatchTrajGraphPose2MobileArm2D(marm, sdf, start_conf, start_vel, end_conf,
+                                                    end_vel, setting);
+  checkInitial(init_values, setting);
+  return optimize(graph, init_values, setting, setting.final_iter_no_increase);
+}
+
+Values BatchTrajOptimizePose2MobileArm3D(const Pose2MobileArmModel& marm,
+                                         const SignedDistanceField& sdf,
+                                         const Pose2Vector& start_conf, const Vector& start_vel,
+                                         const Pose2Vector& end_conf, const Vector& end_vel,
+                                         const Values& init_values,
+                                         const TrajOptimizerSetting& setting) {
+  const auto graph = BatchTrajGraphPose2MobileArm3D(marm, sdf, start_conf, start_vel, end_conf,
+                                                    end_vel, setting);
+  checkInitial(init_values, setting);
+  return optimize(graph, init_values, setting, setting.final_iter_no_increase);
+}
+
+double CollisionCostPose2MobileArm2D(const Pose2MobileArmModel& marm, const PlanarSDF& sdf,
+                                     const Values& result, const TrajOptimizerSetting& setting) {
+  return mobileCollisionCost<Pose2MobileArmModel, PlanarSDF,
+                             ObstaclePlanarSDFFactorPose2MobileArm>(marm, sdf, result, setting);
+}
+
+double CollisionCostPose2MobileArm3D(const Pose2MobileArmModel& marm,
+                                     const SignedDistanceField& sdf, const Values& result,
+                                     const TrajOptimizerSetting& setting) {
+  return mobileCollisionCost<Pose2MobileArmModel, SignedDistanceField,
+                             ObstacleSDFFactorPose2MobileArm>(marm, sdf, result, setting);
+}
+
+double CollisionCostPose2MobileBase2D(const Pose2MobileBaseModel& robot, const PlanarSDF& sdf,
+                                      const Values& result, const TrajOptimizerSetting& setting) {
+  return mobileCollisionCost<Pose2MobileBaseModel, PlanarSDF,
+                             ObstaclePlanarSDFFactorPose2MobileBase>(robot, sdf, result, setting);
+}
+
+double CollisionCostPose2MobileBase(const Pose2MobileBaseModel& robot,
+                                    const SignedDistanceField& sdf, const Values& result,
+                                    const TrajOptimizerSetting& setting) {
+  return mobileCollisionCost<Pose2MobileBaseModel, SignedDistanceField,
+                             ObstacleSDFFactorPose2MobileBase>(robot, sdf, result, setting);
 }
 
 Values optimize(const gtsam::NonlinearFactorGraph& graph, const Values& init_values,
