@@ -1,5 +1,5 @@
 # One test program per header; each exits non-zero on the first failed check.
-foreach(test_name testGPutils testGaussianProcessPriorLinear testSignedDistanceField testPlanarSDF testRobotModel testFactors testSelfCollisionArm testFclWorld testCorrectedLevenbergMarquardtOptimizer testGpmp2Compat testISAM2TrajOptimizer testMobile)
+foreach(test_name testGPutils testGaussianProcessPriorLinear testSignedDistanceField testPlanarSDF testRobotModel testFactors testSelfCollisionArm testFclWorld testCorrectedLevenbergMarquardtOptimizer testGpmp2Compat testISAM2TrajOptimizer testMobile testMobilePlanner)
   add_executable(${test_name} ${test_name}.cpp)
   target_link_libraries(${test_name} PRIVATE clamp::factors)
   add_test(NAME ${test_name} COMMAND ${test_name})
