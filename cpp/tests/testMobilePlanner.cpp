@@ -1,7 +1,8 @@
 // GPMP2's mobile model classes (Pose2MobileBase/Arm and their sphere models) and the mobile-arm
 // batch planner: sphere centres of generateMobileArm('SimpleTwoLinksArm') against hand-computed
-// values, the planner graph's factors in GPMP2's order, and GPMP2's MobileArm2FactorGraphExample
-// (MobileMap1) solved by BatchTrajOptimizePose2MobileArm2D.
+// values, the planner graph's factors in GPMP2's order, GPMP2's MobileArm2FactorGraphExample
+// (MobileMap1) solved by BatchTrajOptimizePose2MobileArm2D and, in the map extruded along z, by
+// the 3D planner, and a bare base's collision cost.
 #include "check.h"
 
 #include <clamp/dynamics/VehicleDynamicsFactorPose2Vector.h>
@@ -145,6 +146,14 @@ void modelClasses() {
   CHECK((c[9] - Point3(0, 0.7, 0.2)).norm() < 1e-12);
   CHECK((c[1] - Point3(0, 0, 0)).norm() < 1e-12);
 
+  // As in GPMP2 the arm's own base pose is replaced by the moving base (a warning is printed).
+  const Arm lifted(2, vec({0.3, 0.3}), vec({0.0, 0.0}), vec({0.0, 0.0}),
+                   gtsam::Pose3(gtsam::Rot3(), Point3(1, 1, 1)));
+  BodySphereVector one = {BodySphere(2, 0.05, Point3(0, 0, 0))};
+  Pose2MobileArmModel(Pose2MobileArm(lifted), one)
+      .sphereCenters(Pose2Vector(Pose2(0, 0, 0), vec({0, 0})), c);
+  CHECK((c[0] - Point3(0.6, 0, 0)).norm() < 1e-12);
+
   // A bare base: three spheres on link 0.
   BodySphereVector base_spheres;
   for (double x : {-0.2, 0.0, 0.2}) base_spheres.emplace_back(0, 0.15, Point3(x, 0, 0));
@@ -172,7 +181,7 @@ void modelClasses() {
 /// (−5, −5), but its walls reach cell 999 and MATLAB grows the map, so the map GPMP2 builds is
 /// 999 × 999 (src/scene/datasets.rs). Obstacles (centre x, y, width, height): (0, 0, 1, 5) and
 /// the walls (0, ±4.5, 10, 1), (±4.5, 0, 1, 10); each fills centre ± ⌊(size − 1)/2⌋ cells.
-std::shared_ptr<const PlanarSDF> mobileMap1() {
+std::vector<double> mobileMap1Field() {
   const double origin = -5.0, cell = 0.01;
   const size_t n = 999;
   std::vector<uint8_t> occ(n * n, 0);
@@ -189,8 +198,23 @@ std::shared_ptr<const PlanarSDF> mobileMap1() {
       for (long k = col - hw; k <= col + hw; ++k)  // 1-based (row, col) → x-fastest index
         occ[static_cast<size_t>(k - 1) + n * static_cast<size_t>(r - 1)] = 1;
   }
-  return std::make_shared<const PlanarSDF>(gtsam::Point2(origin, origin), cell, n, n,
-                                           signedDistanceField3D(occ, n, n, 1, cell));
+  return signedDistanceField3D(occ, n, n, 1, cell);
+}
+
+std::shared_ptr<const PlanarSDF> mobileMap1() {
+  return std::make_shared<const PlanarSDF>(gtsam::Point2(-5.0, -5.0), 0.01, 999, 999,
+                                           mobileMap1Field());
+}
+
+/// MobileMap1 extruded along z: three layers of the planar field, z = −0.01, 0, 0.01, so a
+/// sphere at z = 0 reads the planar field's value and gradient.
+std::shared_ptr<const SignedDistanceField> mobileMap1Extruded() {
+  const std::vector<double> layer = mobileMap1Field();
+  std::vector<double> data;
+  data.reserve(3 * layer.size());
+  for (int k = 0; k < 3; ++k) data.insert(data.end(), layer.begin(), layer.end());
+  return std::make_shared<const SignedDistanceField>(gtsam::Point3(-5.0, -5.0, -0.01), 0.01, 999,
+                                                     999, 3, std::move(data));
 }
 
 TrajOptimizerSetting exampleSetting() {
@@ -339,6 +363,40 @@ void mobileArmExample() {
   CHECK(result.at<Pose2Vector>(Symbol('x', 0)).equals(start, 1e-3));
   CHECK(result.at<Vector>(Symbol('v', N)).norm() < 1e-3);
   CHECK(maxAbsY(result, N) > 2.5);
+
+  // The 3D planner in the extruded map sees the same distances at z = 0: the same trajectory.
+  const auto sdf3 = mobileMap1Extruded();
+  CHECK(std::abs(CollisionCostPose2MobileArm3D(marm, *sdf3, init, s) - init_cost) < 1e-9);
+  const gtsam::Values result3 =
+      BatchTrajOptimizePose2MobileArm3D(marm, *sdf3, start, zero, goal, zero, init, s);
+  CHECK(CollisionCostPose2MobileArm(marm, *sdf3, result3, s) == 0.0);
+  double diff = 0.0;
+  for (size_t i = 0; i <= N; ++i)
+    diff = std::max(diff, (toConfiguration(result3.at<Pose2Vector>(Symbol('x', i))) -
+                           toConfiguration(result.at<Pose2Vector>(Symbol('x', i))))
+                              .cwiseAbs()
+                              .maxCoeff());
+  std::cout << "MobileArm2 example in 3D: largest difference from the 2D plan " << diff
+            << std::endl;
+  CHECK(diff < 1e-6);
+  CHECK(BatchTrajGraphPose2MobileArm3D(marm, *sdf3, start, zero, goal, zero, s).size() ==
+        4 + (N + 1) + N);
+
+  // A bare base's collision cost: three 0.15 m spheres along its x axis, inside the wall at the
+  // origin (heading along y, so all three are in it), clear of it at (−2, 0).
+  BodySphereVector base_spheres;
+  for (double x : {-0.2, 0.0, 0.2}) base_spheres.emplace_back(0, 0.15, Point3(x, 0, 0));
+  const Pose2MobileBaseModel base(Pose2MobileBase(), base_spheres);
+  gtsam::Values inside, clear;
+  inside.insert(Symbol('x', 0), Pose2(0, 0, M_PI / 2));
+  inside.insert(Symbol('v', 0), Vector(Vector::Zero(3)));
+  clear.insert(Symbol('x', 0), Pose2(-2, 0, M_PI / 2));
+  clear.insert(Symbol('v', 0), Vector(Vector::Zero(3)));
+  // Each centre is on x = 0, whose nearest free node is x = 0.49 (the wall fills nodes −0.5 to
+  // 0.48): signed distance −0.49, so each sphere penetrates 0.15 + 0.49 m.
+  CHECK(std::abs(CollisionCostPose2MobileBase2D(base, *sdf, inside, s) - 3 * 0.64) < 1e-9);
+  CHECK(std::abs(CollisionCostPose2MobileBase(base, *sdf3, inside, s) - 3 * 0.64) < 1e-9);
+  CHECK(CollisionCostPose2MobileBase2D(base, *sdf, clear, s) == 0.0);
 }
 
 }  // namespace
