@@ -293,6 +293,21 @@ void graphShape() {
   CHECK(dynamic_cast<const ObstaclePlanarSDFFactorGPPose2MobileArm*>(h[9].get()));
   CHECK(dynamic_cast<const GaussianProcessPriorPose2Vector*>(h[10].get()));
 
+  // GPMP2's by-reference factor constructors give the planner's factors.
+  const Pose2Vector mid(Pose2(0.2, 0.1, 1.3), vec({0.4, -0.3}));
+  const Vector vel = vec({0.3, 0.1, -0.2, 0.5, 0.1});
+  const ObstaclePlanarSDFFactorPose2MobileArm gpmp2_style(Symbol('x', 1), marm, *sdf, 0.1, 0.1);
+  CHECK_NEAR(gpmp2_style.evaluateError(mid),
+             dynamic_cast<const ObstaclePlanarSDFFactorPose2MobileArm&>(*g[3]).evaluateError(mid),
+             0.0);
+  CHECK(gpmp2_style.evaluateError(mid).maxCoeff() > 0.0);  // inside the wall
+  const auto& gp_obs = dynamic_cast<const ObstaclePlanarSDFFactorGPPose2MobileArm&>(*h[8]);
+  const ObstaclePlanarSDFFactorGPPose2MobileArm gp_style(
+      Symbol('x', 0), Symbol('v', 0), Symbol('x', 1), Symbol('v', 1), marm, *sdf, 0.1, 0.1,
+      s.Qc_model, 0.1, 0.1 / 3);
+  CHECK_NEAR(gp_style.evaluateError(start, vel, mid, vel), gp_obs.evaluateError(start, vel, mid, vel),
+             0.0);
+
   // Settings that do not fit the robot are refused.
   TrajOptimizerSetting bad = exampleSetting();
   bad.set_Qc_model(Matrix::Identity(2, 2));

@@ -9,6 +9,10 @@
  * their Jacobian in the pose's tangent space is (∂e/∂q)·M(θ). The GP form multiplies that by the
  * Lie interpolator's Jacobians.
  *
+ * GPMP2's constructors, with a Pose2MobileBaseModel / Pose2MobileArmModel and the field by
+ * reference, are here too; they share the model's chain and share or borrow the field as
+ * ObstacleSDFFactorArm.h does.
+ *
  * GPMP2's Mobile2Arms and VetLin robots have no counterpart: a RobotModel is one serial chain.
  */
 #pragma once
@@ -16,7 +20,9 @@
 #include <clamp/geometry/Pose2Vector.h>
 #include <clamp/gp/GaussianProcessInterpolatorLie.h>
 #include <clamp/kinematics/MobileBase.h>
+#include <clamp/kinematics/Pose2MobileModel.h>
 #include <clamp/obstacle/ObstacleSDFFactor.h>
+#include <clamp/obstacle/ObstacleSDFFactorArm.h>
 
 #include <gtsam/geometry/Pose2.h>
 
@@ -86,6 +92,16 @@ class ObstacleSDFFactorMobileT : public gtsam::NoiseModelFactor1<POSE> {
       throw std::invalid_argument("ObstacleSDFFactorMobile: epsilon must be finite");
   }
 
+  /// GPMP2's constructor: the robot model and the field by reference.
+  template <class FK>
+  ObstacleSDFFactorMobileT(gtsam::Key poseKey, const Pose2MobileModelT<FK>& robot,
+                           const FIELD& field, double cost_sigma, double epsilon)
+      : ObstacleSDFFactorMobileT(poseKey, robot.robotModel(), shareOrBorrow(field), cost_sigma,
+                                 epsilon) {
+    static_assert(std::is_same<typename FK::Pose, POSE>::value,
+                  "the robot model's pose type is not the factor's");
+  }
+
   gtsam::NonlinearFactor::shared_ptr clone() const override {
     return gtsam::NonlinearFactor::shared_ptr(new ObstacleSDFFactorMobileT(*this));
   }
@@ -143,6 +159,19 @@ class ObstacleSDFFactorGPMobileT
       throw std::invalid_argument("ObstacleSDFFactorGPMobile: epsilon must be finite");
     if (static_cast<size_t>(Qc.rows()) != robot_->dof())
       throw std::invalid_argument("ObstacleSDFFactorGPMobile: Qc must have one row per joint");
+  }
+
+  /// GPMP2's constructor: the robot model and the field by reference, Qc as a noise model.
+  template <class FK>
+  ObstacleSDFFactorGPMobileT(gtsam::Key pose1, gtsam::Key vel1, gtsam::Key pose2,
+                             gtsam::Key vel2, const Pose2MobileModelT<FK>& robot,
+                             const FIELD& field, double cost_sigma, double epsilon,
+                             const gtsam::SharedNoiseModel& Qc_model, double delta_t, double tau)
+      : ObstacleSDFFactorGPMobileT(pose1, vel1, pose2, vel2, robot.robotModel(),
+                                   shareOrBorrow(field), cost_sigma, epsilon, getQc(Qc_model),
+                                   delta_t, tau) {
+    static_assert(std::is_same<typename FK::Pose, POSE>::value,
+                  "the robot model's pose type is not the factor's");
   }
 
   gtsam::NonlinearFactor::shared_ptr clone() const override {
