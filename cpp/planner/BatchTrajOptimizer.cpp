@@ -129,7 +129,7 @@ gtsam::NonlinearFactorGraph mobileArmGraph(const Pose2MobileArmModel& marm, cons
                                            const TrajOptimizerSetting& setting) {
   const std::shared_ptr<const RobotModel> robot = marm.robotModel();
   const std::shared_ptr<const SDF> field = shareOrBorrow(sdf);
-  const gtsam::Matrix Qc = getQc(setting.Qc_model);
+  gtsam::Matrix Qc;  // read on first use, after buildGraph has checked setting.Qc_model
   return buildGraph<Pose2Vector, JointLimitFactorPose2Vector, GaussianProcessPriorPose2Vector>(
       marm.dof(), start_conf, start_vel, end_conf, end_vel, setting,
       [&](gtsam::NonlinearFactorGraph& g, gtsam::Key x) {
@@ -137,6 +137,7 @@ gtsam::NonlinearFactorGraph mobileArmGraph(const Pose2MobileArmModel& marm, cons
       },
       [&](gtsam::NonlinearFactorGraph& g, gtsam::Key x0, gtsam::Key v0, gtsam::Key x1,
           gtsam::Key v1, double delta_t, double tau) {
+        if (Qc.size() == 0) Qc = getQc(setting.Qc_model);
         g.emplace_shared<OBS_GP>(x0, v0, x1, v1, robot, field, setting.cost_sigma,
                                  setting.epsilon, Qc, delta_t, tau);
       });

@@ -314,6 +314,12 @@ void graphShape() {
   CHECK(clamp_test::throwsWith(
       [&] { BatchTrajGraphPose2MobileArm2D(marm, *sdf, start, zero, goal, zero, bad); },
       "Qc_model must have one row per joint"));
+  TrajOptimizerSetting no_qc = exampleSetting();
+  no_qc.set_obs_check_inter(1);
+  no_qc.Qc_model = nullptr;
+  CHECK(clamp_test::throwsWith(
+      [&] { BatchTrajGraphPose2MobileArm2D(marm, *sdf, start, zero, goal, zero, no_qc); },
+      "Qc_model must have one row per joint"));
   CHECK(clamp_test::throwsWith(
       [&] {
         BatchTrajOptimizePose2MobileArm2D(marm, *sdf, start, zero, goal, zero, gtsam::Values(),
