@@ -12,8 +12,9 @@ use clamp::factors::{FactorModel, Scratch};
 use clamp::plan::{Plan, Planner};
 use clamp::problem::planning::Boundary;
 use clamp::problem::{
-    Factor, GaussianProcessPriorLinear, JointLimitFactorVector, JointPrior, ObstacleSdfFactor,
-    ObstacleSdfFactorGp, Problem, StateVariable, VelocityLimitFactorVector, WorkspaceStatePrior,
+    Factor, GaussianPriorWorkspacePosition, GaussianProcessPriorLinear, JointLimitFactorVector,
+    JointPrior, LearnedWorkspacePrior, ObstacleSdfFactor, ObstacleSdfFactorGp, Problem,
+    SelfCollisionArm, StateVariable, VelocityLimitFactorVector, WorkspaceStatePrior,
 };
 use clamp::robot::builtin::builtin;
 use clamp::robot::mobile::{self, body_to_world, world_to_body};
@@ -119,6 +120,50 @@ fn every_mobile_factor(name: &str, planar: bool) -> Problem {
             },
         ))
         .unwrap();
+    }
+    // The end effector's factors, through the adapter from (q, dq/dt) to (Pose2Vector, twist).
+    let k = p.robot().unwrap().workspace_dim();
+    let mut wrng = Lcg::new(7);
+    for state in 0..=intervals {
+        p.add(Factor::WorkspaceStatePrior(WorkspaceStatePrior {
+            state,
+            mean: wrng.vector(2 * k, -0.5, 0.5),
+            covariance: wrng.spd(2 * k),
+        }))
+        .unwrap();
+        p.add(Factor::GaussianPriorWorkspacePosition(
+            GaussianPriorWorkspacePosition {
+                state,
+                target: wrng.vector(k, -0.5, 0.5),
+                sigma: 0.1,
+            },
+        ))
+        .unwrap();
+    }
+    for from_state in 0..intervals {
+        p.add(Factor::LearnedWorkspacePrior(LearnedWorkspacePrior {
+            from_state,
+            phi: DMatrix::from_fn(2 * k, 2 * k, |_, _| wrng.uniform(-1.0, 1.0)),
+            u: wrng.vector(2 * k, -0.2, 0.2),
+            q: wrng.spd(2 * k),
+        }))
+        .unwrap();
+    }
+    let spheres = p.robot().unwrap().spheres().to_vec();
+    let pairs: Arc<[(usize, usize)]> = (0..spheres.len())
+        .flat_map(|a| (a + 1..spheres.len()).map(move |b| (a, b)))
+        .filter(|&(a, b)| spheres[a].link.abs_diff(spheres[b].link) >= 2)
+        .collect();
+    if !pairs.is_empty() {
+        for state in 0..=intervals {
+            p.add(Factor::SelfCollisionArm(SelfCollisionArm {
+                state,
+                pairs: pairs.clone(),
+                epsilon: 0.3,
+                cost_sigma: 0.05,
+            }))
+            .unwrap();
+        }
     }
     for from_state in 0..intervals {
         p.add(Factor::GaussianProcessPriorPose2Vector(
@@ -288,14 +333,27 @@ fn factors_without_a_mobile_form_are_refused_with_a_reason() {
         err.to_string().contains("GaussianProcessPriorPose2Vector"),
         "{err}"
     );
+    // The base's pose is a Pose2, not three joints with ranges.
+    let mut limits = DVector::from_element(5, 1.0);
     let err = p
-        .add(Factor::WorkspaceStatePrior(WorkspaceStatePrior {
+        .add(Factor::JointLimitFactorVector(JointLimitFactorVector {
             state: 0,
-            mean: DVector::zeros(4),
-            covariance: DMatrix::identity(4, 4),
+            lower: -limits.clone(),
+            upper: limits.clone(),
+            threshold: DVector::from_element(5, 0.01),
+            sigma: 0.01,
         }))
         .unwrap_err();
-    assert!(err.to_string().contains("mobile base"), "{err}");
+    assert!(err.to_string().contains("take no position limits"), "{err}");
+    limits.rows_mut(0, 3).fill(f64::INFINITY);
+    p.add(Factor::JointLimitFactorVector(JointLimitFactorVector {
+        state: 0,
+        lower: -limits.clone(),
+        upper: limits,
+        threshold: DVector::from_element(5, 0.01),
+        sigma: 0.01,
+    }))
+    .unwrap();
     let mut fixed = Problem::for_robot(Arc::new(builtin("planar-2link").unwrap()), 2, 0.5).unwrap();
     let err = fixed
         .add(Factor::VehicleDynamicsFactorPose2Vector(
@@ -695,4 +753,66 @@ fn a_robot_file_and_a_urdf_describe_the_same_mobile_arm_as_the_built_in() {
     )
     .unwrap_err();
     assert!(err.to_string().contains("mobile base"), "{err}");
+}
+
+#[test]
+fn a_mobile_base_reproduces_a_2d_skill_as_the_gaussian_conditional_of_its_prior() {
+    // The base's centre is its end effector, so its workspace state is (x, y, ẋ, ẏ): with the
+    // joint-space prior made flat (Qc = 1e9), the reproduction's MAP is the learned prior's
+    // Gaussian conditional on the start, as for a point robot (tests/reproduce_known_answers.rs),
+    // whatever the heading does; here the heading starts at 0.3 rad and the world velocities of
+    // the trajectory are what the prior describes.
+    use clamp::problem::reproduction::{
+        reproduction_problem, ReproductionSettings, Scenario, Start,
+    };
+    use clamp::solver::{Optimizer, SolverSettings};
+    let skill = clamp::examples::point2d_skill(31).unwrap();
+    let p0 = skill.initial_mean().rows(0, 2) + DVector::from_row_slice(&[0.03, -0.04]);
+    let start = DVector::from_row_slice(&[p0[0], p0[1], 0.3]);
+    let scenario = Scenario {
+        start: Start::Configuration(start.clone()),
+        goal: None,
+        via: Vec::new(),
+    };
+    let settings = ReproductionSettings {
+        qc: 1e9,
+        ..ReproductionSettings::default()
+    };
+    let robot = Arc::new(builtin("mobile-base").unwrap());
+    let problem = reproduction_problem(&skill, robot, None, &scenario, &settings).unwrap();
+    let goal = &start + DVector::from_row_slice(&[1.0, 0.0, 0.0]);
+    let initial = clamp::problem::init::pose2_vector_straight_line(
+        &start,
+        &goal,
+        skill.num_intervals(),
+        skill.delta_t(),
+    )
+    .unwrap();
+    let mu = DVector::from_column_slice(skill.mean().as_slice());
+    let k = skill.dense_covariance();
+    let k_oo = DMatrix::from_fn(2, 2, |r, c| k[(r, c)]);
+    let k_xo = DMatrix::from_fn(k.nrows(), 2, |r, c| k[(r, c)]);
+    let conditional = &mu + &k_xo * k_oo.lu().solve(&(&p0 - mu.rows(0, 2))).unwrap();
+    for backend in backends() {
+        let solver_settings = SolverSettings {
+            optimizer: Optimizer::LevenbergMarquardt,
+            relative_error_tol: 1e-12,
+            absolute_error_tol: 1e-12,
+            ..SolverSettings::clamp()
+        };
+        let solution = clamp::solver::solve(backend, &problem, &initial, &solver_settings).unwrap();
+        let t = &solution.trajectory;
+        let mut worst = 0.0f64;
+        for i in 0..t.num_states() {
+            let want = conditional.rows(4 * i, 4);
+            for d in 0..2 {
+                worst = worst.max((t.positions[i][d] - want[d]).abs());
+                worst = worst.max((t.velocities[i][d] - want[2 + d]).abs());
+            }
+        }
+        assert!(
+            worst < 1e-6,
+            "{backend:?}: {worst} from the conditional mean"
+        );
+    }
 }

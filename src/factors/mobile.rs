@@ -303,6 +303,67 @@ impl LieInterpolator {
     }
 }
 
+/// A factor written on (q, dq/dt) evaluated on a mobile robot's variables `x` (positions as
+/// (x, y, θ, arm…), velocities as body twists), in `variables`' key order: `evaluate` is given
+/// each velocity as its world rates w = M(θ) v, θ its state's heading, and the Jacobians it
+/// returns (H_q = ∂e/∂q, H_w = ∂e/∂w) become ∂e/∂δ = H_q M(θ) + H_w D(θ, v) and
+/// ∂e/∂v = H_w M(θ), where D = ∂(M(θ) v)/∂δ has only its θ column,
+/// (−sin θ v₀ − cos θ v₁, cos θ v₀ − sin θ v₁, 0, …). A velocity's position must be among the
+/// variables (the workspace factors' x v and x1 v1 x2 v2 are).
+pub(super) fn adapt(
+    variables: &[Variable],
+    x: &[&[f64]],
+    mut jacobians: Option<&mut [DMatrix<f64>]>,
+    evaluate: impl FnOnce(&[&[f64]], Option<&mut [DMatrix<f64>]>) -> Result<(), FactorError>,
+) -> Result<(), FactorError> {
+    use super::StateVariable;
+    let position_of = |k: usize| {
+        let state = variables[k].state;
+        variables
+            .iter()
+            .position(|v| v.kind == StateVariable::Position && v.state == state)
+            .ok_or_else(|| {
+                FactorError::Values(format!(
+                    "the velocity of state {state} has no position among the factor's variables"
+                ))
+            })
+    };
+    let mut world: Vec<Vec<f64>> = x.iter().map(|v| v.to_vec()).collect();
+    let mut heading = vec![0.0; variables.len()];
+    for (k, var) in variables.iter().enumerate() {
+        let p = match var.kind {
+            StateVariable::Position => k,
+            StateVariable::Velocity => position_of(k)?,
+        };
+        heading[k] = x[p][2];
+        if var.kind == StateVariable::Velocity {
+            mobile::body_to_world(heading[k], &mut world[k]);
+        }
+    }
+    let slices: Vec<&[f64]> = world.iter().map(|v| v.as_slice()).collect();
+    evaluate(&slices, jacobians.as_deref_mut())?;
+    let Some(h) = jacobians else {
+        return Ok(());
+    };
+    for (k, var) in variables.iter().enumerate() {
+        if var.kind == StateVariable::Velocity {
+            // The heading's effect through the world rates, on the position's θ column.
+            let p = position_of(k)?;
+            let (s, c) = heading[k].sin_cos();
+            let v = x[k];
+            let d = [-s * v[0] - c * v[1], c * v[0] - s * v[1]];
+            for r in 0..h[k].nrows() {
+                let add = h[k][(r, 0)] * d[0] + h[k][(r, 1)] * d[1];
+                h[p][(r, 2)] += add;
+            }
+        }
+    }
+    for (k, m) in h.iter_mut().enumerate() {
+        mobile::to_tangent_jacobian(heading[k], m);
+    }
+    Ok(())
+}
+
 /// ∂e/∂q made ∂e/∂δ at a mobile robot's configuration `q` ([`mobile::to_tangent_jacobian`]).
 pub(super) fn to_tangent(q: &[f64], jacobian: &mut DMatrix<f64>) {
     mobile::to_tangent_jacobian(q[2], jacobian);

@@ -601,6 +601,9 @@ pub struct FactorModel {
     dim: usize,
     noise: Noise,
     model: Model,
+    /// A model written on (q, dq/dt) of a robot on a mobile base, whose variables are
+    /// (Pose2Vector, body twist): evaluated through [`mobile::adapt`].
+    on_mobile_base: bool,
 }
 
 impl FactorModel {
@@ -633,6 +636,17 @@ impl FactorModel {
                 kind,
                 reason,
             })?;
+        let on_mobile_base = mobile::on_mobile_robot(problem)
+            && matches!(
+                factor,
+                Factor::LearnedWorkspacePrior(_)
+                    | Factor::WorkspaceStatePrior(_)
+                    | Factor::GaussianPriorWorkspacePosition(_)
+                    | Factor::GaussianPriorWorkspaceOrientation(_)
+                    | Factor::GaussianPriorWorkspacePose(_)
+                    | Factor::WorkspaceAxisPrior(_)
+                    | Factor::SelfCollisionArm(_)
+            );
         Ok(Self {
             kind,
             variables,
@@ -640,6 +654,7 @@ impl FactorModel {
             dim: built.dim,
             noise: built.noise,
             model: built.model,
+            on_mobile_base,
         })
     }
 
@@ -666,13 +681,17 @@ impl FactorModel {
 
     /// For a GaussianPriorWorkspacePosition, moves its configuration `q` to where its
     /// unwhitened error is `wanted` ([`workspace::GaussianPriorWorkspacePosition`]'s restore) and
-    /// returns `true`; any other factor leaves `q` alone and returns `false`.
+    /// returns `true`; any other factor leaves `q` alone and returns `false`. Not on a mobile
+    /// base, whose C++ twin (an adapted factor) is not restored either.
     pub fn restore(
         &self,
         q: &mut [f64],
         wanted: &[f64],
         scratch: &mut Scratch,
     ) -> Result<bool, FactorError> {
+        if self.on_mobile_base {
+            return Ok(false);
+        }
         self.model.as_dyn().restore(q, wanted, scratch)
     }
 
@@ -705,6 +724,17 @@ impl FactorModel {
         memo: &mut Memo,
     ) -> Result<(), FactorError> {
         self.check_shapes(x, error, jacobians.as_deref())?;
+        if self.on_mobile_base {
+            return mobile::adapt(&self.variables, x, jacobians, |x, jacobians| {
+                self.model.evaluate(Io {
+                    x,
+                    error,
+                    jacobians,
+                    scratch,
+                    memo,
+                })
+            });
+        }
         self.model.evaluate(Io {
             x,
             error,

@@ -312,9 +312,22 @@ impl Problem {
 }
 
 impl Problem {
-    /// Why `factor` cannot join a problem on a robot with a mobile base, if it cannot: the
-    /// factors whose variables are the base's Pose2 and body twist exist in their mobile forms
-    /// only (docs/mobile.md).
+    /// GPMP2's constant-velocity GP prior on interval `from_state` for this problem's robot: on
+    /// SE(2) × ℝⁿ for a robot on a mobile base (GaussianProcessPriorPose2Vector), else linear.
+    pub fn gp_prior(&self, from_state: usize, qc: DMatrix<f64>) -> Factor {
+        if self.robot.as_ref().is_some_and(|r| r.planar_base()) {
+            Factor::GaussianProcessPriorPose2Vector(
+                crate::factors::mobile::GaussianProcessPriorPose2Vector { from_state, qc },
+            )
+        } else {
+            Factor::GaussianProcessPriorLinear(GaussianProcessPriorLinear { from_state, qc })
+        }
+    }
+
+    /// Why `factor` cannot join a problem on a robot with a mobile base, if it cannot: the GP
+    /// prior on SE(2) × ℝⁿ replaces the linear one, and the base's pose takes no position limits
+    /// (docs/mobile.md). The workspace and self-collision factors apply through
+    /// [`crate::factors::mobile::adapt`].
     fn mobile_refusal(&self, factor: &Factor) -> Option<String> {
         let robot = self.robot.as_ref().filter(|r| r.planar_base())?;
         let base = crate::robot::mobile::BASE_DOF;
@@ -331,16 +344,6 @@ impl Problem {
                     robot.name()
                 ))
             }
-            Factor::LearnedWorkspacePrior(_)
-            | Factor::WorkspaceStatePrior(_)
-            | Factor::GaussianPriorWorkspacePosition(_)
-            | Factor::GaussianPriorWorkspaceOrientation(_)
-            | Factor::GaussianPriorWorkspacePose(_)
-            | Factor::WorkspaceAxisPrior(_)
-            | Factor::SelfCollisionArm(_) => Some(format!(
-                "not available for robot {} on a mobile base yet (docs/mobile.md)",
-                robot.name()
-            )),
             _ => None,
         }
     }

@@ -6,8 +6,8 @@
 //! obstacle factors with a field, and self-collision factors when the settings turn them on.
 
 use super::{
-    Factor, GaussianPriorWorkspacePosition, GaussianProcessPriorLinear, JointPrior,
-    LearnedWorkspacePrior, Problem, ProblemError, StateVariable, WorkspaceStatePrior,
+    Factor, GaussianPriorWorkspacePosition, JointPrior, LearnedWorkspacePrior, Problem,
+    ProblemError, StateVariable, WorkspaceStatePrior,
 };
 use crate::robot::RobotModel;
 use crate::skill::Skill;
@@ -202,12 +202,7 @@ pub fn reproduction_problem(
     let mut problem = Problem::for_robot(robot, n, skill.delta_t())?;
     let qc = DMatrix::identity(dof, dof) * settings.qc;
     for (i, interval) in skill.intervals().iter().enumerate() {
-        problem.add(Factor::GaussianProcessPriorLinear(
-            GaussianProcessPriorLinear {
-                from_state: i,
-                qc: qc.clone(),
-            },
-        ))?;
+        problem.add(problem.gp_prior(i, qc.clone()))?;
         problem.add(Factor::LearnedWorkspacePrior(LearnedWorkspacePrior {
             from_state: i,
             phi: interval.transition.clone(),
