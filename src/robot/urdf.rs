@@ -236,10 +236,16 @@ pub fn urdf_from_str(
             if !at_root || (normal.normalize() - Vector3::z()).amax() > 1e-9 {
                 return Err(err(source, format!("joint {:?} is planar; clamp takes a planar joint only as a mobile base: first on the chain, at the base link's origin (no xyz or rpy), its axis (the plane's normal) along z", j.name)));
             }
-            for mut base_joint in super::mobile::planar_base_joints() {
-                base_joint.name =
-                    format!("{}_{}", j.name, base_joint.name.trim_start_matches("base_"));
-                base_joint.link_name = j.child.link.clone();
+            // `<name>_x`, `_y`, `_theta`, moving `<child>_x`, `<child>_y` and the child link.
+            for (mut base_joint, axis) in super::mobile::planar_base_joints()
+                .into_iter()
+                .zip(["x", "y", "theta"])
+            {
+                base_joint.name = format!("{}_{axis}", j.name);
+                base_joint.link_name = match axis {
+                    "theta" => j.child.link.clone(),
+                    _ => format!("{}_{axis}", j.child.link),
+                };
                 joints.push(base_joint);
                 lower.push(f64::NEG_INFINITY);
                 upper.push(f64::INFINITY);
@@ -248,9 +254,6 @@ pub fn urdf_from_str(
                 } else {
                     f64::INFINITY
                 });
-            }
-            for k in 0..2 {
-                joints[k].link_name = format!("{}_{}", j.child.link, ["x", "y"][k]);
             }
             pending = Isometry3::identity();
             attached.insert(
