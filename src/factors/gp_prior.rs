@@ -42,12 +42,9 @@ impl FactorSpec for GaussianProcessPriorLinear {
         Ok(())
     }
 
-    /// Q(Δt) is the same for every prior with the same Qc: its whitening is computed once.
     fn model(&self, problem: &Context, shared: &mut Shared) -> Result<Built, String> {
         let (dof, delta_t) = (problem.dof, problem.delta_t);
-        let noise = shared.noise(&self.qc, || {
-            gaussian(&crate::gp::process_covariance(&self.qc, delta_t))
-        })?;
+        let noise = process_noise(&self.qc, delta_t, shared)?;
         let model = Model::GaussianProcessPriorLinear(GpPrior { dof, delta_t });
         Ok(Built::new(2 * dof, noise, model))
     }
@@ -58,6 +55,16 @@ impl FactorSpec for GaussianProcessPriorLinear {
             .builder()
             .add_gp_prior_linear(self.from_state, problem.delta_t, self.qc.as_slice())
     }
+}
+
+/// The noise Q(Δt) of a GP prior with PSD `qc`, linear or on SE(2) × ℝⁿ: the same for every
+/// prior with the same Qc, so its whitening is computed once.
+pub(super) fn process_noise(
+    qc: &DMatrix<f64>,
+    delta_t: f64,
+    shared: &mut Shared,
+) -> Result<super::Noise, String> {
+    shared.noise(qc, || gaussian(&crate::gp::process_covariance(qc, delta_t)))
 }
 
 /// The Rust model of a GaussianProcessPriorLinear.

@@ -20,8 +20,8 @@ use super::checks::{check_covariance, check_sigma};
 #[cfg(feature = "gtsam")]
 use super::Graph;
 use super::{
-    gaussian, Built, Context, Evaluate, FactorError, FactorSpec, Io, Model, Noise, Shared,
-    Signature, Variable,
+    Built, Context, Evaluate, FactorError, FactorSpec, Io, Model, Noise, Shared, Signature,
+    Variable,
 };
 use crate::robot::mobile::{self, BASE_DOF};
 use crate::robot::pose2::{right_jacobian, Pose2};
@@ -66,9 +66,7 @@ impl FactorSpec for GaussianProcessPriorPose2Vector {
 
     fn model(&self, problem: &Context, shared: &mut Shared) -> Result<Built, String> {
         let (dof, delta_t) = (problem.dof, problem.delta_t);
-        let noise = shared.noise(&self.qc, || {
-            gaussian(&crate::gp::process_covariance(&self.qc, delta_t))
-        })?;
+        let noise = super::gp_prior::process_noise(&self.qc, delta_t, shared)?;
         let model = Model::GaussianProcessPriorPose2Vector(LieGpPrior { dof, delta_t });
         Ok(Built::new(2 * dof, noise, model))
     }

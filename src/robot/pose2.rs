@@ -102,15 +102,7 @@ impl Pose2 {
     /// Exp(ξ), ξ = (ρ₁, ρ₂, ω).
     pub fn expmap(xi: &Vector3<f64>) -> Pose2 {
         let w = xi[2];
-        let (s_over_w, one_minus_c_over_w) = if w.abs() < SERIES_BELOW {
-            let w2 = w * w;
-            (
-                1.0 - w2 / 6.0 * (1.0 - w2 / 20.0),
-                w / 2.0 * (1.0 - w2 / 12.0),
-            )
-        } else {
-            (w.sin() / w, (1.0 - w.cos()) / w)
-        };
+        let (s_over_w, one_minus_c_over_w) = sin_ratios(w);
         let v = Matrix2::new(s_over_w, -one_minus_c_over_w, one_minus_c_over_w, s_over_w);
         let t = v * Vector2::new(xi[0], xi[1]);
         Pose2::new(t.x, t.y, w)
@@ -127,6 +119,19 @@ impl Pose2 {
     /// `Pose2::LogmapDerivative`).
     pub fn logmap_derivative(&self) -> Matrix3<f64> {
         right_jacobian_inverse(&self.logmap())
+    }
+}
+
+/// (sin ω / ω, (1 − cos ω) / ω), the entries of V(ω) and of J_r's rotation block.
+fn sin_ratios(w: f64) -> (f64, f64) {
+    if w.abs() < SERIES_BELOW {
+        let w2 = w * w;
+        (
+            1.0 - w2 / 6.0 * (1.0 - w2 / 20.0),
+            w / 2.0 * (1.0 - w2 / 12.0),
+        )
+    } else {
+        (w.sin() / w, (1.0 - w.cos()) / w)
     }
 }
 
@@ -163,15 +168,7 @@ fn right_jacobian_b(xi: &Vector3<f64>) -> Vector2<f64> {
 /// J_r(ξ): Exp(ξ + δ) ≈ Exp(ξ) Exp(J_r(ξ) δ) (GTSAM's `Pose2::ExpmapDerivative`).
 pub fn right_jacobian(xi: &Vector3<f64>) -> Matrix3<f64> {
     let w = xi[2];
-    let (s_over_w, one_minus_c_over_w) = if w.abs() < SERIES_BELOW {
-        let w2 = w * w;
-        (
-            1.0 - w2 / 6.0 * (1.0 - w2 / 20.0),
-            w / 2.0 * (1.0 - w2 / 12.0),
-        )
-    } else {
-        (w.sin() / w, (1.0 - w.cos()) / w)
-    };
+    let (s_over_w, one_minus_c_over_w) = sin_ratios(w);
     let b = right_jacobian_b(xi);
     Matrix3::new(
         s_over_w,
