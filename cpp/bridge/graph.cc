@@ -13,6 +13,7 @@
 #include <clamp/kinematics/WorkspaceAxisPrior.h>
 #include <clamp/kinematics/JointLimitFactorPose2Vector.h>
 #include <clamp/kinematics/JointLimitFactorVector.h>
+#include <clamp/kinematics/MobileAdapter.h>
 #include <clamp/kinematics/MobileBase.h>
 #include <clamp/kinematics/VelocityLimitFactorVector.h>
 #include <clamp/obstacle/ObstacleSDFFactor.h>
@@ -36,6 +37,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace clamp {
 namespace bridge {
@@ -45,6 +47,17 @@ using gtsam::Symbol;
 using gtsam::Vector;
 
 namespace {
+/// Adds FACTOR built from `args`, on a mobile graph as OnMobileBase<FACTOR> (Pose2Vector
+/// positions, body-twist velocities; MobileAdapter.h).
+template <class FACTOR, class... Args>
+void addOnBase(gtsam::NonlinearFactorGraph& graph, bool mobile, Args&&... args) {
+  if (mobile) {
+    graph.emplace_shared<OnMobileBase<FACTOR>>(std::forward<Args>(args)...);
+  } else {
+    graph.emplace_shared<FACTOR>(std::forward<Args>(args)...);
+  }
+}
+
 gtsam::Key poseKey(size_t i) { return Symbol('x', i); }
 gtsam::Key velKey(size_t i) { return Symbol('v', i); }
 
@@ -184,10 +197,6 @@ void GraphBuilder::set_mobile_base() {
   mobile_ = true;
 }
 
-void GraphBuilder::fixedBaseOnly(const char* factor) const {
-  if (mobile_) throw std::invalid_argument(std::string(factor) + " is not available for a mobile robot");
-}
-
 Vector GraphBuilder::toVector(rust::Slice<const double> values, const char* what) const {
   if (values.size() != dof_) {
     std::ostringstream msg;
@@ -270,9 +279,8 @@ void GraphBuilder::set_robot(const RobotHandle& robot) {
 void GraphBuilder::add_learned_workspace_prior(size_t from_state, rust::Slice<const double> phi,
                                                rust::Slice<const double> u,
                                                rust::Slice<const double> q) {
-  fixedBaseOnly("LearnedWorkspacePrior");
   checkState(from_state + 1, "LearnedWorkspacePrior");
-  graph_.emplace_shared<LearnedWorkspacePrior>(
+  addOnBase<LearnedWorkspacePrior>(graph_, mobile_,
       poseKey(from_state), velKey(from_state), poseKey(from_state + 1), velKey(from_state + 1),
       robot("LearnedWorkspacePrior"), columnMajorSquare(phi, "LearnedWorkspacePrior Phi"),
       sliceToVector(u), columnMajorSquare(q, "LearnedWorkspacePrior Q"));
@@ -280,19 +288,17 @@ void GraphBuilder::add_learned_workspace_prior(size_t from_state, rust::Slice<co
 
 void GraphBuilder::add_workspace_state_prior(size_t state, rust::Slice<const double> mean,
                                              rust::Slice<const double> covariance) {
-  fixedBaseOnly("WorkspaceStatePrior");
   checkState(state, "WorkspaceStatePrior");
-  graph_.emplace_shared<WorkspaceStatePrior>(
+  addOnBase<WorkspaceStatePrior>(graph_, mobile_,
       poseKey(state), velKey(state), robot("WorkspaceStatePrior"), sliceToVector(mean),
       columnMajorSquare(covariance, "WorkspaceStatePrior covariance"));
 }
 
 void GraphBuilder::add_workspace_position_prior(size_t state, rust::Slice<const double> target,
                                                 double sigma) {
-  fixedBaseOnly("GaussianPriorWorkspacePosition");
   checkState(state, "GaussianPriorWorkspacePosition");
   const auto& r = robot("GaussianPriorWorkspacePosition");
-  graph_.emplace_shared<GaussianPriorWorkspacePosition>(
+  addOnBase<GaussianPriorWorkspacePosition>(graph_, mobile_,
       poseKey(state), r, sliceToVector(target),
       gtsam::noiseModel::Isotropic::Sigma(r->workspaceDim(), sigma));
 }
@@ -317,9 +323,8 @@ Eigen::Vector3d point3Slice(rust::Slice<const double> v, const char* what) {
 void GraphBuilder::add_workspace_orientation_prior(size_t state,
                                                    rust::Slice<const double> target_wxyz,
                                                    double sigma) {
-  fixedBaseOnly("GaussianPriorWorkspaceOrientation");
   checkState(state, "GaussianPriorWorkspaceOrientation");
-  graph_.emplace_shared<GaussianPriorWorkspaceOrientation>(
+  addOnBase<GaussianPriorWorkspaceOrientation>(graph_, mobile_,
       poseKey(state), robot("GaussianPriorWorkspaceOrientation"),
       quaternionSlice(target_wxyz, "GaussianPriorWorkspaceOrientation target"),
       gtsam::noiseModel::Isotropic::Sigma(3, sigma));
@@ -328,22 +333,20 @@ void GraphBuilder::add_workspace_orientation_prior(size_t state,
 void GraphBuilder::add_workspace_pose_prior(size_t state, rust::Slice<const double> rotation_wxyz,
                                             rust::Slice<const double> translation,
                                             rust::Slice<const double> sigmas) {
-  fixedBaseOnly("GaussianPriorWorkspacePose");
   checkState(state, "GaussianPriorWorkspacePose");
   if (sigmas.size() != 6)
     throw std::invalid_argument("GaussianPriorWorkspacePose: 6 sigmas, rotation first");
   const gtsam::Pose3 target(quaternionSlice(rotation_wxyz, "GaussianPriorWorkspacePose target"),
                             point3Slice(translation, "GaussianPriorWorkspacePose target"));
-  graph_.emplace_shared<GaussianPriorWorkspacePose>(
+  addOnBase<GaussianPriorWorkspacePose>(graph_, mobile_,
       poseKey(state), robot("GaussianPriorWorkspacePose"), target,
       gtsam::noiseModel::Diagonal::Sigmas(sliceToVector(sigmas)));
 }
 
 void GraphBuilder::add_workspace_axis_prior(size_t state, rust::Slice<const double> tool_axis,
                                             rust::Slice<const double> world_axis, double sigma) {
-  fixedBaseOnly("WorkspaceAxisPrior");
   checkState(state, "WorkspaceAxisPrior");
-  graph_.emplace_shared<WorkspaceAxisPrior>(
+  addOnBase<WorkspaceAxisPrior>(graph_, mobile_,
       poseKey(state), robot("WorkspaceAxisPrior"), point3Slice(tool_axis, "WorkspaceAxisPrior"),
       point3Slice(world_axis, "WorkspaceAxisPrior"), gtsam::noiseModel::Isotropic::Sigma(3, sigma));
 }
@@ -411,15 +414,14 @@ void GraphBuilder::add_obstacle(size_t state, double epsilon, double cost_sigma)
 void GraphBuilder::add_self_collision(size_t state, rust::Slice<const size_t> sphere_a,
                                       rust::Slice<const size_t> sphere_b, double epsilon,
                                       double cost_sigma) {
-  fixedBaseOnly("SelfCollisionArm");
   checkState(state, "SelfCollisionArm");
   if (sphere_a.size() != sphere_b.size())
     throw std::invalid_argument("SelfCollisionArm: sphere_a and sphere_b differ in length");
   std::vector<std::pair<size_t, size_t>> pairs;
   pairs.reserve(sphere_a.size());
   for (size_t i = 0; i < sphere_a.size(); ++i) pairs.emplace_back(sphere_a[i], sphere_b[i]);
-  graph_.emplace_shared<SelfCollisionArm>(poseKey(state), robot("SelfCollisionArm"), pairs,
-                                          epsilon, cost_sigma);
+  addOnBase<SelfCollisionArm>(graph_, mobile_, poseKey(state), robot("SelfCollisionArm"), pairs,
+                              epsilon, cost_sigma);
 }
 
 void GraphBuilder::add_obstacle_gp(size_t from_state, double delta_t, double tau, double epsilon,

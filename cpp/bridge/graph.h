@@ -96,8 +96,6 @@ class GraphBuilder {
   gtsam::Vector toVector(rust::Slice<const double> values, const char* what) const;
   void checkState(size_t state, const char* what) const;
   const std::shared_ptr<const RobotModel>& robot(const char* what) const;
-  /// Throws "<factor> is not available for a mobile robot" on a mobile graph.
-  void fixedBaseOnly(const char* factor) const;
 
   size_t dof_;
   size_t num_states_;

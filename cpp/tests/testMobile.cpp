@@ -1,6 +1,7 @@
 // Mobile robots: Pose2Vector's Lie-group traits, the Lie GP prior and interpolator, the vehicle,
 // joint-limit and obstacle factors on Pose2 / Pose2Vector, the planar-base check, the trajectory
-// initialisers, and a free-space mobile-base solve against its closed form.
+// initialisers, a free-space mobile-base solve against its closed form, and the workspace and
+// self-collision factors put on a mobile robot's keys (MobileAdapter.h).
 #include "check.h"
 
 #include <clamp/dynamics/VehicleDynamicsFactorPose2.h>
@@ -10,6 +11,7 @@
 #include <clamp/gp/GaussianProcessInterpolatorLie.h>
 #include <clamp/gp/GaussianProcessPriorLie.h>
 #include <clamp/kinematics/JointLimitFactorPose2Vector.h>
+#include <clamp/kinematics/MobileAdapter.h>
 #include <clamp/kinematics/MobileBase.h>
 #include <clamp/obstacle/ObstacleSDFFactorMobile.h>
 #include <clamp/planner/TrajUtils.h>
@@ -609,6 +611,155 @@ void freeSpaceMobileArm() {
   }
 }
 
+
+// --- Workspace and self-collision factors on a mobile robot (MobileAdapter.h) ----------------
+
+/// Max |a − b| within 1e-6 of b's largest entry (at least 1), same shapes.
+bool nearRelative(const Matrix& a, const Matrix& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         (a - b).cwiseAbs().maxCoeff() <= kTol * std::max(1.0, b.cwiseAbs().maxCoeff());
+}
+
+#define CHECK_REL(a, b) CHECK(nearRelative((a), (b)))
+
+/// The world rates M(θ)v of a body twist v at x.
+Vector worldRates(const Pose2Vector& x, const Vector& v) {
+  return tangentJacobian(x.pose().theta(), x.dim() - 3) * v;
+}
+
+template <class F>
+void checkMobileUnary(const F& f, const Pose2Vector& x) {
+  Matrix H;
+  const Vector e = f.evaluateError(x, H);
+  CHECK(H.rows() == static_cast<Eigen::Index>(f.dim()) && H.cols() == kDim);
+  CHECK_REL(H, numeric<kDim>(std::function<Vector(const Pose2Vector&)>([&](const Pose2Vector& a) { return f.evaluateError(a); }), x));
+  CHECK_NEAR(e, f.original().evaluateError(toConfiguration(x)), 1e-12);
+  CHECK_NEAR(e, f.evaluateError(x), 0.0);
+}
+
+template <class F>
+void checkMobileBinary(const F& f, const Pose2Vector& x, const Vector& v) {
+  Matrix H1, H2;
+  const Vector e = f.evaluateError(x, v, H1, H2);
+  CHECK(H1.cols() == kDim && H2.cols() == kDim && H1.rows() == static_cast<Eigen::Index>(f.dim()));
+  CHECK_REL(H1, numeric<kDim>(std::function<Vector(const Pose2Vector&)>([&](const Pose2Vector& a) { return f.evaluateError(a, v); }), x));
+  CHECK_REL(H2, numeric<kDim>(std::function<Vector(const Vector&)>([&](const Vector& a) { return f.evaluateError(x, a); }), v));
+  CHECK_NEAR(e, f.original().evaluateError(toConfiguration(x), worldRates(x, v)), 1e-12);
+}
+
+template <class F>
+void checkMobileFourWay(const F& f, const Pose2Vector& x1, const Vector& v1, const Pose2Vector& x2,
+                        const Vector& v2) {
+  Matrix H1, H2, H3, H4;
+  const Vector e = f.evaluateError(x1, v1, x2, v2, H1, H2, H3, H4);
+  using PF = std::function<Vector(const Pose2Vector&)>;
+  using VF = std::function<Vector(const Vector&)>;
+  CHECK_REL(H1, numeric<kDim>(PF([&](const Pose2Vector& a) { return f.evaluateError(a, v1, x2, v2); }), x1));
+  CHECK_REL(H2, numeric<kDim>(VF([&](const Vector& a) { return f.evaluateError(x1, a, x2, v2); }), v1));
+  CHECK_REL(H3, numeric<kDim>(PF([&](const Pose2Vector& a) { return f.evaluateError(x1, v1, a, v2); }), x2));
+  CHECK_REL(H4, numeric<kDim>(VF([&](const Vector& a) { return f.evaluateError(x1, v1, x2, a); }), v2));
+  CHECK_NEAR(e,
+             f.original().evaluateError(toConfiguration(x1), worldRates(x1, v1),
+                                        toConfiguration(x2), worldRates(x2, v2)),
+             1e-12);
+}
+
+/// An SPD 6 × 6 matrix with correlations.
+Matrix spd6(double scale) {
+  Matrix A(6, 6);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) A(i, j) = std::sin(1.0 + i + 2.0 * j);
+  return scale * (A * A.transpose() + Matrix::Identity(6, 6));
+}
+
+void mobileAdapters() {
+  // A planar base carrying a spatial two-link arm: the tool's orientation depends on θ and the
+  // arm, its position on everything.
+  const auto arm = mobileArm(true, 3);
+  const Symbol x0('x', 0), v0('v', 0), x1('x', 1), v1k('v', 1);
+  const Vector mu = vec({0.5, -0.2, 0.3, 0.1, -0.4, 0.2});
+  Matrix Phi = Matrix::Identity(6, 6);
+  Phi.topRightCorner(3, 3) = 0.1 * Matrix::Identity(3, 3);
+  Phi(2, 0) = 0.05;
+  const Vector u = vec({0.01, -0.02, 0.0, 0.03, 0.0, -0.01});
+
+  const MobileLearnedWorkspacePrior learned(x0, v0, x1, v1k, arm, Phi, u, spd6(0.01));
+  const MobileWorkspaceStatePrior state(x0, v0, arm, mu, spd6(0.02));
+  const MobileGaussianPriorWorkspacePosition position(
+      x0, arm, vec({0.4, 0.1, 0.3}), gtsam::noiseModel::Isotropic::Sigma(3, 0.1));
+  const MobileGaussianPriorWorkspaceOrientation orientation(
+      x0, arm, gtsam::Rot3::RzRyRx(0.2, -0.3, 0.9), gtsam::noiseModel::Isotropic::Sigma(3, 0.1));
+  const MobileGaussianPriorWorkspacePose pose(
+      x0, arm, gtsam::Pose3(gtsam::Rot3::RzRyRx(-0.1, 0.4, 2.0), gtsam::Point3(0.2, -0.3, 0.1)),
+      gtsam::noiseModel::Diagonal::Sigmas(vec({0.1, 0.1, 0.1, 0.05, 0.05, 0.05})));
+  const MobileWorkspaceAxisPrior axis(x0, arm, Eigen::Vector3d::UnitX(),
+                                      Eigen::Vector3d(0.0, 0.6, 0.8),
+                                      gtsam::noiseModel::Isotropic::Sigma(3, 0.1));
+  // Pairs of base and arm spheres with a safety distance so large every hinge is active.
+  const MobileSelfCollisionArm self(
+      x0, arm, std::vector<std::pair<size_t, size_t>>{{0, 4}, {1, 5}, {2, 5}, {0, 3}}, 2.0, 0.05);
+
+  // Same keys in the same order, same noise models, as the originals.
+  CHECK(learned.keys() == learned.original().keys() && learned.keys().size() == 4);
+  CHECK(learned.keys()[0] == x0 && learned.keys()[1] == v0 && learned.keys()[2] == x1 &&
+        learned.keys()[3] == v1k);
+  CHECK(state.keys() == state.original().keys() && state.keys()[1] == v0);
+  CHECK(learned.noiseModel() == learned.original().noiseModel());
+  CHECK(pose.noiseModel() == pose.original().noiseModel() && pose.dim() == 6);
+  CHECK(self.dim() == 4 && position.dim() == 3 && axis.dim() == 3 && orientation.dim() == 3);
+
+  for (double th : kHeadings) {
+    const Pose2Vector xa(Pose2(0.3, -0.2, th), vec({0.4, -0.6}));
+    const Pose2Vector xb(Pose2(0.5, 0.1, th - 0.15), vec({0.55, -0.4}));
+    const Vector va = vec({0.5, -0.3, 0.2, 1.0, -0.7});
+    const Vector vb = vec({0.4, 0.2, -0.3, 0.8, -0.5});
+    checkMobileFourWay(learned, xa, va, xb, vb);
+    checkMobileBinary(state, xa, va);
+    checkMobileUnary(position, xa);
+    checkMobileUnary(orientation, xa);
+    checkMobileUnary(pose, xa);
+    checkMobileUnary(axis, xa);
+    CHECK(self.evaluateError(xa).minCoeff() > 0.0);  // every hinge active: every row is checked
+    checkMobileUnary(self, xa);
+  }
+
+  // The velocity is a body twist: rolling forward at heading θ is the world rate (cos θ, sin θ).
+  {
+    const Pose2Vector x(Pose2(0.1, 0.2, 0.8), vec({0.3, 0.2}));
+    const Vector forward = vec({1.0, 0.0, 0.0, 0.0, 0.0});
+    const Vector q = toConfiguration(x);
+    CHECK_NEAR(state.evaluateError(x, forward),
+               state.original().evaluateError(q, vec({std::cos(0.8), std::sin(0.8), 0, 0, 0})),
+               1e-12);
+  }
+
+  // A robot whose first joints are not the planar base, and a velocity of the wrong size.
+  std::vector<JointSpec> joints = arm->joints();
+  joints[0].type = JointSpec::Type::Revolute;
+  const auto notMobile = std::make_shared<const RobotModel>(
+      Eigen::Isometry3d::Identity(), joints, arm->spheres(), 4, Eigen::Vector3d::Zero(), 3);
+  CHECK(clamp_test::throwsWith(
+      [&] {
+        MobileGaussianPriorWorkspacePosition(x0, notMobile, vec({0, 0, 0}),
+                                             gtsam::noiseModel::Isotropic::Sigma(3, 0.1));
+      },
+      "joint 0 has the wrong type"));
+  CHECK(clamp_test::throwsWith(
+      [&] { state.evaluateError(Pose2Vector(Pose2(0, 0, 0), vec({0, 0})), vec({0, 0, 0})); },
+      "a velocity of 3 entries"));
+
+  // In a graph: a workspace position prior alone moves the base and arm to reach the target.
+  gtsam::NonlinearFactorGraph graph;
+  graph.add(position);
+  graph.emplace_shared<gtsam::PriorFactor<Pose2Vector>>(
+      x0, Pose2Vector(Pose2(0.0, 0.0, 0.5), vec({0.2, -0.3})),
+      gtsam::noiseModel::Isotropic::Sigma(kDim, 10.0));
+  gtsam::Values init;
+  init.insert(x0, Pose2Vector(Pose2(0.0, 0.0, 0.5), vec({0.2, -0.3})));
+  const gtsam::Values result = gtsam::LevenbergMarquardtOptimizer(graph, init).optimize();
+  CHECK(position.evaluateError(result.at<Pose2Vector>(x0)).norm() < 1e-3);
+}
+
 }  // namespace
 
 int main() {
@@ -620,5 +771,6 @@ int main() {
   trajUtils();
   freeSpaceMobileBase();
   freeSpaceMobileArm();
+  mobileAdapters();
   return clamp_test::finish("testMobile");
 }

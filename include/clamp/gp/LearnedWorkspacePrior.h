@@ -56,6 +56,8 @@ class LearnedWorkspacePrior
     return Phi_ * C1 + u_ - C2;
   }
 
+  const RobotModel& robot() const { return *robot_; }
+
  private:
   static gtsam::SharedNoiseModel noise(const std::shared_ptr<const RobotModel>& robot,
                                        const gtsam::Matrix& Phi, const gtsam::Vector& u,

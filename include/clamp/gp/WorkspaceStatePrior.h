@@ -40,6 +40,8 @@ class WorkspaceStatePrior : public gtsam::NoiseModelFactor2<gtsam::Vector, gtsam
     return C - mu_;
   }
 
+  const RobotModel& robot() const { return *robot_; }
+
  private:
   static gtsam::SharedNoiseModel noise(const std::shared_ptr<const RobotModel>& robot,
                                        const gtsam::Vector& mu, const gtsam::Matrix& Q) {

@@ -50,6 +50,8 @@ class GaussianPriorWorkspaceOrientation : public gtsam::NoiseModelFactor1<gtsam:
     return target_.logmap(robot_->toolPose(conf).rotation());
   }
 
+  const RobotModel& robot() const { return *robot_; }
+
  private:
   std::shared_ptr<const RobotModel> robot_;
   gtsam::Rot3 target_;

@@ -49,6 +49,8 @@ class GaussianPriorWorkspacePose : public gtsam::NoiseModelFactor1<gtsam::Vector
     return target_.logmap(robot_->toolPose(conf));
   }
 
+  const RobotModel& robot() const { return *robot_; }
+
  private:
   std::shared_ptr<const RobotModel> robot_;
   gtsam::Pose3 target_;

@@ -69,6 +69,8 @@ class GaussianPriorWorkspacePosition : public gtsam::NoiseModelFactor1<gtsam::Ve
     return robot_->endEffectorPosition(conf) - target_;
   }
 
+  const RobotModel& robot() const { return *robot_; }
+
  private:
   std::shared_ptr<const RobotModel> robot_;
   gtsam::Vector target_;

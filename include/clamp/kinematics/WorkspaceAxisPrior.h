@@ -51,6 +51,8 @@ class WorkspaceAxisPrior : public gtsam::NoiseModelFactor1<gtsam::Vector> {
     return R * a_ - b_;
   }
 
+  const RobotModel& robot() const { return *robot_; }
+
  private:
   std::shared_ptr<const RobotModel> robot_;
   Eigen::Vector3d a_, b_;
