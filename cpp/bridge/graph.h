@@ -31,8 +31,8 @@ class GraphBuilder {
   /// Makes this a mobile robot's graph: from now on the position variables are Pose2Vector
   /// (q = (x, y, θ, arm…) flattened at the bridge, velocities the base's body twist then the arm's
   /// rates). Call before any factor or initial value; needs dof ≥ 3. A mobile graph's robot must
-  /// pass checkPlanarBase, and the workspace, self-collision and velocity-limit factors are not
-  /// available on it.
+  /// pass checkPlanarBase; its workspace and self-collision factors are the OnMobileBase forms
+  /// (MobileAdapter.h) of the fixed-base ones.
   void set_mobile_base();
   bool mobile() const { return mobile_; }
 
