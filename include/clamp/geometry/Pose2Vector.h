@@ -227,6 +227,37 @@ inline gtsam::Vector lieLogmap(const Pose2Vector& p, gtsam::Matrix* H = nullptr)
   return H ? Pose2Vector::Logmap(p, *H) : Pose2Vector::Logmap(p);
 }
 
+/// r = Log(p1⁻¹ p2), the GP factors' relative motion; with R1 non-null, ∂r/∂p1 in R1 and
+/// ∂r/∂p2 in R2.
+template <class T>
+gtsam::Vector lieRelative(const T& pose1, const T& pose2, gtsam::Matrix* R1, gtsam::Matrix* R2) {
+  if (!R1) return lieLogmap(gtsam::traits<T>::Between(pose1, pose2));
+  gtsam::Matrix Hb1, Hb2, Hlog;
+  const gtsam::Vector r = lieLogmap(gtsam::traits<T>::Between(pose1, pose2, Hb1, Hb2), &Hlog);
+  *R1 = Hlog * Hb1;
+  *R2 = Hlog * Hb2;
+  return r;
+}
+
+/// Throws, naming `factor`, unless an interval's poses and velocities all have dimension `dof`
+/// (Qc's).
+template <class T>
+void checkIntervalDims(const char* factor, size_t dof, const T& pose1, const gtsam::Vector& vel1,
+                       const T& pose2, const gtsam::Vector& vel2) {
+  const size_t dims[4] = {static_cast<size_t>(gtsam::traits<T>::GetDimension(pose1)),
+                          static_cast<size_t>(vel1.size()),
+                          static_cast<size_t>(gtsam::traits<T>::GetDimension(pose2)),
+                          static_cast<size_t>(vel2.size())};
+  const char* names[4] = {"pose1", "vel1", "pose2", "vel2"};
+  for (size_t i = 0; i < 4; ++i) {
+    if (dims[i] != dof) {
+      std::ostringstream msg;
+      msg << factor << ": " << names[i] << " has dimension " << dims[i] << ", Qc " << dof;
+      throw std::invalid_argument(msg.str());
+    }
+  }
+}
+
 }  // namespace clamp
 
 namespace gtsam {

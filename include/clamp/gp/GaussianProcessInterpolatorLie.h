@@ -56,11 +56,11 @@ class GaussianProcessInterpolatorLie {
                     const gtsam::Vector& vel2, gtsam::Matrix* H1 = nullptr,
                     gtsam::Matrix* H2 = nullptr, gtsam::Matrix* H3 = nullptr,
                     gtsam::Matrix* H4 = nullptr) const {
-    checkDims(pose1, vel1, pose2, vel2);
+    checkIntervalDims("GaussianProcessInterpolatorLie", dof_, pose1, vel1, pose2, vel2);
     const auto n = static_cast<Eigen::Index>(dof_);
     const bool jacobians = H1 || H2 || H3 || H4;
     gtsam::Matrix R1, R2;
-    const gtsam::Vector r = tangent(pose1, pose2, jacobians ? &R1 : nullptr, &R2);
+    const gtsam::Vector r = lieRelative(pose1, pose2, jacobians ? &R1 : nullptr, &R2);
     const gtsam::Vector xi = Lambda_.block(0, n, n, n) * vel1 + Psi_.block(0, 0, n, n) * r +
                              Psi_.block(0, n, n, n) * vel2;
     if (!jacobians) return gtsam::traits<T>::Compose(pose1, gtsam::traits<T>::Expmap(xi));
@@ -79,11 +79,11 @@ class GaussianProcessInterpolatorLie {
                                     const gtsam::Vector& vel2, gtsam::Matrix* H1 = nullptr,
                                     gtsam::Matrix* H2 = nullptr, gtsam::Matrix* H3 = nullptr,
                                     gtsam::Matrix* H4 = nullptr) const {
-    checkDims(pose1, vel1, pose2, vel2);
+    checkIntervalDims("GaussianProcessInterpolatorLie", dof_, pose1, vel1, pose2, vel2);
     const auto n = static_cast<Eigen::Index>(dof_);
     const bool jacobians = H1 || H2 || H3 || H4;
     gtsam::Matrix R1, R2;
-    const gtsam::Vector r = tangent(pose1, pose2, jacobians ? &R1 : nullptr, &R2);
+    const gtsam::Vector r = lieRelative(pose1, pose2, jacobians ? &R1 : nullptr, &R2);
     if (H1) *H1 = Psi_.block(n, 0, n, n) * R1;
     if (H2) *H2 = Lambda_.block(n, n, n, n);
     if (H3) *H3 = Psi_.block(n, 0, n, n) * R2;
@@ -97,35 +97,6 @@ class GaussianProcessInterpolatorLie {
   double tau() const { return tau_; }
 
  private:
-  /// r = Log(p1⁻¹ p2); with R1 non-null, ∂r/∂p1 in R1 and ∂r/∂p2 in R2.
-  static gtsam::Vector tangent(const T& pose1, const T& pose2, gtsam::Matrix* R1,
-                               gtsam::Matrix* R2) {
-    if (!R1) return lieLogmap(gtsam::traits<T>::Between(pose1, pose2));
-    gtsam::Matrix Hb1, Hb2, Hlog;
-    const gtsam::Vector r =
-        lieLogmap(gtsam::traits<T>::Between(pose1, pose2, Hb1, Hb2), &Hlog);
-    *R1 = Hlog * Hb1;
-    *R2 = Hlog * Hb2;
-    return r;
-  }
-
-  void checkDims(const T& pose1, const gtsam::Vector& vel1, const T& pose2,
-                 const gtsam::Vector& vel2) const {
-    const size_t dims[4] = {static_cast<size_t>(gtsam::traits<T>::GetDimension(pose1)),
-                            static_cast<size_t>(vel1.size()),
-                            static_cast<size_t>(gtsam::traits<T>::GetDimension(pose2)),
-                            static_cast<size_t>(vel2.size())};
-    const char* names[4] = {"pose1", "vel1", "pose2", "vel2"};
-    for (size_t i = 0; i < 4; ++i) {
-      if (dims[i] != dof_) {
-        std::ostringstream msg;
-        msg << "GaussianProcessInterpolatorLie: " << names[i] << " has dimension " << dims[i]
-            << ", Qc " << dof_;
-        throw std::invalid_argument(msg.str());
-      }
-    }
-  }
-
   size_t dof_ = 0;
   double delta_t_ = 0.0, tau_ = 0.0;
   gtsam::Matrix Lambda_, Psi_;

@@ -64,22 +64,17 @@ class GaussianProcessPriorLie
                               OptionalJacobian H2 = CLAMP_NO_JACOBIAN,
                               OptionalJacobian H3 = CLAMP_NO_JACOBIAN,
                               OptionalJacobian H4 = CLAMP_NO_JACOBIAN) const override {
-    checkDims(pose1, vel1, pose2, vel2);
+    checkIntervalDims("GaussianProcessPriorLie", dof_, pose1, vel1, pose2, vel2);
     const auto n = static_cast<Eigen::Index>(dof_);
-    gtsam::Vector r;
-    if (H1 || H3) {
-      gtsam::Matrix Hb1, Hb2, Hlog;
-      r = lieLogmap(gtsam::traits<T>::Between(pose1, pose2, Hb1, Hb2), &Hlog);
-      if (H1) {
-        *H1 = gtsam::Matrix::Zero(2 * n, n);
-        H1->topRows(n) = Hlog * Hb1;
-      }
-      if (H3) {
-        *H3 = gtsam::Matrix::Zero(2 * n, n);
-        H3->topRows(n) = Hlog * Hb2;
-      }
-    } else {
-      r = lieLogmap(gtsam::traits<T>::Between(pose1, pose2));
+    gtsam::Matrix R1, R2;
+    const gtsam::Vector r = lieRelative(pose1, pose2, (H1 || H3) ? &R1 : nullptr, &R2);
+    if (H1) {
+      *H1 = gtsam::Matrix::Zero(2 * n, n);
+      H1->topRows(n) = R1;
+    }
+    if (H3) {
+      *H3 = gtsam::Matrix::Zero(2 * n, n);
+      H3->topRows(n) = R2;
     }
     const gtsam::Matrix I = gtsam::Matrix::Identity(n, n);
     if (H2) {
@@ -121,23 +116,6 @@ class GaussianProcessPriorLie
     }
     // Not the "smart" constructor, for the reason given in GaussianProcessPriorLinear.cpp.
     return gtsam::noiseModel::Gaussian::Covariance(calcQ(Qc, delta_t), false);
-  }
-
-  void checkDims(const T& pose1, const gtsam::Vector& vel1, const T& pose2,
-                 const gtsam::Vector& vel2) const {
-    const size_t dims[4] = {static_cast<size_t>(gtsam::traits<T>::GetDimension(pose1)),
-                            static_cast<size_t>(vel1.size()),
-                            static_cast<size_t>(gtsam::traits<T>::GetDimension(pose2)),
-                            static_cast<size_t>(vel2.size())};
-    const char* names[4] = {"pose1", "vel1", "pose2", "vel2"};
-    for (size_t i = 0; i < 4; ++i) {
-      if (dims[i] != dof_) {
-        std::ostringstream msg;
-        msg << "GaussianProcessPriorLie: " << names[i] << " has dimension " << dims[i]
-            << ", Qc " << dof_;
-        throw std::invalid_argument(msg.str());
-      }
-    }
   }
 
   size_t dof_ = 0;

@@ -38,6 +38,17 @@ gtsam::Vector obstacleErrors(const RobotModel& robot, const FIELD& field, double
   return err;
 }
 
+/// The isotropic σ_obs noise of an obstacle factor named `factor` (one error per body sphere),
+/// after checking that the robot has spheres and σ_obs is usable; every obstacle factor's.
+inline gtsam::SharedNoiseModel obstacleNoise(const RobotModel* robot, double cost_sigma,
+                                             const char* factor) {
+  if (!robot || robot->nrSpheres() == 0)
+    throw std::invalid_argument(std::string(factor) + ": the robot has no body spheres");
+  if (!(cost_sigma > 0.0) || !std::isfinite(cost_sigma))
+    throw std::invalid_argument(std::string(factor) + ": cost_sigma must be finite and > 0");
+  return gtsam::noiseModel::Isotropic::Sigma(robot->nrSpheres(), cost_sigma);
+}
+
 template <class FIELD>
 class ObstacleSDFFactorT : public gtsam::NoiseModelFactor1<gtsam::Vector> {
  public:
@@ -46,7 +57,7 @@ class ObstacleSDFFactorT : public gtsam::NoiseModelFactor1<gtsam::Vector> {
   /// @param cost_sigma σ_obs of every sphere's error; @param epsilon safety distance ε (m).
   ObstacleSDFFactorT(gtsam::Key poseKey, std::shared_ptr<const RobotModel> robot,
                      std::shared_ptr<const FIELD> field, double cost_sigma, double epsilon)
-      : Base(noise(robot, cost_sigma), poseKey),
+      : Base(obstacleNoise(robot.get(), cost_sigma, "ObstacleSDFFactor"), poseKey),
         robot_(std::move(robot)),
         field_(std::move(field)),
         epsilon_(epsilon) {
@@ -74,15 +85,6 @@ class ObstacleSDFFactorT : public gtsam::NoiseModelFactor1<gtsam::Vector> {
   double epsilon() const { return epsilon_; }
 
  private:
-  static gtsam::SharedNoiseModel noise(const std::shared_ptr<const RobotModel>& robot,
-                                       double cost_sigma) {
-    if (!robot || robot->nrSpheres() == 0)
-      throw std::invalid_argument("ObstacleSDFFactor: the robot has no body spheres");
-    if (!(cost_sigma > 0.0) || !std::isfinite(cost_sigma))
-      throw std::invalid_argument("ObstacleSDFFactor: cost_sigma must be finite and > 0");
-    return gtsam::noiseModel::Isotropic::Sigma(robot->nrSpheres(), cost_sigma);
-  }
-
   std::shared_ptr<const RobotModel> robot_;
   std::shared_ptr<const FIELD> field_;
   double epsilon_;

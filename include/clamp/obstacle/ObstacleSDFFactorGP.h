@@ -23,7 +23,8 @@ class ObstacleSDFFactorGPT
                        std::shared_ptr<const RobotModel> robot, std::shared_ptr<const FIELD> field,
                        double cost_sigma, double epsilon, const gtsam::Matrix& Qc, double delta_t,
                        double tau)
-      : Base(noise(robot, cost_sigma), pose1, vel1, pose2, vel2),
+      : Base(obstacleNoise(robot.get(), cost_sigma, "ObstacleSDFFactorGP"), pose1, vel1, pose2,
+             vel2),
         robot_(std::move(robot)),
         field_(std::move(field)),
         epsilon_(epsilon),
@@ -60,15 +61,6 @@ class ObstacleSDFFactorGPT
   }
 
  private:
-  static gtsam::SharedNoiseModel noise(const std::shared_ptr<const RobotModel>& robot,
-                                       double cost_sigma) {
-    if (!robot || robot->nrSpheres() == 0)
-      throw std::invalid_argument("ObstacleSDFFactorGP: the robot has no body spheres");
-    if (!(cost_sigma > 0.0) || !std::isfinite(cost_sigma))
-      throw std::invalid_argument("ObstacleSDFFactorGP: cost_sigma must be finite and > 0");
-    return gtsam::noiseModel::Isotropic::Sigma(robot->nrSpheres(), cost_sigma);
-  }
-
   std::shared_ptr<const RobotModel> robot_;
   std::shared_ptr<const FIELD> field_;
   double epsilon_;

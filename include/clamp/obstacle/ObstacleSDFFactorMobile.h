@@ -125,11 +125,7 @@ class ObstacleSDFFactorMobileT : public gtsam::NoiseModelFactor1<POSE> {
   static gtsam::SharedNoiseModel noise(const std::shared_ptr<const RobotModel>& robot,
                                        double cost_sigma) {
     mobile_detail::checkRobot<POSE>(robot, "ObstacleSDFFactorMobile");
-    if (robot->nrSpheres() == 0)
-      throw std::invalid_argument("ObstacleSDFFactorMobile: the robot has no body spheres");
-    if (!(cost_sigma > 0.0) || !std::isfinite(cost_sigma))
-      throw std::invalid_argument("ObstacleSDFFactorMobile: cost_sigma must be finite and > 0");
-    return gtsam::noiseModel::Isotropic::Sigma(robot->nrSpheres(), cost_sigma);
+    return obstacleNoise(robot.get(), cost_sigma, "ObstacleSDFFactorMobile");
   }
 
   std::shared_ptr<const RobotModel> robot_;
@@ -202,11 +198,7 @@ class ObstacleSDFFactorGPMobileT
   static gtsam::SharedNoiseModel noise(const std::shared_ptr<const RobotModel>& robot,
                                        double cost_sigma) {
     mobile_detail::checkRobot<POSE>(robot, "ObstacleSDFFactorGPMobile");
-    if (robot->nrSpheres() == 0)
-      throw std::invalid_argument("ObstacleSDFFactorGPMobile: the robot has no body spheres");
-    if (!(cost_sigma > 0.0) || !std::isfinite(cost_sigma))
-      throw std::invalid_argument("ObstacleSDFFactorGPMobile: cost_sigma must be finite and > 0");
-    return gtsam::noiseModel::Isotropic::Sigma(robot->nrSpheres(), cost_sigma);
+    return obstacleNoise(robot.get(), cost_sigma, "ObstacleSDFFactorGPMobile");
   }
 
   std::shared_ptr<const RobotModel> robot_;
