@@ -256,7 +256,7 @@ pub fn robot_planning_problem(
     let mut problem = Problem::for_robot(robot.clone(), settings.total_step, dt)?;
     for factor in free.factors() {
         problem.add(for_robot(
-            &robot,
+            &problem,
             factor.clone(),
             start,
             goal,
@@ -323,25 +323,23 @@ pub fn robot_planning_problem(
     Ok(problem)
 }
 
-/// A factor of the robot-free planning graph as it applies to `robot`: on a mobile base the GP
-/// prior is the one on SE(2) × ℝⁿ and the boundary velocities, given as dq/dt like every
-/// trajectory's, become the body twists the solver's velocity variables are
-/// ([`crate::robot::mobile`]).
+/// A factor of the robot-free planning graph as it applies to `problem`'s robot: on a mobile
+/// base the GP prior is the one on SE(2) × ℝⁿ ([`Problem::gp_prior`]), and the boundary
+/// velocities, given as dq/dt like every trajectory's, become the body twists the solver's
+/// velocity variables are ([`crate::robot::mobile`]).
 fn for_robot(
-    robot: &crate::robot::RobotModel,
+    problem: &Problem,
     factor: Factor,
     start: &Boundary,
     goal: &Boundary,
     last: usize,
 ) -> Factor {
-    if !robot.planar_base() {
+    if !problem.robot().is_some_and(|r| r.planar_base()) {
         return factor;
     }
     match factor {
         Factor::GaussianProcessPriorLinear(GaussianProcessPriorLinear { from_state, qc }) => {
-            Factor::GaussianProcessPriorPose2Vector(
-                crate::factors::mobile::GaussianProcessPriorPose2Vector { from_state, qc },
-            )
+            problem.gp_prior(from_state, qc)
         }
         Factor::JointPrior(mut prior) if prior.variable == StateVariable::Velocity => {
             let conf = if prior.state == last {
